@@ -1,0 +1,38 @@
+// The shared main pass: Blinn-Phong with an ambient term, the direct part multiplied by the
+// technique's shadow factor, and the three outputs every technique writes (the lit colour,
+// the shadow factor itself, and the world normal the ground truth reads back).
+
+in vec3 vWorldPos;
+in vec3 vNormal;
+in vec3 vAlbedo;
+
+uniform vec3 uEyePos;
+
+layout(location = 0) out vec4 outColor;
+layout(location = 1) out vec4 outVisibility;
+layout(location = 2) out vec4 outNormal;
+
+const vec3 LIGHT_COLOR = vec3(1.0, 0.96, 0.9);
+const float AMBIENT = 0.22;
+const float SHININESS = 48.0;
+const float SPECULAR = 0.25;
+
+// The normal facing the viewer: OBJ files wind both ways, and a thin plate is seen from
+// either side.
+vec3 viewFacingNormal() {
+    vec3 n = normalize(vNormal);
+    return dot(n, uEyePos - vWorldPos) < 0.0 ? -n : n;
+}
+
+// toLight: unit vector from the surface towards the light.
+void shadeAndWrite(vec3 n, vec3 toLight, float visibility) {
+    vec3 v = normalize(uEyePos - vWorldPos);
+    vec3 h = normalize(toLight + v);
+    float diffuse = max(dot(n, toLight), 0.0);
+    float specular = diffuse > 0.0 ? SPECULAR * pow(max(dot(n, h), 0.0), SHININESS) : 0.0;
+    vec3 direct = (vAlbedo * diffuse + vec3(specular)) * LIGHT_COLOR * visibility;
+    vec3 color = vAlbedo * AMBIENT + direct;
+    outColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+    outVisibility = vec4(visibility, visibility, visibility, 1.0);
+    outNormal = vec4(n, 1.0);
+}

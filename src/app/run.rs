@@ -1,0 +1,246 @@
+//! The headless runner every example shares. `main::<T>()` is an example's whole `main`.
+
+use std::collections::BTreeMap;
+use std::ffi::OsString;
+use std::path::{Path, PathBuf};
+use std::process::ExitCode;
+use std::time::Instant;
+
+use anyhow::Context as _;
+use clap::{Args, FromArgMatches};
+use serde_json::json;
+
+use crate::gl::{Gpu, MeshBuffers, TimerQuery};
+use crate::report::{gray_image, mat4_json, Timings};
+use crate::scene::{Light, LoadOptions, Scene};
+use crate::techniques::{DepthFloor, Frame, MainPass, Technique, TechniqueBuild, View};
+
+use super::CommonArgs;
+
+/// One technique drawing one scene: the frame loop and its readbacks. Fields drop in order,
+/// so every GL object goes before the context that owns it.
+pub struct Renderer {
+    pub technique: Box<dyn Technique>,
+    pub main_pass: MainPass,
+    floor: Option<DepthFloor>,
+    pub mesh: MeshBuffers,
+    pub scene: Scene,
+    pub view: View,
+    pub timings: Timings,
+    /// GL_TIME_ELAPSED per pass, shown beside the CPU times (llvmpipe under-reports them).
+    pub gpu_timer: Timings,
+    pub gpu: Gpu,
+}
+
+impl Renderer {
+    pub fn new(
+        gpu: Gpu,
+        scene: Scene,
+        size: (u32, u32),
+        build: impl FnOnce(&Gpu, &Scene) -> anyhow::Result<Box<dyn Technique>>,
+    ) -> anyhow::Result<Renderer> {
+        let (w, h) = (size.0 as i32, size.1 as i32);
+        if w > gpu.info.max_texture_size || h > gpu.info.max_texture_size {
+            anyhow::bail!("--size {w}x{h} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+        }
+        let technique = build(&gpu, &scene)?;
+        let main_pass = MainPass::new(&gpu.gl, w, h).map_err(anyhow::Error::msg)?;
+        let floor = match technique.shadow_floor() {
+            Some((size, _)) => Some(DepthFloor::new(&gpu.gl, size)?),
+            None => None,
+        };
+        let mesh = scene.upload(&gpu.gl);
+        let view = View::new(scene.camera, w, h);
+        Ok(Renderer { technique, main_pass, floor, mesh, scene, view, timings: Timings::default(), gpu_timer: Timings::default(), gpu })
+    }
+
+    /// Shadow pass(es), then the main pass, each timed between glFinish calls; then, untimed
+    /// as part of the frame, the depth-only floor of the shadow pass.
+    pub fn render_frame(&mut self) {
+        let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
+        let query = TimerQuery::new(&self.gpu.gl);
+        let start = Instant::now();
+        query.begin();
+        self.technique.render_shadows(&frame, &mut self.timings);
+        query.end();
+        self.gpu_timer.record("shadow", query.millis());
+        query.begin();
+        self.timings.time(&self.gpu, "main", || {
+            let program = self.technique.bind_main(&frame);
+            self.main_pass.draw(&frame, program);
+        });
+        query.end();
+        self.gpu_timer.record("main", query.millis());
+        self.timings.record("frame", start.elapsed().as_secs_f64() * 1e3);
+        if let (Some(floor), Some((_, views))) = (&self.floor, self.technique.shadow_floor()) {
+            self.timings.time(&self.gpu, "shadow_floor", || floor.draw(&frame, &views));
+        }
+    }
+
+    pub fn frame(&self) -> Frame<'_> {
+        Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// An example's `main`: runs technique `T` with the process's arguments; on any error prints
+/// one sentence and exits non-zero.
+pub fn main<T: TechniqueBuild>() -> ExitCode {
+    match run::<T>(std::env::args_os().collect()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", sentence(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// The error and its causes as one line.
+pub fn sentence(e: &anyhow::Error) -> String {
+    e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ")
+}
+
+/// The example's command line: the shared flags and the technique's own parameter struct.
+pub fn command<T: TechniqueBuild>() -> clap::Command {
+    let info = &T::INFO;
+    let cmd = clap::Command::new(info.name)
+        .about(format!("{} (slides {})", info.summary, info.slides.join(", ")))
+        .after_help("Writes NAME.png, visibility.png (white = lit), debug images and report.json into --out.");
+    T::Params::augment_args(CommonArgs::augment_args(cmd))
+}
+
+/// Parses `args`, renders, writes the outputs. Help and flag errors exit through clap
+/// (code 0 and 2); everything else comes back as an error sentence.
+pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
+    let matches = match command::<T>().try_get_matches_from(args) {
+        Ok(m) => m,
+        Err(e) => {
+            let _ = e.print();
+            return Ok(ExitCode::from(e.exit_code() as u8));
+        }
+    };
+    let common = CommonArgs::from_arg_matches(&matches)?;
+    let params = T::Params::from_arg_matches(&matches)?;
+    let name = T::INFO.name;
+    let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join(name));
+
+    // The scene first: a bad model is reported before any GL is touched.
+    let scene = load_scene(&common)?;
+    let light = choose_light::<T>(&common, &scene);
+    let gpu = Gpu::headless(common.backend, common.device)?;
+    let params_for_build = params.clone();
+    let mut renderer = Renderer::new(gpu, scene, common.size, move |gpu, scene| {
+        Ok(Box::new(T::new(gpu, scene, light, params_for_build)?) as Box<dyn Technique>)
+    })?;
+    for _ in 0..common.frames {
+        renderer.render_frame();
+    }
+
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
+    let mut outputs = Vec::new();
+    let mut save = |file: &str, img: &image::RgbaImage| -> anyhow::Result<()> {
+        let path = out.join(file);
+        img.save(&path).with_context(|| format!("cannot write {}", path.display()))?;
+        outputs.push(file.to_string());
+        Ok(())
+    };
+    save(&format!("{name}.png"), &renderer.main_pass.lit())?;
+    let (w, h) = common.size;
+    save("visibility.png", &gray_image(&renderer.main_pass.visibility(), w, h))?;
+    for (file, img) in renderer.technique.debug_images(&renderer.frame()) {
+        save(&file, &img)?;
+    }
+    outputs.push("report.json".into());
+
+    let errors = renderer.gpu.errors();
+    let report = build_report(&renderer, name, &common, &outputs, &errors);
+    write_json(&out.join("report.json"), &report)?;
+    if !errors.is_empty() {
+        anyhow::bail!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message);
+    }
+    println!("{name}: wrote {} files to {}", outputs.len(), out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+/// The scene named by `--scene`, with the camera flags applied.
+pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
+    let mut scene = Scene::load(&common.scene, LoadOptions { no_ground: common.no_ground, raw: common.raw })?;
+    let cam = &mut scene.camera;
+    if let Some(eye) = common.eye {
+        cam.eye = eye;
+    }
+    if let Some(target) = common.target {
+        cam.target = target;
+    }
+    if let Some(fov) = common.fov {
+        cam.fov_y_deg = fov;
+    }
+    if cam.eye.distance(cam.target) < 1e-6 || (cam.target - cam.eye).normalize().cross(cam.up).length() < 1e-4 {
+        anyhow::bail!("the camera cannot look from --eye towards --target: they coincide or the view is straight up or down");
+    }
+    let bounds = scene.bounds;
+    scene.camera.fit_depth_range(&bounds);
+    Ok(scene)
+}
+
+fn choose_light<T: TechniqueBuild>(common: &CommonArgs, scene: &Scene) -> Light {
+    match (common.light_pos, common.light_dir) {
+        (Some(position), _) => Light::Point { position },
+        (None, Some(direction)) => Light::Directional { direction },
+        (None, None) => T::default_light(scene),
+    }
+}
+
+fn build_report(r: &Renderer, name: &str, common: &CommonArgs, outputs: &[String], errors: &[crate::gl::DebugMessage]) -> serde_json::Value {
+    let info = r.technique.info();
+    let cam = &r.view.camera;
+    let technique = r.technique.report();
+    let mut timing = r.timings.to_json();
+    let ratio = match (r.timings.stats("shadow"), r.timings.stats("shadow_floor")) {
+        (Some(s), Some(f)) if f.median > 0.0 => Some(s.median / f.median),
+        _ => None,
+    };
+    if let (Some(ratio), Some(obj)) = (ratio, timing.as_object_mut()) {
+        obj.insert("shadow_to_floor_ratio".into(), json!(ratio));
+    }
+    let gl = &r.gpu.info;
+    let mut report = json!({
+        "example": name,
+        "technique": info.name,
+        "slides": info.slides,
+        "backend": common.backend,
+        "gl": {
+            "renderer": gl.renderer, "version": gl.version, "vendor": gl.vendor, "glsl": gl.glsl,
+            "device": gl.device, "max_texture_size": gl.max_texture_size,
+            "khr_debug": r.gpu.debug.khr_debug, "errors": errors.iter().map(|e| &e.message).collect::<Vec<_>>(),
+        },
+        "size": [r.view.width, r.view.height],
+        "scene": {
+            "name": r.scene.name,
+            "spec": common.scene,
+            "triangles": r.scene.triangle_count(),
+            "bbox": { "min": r.scene.bounds.min.to_array(), "max": r.scene.bounds.max.to_array() },
+            "transform": { "scale": r.scene.transform.scale, "translation": r.scene.transform.translation.to_array() },
+        },
+        "camera": {
+            "eye": cam.eye.to_array(), "target": cam.target.to_array(), "up": cam.up.to_array(),
+            "fov_y_deg": cam.fov_y_deg, "near": cam.near, "far": cam.far,
+            "view": mat4_json(&r.view.view), "projection": mat4_json(&r.view.projection),
+        },
+        "frames": common.frames,
+        "timing_ms": timing,
+        "gpu_timer_ms": r.gpu_timer.to_json(),
+        "gpu_timer_note": if gl.software { "llvmpipe: GL_TIME_ELAPSED under-reports; use timing_ms (CPU, glFinish around each pass)" } else { "GL_TIME_ELAPSED per pass" },
+        "outputs": outputs,
+    });
+    // The technique's own parts: params, light, shadow_maps.
+    if let (Some(obj), serde_json::Value::Object(t)) = (report.as_object_mut(), technique) {
+        let ordered: BTreeMap<_, _> = t.into_iter().collect();
+        obj.extend(ordered);
+    }
+    report
+}
+
+fn write_json(path: &Path, value: &serde_json::Value) -> anyhow::Result<()> {
+    let text = serde_json::to_string_pretty(value)?;
+    std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
+}

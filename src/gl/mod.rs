@@ -1,0 +1,89 @@
+//! RAII wrappers over glow. Each object deletes itself on drop and holds the shared
+//! [`Gl`] handle, so examples never juggle raw names. [`Gpu`] is the one current context:
+//! the function table, what the driver says about itself, and the `KHR_debug` log that tests
+//! read to assert zero GL errors.
+
+mod debug;
+mod objects;
+mod readback;
+
+pub use debug::{DebugLog, DebugMessage};
+pub use objects::{bytes_per_texel, Framebuffer, FramebufferBuilder, FullscreenTriangle, MeshBuffers, Program, Texture, TimerQuery};
+pub use readback::{read_depth, read_rgba8, read_rgba_f32, read_texture_depth};
+
+use std::rc::Rc;
+
+use glow::HasContext;
+
+use crate::context::{create_headless, parse_gl_version, Backend, ContextError, NativeContext, MIN_GL};
+
+/// The shared GL function table.
+pub type Gl = Rc<glow::Context>;
+
+/// What the driver reports about itself (it goes into every report).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct GlInfo {
+    pub renderer: String,
+    pub vendor: String,
+    pub version: String,
+    pub glsl: String,
+    pub device: String,
+    pub max_texture_size: i32,
+    pub max_cube_map_size: i32,
+    /// llvmpipe's GL_TIME_ELAPSED under-reports, so its timer figures are only shown beside
+    /// CPU times measured with glFinish.
+    pub software: bool,
+}
+
+/// A current GL context with its debug log. Dropped last, after every object made from it.
+pub struct Gpu {
+    pub gl: Gl,
+    pub info: GlInfo,
+    pub backend: Backend,
+    pub debug: DebugLog,
+    _native: NativeContext,
+}
+
+impl Gpu {
+    /// Makes a headless context on `backend` (EGL device `device`, if given).
+    pub fn headless(backend: Backend, device: Option<usize>) -> Result<Gpu, ContextError> {
+        let (mut gl, native, device_name) = create_headless(backend, device)?;
+        let version = unsafe { gl.get_parameter_string(glow::VERSION) };
+        match parse_gl_version(&version) {
+            Some(v) if v >= MIN_GL => {}
+            _ => {
+                return Err(ContextError::Unsupported(format!(
+                    "{backend} gives OpenGL \"{version}\" but {}.{} core or newer is needed; install a current Mesa (libgl1-mesa-dri)",
+                    MIN_GL.0, MIN_GL.1
+                )))
+            }
+        }
+        let debug = DebugLog::install(&mut gl);
+        let info = unsafe {
+            let renderer = gl.get_parameter_string(glow::RENDERER);
+            GlInfo {
+                software: renderer.contains("llvmpipe") || renderer.contains("softpipe"),
+                renderer,
+                vendor: gl.get_parameter_string(glow::VENDOR),
+                version,
+                glsl: gl.get_parameter_string(glow::SHADING_LANGUAGE_VERSION),
+                device: device_name,
+                max_texture_size: gl.get_parameter_i32(glow::MAX_TEXTURE_SIZE),
+                max_cube_map_size: gl.get_parameter_i32(glow::MAX_CUBE_MAP_TEXTURE_SIZE),
+            }
+        };
+        Ok(Gpu { gl: Rc::new(gl), info, backend, debug, _native: native })
+    }
+
+    /// Waits for the GPU (the timing convention of this project: glFinish around passes).
+    pub fn finish(&self) {
+        unsafe { self.gl.finish() };
+    }
+
+    /// Polls glGetError into the debug log (a backstop for drivers whose KHR_debug is quiet)
+    /// and returns every error collected so far.
+    pub fn errors(&self) -> Vec<DebugMessage> {
+        self.debug.poll_get_error(&self.gl);
+        self.debug.errors()
+    }
+}

@@ -1,0 +1,68 @@
+//! Labelled image grids for side-by-side pictures (the cube cross, later the comparisons).
+//! Labels use the public-domain 8×8 bitmap font of the `font8x8` crate.
+
+use font8x8::UnicodeFonts;
+use image::{Rgba, RgbaImage};
+
+/// One cell of a grid: an image and the label drawn in its top-left corner.
+pub struct Tile {
+    pub image: RgbaImage,
+    pub label: String,
+}
+
+/// Draws `text` at (x, y) with each font pixel `scale`×`scale`, white on a dark box.
+pub fn draw_label(img: &mut RgbaImage, x: u32, y: u32, text: &str, scale: u32) {
+    let w = (text.chars().count() as u32 * 8 + 4) * scale;
+    let h = 12 * scale;
+    for py in y..(y + h).min(img.height()) {
+        for px in x..(x + w).min(img.width()) {
+            let p = img.get_pixel_mut(px, py);
+            for c in 0..3 {
+                p.0[c] = (p.0[c] as u32 * 2 / 5) as u8;
+            }
+        }
+    }
+    for (i, ch) in text.chars().enumerate() {
+        let glyph = font8x8::BASIC_FONTS.get(ch).or_else(|| font8x8::BASIC_FONTS.get('?')).unwrap_or([0; 8]);
+        for (row, bits) in glyph.iter().enumerate() {
+            for col in 0..8 {
+                if bits >> col & 1 == 1 {
+                    for dy in 0..scale {
+                        for dx in 0..scale {
+                            let px = x + (2 + i as u32 * 8 + col) * scale + dx;
+                            let py = y + (2 + row as u32) * scale + dy;
+                            if px < img.width() && py < img.height() {
+                                img.put_pixel(px, py, Rgba([255, 255, 255, 255]));
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+}
+
+/// Lays `tiles` out on a `columns`-wide grid of equal cells; `None` leaves a cell empty.
+pub fn grid(tiles: Vec<Option<Tile>>, columns: usize, background: Rgba<u8>) -> RgbaImage {
+    let (cw, ch) = tiles.iter().flatten().fold((1, 1), |(w, h), t| (w.max(t.image.width()), h.max(t.image.height())));
+    let rows = tiles.len().div_ceil(columns);
+    let mut out = RgbaImage::from_pixel(cw * columns as u32, ch * rows as u32, background);
+    let scale = (cw / 160).clamp(1, 3);
+    for (i, tile) in tiles.into_iter().enumerate() {
+        let Some(tile) = tile else { continue };
+        let (x0, y0) = ((i % columns) as u32 * cw, (i / columns) as u32 * ch);
+        image::imageops::overlay(&mut out, &tile.image, x0 as i64, y0 as i64);
+        if !tile.label.is_empty() {
+            draw_label(&mut out, x0 + 2, y0 + 2, &tile.label, scale);
+        }
+    }
+    out
+}
+
+/// A grey image from values in [0, 1] (row-major, row 0 at the top).
+pub fn gray_image(values: &[f32], w: u32, h: u32) -> RgbaImage {
+    RgbaImage::from_fn(w, h, |x, y| {
+        let v = (values[(y * w + x) as usize].clamp(0.0, 1.0) * 255.0).round() as u8;
+        Rgba([v, v, v, 255])
+    })
+}

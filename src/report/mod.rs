@@ -1,0 +1,82 @@
+//! What a run leaves behind: timing statistics, PNGs (with labelled grids for side-by-side
+//! pictures) and the pieces of `report.json` that every example shares.
+
+mod image_grid;
+
+pub use image_grid::{draw_label, gray_image, grid, Tile};
+
+use std::collections::BTreeMap;
+use std::time::Instant;
+
+use glam::Mat4;
+
+use crate::gl::Gpu;
+
+/// Per-pass CPU times, each measured with glFinish before and after the pass.
+#[derive(Default, Debug, Clone)]
+pub struct Timings {
+    samples: BTreeMap<String, Vec<f64>>,
+}
+
+/// median, min and max in milliseconds.
+#[derive(Debug, Clone, Copy, serde::Serialize)]
+pub struct Stats {
+    pub median: f64,
+    pub min: f64,
+    pub max: f64,
+    pub samples: usize,
+}
+
+impl Timings {
+    /// Runs `pass` between two glFinish calls and records its wall time under `name`.
+    pub fn time<R>(&mut self, gpu: &Gpu, name: &str, pass: impl FnOnce() -> R) -> R {
+        gpu.finish();
+        let start = Instant::now();
+        let r = pass();
+        gpu.finish();
+        self.record(name, start.elapsed().as_secs_f64() * 1e3);
+        r
+    }
+
+    pub fn record(&mut self, name: &str, ms: f64) {
+        self.samples.entry(name.to_string()).or_default().push(ms);
+    }
+
+    pub fn stats(&self, name: &str) -> Option<Stats> {
+        let mut v = self.samples.get(name)?.clone();
+        if v.is_empty() {
+            return None;
+        }
+        v.sort_by(f64::total_cmp);
+        let n = v.len();
+        let median = if n % 2 == 1 { v[n / 2] } else { 0.5 * (v[n / 2 - 1] + v[n / 2]) };
+        Some(Stats { median, min: v[0], max: v[n - 1], samples: n })
+    }
+
+    pub fn to_json(&self) -> serde_json::Value {
+        let map: serde_json::Map<String, serde_json::Value> = self
+            .samples
+            .keys()
+            .filter_map(|k| Some((k.clone(), serde_json::to_value(self.stats(k)?).ok()?)))
+            .collect();
+        serde_json::Value::Object(map)
+    }
+}
+
+/// A matrix as 16 column-major floats, as GL takes it.
+pub fn mat4_json(m: &Mat4) -> serde_json::Value {
+    serde_json::json!(m.to_cols_array())
+}
+
+#[cfg(test)]
+mod tests {
+    #[test]
+    fn stats_are_median_min_max() {
+        let mut t = super::Timings::default();
+        for ms in [5.0, 1.0, 3.0, 100.0] {
+            t.record("p", ms);
+        }
+        let s = t.stats("p").unwrap();
+        assert_eq!((s.median, s.min, s.max, s.samples), (4.0, 1.0, 100.0, 4));
+    }
+}

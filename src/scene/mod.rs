@@ -1,0 +1,214 @@
+//! Scenes on the CPU: triangle meshes in world space, their bounds (the box of P7 and D4),
+//! the default camera and lights, and the two procedural stages plus OBJ import.
+//! One scene goes to the GPU as one interleaved vertex buffer (position, normal, albedo),
+//! drawn with one call by every pass.
+
+mod obj;
+mod shapes;
+mod stages;
+
+use glam::{Mat4, Vec3};
+
+use crate::gl::{Gl, MeshBuffers};
+
+pub use shapes::MeshBuilder;
+
+/// One object: an indexed triangle list in world space with per-vertex normals.
+#[derive(Clone, Debug)]
+pub struct Mesh {
+    pub name: String,
+    pub positions: Vec<Vec3>,
+    pub normals: Vec<Vec3>,
+    pub indices: Vec<u32>,
+    pub albedo: Vec3,
+}
+
+impl Mesh {
+    pub fn triangle_count(&self) -> usize {
+        self.indices.len() / 3
+    }
+    pub fn triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
+        self.indices.chunks_exact(3).map(|t| [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]])
+    }
+}
+
+/// Axis-aligned bounds.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Aabb {
+    pub min: Vec3,
+    pub max: Vec3,
+}
+
+impl Aabb {
+    pub const EMPTY: Aabb = Aabb { min: Vec3::splat(f32::INFINITY), max: Vec3::splat(f32::NEG_INFINITY) };
+
+    pub fn from_points(points: impl IntoIterator<Item = Vec3>) -> Aabb {
+        points.into_iter().fold(Aabb::EMPTY, |b, p| Aabb { min: b.min.min(p), max: b.max.max(p) })
+    }
+    pub fn union(&self, o: &Aabb) -> Aabb {
+        Aabb { min: self.min.min(o.min), max: self.max.max(o.max) }
+    }
+    pub fn center(&self) -> Vec3 {
+        (self.min + self.max) * 0.5
+    }
+    pub fn size(&self) -> Vec3 {
+        self.max - self.min
+    }
+    /// The 8 corners (P7: the maximum over the scene can be taken over these instead of
+    /// over every vertex).
+    pub fn corners(&self) -> [Vec3; 8] {
+        let (a, b) = (self.min, self.max);
+        [
+            Vec3::new(a.x, a.y, a.z), Vec3::new(b.x, a.y, a.z), Vec3::new(a.x, b.y, a.z), Vec3::new(b.x, b.y, a.z),
+            Vec3::new(a.x, a.y, b.z), Vec3::new(b.x, a.y, b.z), Vec3::new(a.x, b.y, b.z), Vec3::new(b.x, b.y, b.z),
+        ]
+    }
+    pub fn contains(&self, p: Vec3) -> bool {
+        p.cmpge(self.min).all() && p.cmple(self.max).all()
+    }
+}
+
+/// The main camera: a right-handed look-at with a GL perspective projection.
+#[derive(Clone, Copy, Debug)]
+pub struct Camera {
+    pub eye: Vec3,
+    pub target: Vec3,
+    pub up: Vec3,
+    pub fov_y_deg: f32,
+    pub near: f32,
+    pub far: f32,
+}
+
+impl Camera {
+    pub fn view(&self) -> Mat4 {
+        glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
+    }
+    pub fn projection(&self, aspect: f32) -> Mat4 {
+        glam::camera::rh::proj::opengl::perspective(self.fov_y_deg.to_radians(), aspect, self.near, self.far)
+    }
+    /// Picks near/far that hold the whole of `bounds` in front of the eye.
+    pub fn fit_depth_range(&mut self, bounds: &Aabb) {
+        let far = bounds.corners().iter().map(|c| c.distance(self.eye)).fold(0.0, f32::max) * 1.05;
+        self.far = far.max(1.0);
+        self.near = (self.far / 500.0).clamp(0.02, 0.1);
+    }
+}
+
+/// The uniform scale and translation applied to a loaded model (world = scale·file + translation).
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct SceneTransform {
+    pub scale: f32,
+    pub translation: Vec3,
+}
+
+impl SceneTransform {
+    pub const IDENTITY: SceneTransform = SceneTransform { scale: 1.0, translation: Vec3::ZERO };
+}
+
+/// A scene with its defaults. `point_light` and `light_dir` are the defaults for the two
+/// light kinds; `light_dir` is the direction light travels (from the light into the scene).
+#[derive(Clone, Debug)]
+pub struct Scene {
+    pub name: String,
+    pub meshes: Vec<Mesh>,
+    pub bounds: Aabb,
+    pub camera: Camera,
+    pub point_light: Vec3,
+    pub light_dir: Vec3,
+    pub transform: SceneTransform,
+}
+
+/// How to read `--scene PATH.obj`.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct LoadOptions {
+    /// Leave out the added ground plane.
+    pub no_ground: bool,
+    /// Keep the file's own coordinates (no scaling, no ground).
+    pub raw: bool,
+}
+
+/// A scene that cannot be loaded; one sentence each.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    #[error("cannot read {0}: {1}")]
+    Io(String, String),
+    #[error("{0} is not a valid OBJ file: {1}")]
+    Parse(String, String),
+    #[error("{0} has no triangles to draw")]
+    Empty(String),
+    #[error("{0} has a vertex with a non-finite coordinate ({1})")]
+    NonFinite(String, String),
+    #[error("{0} has a face that refers to vertex {1}, but the file has only {2} vertices")]
+    IndexOutOfRange(String, usize, usize),
+    #[error("unknown scene '{0}': use default, large or a path to an .obj file")]
+    Unknown(String),
+}
+
+impl Scene {
+    /// `default`, `large` or a path to an OBJ file.
+    pub fn load(spec: &str, options: LoadOptions) -> Result<Scene, SceneError> {
+        match spec {
+            "default" => Ok(stages::default_stage()),
+            "large" => Ok(stages::large_town()),
+            p if p.to_ascii_lowercase().ends_with(".obj") => obj::load(p, options),
+            other => Err(SceneError::Unknown(other.to_string())),
+        }
+    }
+
+    /// Builds a scene from meshes and fills in bounds and the camera's depth range.
+    pub fn new(name: &str, meshes: Vec<Mesh>, mut camera: Camera, point_light: Vec3, light_dir: Vec3) -> Scene {
+        let bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&Aabb::from_points(m.positions.iter().copied())));
+        camera.fit_depth_range(&bounds);
+        Scene {
+            name: name.to_string(),
+            meshes,
+            bounds,
+            camera,
+            point_light,
+            light_dir: light_dir.normalize(),
+            transform: SceneTransform::IDENTITY,
+        }
+    }
+
+    pub fn triangle_count(&self) -> usize {
+        self.meshes.iter().map(Mesh::triangle_count).sum()
+    }
+
+    pub fn vertices(&self) -> impl Iterator<Item = Vec3> + '_ {
+        self.meshes.iter().flat_map(|m| m.positions.iter().copied())
+    }
+
+    pub fn triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
+        self.meshes.iter().flat_map(|m| m.triangles())
+    }
+
+    /// One interleaved buffer for the whole scene: position, normal, albedo (9 floats).
+    pub fn upload(&self, gl: &Gl) -> MeshBuffers {
+        let mut vertices = Vec::new();
+        let mut indices = Vec::new();
+        for m in &self.meshes {
+            let base = (vertices.len() / 9) as u32;
+            for (p, n) in m.positions.iter().zip(&m.normals) {
+                vertices.extend_from_slice(&[p.x, p.y, p.z, n.x, n.y, n.z, m.albedo.x, m.albedo.y, m.albedo.z]);
+            }
+            indices.extend(m.indices.iter().map(|i| i + base));
+        }
+        MeshBuffers::new(gl, &vertices, &indices, &[3, 3, 3])
+    }
+}
+
+/// The light a technique shadows. Directions are the way light travels (into the scene).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Light {
+    Point { position: Vec3 },
+    Directional { direction: Vec3 },
+}
+
+impl Light {
+    pub fn to_json(&self) -> serde_json::Value {
+        match self {
+            Light::Point { position } => serde_json::json!({"kind": "point", "position": position.to_array()}),
+            Light::Directional { direction } => serde_json::json!({"kind": "directional", "direction": direction.to_array()}),
+        }
+    }
+}

@@ -1,0 +1,137 @@
+//! The two procedural stages. `default` is built to exercise every point of the lecture;
+//! `large` is a town street over a kilometre long for PSM and cascades (L1-L6).
+
+use glam::Vec3;
+
+use super::{Camera, MeshBuilder, Scene};
+
+const GROUND: Vec3 = Vec3::new(0.72, 0.72, 0.68);
+const CLAY: Vec3 = Vec3::new(0.80, 0.55, 0.42);
+const STONE: Vec3 = Vec3::new(0.62, 0.64, 0.70);
+const METAL: Vec3 = Vec3::new(0.45, 0.50, 0.58);
+const GREEN: Vec3 = Vec3::new(0.35, 0.62, 0.35);
+const BLUE: Vec3 = Vec3::new(0.40, 0.52, 0.80);
+
+/// About 30k triangles on a 14 m × 14 m ground:
+/// - boxes resting on the ground: contact shadows (peter-panning shows as a gap at the foot);
+/// - a tall thin pillar and a 4 cm pole: thin casters that a coarse map loses;
+/// - a sphere and a torus: curved receivers, where acne shows first;
+/// - a plate floating 5 cm above the ground: too much bias detaches its shadow;
+/// - two plates stacked at 1.0 m and 2.0 m over the ground: VSM light bleeding (V9);
+/// - a staircase and a concave niche: creases for ambient occlusion (A1).
+pub fn default_stage() -> Scene {
+    let meshes = vec![
+        MeshBuilder::new("ground", GROUND).quad(Vec3::new(-7.0, 0.0, 7.0), Vec3::X * 14.0, -Vec3::Z * 14.0, 48).finish(),
+        MeshBuilder::new("boxes", CLAY)
+            .block(-2.6, 1.4, 0.0, Vec3::splat(1.0))
+            .block(-1.2, 2.6, 0.0, Vec3::new(0.8, 0.6, 0.8))
+            .block(-1.75, 1.75, 1.0, Vec3::splat(0.5))
+            .finish(),
+        MeshBuilder::new("pillar", STONE).block(2.4, -2.4, 0.0, Vec3::new(0.3, 4.0, 0.3)).finish(),
+        MeshBuilder::new("pole", METAL).cylinder(Vec3::new(1.3, 0.0, 2.9), 0.04, 3.0, 24).finish(),
+        MeshBuilder::new("sphere", BLUE).sphere(Vec3::new(0.6, 0.8, 0.2), 0.8, 96, 48).finish(),
+        MeshBuilder::new("torus", GREEN).torus(Vec3::new(2.6, 0.25, 1.4), 0.7, 0.25, 128, 48).finish(),
+        MeshBuilder::new("floating_plate", METAL).cuboid(Vec3::new(-0.6, 0.075, -2.2), Vec3::new(0.6, 0.025, 0.6)).finish(),
+        MeshBuilder::new("stacked_occluders", STONE)
+            .cuboid(Vec3::new(-3.4, 2.0, -2.0), Vec3::new(0.9, 0.03, 0.9))
+            .cuboid(Vec3::new(-3.1, 1.0, -1.7), Vec3::new(0.45, 0.03, 0.45))
+            .finish(),
+        staircase(Vec3::new(4.2, 0.0, -0.4), 6),
+        niche(Vec3::new(-4.6, 0.0, 3.6)),
+    ];
+    let camera = Camera {
+        eye: Vec3::new(6.5, 5.5, 8.5),
+        target: Vec3::new(-0.2, 0.6, 0.0),
+        up: Vec3::Y,
+        fov_y_deg: 50.0,
+        near: 0.05,
+        far: 40.0,
+    };
+    Scene::new("default", meshes, camera, Vec3::new(1.0, 5.5, 1.2), Vec3::new(-0.45, -1.0, -0.35))
+}
+
+/// Steps rising along -z, each 0.2 m high and 0.3 m deep.
+fn staircase(origin: Vec3, steps: u32) -> super::Mesh {
+    let mut b = MeshBuilder::new("staircase", CLAY);
+    for i in 0..steps {
+        let h = 0.2 * (i + 1) as f32;
+        b = b.block(origin.x, origin.z - 0.3 * i as f32, 0.0, Vec3::new(1.2, h, 0.3));
+    }
+    b.finish()
+}
+
+/// A cubby open towards +z: back wall, two side walls and a roof, standing on the ground.
+fn niche(c: Vec3) -> super::Mesh {
+    MeshBuilder::new("niche", STONE)
+        .block(c.x, c.z - 0.6, 0.0, Vec3::new(1.6, 1.4, 0.15))
+        .block(c.x - 0.725, c.z, 0.0, Vec3::new(0.15, 1.4, 1.05))
+        .block(c.x + 0.725, c.z, 0.0, Vec3::new(0.15, 1.4, 1.05))
+        .block(c.x, c.z - 0.075, 1.4, Vec3::new(1.6, 0.12, 1.2))
+        .finish()
+}
+
+/// A deterministic generator (an LCG) so the town is the same on every machine.
+struct Lcg(u64);
+impl Lcg {
+    fn next(&mut self) -> f32 {
+        self.0 = self.0.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+        (self.0 >> 40) as f32 / (1u64 << 24) as f32
+    }
+    fn range(&mut self, lo: f32, hi: f32) -> f32 {
+        lo + (hi - lo) * self.next()
+    }
+}
+
+/// A straight street 1.2 km long along z, 20 m wide, lined with buildings, street lamps and
+/// trees. The camera stands at eye height at one end looking down the street.
+pub fn large_town() -> Scene {
+    const HALF_LENGTH: f32 = 600.0;
+    let mut rng = Lcg(9);
+    let mut buildings = MeshBuilder::new("buildings", STONE);
+    for side in [-1.0f32, 1.0] {
+        let mut z = -HALF_LENGTH;
+        while z < HALF_LENGTH - 10.0 {
+            let width = rng.range(12.0, 24.0).min(HALF_LENGTH - z);
+            let depth = rng.range(10.0, 20.0);
+            let height = rng.range(6.0, 36.0);
+            let x = side * (12.0 + depth * 0.5);
+            buildings = buildings.block(x, z + width * 0.5, 0.0, Vec3::new(depth, height, width - 2.0));
+            z += width;
+        }
+    }
+    let mut poles = MeshBuilder::new("poles", METAL);
+    let mut trees = MeshBuilder::new("trees", GREEN);
+    let mut z = -HALF_LENGTH + 5.0;
+    while z < HALF_LENGTH {
+        for side in [-1.0f32, 1.0] {
+            poles = poles.cylinder(Vec3::new(side * 9.0, 0.0, z), 0.12, 8.0, 10);
+            let tz = z + 15.0;
+            if tz < HALF_LENGTH {
+                trees = trees
+                    .cylinder(Vec3::new(side * 7.0, 0.0, tz), 0.25, 3.0, 8)
+                    .sphere(Vec3::new(side * 7.0, 4.2, tz), rng.range(1.4, 2.0), 12, 8);
+            }
+        }
+        z += 30.0;
+    }
+    let ground = MeshBuilder::new("ground", GROUND)
+        .quad(Vec3::new(-60.0, 0.0, HALF_LENGTH + 20.0), Vec3::X * 120.0, -Vec3::Z * (2.0 * HALF_LENGTH + 40.0), 24)
+        .finish();
+    let camera = Camera {
+        eye: Vec3::new(-2.0, 1.7, HALF_LENGTH - 20.0),
+        target: Vec3::new(0.0, 3.0, 0.0),
+        up: Vec3::Y,
+        fov_y_deg: 60.0,
+        near: 0.1,
+        far: 1300.0,
+    };
+    let mut scene = Scene::new(
+        "large",
+        vec![ground, buildings.finish(), poles.finish(), trees.finish()],
+        camera,
+        Vec3::new(0.0, 7.5, HALF_LENGTH - 35.0),
+        Vec3::new(-0.6, -0.7, -0.25),
+    );
+    scene.camera.near = 0.1;
+    scene
+}

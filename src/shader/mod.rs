@@ -1,0 +1,160 @@
+//! Shaders from glsl/: every GLSL line lives there, embedded at build time. A source gets a
+//! `#version 330 core` line and `#define`s prepended here, `#include "common/..."` lines
+//! are replaced by the file they name, and `#line` directives keep line numbers true, so a
+//! compile or link error names the GLSL file and line it came from.
+
+use glow::HasContext;
+
+use crate::gl::{Gl, Program};
+
+mod embedded {
+    include!(concat!(env!("OUT_DIR"), "/glsl_files.rs"));
+}
+
+/// A shader that does not compile or link; the message names file:line.
+#[derive(Debug, thiserror::Error)]
+pub enum ShaderError {
+    #[error("glsl/{0} does not exist (it is not embedded in this binary)")]
+    NotFound(String),
+    #[error("glsl/{file} includes itself through {chain}")]
+    Recursive { file: String, chain: String },
+    #[error("shader compile error:\n{0}")]
+    Compile(String),
+    #[error("shader link error ({0}):\n{1}")]
+    Link(String, String),
+}
+
+/// The embedded text of `glsl/<path>`.
+pub fn file(path: &str) -> Result<&'static str, ShaderError> {
+    embedded::FILES
+        .iter()
+        .find(|(p, _)| *p == path)
+        .map(|(_, s)| *s)
+        .ok_or_else(|| ShaderError::NotFound(path.to_string()))
+}
+
+/// A preprocessed source and the files its `#line` source numbers refer to.
+pub struct Source {
+    pub text: String,
+    pub files: Vec<String>,
+}
+
+/// `#version 330 core`, the defines, then `path` with its includes expanded.
+pub fn preprocess(path: &str, defines: &[(&str, String)]) -> Result<Source, ShaderError> {
+    let mut text = String::from("#version 330 core\n");
+    for (name, value) in defines {
+        text += &format!("#define {name} {value}\n");
+    }
+    let mut files = Vec::new();
+    expand(path, &mut text, &mut files, &mut Vec::new())?;
+    Ok(Source { text, files })
+}
+
+fn expand(path: &str, out: &mut String, files: &mut Vec<String>, stack: &mut Vec<String>) -> Result<(), ShaderError> {
+    if stack.iter().any(|p| p == path) {
+        return Err(ShaderError::Recursive { file: path.into(), chain: stack.join(" -> ") });
+    }
+    let src = file(path)?;
+    let index = files.iter().position(|f| f == path).unwrap_or_else(|| {
+        files.push(path.to_string());
+        files.len() - 1
+    });
+    stack.push(path.to_string());
+    // GLSL 330's #line takes a source-string number, not a name: the number indexes `files`.
+    out.push_str(&format!("#line 1 {index}\n"));
+    for (n, line) in src.lines().enumerate() {
+        let t = line.trim_start();
+        if let Some(rest) = t.strip_prefix("#include") {
+            let name = rest.trim().trim_matches('"');
+            expand(name, out, files, stack)?;
+            out.push_str(&format!("#line {} {index}\n", n + 2));
+        } else {
+            out.push_str(line);
+            out.push('\n');
+        }
+    }
+    stack.pop();
+    Ok(())
+}
+
+/// Rewrites the driver's "S:L(C)" (Mesa) or "S(L)" (NVIDIA) source:line prefixes into
+/// "glsl/file:line".
+fn name_lines(log: &str, files: &[String]) -> String {
+    log.lines()
+        .map(|line| {
+            let digits: String = line.chars().take_while(|c| c.is_ascii_digit()).collect();
+            let rest = &line[digits.len()..];
+            let (Ok(index), true) = (digits.parse::<usize>(), rest.starts_with(':') || rest.starts_with('(')) else {
+                return line.to_string();
+            };
+            let Some(file) = files.get(index) else { return line.to_string() };
+            let num: String = rest[1..].chars().take_while(|c| c.is_ascii_digit()).collect();
+            let after = rest[1 + num.len()..].trim_start_matches(|c: char| c == ')' || c == '(' || c.is_ascii_digit());
+            format!("glsl/{file}:{num}{after}")
+        })
+        .collect::<Vec<_>>()
+        .join("\n")
+}
+
+fn compile(gl: &Gl, stage: u32, path: &str, defines: &[(&str, String)]) -> Result<glow::Shader, ShaderError> {
+    let source = preprocess(path, defines)?;
+    unsafe {
+        let shader = gl.create_shader(stage).map_err(ShaderError::Compile)?;
+        gl.shader_source(shader, &source.text);
+        gl.compile_shader(shader);
+        if !gl.get_shader_compile_status(shader) {
+            let log = gl.get_shader_info_log(shader);
+            gl.delete_shader(shader);
+            return Err(ShaderError::Compile(name_lines(log.trim_end(), &source.files)));
+        }
+        Ok(shader)
+    }
+}
+
+/// Compiles `glsl/<vert>` and `glsl/<frag>` with `defines` and links them.
+pub fn program(gl: &Gl, vert: &str, frag: &str, defines: &[(&str, String)]) -> Result<Program, ShaderError> {
+    let vs = compile(gl, glow::VERTEX_SHADER, vert, defines)?;
+    let fs = match compile(gl, glow::FRAGMENT_SHADER, frag, defines) {
+        Ok(fs) => fs,
+        Err(e) => {
+            unsafe { gl.delete_shader(vs) };
+            return Err(e);
+        }
+    };
+    unsafe {
+        let raw = gl.create_program().map_err(|e| ShaderError::Link(format!("{vert} + {frag}"), e))?;
+        gl.attach_shader(raw, vs);
+        gl.attach_shader(raw, fs);
+        gl.link_program(raw);
+        gl.detach_shader(raw, vs);
+        gl.detach_shader(raw, fs);
+        gl.delete_shader(vs);
+        gl.delete_shader(fs);
+        let program = Program::from_raw(gl, raw);
+        if !gl.get_program_link_status(raw) {
+            return Err(ShaderError::Link(format!("glsl/{vert} + glsl/{frag}"), gl.get_program_info_log(raw)));
+        }
+        Ok(program)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_embedded_shader_preprocesses() {
+        for (path, _) in embedded::FILES {
+            let src = preprocess(path, &[("X", "1".into())]).unwrap();
+            assert!(src.text.starts_with("#version 330 core\n#define X 1\n"));
+            assert!(!src.text.contains("#include"), "{path} still has an #include");
+        }
+    }
+
+    #[test]
+    fn errors_name_the_file_and_line() {
+        let files = vec!["main.frag".to_string(), "common/lighting.glsl".to_string()];
+        assert_eq!(name_lines("1:12(5): error: x undeclared", &files), "glsl/common/lighting.glsl:12: error: x undeclared");
+        assert_eq!(name_lines("0(7) : error C1008: bad", &files), "glsl/main.frag:7 : error C1008: bad");
+    }
+}

@@ -1,0 +1,128 @@
+//! The main pass every technique shares: the scene seen from the camera, lit by Blinn-Phong
+//! with an ambient term, the direct light multiplied by the technique's shadow factor
+//! (glsl/common/lighting.glsl). It keeps what the ground truth needs: the shadow factor, the
+//! world normal and the depth buffer of the very pixels that were shaded.
+
+use glam::{Mat4, Vec3};
+use glow::HasContext;
+
+use crate::gl::{read_depth, read_rgba8, read_rgba_f32, Framebuffer, Gl, Program, Texture};
+use crate::scene::Camera;
+
+use super::Frame;
+
+/// The camera of one frame and its matrices.
+#[derive(Clone, Copy, Debug)]
+pub struct View {
+    pub camera: Camera,
+    pub width: i32,
+    pub height: i32,
+    pub view: Mat4,
+    pub projection: Mat4,
+}
+
+impl View {
+    pub fn new(camera: Camera, width: i32, height: i32) -> View {
+        View { camera, width, height, view: camera.view(), projection: camera.projection(width as f32 / height as f32) }
+    }
+    pub fn view_projection(&self) -> Mat4 {
+        self.projection * self.view
+    }
+    pub fn eye(&self) -> Vec3 {
+        self.camera.eye
+    }
+}
+
+pub struct MainPass {
+    gl: Gl,
+    pub framebuffer: Framebuffer,
+    _color: Texture,
+    _visibility: Texture,
+    _normal: Texture,
+    _depth: Texture,
+}
+
+/// The sky behind the scene.
+const BACKGROUND: [f32; 4] = [0.60, 0.70, 0.84, 1.0];
+
+impl MainPass {
+    pub fn new(gl: &Gl, width: i32, height: i32) -> Result<MainPass, String> {
+        let color = Texture::new_2d(gl, glow::RGBA8, width, height);
+        let visibility = Texture::new_2d(gl, glow::R8, width, height);
+        let normal = Texture::new_2d(gl, glow::RGBA16F, width, height);
+        let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT32F, width, height);
+        let framebuffer = Framebuffer::builder(gl, width, height).color(&color).color(&visibility).color(&normal).depth(&depth).build()?;
+        Ok(MainPass { gl: gl.clone(), framebuffer, _color: color, _visibility: visibility, _normal: normal, _depth: depth })
+    }
+
+    /// Draws the scene with `program` (already bound by the technique).
+    pub fn draw(&self, frame: &Frame, program: &Program) {
+        let gl = &self.gl;
+        self.framebuffer.bind();
+        unsafe {
+            gl.enable(glow::DEPTH_TEST);
+            gl.depth_func(glow::LESS);
+            gl.depth_mask(true);
+            gl.disable(glow::CULL_FACE);
+            gl.clear_buffer_f32_slice(glow::COLOR, 0, &BACKGROUND);
+            // Nothing there is nothing in shadow: the background counts as lit.
+            gl.clear_buffer_f32_slice(glow::COLOR, 1, &[1.0, 1.0, 1.0, 1.0]);
+            gl.clear_buffer_f32_slice(glow::COLOR, 2, &[0.0; 4]);
+            gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
+        }
+        program.set_mat4("uViewProjection", &frame.view.view_projection());
+        program.set_vec3("uEyePos", frame.view.eye());
+        frame.mesh.draw();
+    }
+
+    /// The lit image (top row first).
+    pub fn lit(&self) -> image::RgbaImage {
+        read_rgba8(&self.gl, &self.framebuffer, 0)
+    }
+    /// The shadow factor per pixel, 1 = lit (top row first).
+    pub fn visibility(&self) -> Vec<f32> {
+        read_rgba_f32(&self.gl, &self.framebuffer, 1).chunks_exact(4).map(|p| p[0]).collect()
+    }
+    /// World normals per pixel, zero where nothing was drawn (top row first).
+    pub fn normals(&self) -> Vec<Vec3> {
+        read_rgba_f32(&self.gl, &self.framebuffer, 2).chunks_exact(4).map(|p| Vec3::new(p[0], p[1], p[2])).collect()
+    }
+    /// Window-space depth per pixel, 1 where nothing was drawn (top row first).
+    pub fn depth(&self) -> Vec<f32> {
+        read_depth(&self.gl, &self.framebuffer)
+    }
+}
+
+/// The floor a shadow pass is measured against: one 2D depth texture of the same size,
+/// built once, and plain depth-only draws of the scene into it (no face re-attachment, no
+/// polygon offset, no colour).
+pub struct DepthFloor {
+    gl: Gl,
+    framebuffer: Framebuffer,
+    _depth: Texture,
+    program: Program,
+}
+
+impl DepthFloor {
+    pub fn new(gl: &Gl, size: i32) -> anyhow::Result<DepthFloor> {
+        let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
+        let framebuffer = Framebuffer::builder(gl, size, size).depth(&depth).build().map_err(anyhow::Error::msg)?;
+        let program = crate::shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
+        Ok(DepthFloor { gl: gl.clone(), framebuffer, _depth: depth, program })
+    }
+
+    /// One depth-only draw of the scene per matrix.
+    pub fn draw(&self, frame: &Frame, view_projections: &[Mat4]) {
+        self.framebuffer.bind();
+        self.program.bind();
+        unsafe {
+            self.gl.enable(glow::DEPTH_TEST);
+            self.gl.disable(glow::POLYGON_OFFSET_FILL);
+        }
+        for vp in view_projections {
+            unsafe { self.gl.clear(glow::DEPTH_BUFFER_BIT) };
+            self.program.set_mat4("uViewProjection", vp);
+            frame.mesh.draw();
+        }
+    }
+}

@@ -1,0 +1,256 @@
+//! # Point light: a cube shadow map (slides P1–P7)
+//!
+//! **What it does.** A point light sees in every direction, so its shadow map is a cube map:
+//! six perspective projections, one per face, each looking along one axis (P1, P2) with a 90°
+//! square frustum (P5), together covering every direction exactly once. The whole scene is
+//! drawn once per face, each face attached in turn with `glFramebufferTexture2D` (P3).
+//! Each face's camera is rotated about its axis to match GL's cube-map table (P4); the table
+//! and the rotations are in `projection::cube`.
+//!
+//! **What it costs.** Six depth passes over the whole scene per frame, and 6·N² depth texels.
+//!
+//! **Near and far (P6, P7).** far = max |(V − C)·D| over the scene's bounding-box corners
+//! (`--fit bounds`, P7) or every vertex (`--fit vertices`, P6); near = the smallest distance
+//! from the light to the scene over √3 (so nothing inside a face is clipped), with a floor.
+//! `--near`/`--far` fix them, so a student can see what clipping does.
+
+use glam::{Mat4, Vec2, Vec3};
+use glow::HasContext;
+use serde::Serialize;
+
+use crate::app::cli::{non_negative, positive};
+use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
+use crate::projection::cube::{distance_to_triangles, face_projection, near_from_distance, FACES};
+use crate::projection::{fit_point_faces, CubeFace, FitPoints};
+use crate::report::{gray_image, grid, mat4_json, Tile, Timings};
+use crate::scene::{Light, Scene};
+use crate::shader;
+
+use super::{Frame, Technique, TechniqueBuild, TechniqueInfo};
+
+// ---------------------------------------------------------------------------------------------
+// Parameters
+// ---------------------------------------------------------------------------------------------
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct PointShadowParams {
+    /// Side of each of the six cube faces, in texels (P1)
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    pub shadow_size: u32,
+    /// What far = max |(V - C)·D| is taken over: the 8 corners of the scene's bounding box (P7) or every vertex (P6)
+    #[arg(long, value_enum, default_value_t = FitPoints::Bounds)]
+    pub fit: FitPoints,
+    /// Fix near for every face instead of fitting it (P6: "often just hard-coded")
+    #[arg(long, value_parser = positive)]
+    pub near: Option<f32>,
+    /// Fix far for every face instead of fitting it: too small clips casters, and their shadows vanish (P6)
+    #[arg(long, value_parser = positive)]
+    pub far: Option<f32>,
+    /// Smallest near a fit may choose, in scene units (depth precision falls as near shrinks)
+    #[arg(long, default_value_t = 0.05, value_parser = positive)]
+    pub near_floor: f32,
+    /// Slope-scaled depth bias: glPolygonOffset's factor (against acne on sloped receivers)
+    #[arg(long, default_value_t = 2.0, value_parser = non_negative)]
+    pub bias_slope: f32,
+    /// Constant depth bias: glPolygonOffset's units, in steps of the depth buffer
+    #[arg(long, default_value_t = 8.0, value_parser = non_negative)]
+    pub bias_constant: f32,
+    /// Filter the shadow sampler with GL_LINEAR: hardware 2x2 PCF (F5) instead of one nearest texel
+    #[arg(long)]
+    pub hardware_pcf: bool,
+}
+
+pub struct PointShadows {
+    gl: Gl,
+    params: PointShadowParams,
+    light: Vec3,
+    faces: [CubeFace; 6],
+    cube: Texture,
+    framebuffer: Framebuffer,
+    shadow_program: Program,
+    main_program: Program,
+}
+
+impl TechniqueBuild for PointShadows {
+    type Params = PointShadowParams;
+    const INFO: TechniqueInfo = TechniqueInfo {
+        name: "point_shadows",
+        slides: &["P1", "P2", "P3", "P4", "P5", "P6", "P7"],
+        summary: "point light: six perspective faces of a depth cube map",
+    };
+
+    fn default_light(scene: &Scene) -> Light {
+        Light::Point { position: scene.point_light }
+    }
+
+    fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PointShadowParams) -> anyhow::Result<Self> {
+        let Light::Point { position: light } = light else {
+            anyhow::bail!("point_shadows needs a point light (--light-pos), not a directional one");
+        };
+        let size = params.shadow_size as i32;
+        if size > gpu.info.max_cube_map_size {
+            anyhow::bail!(
+                "--shadow-size {size} exceeds this driver's GL_MAX_CUBE_MAP_TEXTURE_SIZE ({})",
+                gpu.info.max_cube_map_size
+            );
+        }
+        let faces = fit_faces(scene, light, &params)?;
+        let gl = &gpu.gl;
+
+        // The cube map, allocated face by face with glTexImage2D (P3), compared in hardware.
+        let cube = Texture::new_cube(gl, glow::DEPTH_COMPONENT24, size);
+        cube.set_compare(true);
+        let filter = if params.hardware_pcf { glow::LINEAR } else { glow::NEAREST };
+        cube.set_filter(filter, filter);
+
+        // One framebuffer; each pass attaches its face. Check that every face is complete now.
+        let mut builder = Framebuffer::builder(gl, size, size);
+        for face in 1..6 {
+            builder = builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X + face, &cube);
+            builder.status().map_err(anyhow::Error::msg)?;
+        }
+        let framebuffer = builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X, &cube).build().map_err(anyhow::Error::msg)?;
+
+        Ok(PointShadows {
+            gl: gl.clone(),
+            shadow_program: shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
+            main_program: shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &[])?,
+            params,
+            light,
+            faces,
+            cube,
+            framebuffer,
+        })
+    }
+}
+
+/// P6/P7 with the flags' overrides.
+fn fit_faces(scene: &Scene, light: Vec3, p: &PointShadowParams) -> anyhow::Result<[CubeFace; 6]> {
+    let points: Vec<Vec3> = match p.fit {
+        FitPoints::Bounds => scene.bounds.corners().to_vec(),
+        FitPoints::Vertices => scene.vertices().collect(),
+    };
+    let near = p.near.unwrap_or_else(|| near_from_distance(distance_to_triangles(light, scene.triangles()), p.near_floor));
+    let mut faces = fit_point_faces(light, &points, near);
+    if let Some(far) = p.far {
+        if far <= near {
+            anyhow::bail!("--far {far} must be larger than near ({near})");
+        }
+        for f in &mut faces {
+            f.far = far;
+            f.projection = face_projection(f.near, far);
+        }
+    }
+    Ok(faces)
+}
+
+impl Technique for PointShadows {
+    fn info(&self) -> &'static TechniqueInfo {
+        &Self::INFO
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Shadow pass: six passes, one per face, each drawing the whole scene (P1, P3)
+    // -----------------------------------------------------------------------------------------
+    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
+        let gl = &self.gl;
+        timings.time(frame.gpu, "shadow", || unsafe {
+            self.framebuffer.bind();
+            self.shadow_program.bind();
+            gl.enable(glow::DEPTH_TEST);
+            gl.depth_func(glow::LESS);
+            gl.disable(glow::CULL_FACE);
+            gl.enable(glow::POLYGON_OFFSET_FILL);
+            gl.polygon_offset(self.params.bias_slope, self.params.bias_constant);
+            for f in &self.faces {
+                self.framebuffer.attach_2d(glow::DEPTH_ATTACHMENT, glow::TEXTURE_CUBE_MAP_POSITIVE_X + f.face as u32, &self.cube);
+                gl.clear(glow::DEPTH_BUFFER_BIT);
+                self.shadow_program.set_mat4("uViewProjection", &f.view_projection());
+                frame.mesh.draw();
+            }
+            gl.disable(glow::POLYGON_OFFSET_FILL);
+        });
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Main pass: samplerCubeShadow with each face's own near/far
+    // -----------------------------------------------------------------------------------------
+    fn bind_main(&self, _frame: &Frame) -> &Program {
+        let p = &self.main_program;
+        p.bind();
+        unsafe { self.gl.enable(glow::TEXTURE_CUBE_MAP_SEAMLESS) };
+        self.cube.bind(0);
+        p.set_i32("uShadowCube", 0);
+        p.set_vec3("uLightPos", self.light);
+        let near_far: Vec<Vec2> = self.faces.iter().map(|f| Vec2::new(f.near, f.far)).collect();
+        p.set_vec2_array("uFaceNearFar[0]", &near_far);
+        p
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Debug view: the six faces unrolled in a cross, linearised depth
+    // -----------------------------------------------------------------------------------------
+    fn debug_images(&self, _frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        vec![("cube_cross.png".into(), self.cube_cross())]
+    }
+
+    fn report(&self) -> serde_json::Value {
+        let faces: Vec<_> = self
+            .faces
+            .iter()
+            .map(|f| {
+                serde_json::json!({
+                    "face": FACES[f.face].name,
+                    "target": format!("GL_TEXTURE_CUBE_MAP_{}", ["POSITIVE_X", "NEGATIVE_X", "POSITIVE_Y", "NEGATIVE_Y", "POSITIVE_Z", "NEGATIVE_Z"][f.face]),
+                    "near": f.near,
+                    "far": f.far,
+                    "view": mat4_json(&f.view),
+                    "projection": mat4_json(&f.projection),
+                })
+            })
+            .collect();
+        serde_json::json!({
+            "params": self.params,
+            "light": { "kind": "point", "position": self.light.to_array(), "faces": faces },
+            "shadow_maps": [{
+                "kind": "cube",
+                "format": self.cube.format_name(),
+                "size": [self.cube.width, self.cube.height],
+                "layers": self.cube.layers,
+                "bytes": self.cube.bytes(),
+            }],
+        })
+    }
+
+    fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
+        Some((self.cube.width, self.faces.iter().map(CubeFace::view_projection).collect()))
+    }
+}
+
+impl PointShadows {
+    /// The usual cross: +Y above +Z, then -X +Z +X -Z, -Y below. Each face is shown in GL's
+    /// row order (t = 0 at the top), in which the cross's shared edges meet.
+    fn cube_cross(&self) -> image::RgbaImage {
+        let tile = self.cube.width.min(256) as u32;
+        let step = (self.cube.width as u32 / tile).max(1);
+        let mut tiles: Vec<Option<Tile>> = (0..12).map(|_| None).collect();
+        for (f, cell) in [(0usize, 6usize), (1, 4), (2, 1), (3, 9), (4, 5), (5, 7)] {
+            let depth = read_texture_depth(&self.gl, &self.cube, glow::TEXTURE_CUBE_MAP_POSITIVE_X + f as u32);
+            let (n, far) = (self.faces[f].near, self.faces[f].far);
+            let w = self.cube.width as u32;
+            let values: Vec<f32> = (0..tile * tile)
+                .map(|i| {
+                    let (x, y) = ((i % tile) * step, (i / tile) * step);
+                    let d = depth[(y * w + x) as usize];
+                    // Linear eye depth from window depth, then 0 at near .. 1 at far.
+                    let ndc = 2.0 * d - 1.0;
+                    let z = 2.0 * far * n / (far + n - ndc * (far - n));
+                    (z - n) / (far - n)
+                })
+                .collect();
+            tiles[cell] = Some(Tile { image: gray_image(&values, tile, tile), label: FACES[f].name.to_string() });
+        }
+        grid(tiles, 4, image::Rgba([40, 40, 48, 255]))
+    }
+}
+
