@@ -33,7 +33,7 @@ pub struct CommonArgs {
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub target: Option<Vec3>,
     /// Vertical field of view of the camera, degrees
-    #[arg(long, value_parser = parse_fov)]
+    #[arg(long, value_parser = parse_fov, allow_negative_numbers = true)]
     pub fov: Option<f32>,
     /// Place the point light at X,Y,Z
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]

@@ -58,19 +58,19 @@ impl Renderer {
     /// as part of the frame, the depth-only floor of the shadow pass.
     pub fn render_frame(&mut self) {
         let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
-        let query = TimerQuery::new(&self.gpu.gl);
+        let (shadow_query, main_query) = (TimerQuery::new(&self.gpu.gl), TimerQuery::new(&self.gpu.gl));
         let start = Instant::now();
-        query.begin();
+        shadow_query.begin();
         self.technique.render_shadows(&frame, &mut self.timings);
-        query.end();
-        self.gpu_timer.record("shadow", query.millis());
-        query.begin();
+        shadow_query.end();
+        main_query.begin();
         self.timings.time(&self.gpu, "main", || {
             let program = self.technique.bind_main(&frame);
             self.main_pass.draw(&frame, program);
         });
-        query.end();
-        self.gpu_timer.record("main", query.millis());
+        main_query.end();
+        self.gpu_timer.record("shadow", shadow_query.millis());
+        self.gpu_timer.record("main", main_query.millis());
         self.timings.record("frame", start.elapsed().as_secs_f64() * 1e3);
         if let (Some(floor), Some((_, views))) = (&self.floor, self.technique.shadow_floor()) {
             self.timings.time(&self.gpu, "shadow_floor", || floor.draw(&frame, &views));

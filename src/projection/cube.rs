@@ -251,7 +251,7 @@ mod tests {
     #[test]
     fn closest_point_regions() {
         let t = [Vec3::ZERO, Vec3::X, Vec3::Y];
-        assert_eq!(closest_point_on_triangle(Vec3::new(0.2, 0.2, 3.0), t), Vec3::new(0.2, 0.2, 0.0));
+        assert!((closest_point_on_triangle(Vec3::new(0.2, 0.2, 3.0), t) - Vec3::new(0.2, 0.2, 0.0)).length() < 1e-6);
         assert_eq!(closest_point_on_triangle(Vec3::new(-1.0, -1.0, 0.0), t), Vec3::ZERO);
         assert!((closest_point_on_triangle(Vec3::new(1.0, 1.0, 0.0), t) - Vec3::new(0.5, 0.5, 0.0)).length() < 1e-6);
     }

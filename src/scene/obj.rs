@@ -15,7 +15,10 @@ const DEFAULT_ALBEDO: Vec3 = Vec3::new(0.78, 0.76, 0.72);
 
 pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let p = Path::new(path);
-    let bytes = std::fs::read(p).map_err(|e| SceneError::Io(path.into(), e.kind().to_string()))?;
+    let bytes = std::fs::read(p).map_err(|e| {
+        let why = if e.kind() == std::io::ErrorKind::NotFound { "no such file".to_string() } else { e.to_string() };
+        SceneError::Io(path.into(), why)
+    })?;
     let mut reader = std::io::BufReader::new(&bytes[..]);
     let dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
     let load_options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
@@ -23,7 +26,12 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let (models, materials) = tobj::load_obj_buf(&mut reader, &load_options, |mtl| {
         tobj::load_mtl(dir.join(mtl)).map_err(|_| tobj::LoadError::OpenFileFailed)
     })
-    .map_err(|e| SceneError::Parse(path.into(), e.to_string()))?;
+    .map_err(|e| match e {
+        tobj::LoadError::FaceVertexOutOfBounds | tobj::LoadError::FaceNormalOutOfBounds | tobj::LoadError::FaceTexCoordOutOfBounds => {
+            SceneError::Parse(path.into(), "a face refers to a vertex, normal or texture coordinate the file does not have".into())
+        }
+        e => SceneError::Parse(path.into(), e.to_string()),
+    })?;
     let materials = materials.unwrap_or_default();
 
     let mut meshes = Vec::new();
@@ -88,15 +96,22 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     }
     let c = model_bounds.center();
     let r = model_bounds.size().length() * 0.5;
+    // A room kept in its own coordinates (--raw, e.g. the Cornell box) is seen through its open
+    // front (+z) and lit from just under its ceiling; a model on the stage from above, lit from
+    // high up to one side.
+    let (eye_dir, light) = if options.raw {
+        (Vec3::Z * 1.15, c + Vec3::new(0.0, 0.4 * model_bounds.size().y, 0.1 * model_bounds.size().z))
+    } else {
+        (Vec3::new(0.9, 0.7, 1.6).normalize() * 1.3, c + Vec3::new(0.5, 2.2, 0.6) * r)
+    };
     let camera = Camera {
-        eye: c + Vec3::new(0.9, 0.7, 1.6).normalize() * r * 2.6,
+        eye: c + eye_dir * r * 2.0,
         target: c,
         up: Vec3::Y,
         fov_y_deg: 45.0,
         near: 0.05,
         far: 100.0,
     };
-    let light = c + Vec3::new(0.5, 2.2, 0.6) * r;
     let mut scene = Scene::new(&name, meshes, camera, light, Vec3::new(-0.45, -1.0, -0.35));
     scene.transform = transform;
     Ok(scene)

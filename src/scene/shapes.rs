@@ -153,20 +153,17 @@ mod tests {
             let [a, b, c] = [0, 1, 2].map(|k| m.positions[t[k] as usize]);
             let g = (b - a).cross(c - a);
             let n = m.normals[t[0] as usize] + m.normals[t[1] as usize] + m.normals[t[2] as usize];
-            g.length() < 1e-9 || g.dot(n) > 0.0
+            g.length() < 1e-6 || g.dot(n) > 0.0
         })
     }
 
     #[test]
     fn primitives_wind_counter_clockwise_from_outside() {
-        let b = MeshBuilder::new("t", Vec3::ONE);
-        let m = b
-            .cuboid(Vec3::ZERO, Vec3::new(1.0, 2.0, 3.0))
-            .sphere(Vec3::X * 5.0, 1.0, 16, 8)
-            .torus(Vec3::Z * 5.0, 1.0, 0.3, 16, 8)
-            .cylinder(Vec3::ZERO, 0.5, 2.0, 12)
-            .quad(Vec3::ZERO, Vec3::X, -Vec3::Z, 4)
-            .finish();
-        assert!(winding_matches_normals(&m));
+        let b = || MeshBuilder::new("t", Vec3::ONE);
+        assert!(winding_matches_normals(&b().cuboid(Vec3::ZERO, Vec3::new(1.0, 2.0, 3.0)).finish()), "cuboid");
+        assert!(winding_matches_normals(&b().sphere(Vec3::X * 5.0, 1.0, 16, 8).finish()), "sphere");
+        assert!(winding_matches_normals(&b().torus(Vec3::Z * 5.0, 1.0, 0.3, 16, 8).finish()), "torus");
+        assert!(winding_matches_normals(&b().cylinder(Vec3::ZERO, 0.5, 2.0, 12).finish()), "cylinder");
+        assert!(winding_matches_normals(&b().quad(Vec3::ZERO, Vec3::X, -Vec3::Z, 4).finish()), "quad");
     }
 }

@@ -1,0 +1,93 @@
+//! Bad input through the example binary: one clear sentence on stderr, a non-zero exit,
+//! never a panic.
+
+mod common;
+
+use std::path::PathBuf;
+
+fn write(name: &str, text: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("shadowlab-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let p = dir.join(name);
+    std::fs::write(&p, text).unwrap();
+    p
+}
+
+/// Runs point_shadows with `args`; asserts failure with one "error:" sentence containing `expect`.
+fn fails_with(args: &[&str], expect: &str) {
+    let out = std::env::temp_dir().join(format!("shadowlab-bad-out-{}", std::process::id()));
+    let mut all = vec!["--out", out.to_str().unwrap()];
+    for (flag, small) in [("--size", "64x64"), ("--shadow-size", "64")] {
+        if !args.contains(&flag) {
+            all.extend([flag, small]);
+        }
+    }
+    all.extend_from_slice(args);
+    let (code, log) = common::run_example("point_shadows", &all);
+    assert_ne!(code, 0, "{args:?} exited 0: {log}");
+    assert!(!log.contains("panicked") && !log.contains("RUST_BACKTRACE"), "{args:?} panicked: {log}");
+    let first = log.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+    assert!(first.starts_with("error:"), "{args:?}: expected one error sentence, got {log:?}");
+    assert!(log.contains(expect), "{args:?}: expected '{expect}' in {log:?}");
+    // One sentence: clap adds only its "For more information" hint below it.
+    let other: Vec<_> = log.lines().skip_while(|l| l.trim().is_empty()).skip(1).filter(|l| !l.trim().is_empty() && !l.contains("--help")).collect();
+    assert!(other.is_empty(), "{args:?}: more than one sentence: {log:?}");
+}
+
+#[test]
+fn missing_obj() {
+    fails_with(&["--scene", "/nonexistent/model.obj"], "no such file");
+}
+
+#[test]
+fn unparsable_obj() {
+    let p = write("broken.obj", "v 0 0 0\nv 1 0 0\nf 1 2 x\nthis is not obj\n");
+    fails_with(&["--scene", p.to_str().unwrap()], "is not a valid OBJ file");
+}
+
+#[test]
+fn obj_without_triangles() {
+    let p = write("points.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\n");
+    fails_with(&["--scene", p.to_str().unwrap()], "has no triangles");
+}
+
+#[test]
+fn obj_with_non_finite_coordinates() {
+    let p = write("nan.obj", "v 0 0 0\nv nan 0 0\nv 0 1 0\nf 1 2 3\n");
+    fails_with(&["--scene", p.to_str().unwrap()], "non-finite coordinate");
+}
+
+#[test]
+fn obj_with_out_of_range_indices() {
+    let p = write("oob.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 9\n");
+    fails_with(&["--scene", p.to_str().unwrap()], "does not have");
+}
+
+#[test]
+fn unknown_scene_name() {
+    fails_with(&["--scene", "castle"], "unknown scene");
+}
+
+#[test]
+fn bad_flag_values() {
+    fails_with(&["--size", "0x0"], "is not a size");
+    fails_with(&["--shadow-size", "5"], "--shadow-size");
+    fails_with(&["--fov", "500"], "outside 1..170");
+    fails_with(&["--bias-slope", "-1"], "must not be negative");
+    fails_with(&["--light-dir", "0,0,0"], "zero vector");
+}
+
+#[test]
+fn shadow_map_larger_than_the_driver_allows() {
+    fails_with(&["--shadow-size", "65536"], "GL_MAX_CUBE_MAP_TEXTURE_SIZE");
+}
+
+#[test]
+fn far_below_near() {
+    fails_with(&["--near", "2", "--far", "1"], "must be larger than near");
+}
+
+#[test]
+fn directional_light_for_a_point_light_technique() {
+    fails_with(&["--light-dir", "0,-1,0"], "needs a point light");
+}

@@ -1,0 +1,108 @@
+//! point_shadows (P1–P7) on real GL: zero GL errors, the golden image, agreement with CPU rays
+//! away from shadow edges, and EGL and OSMesa giving the same picture.
+
+mod common;
+
+use glam::{Vec3, Vec4};
+use shadowlab::app::Renderer;
+use shadowlab::reference::point_light_visible;
+use shadowlab::scene::{Light, LoadOptions, Scene};
+use shadowlab::techniques::point_shadows::{PointShadowParams, PointShadows};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
+
+const SIZE: (u32, u32) = (320, 180);
+
+fn render(params: PointShadowParams) -> Renderer {
+    let gpu = common::egl();
+    let scene = Scene::load("default", LoadOptions::default()).unwrap();
+    let light = PointShadows::default_light(&scene);
+    let mut r = Renderer::new(gpu, scene, SIZE, |gpu, scene| Ok(Box::new(PointShadows::new(gpu, scene, light, params)?) as Box<dyn Technique>)).unwrap();
+    r.render_frame();
+    r
+}
+
+fn small() -> PointShadowParams {
+    PointShadowParams { shadow_size: 256, ..default_params() }
+}
+
+#[test]
+fn renders_the_default_scene_with_no_gl_errors_and_matches_the_golden() {
+    let _lock = common::gl_lock();
+    let r = render(small());
+    let lit = r.main_pass.lit();
+    let _ = r.technique.debug_images(&r.frame());
+    common::assert_no_gl_errors(&r.gpu);
+    // Something is in shadow and something is lit.
+    let vis = r.main_pass.visibility();
+    let shadowed = vis.iter().filter(|v| **v < 0.5).count() as f32 / vis.len() as f32;
+    assert!((0.02..0.6).contains(&shadowed), "{:.1}% of pixels shadowed", shadowed * 100.0);
+    common::check_golden("point_shadows", &lit, 0.01, 0.25);
+}
+
+/// For pixels of the default view whose 5x5 neighbourhood is all lit or all shadowed, a CPU
+/// ray from the receiver (the depth buffer unprojected) to the light agrees with the render.
+#[test]
+fn visibility_agrees_with_cpu_rays_away_from_shadow_edges() {
+    let _lock = common::gl_lock();
+    let r = render(small());
+    let (w, h) = (SIZE.0 as usize, SIZE.1 as usize);
+    let (vis, depth, normals) = (r.main_pass.visibility(), r.main_pass.depth(), r.main_pass.normals());
+    let inverse = r.view.view_projection().inverse();
+    let Light::Point { position: light } = PointShadows::default_light(&r.scene) else { unreachable!() };
+    let triangles: Vec<[Vec3; 3]> = r.scene.triangles().collect();
+    let (mut checked, mut disagree, mut lit, mut dark) = (0, Vec::new(), 0, 0);
+    for y in (4..h - 4).step_by(5) {
+        for x in (4..w - 4).step_by(5) {
+            let i = y * w + x;
+            if depth[i] >= 1.0 {
+                continue;
+            }
+            let v = vis[i] > 0.5;
+            let uniform = (y - 2..=y + 2).all(|yy| (x - 2..=x + 2).all(|xx| (vis[yy * w + xx] > 0.5) == v && depth[yy * w + xx] < 1.0));
+            if !uniform {
+                continue;
+            }
+            // Pixel centre to NDC (row 0 is the top of the readback), then to world.
+            let ndc = Vec4::new(2.0 * (x as f32 + 0.5) / w as f32 - 1.0, 1.0 - 2.0 * (y as f32 + 0.5) / h as f32, 2.0 * depth[i] - 1.0, 1.0);
+            let p = inverse * ndc;
+            let p = p.truncate() / p.w;
+            let truth = point_light_visible(p, normals[i], light, 0.01, &triangles);
+            checked += 1;
+            if truth { lit += 1 } else { dark += 1 }
+            if truth != v {
+                disagree.push((x, y, v, truth));
+            }
+        }
+    }
+    eprintln!("{checked} pixels checked ({lit} lit, {dark} shadowed by the rays), {} disagree: {disagree:?}", disagree.len());
+    assert!(checked > 150 && lit > 20 && dark > 20, "too few pixels to judge: {checked} ({lit} lit, {dark} dark)");
+    assert!(disagree.is_empty(), "rendered visibility disagrees with CPU rays at {disagree:?}");
+}
+
+/// EGL (llvmpipe through the device platform) and OSMesa render the same image.
+#[test]
+fn egl_and_osmesa_agree() {
+    if !common::osmesa_available() {
+        eprintln!("skipped: libOSMesa.so.8 is not installed (apt-get install libosmesa6)");
+        return;
+    }
+    let _lock = common::gl_lock();
+    let dir = std::env::temp_dir().join(format!("shadowlab-backends-{}", std::process::id()));
+    let mut images = Vec::new();
+    for backend in ["egl", "osmesa"] {
+        let out = dir.join(backend);
+        let (code, log) = common::run_example(
+            "point_shadows",
+            &["--backend", backend, "--size", "320x180", "--shadow-size", "256", "--out", out.to_str().unwrap()],
+        );
+        assert_eq!(code, 0, "{backend}: {log}");
+        images.push(image::open(out.join("point_shadows.png")).unwrap().to_rgba8());
+        let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["backend"], backend);
+        assert_eq!(report["gl"]["errors"].as_array().map(Vec::len), Some(0));
+    }
+    let (mean, p99, _) = common::flip(&images[0], &images[1]);
+    eprintln!("EGL vs OSMesa: mean FLIP {mean:.5}, p99 {p99:.4}");
+    assert!(mean < 0.01, "EGL and OSMesa differ: mean FLIP {mean}");
+    let _ = std::fs::remove_dir_all(dir);
+}
