@@ -93,14 +93,19 @@ pub enum FitPoints {
     Vertices,
 }
 
+/// Headroom on far: the farthest receiver lies exactly on the fitted far plane (the ground
+/// straight below the light, on the -Y face), and the polygon offset of the shadow pass pushes
+/// it behind, so without a margin it would be clipped away.
+pub const FAR_MARGIN: f32 = 0.01;
+
 /// P6/P7: per face, `far = max_V |(V - C)·D|` over `points` (C the light, D the face's
-/// axis), and the given `near`. A face whose far would not exceed near (nothing in front of
-/// it) gets far = 2·near so its projection stays valid.
+/// axis), plus [`FAR_MARGIN`], and the given `near`. A face whose far would not exceed near
+/// (nothing in front of it) gets far = 2·near so its projection stays valid.
 pub fn fit_point_faces(light: Vec3, points: &[Vec3], near: f32) -> [CubeFace; 6] {
     std::array::from_fn(|face| {
         let d = FACES[face].forward;
         let far = points.iter().map(|v| (*v - light).dot(d).abs()).fold(0.0f32, f32::max);
-        let far = far.max(2.0 * near);
+        let far = (far * (1.0 + FAR_MARGIN)).max(2.0 * near);
         CubeFace { face, view: face_view(light, face), projection: face_projection(near, far), near, far }
     })
 }

@@ -31,7 +31,7 @@ pub fn default_stage() -> Scene {
         MeshBuilder::new("pole", METAL).cylinder(Vec3::new(1.3, 0.0, 2.9), 0.04, 3.0, 24).finish(),
         MeshBuilder::new("sphere", BLUE).sphere(Vec3::new(0.6, 0.8, 0.2), 0.8, 96, 48).finish(),
         MeshBuilder::new("torus", GREEN).torus(Vec3::new(2.6, 0.25, 1.4), 0.7, 0.25, 128, 48).finish(),
-        MeshBuilder::new("floating_plate", METAL).cuboid(Vec3::new(-0.6, 0.075, -2.2), Vec3::new(0.6, 0.025, 0.6)).finish(),
+        MeshBuilder::new("floating_plate", METAL).cuboid(Vec3::new(0.0, 0.075, 2.9), Vec3::new(0.6, 0.025, 0.6)).finish(),
         MeshBuilder::new("stacked_occluders", STONE)
             .cuboid(Vec3::new(-3.4, 2.0, -2.0), Vec3::new(0.9, 0.03, 0.9))
             .cuboid(Vec3::new(-3.1, 1.0, -1.7), Vec3::new(0.45, 0.03, 0.45))
@@ -60,13 +60,14 @@ fn staircase(origin: Vec3, steps: u32) -> super::Mesh {
     b.finish()
 }
 
-/// A cubby open towards +z: back wall, two side walls and a roof, standing on the ground.
+/// A cubby open towards +x (towards the default camera): back wall, two side walls and a
+/// roof, standing on the ground.
 fn niche(c: Vec3) -> super::Mesh {
     MeshBuilder::new("niche", STONE)
-        .block(c.x, c.z - 0.6, 0.0, Vec3::new(1.6, 1.4, 0.15))
-        .block(c.x - 0.725, c.z, 0.0, Vec3::new(0.15, 1.4, 1.05))
-        .block(c.x + 0.725, c.z, 0.0, Vec3::new(0.15, 1.4, 1.05))
-        .block(c.x, c.z - 0.075, 1.4, Vec3::new(1.6, 0.12, 1.2))
+        .block(c.x - 0.6, c.z, 0.0, Vec3::new(0.15, 1.4, 1.6))
+        .block(c.x, c.z - 0.725, 0.0, Vec3::new(1.05, 1.4, 0.15))
+        .block(c.x, c.z + 0.725, 0.0, Vec3::new(1.05, 1.4, 0.15))
+        .block(c.x - 0.075, c.z, 1.4, Vec3::new(1.2, 0.12, 1.6))
         .finish()
 }
 

@@ -22,7 +22,7 @@ use crate::app::cli::{non_negative, positive};
 use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
 use crate::projection::cube::{distance_to_triangles, face_projection, near_from_distance, FACES};
 use crate::projection::{fit_point_faces, CubeFace, FitPoints};
-use crate::report::{gray_image, grid, mat4_json, Tile, Timings};
+use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
@@ -229,26 +229,37 @@ impl Technique for PointShadows {
 
 impl PointShadows {
     /// The usual cross: +Y above +Z, then -X +Z +X -Z, -Y below. Each face is shown in GL's
-    /// row order (t = 0 at the top), in which the cross's shared edges meet.
+    /// row order (t = 0 at the top), in which the cross's shared edges meet. Depth is the
+    /// linear distance along each face's axis, black at the nearest and white at the farthest
+    /// texel drawn in any face; texels nothing was drawn into (still at the clear depth 1.0)
+    /// are blue.
     fn cube_cross(&self) -> image::RgbaImage {
         let tile = self.cube.width.min(256) as u32;
         let step = (self.cube.width as u32 / tile).max(1);
+        let w = self.cube.width as u32;
+        let linear: Vec<Vec<Option<f32>>> = (0..6)
+            .map(|f| {
+                let depth = read_texture_depth(&self.gl, &self.cube, glow::TEXTURE_CUBE_MAP_POSITIVE_X + f as u32);
+                let (n, far) = (self.faces[f].near, self.faces[f].far);
+                (0..tile * tile)
+                    .map(|i| {
+                        let d = depth[((i / tile) * step * w + (i % tile) * step) as usize];
+                        (d < 1.0).then(|| 2.0 * far * n / (far + n - (2.0 * d - 1.0) * (far - n)))
+                    })
+                    .collect()
+            })
+            .collect();
+        let (lo, hi) = linear.iter().flatten().flatten().fold((f32::INFINITY, 0.0f32), |(a, b), &z| (a.min(z), b.max(z)));
         let mut tiles: Vec<Option<Tile>> = (0..12).map(|_| None).collect();
         for (f, cell) in [(0usize, 6usize), (1, 4), (2, 1), (3, 9), (4, 5), (5, 7)] {
-            let depth = read_texture_depth(&self.gl, &self.cube, glow::TEXTURE_CUBE_MAP_POSITIVE_X + f as u32);
-            let (n, far) = (self.faces[f].near, self.faces[f].far);
-            let w = self.cube.width as u32;
-            let values: Vec<f32> = (0..tile * tile)
-                .map(|i| {
-                    let (x, y) = ((i % tile) * step, (i / tile) * step);
-                    let d = depth[(y * w + x) as usize];
-                    // Linear eye depth from window depth, then 0 at near .. 1 at far.
-                    let ndc = 2.0 * d - 1.0;
-                    let z = 2.0 * far * n / (far + n - ndc * (far - n));
-                    (z - n) / (far - n)
-                })
-                .collect();
-            tiles[cell] = Some(Tile { image: gray_image(&values, tile, tile), label: FACES[f].name.to_string() });
+            let image = image::RgbaImage::from_fn(tile, tile, |x, y| match linear[f][(y * tile + x) as usize] {
+                None => image::Rgba([70, 90, 140, 255]),
+                Some(z) => {
+                    let g = ((z - lo) / (hi - lo).max(1e-6) * 255.0).clamp(0.0, 255.0) as u8;
+                    image::Rgba([g, g, g, 255])
+                }
+            });
+            tiles[cell] = Some(Tile { image, label: FACES[f].name.to_string() });
         }
         grid(tiles, 4, image::Rgba([40, 40, 48, 255]))
     }
