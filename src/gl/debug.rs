@@ -66,8 +66,4 @@ impl DebugLog {
     pub fn errors(&self) -> Vec<DebugMessage> {
         self.messages.lock().unwrap().iter().filter(|m| m.is_error()).cloned().collect()
     }
-
-    pub fn all(&self) -> Vec<DebugMessage> {
-        self.messages.lock().unwrap().clone()
-    }
 }
