@@ -15,6 +15,10 @@ fn write(name: &str, text: &str) -> PathBuf {
 
 /// Runs point_shadows with `args`; asserts failure with one "error:" sentence containing `expect`.
 fn fails_with(args: &[&str], expect: &str) {
+    example_fails_with("point_shadows", args, expect)
+}
+
+fn example_fails_with(example: &str, args: &[&str], expect: &str) {
     let out = std::env::temp_dir().join(format!("shadowlab-bad-out-{}", std::process::id()));
     let mut all = vec!["--out", out.to_str().unwrap()];
     for (flag, small) in [("--size", "64x64"), ("--shadow-size", "64")] {
@@ -23,7 +27,7 @@ fn fails_with(args: &[&str], expect: &str) {
         }
     }
     all.extend_from_slice(args);
-    let (code, log) = common::run_example("point_shadows", &all);
+    let (code, log) = common::run_example(example, &all);
     assert_ne!(code, 0, "{args:?} exited 0: {log}");
     assert!(!log.contains("panicked") && !log.contains("RUST_BACKTRACE"), "{args:?} panicked: {log}");
     let first = log.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
@@ -90,4 +94,13 @@ fn far_below_near() {
 #[test]
 fn directional_light_for_a_point_light_technique() {
     fails_with(&["--light-dir", "0,-1,0"], "needs a point light");
+}
+
+#[test]
+fn directional_bad_combinations() {
+    example_fails_with("directional_shadows", &["--snap", "--axes", "tight"], "--snap needs --axes any");
+    example_fails_with("directional_shadows", &["--light-pos", "0,5,0"], "needs a directional light");
+    example_fails_with("directional_shadows", &["--shadow-distance", "0"], "must be greater than 0");
+    example_fails_with("directional_shadows", &["--path", "spiral"], "--path");
+    example_fails_with("directional_shadows", &["--scene", "/nonexistent.obj"], "no such file");
 }

@@ -1,6 +1,9 @@
 // The shared main pass: Blinn-Phong with an ambient term, the direct part multiplied by the
-// technique's shadow factor, and the three outputs every technique writes (the lit colour,
-// the shadow factor itself, and the world normal the ground truth reads back).
+// technique's shadow factor, and the outputs every technique writes: the lit colour, the
+// shadow factor itself, the world normal the ground truth reads back, and `outAux`, the
+// technique's per-pixel measures (r: screen pixels per shadow-map texel, the effective
+// resolution of D3, 0 where not measured; g: 1 where the receiver lies inside the shadow
+// map). shadeAndWrite sets outAux to "not measured, covered"; a technique overwrites it.
 
 in vec3 vWorldPos;
 in vec3 vNormal;
@@ -11,6 +14,7 @@ uniform vec3 uEyePos;
 layout(location = 0) out vec4 outColor;
 layout(location = 1) out vec4 outVisibility;
 layout(location = 2) out vec4 outNormal;
+layout(location = 3) out vec4 outAux;
 
 const vec3 LIGHT_COLOR = vec3(1.0, 0.96, 0.9);
 const float AMBIENT = 0.22;
@@ -35,4 +39,12 @@ void shadeAndWrite(vec3 n, vec3 toLight, float visibility) {
     outColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
     outVisibility = vec4(visibility, visibility, visibility, 1.0);
     outNormal = vec4(n, 1.0);
+    outAux = vec4(0.0, 1.0, 0.0, 0.0);
+}
+
+// D3's effective resolution: screen pixels covered by one shadow-map texel, from the
+// screen-space derivatives of the texel coordinate (texels per pixel is |det J|).
+float pixelsPerTexel(vec2 texelCoord) {
+    float texelsPerPixel = abs(dFdx(texelCoord).x * dFdy(texelCoord).y - dFdx(texelCoord).y * dFdy(texelCoord).x);
+    return 1.0 / max(texelsPerPixel, 1e-12);
 }

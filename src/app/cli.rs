@@ -5,6 +5,7 @@ use std::path::PathBuf;
 use glam::Vec3;
 
 use crate::context::Backend;
+use crate::scene::CameraPath;
 
 #[derive(clap::Args, Clone, Debug)]
 pub struct CommonArgs {
@@ -20,6 +21,9 @@ pub struct CommonArgs {
     /// Frames to render; with more than one, each pass's time is the median over them
     #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10000))]
     pub frames: u32,
+    /// Move the camera over the frames: orbit (0.5° a frame about the target) or dolly (0.5% closer a frame); a fixed observer camera then measures shimmer (F1, F2)
+    #[arg(long, value_enum, default_value_t = CameraPath::None)]
+    pub path: CameraPath,
     /// Where GL comes from: egl (headless device platform) or osmesa (libOSMesa)
     #[arg(long, value_enum, default_value_t = Backend::Egl)]
     pub backend: Backend,

@@ -11,8 +11,8 @@ use clap::{Args, FromArgMatches};
 use serde_json::json;
 
 use crate::gl::{Gpu, MeshBuffers, TimerQuery};
-use crate::report::{gray_image, mat4_json, Timings};
-use crate::scene::{Light, LoadOptions, Scene};
+use crate::report::{density_legend_image, gray_image, mat4_json, Timings};
+use crate::scene::{Camera, CameraPath, Light, LoadOptions, Scene};
 use crate::techniques::{DepthFloor, Frame, MainPass, Technique, TechniqueBuild, View};
 
 use super::CommonArgs;
@@ -23,9 +23,14 @@ pub struct Renderer {
     pub technique: Box<dyn Technique>,
     pub main_pass: MainPass,
     floor: Option<DepthFloor>,
+    observer: Option<Observer>,
     pub mesh: MeshBuffers,
     pub scene: Scene,
     pub view: View,
+    /// The camera of frame 0; `--path` moves the camera from there.
+    pub start: Camera,
+    pub path: CameraPath,
+    pub frame_index: u32,
     pub timings: Timings,
     /// GL_TIME_ELAPSED per pass, shown beside the CPU times (llvmpipe under-reports them).
     pub gpu_timer: Timings,
@@ -51,12 +56,44 @@ impl Renderer {
         };
         let mesh = scene.upload(&gpu.gl);
         let view = View::new(scene.camera, w, h);
-        Ok(Renderer { technique, main_pass, floor, mesh, scene, view, timings: Timings::default(), gpu_timer: Timings::default(), gpu })
+        Ok(Renderer {
+            technique,
+            main_pass,
+            floor,
+            observer: None,
+            mesh,
+            start: scene.camera,
+            scene,
+            view,
+            path: CameraPath::None,
+            frame_index: 0,
+            timings: Timings::default(),
+            gpu_timer: Timings::default(),
+            gpu,
+        })
+    }
+
+    /// Moves the camera along `path` over the frames and watches the shadows from a fixed
+    /// observer (the starting camera) to measure shimmer.
+    pub fn set_path(&mut self, path: CameraPath) -> anyhow::Result<()> {
+        self.path = path;
+        if path != CameraPath::None && self.observer.is_none() {
+            let pass = MainPass::new(&self.gpu.gl, self.view.width, self.view.height).map_err(anyhow::Error::msg)?;
+            self.observer = Some(Observer { pass, view: View::new(self.start, self.view.width, self.view.height), previous: None, shimmer: Vec::new() });
+        }
+        Ok(())
+    }
+
+    /// The shimmer of each frame after the first (see [`Observer`]).
+    pub fn shimmer(&self) -> Option<&[f64]> {
+        self.observer.as_ref().map(|o| &o.shimmer[..])
     }
 
     /// Shadow pass(es), then the main pass, each timed between glFinish calls; then, untimed
-    /// as part of the frame, the depth-only floor of the shadow pass.
+    /// as part of the frame, the depth-only floor of the shadow pass and the observer's view.
     pub fn render_frame(&mut self) {
+        self.view = View::new(self.path.at(&self.start, self.frame_index), self.view.width, self.view.height);
+        self.frame_index += 1;
         let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
         let (shadow_query, main_query) = (TimerQuery::new(&self.gpu.gl), TimerQuery::new(&self.gpu.gl));
         let start = Instant::now();
@@ -75,10 +112,47 @@ impl Renderer {
         if let (Some(floor), Some((_, views))) = (&self.floor, self.technique.shadow_floor()) {
             self.timings.time(&self.gpu, "shadow_floor", || floor.draw(&frame, &views));
         }
+        if let Some(observer) = &mut self.observer {
+            let frame = Frame { view: &observer.view, ..frame };
+            let program = self.technique.bind_main(&frame);
+            observer.pass.draw(&frame, program);
+            observer.measure();
+        }
     }
 
     pub fn frame(&self) -> Frame<'_> {
         Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// A second, fixed camera that watches the shadows while the main camera moves (F1, F2).
+/// Shimmer of a frame = the fraction of the observer's receiver pixels, inside the shadow
+/// map in this frame and the last, whose shadow value changed since the last frame. A static
+/// scene under a static light should not change at all; what does is texel crawl.
+struct Observer {
+    pass: MainPass,
+    view: View,
+    previous: Option<(Vec<f32>, Vec<bool>)>,
+    shimmer: Vec<f64>,
+}
+
+impl Observer {
+    fn measure(&mut self) {
+        let (vis, aux, depth) = (self.pass.visibility(), self.pass.aux(), self.pass.depth());
+        let covered: Vec<bool> = aux.iter().zip(&depth).map(|(a, d)| *d < 1.0 && a[1] > 0.5).collect();
+        if let Some((prev_vis, prev_covered)) = &self.previous {
+            let (mut n, mut changed) = (0usize, 0usize);
+            for i in 0..vis.len() {
+                if covered[i] && prev_covered[i] {
+                    n += 1;
+                    if (vis[i] - prev_vis[i]).abs() > 0.5 / 255.0 {
+                        changed += 1;
+                    }
+                }
+            }
+            self.shimmer.push(if n == 0 { 0.0 } else { changed as f64 / n as f64 });
+        }
+        self.previous = Some((vis, covered));
     }
 }
 
@@ -131,6 +205,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let mut renderer = Renderer::new(gpu, scene, common.size, move |gpu, scene| {
         Ok(Box::new(T::new(gpu, scene, light, params_for_build)?) as Box<dyn Technique>)
     })?;
+    renderer.set_path(common.path)?;
     for _ in 0..common.frames {
         renderer.render_frame();
     }
@@ -149,10 +224,23 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     for (file, img) in renderer.technique.debug_images(&renderer.frame()) {
         save(&file, &img)?;
     }
+    let density = renderer.main_pass.texel_density();
+    if let Some((_, _, per_pixel)) = &density {
+        save("texel_density.png", &density_legend_image(per_pixel, w, h))?;
+    }
     outputs.push("report.json".into());
 
     let errors = renderer.gpu.errors();
-    let report = build_report(&renderer, name, &common, &outputs, &errors);
+    let mut report = build_report(&renderer, name, &common, &outputs, &errors);
+    if let Some((median, p95, _)) = density {
+        report["texel_density"] = json!({ "unit": "screen pixels per shadow-map texel (lower is better)", "median": median, "p95": p95 });
+    }
+    if let Some(shimmer) = renderer.shimmer() {
+        let max = shimmer.iter().copied().fold(0.0, f64::max);
+        let mean = if shimmer.is_empty() { 0.0 } else { shimmer.iter().sum::<f64>() / shimmer.len() as f64 };
+        report["shimmer"] = json!({ "path": common.path, "per_frame": shimmer, "mean": mean, "max": max,
+            "definition": "fraction of the fixed observer's receiver pixels, inside the shadow map in both frames, whose shadow value changed since the previous frame" });
+    }
     write_json(&out.join("report.json"), &report)?;
     if !errors.is_empty() {
         anyhow::bail!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message);
@@ -227,6 +315,7 @@ fn build_report(r: &Renderer, name: &str, common: &CommonArgs, outputs: &[String
             "view": mat4_json(&r.view.view), "projection": mat4_json(&r.view.projection),
         },
         "frames": common.frames,
+        "path": common.path,
         "timing_ms": timing,
         "gpu_timer_ms": r.gpu_timer.to_json(),
         "gpu_timer_note": if gl.software { "llvmpipe: GL_TIME_ELAPSED under-reports; use timing_ms (CPU, glFinish around each pass)" } else { "GL_TIME_ELAPSED per pass" },

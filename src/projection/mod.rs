@@ -2,7 +2,11 @@
 //! (right-handed, clip depth -1..1, column-major). Pure functions, unit-tested without GL.
 //!
 //! - [`cube`]: the six point-light face projections (P1-P7).
+//! - [`ortho`]: the directional light's orthographic fits (D1-D7) and texel snapping (F2).
+//! - [`rect`]: convex hull and minimum-area rectangle, for the tight axes of D3/D7.
 
 pub mod cube;
+pub mod ortho;
+pub mod rect;
 
 pub use cube::{fit_point_faces, CubeFace, FitPoints, FACES};

@@ -3,7 +3,7 @@
 
 mod image_grid;
 
-pub use image_grid::{draw_label, gray_image, grid, Tile};
+pub use image_grid::{density_legend_image, draw_label, gray_image, grid, heat_color, Tile};
 
 use std::collections::BTreeMap;
 use std::time::Instant;
@@ -63,6 +63,16 @@ impl Timings {
     }
 }
 
+/// The `q` quantile (0..1) of `values` (sorted in place), nearest rank.
+pub fn percentile(values: &mut [f32], q: f32) -> f32 {
+    if values.is_empty() {
+        return f32::NAN;
+    }
+    values.sort_by(f32::total_cmp);
+    let i = ((values.len() - 1) as f32 * q.clamp(0.0, 1.0)).round() as usize;
+    values[i]
+}
+
 /// A matrix as 16 column-major floats, as GL takes it.
 pub fn mat4_json(m: &Mat4) -> serde_json::Value {
     serde_json::json!(m.to_cols_array())
@@ -78,5 +88,12 @@ mod tests {
         }
         let s = t.stats("p").unwrap();
         assert_eq!((s.median, s.min, s.max, s.samples), (4.0, 1.0, 100.0, 4));
+    }
+
+    #[test]
+    fn percentiles() {
+        let mut v: Vec<f32> = (1..=101).rev().map(|i| i as f32).collect();
+        assert_eq!(super::percentile(&mut v, 0.5), 51.0);
+        assert_eq!(super::percentile(&mut v, 0.95), 96.0);
     }
 }

@@ -212,3 +212,31 @@ impl Light {
         }
     }
 }
+
+/// A fixed, deterministic camera path over the frames (`--path`), for the shimmer of F1/F2.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CameraPath {
+    /// The camera stays where it is.
+    None,
+    /// The eye circles the target about the vertical axis, 0.5° per frame.
+    Orbit,
+    /// The eye moves straight towards the target, 0.5% of the starting distance per frame.
+    Dolly,
+}
+
+impl CameraPath {
+    pub const ORBIT_DEG_PER_FRAME: f32 = 0.5;
+    pub const DOLLY_PER_FRAME: f32 = 0.005;
+
+    /// The camera at frame `i` (frame 0 is `start`).
+    pub fn at(&self, start: &Camera, i: u32) -> Camera {
+        let offset = start.eye - start.target;
+        let eye = match self {
+            CameraPath::None => start.eye,
+            CameraPath::Orbit => start.target + glam::Quat::from_rotation_y((Self::ORBIT_DEG_PER_FRAME * i as f32).to_radians()) * offset,
+            CameraPath::Dolly => start.target + offset * (1.0 - Self::DOLLY_PER_FRAME * i as f32).max(0.05),
+        };
+        Camera { eye, ..*start }
+    }
+}

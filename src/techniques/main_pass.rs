@@ -9,7 +9,9 @@ use glow::HasContext;
 use crate::gl::{read_depth, read_rgba8, read_rgba_f32, Framebuffer, Gl, Program, Texture};
 use crate::scene::Camera;
 
-use super::Frame;
+use crate::report::percentile;
+
+use super::{Frame, Technique};
 
 /// The camera of one frame and its matrices.
 #[derive(Clone, Copy, Debug)]
@@ -39,6 +41,7 @@ pub struct MainPass {
     _color: Texture,
     _visibility: Texture,
     _normal: Texture,
+    _aux: Texture,
     _depth: Texture,
 }
 
@@ -50,9 +53,11 @@ impl MainPass {
         let color = Texture::new_2d(gl, glow::RGBA8, width, height);
         let visibility = Texture::new_2d(gl, glow::R8, width, height);
         let normal = Texture::new_2d(gl, glow::RGBA16F, width, height);
+        let aux = Texture::new_2d(gl, glow::RGBA32F, width, height);
         let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT32F, width, height);
-        let framebuffer = Framebuffer::builder(gl, width, height).color(&color).color(&visibility).color(&normal).depth(&depth).build()?;
-        Ok(MainPass { gl: gl.clone(), framebuffer, _color: color, _visibility: visibility, _normal: normal, _depth: depth })
+        let framebuffer =
+            Framebuffer::builder(gl, width, height).color(&color).color(&visibility).color(&normal).color(&aux).depth(&depth).build()?;
+        Ok(MainPass { gl: gl.clone(), framebuffer, _color: color, _visibility: visibility, _normal: normal, _aux: aux, _depth: depth })
     }
 
     /// Draws the scene with `program` (already bound by the technique).
@@ -68,6 +73,7 @@ impl MainPass {
             // Nothing there is nothing in shadow: the background counts as lit.
             gl.clear_buffer_f32_slice(glow::COLOR, 1, &[1.0, 1.0, 1.0, 1.0]);
             gl.clear_buffer_f32_slice(glow::COLOR, 2, &[0.0; 4]);
+            gl.clear_buffer_f32_slice(glow::COLOR, 3, &[0.0; 4]);
             gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
         }
         program.set_mat4("uViewProjection", &frame.view.view_projection());
@@ -87,6 +93,34 @@ impl MainPass {
     pub fn normals(&self) -> Vec<Vec3> {
         read_rgba_f32(&self.gl, &self.framebuffer, 2).chunks_exact(4).map(|p| Vec3::new(p[0], p[1], p[2])).collect()
     }
+    /// The technique's per-pixel measures (see glsl/common/lighting.glsl): r = screen pixels
+    /// per shadow-map texel (0 where the technique has no such measure), g = 1 where the
+    /// receiver lies inside the shadow map (top row first).
+    pub fn aux(&self) -> Vec<[f32; 4]> {
+        read_rgba_f32(&self.gl, &self.framebuffer, 3).chunks_exact(4).map(|p| [p[0], p[1], p[2], p[3]]).collect()
+    }
+
+    /// D3's effective resolution over the receiver pixels inside the shadow map: median and
+    /// 95th percentile of screen pixels per shadow-map texel, and the per-pixel values (0
+    /// where none), if the technique measures it.
+    pub fn texel_density(&self) -> Option<(f32, f32, Vec<f32>)> {
+        let (aux, depth) = (self.aux(), self.depth());
+        let per_pixel: Vec<f32> = aux.iter().zip(&depth).map(|(a, d)| if *d < 1.0 && a[1] > 0.5 { a[0] } else { 0.0 }).collect();
+        let mut values: Vec<f32> = per_pixel.iter().copied().filter(|v| *v > 0.0 && v.is_finite()).collect();
+        if values.is_empty() {
+            return None;
+        }
+        Some((percentile(&mut values, 0.5), percentile(&mut values, 0.95), per_pixel))
+    }
+
+    /// Renders one whole frame of `technique` (its shadow passes, then this main pass), for
+    /// side-by-side pictures of several variants.
+    pub fn render(&self, frame: &Frame, technique: &mut dyn Technique) {
+        technique.render_shadows(frame, &mut crate::report::Timings::default());
+        let program = technique.bind_main(frame);
+        self.draw(frame, program);
+    }
+
     /// Window-space depth per pixel, 1 where nothing was drawn (top row first).
     pub fn depth(&self) -> Vec<f32> {
         read_depth(&self.gl, &self.framebuffer)

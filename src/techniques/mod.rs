@@ -5,6 +5,7 @@
 //! Every technique runs the same frame: its shadow pass(es) → the shared [`MainPass`]
 //! (Blinn-Phong × the technique's shadow factor) with the technique's fragment shader.
 
+pub mod directional_shadows;
 mod main_pass;
 pub mod point_shadows;
 
@@ -69,8 +70,17 @@ fn build_default<T: TechniqueBuild>(gpu: &Gpu, scene: &Scene) -> anyhow::Result<
     Ok(Box::new(T::new(gpu, scene, T::default_light(scene), default_params::<T::Params>())?))
 }
 
+macro_rules! entry {
+    ($t:ty) => {
+        Entry { info: &<$t as TechniqueBuild>::INFO, build_default: build_default::<$t> }
+    };
+}
+
 /// Every technique, in lecture order.
-pub static REGISTRY: &[Entry] = &[Entry { info: &point_shadows::PointShadows::INFO, build_default: build_default::<point_shadows::PointShadows> }];
+pub static REGISTRY: &[Entry] = &[
+    entry!(point_shadows::PointShadows),
+    entry!(directional_shadows::DirectionalShadows),
+];
 
 /// A parameter struct with every field at its default (as if no flag were given).
 pub fn default_params<P: clap::Args + clap::FromArgMatches>() -> P {

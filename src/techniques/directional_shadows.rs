@@ -1,0 +1,286 @@
+//! # Directional light: one orthographic shadow map, fitted (slides D1–D7, F1–F2)
+//!
+//! **What it does.** A directional light's rays are parallel, so its shadow map is one
+//! orthographic projection given by a centre C and axes X, Y, Z, with Z towards the light
+//! (D1, D2). The whole question is which box to fit:
+//! - `--fit scene` (D4): the scene's bounding box. Safe, and wasteful: the whole scene lands
+//!   in the map, most of it off-screen (D5).
+//! - `--fit visible` (D5, D6): what the camera sees (its frustum up to `--shadow-distance`,
+//!   clipped to the scene bounds) plus whatever lies between that and the light.
+//! - `--axes tight` (D3, D7): X and Y turned to the minimum-area rectangle around the fitted
+//!   points, the OBB reduction that maximises the effective resolution.
+//! - `--snap` (F2): the box follows the camera only in whole texels, with an extent the
+//!   camera's rotation cannot change, so static shadows stop crawling. It cannot help when
+//!   the light moves: then every texel lands somewhere new.
+//!
+//! The map is sampled through a `sampler2DShadow` with GL_NEAREST, so its texels stay
+//! visible (F1), and every receiver pixel reports how many screen pixels one texel covers
+//! (`texel_density`, D3). All the fitting math is in `projection::ortho`.
+//!
+//! **What it costs.** One depth pass and N² depth texels; the fit is a few microseconds of
+//! CPU per frame.
+
+use std::time::Instant;
+
+use glam::{Mat4, Vec3};
+use glow::HasContext;
+use serde::Serialize;
+
+use crate::app::cli::{non_negative, positive};
+use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
+use crate::projection::ortho::{
+    fit_ortho_snapped, fit_ortho_to_bounds, fit_ortho_to_visible, tight_axes, visible_receivers, LightAxes, OrthoFit,
+};
+use crate::report::{gray_image, grid, mat4_json, Tile, Timings};
+use crate::scene::{Light, Scene};
+use crate::shader;
+
+use super::{Frame, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+
+// ---------------------------------------------------------------------------------------------
+// Parameters
+// ---------------------------------------------------------------------------------------------
+
+/// Which points the orthographic box is fitted to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Fit {
+    /// The 8 corners of the scene's bounding box (D4).
+    Scene,
+    /// The receivers the camera sees and the casters between them and the light (D5, D6).
+    Visible,
+}
+
+/// How X and Y are turned about Z.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Axes {
+    /// A fixed pair: Y is world up projected onto the light plane (D2).
+    Any,
+    /// Along the minimum-area rectangle around the fitted points (D3, D7).
+    Tight,
+}
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct DirectionalShadowParams {
+    /// Side of the square shadow map, in texels
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=65536))]
+    pub shadow_size: u32,
+    /// What the box is fitted to: the whole scene (D4) or what the camera sees and what shadows it (D5, D6)
+    #[arg(long, value_enum, default_value_t = Fit::Visible)]
+    pub fit: Fit,
+    /// X and Y: a fixed pair (D2) or the minimum-area rectangle around the fitted points (D3, D7)
+    #[arg(long, value_enum, default_value_t = Axes::Tight)]
+    pub axes: Axes,
+    /// Move the box only by whole texels, with an extent camera rotation cannot change (F2); needs --axes any
+    #[arg(long)]
+    pub snap: bool,
+    /// How far from the camera receivers get shadows (default: the camera's far plane)
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub shadow_distance: Option<f32>,
+    /// Slope-scaled depth bias: glPolygonOffset's factor (against acne on sloped receivers)
+    #[arg(long, default_value_t = 2.0, value_parser = non_negative, allow_negative_numbers = true)]
+    pub bias_slope: f32,
+    /// Constant depth bias: glPolygonOffset's units, in steps of the depth buffer
+    #[arg(long, default_value_t = 4.0, value_parser = non_negative, allow_negative_numbers = true)]
+    pub bias_constant: f32,
+}
+
+pub struct DirectionalShadows {
+    gl: Gl,
+    params: DirectionalShadowParams,
+    /// The direction light travels.
+    direction: Vec3,
+    fit: OrthoFit,
+    map: Texture,
+    framebuffer: Framebuffer,
+    shadow_program: Program,
+    main_program: Program,
+}
+
+impl TechniqueBuild for DirectionalShadows {
+    type Params = DirectionalShadowParams;
+    const INFO: TechniqueInfo = TechniqueInfo {
+        name: "directional_shadows",
+        slides: &["D1", "D2", "D3", "D4", "D5", "D6", "D7", "F1", "F2"],
+        summary: "directional light: one orthographic shadow map fitted to the scene or to what the camera sees",
+    };
+
+    fn default_light(scene: &Scene) -> Light {
+        Light::Directional { direction: scene.light_dir }
+    }
+
+    fn new(gpu: &Gpu, scene: &Scene, light: Light, params: DirectionalShadowParams) -> anyhow::Result<Self> {
+        let Light::Directional { direction } = light else {
+            anyhow::bail!("directional_shadows needs a directional light (--light-dir), not a point light");
+        };
+        if params.snap && params.axes == Axes::Tight {
+            anyhow::bail!("--snap needs --axes any: tight axes turn with the camera, and a turning grid crawls whatever the snapping");
+        }
+        let size = params.shadow_size as i32;
+        if size > gpu.info.max_texture_size {
+            anyhow::bail!("--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+        }
+        let gl = &gpu.gl;
+        // GL_DEPTH_COMPONENT map, hardware compare, nearest so the texels show (F1).
+        let map = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
+        map.set_compare(true);
+        let framebuffer = Framebuffer::builder(gl, size, size).depth(&map).build().map_err(anyhow::Error::msg)?;
+        let fit = fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction));
+        Ok(DirectionalShadows {
+            gl: gl.clone(),
+            shadow_program: shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
+            main_program: shader::program(gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
+            params,
+            direction: direction.normalize(),
+            fit,
+            map,
+            framebuffer,
+        })
+    }
+}
+
+impl DirectionalShadows {
+    /// D1–D7, F2: the box for this frame's camera.
+    fn fit_for(&self, frame: &Frame) -> OrthoFit {
+        let p = &self.params;
+        let any = LightAxes::any(self.direction);
+        let bounds = &frame.scene.bounds;
+        let axes_for = |points: &[Vec3]| if p.axes == Axes::Tight { tight_axes(points, any) } else { any };
+        let scene_fit = || fit_ortho_to_bounds(bounds, axes_for(&bounds.corners()));
+        match p.fit {
+            Fit::Scene => scene_fit(),
+            Fit::Visible => {
+                let cam = &frame.view.camera;
+                let aspect = frame.view.width as f32 / frame.view.height as f32;
+                let distance = p.shadow_distance.unwrap_or(cam.far).min(cam.far).max(cam.near * 2.0);
+                if p.snap {
+                    return fit_ortho_snapped(cam, aspect, distance, bounds, any, p.shadow_size);
+                }
+                let receivers = visible_receivers(cam, aspect, distance, bounds);
+                if receivers.len() < 3 {
+                    // The camera sees none of the scene: nothing needs a shadow, any box will do.
+                    return scene_fit();
+                }
+                fit_ortho_to_visible(&receivers, bounds, axes_for(&receivers))
+            }
+        }
+    }
+
+    /// The same light and map size with another fit, for side-by-side pictures.
+    fn variant(&self, gpu: &Gpu, scene: &Scene, fit: Fit, axes: Axes) -> anyhow::Result<DirectionalShadows> {
+        let params = DirectionalShadowParams { fit, axes, snap: false, ..self.params.clone() };
+        DirectionalShadows::new(gpu, scene, Light::Directional { direction: self.direction }, params)
+    }
+}
+
+impl Technique for DirectionalShadows {
+    fn info(&self) -> &'static TechniqueInfo {
+        &Self::INFO
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // The fit (CPU), then the shadow pass: the scene's depth through the orthographic box
+    // -----------------------------------------------------------------------------------------
+    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
+        let start = Instant::now();
+        self.fit = self.fit_for(frame);
+        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        let gl = &self.gl;
+        timings.time(frame.gpu, "shadow", || unsafe {
+            self.framebuffer.bind();
+            self.shadow_program.bind();
+            gl.enable(glow::DEPTH_TEST);
+            gl.depth_func(glow::LESS);
+            gl.disable(glow::CULL_FACE);
+            gl.enable(glow::POLYGON_OFFSET_FILL);
+            gl.polygon_offset(self.params.bias_slope, self.params.bias_constant);
+            gl.clear(glow::DEPTH_BUFFER_BIT);
+            self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());
+            frame.mesh.draw();
+            gl.disable(glow::POLYGON_OFFSET_FILL);
+        });
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Main pass: one hardware-compared, nearest-filtered lookup
+    // -----------------------------------------------------------------------------------------
+    fn bind_main(&self, _frame: &Frame) -> &Program {
+        let p = &self.main_program;
+        p.bind();
+        self.map.bind(0);
+        p.set_i32("uShadowMap", 0);
+        p.set_mat4("uLightViewProjection", &self.fit.view_projection());
+        p.set_vec3("uLightDir", self.direction);
+        p.set_f32("uShadowSize", self.params.shadow_size as f32);
+        p
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Debug views: the shadow map itself, and the three fits side by side (D4, D5, D7)
+    // -----------------------------------------------------------------------------------------
+    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        let mut out = vec![("shadow_map.png".to_string(), self.shadow_map_image())];
+        match self.fits_image(frame) {
+            Ok(img) => out.push(("fits.png".into(), img)),
+            Err(e) => eprintln!("warning: fits.png not written: {e}"),
+        }
+        out
+    }
+
+    fn report(&self) -> serde_json::Value {
+        let f = &self.fit;
+        serde_json::json!({
+            "params": self.params,
+            "light": {
+                "kind": "directional",
+                "direction": self.direction.to_array(),
+                "center": f.center.to_array(),
+                "axes": { "x": f.axes.x.to_array(), "y": f.axes.y.to_array(), "z": f.axes.z.to_array() },
+                "half_extents": f.half.to_array(),
+                "near": -f.half.z,
+                "far": f.half.z,
+                "texel_world_size": f.texel(self.params.shadow_size).to_array(),
+                "view": mat4_json(&f.view()),
+                "projection": mat4_json(&f.projection()),
+            },
+            "shadow_maps": [{
+                "kind": "2d",
+                "format": self.map.format_name(),
+                "size": [self.map.width, self.map.height],
+                "layers": 1,
+                "bytes": self.map.bytes(),
+            }],
+        })
+    }
+
+    fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
+        Some((self.map.width, vec![self.fit.view_projection()]))
+    }
+}
+
+impl DirectionalShadows {
+    fn shadow_map_image(&self) -> image::RgbaImage {
+        let n = self.map.width as u32;
+        let tile = n.min(1024);
+        let step = (n / tile).max(1);
+        let depth = read_texture_depth(&self.gl, &self.map, glow::TEXTURE_2D);
+        // GL's row 0 is the bottom: show the map as the light sees it, top row first.
+        let values: Vec<f32> = (0..tile * tile).map(|i| depth[(((tile - 1 - i / tile) * step) * n + (i % tile) * step) as usize]).collect();
+        gray_image(&values, tile, tile)
+    }
+
+    /// `scene`, `visible` and `visible+tight` from this frame's camera, each labelled with its
+    /// median effective resolution.
+    fn fits_image(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
+        let mut tiles = Vec::new();
+        for (label, fit, axes) in [("scene", Fit::Scene, Axes::Any), ("visible", Fit::Visible, Axes::Any), ("visible+tight", Fit::Visible, Axes::Tight)] {
+            let mut variant = self.variant(frame.gpu, frame.scene, fit, axes)?;
+            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+            pass.render(frame, &mut variant);
+            let density = pass.texel_density().map(|(median, _, _)| format!("{median:.2} px/texel")).unwrap_or_default();
+            tiles.push(Some(Tile { image: pass.lit(), label: format!("{label}: {density}") }));
+        }
+        Ok(grid(tiles, 3, image::Rgba([0, 0, 0, 255])))
+    }
+}

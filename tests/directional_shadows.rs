@@ -1,0 +1,75 @@
+//! directional_shadows (D1–D7, F1–F2) on real GL: golden images for each fit, zero GL errors,
+//! the effective-resolution ordering of D3/D5/D7 on the default view, and the shimmer of a
+//! moving camera seen by a fixed observer, with and without texel snapping (F2).
+
+mod common;
+
+use shadowlab::app::Renderer;
+use shadowlab::scene::{CameraPath, LoadOptions, Scene};
+use shadowlab::techniques::directional_shadows::{Axes, DirectionalShadowParams, DirectionalShadows, Fit};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
+
+fn renderer(size: (u32, u32), params: DirectionalShadowParams) -> Renderer {
+    let gpu = common::egl();
+    let scene = Scene::load("default", LoadOptions::default()).unwrap();
+    let light = DirectionalShadows::default_light(&scene);
+    Renderer::new(gpu, scene, size, |gpu, scene| Ok(Box::new(DirectionalShadows::new(gpu, scene, light, params)?) as Box<dyn Technique>)).unwrap()
+}
+
+fn params(fit: Fit, axes: Axes, snap: bool, shadow_size: u32) -> DirectionalShadowParams {
+    DirectionalShadowParams { fit, axes, snap, shadow_size, ..default_params() }
+}
+
+#[test]
+fn golden_images_for_each_fit() {
+    let _lock = common::gl_lock();
+    for (name, fit, axes) in [("scene", Fit::Scene, Axes::Any), ("visible", Fit::Visible, Axes::Any), ("visible_tight", Fit::Visible, Axes::Tight)] {
+        let mut r = renderer((320, 180), params(fit, axes, false, 512));
+        r.render_frame();
+        common::assert_no_gl_errors(&r.gpu);
+        common::check_golden(&format!("directional_shadows_{name}"), &r.main_pass.lit(), 0.01, 0.25);
+    }
+}
+
+/// D3, D5, D7 on the default scene's default view: fitting to what the camera sees gives
+/// each texel fewer screen pixels than fitting to the whole scene, and tight axes do not
+/// lose to the fixed pair.
+#[test]
+fn visible_beats_scene_and_tight_does_not_lose_to_any() {
+    let _lock = common::gl_lock();
+    let median = |fit, axes| {
+        let mut r = renderer((1280, 720), params(fit, axes, false, 1024));
+        r.render_frame();
+        common::assert_no_gl_errors(&r.gpu);
+        r.main_pass.texel_density().expect("directional_shadows measures texel density").0
+    };
+    let scene = median(Fit::Scene, Axes::Any);
+    let visible = median(Fit::Visible, Axes::Any);
+    let tight = median(Fit::Visible, Axes::Tight);
+    eprintln!("median screen pixels per texel: scene {scene:.3}, visible {visible:.3}, visible+tight {tight:.3}");
+    assert!(visible < scene, "visible {visible} does not beat scene {scene}");
+    assert!(tight <= visible, "tight {tight} loses to any {visible}");
+}
+
+/// F1/F2: the camera orbits while a fixed observer watches. Without snapping the box
+/// follows the camera by fractions of a texel and shadow edges crawl; with snapping, every
+/// receiver covered in both frames keeps its shadow value exactly.
+#[test]
+fn snapping_stops_the_shimmer_of_an_orbiting_camera() {
+    let _lock = common::gl_lock();
+    let shimmer = |snap| {
+        let mut r = renderer((320, 180), params(Fit::Visible, Axes::Any, snap, 512));
+        r.set_path(CameraPath::Orbit).unwrap();
+        for _ in 0..8 {
+            r.render_frame();
+        }
+        common::assert_no_gl_errors(&r.gpu);
+        r.shimmer().unwrap().to_vec()
+    };
+    let snapped = shimmer(true);
+    let free = shimmer(false);
+    eprintln!("shimmer per frame, snapped: {snapped:?}\nshimmer per frame, free: {free:?}");
+    assert_eq!(snapped.len(), 7);
+    assert!(snapped.iter().all(|s| *s == 0.0), "snapped shadows changed: {snapped:?}");
+    assert!(free.iter().any(|s| *s > 0.0), "free shadows never changed: {free:?}");
+}
