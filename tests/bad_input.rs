@@ -33,8 +33,8 @@ fn example_fails_with(example: &str, args: &[&str], expect: &str) {
     let first = log.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
     assert!(first.starts_with("error:"), "{args:?}: expected one error sentence, got {log:?}");
     assert!(log.contains(expect), "{args:?}: expected '{expect}' in {log:?}");
-    // One sentence: clap adds only its "For more information" hint below it.
-    let other: Vec<_> = log.lines().skip_while(|l| l.trim().is_empty()).skip(1).filter(|l| !l.trim().is_empty() && !l.contains("--help")).collect();
+    // One sentence: clap adds only its "For more information" hint and the list of possible values.
+    let other: Vec<_> = log.lines().skip_while(|l| l.trim().is_empty()).skip(1).filter(|l| !l.trim().is_empty() && !l.contains("--help") && !l.trim_start().starts_with("[possible values")).collect();
     assert!(other.is_empty(), "{args:?}: more than one sentence: {log:?}");
 }
 
