@@ -3,10 +3,9 @@
 
 mod common;
 
-use glam::{Vec3, Vec4};
 use shadowlab::app::Renderer;
-use shadowlab::reference::point_light_visible;
-use shadowlab::scene::{Light, LoadOptions, Scene};
+use shadowlab::reference::LightModel;
+use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::point_shadows::{PointShadowParams, PointShadows};
 use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
@@ -46,31 +45,23 @@ fn visibility_agrees_with_cpu_rays_away_from_shadow_edges() {
     let _lock = common::gl_lock();
     let r = render(small());
     let (w, h) = (SIZE.0 as usize, SIZE.1 as usize);
-    let (vis, depth, normals) = (r.main_pass.visibility(), r.main_pass.depth(), r.main_pass.normals());
-    let inverse = r.view.view_projection().inverse();
-    let Light::Point { position: light } = PointShadows::default_light(&r.scene) else { unreachable!() };
-    let triangles: Vec<[Vec3; 3]> = r.scene.triangles().collect();
+    let vis = r.main_pass.visibility();
+    let truth = r.reference(LightModel::Hard).reference;
     let (mut checked, mut disagree, mut lit, mut dark) = (0, Vec::new(), 0, 0);
+    let depth = r.main_pass.depth();
     for y in (4..h - 4).step_by(5) {
         for x in (4..w - 4).step_by(5) {
             let i = y * w + x;
-            if depth[i] >= 1.0 {
-                continue;
-            }
             let v = vis[i] > 0.5;
             let uniform = (y - 2..=y + 2).all(|yy| (x - 2..=x + 2).all(|xx| (vis[yy * w + xx] > 0.5) == v && depth[yy * w + xx] < 1.0));
             if !uniform {
                 continue;
             }
-            // Pixel centre to NDC (row 0 is the top of the readback), then to world.
-            let ndc = Vec4::new(2.0 * (x as f32 + 0.5) / w as f32 - 1.0, 1.0 - 2.0 * (y as f32 + 0.5) / h as f32, 2.0 * depth[i] - 1.0, 1.0);
-            let p = inverse * ndc;
-            let p = p.truncate() / p.w;
-            let truth = point_light_visible(p, normals[i], light, 0.01, &triangles);
             checked += 1;
-            if truth { lit += 1 } else { dark += 1 }
-            if truth != v {
-                disagree.push((x, y, v, truth));
+            let t = truth[i] > 0.5;
+            if t { lit += 1 } else { dark += 1 }
+            if t != v {
+                disagree.push((x, y, v, t));
             }
         }
     }

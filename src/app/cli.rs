@@ -45,6 +45,15 @@ pub struct CommonArgs {
     /// Direction a directional light travels (from the light into the scene), X,Y,Z
     #[arg(long, value_parser = parse_direction, allow_hyphen_values = true)]
     pub light_dir: Option<Vec3>,
+    /// Also trace the ground truth (CPU rays from every shaded pixel) and score the technique against it: reference.png, error.png, report.reference
+    #[arg(long)]
+    pub reference: bool,
+    /// Make the ground truth an area light of this radius (scene units for a point light, degrees for a directional one): the reference for filtered, soft shadows; implies --reference
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub reference_soft: Option<f32>,
+    /// Rays per pixel for a soft or AO reference (stratified, rounded up to a square)
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub reference_samples: u32,
     /// A loaded model: leave out the ground plane it is stood on
     #[arg(long)]
     pub no_ground: bool,
@@ -115,5 +124,17 @@ mod tests {
         assert!(parse_vec3("1,2").is_err());
         assert!(parse_vec3("1,2,nan").is_err());
         assert!(parse_direction("0,0,0").is_err());
+    }
+}
+
+impl CommonArgs {
+    /// The ground truth asked for, if any.
+    pub fn reference_model(&self) -> Option<crate::reference::LightModel> {
+        use crate::reference::LightModel;
+        match (self.reference, self.reference_soft) {
+            (_, Some(radius)) => Some(LightModel::Soft { radius, samples: self.reference_samples }),
+            (true, None) => Some(LightModel::Hard),
+            (false, None) => None,
+        }
     }
 }

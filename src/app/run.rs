@@ -12,6 +12,7 @@ use serde_json::json;
 
 use crate::gl::{Gpu, MeshBuffers, TimerQuery};
 use crate::report::{density_legend_image, gray_image, mat4_json, Timings};
+use crate::reference::{self, metrics::compare_visibility, metrics::error_image, LightModel, Receivers, Tracer, VisibilityMetrics};
 use crate::scene::{Camera, CameraPath, Light, LoadOptions, Scene};
 use crate::techniques::{DepthFloor, Frame, MainPass, Technique, TechniqueBuild, View};
 
@@ -120,8 +121,42 @@ impl Renderer {
         }
     }
 
+    /// The ground truth for the pixels the main pass shaded this frame, and the technique's
+    /// error against it.
+    pub fn reference(&self, model: LightModel) -> ReferenceResult {
+        let start = Instant::now();
+        let tracer = Tracer::new(&self.scene);
+        let receivers = Receivers::from_pass(&self.main_pass, &self.view);
+        let reference = reference::visibility(&tracer, &receivers, self.technique.light(), model);
+        let mask = receivers.mask();
+        let metrics = compare_visibility(&self.main_pass.visibility(), &reference, &mask);
+        ReferenceResult { model, reference, mask, metrics, millis: start.elapsed().as_secs_f64() * 1e3 }
+    }
+
     pub fn frame(&self) -> Frame<'_> {
         Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// The ground truth of one frame and the technique's error against it.
+pub struct ReferenceResult {
+    pub model: LightModel,
+    /// Reference visibility per pixel, top row first (1 = lit).
+    pub reference: Vec<f32>,
+    /// The receiver pixels (where the main pass drew something).
+    pub mask: Vec<bool>,
+    pub metrics: VisibilityMetrics,
+    /// Time to build the BVH and trace, milliseconds.
+    pub millis: f64,
+}
+
+impl ReferenceResult {
+    pub fn to_json(&self) -> serde_json::Value {
+        let mut v = serde_json::to_value(self.metrics).unwrap_or_default();
+        v["model"] = serde_json::to_value(self.model).unwrap_or_default();
+        v["trace_ms"] = json!(self.millis);
+        v["ray_offset"] = json!("1e-4 x scene diagonal + 4 float-depth steps at the pixel's distance, along the normal");
+        v
     }
 }
 
@@ -224,6 +259,11 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     for (file, img) in renderer.technique.debug_images(&renderer.frame()) {
         save(&file, &img)?;
     }
+    let reference = common.reference_model().map(|model| renderer.reference(model));
+    if let Some(r) = &reference {
+        save("reference.png", &gray_image(&r.reference, w, h))?;
+        save("error.png", &error_image(&renderer.main_pass.visibility(), &r.reference, &r.mask, w, h))?;
+    }
     let density = renderer.main_pass.texel_density();
     if let Some((_, _, per_pixel)) = &density {
         save("texel_density.png", &density_legend_image(per_pixel, w, h))?;
@@ -234,6 +274,9 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let mut report = build_report(&renderer, name, &common, &outputs, &errors);
     if let Some((median, p95, _)) = density {
         report["texel_density"] = json!({ "unit": "screen pixels per shadow-map texel (lower is better)", "median": median, "p95": p95 });
+    }
+    if let Some(r) = &reference {
+        report["reference"] = r.to_json();
     }
     if let Some(shimmer) = renderer.shimmer() {
         let max = shimmer.iter().copied().fold(0.0, f64::max);

@@ -1,42 +1,302 @@
-//! CPU ray casting: the ground truth the techniques are measured against. For now a brute
-//! force over every triangle, enough to check a handful of pixels; the BVH-backed tracer of
-//! the ground-truth issue replaces the loop, not the interface.
+//! The ground truth every technique is measured against: CPU rays through one BVH over the
+//! scene's triangles (`obvhs`, built once per scene), cast in parallel with `rayon`.
+//!
+//! - Receivers are the main camera's own pixels: its depth buffer read back and unprojected
+//!   to world positions, with the normals of the same pass ([`Receivers::from_pass`]), so a
+//!   technique is judged on exactly the pixels it shaded.
+//! - Hard shadows: one ray per pixel towards the point light, or against the directional
+//!   light's direction ([`visibility`] with [`LightModel::Hard`]).
+//! - Soft shadows (`--reference-soft R`), the reference for the filtered techniques: an area
+//!   light, stratified rays: a disk of radius R (scene units) facing the receiver for a point
+//!   light, a cone of angular radius R degrees for a directional one.
+//! - Ambient occlusion: cosine-weighted hemisphere rays limited to a radius, the fraction that
+//!   escapes (XeGTAO's ground-truth method, [`ambient_occlusion`]); cached on disk.
+//!
+//! Every ray starts a little off its surface, along the normal, by [`ray_offset`]: enough to
+//! clear the error of a position unprojected from a 32-bit float depth buffer.
 
-use glam::Vec3;
+pub mod metrics;
 
-/// Möller–Trumbore: the ray parameter t of the hit with triangle `tri`, if any, with t in
-/// (t_min, t_max).
-pub fn ray_triangle(origin: Vec3, dir: Vec3, [a, b, c]: [Vec3; 3], t_min: f32, t_max: f32) -> Option<f32> {
-    let (e1, e2) = (b - a, c - a);
-    let p = dir.cross(e2);
-    let det = e1.dot(p);
-    if det.abs() < 1e-12 {
-        return None;
-    }
-    let inv = 1.0 / det;
-    let s = origin - a;
-    let u = s.dot(p) * inv;
-    if !(0.0..=1.0).contains(&u) {
-        return None;
-    }
-    let q = s.cross(e1);
-    let v = dir.dot(q) * inv;
-    if v < 0.0 || u + v > 1.0 {
-        return None;
-    }
-    let t = e2.dot(q) * inv;
-    (t > t_min && t < t_max).then_some(t)
+use std::hash::{Hash, Hasher};
+use std::path::PathBuf;
+use std::time::Duration;
+
+use glam::{Mat4, Vec2, Vec3, Vec3A, Vec4};
+use indicatif::{ProgressBar, ProgressStyle};
+use obvhs::bvh2::builder::build_bvh2_from_tris;
+use obvhs::bvh2::Bvh2;
+use obvhs::ray::Ray;
+use obvhs::triangle::Triangle;
+use obvhs::BvhBuildParams;
+use rayon::prelude::*;
+
+use crate::scene::{Light, Scene};
+
+pub use metrics::{AoMetrics, VisibilityMetrics};
+
+/// A BVH over every triangle of a scene.
+pub struct Tracer {
+    bvh: Bvh2,
+    triangles: Vec<Triangle>,
+    /// The scene's bounding-box diagonal, the scale of the ray offset.
+    pub scale: f32,
 }
 
-/// Hard-shadow visibility of a point light from receiver `p` with normal `n`: true when
-/// nothing lies between them. The ray starts `epsilon` along the normal, so the receiver's
-/// own surface does not shadow it.
-pub fn point_light_visible(p: Vec3, n: Vec3, light: Vec3, epsilon: f32, triangles: &[[Vec3; 3]]) -> bool {
-    let origin = p + n * epsilon;
-    let to_light = light - origin;
-    let dist = to_light.length();
-    let dir = to_light / dist;
-    !triangles.iter().any(|t| ray_triangle(origin, dir, *t, 0.0, dist).is_some())
+impl Tracer {
+    pub fn new(scene: &Scene) -> Tracer {
+        let triangles: Vec<Triangle> = scene
+            .triangles()
+            .map(|[a, b, c]| Triangle { v0: Vec3A::from(a), v1: Vec3A::from(b), v2: Vec3A::from(c) })
+            .collect();
+        let bvh = build_bvh2_from_tris(&triangles, BvhBuildParams::medium_build(), &mut Duration::default());
+        Tracer { bvh, triangles, scale: scene.bounds.size().length().max(1e-3) }
+    }
+
+    /// Whether anything lies on the segment from `origin` along `dir` (unit) up to `t_max`.
+    pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
+        let ray = Ray::new(origin.into(), dir.into(), 0.0, t_max);
+        !self.bvh.ray_traverse_miss(ray, |ray, id| self.triangles[self.bvh.primitive_indices[id] as usize].intersect(ray))
+    }
+}
+
+/// The pixels a main pass shaded: world position and normal, `None` where it drew nothing.
+pub struct Receivers {
+    pub width: usize,
+    pub height: usize,
+    pub points: Vec<Option<(Vec3, Vec3)>>,
+    /// Distance from the camera and the camera's near plane, for the ray offset.
+    distances: Vec<f32>,
+    near: f32,
+}
+
+impl Receivers {
+    /// Unprojects a depth buffer (window depth, top row first) through the inverse of the
+    /// camera's view-projection; `normals` from the same pass.
+    pub fn from_depth(depth: &[f32], normals: &[Vec3], width: usize, height: usize, view_projection: Mat4, eye: Vec3, near: f32) -> Receivers {
+        let inverse = view_projection.inverse();
+        let mut distances = vec![0.0; depth.len()];
+        let points = (0..depth.len())
+            .map(|i| {
+                let d = depth[i];
+                if d >= 1.0 || normals[i] == Vec3::ZERO {
+                    return None;
+                }
+                let (x, y) = (i % width, i / width);
+                // Pixel centre to NDC; row 0 of the readback is the top of the image.
+                let ndc = Vec4::new(2.0 * (x as f32 + 0.5) / width as f32 - 1.0, 1.0 - 2.0 * (y as f32 + 0.5) / height as f32, 2.0 * d - 1.0, 1.0);
+                let p = inverse * ndc;
+                let p = p.truncate() / p.w;
+                distances[i] = p.distance(eye);
+                Some((p, normals[i].normalize_or_zero()))
+            })
+            .collect();
+        Receivers { width, height, points, distances, near }
+    }
+
+    /// Receivers given directly (tests, analytic scenes): rays start 1e-4 of the scene's
+    /// size off the surface.
+    pub fn from_points(points: Vec<Option<(Vec3, Vec3)>>, width: usize, height: usize) -> Receivers {
+        let n = points.len();
+        Receivers { width, height, points, distances: vec![0.0; n], near: 1.0 }
+    }
+
+    pub fn from_pass(pass: &crate::techniques::MainPass, view: &crate::techniques::View) -> Receivers {
+        Receivers::from_depth(&pass.depth(), &pass.normals(), view.width as usize, view.height as usize, view.view_projection(), view.eye(), view.camera.near)
+    }
+
+    pub fn mask(&self) -> Vec<bool> {
+        self.points.iter().map(Option::is_some).collect()
+    }
+}
+
+/// How far along its normal a ray from receiver `i` starts: 1e-4 of the scene's size, plus
+/// four steps of the float depth buffer at that distance (a window-depth step of 2^-24
+/// moves the unprojected point by about 2^-24 · z² / near).
+pub fn ray_offset(tracer: &Tracer, receivers: &Receivers, i: usize) -> f32 {
+    let z = receivers.distances[i];
+    1e-4 * tracer.scale + 4.0 * (z * z / receivers.near.max(1e-6)) / (1u32 << 24) as f32
+}
+
+/// Which light the reference sees.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+#[serde(rename_all = "lowercase", tag = "kind")]
+pub enum LightModel {
+    /// One ray per pixel: the hard shadow every shadow map approximates.
+    Hard,
+    /// An area light of radius `radius` (scene units for a point light, degrees for a
+    /// directional one), `samples` stratified rays per pixel (rounded up to a square).
+    Soft { radius: f32, samples: u32 },
+}
+
+/// Stratified points in the unit square: a k×k grid, each jittered by a hash of the pixel so
+/// neighbouring pixels do not band.
+fn stratified(k: u32, pixel: usize, sample: u32) -> Vec2 {
+    let (i, j) = (sample % k, sample / k);
+    let h = hash(pixel as u32 * 7919 + sample);
+    let jitter = Vec2::new((h & 0xffff) as f32 / 65536.0, (h >> 16) as f32 / 65536.0);
+    (Vec2::new(i as f32, j as f32) + jitter) / k as f32
+}
+
+fn hash(mut x: u32) -> u32 {
+    x ^= x >> 16;
+    x = x.wrapping_mul(0x7feb352d);
+    x ^= x >> 15;
+    x = x.wrapping_mul(0x846ca68b);
+    x ^ (x >> 16)
+}
+
+/// Shirley–Chiu concentric map from the unit square to the unit disk (area-preserving).
+fn concentric_disk(u: Vec2) -> Vec2 {
+    let p = 2.0 * u - Vec2::ONE;
+    if p == Vec2::ZERO {
+        return p;
+    }
+    let (r, phi) = if p.x.abs() > p.y.abs() {
+        (p.x, std::f32::consts::FRAC_PI_4 * (p.y / p.x))
+    } else {
+        (p.y, std::f32::consts::FRAC_PI_2 - std::f32::consts::FRAC_PI_4 * (p.x / p.y))
+    };
+    Vec2::new(phi.cos(), phi.sin()) * r
+}
+
+/// Two unit vectors perpendicular to `n` and each other.
+fn basis(n: Vec3) -> (Vec3, Vec3) {
+    let t = if n.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
+    let u = n.cross(t).normalize();
+    (u, n.cross(u))
+}
+
+/// Runs `per_pixel` over every receiver in parallel, a row at a time, with a progress bar
+/// named `what`; background pixels get `background`.
+fn per_receiver(receivers: &Receivers, what: &str, background: f32, per_pixel: impl Fn(usize, Vec3, Vec3) -> f32 + Sync) -> Vec<f32> {
+    let bar = ProgressBar::new(receivers.height as u64).with_message(what.to_string());
+    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let mut out = vec![background; receivers.points.len()];
+    out.par_chunks_mut(receivers.width).enumerate().for_each(|(y, row)| {
+        for (x, v) in row.iter_mut().enumerate() {
+            let i = y * receivers.width + x;
+            if let Some((p, n)) = receivers.points[i] {
+                *v = per_pixel(i, p, n);
+            }
+        }
+        bar.inc(1);
+    });
+    bar.finish_and_clear();
+    out
+}
+
+/// Ground-truth visibility of `light` per receiver (1 = lit, background counts as lit).
+pub fn visibility(tracer: &Tracer, receivers: &Receivers, light: Light, model: LightModel) -> Vec<f32> {
+    let far = tracer.scale * 4.0;
+    per_receiver(receivers, "reference visibility", 1.0, |i, p, n| {
+        let origin = p + n * ray_offset(tracer, receivers, i);
+        // (direction, distance) of a ray towards a point `target` on the light.
+        let towards = |target: Vec3| {
+            let d = target - origin;
+            let len = d.length();
+            (d / len, len)
+        };
+        match model {
+            LightModel::Hard => {
+                let (dir, t) = match light {
+                    Light::Point { position } => towards(position),
+                    Light::Directional { direction } => (-direction.normalize(), far),
+                };
+                if tracer.occluded(origin, dir, t) { 0.0 } else { 1.0 }
+            }
+            LightModel::Soft { radius, samples } => {
+                let k = (samples as f32).sqrt().ceil().max(1.0) as u32;
+                let mut lit = 0;
+                for s in 0..k * k {
+                    let disk = concentric_disk(stratified(k, i, s));
+                    let (dir, t) = match light {
+                        Light::Point { position } => {
+                            let axis = (position - origin).normalize();
+                            let (u, v) = basis(axis);
+                            towards(position + (u * disk.x + v * disk.y) * radius)
+                        }
+                        Light::Directional { direction } => {
+                            let axis = -direction.normalize();
+                            let (u, v) = basis(axis);
+                            let spread = radius.to_radians().tan();
+                            ((axis + (u * disk.x + v * disk.y) * spread).normalize(), far)
+                        }
+                    };
+                    if !tracer.occluded(origin, dir, t) {
+                        lit += 1;
+                    }
+                }
+                lit as f32 / (k * k) as f32
+            }
+        }
+    })
+}
+
+/// Ground-truth ambient occlusion per receiver: the fraction of `samples` cosine-weighted
+/// hemisphere rays (stratified, rounded up to a square) that travel `radius` without a hit.
+/// 1 = open, background = 1. With a `cache` key, results are kept under the system's
+/// temporary directory, keyed by scene, view and parameters, and a second run reads them.
+pub fn ambient_occlusion(tracer: &Tracer, receivers: &Receivers, radius: f32, samples: u32, cache: Option<&CacheKey>) -> Vec<f32> {
+    let path = cache.map(|key| key.path("ao", &(radius.to_bits(), samples)));
+    if let Some(cached) = path.as_ref().and_then(|p| read_cache(p, receivers.points.len())) {
+        return cached;
+    }
+    let k = (samples as f32).sqrt().ceil().max(1.0) as u32;
+    let ao = per_receiver(receivers, "reference AO", 1.0, |i, p, n| {
+        let origin = p + n * ray_offset(tracer, receivers, i);
+        let (u, v) = basis(n);
+        let mut open = 0;
+        for s in 0..k * k {
+            // Malley's method: a uniform disk point lifted to the hemisphere is cosine-weighted.
+            let d = concentric_disk(stratified(k, i, s));
+            let h = (1.0 - d.length_squared()).max(0.0).sqrt();
+            let dir = (u * d.x + v * d.y + n * h).normalize();
+            if !tracer.occluded(origin, dir, radius) {
+                open += 1;
+            }
+        }
+        open as f32 / (k * k) as f32
+    });
+    if let Some(path) = &path {
+        write_cache(path, &ao);
+    }
+    ao
+}
+
+/// What a cached reference depends on: the scene, the view and the image size.
+pub struct CacheKey {
+    hash: u64,
+}
+
+impl CacheKey {
+    pub fn new(scene: &Scene, view_projection: Mat4, width: usize, height: usize) -> CacheKey {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        (1u32, &scene.name, scene.triangle_count(), width, height).hash(&mut h);
+        for v in scene.bounds.min.to_array().iter().chain(&scene.bounds.max.to_array()).chain(&view_projection.to_cols_array()) {
+            v.to_bits().hash(&mut h);
+        }
+        CacheKey { hash: h.finish() }
+    }
+
+    fn path(&self, kind: &str, params: &impl Hash) -> PathBuf {
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        (self.hash, kind, params).hash(&mut h);
+        std::env::temp_dir().join("shadowlab-cache").join(format!("{kind}-{:016x}.f32", h.finish()))
+    }
+}
+
+fn read_cache(path: &PathBuf, len: usize) -> Option<Vec<f32>> {
+    let bytes = std::fs::read(path).ok()?;
+    (bytes.len() == len * 4).then(|| bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
+}
+
+fn write_cache(path: &PathBuf, values: &[f32]) {
+    // A cache that cannot be written only costs time next run.
+    if let Some(dir) = path.parent() {
+        let _ = std::fs::create_dir_all(dir);
+    }
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let _ = std::fs::write(path, bytes);
 }
 
 #[cfg(test)]
@@ -44,17 +304,13 @@ mod tests {
     use super::*;
 
     #[test]
-    fn ray_hits_and_misses() {
-        let t = [Vec3::new(-1.0, -1.0, 0.0), Vec3::new(1.0, -1.0, 0.0), Vec3::new(0.0, 1.0, 0.0)];
-        assert_eq!(ray_triangle(Vec3::new(0.0, 0.0, 2.0), -Vec3::Z, t, 0.0, 10.0), Some(2.0));
-        assert_eq!(ray_triangle(Vec3::new(3.0, 0.0, 2.0), -Vec3::Z, t, 0.0, 10.0), None);
-        assert_eq!(ray_triangle(Vec3::new(0.0, 0.0, 2.0), -Vec3::Z, t, 0.0, 1.0), None);
-    }
-
-    #[test]
-    fn occluder_between_receiver_and_light_shadows() {
-        let plate = [[Vec3::new(-1.0, 1.0, -1.0), Vec3::new(1.0, 1.0, -1.0), Vec3::new(0.0, 1.0, 1.0)]];
-        assert!(!point_light_visible(Vec3::ZERO, Vec3::Y, Vec3::Y * 3.0, 1e-3, &plate));
-        assert!(point_light_visible(Vec3::X * 5.0, Vec3::Y, Vec3::Y * 3.0, 1e-3, &plate));
+    fn concentric_map_stays_in_the_disk_and_fills_it() {
+        let mut max: f32 = 0.0;
+        for s in 0..256 {
+            let d = concentric_disk(stratified(16, 3, s));
+            assert!(d.length() <= 1.0 + 1e-5);
+            max = max.max(d.length());
+        }
+        assert!(max > 0.9);
     }
 }

@@ -179,6 +179,10 @@ impl Technique for DirectionalShadows {
         &Self::INFO
     }
 
+    fn light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
     // -----------------------------------------------------------------------------------------
     // The fit (CPU), then the shadow pass: the scene's depth through the orthographic box
     // -----------------------------------------------------------------------------------------

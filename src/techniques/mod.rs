@@ -36,6 +36,8 @@ pub struct Frame<'a> {
 /// A technique with its GL objects, built from one typed parameter struct.
 pub trait Technique {
     fn info(&self) -> &'static TechniqueInfo;
+    /// The light this technique shadows (the ground truth traces towards the same one).
+    fn light(&self) -> Light;
     /// Renders the shadow (or AO) passes, recording each pass's time in `timings`.
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings);
     /// Binds the main-pass program with this technique's textures and uniforms; the shared

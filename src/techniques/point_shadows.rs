@@ -149,6 +149,10 @@ impl Technique for PointShadows {
         &Self::INFO
     }
 
+    fn light(&self) -> Light {
+        Light::Point { position: self.light }
+    }
+
     // -----------------------------------------------------------------------------------------
     // Shadow pass: six passes, one per face, each drawing the whole scene (P1, P3)
     // -----------------------------------------------------------------------------------------

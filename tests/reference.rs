@@ -1,0 +1,120 @@
+//! The ground truth on scenes with a known answer. CPU only.
+
+use glam::Vec3;
+use shadowlab::reference::{ambient_occlusion, visibility, CacheKey, LightModel, Receivers, Tracer};
+use std::time::Instant;
+use shadowlab::scene::{Camera, Light, Mesh, MeshBuilder, Scene};
+
+fn scene(meshes: Vec<Mesh>) -> Scene {
+    let camera = Camera { eye: Vec3::new(0.0, 5.0, 10.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0, near: 0.1, far: 50.0 };
+    Scene::new("analytic", meshes, camera, Vec3::Y * 5.0, -Vec3::Y)
+}
+
+fn ground(half: f32) -> Mesh {
+    MeshBuilder::new("ground", Vec3::ONE).quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, 4).finish()
+}
+
+/// A grid of receivers on the ground (y = 0, normal up), spacing `step`: one "pixel" each.
+fn floor_receivers(half: f32, step: f32) -> (Receivers, Vec<Vec3>) {
+    let n = (2.0 * half / step) as usize;
+    let pts: Vec<Vec3> = (0..n * n).map(|i| Vec3::new(-half + step * (0.5 + (i % n) as f32), 0.0, -half + step * (0.5 + (i / n) as f32))).collect();
+    (Receivers::from_points(pts.iter().map(|p| Some((*p, Vec3::Y))).collect(), n, n), pts)
+}
+
+/// A square occluder over a plane under a directional light shadows exactly the square's
+/// projection along the light, for every receiver more than one pixel from its boundary.
+#[test]
+fn square_occluder_shadows_its_projection() {
+    let square = MeshBuilder::new("square", Vec3::ONE).quad(Vec3::new(-1.0, 1.0, 1.0), Vec3::X * 2.0, -Vec3::Z * 2.0, 1).finish();
+    let s = scene(vec![ground(5.0), square]);
+    let tracer = Tracer::new(&s);
+    let step = 0.02;
+    let (receivers, pts) = floor_receivers(3.0, step);
+    let direction = Vec3::new(0.3, -1.0, 0.2).normalize();
+    let vis = visibility(&tracer, &receivers, Light::Directional { direction }, LightModel::Hard);
+    // Towards the light, the ray from P crosses y = 1 at P + u with u = -d / -d.y.
+    let u = -direction / -direction.y;
+    let (mut checked, mut shadowed) = (0, 0);
+    for (p, v) in pts.iter().zip(&vis) {
+        let q = *p + u;
+        let inside = 1.0 - q.x.abs().max(q.z.abs()); // > 0 inside the square's projection
+        if inside.abs() <= step {
+            continue;
+        }
+        checked += 1;
+        let expect = if inside > 0.0 { 0.0 } else { 1.0 };
+        if expect == 0.0 {
+            shadowed += 1;
+        }
+        assert_eq!(*v, expect, "receiver {p}: projected to {q}");
+    }
+    assert!(checked > 40_000 && shadowed > 8_000, "{checked} checked, {shadowed} in shadow");
+}
+
+/// A sphere over a plane under a point light shadows the conic region: the receivers whose
+/// segment to the light passes within the sphere's radius of its centre.
+#[test]
+fn sphere_shadows_the_analytic_conic_region() {
+    let (c, r) = (Vec3::new(0.0, 1.5, 0.0), 0.5);
+    let sphere = MeshBuilder::new("sphere", Vec3::ONE).sphere(c, r, 256, 128).finish();
+    let s = scene(vec![ground(6.0), sphere]);
+    let tracer = Tracer::new(&s);
+    let light = Vec3::new(0.5, 4.0, 0.3);
+    let step = 0.02;
+    let (receivers, pts) = floor_receivers(3.0, step);
+    let vis = visibility(&tracer, &receivers, Light::Point { position: light }, LightModel::Hard);
+    let (mut checked, mut shadowed) = (0, 0);
+    for (p, v) in pts.iter().zip(&vis) {
+        // Distance from the centre to the segment p -> light.
+        let d = light - *p;
+        let t = ((c - *p).dot(d) / d.length_squared()).clamp(0.0, 1.0);
+        let dist = (*p + d * t).distance(c);
+        // The tessellated sphere is within 1e-4 of the true one; keep a pixel's margin.
+        if (dist - r).abs() <= step * 0.5 {
+            continue;
+        }
+        checked += 1;
+        let expect = if dist < r { 0.0 } else { 1.0 };
+        if expect == 0.0 {
+            shadowed += 1;
+        }
+        assert_eq!(*v, expect, "receiver {p}: segment passes {dist} from the centre");
+    }
+    assert!(checked > 40_000 && shadowed > 1_000, "{checked} checked, {shadowed} in shadow");
+}
+
+#[test]
+fn an_open_plane_has_no_occlusion() {
+    let s = scene(vec![ground(10.0)]);
+    let tracer = Tracer::new(&s);
+    let receivers = Receivers::from_points(vec![Some((Vec3::ZERO, Vec3::Y)), Some((Vec3::new(2.0, 0.0, -3.0), Vec3::Y))], 2, 1);
+    let ao = ambient_occlusion(&tracer, &receivers, 1.0, 256, None);
+    assert_eq!(ao, vec![1.0, 1.0]);
+}
+
+/// A point on the floor at the foot of an (effectively infinite) wall: the wall's plane
+/// holds the normal and cuts the cosine-weighted hemisphere in half.
+#[test]
+fn the_foot_of_a_wall_has_ao_one_half() {
+    let wall = MeshBuilder::new("wall", Vec3::ONE).quad(Vec3::new(0.0, 0.0, 100.0), -Vec3::Z * 200.0, Vec3::Y * 100.0, 1).finish();
+    let s = scene(vec![ground(100.0), wall]);
+    let tracer = Tracer::new(&s);
+    let receivers = Receivers::from_points(vec![Some((Vec3::new(0.001, 0.0, 0.0), Vec3::Y))], 1, 1);
+    let ao = ambient_occlusion(&tracer, &receivers, 1.0, 4096, None);
+    assert!((ao[0] - 0.5).abs() < 0.01, "AO {}", ao[0]);
+}
+
+/// The AO cache: a second call with the same key reads the first's result.
+#[test]
+fn ao_is_cached_by_scene_view_and_parameters() {
+    let s = scene(vec![ground(10.0), MeshBuilder::new("box", Vec3::ONE).block(0.0, 0.0, 0.0, Vec3::ONE).finish()]);
+    let tracer = Tracer::new(&s);
+    let receivers = Receivers::from_points(vec![Some((Vec3::new(0.55, 0.0, 0.0), Vec3::Y)); 64], 8, 8);
+    let key = CacheKey::new(&s, glam::Mat4::from_translation(Vec3::splat(std::process::id() as f32)), 8, 8);
+    let first = ambient_occlusion(&tracer, &receivers, 1.0, 64, Some(&key));
+    let start = Instant::now();
+    let second = ambient_occlusion(&tracer, &receivers, 1.0, 64, Some(&key));
+    assert_eq!(first, second);
+    assert!(first[0] < 0.9, "a box beside the point occludes it: {}", first[0]);
+    eprintln!("cached read in {:?}", start.elapsed());
+}
