@@ -1,5 +1,5 @@
-//! Every registered technique renders the default scene with its default parameters and
-//! zero GL errors.
+//! Every registered technique renders the default scene with its entry's flags and zero GL
+//! errors, and every entry's name is unique and starts with its technique's name.
 
 mod common;
 
@@ -14,12 +14,20 @@ fn every_technique_renders_the_default_scene_without_gl_errors() {
     for entry in REGISTRY {
         let gpu = common::egl();
         let scene = Scene::load("default", LoadOptions::default()).unwrap();
-        let mut r = Renderer::new(gpu, scene, (160, 90), entry.build_default).unwrap_or_else(|e| panic!("{}: {e}", entry.info.name));
+        let mut r = Renderer::new(gpu, scene, (160, 90), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap_or_else(|e| panic!("{}: {e}", entry.name));
         r.render_frame();
         assert_eq!(r.technique.info().name, entry.info.name);
         let lit = r.main_pass.lit();
-        assert!(lit.pixels().any(|p| p != lit.get_pixel(0, 0)), "{}: blank image", entry.info.name);
+        assert!(lit.pixels().any(|p| p != lit.get_pixel(0, 0)), "{}: blank image", entry.name);
         let errors = r.gpu.errors();
-        assert!(errors.is_empty(), "{}: GL errors {errors:#?}", entry.info.name);
+        assert!(errors.is_empty(), "{}: GL errors {errors:#?}", entry.name);
+    }
+}
+
+#[test]
+fn entry_names_are_unique_and_name_their_technique() {
+    for (i, e) in REGISTRY.iter().enumerate() {
+        assert!(e.name == e.info.name || e.name.starts_with(&format!("{}:", e.info.name)), "{}", e.name);
+        assert!(REGISTRY[i + 1..].iter().all(|o| o.name != e.name), "{} twice", e.name);
     }
 }

@@ -4,6 +4,7 @@ use std::collections::BTreeMap;
 use std::ffi::OsString;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
+use std::rc::Rc;
 use std::time::Instant;
 
 use anyhow::Context as _;
@@ -35,16 +36,17 @@ pub struct Renderer {
     pub timings: Timings,
     /// GL_TIME_ELAPSED per pass, shown beside the CPU times (llvmpipe under-reports them).
     pub gpu_timer: Timings,
-    pub gpu: Gpu,
+    pub gpu: Rc<Gpu>,
 }
 
 impl Renderer {
     pub fn new(
-        gpu: Gpu,
+        gpu: impl Into<Rc<Gpu>>,
         scene: Scene,
         size: (u32, u32),
         build: impl FnOnce(&Gpu, &Scene) -> anyhow::Result<Box<dyn Technique>>,
     ) -> anyhow::Result<Renderer> {
+        let gpu: Rc<Gpu> = gpu.into();
         let (w, h) = (size.0 as i32, size.1 as i32);
         if w > gpu.info.max_texture_size || h > gpu.info.max_texture_size {
             anyhow::bail!("--size {w}x{h} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);

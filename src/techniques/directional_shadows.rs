@@ -35,7 +35,7 @@ use crate::report::{gray_image, grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::{Frame, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -103,6 +103,7 @@ impl TechniqueBuild for DirectionalShadows {
     const INFO: TechniqueInfo = TechniqueInfo {
         name: "directional_shadows",
         slides: &["D1", "D2", "D3", "D4", "D5", "D6", "D7", "F1", "F2"],
+        light: LightKind::Directional,
         summary: "directional light: one orthographic shadow map fitted to the scene or to what the camera sees",
     };
 

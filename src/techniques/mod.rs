@@ -11,6 +11,8 @@ pub mod point_shadows;
 
 pub use main_pass::{DepthFloor, MainPass, View};
 
+use clap::{Args, FromArgMatches};
+
 use crate::gl::{Gpu, MeshBuffers, Program};
 use crate::report::Timings;
 use crate::scene::{Light, Scene};
@@ -23,6 +25,16 @@ pub struct TechniqueInfo {
     /// Slide ids from LECTURE.md.
     pub slides: &'static [&'static str],
     pub summary: &'static str,
+    /// The kind of light it shadows (the comparison groups its tables by it).
+    pub light: LightKind,
+}
+
+/// The kind of light a technique shadows.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum LightKind {
+    Point,
+    Directional,
 }
 
 /// Everything a pass needs to draw this frame.
@@ -62,30 +74,57 @@ pub trait TechniqueBuild: Technique + Sized + 'static {
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: Self::Params) -> anyhow::Result<Self>;
 }
 
-/// A registry entry: the technique's description and a constructor with default parameters.
+/// A registry entry: one technique with one set of flags (so each fit mode of a technique is
+/// its own entry), and how to build it.
 pub struct Entry {
+    /// Unique in the registry: the technique's name, then `:` and the variant, if any.
+    pub name: &'static str,
     pub info: &'static TechniqueInfo,
-    pub build_default: fn(&Gpu, &Scene) -> anyhow::Result<Box<dyn Technique>>,
+    /// The technique's own flags for this entry, as on its command line.
+    pub args: &'static [&'static str],
+    /// Builds the technique with `args` and then `extra` flags (later flags win), for the
+    /// given light or the scene's default light of its kind.
+    pub build: fn(&Gpu, &Scene, Option<Light>, &[String]) -> anyhow::Result<Box<dyn Technique>>,
 }
 
-fn build_default<T: TechniqueBuild>(gpu: &Gpu, scene: &Scene) -> anyhow::Result<Box<dyn Technique>> {
-    Ok(Box::new(T::new(gpu, scene, T::default_light(scene), default_params::<T::Params>())?))
+impl Entry {
+    /// Builds this entry with its own flags followed by `extra`.
+    pub fn build(&self, gpu: &Gpu, scene: &Scene, light: Option<Light>, extra: &[String]) -> anyhow::Result<Box<dyn Technique>> {
+        let mut args: Vec<String> = self.args.iter().map(|a| a.to_string()).collect();
+        args.extend_from_slice(extra);
+        (self.build)(gpu, scene, light, &args)
+    }
+}
+
+fn build_with<T: TechniqueBuild>(gpu: &Gpu, scene: &Scene, light: Option<Light>, args: &[String]) -> anyhow::Result<Box<dyn Technique>> {
+    let cmd = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
+    let matches = cmd.try_get_matches_from(args).map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad flags")))?;
+    let params = T::Params::from_arg_matches(&matches)?;
+    Ok(Box::new(T::new(gpu, scene, light.unwrap_or_else(|| T::default_light(scene)), params)?))
 }
 
 macro_rules! entry {
-    ($t:ty) => {
-        Entry { info: &<$t as TechniqueBuild>::INFO, build_default: build_default::<$t> }
+    ($name:literal, $t:ty, [$($arg:literal),*]) => {
+        Entry { name: $name, info: &<$t as TechniqueBuild>::INFO, args: &[$($arg),*], build: build_with::<$t> }
     };
 }
 
-/// Every technique, in lecture order.
+/// Every technique and variant, in lecture order.
 pub static REGISTRY: &[Entry] = &[
-    entry!(point_shadows::PointShadows),
-    entry!(directional_shadows::DirectionalShadows),
+    entry!("point_shadows", point_shadows::PointShadows, []),
+    entry!("directional_shadows:scene", directional_shadows::DirectionalShadows, ["--fit", "scene", "--axes", "any"]),
+    entry!("directional_shadows:visible", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "any"]),
+    entry!("directional_shadows:visible+tight", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "tight"]),
+    entry!("directional_shadows:snap", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "any", "--snap"]),
 ];
 
+/// The registry entry called `name`.
+pub fn entry(name: &str) -> Option<&'static Entry> {
+    REGISTRY.iter().find(|e| e.name == name)
+}
+
 /// A parameter struct with every field at its default (as if no flag were given).
-pub fn default_params<P: clap::Args + clap::FromArgMatches>() -> P {
+pub fn default_params<P: Args + FromArgMatches>() -> P {
     let cmd = P::augment_args(clap::Command::new("defaults"));
     P::from_arg_matches(&cmd.get_matches_from(["defaults"])).expect("every parameter has a default")
 }

@@ -26,7 +26,7 @@ use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::{Frame, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -76,6 +76,7 @@ impl TechniqueBuild for PointShadows {
     const INFO: TechniqueInfo = TechniqueInfo {
         name: "point_shadows",
         slides: &["P1", "P2", "P3", "P4", "P5", "P6", "P7"],
+        light: LightKind::Point,
         summary: "point light: six perspective faces of a depth cube map",
     };
 
