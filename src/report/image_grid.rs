@@ -43,17 +43,18 @@ pub fn draw_label(img: &mut RgbaImage, x: u32, y: u32, text: &str, scale: u32) {
 }
 
 /// Lays `tiles` out on a `columns`-wide grid of equal cells; `None` leaves a cell empty.
+/// A label may have several lines (`\n`).
 pub fn grid(tiles: Vec<Option<Tile>>, columns: usize, background: Rgba<u8>) -> RgbaImage {
     let (cw, ch) = tiles.iter().flatten().fold((1, 1), |(w, h), t| (w.max(t.image.width()), h.max(t.image.height())));
     let rows = tiles.len().div_ceil(columns);
     let mut out = RgbaImage::from_pixel(cw * columns as u32, ch * rows as u32, background);
-    let scale = (cw / 160).clamp(1, 3);
+    let scale = (cw / 320).clamp(1, 3);
     for (i, tile) in tiles.into_iter().enumerate() {
         let Some(tile) = tile else { continue };
         let (x0, y0) = ((i % columns) as u32 * cw, (i / columns) as u32 * ch);
         image::imageops::overlay(&mut out, &tile.image, x0 as i64, y0 as i64);
-        if !tile.label.is_empty() {
-            draw_label(&mut out, x0 + 2, y0 + 2, &tile.label, scale);
+        for (line, text) in tile.label.lines().enumerate() {
+            draw_label(&mut out, x0 + 2, y0 + 2 + line as u32 * 12 * scale, text, scale);
         }
     }
     out

@@ -2,6 +2,7 @@
 //! pictures) and the pieces of `report.json` that every example shares.
 
 mod image_grid;
+pub mod plot;
 
 pub use image_grid::{density_legend_image, draw_label, gray_image, grid, heat_color, Tile};
 

@@ -1,0 +1,288 @@
+//! The comparison program: every registered technique on the same scene, view and light,
+//! each with its entry's defaults, scored against the ray-traced ground truth. Writes
+//! `grid.png` (the reference first, then one labelled tile per technique), `report.md` (one
+//! table per light kind, sorted by error), `report.json` and `pareto.png` (error against
+//! frame time). A technique that fails is reported with its error; the others go on.
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::rc::Rc;
+
+use anyhow::Context as _;
+use clap::{parser::ValueSource, Args, FromArgMatches};
+use indicatif::{ProgressBar, ProgressStyle};
+use image::RgbaImage;
+use serde_json::json;
+
+use crate::gl::Gpu;
+use crate::reference::{LightModel, VisibilityMetrics};
+use crate::report::plot::{scatter_png, Point};
+use crate::report::{gray_image, grid, Tile};
+use crate::scene::{Light, Scene};
+use crate::techniques::{LightKind, REGISTRY};
+
+use super::run::{load_scene, sentence, Renderer};
+use super::CommonArgs;
+
+#[derive(clap::Args, Clone, Debug)]
+pub struct CompareArgs {
+    /// Shadow-map size for every technique that has one (default: each technique's own)
+    #[arg(long, value_parser = clap::value_parser!(u32).range(16..=65536))]
+    pub shadow_size: Option<u32>,
+    /// Only these registry entries, comma-separated (e.g. point_shadows,directional_shadows:visible)
+    #[arg(long)]
+    pub techniques: Option<String>,
+    /// Only the techniques for this kind of light
+    #[arg(long, value_enum)]
+    pub light: Option<LightKind>,
+}
+
+/// Frames timed per technique when `--frames` is not given.
+const DEFAULT_FRAMES: u32 = 5;
+
+/// What one technique measured.
+struct Measured {
+    lit: RgbaImage,
+    reference: Vec<f32>,
+    metrics: VisibilityMetrics,
+    formats: String,
+    bytes: u64,
+    timing: serde_json::Value,
+    shadow_ms: f64,
+    prefilter_ms: Option<f64>,
+    main_ms: f64,
+    frame_ms: f64,
+    gl_errors: Vec<String>,
+}
+
+struct Row {
+    name: &'static str,
+    slides: String,
+    light: LightKind,
+    result: Result<Measured, String>,
+}
+
+pub fn main() -> ExitCode {
+    match run(std::env::args_os().collect()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", sentence(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+pub fn command() -> clap::Command {
+    let cmd = clap::Command::new("compare")
+        .about("Every registered technique on one scene, view and light, scored against the ray-traced ground truth")
+        .after_help("Writes grid.png, report.md, report.json and pareto.png into --out (default out/compare).");
+    CompareArgs::augment_args(CommonArgs::augment_args(cmd))
+}
+
+pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
+    let matches = match command().try_get_matches_from(args) {
+        Ok(m) => m,
+        Err(e) => {
+            let _ = e.print();
+            return Ok(ExitCode::from(e.exit_code() as u8));
+        }
+    };
+    let common = CommonArgs::from_arg_matches(&matches)?;
+    let args = CompareArgs::from_arg_matches(&matches)?;
+    let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) { DEFAULT_FRAMES } else { common.frames };
+    let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join("compare"));
+
+    let entries: Vec<_> = match &args.techniques {
+        Some(list) => list
+            .split(',')
+            .map(|n| REGISTRY.iter().find(|e| e.name == n.trim()).ok_or_else(|| anyhow::anyhow!("unknown technique '{}': the registry has {}", n.trim(), names())))
+            .collect::<anyhow::Result<_>>()?,
+        None => REGISTRY.iter().collect(),
+    };
+    let entries: Vec<_> = entries.into_iter().filter(|e| args.light.is_none_or(|l| e.info.light == l)).collect();
+    if entries.is_empty() {
+        anyhow::bail!("no registered technique matches --techniques and --light");
+    }
+    let scene = load_scene(&common)?;
+    let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
+    let model = common.reference_model().unwrap_or(LightModel::Hard);
+    let extra: Vec<String> = args.shadow_size.map(|n| vec!["--shadow-size".to_string(), n.to_string()]).unwrap_or_default();
+
+    let bar = ProgressBar::new(entries.len() as u64);
+    bar.set_style(ProgressStyle::with_template("compare [{bar:30}] {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let mut rows = Vec::new();
+    for entry in entries {
+        bar.set_message(entry.name);
+        let light = light_for(entry.info.light, &common);
+        let result = measure(&gpu, &scene, &common, frames, model, |gpu, scene| entry.build(gpu, scene, light, &extra)).map_err(|e| sentence(&e));
+        rows.push(Row { name: entry.name, slides: entry.info.slides.join(" "), light: entry.info.light, result });
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
+    let (w, h) = common.size;
+    grid_image(&rows, w, h).save(out.join("grid.png")).context("cannot write grid.png")?;
+    std::fs::write(out.join("report.md"), markdown(&rows, &scene, &common, model, &gpu)).context("cannot write report.md")?;
+    let report = json_report(&rows, &scene, &common, model, &gpu, frames);
+    std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&report)? + "\n").context("cannot write report.json")?;
+    let points: Vec<Point> = rows
+        .iter()
+        .filter_map(|r| r.result.as_ref().ok().map(|m| Point { label: r.name.to_string(), x: m.frame_ms, y: m.metrics.mismatch_pct }))
+        .collect();
+    scatter_png(&out.join("pareto.png"), "error against frame time", "frame time (ms, CPU with glFinish)", "mismatch against ground truth (%)", &points)
+        .map_err(|e| anyhow::anyhow!("cannot draw pareto.png: {e}"))?;
+
+    for r in &rows {
+        match &r.result {
+            Ok(m) => println!("{:<36} {:>8.2} ms  mismatch {:>6.3}%", r.name, m.frame_ms, m.metrics.mismatch_pct),
+            Err(e) => println!("{:<36} failed: {e}", r.name),
+        }
+    }
+    println!("compare: wrote grid.png, report.md, report.json, pareto.png to {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn names() -> String {
+    REGISTRY.iter().map(|e| e.name).collect::<Vec<_>>().join(", ")
+}
+
+/// `--light-pos` / `--light-dir` apply to the techniques of their kind.
+fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
+    match kind {
+        LightKind::Point => common.light_pos.map(|position| Light::Point { position }),
+        LightKind::Directional => common.light_dir.map(|direction| Light::Directional { direction }),
+    }
+}
+
+fn measure(
+    gpu: &Rc<Gpu>,
+    scene: &Scene,
+    common: &CommonArgs,
+    frames: u32,
+    model: LightModel,
+    build: impl FnOnce(&Gpu, &Scene) -> anyhow::Result<Box<dyn crate::techniques::Technique>>,
+) -> anyhow::Result<Measured> {
+    let errors_before = gpu.errors().len();
+    let mut r = Renderer::new(gpu.clone(), scene.clone(), common.size, build)?;
+    for _ in 0..frames {
+        r.render_frame();
+    }
+    let reference = r.reference(model);
+    let report = r.technique.report();
+    let maps = report["shadow_maps"].as_array().cloned().unwrap_or_default();
+    let formats = maps
+        .iter()
+        .map(|m| format!("{} {}x{}x{}", m["format"].as_str().unwrap_or("?"), m["size"][0], m["size"][1], m["layers"]))
+        .collect::<Vec<_>>()
+        .join(" + ");
+    let bytes = maps.iter().filter_map(|m| m["bytes"].as_u64()).sum();
+    let median = |pass: &str| r.timings.stats(pass).map(|s| s.median);
+    let gl_errors = r.gpu.errors().iter().skip(errors_before).map(|e| e.message.clone()).collect();
+    Ok(Measured {
+        lit: r.main_pass.lit(),
+        metrics: reference.metrics,
+        reference: reference.reference,
+        formats,
+        bytes,
+        timing: r.timings.to_json(),
+        shadow_ms: median("shadow").unwrap_or(0.0),
+        prefilter_ms: median("prefilter"),
+        main_ms: median("main").unwrap_or(0.0),
+        frame_ms: median("frame").unwrap_or(0.0),
+        gl_errors,
+    })
+}
+
+fn megabytes(bytes: u64) -> String {
+    format!("{:.1} MB", bytes as f64 / (1024.0 * 1024.0))
+}
+
+fn light_kinds(rows: &[Row]) -> Vec<LightKind> {
+    let mut kinds: Vec<LightKind> = Vec::new();
+    for r in rows {
+        if !kinds.contains(&r.light) {
+            kinds.push(r.light);
+        }
+    }
+    kinds
+}
+
+/// The ground truth of each light kind first, then every technique, each tile labelled with
+/// its name, frame time, mismatch and memory.
+fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
+    let (tw, th) = if w > 640 { (640, (640 * h / w).max(1)) } else { (w, h) };
+    let shrink = |img: &RgbaImage| image::imageops::resize(img, tw, th, image::imageops::FilterType::Triangle);
+    let mut tiles = Vec::new();
+    for kind in light_kinds(rows) {
+        if let Some(m) = rows.iter().filter(|r| r.light == kind).find_map(|r| r.result.as_ref().ok()) {
+            tiles.push(Some(Tile { image: shrink(&gray_image(&m.reference, w, h)), label: format!("reference: {kind:?} light\nray traced, white = lit") }));
+        }
+    }
+    for r in rows {
+        let tile = match &r.result {
+            Ok(m) => Tile {
+                image: shrink(&m.lit),
+                label: format!("{}\n{:.1} ms  {:.2}% wrong  {}", r.name, m.frame_ms, m.metrics.mismatch_pct, megabytes(m.bytes)),
+            },
+            Err(e) => Tile { image: RgbaImage::from_pixel(tw, th, image::Rgba([90, 30, 30, 255])), label: format!("{}\nfailed: {}", r.name, e.chars().take(60).collect::<String>()) },
+        };
+        tiles.push(Some(tile));
+    }
+    grid(tiles, 3, image::Rgba([20, 20, 24, 255]))
+}
+
+fn sorted(rows: &[Row], kind: LightKind) -> Vec<&Row> {
+    let mut v: Vec<&Row> = rows.iter().filter(|r| r.light == kind).collect();
+    let key = |r: &Row| r.result.as_ref().map(|m| m.metrics.mismatch_pct).unwrap_or(f64::INFINITY);
+    v.sort_by(|a, b| key(a).total_cmp(&key(b)));
+    v
+}
+
+fn markdown(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightModel, gpu: &Gpu) -> String {
+    let mut md = format!(
+        "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded. Times are medians of CPU time with glFinish around each pass.\n",
+        scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model
+    );
+    for kind in light_kinds(rows) {
+        md += &format!("\n## {kind:?} light\n\n| technique | slides | shadow map | memory | shadow ms | prefilter ms | main ms | frame ms | mismatch % | false shadow % | missing shadow % | MAE |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        for r in sorted(rows, kind) {
+            md += &match &r.result {
+                Ok(m) => format!(
+                    "| {} | {} | {} | {} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.4} |\n",
+                    r.name, r.slides, m.formats, megabytes(m.bytes), m.shadow_ms,
+                    m.prefilter_ms.map(|v| format!("{v:.2}")).unwrap_or_else(|| "–".into()),
+                    m.main_ms, m.frame_ms, m.metrics.mismatch_pct, m.metrics.false_shadow_pct, m.metrics.missing_shadow_pct, m.metrics.mae
+                ),
+                Err(e) => format!("| {} | {} | failed: {} | | | | | | | | | |\n", r.name, r.slides, e.replace('|', "/")),
+            };
+        }
+    }
+    md
+}
+
+fn json_report(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightModel, gpu: &Gpu, frames: u32) -> serde_json::Value {
+    let techniques: Vec<_> = rows
+        .iter()
+        .map(|r| match &r.result {
+            Ok(m) => json!({
+                "name": r.name, "slides": r.slides, "light": r.light, "shadow_maps": m.formats, "bytes": m.bytes,
+                "timing_ms": m.timing, "reference": m.metrics, "gl_errors": m.gl_errors,
+            }),
+            Err(e) => json!({ "name": r.name, "slides": r.slides, "light": r.light, "error": e }),
+        })
+        .collect();
+    json!({
+        "example": "compare",
+        "scene": { "name": scene.name, "triangles": scene.triangle_count(), "bbox": { "min": scene.bounds.min.to_array(), "max": scene.bounds.max.to_array() } },
+        "size": [common.size.0, common.size.1],
+        "frames": frames,
+        "backend": common.backend,
+        "gl": { "renderer": gpu.info.renderer, "version": gpu.info.version },
+        "reference_model": model,
+        "techniques": techniques,
+        "outputs": ["grid.png", "report.md", "report.json", "pareto.png"],
+    })
+}
+

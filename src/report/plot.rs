@@ -1,0 +1,53 @@
+//! Plots with `plotters` (bitmap backend, text through ab_glyph with egui's bundled Ubuntu
+//! font, so no system font is needed).
+
+use std::path::Path;
+use std::sync::Once;
+
+use plotters::prelude::*;
+use plotters::style::FontStyle;
+
+const FONT: &str = "sans-serif";
+
+fn register_font() {
+    static ONCE: Once = Once::new();
+    ONCE.call_once(|| {
+        // The font is compiled in and valid; if registering failed, text would only be missing.
+        let _ = plotters::style::register_font(FONT, FontStyle::Normal, epaint_default_fonts::UBUNTU_LIGHT);
+    });
+}
+
+/// One labelled point of a scatter plot.
+pub struct Point {
+    pub label: String,
+    pub x: f64,
+    pub y: f64,
+}
+
+/// A labelled scatter plot written as PNG: `points` with `x_label`/`y_label` axes, the
+/// Pareto front (points no other point beats on both axes) joined by a line.
+pub fn scatter_png(path: &Path, title: &str, x_label: &str, y_label: &str, points: &[Point]) -> anyhow::Result<()> {
+    register_font();
+    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let max_x = points.iter().map(|p| p.x).fold(1e-3, f64::max) * 1.15;
+    let max_y = points.iter().map(|p| p.y).fold(1e-3, f64::max) * 1.2;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 24))
+        .margin(20)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(0.0..max_x, 0.0..max_y)?;
+    chart.configure_mesh().x_desc(x_label).y_desc(y_label).label_style((FONT, 15)).axis_desc_style((FONT, 17)).draw()?;
+
+    let mut front: Vec<&Point> = points.iter().filter(|p| !points.iter().any(|q| q.x <= p.x && q.y <= p.y && (q.x < p.x || q.y < p.y))).collect();
+    front.sort_by(|a, b| a.x.total_cmp(&b.x));
+    chart.draw_series(LineSeries::new(front.iter().map(|p| (p.x, p.y)), RGBColor(120, 160, 220).stroke_width(2)))?;
+    chart.draw_series(points.iter().map(|p| {
+        EmptyElement::at((p.x, p.y))
+            + Circle::new((0, 0), 6, RGBColor(200, 60, 40).filled())
+            + Text::new(p.label.clone(), (9, -7), (FONT, 15).into_font().color(&BLACK))
+    }))?;
+    root.present()?;
+    Ok(())
+}

@@ -1,0 +1,52 @@
+//! Every registered technique against the ray-traced ground truth on the default scene at
+//! 1280x720: its mismatch (pixels on the wrong side of lit/shadowed) stays under the bound
+//! written here beside it. A technique without a bound fails the test: each technique issue
+//! adds its line, with the reason for its number.
+
+mod common;
+
+use shadowlab::app::Renderer;
+use shadowlab::reference::LightModel;
+use shadowlab::scene::{LoadOptions, Scene};
+use shadowlab::techniques::REGISTRY;
+
+/// (entry, largest mismatch %, why that much error remains). Measured values at the time the
+/// bound was set are in the comments; bounds leave about 2x headroom for driver differences.
+const BOUNDS: &[(&str, f64)] = &[
+    // 0.26% measured: a 1024² face spreads a texel over ~1 cm at 5 m; the staircase of F1 along
+    // every shadow edge, and a few acne specks where the torus turns from the light.
+    ("point_shadows", 0.6),
+    // 0.17%: the whole 14 m stage in 1024 texels, ~1.4 cm texels: edge staircase (F1, D5).
+    ("directional_shadows:scene", 0.4),
+    // 0.155%: the view covers almost the whole stage, so the visible fit gains little here.
+    ("directional_shadows:visible", 0.4),
+    // 0.14%: the tightest texels of the three (D7); what remains is the edge staircase.
+    ("directional_shadows:visible+tight", 0.35),
+    // 0.28%: the stable extent is a sphere around the whole view frustum out to the far plane
+    // (~45 m across), so texels are ~3x coarser than the visible fit's: stability costs
+    // resolution (F2).
+    ("directional_shadows:snap", 0.6),
+];
+
+#[test]
+fn every_technique_stays_under_its_mismatch_bound() {
+    let _lock = common::gl_lock();
+    let mut failures = Vec::new();
+    for entry in REGISTRY {
+        let Some(&(_, bound)) = BOUNDS.iter().find(|(n, _)| *n == entry.name) else {
+            failures.push(format!("{}: no mismatch bound in tests/mismatch.rs", entry.name));
+            continue;
+        };
+        let gpu = common::egl();
+        let scene = Scene::load("default", LoadOptions::default()).unwrap();
+        let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap();
+        r.render_frame();
+        let m = r.reference(LightModel::Hard).metrics;
+        eprintln!("{:<36} mismatch {:.3}% (bound {bound}%), false {:.3}%, missing {:.3}%", entry.name, m.mismatch_pct, m.false_shadow_pct, m.missing_shadow_pct);
+        if m.mismatch_pct > bound {
+            failures.push(format!("{}: mismatch {:.3}% over its bound {bound}%", entry.name, m.mismatch_pct));
+        }
+        common::assert_no_gl_errors(&r.gpu);
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
