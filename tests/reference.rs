@@ -118,3 +118,29 @@ fn ao_is_cached_by_scene_view_and_parameters() {
     assert!(first[0] < 0.9, "a box beside the point occludes it: {}", first[0]);
     eprintln!("cached read in {:?}", start.elapsed());
 }
+
+/// Speed of the references on the default view at 1280x720 (measured, not asserted; run
+/// with `cargo test --release --test reference -- --ignored --nocapture`).
+#[test]
+#[ignore]
+fn reference_speed_on_the_default_view() {
+    use shadowlab::app::Renderer;
+    use shadowlab::scene::LoadOptions;
+    let gpu = shadowlab::gl::Gpu::headless(shadowlab::context::Backend::Egl, None).unwrap();
+    let scene = Scene::load("default", LoadOptions::default()).unwrap();
+    let entry = shadowlab::techniques::entry("point_shadows").unwrap();
+    let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap();
+    r.render_frame();
+    let start = Instant::now();
+    let hard = r.reference(LightModel::Hard);
+    eprintln!("hard visibility (BVH build + 1 ray/pixel): {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
+    let start = Instant::now();
+    let tracer = Tracer::new(&r.scene);
+    let receivers = Receivers::from_pass(&r.main_pass, &r.view);
+    let ao = ambient_occlusion(&tracer, &receivers, 1.0, 64, None);
+    eprintln!("AO, 64 rays/pixel, radius 1: {:.2} s", start.elapsed().as_secs_f64());
+    let start = Instant::now();
+    let _soft = visibility(&tracer, &receivers, r.technique.light(), LightModel::Soft { radius: 0.2, samples: 64 });
+    eprintln!("soft visibility, 64 rays/pixel: {:.2} s", start.elapsed().as_secs_f64());
+    assert_eq!(ao.len(), hard.reference.len());
+}
