@@ -6,7 +6,7 @@ mod common;
 
 use shadowlab::app::Renderer;
 use shadowlab::scene::{CameraPath, LoadOptions, Scene};
-use shadowlab::techniques::directional_shadows::{Axes, DirectionalShadowParams, DirectionalShadows, Fit};
+use shadowlab::techniques::directional_shadows::{Axes, DirectionalShadowParams, DirectionalShadows, Fit, FitParams};
 use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 fn renderer(size: (u32, u32), params: DirectionalShadowParams) -> Renderer {
@@ -17,7 +17,8 @@ fn renderer(size: (u32, u32), params: DirectionalShadowParams) -> Renderer {
 }
 
 fn params(fit: Fit, axes: Axes, snap: bool, shadow_size: u32) -> DirectionalShadowParams {
-    DirectionalShadowParams { fit, axes, snap, shadow_size, ..default_params() }
+    let defaults: DirectionalShadowParams = default_params();
+    DirectionalShadowParams { fit: FitParams { fit, axes, snap, ..defaults.fit.clone() }, shadow_size, ..defaults }
 }
 
 #[test]

@@ -26,6 +26,7 @@ use glam::{Mat4, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
+
 use crate::app::cli::{non_negative, positive};
 use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
 use crate::projection::ortho::{
@@ -61,11 +62,10 @@ pub enum Axes {
     Tight,
 }
 
+/// How the orthographic box is chosen (D1–D7, F2); shared by every technique that shadows a
+/// directional light with one map (PCF, ESM, VSM, ...).
 #[derive(clap::Args, Serialize, Clone, Debug)]
-pub struct DirectionalShadowParams {
-    /// Side of the square shadow map, in texels
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=65536))]
-    pub shadow_size: u32,
+pub struct FitParams {
     /// What the box is fitted to: the whole scene (D4) or what the camera sees and what shadows it (D5, D6)
     #[arg(long, value_enum, default_value_t = Fit::Visible)]
     pub fit: Fit,
@@ -78,6 +78,59 @@ pub struct DirectionalShadowParams {
     /// How far from the camera receivers get shadows (default: the camera's far plane)
     #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub shadow_distance: Option<f32>,
+}
+
+impl FitParams {
+    pub fn check(&self) -> anyhow::Result<()> {
+        if self.snap && self.axes == Axes::Tight {
+            anyhow::bail!("--snap needs --axes any: tight axes turn with the camera, and a turning grid crawls whatever the snapping");
+        }
+        Ok(())
+    }
+
+    /// D1–D7, F2: the box for this frame's camera, for light travelling along `direction`
+    /// and a `size`² map.
+    pub fn fit(&self, frame: &Frame, direction: Vec3, size: u32) -> OrthoFit {
+        let any = LightAxes::any(direction);
+        let bounds = &frame.scene.bounds;
+        let axes_for = |points: &[Vec3]| if self.axes == Axes::Tight { tight_axes(points, any) } else { any };
+        let scene_fit = || fit_ortho_to_bounds(bounds, axes_for(&bounds.corners()));
+        match self.fit {
+            Fit::Scene => scene_fit(),
+            Fit::Visible => {
+                let cam = &frame.view.camera;
+                let aspect = frame.view.width as f32 / frame.view.height as f32;
+                let distance = self.shadow_distance.unwrap_or(cam.far).min(cam.far).max(cam.near * 2.0);
+                if self.snap {
+                    return fit_ortho_snapped(cam, aspect, distance, bounds, any, size);
+                }
+                let receivers = visible_receivers(cam, aspect, distance, bounds);
+                if receivers.len() < 3 {
+                    // The camera sees none of the scene: nothing needs a shadow, any box will do.
+                    return scene_fit();
+                }
+                fit_ortho_to_visible(&receivers, bounds, axes_for(&receivers))
+            }
+        }
+    }
+}
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct DirectionalShadowParams {
+    /// Side of the square shadow map, in texels
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=65536))]
+    pub shadow_size: u32,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub fit: FitParams,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub bias: BiasParams,
+}
+
+/// glPolygonOffset in the shadow pass, against acne.
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct BiasParams {
     /// Slope-scaled depth bias: glPolygonOffset's factor (against acne on sloped receivers)
     #[arg(long, default_value_t = 2.0, value_parser = non_negative, allow_negative_numbers = true)]
     pub bias_slope: f32,
@@ -86,15 +139,65 @@ pub struct DirectionalShadowParams {
     pub bias_constant: f32,
 }
 
+/// The orthographic depth pass: a GL_DEPTH_COMPONENT24 map attached with
+/// glFramebufferTexture2D, the whole scene drawn through the fitted box.
+pub struct DepthMap {
+    gl: Gl,
+    pub texture: Texture,
+    framebuffer: Framebuffer,
+    program: Program,
+}
+
+impl DepthMap {
+    pub fn new(gpu: &Gpu, size: u32) -> anyhow::Result<DepthMap> {
+        let size = size as i32;
+        if size > gpu.info.max_texture_size {
+            anyhow::bail!("--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+        }
+        let gl = &gpu.gl;
+        let texture = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
+        let framebuffer = Framebuffer::builder(gl, size, size).depth(&texture).build().map_err(anyhow::Error::msg)?;
+        let program = shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
+        Ok(DepthMap { gl: gl.clone(), texture, framebuffer, program })
+    }
+
+    /// The scene's depth through `view_projection`, pushed back by the polygon offset.
+    pub fn draw(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams) {
+        let gl = &self.gl;
+        unsafe {
+            self.framebuffer.bind();
+            self.program.bind();
+            gl.enable(glow::DEPTH_TEST);
+            gl.depth_func(glow::LESS);
+            gl.disable(glow::CULL_FACE);
+            gl.enable(glow::POLYGON_OFFSET_FILL);
+            gl.polygon_offset(bias.bias_slope, bias.bias_constant);
+            gl.clear(glow::DEPTH_BUFFER_BIT);
+            self.program.set_mat4("uViewProjection", view_projection);
+            frame.mesh.draw();
+            gl.disable(glow::POLYGON_OFFSET_FILL);
+        }
+    }
+
+    /// The map as the light sees it, top row first, at most 1024² (debug view).
+    pub fn image(&self) -> image::RgbaImage {
+        let n = self.texture.width as u32;
+        let tile = n.min(1024);
+        let step = (n / tile).max(1);
+        let depth = read_texture_depth(&self.gl, &self.texture, glow::TEXTURE_2D);
+        // GL's row 0 is the bottom.
+        let values: Vec<f32> = (0..tile * tile).map(|i| depth[(((tile - 1 - i / tile) * step) * n + (i % tile) * step) as usize]).collect();
+        gray_image(&values, tile, tile)
+    }
+}
+
 pub struct DirectionalShadows {
     gl: Gl,
     params: DirectionalShadowParams,
     /// The direction light travels.
     direction: Vec3,
     fit: OrthoFit,
-    map: Texture,
-    framebuffer: Framebuffer,
-    shadow_program: Program,
+    map: DepthMap,
     main_program: Program,
 }
 
@@ -115,62 +218,26 @@ impl TechniqueBuild for DirectionalShadows {
         let Light::Directional { direction } = light else {
             anyhow::bail!("directional_shadows needs a directional light (--light-dir), not a point light");
         };
-        if params.snap && params.axes == Axes::Tight {
-            anyhow::bail!("--snap needs --axes any: tight axes turn with the camera, and a turning grid crawls whatever the snapping");
-        }
-        let size = params.shadow_size as i32;
-        if size > gpu.info.max_texture_size {
-            anyhow::bail!("--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
-        }
-        let gl = &gpu.gl;
-        // GL_DEPTH_COMPONENT map, hardware compare, nearest so the texels show (F1).
-        let map = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
-        map.set_compare(true);
-        let framebuffer = Framebuffer::builder(gl, size, size).depth(&map).build().map_err(anyhow::Error::msg)?;
-        let fit = fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction));
+        params.fit.check()?;
+        let map = DepthMap::new(gpu, params.shadow_size)?;
+        // Hardware compare, nearest so the texels show (F1).
+        map.texture.set_compare(true);
         Ok(DirectionalShadows {
-            gl: gl.clone(),
-            shadow_program: shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
-            main_program: shader::program(gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
-            params,
+            gl: gpu.gl.clone(),
+            main_program: shader::program(&gpu.gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
+            fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
             direction: direction.normalize(),
-            fit,
+            params,
             map,
-            framebuffer,
         })
     }
 }
 
 impl DirectionalShadows {
-    /// D1–D7, F2: the box for this frame's camera.
-    fn fit_for(&self, frame: &Frame) -> OrthoFit {
-        let p = &self.params;
-        let any = LightAxes::any(self.direction);
-        let bounds = &frame.scene.bounds;
-        let axes_for = |points: &[Vec3]| if p.axes == Axes::Tight { tight_axes(points, any) } else { any };
-        let scene_fit = || fit_ortho_to_bounds(bounds, axes_for(&bounds.corners()));
-        match p.fit {
-            Fit::Scene => scene_fit(),
-            Fit::Visible => {
-                let cam = &frame.view.camera;
-                let aspect = frame.view.width as f32 / frame.view.height as f32;
-                let distance = p.shadow_distance.unwrap_or(cam.far).min(cam.far).max(cam.near * 2.0);
-                if p.snap {
-                    return fit_ortho_snapped(cam, aspect, distance, bounds, any, p.shadow_size);
-                }
-                let receivers = visible_receivers(cam, aspect, distance, bounds);
-                if receivers.len() < 3 {
-                    // The camera sees none of the scene: nothing needs a shadow, any box will do.
-                    return scene_fit();
-                }
-                fit_ortho_to_visible(&receivers, bounds, axes_for(&receivers))
-            }
-        }
-    }
-
     /// The same light and map size with another fit, for side-by-side pictures.
     fn variant(&self, gpu: &Gpu, scene: &Scene, fit: Fit, axes: Axes) -> anyhow::Result<DirectionalShadows> {
-        let params = DirectionalShadowParams { fit, axes, snap: false, ..self.params.clone() };
+        let fit = FitParams { fit, axes, snap: false, ..self.params.fit.clone() };
+        let params = DirectionalShadowParams { fit, ..self.params.clone() };
         DirectionalShadows::new(gpu, scene, Light::Directional { direction: self.direction }, params)
     }
 }
@@ -189,22 +256,9 @@ impl Technique for DirectionalShadows {
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
         let start = Instant::now();
-        self.fit = self.fit_for(frame);
+        self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size);
         timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
-        let gl = &self.gl;
-        timings.time(frame.gpu, "shadow", || unsafe {
-            self.framebuffer.bind();
-            self.shadow_program.bind();
-            gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(glow::LESS);
-            gl.disable(glow::CULL_FACE);
-            gl.enable(glow::POLYGON_OFFSET_FILL);
-            gl.polygon_offset(self.params.bias_slope, self.params.bias_constant);
-            gl.clear(glow::DEPTH_BUFFER_BIT);
-            self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());
-            frame.mesh.draw();
-            gl.disable(glow::POLYGON_OFFSET_FILL);
-        });
+        timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), &self.params.bias));
     }
 
     // -----------------------------------------------------------------------------------------
@@ -213,7 +267,7 @@ impl Technique for DirectionalShadows {
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         p.bind();
-        self.map.bind(0);
+        self.map.texture.bind(0);
         p.set_i32("uShadowMap", 0);
         p.set_mat4("uLightViewProjection", &self.fit.view_projection());
         p.set_vec3("uLightDir", self.direction);
@@ -225,7 +279,7 @@ impl Technique for DirectionalShadows {
     // Debug views: the shadow map itself, and the three fits side by side (D4, D5, D7)
     // -----------------------------------------------------------------------------------------
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
-        let mut out = vec![("shadow_map.png".to_string(), self.shadow_map_image())];
+        let mut out = vec![("shadow_map.png".to_string(), self.map.image())];
         match self.fits_image(frame) {
             Ok(img) => out.push(("fits.png".into(), img)),
             Err(e) => eprintln!("warning: fits.png not written: {e}"),
@@ -251,30 +305,20 @@ impl Technique for DirectionalShadows {
             },
             "shadow_maps": [{
                 "kind": "2d",
-                "format": self.map.format_name(),
-                "size": [self.map.width, self.map.height],
+                "format": self.map.texture.format_name(),
+                "size": [self.map.texture.width, self.map.texture.height],
                 "layers": 1,
-                "bytes": self.map.bytes(),
+                "bytes": self.map.texture.bytes(),
             }],
         })
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
-        Some((self.map.width, vec![self.fit.view_projection()]))
+        Some((self.map.texture.width, vec![self.fit.view_projection()]))
     }
 }
 
 impl DirectionalShadows {
-    fn shadow_map_image(&self) -> image::RgbaImage {
-        let n = self.map.width as u32;
-        let tile = n.min(1024);
-        let step = (n / tile).max(1);
-        let depth = read_texture_depth(&self.gl, &self.map, glow::TEXTURE_2D);
-        // GL's row 0 is the bottom: show the map as the light sees it, top row first.
-        let values: Vec<f32> = (0..tile * tile).map(|i| depth[(((tile - 1 - i / tile) * step) * n + (i % tile) * step) as usize]).collect();
-        gray_image(&values, tile, tile)
-    }
-
     /// `scene`, `visible` and `visible+tight` from this frame's camera, each labelled with its
     /// median effective resolution.
     fn fits_image(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
