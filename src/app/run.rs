@@ -271,6 +271,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         save("texel_density.png", &density_legend_image(per_pixel, w, h))?;
     }
     outputs.push("report.json".into());
+    let measurements = renderer.technique.measurements(&renderer.frame());
 
     let errors = renderer.gpu.errors();
     let mut report = build_report(&renderer, name, &common, &outputs, &errors);
@@ -279,6 +280,9 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }
     if let Some(r) = &reference {
         report["reference"] = r.to_json();
+    }
+    if !measurements.is_null() {
+        report["measurements"] = measurements;
     }
     if let Some(shimmer) = renderer.shimmer() {
         let max = shimmer.iter().copied().fold(0.0, f64::max);

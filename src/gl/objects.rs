@@ -169,6 +169,23 @@ impl Texture {
         t
     }
 
+    /// Allows the full mip chain (levels are filled by [`Texture::generate_mipmaps`]).
+    pub fn allocate_mipmaps(&self) {
+        let levels = (self.width.max(self.height) as f32).log2().floor() as i32;
+        unsafe {
+            self.gl.bind_texture(self.target, Some(self.raw));
+            self.gl.tex_parameter_i32(self.target, glow::TEXTURE_MAX_LEVEL, levels);
+        }
+    }
+
+    /// glGenerateMipmap: the prefilter of F7 (and, for a depth map, the pointless one of F4).
+    pub fn generate_mipmaps(&self) {
+        unsafe {
+            self.gl.bind_texture(self.target, Some(self.raw));
+            self.gl.generate_mipmap(self.target);
+        }
+    }
+
     pub fn set_filter(&self, min: u32, mag: u32) {
         unsafe {
             self.gl.bind_texture(self.target, Some(self.raw));

@@ -191,6 +191,14 @@ impl DepthMap {
     }
 }
 
+/// Binds `program` and sets the uniforms of glsl/common/directional.glsl.
+pub fn bind_directional(program: &Program, fit: &OrthoFit, direction: Vec3, size: u32) {
+    program.bind();
+    program.set_mat4("uLightViewProjection", &fit.view_projection());
+    program.set_vec3("uLightDir", direction);
+    program.set_f32("uShadowSize", size as f32);
+}
+
 pub struct DirectionalShadows {
     gl: Gl,
     params: DirectionalShadowParams,
@@ -266,12 +274,9 @@ impl Technique for DirectionalShadows {
     // -----------------------------------------------------------------------------------------
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
-        p.bind();
+        bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
         self.map.texture.bind(0);
         p.set_i32("uShadowMap", 0);
-        p.set_mat4("uLightViewProjection", &self.fit.view_projection());
-        p.set_vec3("uLightDir", self.direction);
-        p.set_f32("uShadowSize", self.params.shadow_size as f32);
         p
     }
 

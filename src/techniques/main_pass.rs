@@ -9,6 +9,7 @@ use glow::HasContext;
 use crate::gl::{read_depth, read_rgba8, read_rgba_f32, Framebuffer, Gl, Program, Texture};
 use crate::scene::Camera;
 
+
 use crate::report::percentile;
 
 use super::{Frame, Technique};
@@ -32,6 +33,31 @@ impl View {
     }
     pub fn eye(&self) -> Vec3 {
         self.camera.eye
+    }
+
+    /// A close-up from the same eye onto the shadow edge nearest the centre of `pass`'s
+    /// image (a receiver pixel whose neighbour differs in shadow), with a field of view
+    /// `zoom` times narrower: the slides' "texels" pictures. `None` without any edge.
+    pub fn zoomed_on_shadow_edge(&self, pass: &MainPass, zoom: f32) -> Option<View> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let (vis, depth) = (pass.visibility(), pass.depth());
+        let centre = Vec3::new(w as f32 * 0.5, h as f32 * 0.5, 0.0);
+        let edge = (1..h - 1)
+            .flat_map(|y| (1..w - 1).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let i = y * w + x;
+                depth[i] < 1.0 && vis[i] < 0.5 && [i + 1, i - 1, i + w, i - w].iter().any(|&j| depth[j] < 1.0 && vis[j] >= 0.5)
+            })
+            .min_by(|a, b| {
+                let d = |p: &(usize, usize)| Vec3::new(p.0 as f32, p.1 as f32, 0.0).distance(centre);
+                d(a).total_cmp(&d(b))
+            })?;
+        let (x, y) = edge;
+        let ndc = glam::Vec4::new(2.0 * (x as f32 + 0.5) / w as f32 - 1.0, 1.0 - 2.0 * (y as f32 + 0.5) / h as f32, 2.0 * depth[y * w + x] - 1.0, 1.0);
+        let p = self.view_projection().inverse() * ndc;
+        let target = p.truncate() / p.w;
+        let camera = Camera { target, fov_y_deg: self.camera.fov_y_deg / zoom, ..self.camera };
+        Some(View::new(camera, self.width, self.height))
     }
 }
 
@@ -116,9 +142,30 @@ impl MainPass {
     /// Renders one whole frame of `technique` (its shadow passes, then this main pass), for
     /// side-by-side pictures of several variants.
     pub fn render(&self, frame: &Frame, technique: &mut dyn Technique) {
+        self.render_seen_from(frame, frame, technique);
+    }
+
+    /// The shadow passes fitted to `frame`'s camera, the main pass seen from `seen`'s: a
+    /// close-up of the shadow map the main view gets.
+    pub fn render_seen_from(&self, frame: &Frame, seen: &Frame, technique: &mut dyn Technique) {
         technique.render_shadows(frame, &mut crate::report::Timings::default());
-        let program = technique.bind_main(frame);
-        self.draw(frame, program);
+        let program = technique.bind_main(seen);
+        self.draw(seen, program);
+    }
+
+    /// Median time of `frames` main passes of `technique` (its shadow passes run once first),
+    /// each between glFinish calls: for per-mode cost tables.
+    pub fn time_main(&self, frame: &Frame, technique: &mut dyn Technique, frames: usize) -> f64 {
+        let mut timings = crate::report::Timings::default();
+        technique.render_shadows(frame, &mut timings);
+        let mut t = crate::report::Timings::default();
+        for _ in 0..frames {
+            t.time(frame.gpu, "main", || {
+                let program = technique.bind_main(frame);
+                self.draw(frame, program);
+            });
+        }
+        t.stats("main").map(|s| s.median).unwrap_or(0.0)
     }
 
     /// Window-space depth per pixel, 1 where nothing was drawn (top row first).

@@ -7,6 +7,7 @@
 
 pub mod directional_shadows;
 mod main_pass;
+pub mod pcf;
 pub mod point_shadows;
 
 pub use main_pass::{DepthFloor, MainPass, View};
@@ -59,6 +60,11 @@ pub trait Technique {
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)>;
     /// `params`, `light` and `shadow_maps` for report.json.
     fn report(&self) -> serde_json::Value;
+    /// What the example measures beyond one frame (per-mode costs, sweeps), for
+    /// report.json's `measurements`; run once by the example after its frames.
+    fn measurements(&self, _frame: &Frame) -> serde_json::Value {
+        serde_json::Value::Null
+    }
     /// A bare depth-only draw of the same geometry at the same size as the shadow pass: the
     /// floor that pass cannot beat, timed beside it.
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)>;
@@ -116,6 +122,10 @@ pub static REGISTRY: &[Entry] = &[
     entry!("directional_shadows:visible", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "any"]),
     entry!("directional_shadows:visible+tight", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "tight"]),
     entry!("directional_shadows:snap", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "any", "--snap"]),
+    entry!("pcf:nearest", pcf::Pcf, ["--filter", "nearest"]),
+    entry!("pcf:linear-depth", pcf::Pcf, ["--filter", "linear-depth"]),
+    entry!("pcf:hardware", pcf::Pcf, ["--filter", "hardware"]),
+    entry!("pcf:grid", pcf::Pcf, ["--filter", "grid"]),
 ];
 
 /// The registry entry called `name`.

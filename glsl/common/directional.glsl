@@ -1,0 +1,29 @@
+// A directional light's orthographic shadow map, as every single-map technique reads it:
+// the fragment in the map's coordinates, whether the fitted box covers it, and the shared
+// shading with the effective-resolution measure of D3 in outAux.
+#include "common/lighting.glsl"
+
+uniform mat4 uLightViewProjection;
+// The direction light travels (from the light into the scene).
+uniform vec3 uLightDir;
+uniform float uShadowSize;
+
+// Shadow-map coordinates: xy in [0, 1] across the map, z the light-space depth in [0, 1]
+// (0 at the light's side of the box).
+vec3 lightSpace(vec3 world) {
+    vec4 clip = uLightViewProjection * vec4(world, 1.0);
+    return clip.xyz / clip.w * 0.5 + 0.5;
+}
+
+// Outside the fitted box nothing was rendered into the map.
+bool insideMap(vec3 p) {
+    return all(greaterThanEqual(p, vec3(0.0))) && all(lessThanEqual(p, vec3(1.0)));
+}
+
+// Shades with `visibility` (1 outside the map: not covered means not shadowed) and records
+// the texel density and coverage.
+void writeDirectional(vec3 p, float visibility) {
+    bool covered = insideMap(p);
+    shadeAndWrite(viewFacingNormal(), -uLightDir, covered ? visibility : 1.0);
+    outAux = vec4(pixelsPerTexel(p.xy * uShadowSize), covered ? 1.0 : 0.0, 0.0, 0.0);
+}

@@ -1,0 +1,58 @@
+// Filtering the shadow test (F3–F6). One of four filters, chosen by a #define:
+//   FILTER_NEAREST       one hardware compare of the nearest texel: the staircase of F1;
+//   FILTER_LINEAR_DEPTH  the depth map itself filtered (bilinear, or trilinear with mipmaps)
+//                        as a plain sampler2D, then compared: the pointless filtering of F4;
+//   FILTER_HARDWARE      sampler2DShadow with GL_LINEAR: four compares, bilinearly blended (F5);
+//   FILTER_GRID          N×N taps in this shader (F6), KERNEL_RADIUS = (N - 1) / 2, each tap a
+//                        hardware 2×2 compare or a nearest compare (the sampler's filter).
+#include "common/directional.glsl"
+
+#ifdef FILTER_LINEAR_DEPTH
+uniform sampler2D uDepthMap;
+
+float shadowFactor(vec3 p) {
+    // Interpolated depth, compared once: the result is still 0 or 1, only the boundary moves.
+    return p.z <= texture(uDepthMap, p.xy).r ? 1.0 : 0.0;
+}
+#else
+uniform sampler2DShadow uShadowMap;
+
+#ifdef FILTER_GRID
+// Receiver-plane depth bias (Isidoro 2006): a tap k texels away compares against the
+// receiver's own depth *there*, z + dz/duv · offset, from the screen-space derivatives of
+// the shadow coordinate. Without it a wide kernel reaches into the receiver's own slope and
+// shadows it (acne that grows with N); PLANE_BIAS = 0 shows that.
+vec2 depthGradient(vec3 p) {
+    vec3 dx = dFdx(p), dy = dFdy(p);
+    mat2 m = mat2(vec2(dx.x, dy.x), vec2(dx.y, dy.y));
+    float det = determinant(m);
+    if (abs(det) < 1e-14) return vec2(0.0);
+    // Clamped: at silhouettes the derivatives span two surfaces and mean nothing.
+    return clamp(inverse(m) * vec2(dx.z, dy.z), vec2(-0.05 * uShadowSize), vec2(0.05 * uShadowSize)) * PLANE_BIAS;
+}
+
+float shadowFactor(vec3 p) {
+    vec2 texel = vec2(1.0 / uShadowSize);
+    vec2 gradient = depthGradient(p);
+    float sum = 0.0;
+    // O(N²) taps for every pixel: not separable, because each tap compares before averaging.
+    for (int j = -KERNEL_RADIUS; j <= KERNEL_RADIUS; ++j) {
+        for (int i = -KERNEL_RADIUS; i <= KERNEL_RADIUS; ++i) {
+            vec2 offset = vec2(i, j) * texel;
+            sum += texture(uShadowMap, vec3(p.xy + offset, p.z + dot(offset, gradient)));
+        }
+    }
+    float n = float(2 * KERNEL_RADIUS + 1);
+    return sum / (n * n);
+}
+#else
+float shadowFactor(vec3 p) {
+    return texture(uShadowMap, p);
+}
+#endif
+#endif
+
+void main() {
+    vec3 p = lightSpace(vWorldPos);
+    writeDirectional(p, shadowFactor(p));
+}

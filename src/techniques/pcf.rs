@@ -1,0 +1,300 @@
+//! # Filtering the shadow test: linear depth, hardware PCF, N×N PCF (slides F3–F6)
+//!
+//! **What it fixes.** Hard shadow maps show their texels as a staircase along every shadow
+//! edge (F1). Smoothing the result hides them (F3). But *what* is filtered matters:
+//! - filtering, or mipmapping, the depth map itself and comparing once (`--filter linear-depth`)
+//!   is pointless (F4): the comparison still returns 0 or 1, interpolated depths only bend
+//!   the staircase and add new artefacts where depths differ a lot (silhouettes);
+//! - percentage-closer filtering compares first and averages the 0/1 results: the hardware
+//!   does it for the 4 nearest texels through a shadow sampler with GL_LINEAR (F5,
+//!   `--filter hardware`), and anything wider needs N×N taps in the final shader, O(N²) per
+//!   pixel and not separable (F6, `--filter grid --kernel N`).
+//!
+//! **What it costs.** `hardware` is one fetch like `nearest`; `grid` is N² fetches (each a
+//! 2×2 hardware PCF with `--taps hardware`), the report gives the main-pass time for
+//! N = 1, 3, 5, 7, 9, 11. The light is directional with the `visible` fit of
+//! directional_shadows (its flags apply here too).
+
+use std::time::Instant;
+
+use glam::Vec3;
+use serde::Serialize;
+
+use crate::gl::{Gl, Gpu, Program};
+use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
+use crate::report::{grid, mat4_json, Tile, Timings};
+use crate::scene::{Light, Scene};
+use crate::shader;
+
+use super::directional_shadows::{bind_directional, BiasParams, DepthMap, FitParams};
+use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+
+// ---------------------------------------------------------------------------------------------
+// Parameters
+// ---------------------------------------------------------------------------------------------
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "kebab-case")]
+pub enum Filter {
+    /// One nearest texel, compared in hardware: the staircase (F1).
+    Nearest,
+    /// The depth map itself filtered (and mipmapped with --mipmaps), compared once (F4).
+    LinearDepth,
+    /// sampler2DShadow with GL_LINEAR: the 2×2 hardware PCF (F5).
+    Hardware,
+    /// N×N taps in the final shader (F6).
+    Grid,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Taps {
+    /// Each tap a 2×2 hardware PCF (GL_LINEAR compare).
+    Hardware,
+    /// Each tap one nearest compare.
+    Nearest,
+}
+
+fn odd_kernel(s: &str) -> Result<u32, String> {
+    let n: u32 = s.trim().parse().map_err(|_| format!("'{s}' is not a whole number"))?;
+    if n % 2 == 1 && (1..=15).contains(&n) { Ok(n) } else { Err(format!("{n} must be odd, from 1 to 15")) }
+}
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct PcfParams {
+    /// Side of the square shadow map, in texels
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=65536))]
+    pub shadow_size: u32,
+    /// What is filtered: nearest (F1), linear-depth (F4), hardware (F5), grid (F6)
+    #[arg(long, value_enum, default_value_t = Filter::Hardware)]
+    pub filter: Filter,
+    /// Grid PCF: N×N taps, N odd from 1 to 15 (F6)
+    #[arg(long, default_value_t = 5, value_parser = odd_kernel)]
+    pub kernel: u32,
+    /// Grid PCF: each tap a hardware 2x2 compare or a nearest compare
+    #[arg(long, value_enum, default_value_t = Taps::Hardware)]
+    pub taps: Taps,
+    /// Grid PCF: compare each tap against the receiver's plane at the tap (receiver-plane depth bias); off shows the acne a wide kernel brings
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
+    pub plane_bias: bool,
+    /// linear-depth: also mipmap the depth map and read it trilinearly (F4: still pointless)
+    #[arg(long)]
+    pub mipmaps: bool,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub fit: FitParams,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub bias: BiasParams,
+}
+
+pub struct Pcf {
+    gl: Gl,
+    params: PcfParams,
+    direction: Vec3,
+    fit: OrthoFit,
+    map: DepthMap,
+    main_program: Program,
+}
+
+impl TechniqueBuild for Pcf {
+    type Params = PcfParams;
+    const INFO: TechniqueInfo = TechniqueInfo {
+        name: "pcf",
+        slides: &["F3", "F4", "F5", "F6"],
+        light: LightKind::Directional,
+        summary: "filtering the shadow test: linear depth (pointless), hardware 2x2 PCF, N×N PCF",
+    };
+
+    fn default_light(scene: &Scene) -> Light {
+        Light::Directional { direction: scene.light_dir }
+    }
+
+    fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PcfParams) -> anyhow::Result<Self> {
+        let Light::Directional { direction } = light else {
+            anyhow::bail!("pcf filters a directional light's map here (--light-dir); the point light's cube map is point_shadows --hardware-pcf");
+        };
+        params.fit.check()?;
+        if params.mipmaps && params.filter != Filter::LinearDepth {
+            anyhow::bail!("--mipmaps belongs to --filter linear-depth: a shadow sampler compares, so its mipmaps would average depths, not results");
+        }
+        let map = DepthMap::new(gpu, params.shadow_size)?;
+        let t = &map.texture;
+        match params.filter {
+            Filter::Nearest => t.set_compare(true),
+            Filter::Hardware => {
+                t.set_compare(true);
+                t.set_filter(glow::LINEAR, glow::LINEAR);
+            }
+            Filter::Grid => {
+                t.set_compare(true);
+                let f = if params.taps == Taps::Hardware { glow::LINEAR } else { glow::NEAREST };
+                t.set_filter(f, f);
+            }
+            Filter::LinearDepth => {
+                t.set_compare(false);
+                if params.mipmaps {
+                    t.allocate_mipmaps();
+                    t.set_filter(glow::LINEAR_MIPMAP_LINEAR, glow::LINEAR);
+                } else {
+                    t.set_filter(glow::LINEAR, glow::LINEAR);
+                }
+            }
+        }
+        let define = match params.filter {
+            Filter::Nearest | Filter::Hardware => ("FILTER_HARDWARE", "1".to_string()),
+            Filter::LinearDepth => ("FILTER_LINEAR_DEPTH", "1".to_string()),
+            Filter::Grid => ("FILTER_GRID", "1".to_string()),
+        };
+        let defines = [
+            define,
+            ("KERNEL_RADIUS", ((params.kernel - 1) / 2).to_string()),
+            ("PLANE_BIAS", if params.plane_bias { "1.0" } else { "0.0" }.to_string()),
+        ];
+        Ok(Pcf {
+            gl: gpu.gl.clone(),
+            main_program: shader::program(&gpu.gl, "common/scene.vert", "pcf/main.frag", &defines)?,
+            fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
+            direction: direction.normalize(),
+            params,
+            map,
+        })
+    }
+}
+
+impl Technique for Pcf {
+    fn info(&self) -> &'static TechniqueInfo {
+        &Self::INFO
+    }
+
+    fn light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Shadow pass (as directional_shadows), then, for linear-depth with mipmaps, the mip chain
+    // -----------------------------------------------------------------------------------------
+    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
+        let start = Instant::now();
+        self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size);
+        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), &self.params.bias));
+        if self.params.mipmaps {
+            timings.time(frame.gpu, "prefilter", || self.map.texture.generate_mipmaps());
+        }
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Main pass: the filter of glsl/pcf/main.frag
+    // -----------------------------------------------------------------------------------------
+    fn bind_main(&self, _frame: &Frame) -> &Program {
+        let p = &self.main_program;
+        bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
+        self.map.texture.bind(0);
+        p.set_i32("uShadowMap", 0);
+        p.set_i32("uDepthMap", 0);
+        p
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Debug view: the same zoomed shadow edge for every filter (the slide's "texels" picture)
+    // -----------------------------------------------------------------------------------------
+    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        match self.filters_image(frame) {
+            Ok(Some(img)) => vec![("filters.png".into(), img)],
+            Ok(None) => Vec::new(),
+            Err(e) => {
+                eprintln!("warning: filters.png not written: {e}");
+                Vec::new()
+            }
+        }
+    }
+
+    fn report(&self) -> serde_json::Value {
+        let f = &self.fit;
+        serde_json::json!({
+            "params": self.params,
+            "light": {
+                "kind": "directional",
+                "direction": self.direction.to_array(),
+                "half_extents": f.half.to_array(),
+                "view": mat4_json(&f.view()),
+                "projection": mat4_json(&f.projection()),
+            },
+            "shadow_maps": [{
+                "kind": "2d",
+                "format": self.map.texture.format_name(),
+                "size": [self.map.texture.width, self.map.texture.height],
+                "layers": 1,
+                "mipmaps": self.params.mipmaps,
+                "bytes": self.map.texture.bytes() * if self.params.mipmaps { 4 } else { 3 } / 3,
+            }],
+        })
+    }
+
+    /// The main-pass time of every filter, and of the grid for N = 1, 3, ..., 11 (F6's O(N²)).
+    fn measurements(&self, frame: &Frame) -> serde_json::Value {
+        let pass = match MainPass::new(&self.gl, frame.view.width, frame.view.height) {
+            Ok(p) => p,
+            Err(e) => return serde_json::json!({ "error": e }),
+        };
+        let time = |filter, kernel, taps| -> Option<f64> {
+            let mut v = self.variant(frame.gpu, frame.scene, filter, kernel, taps).ok()?;
+            Some(pass.time_main(frame, &mut v, 7))
+        };
+        let per_filter: serde_json::Map<String, serde_json::Value> = [
+            ("nearest", Filter::Nearest, 1),
+            ("linear-depth", Filter::LinearDepth, 1),
+            ("hardware", Filter::Hardware, 1),
+            ("grid", Filter::Grid, self.params.kernel),
+        ]
+        .into_iter()
+        .map(|(name, f, n)| (name.to_string(), serde_json::json!(time(f, n, self.params.taps))))
+        .collect();
+        let grid: Vec<_> = [1, 3, 5, 7, 9, 11].into_iter().map(|n| serde_json::json!({ "kernel": n, "main_ms": time(Filter::Grid, n, self.params.taps) })).collect();
+        serde_json::json!({
+            "main_pass_ms_per_filter": per_filter,
+            "grid_main_pass_ms": grid,
+            "grid_taps": self.params.taps,
+            "note": "median of 7 main passes at the example's --size, CPU time with glFinish around each",
+        })
+    }
+
+    fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
+        Some((self.map.texture.width, vec![self.fit.view_projection()]))
+    }
+}
+
+impl Pcf {
+    fn variant(&self, gpu: &Gpu, scene: &Scene, filter: Filter, kernel: u32, taps: Taps) -> anyhow::Result<Pcf> {
+        let mipmaps = self.params.mipmaps && filter == Filter::LinearDepth;
+        let params = PcfParams { filter, kernel, taps, mipmaps, ..self.params.clone() };
+        Pcf::new(gpu, scene, self.light(), params)
+    }
+
+    /// A close-up of the shadow edge nearest the image centre, for each filter, side by side.
+    fn filters_image(&self, frame: &Frame) -> anyhow::Result<Option<image::RgbaImage>> {
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+        let mut hard = self.variant(frame.gpu, frame.scene, Filter::Nearest, 1, Taps::Nearest)?;
+        pass.render(frame, &mut hard);
+        let Some(zoom) = frame.view.zoomed_on_shadow_edge(&pass, 10.0) else { return Ok(None) };
+        let seen = Frame { view: &zoom, ..*frame };
+        let n = self.params.kernel;
+        let modes = [
+            ("nearest (F1)", Filter::Nearest, 1, Taps::Nearest, false),
+            ("linear-depth (F4)", Filter::LinearDepth, 1, Taps::Nearest, false),
+            ("linear-depth + mipmaps (F4)", Filter::LinearDepth, 1, Taps::Nearest, true),
+            ("hardware 2x2 PCF (F5)", Filter::Hardware, 1, Taps::Hardware, false),
+            (&*format!("grid {n}x{n} PCF (F6)"), Filter::Grid, n, self.params.taps, false),
+        ];
+        let mut tiles = Vec::new();
+        for (label, filter, kernel, taps, mipmaps) in modes {
+            let params = PcfParams { filter, kernel, taps, mipmaps, ..self.params.clone() };
+            let mut v = Pcf::new(frame.gpu, frame.scene, self.light(), params)?;
+            pass.render_seen_from(frame, &seen, &mut v);
+            let img = image::imageops::resize(&pass.lit(), frame.view.width as u32 / 2, frame.view.height as u32 / 2, image::imageops::FilterType::Triangle);
+            tiles.push(Some(Tile { image: img, label: label.to_string() }));
+        }
+        Ok(Some(grid(tiles, 5, image::Rgba([0, 0, 0, 255]))))
+    }
+}
