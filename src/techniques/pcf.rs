@@ -266,6 +266,11 @@ impl Technique for Pcf {
 }
 
 impl Pcf {
+    /// The depth map and the box it was rendered through (for tests that check F5 on it).
+    pub fn shadow_map(&self) -> (&crate::gl::Texture, &OrthoFit) {
+        (&self.map.texture, &self.fit)
+    }
+
     fn variant(&self, gpu: &Gpu, scene: &Scene, filter: Filter, kernel: u32, taps: Taps) -> anyhow::Result<Pcf> {
         let mipmaps = self.params.mipmaps && filter == Filter::LinearDepth;
         let params = PcfParams { filter, kernel, taps, mipmaps, ..self.params.clone() };
