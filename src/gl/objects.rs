@@ -50,6 +50,12 @@ impl Program {
         let flat: Vec<f32> = vs.iter().flat_map(|v| v.to_array()).collect();
         unsafe { self.gl.uniform_3_f32_slice(self.loc(name).as_ref(), &flat) };
     }
+    pub fn set_f32_array(&self, name: &str, vs: &[f32]) {
+        unsafe { self.gl.uniform_1_f32_slice(self.loc(name).as_ref(), vs) };
+    }
+    pub fn set_ivec2(&self, name: &str, v: [i32; 2]) {
+        unsafe { self.gl.uniform_2_i32(self.loc(name).as_ref(), v[0], v[1]) };
+    }
     pub fn set_vec3(&self, name: &str, v: Vec3) {
         unsafe { self.gl.uniform_3_f32(self.loc(name).as_ref(), v.x, v.y, v.z) };
     }

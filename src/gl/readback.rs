@@ -64,6 +64,17 @@ pub fn read_texture_depth(gl: &Gl, texture: &Texture, target: u32) -> Vec<f32> {
     data
 }
 
+/// The red channel of a float colour texture's level 0 (glGetTexImage), in GL's row order.
+pub fn read_texture_red(gl: &Gl, texture: &Texture) -> Vec<f32> {
+    let mut data = vec![0f32; (texture.width * texture.height) as usize];
+    unsafe {
+        gl.bind_texture(texture.target, Some(texture.raw));
+        gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
+        gl.get_tex_image(texture.target, 0, glow::RED, glow::FLOAT, glow::PixelPackData::Slice(Some(bytes_mut(&mut data))));
+    }
+    data
+}
+
 fn bytes_mut(v: &mut [f32]) -> &mut [u8] {
     // SAFETY: any byte pattern written by GL is a valid f32.
     unsafe { std::slice::from_raw_parts_mut(v.as_mut_ptr().cast(), std::mem::size_of_val(v)) }

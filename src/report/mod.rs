@@ -43,6 +43,11 @@ impl Timings {
         self.samples.entry(name.to_string()).or_default().push(ms);
     }
 
+    /// The latest sample of `name`.
+    pub fn last(&self, name: &str) -> Option<f64> {
+        self.samples.get(name)?.last().copied()
+    }
+
     pub fn stats(&self, name: &str) -> Option<Stats> {
         let mut v = self.samples.get(name)?.clone();
         if v.is_empty() {

@@ -6,9 +6,11 @@
 //! (Blinn-Phong × the technique's shadow factor) with the technique's fragment shader.
 
 pub mod directional_shadows;
+pub mod esm;
 mod main_pass;
 pub mod pcf;
 pub mod point_shadows;
+pub mod prefilter;
 
 pub use main_pass::{DepthFloor, MainPass, View};
 
@@ -126,6 +128,8 @@ pub static REGISTRY: &[Entry] = &[
     entry!("pcf:linear-depth", pcf::Pcf, ["--filter", "linear-depth"]),
     entry!("pcf:hardware", pcf::Pcf, ["--filter", "hardware"]),
     entry!("pcf:grid", pcf::Pcf, ["--filter", "grid"]),
+    entry!("esm", esm::Esm, []),
+    entry!("esm:log-space", esm::Esm, ["--log-space"]),
 ];
 
 /// The registry entry called `name`.

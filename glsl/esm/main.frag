@@ -1,0 +1,23 @@
+// ESM main pass (E1, E3): F(z) = min(1, exp(-C·z) · stored), z the receiver's light-space
+// depth: a result above 1 (receiver in front of the occluder) is lit. The map may have been
+// blurred and mipmapped first (F7): its values interpolate meaningfully.
+#include "common/directional.glsl"
+
+uniform sampler2D uMap;
+uniform float uC;
+
+// A plain depth map compared against (F4) needs the usual bias against acne.
+const float DEPTH_BIAS = 0.0015;
+
+void main() {
+    vec3 p = lightSpace(vWorldPos);
+    float stored = texture(uMap, p.xy).r;
+#if defined(LOG_SPACE)
+    float visibility = min(1.0, exp(stored - uC * p.z));
+#elif defined(DEPTH)
+    float visibility = p.z - DEPTH_BIAS <= stored ? 1.0 : 0.0;
+#else
+    float visibility = min(1.0, exp(-uC * p.z) * stored);
+#endif
+    writeDirectional(p, visibility);
+}
