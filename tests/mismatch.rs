@@ -26,6 +26,22 @@ const BOUNDS: &[(&str, f64)] = &[
     // (~45 m across), so texels are ~3x coarser than the visible fit's: stability costs
     // resolution (F2).
     ("directional_shadows:snap", 0.6),
+    // 0.138%: the same map as directional_shadows:visible+tight, read the same way (F1).
+    ("pcf:nearest", 0.35),
+    // 0.181%: F4's artefact: interpolated depths bend the edge and add false shadow where
+    // depths differ a lot (silhouettes), on top of the staircase.
+    ("pcf:linear-depth", 0.4),
+    // 0.119%: 2x2 PCF blends the staircase; what remains is the edge's half-texel offset.
+    ("pcf:hardware", 0.3),
+    // 0.104%: 5x5 taps with receiver-plane bias: a penumbra ±2.5 texels wide, centred on the
+    // hard edge, so only its outer half is on the wrong side of 0.5.
+    ("pcf:grid", 0.3),
+    // 0.242%, mostly missing shadow: at C = 80 exp(-C·(z - z0)) stays above 0.5 where the
+    // receiver is within ~0.9% of the light-space depth range below its occluder (contacts,
+    // the floating plate), and the blur lights the rim of small shadows (E4's leak).
+    ("esm", 0.5),
+    // 0.235%: as esm; log space changes the overflow, not the leak.
+    ("esm:log-space", 0.5),
 ];
 
 #[test]
