@@ -16,11 +16,10 @@
 use std::time::Instant;
 
 use glam::Vec3;
-use glow::HasContext;
 use serde::Serialize;
 
 use crate::app::cli::positive;
-use crate::gl::{read_texture_red, Framebuffer, Gl, Gpu, Program, Texture};
+use crate::gl::{read_texture_red, Gl, Gpu, Program};
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::reference::{self, LightModel, Receivers, Tracer};
 use crate::report::{grid, mat4_json, Tile, Timings};
@@ -28,7 +27,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::{bind_directional, FitParams};
-use super::prefilter::Prefilter;
+use super::prefilter::FilterableMap;
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
@@ -74,10 +73,7 @@ pub struct Esm {
     encoding: Encoding,
     direction: Vec3,
     fit: OrthoFit,
-    map: Texture,
-    _depth: Texture,
-    framebuffer: Framebuffer,
-    prefilter: Prefilter,
+    map: FilterableMap,
     shadow_program: Program,
     main_program: Program,
 }
@@ -107,17 +103,9 @@ impl Esm {
             anyhow::bail!("esm shadows a directional light here (--light-dir), not a point light");
         };
         params.fit.check()?;
-        let size = params.shadow_size as i32;
-        if size > gpu.info.max_texture_size {
-            anyhow::bail!("--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
-        }
         let gl = &gpu.gl;
         // E4: a floating-point colour target for exp(C·z0), with a depth buffer of its own.
-        let map = Texture::new_2d(gl, glow::R32F, size, size);
-        let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
-        let framebuffer = Framebuffer::builder(gl, size, size).color(&map).depth(&depth).build().map_err(anyhow::Error::msg)?;
-        let prefilter = Prefilter::new(gpu, &map, params.blur, params.mipmaps, encoding == Encoding::Log)?;
-        map.set_filter(if params.mipmaps { glow::LINEAR_MIPMAP_LINEAR } else { glow::LINEAR }, glow::LINEAR);
+        let map = FilterableMap::new(gpu, glow::R32F, params.shadow_size, 1, params.blur, params.mipmaps, encoding == Encoding::Log)?;
         let defines = match encoding {
             Encoding::Exp => vec![],
             Encoding::Log => vec![("LOG_SPACE", "1".to_string())],
@@ -132,9 +120,6 @@ impl Esm {
             params,
             encoding,
             map,
-            _depth: depth,
-            framebuffer,
-            prefilter,
         })
     }
 
@@ -151,24 +136,15 @@ impl Esm {
     // Shadow pass: exp(C·z0) into the float target (E2)
     // -----------------------------------------------------------------------------------------
     fn encode(&self, frame: &Frame) {
-        let gl = &self.gl;
-        self.framebuffer.bind();
         self.shadow_program.bind();
         self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());
         self.shadow_program.set_f32("uC", self.params.c);
-        unsafe {
-            gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(glow::LESS);
-            gl.disable(glow::CULL_FACE);
-            gl.clear_buffer_f32_slice(glow::COLOR, 0, &[self.clear_value(); 4]);
-            gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
-        }
-        frame.mesh.draw();
+        self.map.render(frame, &self.shadow_program, [self.clear_value(); 4]);
     }
 
     /// Texels of the map that are not finite numbers (E4's overflow).
     pub fn non_finite_texels(&self) -> usize {
-        read_texture_red(&self.gl, &self.map).iter().filter(|v| !v.is_finite()).count()
+        read_texture_red(&self.gl, &self.map.targets[0]).iter().filter(|v| !v.is_finite()).count()
     }
 
     fn variant(&self, gpu: &Gpu, scene: &Scene, c: f32, log_space: bool, encoding: Option<Encoding>) -> anyhow::Result<Esm> {
@@ -195,7 +171,7 @@ impl Technique for Esm {
         // -------------------------------------------------------------------------------------
         // Prefilter (F7): blur across and down, then the mip chain
         // -------------------------------------------------------------------------------------
-        self.prefilter.apply(frame.gpu, &self.map, timings);
+        self.map.prefilter(frame.gpu, timings);
     }
 
     // -----------------------------------------------------------------------------------------
@@ -226,7 +202,6 @@ impl Technique for Esm {
 
     fn report(&self) -> serde_json::Value {
         let f = &self.fit;
-        let levels = if self.params.mipmaps { 4.0 / 3.0 } else { 1.0 };
         serde_json::json!({
             "params": self.params,
             "light": {
@@ -236,11 +211,7 @@ impl Technique for Esm {
                 "view": mat4_json(&f.view()),
                 "projection": mat4_json(&f.projection()),
             },
-            "shadow_maps": [
-                { "kind": "2d", "format": self.map.format_name(), "size": [self.map.width, self.map.height], "layers": 1,
-                  "mipmaps": self.params.mipmaps, "bytes": (self.map.bytes() as f64 * levels) as u64 + self.map.bytes() },
-            ],
-            "shadow_maps_note": "bytes include the blur's scratch texture of the same size",
+            "shadow_maps": self.map.report(),
         })
     }
 
@@ -251,7 +222,7 @@ impl Technique for Esm {
         // This map, before and after the prefilter.
         self.encode(frame);
         let raw = self.non_finite_texels();
-        self.prefilter.apply(gpu, &self.map, &mut Timings::default());
+        self.map.prefilter(gpu, &mut Timings::default());
         let filtered = self.non_finite_texels();
 
         let mut precision = Vec::new();
@@ -294,7 +265,7 @@ impl Technique for Esm {
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
-        Some((self.map.width, vec![self.fit.view_projection()]))
+        Some((self.map.targets[0].width, vec![self.fit.view_projection()]))
     }
 }
 

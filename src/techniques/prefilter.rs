@@ -49,38 +49,124 @@ impl Prefilter {
         Ok(Prefilter { gl: gl.clone(), radius, mipmaps, scratch, into_scratch, into_map, program, weights: gaussian_weights(radius.max(1)), triangle: FullscreenTriangle::new(gl) })
     }
 
-    /// Blurs `map` in place (across into the scratch texture, down back into `map`), then
-    /// builds its mip chain; each step timed ("prefilter_blur", "prefilter_mipmaps") and the
-    /// whole as "prefilter".
-    pub fn apply(&self, gpu: &Gpu, map: &Texture, timings: &mut Timings) {
+    /// Blurs `map` in place: across into the scratch texture, down back into `map`.
+    pub fn blur(&self, map: &Texture) {
+        let Some(program) = &self.program else { return };
+        unsafe {
+            self.gl.disable(glow::DEPTH_TEST);
+            self.gl.disable(glow::BLEND);
+        }
+        program.bind();
+        program.set_i32("uSource", 0);
+        program.set_f32_array("uWeights[0]", &self.weights);
+        for (source, target, dir) in [(map, &self.into_scratch, [1, 0]), (&self.scratch, &self.into_map, [0, 1])] {
+            target.bind();
+            source.bind(0);
+            program.set_ivec2("uDirection", dir);
+            self.triangle.draw();
+        }
+    }
+
+    pub fn bytes(&self) -> u64 {
+        if self.program.is_some() { self.scratch.bytes() } else { 0 }
+    }
+}
+
+/// One or more float colour targets rendered at once (glDrawBuffers) with a depth buffer of
+/// their own, each prefiltered the same way: the shadow map of every filterable technique
+/// (ESM's exp(C·z0), VSM's moments, the convolution map's Fourier coefficients).
+pub struct FilterableMap {
+    gl: Gl,
+    pub targets: Vec<Texture>,
+    _depth: Texture,
+    framebuffer: Framebuffer,
+    prefilters: Vec<Prefilter>,
+    pub blur_radius: u32,
+    pub mipmaps: bool,
+}
+
+impl FilterableMap {
+    /// `count` targets of `format`, `size`², blurred with `blur` (0 = off) and mipmapped if
+    /// asked; `log_space` blurs logarithms (ESM).
+    pub fn new(gpu: &Gpu, format: u32, size: u32, count: usize, blur: u32, mipmaps: bool, log_space: bool) -> anyhow::Result<FilterableMap> {
+        let size = size as i32;
+        if size > gpu.info.max_texture_size {
+            anyhow::bail!("--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+        }
+        let gl = &gpu.gl;
+        let targets: Vec<Texture> = (0..count).map(|_| Texture::new_2d(gl, format, size, size)).collect();
+        let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
+        let mut builder = Framebuffer::builder(gl, size, size);
+        for t in &targets {
+            builder = builder.color(t);
+        }
+        let framebuffer = builder.depth(&depth).build().map_err(anyhow::Error::msg)?;
+        let prefilters = targets.iter().map(|t| Prefilter::new(gpu, t, blur, mipmaps, log_space)).collect::<anyhow::Result<Vec<_>>>()?;
+        for t in &targets {
+            t.set_filter(if mipmaps { glow::LINEAR_MIPMAP_LINEAR } else { glow::LINEAR }, glow::LINEAR);
+        }
+        Ok(FilterableMap { gl: gl.clone(), targets, _depth: depth, framebuffer, prefilters, blur_radius: blur, mipmaps })
+    }
+
+    /// Draws the scene with `program` (bound, its uniforms set) into every target at once,
+    /// after clearing each to `clear` (what an empty texel means) and depth to 1.
+    pub fn render(&self, frame: &super::Frame, program: &Program, clear: [f32; 4]) {
+        let gl = &self.gl;
+        self.framebuffer.bind();
+        program.bind();
+        unsafe {
+            gl.enable(glow::DEPTH_TEST);
+            gl.depth_func(glow::LESS);
+            gl.disable(glow::CULL_FACE);
+            for i in 0..self.targets.len() {
+                gl.clear_buffer_f32_slice(glow::COLOR, i as u32, &clear);
+            }
+            gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
+        }
+        frame.mesh.draw();
+    }
+
+    /// F7: blur every target, then build their mip chains; timed as "prefilter_blur",
+    /// "prefilter_mipmaps" and their sum "prefilter".
+    pub fn prefilter(&self, gpu: &Gpu, timings: &mut Timings) {
         let mut total = 0.0;
-        if let Some(program) = &self.program {
-            total += self.timed(gpu, timings, "prefilter_blur", || {
-                unsafe {
-                    self.gl.disable(glow::DEPTH_TEST);
-                    self.gl.disable(glow::BLEND);
-                }
-                program.bind();
-                program.set_i32("uSource", 0);
-                program.set_f32_array("uWeights[0]", &self.weights);
-                for (source, target, dir) in [(map, &self.into_scratch, [1, 0]), (&self.scratch, &self.into_map, [0, 1])] {
-                    target.bind();
-                    source.bind(0);
-                    program.set_ivec2("uDirection", dir);
-                    self.triangle.draw();
-                }
-            });
+        if self.blur_radius > 0 {
+            timings.time(gpu, "prefilter_blur", || self.targets.iter().zip(&self.prefilters).for_each(|(t, p)| p.blur(t)));
+            total += timings.last("prefilter_blur").unwrap_or(0.0);
         }
         if self.mipmaps {
-            total += self.timed(gpu, timings, "prefilter_mipmaps", || map.generate_mipmaps());
+            timings.time(gpu, "prefilter_mipmaps", || self.targets.iter().for_each(Texture::generate_mipmaps));
+            total += timings.last("prefilter_mipmaps").unwrap_or(0.0);
         }
-        if self.program.is_some() || self.mipmaps {
+        if self.blur_radius > 0 || self.mipmaps {
             timings.record("prefilter", total);
         }
     }
 
-    fn timed(&self, gpu: &Gpu, timings: &mut Timings, name: &str, f: impl FnOnce()) -> f64 {
-        timings.time(gpu, name, f);
-        timings.last(name).unwrap_or(0.0)
+    /// Binds target i to texture unit `first_unit + i`.
+    pub fn bind(&self, first_unit: u32) {
+        for (i, t) in self.targets.iter().enumerate() {
+            t.bind(first_unit + i as u32);
+        }
+    }
+
+    /// The targets with their mip chains, and the blur's scratch textures.
+    pub fn bytes(&self) -> u64 {
+        let levels = if self.mipmaps { 4.0 / 3.0 } else { 1.0 };
+        let targets: u64 = self.targets.iter().map(|t| (t.bytes() as f64 * levels) as u64).sum();
+        targets + self.prefilters.iter().map(Prefilter::bytes).sum::<u64>()
+    }
+
+    pub fn report(&self) -> serde_json::Value {
+        let t = &self.targets[0];
+        serde_json::json!([{
+            "kind": "2d",
+            "format": t.format_name(),
+            "size": [t.width, t.height],
+            "layers": self.targets.len(),
+            "mipmaps": self.mipmaps,
+            "bytes": self.bytes(),
+            "note": "bytes: every target with its mip chain, plus the blur's scratch textures",
+        }])
     }
 }
