@@ -42,6 +42,13 @@ const BOUNDS: &[(&str, f64)] = &[
     ("esm", 0.5),
     // 0.235%: as esm; log space changes the overflow, not the leak.
     ("esm:log-space", 0.5),
+    // 0.157%, mostly missing shadow: the blurred moments' Chebyshev bound stays above 0.5 on
+    // the rim of small shadows (the pole's, the plates'), and V9's bleeding under the stacked
+    // occluders.
+    ("vsm", 0.4),
+    // 0.191%: linstep(0.3, 1, p) removes the bleeding but darkens the outer half of every
+    // penumbra, where p < 0.3 becomes shadow (false shadow rises).
+    ("vsm:bleed-reduction", 0.45),
 ];
 
 #[test]

@@ -66,11 +66,17 @@ pub fn read_texture_depth(gl: &Gl, texture: &Texture, target: u32) -> Vec<f32> {
 
 /// The red channel of a float colour texture's level 0 (glGetTexImage), in GL's row order.
 pub fn read_texture_red(gl: &Gl, texture: &Texture) -> Vec<f32> {
-    let mut data = vec![0f32; (texture.width * texture.height) as usize];
+    read_texture_channels(gl, texture, glow::RED, 1)
+}
+
+/// Level 0 of a float colour texture as `format` (GL_RED, GL_RG, GL_RGBA with `channels`
+/// floats per texel), in GL's row order.
+pub fn read_texture_channels(gl: &Gl, texture: &Texture, format: u32, channels: usize) -> Vec<f32> {
+    let mut data = vec![0f32; (texture.width * texture.height) as usize * channels];
     unsafe {
         gl.bind_texture(texture.target, Some(texture.raw));
         gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
-        gl.get_tex_image(texture.target, 0, glow::RED, glow::FLOAT, glow::PixelPackData::Slice(Some(bytes_mut(&mut data))));
+        gl.get_tex_image(texture.target, 0, format, glow::FLOAT, glow::PixelPackData::Slice(Some(bytes_mut(&mut data))));
     }
     data
 }

@@ -32,7 +32,7 @@ use rayon::prelude::*;
 
 use crate::scene::{Light, Scene};
 
-pub use metrics::{AoMetrics, VisibilityMetrics};
+pub use metrics::{compare_visibility, AoMetrics, VisibilityMetrics};
 
 /// A BVH over every triangle of a scene.
 pub struct Tracer {

@@ -35,6 +35,11 @@ impl View {
         self.camera.eye
     }
 
+    /// A close-up from the same eye onto `target`, with a field of view `zoom` times narrower.
+    pub fn looking_at(&self, target: Vec3, zoom: f32) -> View {
+        View::new(Camera { target, fov_y_deg: self.camera.fov_y_deg / zoom, ..self.camera }, self.width, self.height)
+    }
+
     /// A close-up from the same eye onto the shadow edge nearest the centre of `pass`'s
     /// image (a receiver pixel whose neighbour differs in shadow), with a field of view
     /// `zoom` times narrower: the slides' "texels" pictures. `None` without any edge.
@@ -55,9 +60,7 @@ impl View {
         let (x, y) = edge;
         let ndc = glam::Vec4::new(2.0 * (x as f32 + 0.5) / w as f32 - 1.0, 1.0 - 2.0 * (y as f32 + 0.5) / h as f32, 2.0 * depth[y * w + x] - 1.0, 1.0);
         let p = self.view_projection().inverse() * ndc;
-        let target = p.truncate() / p.w;
-        let camera = Camera { target, fov_y_deg: self.camera.fov_y_deg / zoom, ..self.camera };
-        Some(View::new(camera, self.width, self.height))
+        Some(self.looking_at(p.truncate() / p.w, zoom))
     }
 }
 

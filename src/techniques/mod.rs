@@ -11,6 +11,7 @@ mod main_pass;
 pub mod pcf;
 pub mod point_shadows;
 pub mod prefilter;
+pub mod vsm;
 
 pub use main_pass::{DepthFloor, MainPass, View};
 
@@ -130,6 +131,8 @@ pub static REGISTRY: &[Entry] = &[
     entry!("pcf:grid", pcf::Pcf, ["--filter", "grid"]),
     entry!("esm", esm::Esm, []),
     entry!("esm:log-space", esm::Esm, ["--log-space"]),
+    entry!("vsm", vsm::Vsm, []),
+    entry!("vsm:bleed-reduction", vsm::Vsm, ["--bleed-reduction", "0.3"]),
 ];
 
 /// The registry entry called `name`.
