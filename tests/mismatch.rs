@@ -49,6 +49,12 @@ const BOUNDS: &[(&str, f64)] = &[
     // 0.191%: linstep(0.3, 1, p) removes the bleeding but darkens the outer half of every
     // penumbra, where p < 0.3 becomes shadow (false shadow rises).
     ("vsm:bleed-reduction", 0.45),
+    // 0.50%, almost all missing shadow: four terms resolve the step only to ~1/(4M·scale) of
+    // the light-space depth range (~0.3 m here), so casters closer than that to their
+    // receiver (the boxes' contact shadows, the floating plate) leak light (C2).
+    ("convolution_shadows", 1.0),
+    // 0.30%: eight terms halve the leak band; the ringing is damped by the attenuation.
+    ("convolution_shadows:m8", 0.6),
 ];
 
 #[test]

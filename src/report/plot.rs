@@ -51,3 +51,54 @@ pub fn scatter_png(path: &Path, title: &str, x_label: &str, y_label: &str, point
     root.present()?;
     Ok(())
 }
+
+/// One curve of a line plot.
+pub struct Series {
+    pub label: String,
+    pub points: Vec<(f64, f64)>,
+    pub color: (u8, u8, u8),
+    pub dashed: bool,
+}
+
+/// A line plot with a legend, written as PNG.
+pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
+    register_font();
+    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+    let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
+    for s in series {
+        for &(x, y) in &s.points {
+            lo = lo.min(y);
+            hi = hi.max(y);
+            x0 = x0.min(x);
+            x1 = x1.max(x);
+        }
+    }
+    let pad = (hi - lo).max(1e-6) * 0.08;
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 22))
+        .margin(20)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))?;
+    chart.configure_mesh().x_desc(x_label).y_desc(y_label).label_style((FONT, 15)).axis_desc_style((FONT, 17)).draw()?;
+    for s in series {
+        let color = RGBColor(s.color.0, s.color.1, s.color.2);
+        let style = color.stroke_width(2);
+        if s.dashed {
+            chart
+                .draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 6, style))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        } else {
+            chart
+                .draw_series(LineSeries::new(s.points.iter().copied(), style))?
+                .label(s.label.clone())
+                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+        }
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font((FONT, 14)).draw()?;
+    root.present()?;
+    Ok(())
+}

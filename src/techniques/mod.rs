@@ -5,6 +5,7 @@
 //! Every technique runs the same frame: its shadow pass(es) → the shared [`MainPass`]
 //! (Blinn-Phong × the technique's shadow factor) with the technique's fragment shader.
 
+pub mod convolution_shadows;
 pub mod directional_shadows;
 pub mod esm;
 mod main_pass;
@@ -133,6 +134,8 @@ pub static REGISTRY: &[Entry] = &[
     entry!("esm:log-space", esm::Esm, ["--log-space"]),
     entry!("vsm", vsm::Vsm, []),
     entry!("vsm:bleed-reduction", vsm::Vsm, ["--bleed-reduction", "0.3"]),
+    entry!("convolution_shadows", convolution_shadows::ConvolutionShadows, []),
+    entry!("convolution_shadows:m8", convolution_shadows::ConvolutionShadows, ["--terms", "8"]),
 ];
 
 /// The registry entry called `name`.

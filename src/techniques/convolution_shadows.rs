@@ -1,0 +1,325 @@
+//! # Convolution shadow maps, the Fourier kind (slides C1–C2)
+//!
+//! **What it does.** Annen et al. (2007) expand the shadow test H(z0 − z) in a Fourier
+//! series (C1): on d = z0 − z ∈ (−1, 1) the step is the square wave
+//! `1/2 + 2 Σ_k sin(c_k·d)/c_k`, c_k = π(2k − 1), and each term splits into
+//! sin(c_k z0)·cos(c_k z) − cos(c_k z0)·sin(c_k z): the texel stores sin(c_k z0) and
+//! cos(c_k z0), the main pass supplies z. Linear in what is stored, so it filters (C2).
+//!
+//! **What it costs (C2).** 2M floats per texel (`--terms M`, up to 8: 16 components in 4
+//! RGBA32F targets written at once with glDrawBuffers), harder shaders, and ringing: the
+//! truncated series overshoots near the step (Gibbs) and leaks light for receivers just
+//! behind an occluder. The paper's remedies are flags: `--attenuation A` damps term k by
+//! exp(−A·(k/M)²), `--scale` and `--offset` reshape the reconstruction, clamp(scale·(f − ½) +
+//! ½) evaluated at z − offset. `ringing.png` plots the series for one texel.
+
+use std::f32::consts::PI;
+use std::time::Instant;
+
+use glam::Vec3;
+use serde::Serialize;
+
+use crate::app::cli::{non_negative, positive};
+use crate::gl::{Gpu, Program};
+use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
+use crate::report::plot::{lines_png, Series};
+use crate::report::{mat4_json, Timings};
+use crate::scene::{Light, Scene};
+use crate::shader;
+
+use super::directional_shadows::{bind_directional, FitParams};
+use super::prefilter::FilterableMap;
+use super::{Frame, LightKind, Technique, TechniqueBuild, TechniqueInfo};
+
+// ---------------------------------------------------------------------------------------------
+// The series on the CPU (glsl/convolution_shadows/series.glsl is the same on the GPU)
+// ---------------------------------------------------------------------------------------------
+
+/// c_k = π(2k − 1), k = 1..M.
+pub fn frequency(k: usize) -> f32 {
+    PI * (2 * k - 1) as f32
+}
+
+/// What a texel stores for an occluder at depth z0: sin(c_k z0), cos(c_k z0) for k = 1..M.
+pub fn coefficients(z0: f32, terms: usize) -> Vec<f32> {
+    (1..=terms).flat_map(|k| [(frequency(k) * z0).sin(), (frequency(k) * z0).cos()]).collect()
+}
+
+/// The reconstruction's shape: damping of the higher terms and the scale/offset remedy.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Shape {
+    pub attenuation: f32,
+    pub offset: f32,
+    pub scale: f32,
+}
+
+impl Shape {
+    /// The bare truncated series: no damping, no offset, no rescaling.
+    pub const RAW: Shape = Shape { attenuation: 0.0, offset: 0.0, scale: 1.0 };
+}
+
+/// The truncated series at receiver depth `z` from (filtered) coefficients `v`, before the
+/// clamp: the ringing is visible here.
+pub fn series(v: &[f32], z: f32, shape: Shape) -> f32 {
+    let terms = v.len() / 2;
+    let zr = z - shape.offset;
+    let sum: f32 = (1..=terms)
+        .map(|k| {
+            let c = frequency(k);
+            let w = (-shape.attenuation * (k as f32 / terms as f32).powi(2)).exp();
+            2.0 * w / c * (v[2 * k - 2] * (c * zr).cos() - v[2 * k - 1] * (c * zr).sin())
+        })
+        .sum();
+    shape.scale * (0.5 + sum - 0.5) + 0.5
+}
+
+/// What the main pass shades with: the series clamped to [0, 1].
+pub fn shadow_factor(v: &[f32], z: f32, shape: Shape) -> f32 {
+    series(v, z, shape).clamp(0.0, 1.0)
+}
+
+/// The smallest offset d at which an unfiltered texel, seen by a receiver at its own depth,
+/// reconstructs to 0.99 (the series is translation-invariant, so one occluder depth serves).
+pub fn auto_offset(terms: usize, shape: Shape) -> f32 {
+    let z0 = 0.5;
+    let v = coefficients(z0, terms);
+    (0..5000).map(|i| i as f32 * 1e-4).find(|&d| shadow_factor(&v, z0 + d, Shape { offset: 2.0 * d, ..shape }) >= 0.99).unwrap_or(0.5)
+}
+
+// ---------------------------------------------------------------------------------------------
+// Parameters
+// ---------------------------------------------------------------------------------------------
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct ConvolutionParams {
+    /// Side of the square maps, in texels
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=8192))]
+    pub shadow_size: u32,
+    /// Fourier terms M (1-8): 2M components per texel in ceil(2M/4) RGBA32F targets (C2)
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub terms: u32,
+    /// Damp term k by exp(-A·(k/M)²) against ringing; 0 = the bare series
+    #[arg(long, default_value_t = 1.0, value_parser = non_negative, allow_negative_numbers = true)]
+    pub attenuation: f32,
+    /// Evaluate the series at z − offset (light-space depth units, [0, 1]) so lit surfaces stop shadowing themselves; default: the smallest offset at which a lone texel reconstructs to 0.99
+    #[arg(long, value_parser = non_negative, allow_negative_numbers = true)]
+    pub offset: Option<f32>,
+    /// Sharpen the reconstruction: clamp(scale·(f − ½) + ½)
+    #[arg(long, default_value_t = 3.0, value_parser = positive, allow_negative_numbers = true)]
+    pub scale: f32,
+    /// Separable Gaussian blur of every target before use, radius in texels (F7); 0 = off
+    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=32))]
+    pub blur: u32,
+    /// Build every target's mip chain and read them trilinearly (F7)
+    #[arg(long)]
+    pub mipmaps: bool,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub fit: FitParams,
+}
+
+impl ConvolutionParams {
+    pub fn shape(&self) -> Shape {
+        let shape = Shape { attenuation: self.attenuation, offset: 0.0, scale: self.scale };
+        Shape { offset: self.offset.unwrap_or_else(|| auto_offset(self.terms as usize, shape)), ..shape }
+    }
+    /// ⌈2M/4⌉ RGBA32F targets.
+    pub fn targets(&self) -> usize {
+        (2 * self.terms as usize).div_ceil(4)
+    }
+}
+
+pub struct ConvolutionShadows {
+    params: ConvolutionParams,
+    direction: Vec3,
+    fit: OrthoFit,
+    map: FilterableMap,
+    shadow_program: Program,
+    main_program: Program,
+}
+
+impl TechniqueBuild for ConvolutionShadows {
+    type Params = ConvolutionParams;
+    const INFO: TechniqueInfo = TechniqueInfo {
+        name: "convolution_shadows",
+        slides: &["C1", "C2"],
+        light: LightKind::Directional,
+        summary: "convolution shadow maps: the shadow test's Fourier coefficients, filtered like any texture",
+    };
+
+    fn default_light(scene: &Scene) -> Light {
+        Light::Directional { direction: scene.light_dir }
+    }
+
+    fn new(gpu: &Gpu, scene: &Scene, light: Light, params: ConvolutionParams) -> anyhow::Result<Self> {
+        let Light::Directional { direction } = light else {
+            anyhow::bail!("convolution_shadows shadows a directional light here (--light-dir), not a point light");
+        };
+        params.fit.check()?;
+        let gl = &gpu.gl;
+        let map = FilterableMap::new(gpu, glow::RGBA32F, params.shadow_size, params.targets(), params.blur, params.mipmaps, false)?;
+        let defines = [("TERMS", params.terms.to_string()), ("TARGETS", params.targets().to_string())];
+        Ok(ConvolutionShadows {
+            shadow_program: shader::program(gl, "common/depth.vert", "convolution_shadows/shadow.frag", &defines)?,
+            main_program: shader::program(gl, "common/scene.vert", "convolution_shadows/main.frag", &defines)?,
+            fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
+            direction: direction.normalize(),
+            params,
+            map,
+        })
+    }
+}
+
+impl ConvolutionShadows {
+    /// The coefficient targets (for tests that read them back).
+    pub fn targets(&self) -> &[crate::gl::Texture] {
+        &self.map.targets
+    }
+
+    /// Binds the coefficient targets to `program`'s uCoefficients0..3 and the shape uniforms.
+    pub fn bind_coefficients(&self, program: &Program) {
+        self.map.bind(0);
+        for i in 0..4 {
+            program.set_i32(&format!("uCoefficients{i}"), i.min(self.map.targets.len() as i32 - 1));
+        }
+        let s = self.params.shape();
+        program.set_f32("uAttenuation", s.attenuation);
+        program.set_f32("uOffset", s.offset);
+        program.set_f32("uScale", s.scale);
+    }
+
+    /// C2's ringing, plotted: the bare series for one texel (an occluder at z0 = 0.5) against
+    /// the receiver's depth, M = 2, 4, 8, without and with this run's attenuation, and the
+    /// exact step.
+    fn ringing_plot(&self, path: &std::path::Path) -> anyhow::Result<()> {
+        let z0 = 0.5;
+        let xs: Vec<f32> = (0..=400).map(|i| i as f32 / 400.0).collect();
+        let a = if self.params.attenuation > 0.0 { self.params.attenuation } else { 1.0 };
+        let mut series_list = vec![Series { label: "exact step".into(), points: xs.iter().map(|&z| (z as f64, if z <= z0 { 1.0 } else { 0.0 })).collect(), color: (0, 0, 0), dashed: false }];
+        for (m, color) in [(2usize, (220, 60, 40)), (4, (40, 140, 60)), (8, (40, 80, 220))] {
+            let v = coefficients(z0, m);
+            for (attenuation, dashed) in [(0.0, false), (a, true)] {
+                let shape = Shape { attenuation, ..Shape::RAW };
+                let label = if attenuation > 0.0 { format!("M = {m}, attenuation {attenuation}") } else { format!("M = {m}") };
+                series_list.push(Series { label, points: xs.iter().map(|&z| (z as f64, series(&v, z, shape) as f64)).collect(), color, dashed });
+            }
+        }
+        lines_png(path, "Fourier reconstruction of the shadow test, occluder at z0 = 0.5", "receiver depth z", "reconstructed visibility (before the clamp)", &series_list)
+    }
+}
+
+impl Technique for ConvolutionShadows {
+    fn info(&self) -> &'static TechniqueInfo {
+        &Self::INFO
+    }
+
+    fn light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Shadow pass: the coefficients into every target at once (C1, C2), then the prefilter
+    // -----------------------------------------------------------------------------------------
+    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
+        let start = Instant::now();
+        self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size);
+        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time(frame.gpu, "shadow", || {
+            self.shadow_program.bind();
+            self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());
+            // An empty texel is an occluder at z0 = 1: sin(c_k) = 0, cos(c_k) = −1.
+            self.map.render(frame, &self.shadow_program, [0.0, -1.0, 0.0, -1.0]);
+        });
+        self.map.prefilter(frame.gpu, timings);
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Main pass: the truncated series at the receiver's depth
+    // -----------------------------------------------------------------------------------------
+    fn bind_main(&self, _frame: &Frame) -> &Program {
+        let p = &self.main_program;
+        bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
+        self.bind_coefficients(p);
+        p
+    }
+
+    fn debug_images(&self, _frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        // ringing.png is a plot, drawn straight to a file by plotters.
+        let path = std::env::temp_dir().join(format!("shadowlab-ringing-{}.png", std::process::id()));
+        let out = match self.ringing_plot(&path).and_then(|_| Ok(image::open(&path)?.to_rgba8())) {
+            Ok(img) => vec![("ringing.png".to_string(), img)],
+            Err(e) => {
+                eprintln!("warning: ringing.png not written: {e}");
+                Vec::new()
+            }
+        };
+        let _ = std::fs::remove_file(path);
+        out
+    }
+
+    fn report(&self) -> serde_json::Value {
+        let f = &self.fit;
+        serde_json::json!({
+            "params": self.params,
+            "shape_used": self.params.shape(),
+            "components_per_texel": 2 * self.params.terms,
+            "light": {
+                "kind": "directional",
+                "direction": self.direction.to_array(),
+                "half_extents": f.half.to_array(),
+                "view": mat4_json(&f.view()),
+                "projection": mat4_json(&f.projection()),
+            },
+            "shadow_maps": self.map.report(),
+        })
+    }
+
+    fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
+        Some((self.map.targets[0].width, vec![self.fit.view_projection()]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// C1: away from the step the truncated series converges to it as M grows.
+    #[test]
+    fn the_series_converges_to_the_step_away_from_it() {
+        let z0 = 0.5;
+        let error = |m: usize| {
+            let v = coefficients(z0, m);
+            (0..=100)
+                .map(|i| i as f32 / 100.0)
+                .filter(|z| (z - z0).abs() > 0.15)
+                .map(|z| (series(&v, z, Shape::RAW) - if z <= z0 { 1.0 } else { 0.0 }).abs())
+                .fold(0.0f32, f32::max)
+        };
+        let errors: Vec<f32> = [1, 2, 4, 8, 16].iter().map(|&m| error(m)).collect();
+        assert!(errors.windows(2).all(|w| w[1] < w[0]), "errors do not fall with M: {errors:?}");
+        assert!(errors[4] < 0.05, "{errors:?}");
+    }
+
+    /// C2: near the step the bare series overshoots (Gibbs, about 9% of the jump however
+    /// large M is); damping the higher terms removes most of the overshoot.
+    #[test]
+    fn the_bare_series_rings_near_the_step() {
+        let z0 = 0.5;
+        for m in [4, 8] {
+            let v = coefficients(z0, m);
+            let peak = |shape: Shape| (0..=1000).map(|i| series(&v, i as f32 / 1000.0, shape)).fold(f32::NEG_INFINITY, f32::max);
+            let raw = peak(Shape::RAW);
+            let damped = peak(Shape { attenuation: 1.0, ..Shape::RAW });
+            assert!(raw > 1.06, "M = {m}: no overshoot ({raw})");
+            assert!(damped < raw - 0.02, "M = {m}: attenuation does not reduce the overshoot ({damped} vs {raw})");
+        }
+    }
+
+    #[test]
+    fn one_texel_is_the_step_at_its_depth() {
+        // With many terms, a receiver well in front of the occluder is lit, well behind is dark.
+        let v = coefficients(0.3, 8);
+        assert!(shadow_factor(&v, 0.1, Shape::RAW) > 0.95);
+        assert!(shadow_factor(&v, 0.6, Shape::RAW) < 0.05);
+    }
+}
