@@ -2,6 +2,7 @@
 // depth: a result above 1 (receiver in front of the occluder) is lit. The map may have been
 // blurred and mipmapped first (F7): its values interpolate meaningfully.
 #include "common/directional.glsl"
+#include "esm/esm.glsl"
 
 uniform sampler2D uMap;
 uniform float uC;
@@ -13,11 +14,11 @@ void main() {
     vec3 p = lightSpace(vWorldPos);
     float stored = texture(uMap, p.xy).r;
 #if defined(LOG_SPACE)
-    float visibility = min(1.0, exp(stored - uC * p.z));
+    float visibility = esmVisibilityLog(stored, p.z, uC);
 #elif defined(DEPTH)
     float visibility = p.z - DEPTH_BIAS <= stored ? 1.0 : 0.0;
 #else
-    float visibility = min(1.0, exp(-uC * p.z) * stored);
+    float visibility = esmVisibility(stored, p.z, uC);
 #endif
     writeDirectional(p, visibility);
 }

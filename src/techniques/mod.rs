@@ -5,6 +5,7 @@
 //! Every technique runs the same frame: its shadow pass(es) → the shared [`MainPass`]
 //! (Blinn-Phong × the technique's shadow factor) with the technique's fragment shader.
 
+pub mod cascaded_shadows;
 pub mod convolution_shadows;
 pub mod directional_shadows;
 pub mod esm;
@@ -136,6 +137,9 @@ pub static REGISTRY: &[Entry] = &[
     entry!("vsm:bleed-reduction", vsm::Vsm, ["--bleed-reduction", "0.3"]),
     entry!("convolution_shadows", convolution_shadows::ConvolutionShadows, []),
     entry!("convolution_shadows:m8", convolution_shadows::ConvolutionShadows, ["--terms", "8"]),
+    entry!("cascaded_shadows", cascaded_shadows::CascadedShadows, []),
+    entry!("cascaded_shadows:tight", cascaded_shadows::CascadedShadows, ["--fit", "tight"]),
+    entry!("cascaded_shadows:vsm", cascaded_shadows::CascadedShadows, ["--filter", "vsm"]),
 ];
 
 /// The registry entry called `name`.

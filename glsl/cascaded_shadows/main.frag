@@ -1,0 +1,96 @@
+// Cascaded shadow maps, main pass (L5, L6): pick the cascade by the fragment's view depth,
+// read that cascade's map with the chosen filter (nearest, 2×2 PCF, ESM or VSM: the same
+// shadow factors as the single-map techniques), and across the last BLEND_BAND of each
+// cascade blend towards the next one so the change of resolution leaves no seam (L6).
+#include "common/lighting.glsl"
+#if defined(FILTER_ESM)
+#include "esm/esm.glsl"
+#elif defined(FILTER_VSM)
+#include "vsm/chebyshev.glsl"
+#endif
+
+uniform mat4 uView;
+uniform mat4 uCascadeViewProjection[8];
+// View depths where the cascades start and end: uSplits[i] .. uSplits[i + 1].
+uniform float uSplits[9];
+uniform vec3 uLightDir;
+uniform float uShadowSize;
+uniform float uBlendBand;
+uniform int uShowCascades;
+uniform float uC;
+uniform float uMinVariance;
+uniform float uBleedReduction;
+
+#if defined(FILTER_ESM) || defined(FILTER_VSM)
+#define MAP sampler2D
+#else
+#define MAP sampler2DShadow
+#endif
+// One texture per cascade: GLSL 3.30 cannot index an array of samplers with a variable, so
+// cascadeMap() branches once per cascade.
+uniform MAP uMap0;
+uniform MAP uMap1;
+uniform MAP uMap2;
+uniform MAP uMap3;
+uniform MAP uMap4;
+uniform MAP uMap5;
+uniform MAP uMap6;
+uniform MAP uMap7;
+
+float filtered(MAP map, vec3 p) {
+#if defined(FILTER_ESM)
+    return esmVisibility(texture(map, p.xy).r, p.z, uC);
+#elif defined(FILTER_VSM)
+    return chebyshevUpperBound(texture(map, p.xy).xy, p.z, uMinVariance, uBleedReduction);
+#else
+    return texture(map, p);
+#endif
+}
+
+float cascadeMap(int c, vec3 p) {
+    if (c == 0) return filtered(uMap0, p);
+    if (c == 1) return filtered(uMap1, p);
+    if (c == 2) return filtered(uMap2, p);
+    if (c == 3) return filtered(uMap3, p);
+    if (c == 4) return filtered(uMap4, p);
+    if (c == 5) return filtered(uMap5, p);
+    if (c == 6) return filtered(uMap6, p);
+    return filtered(uMap7, p);
+}
+
+vec3 inCascade(int c) {
+    vec4 clip = uCascadeViewProjection[c] * vec4(vWorldPos, 1.0);
+    return clip.xyz / clip.w * 0.5 + 0.5;
+}
+
+bool inside(vec3 p) {
+    return all(greaterThanEqual(p, vec3(0.0))) && all(lessThanEqual(p, vec3(1.0)));
+}
+
+const vec3 CASCADE_TINT[8] = vec3[8](vec3(1.0, 0.45, 0.45), vec3(0.45, 1.0, 0.45), vec3(0.5, 0.6, 1.0), vec3(1.0, 1.0, 0.4),
+                                     vec3(1.0, 0.5, 1.0), vec3(0.4, 1.0, 1.0), vec3(1.0, 0.75, 0.4), vec3(0.8, 0.8, 0.8));
+
+void main() {
+    float depth = -(uView * vec4(vWorldPos, 1.0)).z;
+    int c = 0;
+    for (int i = 1; i < CASCADES; ++i) {
+        if (depth >= uSplits[i]) c = i;
+    }
+    vec3 p = inCascade(c);
+    bool covered = depth <= uSplits[CASCADES] && inside(p);
+    float visibility = covered ? cascadeMap(c, p) : 1.0;
+    // L6: across the band before the split, fade into the next cascade.
+    float end = uSplits[c + 1];
+    float band = uBlendBand * (end - uSplits[c]);
+    if (covered && c + 1 < CASCADES && band > 0.0 && depth > end - band) {
+        vec3 q = inCascade(c + 1);
+        if (inside(q)) {
+            visibility = mix(cascadeMap(c + 1, q), visibility, (end - depth) / band);
+        }
+    }
+    shadeAndWrite(viewFacingNormal(), -uLightDir, visibility);
+    if (uShowCascades != 0) {
+        outColor.rgb *= CASCADE_TINT[c];
+    }
+    outAux = vec4(pixelsPerTexel(p.xy * uShadowSize), covered ? 1.0 : 0.0, float(c), 0.0);
+}

@@ -1,0 +1,119 @@
+//! Cascaded shadow maps (L5, L6): where the view frustum is split, and each split's box.
+//!
+//! Splits run from the camera's near plane to the shadow distance: `uniform` spaces them
+//! evenly (too coarse near the eye), `log` geometrically, n·(f/n)^(i/K), which keeps the
+//! texel-to-pixel ratio the same in every cascade but gives the first one almost nothing,
+//! and `practical` (PSSM, Zhang et al. 2006) blends them: λ·log + (1 − λ)·uniform.
+
+use glam::Vec3;
+
+use crate::scene::{Aabb, Camera};
+
+use super::ortho::{fit_ortho_snapped, fit_ortho_to_visible, frustum_corners, LightAxes, OrthoFit};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SplitScheme {
+    Uniform,
+    Log,
+    Practical,
+}
+
+/// The K + 1 split distances from `near` to `far` (view depth along the camera's axis).
+pub fn split_distances(near: f32, far: f32, cascades: usize, scheme: SplitScheme, lambda: f32) -> Vec<f32> {
+    let k = cascades.max(1);
+    (0..=k)
+        .map(|i| {
+            let t = i as f32 / k as f32;
+            let uniform = near + (far - near) * t;
+            let log = near * (far / near).powf(t);
+            let d = match scheme {
+                SplitScheme::Uniform => uniform,
+                SplitScheme::Log => log,
+                SplitScheme::Practical => lambda * log + (1.0 - lambda) * uniform,
+            };
+            // The ends exactly, whatever the rounding of powf.
+            if i == 0 { near } else if i == k { far } else { d }
+        })
+        .collect()
+}
+
+/// How each cascade's box is chosen.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CascadeFit {
+    /// The split's sub-frustum (its 8 corners), casters up to the scene bounds: the most
+    /// texels for this frame, but the box changes size as the camera turns and shimmers.
+    Tight,
+    /// A sphere around the sub-frustum and the centre snapped to whole texels (F2): the box
+    /// neither resizes nor crawls while the camera moves.
+    Stable,
+}
+
+/// The box of the cascade between view depths `d0` and `d1`.
+pub fn fit_cascade(camera: &Camera, aspect: f32, d0: f32, d1: f32, bounds: &Aabb, axes: LightAxes, fit: CascadeFit, size: u32) -> OrthoFit {
+    let slice = Camera { near: d0, ..*camera };
+    match fit {
+        CascadeFit::Tight => fit_ortho_to_visible(&frustum_corners(&slice, aspect, d1), bounds, axes),
+        CascadeFit::Stable => fit_ortho_snapped(&slice, aspect, d1, bounds, axes, size),
+    }
+}
+
+/// The sub-frustum's corners, for tests and debug views.
+pub fn sub_frustum(camera: &Camera, aspect: f32, d0: f32, d1: f32) -> [Vec3; 8] {
+    frustum_corners(&Camera { near: d0, ..*camera }, aspect, d1)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn splits_are_monotonic_and_span_near_to_far() {
+        for scheme in [SplitScheme::Uniform, SplitScheme::Log, SplitScheme::Practical] {
+            for k in 1..=8 {
+                for lambda in [0.0, 0.3, 0.75, 1.0] {
+                    let s = split_distances(0.1, 300.0, k, scheme, lambda);
+                    assert_eq!(s.len(), k + 1);
+                    assert_eq!((s[0], s[k]), (0.1, 300.0));
+                    assert!(s.windows(2).all(|w| w[1] > w[0]), "{scheme:?} K={k} λ={lambda}: {s:?}");
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn practical_is_uniform_at_lambda_0_and_log_at_lambda_1() {
+        for k in 1..=8 {
+            let (u, l) = (split_distances(0.5, 800.0, k, SplitScheme::Uniform, 0.0), split_distances(0.5, 800.0, k, SplitScheme::Log, 0.0));
+            let (p0, p1) = (split_distances(0.5, 800.0, k, SplitScheme::Practical, 0.0), split_distances(0.5, 800.0, k, SplitScheme::Practical, 1.0));
+            for i in 0..=k {
+                assert!((p0[i] - u[i]).abs() < 1e-3 && (p1[i] - l[i]).abs() < 1e-3 * l[i]);
+            }
+        }
+    }
+
+    /// Every point of a split's sub-frustum lies inside its cascade's box, for both fits.
+    #[test]
+    fn every_sub_frustum_point_is_inside_its_cascade() {
+        let bounds = Aabb { min: Vec3::new(-60.0, 0.0, -620.0), max: Vec3::new(60.0, 40.0, 620.0) };
+        let camera = Camera { eye: Vec3::new(-2.0, 1.7, 580.0), target: Vec3::new(0.0, 3.0, 0.0), up: Vec3::Y, fov_y_deg: 60.0, near: 0.1, far: 1300.0 };
+        let axes = LightAxes::any(Vec3::new(-0.6, -0.7, -0.25));
+        let s = split_distances(0.1, 400.0, 4, SplitScheme::Practical, 0.75);
+        for fit in [CascadeFit::Tight, CascadeFit::Stable] {
+            for i in 0..4 {
+                let f = fit_cascade(&camera, 16.0 / 9.0, s[i], s[i + 1], &bounds, axes, fit, 1024);
+                let c = sub_frustum(&camera, 16.0 / 9.0, s[i], s[i + 1]);
+                // Corners and points inside the sub-frustum (convex: their mixes).
+                for a in 0..8 {
+                    for b in 0..8 {
+                        let p = c[a].lerp(c[b], 0.37);
+                        let q = f.axes.to_light(p - f.center).abs();
+                        assert!(q.x <= f.half.x * 1.0001 + 1e-3 && q.y <= f.half.y * 1.0001 + 1e-3, "{fit:?} cascade {i}: {p} outside");
+                        assert!(q.z <= f.half.z * 1.0001 + 1e-3 || !bounds.contains(p), "{fit:?} cascade {i}: {p} clipped in depth");
+                    }
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,373 @@
+//! # Cascaded shadow maps (slides L5–L6)
+//!
+//! **What it fixes.** On a large scene one map spreads its texels over everything the camera
+//! sees, near and far alike (L1). Cascades split the view frustum by depth (L5) and give each
+//! slice its own map: small boxes near the eye (many texels per metre), large ones far away.
+//! `--split uniform|log|practical` places the splits (`--lambda` blends the last, PSSM), and
+//! each cascade is fitted `--fit tight` (to its sub-frustum) or `--fit stable` (a sphere and
+//! whole-texel snapping, so cascades don't shimmer: F2 per cascade).
+//!
+//! **What it costs (L6).** K maps (memory: K·N² texels), K shadow passes, a cascade choice in
+//! the main pass, and care at the transitions: `--blend-band` fades into the next cascade
+//! over the last part of each so the resolution change leaves no seam. It combines easily
+//! with filtering (L6): `--filter nearest|pcf|esm|vsm` reads each cascade exactly as the
+//! single-map technique does (the same GLSL), with that technique's prefilter per cascade.
+//!
+//! **Separate textures, not a 2D array.** Each cascade is its own 2D texture: the filterable
+//! maps' prefilter (blur, mipmaps) works on 2D textures, so every cascade reuses the
+//! single-map implementation unchanged; the price is one shader branch per cascade, since
+//! GLSL 3.30 cannot index an array of samplers with a variable.
+
+use std::time::Instant;
+
+use glam::{Mat4, Vec3};
+use serde::Serialize;
+
+use crate::app::cli::{non_negative, positive};
+use crate::gl::{Gl, Gpu, Program};
+use crate::projection::cascades::{fit_cascade, split_distances, CascadeFit, SplitScheme};
+use crate::projection::ortho::{LightAxes, OrthoFit};
+use crate::report::{mat4_json, percentile, Timings};
+use crate::scene::{Light, Scene};
+use crate::shader;
+
+use super::directional_shadows::{BiasParams, DepthMap};
+use super::prefilter::FilterableMap;
+use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum CascadeFilter {
+    /// Hard compare, nearest texel.
+    Nearest,
+    /// Hardware 2x2 PCF (F5).
+    Pcf,
+    /// Exponential shadow maps (E1–E4), prefiltered.
+    Esm,
+    /// Variance shadow maps (V1–V9), prefiltered.
+    Vsm,
+}
+
+fn band(s: &str) -> Result<f32, String> {
+    let v = non_negative(s)?;
+    (v <= 0.5).then_some(v).ok_or_else(|| format!("{v} must be at most 0.5 (a fraction of each cascade's depth range)"))
+}
+
+fn unit(s: &str) -> Result<f32, String> {
+    let v = non_negative(s)?;
+    (v <= 1.0).then_some(v).ok_or_else(|| format!("{v} must be from 0 to 1"))
+}
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct CascadeParams {
+    /// Side of each cascade's square map, in texels
+    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    pub shadow_size: u32,
+    /// Number of cascades K (L5)
+    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=8))]
+    pub cascades: u32,
+    /// Where the view frustum is split: uniform, log, or practical (PSSM: lambda·log + (1 − lambda)·uniform)
+    #[arg(long, value_enum, default_value_t = SplitScheme::Practical)]
+    pub split: SplitScheme,
+    /// The practical scheme's blend towards log (0.95: near log, as a kilometre of view depth wants)
+    #[arg(long, default_value_t = 0.95, value_parser = unit, allow_negative_numbers = true)]
+    pub lambda: f32,
+    /// Each cascade's box: tight (its sub-frustum) or stable (sphere + texel snapping, no shimmer)
+    #[arg(long, value_enum, default_value_t = CascadeFit::Stable)]
+    pub fit: CascadeFit,
+    /// Fraction of each cascade's depth range over which it fades into the next (L6); 0 = hard switch
+    #[arg(long, default_value_t = 0.1, value_parser = band, allow_negative_numbers = true)]
+    pub blend_band: f32,
+    /// How each cascade is read: nearest, pcf (hardware 2x2), esm or vsm
+    #[arg(long, value_enum, default_value_t = CascadeFilter::Pcf)]
+    pub filter: CascadeFilter,
+    /// How far from the camera the cascades reach (default: the camera's far plane)
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub shadow_distance: Option<f32>,
+    /// esm/vsm: blur radius of each cascade's map, in texels; 0 = off
+    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(0..=16))]
+    pub blur: u32,
+    /// esm: the exponent's sharpness C
+    #[arg(long, default_value_t = 80.0, value_parser = positive, allow_negative_numbers = true)]
+    pub c: f32,
+    /// vsm: smallest variance
+    #[arg(long, default_value_t = 1e-7, value_parser = positive, allow_negative_numbers = true)]
+    pub min_variance: f32,
+    /// vsm: light-bleeding reduction A
+    #[arg(long, default_value_t = 0.0, value_parser = unit, allow_negative_numbers = true)]
+    pub bleed_reduction: f32,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub bias: BiasParams,
+}
+
+enum Maps {
+    Depth(Vec<DepthMap>),
+    Filterable(Vec<FilterableMap>, Program),
+}
+
+pub struct CascadedShadows {
+    gl: Gl,
+    params: CascadeParams,
+    direction: Vec3,
+    splits: Vec<f32>,
+    fits: Vec<OrthoFit>,
+    maps: Maps,
+    main_program: Program,
+    show_cascades: bool,
+}
+
+impl TechniqueBuild for CascadedShadows {
+    type Params = CascadeParams;
+    const INFO: TechniqueInfo = TechniqueInfo {
+        name: "cascaded_shadows",
+        slides: &["L1", "L2", "L5", "L6"],
+        light: LightKind::Directional,
+        summary: "cascaded shadow maps: the view frustum split by depth, one map per slice",
+    };
+
+    fn default_light(scene: &Scene) -> Light {
+        Light::Directional { direction: scene.light_dir }
+    }
+
+    fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: CascadeParams) -> anyhow::Result<Self> {
+        let Light::Directional { direction } = light else {
+            anyhow::bail!("cascaded_shadows splits a directional light's map (--light-dir), not a point light's");
+        };
+        let gl = &gpu.gl;
+        let k = params.cascades as usize;
+        let maps = match params.filter {
+            CascadeFilter::Nearest | CascadeFilter::Pcf => {
+                let maps = (0..k).map(|_| DepthMap::new(gpu, params.shadow_size)).collect::<anyhow::Result<Vec<_>>>()?;
+                for m in &maps {
+                    m.texture.set_compare(true);
+                    if params.filter == CascadeFilter::Pcf {
+                        m.texture.set_filter(glow::LINEAR, glow::LINEAR);
+                    }
+                }
+                Maps::Depth(maps)
+            }
+            CascadeFilter::Esm | CascadeFilter::Vsm => {
+                let (format, frag, defines) = if params.filter == CascadeFilter::Esm {
+                    (glow::R32F, "esm/shadow.frag", vec![])
+                } else {
+                    (glow::RG32F, "vsm/shadow.frag", vec![("MOMENT_BIAS", "1".to_string())])
+                };
+                let maps = (0..k).map(|_| FilterableMap::new(gpu, format, params.shadow_size, 1, params.blur, false, false)).collect::<anyhow::Result<Vec<_>>>()?;
+                Maps::Filterable(maps, shader::program(gl, "common/depth.vert", frag, &defines)?)
+            }
+        };
+        let filter = match params.filter {
+            CascadeFilter::Nearest | CascadeFilter::Pcf => "FILTER_COMPARE",
+            CascadeFilter::Esm => "FILTER_ESM",
+            CascadeFilter::Vsm => "FILTER_VSM",
+        };
+        let defines = [(filter, "1".to_string()), ("CASCADES", k.to_string())];
+        Ok(CascadedShadows {
+            gl: gl.clone(),
+            main_program: shader::program(gl, "common/scene.vert", "cascaded_shadows/main.frag", &defines)?,
+            direction: direction.normalize(),
+            splits: vec![0.0; k + 1],
+            fits: Vec::new(),
+            params,
+            maps,
+            show_cascades: false,
+        })
+    }
+}
+
+impl CascadedShadows {
+    /// This frame's split distances and per-cascade boxes.
+    pub fn cascades(&self) -> (&[f32], &[OrthoFit]) {
+        (&self.splits, &self.fits)
+    }
+
+    fn fit(&mut self, frame: &Frame) {
+        let cam = &frame.view.camera;
+        let aspect = frame.view.width as f32 / frame.view.height as f32;
+        let distance = self.params.shadow_distance.unwrap_or(cam.far).min(cam.far);
+        let k = self.params.cascades as usize;
+        self.splits = split_distances(cam.near, distance, k, self.params.split, self.params.lambda);
+        let axes = LightAxes::any(self.direction);
+        self.fits = (0..k)
+            .map(|i| fit_cascade(cam, aspect, self.splits[i], self.splits[i + 1], &frame.scene.bounds, axes, self.params.fit, self.params.shadow_size))
+            .collect();
+    }
+
+    fn variant(&self, gpu: &Gpu, scene: &Scene) -> anyhow::Result<CascadedShadows> {
+        CascadedShadows::new(gpu, scene, self.light(), self.params.clone())
+    }
+
+    fn texel_bytes(&self) -> u64 {
+        match &self.maps {
+            Maps::Depth(m) => m.iter().map(|d| d.texture.bytes()).sum(),
+            Maps::Filterable(m, _) => m.iter().map(FilterableMap::bytes).sum(),
+        }
+    }
+}
+
+impl Technique for CascadedShadows {
+    fn info(&self) -> &'static TechniqueInfo {
+        &Self::INFO
+    }
+
+    fn light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // The splits and boxes (CPU), then one shadow pass per cascade (and its prefilter)
+    // -----------------------------------------------------------------------------------------
+    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
+        let start = Instant::now();
+        self.fit(frame);
+        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        let fits = &self.fits;
+        match &self.maps {
+            Maps::Depth(maps) => timings.time(frame.gpu, "shadow", || {
+                for (m, f) in maps.iter().zip(fits) {
+                    m.draw(frame, &f.view_projection(), &self.params.bias);
+                }
+            }),
+            Maps::Filterable(maps, program) => {
+                let (c, esm) = (self.params.c, self.params.filter == CascadeFilter::Esm);
+                timings.time(frame.gpu, "shadow", || {
+                    for (m, f) in maps.iter().zip(fits) {
+                        program.bind();
+                        program.set_mat4("uViewProjection", &f.view_projection());
+                        program.set_f32("uC", c);
+                        let clear = if esm { [c.exp(); 4] } else { [1.0, 1.0, 0.0, 0.0] };
+                        m.render(frame, program, clear);
+                    }
+                });
+                let mut total = 0.0;
+                for m in maps {
+                    let mut t = Timings::default();
+                    m.prefilter(frame.gpu, &mut t);
+                    total += t.last("prefilter").unwrap_or(0.0);
+                }
+                timings.record("prefilter", total);
+            }
+        }
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Main pass: choose the cascade by view depth, blend across the band
+    // -----------------------------------------------------------------------------------------
+    fn bind_main(&self, frame: &Frame) -> &Program {
+        let p = &self.main_program;
+        p.bind();
+        p.set_mat4("uView", &frame.view.view);
+        let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
+        p.set_mat4_array("uCascadeViewProjection[0]", &vps);
+        p.set_f32_array("uSplits[0]", &self.splits);
+        p.set_vec3("uLightDir", self.direction);
+        p.set_f32("uShadowSize", self.params.shadow_size as f32);
+        p.set_f32("uBlendBand", self.params.blend_band);
+        p.set_i32("uShowCascades", self.show_cascades as i32);
+        p.set_f32("uC", self.params.c);
+        p.set_f32("uMinVariance", self.params.min_variance);
+        p.set_f32("uBleedReduction", self.params.bleed_reduction);
+        match &self.maps {
+            Maps::Depth(maps) => maps.iter().enumerate().for_each(|(i, m)| m.texture.bind(i as u32)),
+            Maps::Filterable(maps, _) => maps.iter().enumerate().for_each(|(i, m)| m.bind(i as u32)),
+        }
+        let k = self.params.cascades as i32;
+        for i in 0..8 {
+            // Unused samplers point at cascade 0's unit: every sampler uniform needs a valid unit.
+            p.set_i32(&format!("uMap{i}"), if i < k { i } else { 0 });
+        }
+        p
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Debug view: the cascades coloured
+    // -----------------------------------------------------------------------------------------
+    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        let result = (|| -> anyhow::Result<image::RgbaImage> {
+            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+            let mut v = self.variant(frame.gpu, frame.scene)?;
+            v.show_cascades = true;
+            pass.render(frame, &mut v);
+            Ok(pass.lit())
+        })();
+        match result {
+            Ok(img) => vec![("cascades.png".into(), img)],
+            Err(e) => {
+                eprintln!("warning: cascades.png not written: {e}");
+                Vec::new()
+            }
+        }
+    }
+
+    fn report(&self) -> serde_json::Value {
+        let per_map = self.texel_bytes() / self.params.cascades as u64;
+        let cascades: Vec<_> = self
+            .fits
+            .iter()
+            .enumerate()
+            .map(|(i, f)| {
+                serde_json::json!({
+                    "index": i,
+                    "split": [self.splits[i], self.splits[i + 1]],
+                    "resolution": [self.params.shadow_size, self.params.shadow_size],
+                    "bytes": per_map,
+                    "texel_world_size": f.texel(self.params.shadow_size).to_array(),
+                    "half_extents": f.half.to_array(),
+                    "view_projection": mat4_json(&f.view_projection()),
+                })
+            })
+            .collect();
+        let format = match self.params.filter {
+            CascadeFilter::Nearest | CascadeFilter::Pcf => "DEPTH_COMPONENT24",
+            CascadeFilter::Esm => "R32F",
+            CascadeFilter::Vsm => "RG32F",
+        };
+        serde_json::json!({
+            "params": self.params,
+            "light": { "kind": "directional", "direction": self.direction.to_array(), "cascades": cascades },
+            "shadow_maps": [{
+                "kind": "2d, one per cascade",
+                "format": format,
+                "size": [self.params.shadow_size, self.params.shadow_size],
+                "layers": self.params.cascades,
+                "bytes": self.texel_bytes(),
+            }],
+        })
+    }
+
+    /// texel_density per cascade (the overall figure is the runner's).
+    fn measurements(&self, frame: &Frame) -> serde_json::Value {
+        let result = (|| -> anyhow::Result<serde_json::Value> {
+            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+            let mut v = self.variant(frame.gpu, frame.scene)?;
+            pass.render(frame, &mut v);
+            Ok(serde_json::json!({ "texel_density_per_cascade": per_cascade_density(&pass, self.params.cascades as usize) }))
+        })();
+        result.unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }))
+    }
+
+    fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
+        Some((self.params.shadow_size as i32, self.fits.iter().map(OrthoFit::view_projection).collect()))
+    }
+}
+
+/// Median and 95th percentile of screen pixels per texel, per cascade (from outAux: r the
+/// density, g the coverage, b the cascade index).
+pub fn per_cascade_density(pass: &MainPass, cascades: usize) -> Vec<serde_json::Value> {
+    let (aux, depth) = (pass.aux(), pass.depth());
+    (0..cascades)
+        .map(|c| {
+            let mut v: Vec<f32> = aux
+                .iter()
+                .zip(&depth)
+                .filter(|(a, d)| **d < 1.0 && a[1] > 0.5 && a[2].round() as usize == c && a[0] > 0.0 && a[0].is_finite())
+                .map(|(a, _)| a[0])
+                .collect();
+            if v.is_empty() {
+                return serde_json::json!({ "cascade": c, "pixels": 0 });
+            }
+            serde_json::json!({ "cascade": c, "pixels": v.len(), "median": percentile(&mut v, 0.5), "p95": percentile(&mut v, 0.95) })
+        })
+        .collect()
+}
