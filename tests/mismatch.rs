@@ -55,6 +55,14 @@ const BOUNDS: &[(&str, f64)] = &[
     ("convolution_shadows", 1.0),
     // 0.30%: eight terms halve the leak band; the ringing is damped by the attenuation.
     ("convolution_shadows:m8", 0.6),
+    // 0.249%: on this small stage the last cascade (7.7 m to 22 m) is a sphere ~20 m across
+    // in 1024 texels, coarser than one tight map; the stable fit pays for no shimmer. On the
+    // large scene the same entry has a third of one map's error (0.52% vs 1.44%).
+    ("cascaded_shadows", 0.5),
+    // 0.212%: tight sub-frustum boxes, more texels per cascade.
+    ("cascaded_shadows:tight", 0.45),
+    // 0.228%: VSM per cascade: soft edges, the missing-shadow rim of small shadows.
+    ("cascaded_shadows:vsm", 0.5),
 ];
 
 #[test]

@@ -1,0 +1,95 @@
+//! cascaded_shadows (L5–L6) on real GL: no seam at a cascade transition with the blend band,
+//! 4 cascades of 1024² beat one 2048² map (same memory) on the large scene, golden image.
+
+mod common;
+
+use glam::Vec3;
+use shadowlab::app::Renderer;
+use shadowlab::reference::LightModel;
+use shadowlab::scene::{Camera, Light, LoadOptions, MeshBuilder, Scene};
+use shadowlab::techniques::cascaded_shadows::{CascadeParams, CascadedShadows};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
+
+fn render(scene: Scene, size: (u32, u32), p: CascadeParams, light: Option<Light>) -> Renderer {
+    let gpu = common::egl();
+    let light = light.unwrap_or_else(|| CascadedShadows::default_light(&scene));
+    let mut r = Renderer::new(gpu, scene, size, |gpu, scene| Ok(Box::new(CascadedShadows::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
+    r.render_frame();
+    common::assert_no_gl_errors(&r.gpu);
+    r
+}
+
+/// A wall 1 km long beside a road: its shadow edge on the ground runs straight away from the
+/// camera through every cascade.
+fn wall_scene() -> Scene {
+    let meshes = vec![
+        MeshBuilder::new("ground", Vec3::splat(0.7)).quad(Vec3::new(-100.0, 0.0, 50.0), Vec3::X * 200.0, -Vec3::Z * 1150.0, 8).finish(),
+        MeshBuilder::new("wall", Vec3::splat(0.6)).cuboid(Vec3::new(0.15, 2.5, -500.0), Vec3::new(0.15, 2.5, 500.0)).finish(),
+    ];
+    let camera = Camera { eye: Vec3::new(-3.0, 2.0, 20.0), target: Vec3::new(-6.0, 0.0, -150.0), up: Vec3::Y, fov_y_deg: 50.0, near: 0.1, far: 1200.0 };
+    Scene::new("wall", meshes, camera, Vec3::Y * 10.0, Vec3::new(-1.0, -1.0, 0.0))
+}
+
+/// L6: walking up the image along the true (ray-traced) shadow edge, the shadow factor may
+/// change from row to row as the texel grid passes; with the blend band, crossing into the
+/// next cascade changes it no more than that.
+/// Steps of the shadow factor from row to row along the true (ray-traced) shadow edge:
+/// (largest step inside a cascade, steps where the cascade changes, rows on the edge).
+fn steps_along_the_edge(blend_band: f32) -> (f32, Vec<f32>, usize) {
+    let (w, h) = (480usize, 360usize);
+    let p = CascadeParams { cascades: 4, shadow_size: 512, shadow_distance: Some(300.0), blend_band, ..default_params() };
+    let r = render(wall_scene(), (w as u32, h as u32), p, None);
+    let truth = r.reference(LightModel::Hard);
+    let (vis, aux) = (r.main_pass.visibility(), r.main_pass.aux());
+    // Per row: the first shadowed pixel of the reference, from the left (the edge at x = -5).
+    let mut line = Vec::new();
+    for y in 0..h {
+        let row = |x: usize| y * w + x;
+        if let Some(x) = (1..w).find(|&x| truth.mask[row(x)] && truth.mask[row(x - 1)] && truth.reference[row(x - 1)] == 1.0 && truth.reference[row(x)] == 0.0) {
+            line.push((vis[row(x)], aux[row(x)][2].round() as i32, aux[row(x)][1] > 0.5));
+        }
+    }
+    let steps: Vec<(f32, bool)> = line.windows(2).filter(|p| p[0].2 && p[1].2).map(|p| ((p[1].0 - p[0].0).abs(), p[0].1 != p[1].1)).collect();
+    let inside = steps.iter().filter(|s| !s.1).map(|s| s.0).fold(0.0f32, f32::max);
+    (inside, steps.iter().filter(|s| s.1).map(|s| s.0).collect(), line.len())
+}
+
+/// L6: walking up the image along the true shadow edge, the shadow factor changes from row
+/// to row as the texel grid passes; with the blend band, crossing into the next cascade
+/// changes it no more than that, and less than a hard switch does.
+#[test]
+fn no_seam_at_cascade_transitions_with_the_blend_band() {
+    let _lock = common::gl_lock();
+    let (inside, across, rows) = steps_along_the_edge(0.2);
+    let (_, hard, _) = steps_along_the_edge(0.0);
+    eprintln!("{rows} rows on the edge; largest step inside a cascade {inside:.3}; across transitions {across:?} with the band, {hard:?} without");
+    assert!(rows > 60 && across.len() >= 2, "the edge must cross at least two transitions: {rows} rows, {} transitions", across.len());
+    for a in &across {
+        assert!(*a <= inside + 1.0 / 255.0, "seam: a step of {a} across a transition, {inside} at most inside");
+    }
+    let max = |v: &[f32]| v.iter().copied().fold(0.0f32, f32::max);
+    assert!(max(&across) < max(&hard), "the band does not soften the switch: {across:?} vs {hard:?}");
+}
+
+/// L1, L5: on the large scene 4 cascades of 1024² (4 Mi texels) give each texel fewer screen
+/// pixels than one 2048² map (the same 4 Mi texels).
+#[test]
+fn four_cascades_beat_one_map_of_the_same_memory() {
+    let _lock = common::gl_lock();
+    let density = |cascades, shadow_size| {
+        let p = CascadeParams { cascades, shadow_size, ..default_params() };
+        let r = render(Scene::load("large", LoadOptions::default()).unwrap(), (640, 360), p, None);
+        r.main_pass.texel_density().unwrap()
+    };
+    let (one, four) = (density(1, 2048), density(4, 1024));
+    eprintln!("px per texel, median / p95: one 2048² {:.2} / {:.1}; four 1024² {:.2} / {:.1}", one.0, one.1, four.0, four.1);
+    assert!(four.0 < one.0 && four.1 < one.1);
+}
+
+#[test]
+fn golden_image() {
+    let _lock = common::gl_lock();
+    let p = CascadeParams { shadow_size: 512, ..default_params() };
+    let r = render(Scene::load("default", LoadOptions::default()).unwrap(), (320, 180), p, None);
+    common::check_golden("cascaded_shadows", &r.main_pass.lit(), 0.01, 0.25);
+}
