@@ -58,6 +58,15 @@ const BOUNDS: &[(&str, f64)] = &[
     // 0.249%: on this small stage the last cascade (7.7 m to 22 m) is a sphere ~20 m across
     // in 1024 texels, coarser than one tight map; the stable fit pays for no shimmer. On the
     // large scene the same entry has a third of one map's error (0.52% vs 1.44%).
+    // 0.061%: the visible fit at psm's default 2048²: the finest uniform map here.
+    ("psm:uniform", 0.2),
+    // 0.29%, mostly missing shadow: this light comes from behind the camera, so PSM takes the
+    // inverted projection; with the depth order reversed the polygon offset pulls receivers
+    // towards their occluders and light leaks along the sphere's and torus's terminators.
+    ("psm:psm", 0.6),
+    // 0.088%: the warp spends texels near the eye; on this small stage it gains little over
+    // uniform (the large scene is where it wins, tests/psm.rs).
+    ("psm:lispsm", 0.25),
     ("cascaded_shadows", 0.5),
     // 0.212%: tight sub-frustum boxes, more texels per cascade.
     ("cascaded_shadows:tight", 0.45),

@@ -204,11 +204,17 @@ impl Texture {
     /// then read through a shadow sampler, which returns the comparison's result, and with
     /// GL_LINEAR the 2x2 average of four results (hardware PCF, slide F5).
     pub fn set_compare(&self, on: bool) {
+        self.set_compare_func(on, glow::LEQUAL);
+    }
+
+    /// As [`Texture::set_compare`] with another comparison (GL_GEQUAL for a map that keeps
+    /// the greatest depth).
+    pub fn set_compare_func(&self, on: bool, func: u32) {
         unsafe {
             self.gl.bind_texture(self.target, Some(self.raw));
             let mode = if on { glow::COMPARE_REF_TO_TEXTURE } else { glow::NONE };
             self.gl.tex_parameter_i32(self.target, glow::TEXTURE_COMPARE_MODE, mode as i32);
-            self.gl.tex_parameter_i32(self.target, glow::TEXTURE_COMPARE_FUNC, glow::LEQUAL as i32);
+            self.gl.tex_parameter_i32(self.target, glow::TEXTURE_COMPARE_FUNC, func as i32);
         }
     }
 

@@ -163,19 +163,29 @@ impl DepthMap {
 
     /// The scene's depth through `view_projection`, pushed back by the polygon offset.
     pub fn draw(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams) {
+        self.draw_ordered(frame, view_projection, bias, false);
+    }
+
+    /// As [`DepthMap::draw`]; `inverted` keeps the greatest depth instead (clear to 0,
+    /// GL_GREATER, the offset pulled the other way): PSM with the light behind the camera.
+    pub fn draw_ordered(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams, inverted: bool) {
         let gl = &self.gl;
+        let sign = if inverted { -1.0 } else { 1.0 };
         unsafe {
             self.framebuffer.bind();
             self.program.bind();
             gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(glow::LESS);
+            gl.depth_func(if inverted { glow::GREATER } else { glow::LESS });
             gl.disable(glow::CULL_FACE);
             gl.enable(glow::POLYGON_OFFSET_FILL);
-            gl.polygon_offset(bias.bias_slope, bias.bias_constant);
+            gl.polygon_offset(sign * bias.bias_slope, sign * bias.bias_constant);
+            gl.clear_depth_f32(if inverted { 0.0 } else { 1.0 });
             gl.clear(glow::DEPTH_BUFFER_BIT);
+            gl.clear_depth_f32(1.0);
             self.program.set_mat4("uViewProjection", view_projection);
             frame.mesh.draw();
             gl.disable(glow::POLYGON_OFFSET_FILL);
+            gl.depth_func(glow::LESS);
         }
     }
 
@@ -193,8 +203,13 @@ impl DepthMap {
 
 /// Binds `program` and sets the uniforms of glsl/common/directional.glsl.
 pub fn bind_directional(program: &Program, fit: &OrthoFit, direction: Vec3, size: u32) {
+    bind_directional_matrix(program, &fit.view_projection(), direction, size);
+}
+
+/// As [`bind_directional`] for any world-to-clip matrix (a warped one too).
+pub fn bind_directional_matrix(program: &Program, view_projection: &Mat4, direction: Vec3, size: u32) {
     program.bind();
-    program.set_mat4("uLightViewProjection", &fit.view_projection());
+    program.set_mat4("uLightViewProjection", view_projection);
     program.set_vec3("uLightDir", direction);
     program.set_f32("uShadowSize", size as f32);
 }

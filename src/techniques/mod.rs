@@ -13,6 +13,7 @@ mod main_pass;
 pub mod pcf;
 pub mod point_shadows;
 pub mod prefilter;
+pub mod psm;
 pub mod vsm;
 
 pub use main_pass::{DepthFloor, MainPass, View};
@@ -137,6 +138,9 @@ pub static REGISTRY: &[Entry] = &[
     entry!("vsm:bleed-reduction", vsm::Vsm, ["--bleed-reduction", "0.3"]),
     entry!("convolution_shadows", convolution_shadows::ConvolutionShadows, []),
     entry!("convolution_shadows:m8", convolution_shadows::ConvolutionShadows, ["--terms", "8"]),
+    entry!("psm:uniform", psm::Psm, ["--variant", "uniform"]),
+    entry!("psm:psm", psm::Psm, ["--variant", "psm"]),
+    entry!("psm:lispsm", psm::Psm, ["--variant", "lispsm"]),
     entry!("cascaded_shadows", cascaded_shadows::CascadedShadows, []),
     entry!("cascaded_shadows:tight", cascaded_shadows::CascadedShadows, ["--fit", "tight"]),
     entry!("cascaded_shadows:vsm", cascaded_shadows::CascadedShadows, ["--filter", "vsm"]),

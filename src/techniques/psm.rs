@@ -1,0 +1,238 @@
+//! # Perspective shadow maps: PSM and LiSPSM against the uniform map (slides L1–L4)
+//!
+//! **What it fixes.** On a large scene even a big, well-fitted map is not enough (L1): near
+//! the camera one texel covers many pixels. A non-uniform mapping of texels to the world (L2)
+//! — a perspective transform on top of the light's projection (L3) — spends more texels
+//! near the eye. `--variant uniform` is the `visible` fit of directional_shadows;
+//! `--variant psm` (Stamminger & Drettakis 2002) works in the camera's post-perspective space,
+//! pulled back by `--pullback`; `--variant lispsm` (Wimmer et al. 2004) warps in the light's
+//! plane with the paper's n_opt (`--lispsm-n` overrides it). The matrices, with their
+//! sources and fixes, are in `projection::psm`.
+//!
+//! **Where it breaks (L4).** The warp helps when the light comes from the side of the view;
+//! when the camera looks towards the light (or away from it) the view axis and the light
+//! nearly coincide, the warp has nothing to stretch along, LiSPSM falls back towards the
+//! uniform map and PSM's post-perspective light sits inside or behind the view volume.
+//! `psm.png` and the report show both views.
+
+use std::time::Instant;
+
+use glam::{Mat4, Vec3};
+use serde::Serialize;
+
+use crate::app::cli::positive;
+use crate::gl::{Gl, Gpu, Program};
+use crate::projection::psm::{body, fit_lispsm, fit_psm, fit_uniform, WarpFit};
+use crate::report::{grid, mat4_json, Tile, Timings};
+use crate::scene::{Light, Scene};
+use crate::shader;
+
+use super::directional_shadows::{bind_directional_matrix, BiasParams, DepthMap};
+use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Variant {
+    /// No warp: the visible fit (D5, D6).
+    Uniform,
+    /// Stamminger & Drettakis 2002: the map made in the camera's post-perspective space.
+    Psm,
+    /// Wimmer et al. 2004: a perspective warp in the light's plane.
+    Lispsm,
+}
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct PsmParams {
+    /// Side of the square shadow map, in texels
+    #[arg(long, default_value_t = 2048, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    pub shadow_size: u32,
+    /// uniform (no warp), psm, or lispsm
+    #[arg(long, value_enum, default_value_t = Variant::Lispsm)]
+    pub variant: Variant,
+    /// PSM: pull the virtual camera back by this distance (scene units) to keep the near plane useful; default 5% of the shadow distance
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub pullback: Option<f32>,
+    /// LiSPSM: the warp's n instead of the paper's n_opt = (z_n + sqrt(z_n z_f)) / sin(gamma)
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub lispsm_n: Option<f32>,
+    /// How far from the camera receivers get shadows (default: the camera's far plane)
+    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    pub shadow_distance: Option<f32>,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub bias: BiasParams,
+}
+
+pub struct Psm {
+    gl: Gl,
+    params: PsmParams,
+    direction: Vec3,
+    fit: WarpFit,
+    map: DepthMap,
+    main_program: Program,
+}
+
+impl TechniqueBuild for Psm {
+    type Params = PsmParams;
+    const INFO: TechniqueInfo = TechniqueInfo {
+        name: "psm",
+        slides: &["L1", "L2", "L3", "L4"],
+        light: LightKind::Directional,
+        summary: "perspective shadow maps: PSM and LiSPSM warp the light's map towards the camera",
+    };
+
+    fn default_light(scene: &Scene) -> Light {
+        Light::Directional { direction: scene.light_dir }
+    }
+
+    fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: PsmParams) -> anyhow::Result<Self> {
+        let Light::Directional { direction } = light else {
+            anyhow::bail!("psm warps a directional light's map here (--light-dir), not a point light's");
+        };
+        let map = DepthMap::new(gpu, params.shadow_size)?;
+        map.texture.set_compare(true);
+        map.texture.set_filter(glow::LINEAR, glow::LINEAR);
+        Ok(Psm {
+            gl: gpu.gl.clone(),
+            main_program: shader::program(&gpu.gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
+            direction: direction.normalize(),
+            fit: WarpFit { matrix: Mat4::IDENTITY, inverted: false, kind: "none yet", parameter: 0.0 },
+            params,
+            map,
+        })
+    }
+}
+
+impl Psm {
+    /// The warped projection for this frame's camera.
+    pub fn fit_for(&self, frame: &Frame) -> WarpFit {
+        let cam = &frame.view.camera;
+        let aspect = frame.view.width as f32 / frame.view.height as f32;
+        let distance = self.params.shadow_distance.unwrap_or(cam.far).min(cam.far);
+        let bounds = &frame.scene.bounds;
+        let (receivers, casters) = body(cam, aspect, distance, bounds, self.direction);
+        if receivers.len() < 3 {
+            return fit_uniform(&bounds.corners(), bounds, self.direction).0;
+        }
+        let all: Vec<Vec3> = receivers.iter().chain(&casters).copied().collect();
+        match self.params.variant {
+            Variant::Uniform => fit_uniform(&receivers, bounds, self.direction).0,
+            Variant::Psm => fit_psm(cam, aspect, distance, &all, self.direction, self.params.pullback.unwrap_or(0.05 * distance)),
+            Variant::Lispsm => fit_lispsm(cam, distance, &all, self.direction, self.params.lispsm_n),
+        }
+    }
+
+    fn variant(&self, gpu: &Gpu, scene: &Scene, variant: Variant, direction: Vec3) -> anyhow::Result<Psm> {
+        Psm::new(gpu, scene, Light::Directional { direction }, PsmParams { variant, ..self.params.clone() })
+    }
+
+    /// L4's two views of this camera: the light of the scene (from the side on the `large`
+    /// scene), and a light shining towards the camera from straight ahead of it, low.
+    pub fn views(&self, frame: &Frame) -> [(&'static str, Vec3); 2] {
+        let f = frame.view.camera.target - frame.view.camera.eye;
+        let ahead = Vec3::new(f.x, 0.0, f.z).normalize_or(Vec3::NEG_Z);
+        [("good: light from the side", self.direction), ("worst: camera looking towards the light", (-ahead * 0.89 - Vec3::Y * 0.45).normalize())]
+    }
+}
+
+impl Technique for Psm {
+    fn info(&self) -> &'static TechniqueInfo {
+        &Self::INFO
+    }
+
+    fn light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // The warp (CPU), then the shadow pass through it
+    // -----------------------------------------------------------------------------------------
+    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
+        let start = Instant::now();
+        self.fit = self.fit_for(frame);
+        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        self.map.texture.set_compare_func(true, if self.fit.inverted { glow::GEQUAL } else { glow::LEQUAL });
+        timings.time(frame.gpu, "shadow", || self.map.draw_ordered(frame, &self.fit.matrix, &self.params.bias, self.fit.inverted));
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Main pass: the directional shader with the warped matrix (it divides by w)
+    // -----------------------------------------------------------------------------------------
+    fn bind_main(&self, _frame: &Frame) -> &Program {
+        let p = &self.main_program;
+        bind_directional_matrix(p, &self.fit.matrix, self.direction, self.params.shadow_size);
+        self.map.texture.bind(0);
+        p.set_i32("uShadowMap", 0);
+        p
+    }
+
+    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        match self.grid(frame) {
+            Ok((img, _)) => vec![("psm.png".into(), img), ("shadow_map.png".into(), self.map.image())],
+            Err(e) => {
+                eprintln!("warning: psm.png not written: {e}");
+                Vec::new()
+            }
+        }
+    }
+
+    fn report(&self) -> serde_json::Value {
+        serde_json::json!({
+            "params": self.params,
+            "light": {
+                "kind": "directional",
+                "direction": self.direction.to_array(),
+                "warp": self.fit.kind,
+                "inverted_depth": self.fit.inverted,
+                "warp_parameter": self.fit.parameter,
+                "view_projection": mat4_json(&self.fit.matrix),
+            },
+            "shadow_maps": [{
+                "kind": "2d",
+                "format": self.map.texture.format_name(),
+                "size": [self.map.texture.width, self.map.texture.height],
+                "layers": 1,
+                "bytes": self.map.texture.bytes(),
+            }],
+        })
+    }
+
+    /// texel_density (median, p95) for every variant in both views (L4).
+    fn measurements(&self, frame: &Frame) -> serde_json::Value {
+        match self.grid(frame) {
+            Ok((_, table)) => serde_json::json!({ "texel_density_by_view": table }),
+            Err(e) => serde_json::json!({ "error": e.to_string() }),
+        }
+    }
+
+    fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
+        Some((self.map.texture.width, vec![self.fit.matrix]))
+    }
+}
+
+impl Psm {
+    /// The three variants in both views, each tile labelled with its effective resolution;
+    /// and the same numbers as a table.
+    fn grid(&self, frame: &Frame) -> anyhow::Result<(image::RgbaImage, Vec<serde_json::Value>)> {
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+        let (mut tiles, mut table) = (Vec::new(), Vec::new());
+        for (view, direction) in self.views(frame) {
+            for variant in [Variant::Uniform, Variant::Psm, Variant::Lispsm] {
+                let mut v = self.variant(frame.gpu, frame.scene, variant, direction)?;
+                pass.render(frame, &mut v);
+                let density = pass.texel_density();
+                let label = match density {
+                    Some((median, p95, _)) => format!("{view}\n{variant:?}: {median:.2} px/texel (p95 {p95:.1})\n{}", v.fit.kind),
+                    None => format!("{view}\n{variant:?}"),
+                };
+                table.push(serde_json::json!({
+                    "view": view, "variant": variant, "light_direction": direction.to_array(), "warp": v.fit.kind,
+                    "median": density.as_ref().map(|d| d.0), "p95": density.as_ref().map(|d| d.1),
+                }));
+                let img = image::imageops::resize(&pass.lit(), frame.view.width as u32 / 2, frame.view.height as u32 / 2, image::imageops::FilterType::Triangle);
+                tiles.push(Some(Tile { image: img, label }));
+            }
+        }
+        Ok((grid(tiles, 3, image::Rgba([0, 0, 0, 255])), table))
+    }
+}
