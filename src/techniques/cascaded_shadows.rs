@@ -31,7 +31,7 @@ use crate::report::{mat4_json, percentile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{BiasParams, DepthMap};
+use super::directional_shadows::{require_directional, BiasParams, DepthMap};
 use super::prefilter::FilterableMap;
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
@@ -131,9 +131,7 @@ impl TechniqueBuild for CascadedShadows {
     }
 
     fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: CascadeParams) -> anyhow::Result<Self> {
-        let Light::Directional { direction } = light else {
-            anyhow::bail!("cascaded_shadows splits a directional light's map (--light-dir), not a point light's");
-        };
+        let direction = require_directional(light, "cascaded_shadows")?;
         let gl = &gpu.gl;
         let k = params.cascades as usize;
         let maps = match params.filter {

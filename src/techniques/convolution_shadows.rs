@@ -23,11 +23,11 @@ use crate::app::cli::{non_negative, positive};
 use crate::gl::{Gpu, Program};
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::report::plot::{lines_png, Series};
-use crate::report::{mat4_json, Timings};
+use crate::report::Timings;
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{bind_directional, FitParams};
+use super::directional_shadows::{directional_light_report, require_directional, bind_directional, FitParams};
 use super::prefilter::FilterableMap;
 use super::{Frame, LightKind, Technique, TechniqueBuild, TechniqueInfo};
 
@@ -152,9 +152,7 @@ impl TechniqueBuild for ConvolutionShadows {
     }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: ConvolutionParams) -> anyhow::Result<Self> {
-        let Light::Directional { direction } = light else {
-            anyhow::bail!("convolution_shadows shadows a directional light here (--light-dir), not a point light");
-        };
+        let direction = require_directional(light, "convolution_shadows")?;
         params.fit.check()?;
         let gl = &gpu.gl;
         let map = FilterableMap::new(gpu, glow::RGBA32F, params.shadow_size, params.targets(), params.blur, params.mipmaps, false)?;
@@ -258,18 +256,11 @@ impl Technique for ConvolutionShadows {
     }
 
     fn report(&self) -> serde_json::Value {
-        let f = &self.fit;
         serde_json::json!({
             "params": self.params,
             "shape_used": self.params.shape(),
             "components_per_texel": 2 * self.params.terms,
-            "light": {
-                "kind": "directional",
-                "direction": self.direction.to_array(),
-                "half_extents": f.half.to_array(),
-                "view": mat4_json(&f.view()),
-                "projection": mat4_json(&f.projection()),
-            },
+            "light": directional_light_report(self.direction, &self.fit),
             "shadow_maps": self.map.report(),
         })
     }

@@ -201,6 +201,29 @@ impl DepthMap {
     }
 }
 
+/// The direction of the directional light a technique needs, or the sentence saying so.
+pub fn require_directional(light: Light, technique: &str) -> anyhow::Result<Vec3> {
+    match light {
+        Light::Directional { direction } => Ok(direction.normalize()),
+        Light::Point { .. } => anyhow::bail!("{technique} needs a directional light (--light-dir), not a point light"),
+    }
+}
+
+/// report.json's `light` for a directional light shadowed through the fitted box `fit`.
+pub fn directional_light_report(direction: Vec3, fit: &OrthoFit) -> serde_json::Value {
+    serde_json::json!({
+        "kind": "directional",
+        "direction": direction.to_array(),
+        "center": fit.center.to_array(),
+        "axes": { "x": fit.axes.x.to_array(), "y": fit.axes.y.to_array(), "z": fit.axes.z.to_array() },
+        "half_extents": fit.half.to_array(),
+        "near": -fit.half.z,
+        "far": fit.half.z,
+        "view": mat4_json(&fit.view()),
+        "projection": mat4_json(&fit.projection()),
+    })
+}
+
 /// Binds `program` and sets the uniforms of glsl/common/directional.glsl.
 pub fn bind_directional(program: &Program, fit: &OrthoFit, direction: Vec3, size: u32) {
     bind_directional_matrix(program, &fit.view_projection(), direction, size);
@@ -238,9 +261,7 @@ impl TechniqueBuild for DirectionalShadows {
     }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: DirectionalShadowParams) -> anyhow::Result<Self> {
-        let Light::Directional { direction } = light else {
-            anyhow::bail!("directional_shadows needs a directional light (--light-dir), not a point light");
-        };
+        let direction = require_directional(light, "directional_shadows")?;
         params.fit.check()?;
         let map = DepthMap::new(gpu, params.shadow_size)?;
         // Hardware compare, nearest so the texels show (F1).
@@ -308,21 +329,11 @@ impl Technique for DirectionalShadows {
     }
 
     fn report(&self) -> serde_json::Value {
-        let f = &self.fit;
+        let mut light = directional_light_report(self.direction, &self.fit);
+        light["texel_world_size"] = serde_json::json!(self.fit.texel(self.params.shadow_size).to_array());
         serde_json::json!({
             "params": self.params,
-            "light": {
-                "kind": "directional",
-                "direction": self.direction.to_array(),
-                "center": f.center.to_array(),
-                "axes": { "x": f.axes.x.to_array(), "y": f.axes.y.to_array(), "z": f.axes.z.to_array() },
-                "half_extents": f.half.to_array(),
-                "near": -f.half.z,
-                "far": f.half.z,
-                "texel_world_size": f.texel(self.params.shadow_size).to_array(),
-                "view": mat4_json(&f.view()),
-                "projection": mat4_json(&f.projection()),
-            },
+            "light": light,
             "shadow_maps": [{
                 "kind": "2d",
                 "format": self.map.texture.format_name(),

@@ -22,11 +22,11 @@ use crate::app::cli::positive;
 use crate::gl::{read_texture_red, Gl, Gpu, Program};
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::reference::{self, LightModel, Receivers, Tracer};
-use crate::report::{grid, mat4_json, Tile, Timings};
+use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{bind_directional, FitParams};
+use super::directional_shadows::{directional_light_report, require_directional, bind_directional, FitParams};
 use super::prefilter::FilterableMap;
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
@@ -99,9 +99,7 @@ impl TechniqueBuild for Esm {
 
 impl Esm {
     fn with_encoding(gpu: &Gpu, scene: &Scene, light: Light, params: EsmParams, encoding: Encoding) -> anyhow::Result<Esm> {
-        let Light::Directional { direction } = light else {
-            anyhow::bail!("esm shadows a directional light here (--light-dir), not a point light");
-        };
+        let direction = require_directional(light, "esm")?;
         params.fit.check()?;
         let gl = &gpu.gl;
         // E4: a floating-point colour target for exp(C·z0), with a depth buffer of its own.
@@ -201,16 +199,9 @@ impl Technique for Esm {
     }
 
     fn report(&self) -> serde_json::Value {
-        let f = &self.fit;
         serde_json::json!({
             "params": self.params,
-            "light": {
-                "kind": "directional",
-                "direction": self.direction.to_array(),
-                "half_extents": f.half.to_array(),
-                "view": mat4_json(&f.view()),
-                "projection": mat4_json(&f.projection()),
-            },
+            "light": directional_light_report(self.direction, &self.fit),
             "shadow_maps": self.map.report(),
         })
     }

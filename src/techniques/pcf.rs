@@ -22,11 +22,11 @@ use serde::Serialize;
 
 use crate::gl::{Gl, Gpu, Program};
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
-use crate::report::{grid, mat4_json, Tile, Timings};
+use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{bind_directional, BiasParams, DepthMap, FitParams};
+use super::directional_shadows::{directional_light_report, require_directional, bind_directional, BiasParams, DepthMap, FitParams};
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
@@ -111,9 +111,7 @@ impl TechniqueBuild for Pcf {
     }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PcfParams) -> anyhow::Result<Self> {
-        let Light::Directional { direction } = light else {
-            anyhow::bail!("pcf filters a directional light's map here (--light-dir); the point light's cube map is point_shadows --hardware-pcf");
-        };
+        let direction = require_directional(light, "pcf")?;
         params.fit.check()?;
         if params.mipmaps && params.filter != Filter::LinearDepth {
             anyhow::bail!("--mipmaps belongs to --filter linear-depth: a shadow sampler compares, so its mipmaps would average depths, not results");
@@ -211,16 +209,9 @@ impl Technique for Pcf {
     }
 
     fn report(&self) -> serde_json::Value {
-        let f = &self.fit;
         serde_json::json!({
             "params": self.params,
-            "light": {
-                "kind": "directional",
-                "direction": self.direction.to_array(),
-                "half_extents": f.half.to_array(),
-                "view": mat4_json(&f.view()),
-                "projection": mat4_json(&f.projection()),
-            },
+            "light": directional_light_report(self.direction, &self.fit),
             "shadow_maps": [{
                 "kind": "2d",
                 "format": self.map.texture.format_name(),

@@ -13,7 +13,7 @@
 //! when the camera looks towards the light (or away from it) the view axis and the light
 //! nearly coincide, the warp has nothing to stretch along, LiSPSM falls back towards the
 //! uniform map and PSM's post-perspective light sits inside or behind the view volume.
-//! `psm.png` and the report show both views.
+//! `psm_variants.png` and the report show both views (psm.png is the lit image, as for every example).
 
 use std::time::Instant;
 
@@ -27,7 +27,7 @@ use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{bind_directional_matrix, BiasParams, DepthMap};
+use super::directional_shadows::{require_directional, bind_directional_matrix, BiasParams, DepthMap};
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -86,9 +86,7 @@ impl TechniqueBuild for Psm {
     }
 
     fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: PsmParams) -> anyhow::Result<Self> {
-        let Light::Directional { direction } = light else {
-            anyhow::bail!("psm warps a directional light's map here (--light-dir), not a point light's");
-        };
+        let direction = require_directional(light, "psm")?;
         let map = DepthMap::new(gpu, params.shadow_size)?;
         map.texture.set_compare(true);
         map.texture.set_filter(glow::LINEAR, glow::LINEAR);
@@ -168,9 +166,9 @@ impl Technique for Psm {
 
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
         match self.grid(frame) {
-            Ok((img, _)) => vec![("psm.png".into(), img), ("shadow_map.png".into(), self.map.image())],
+            Ok((img, _)) => vec![("psm_variants.png".into(), img), ("shadow_map.png".into(), self.map.image())],
             Err(e) => {
-                eprintln!("warning: psm.png not written: {e}");
+                eprintln!("warning: psm_variants.png not written: {e}");
                 Vec::new()
             }
         }

@@ -26,11 +26,11 @@ use crate::app::cli::{non_negative, positive};
 use crate::gl::{read_texture_channels, Gl, Gpu, Program};
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::reference::{self, compare_visibility, LightModel, Receivers, Tracer};
-use crate::report::{grid, mat4_json, Tile, Timings};
+use crate::report::{grid, Tile, Timings};
 use crate::scene::{Aabb, Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{bind_directional, FitParams};
+use super::directional_shadows::{directional_light_report, require_directional, bind_directional, FitParams};
 use super::prefilter::FilterableMap;
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo, View};
 
@@ -99,9 +99,7 @@ impl TechniqueBuild for Vsm {
     }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: VsmParams) -> anyhow::Result<Self> {
-        let Light::Directional { direction } = light else {
-            anyhow::bail!("vsm shadows a directional light here (--light-dir), not a point light");
-        };
+        let direction = require_directional(light, "vsm")?;
         params.fit.check()?;
         let gl = &gpu.gl;
         // V1: a two-component float target for (E[z], E[z²]).
@@ -194,16 +192,9 @@ impl Technique for Vsm {
     }
 
     fn report(&self) -> serde_json::Value {
-        let f = &self.fit;
         serde_json::json!({
             "params": self.params,
-            "light": {
-                "kind": "directional",
-                "direction": self.direction.to_array(),
-                "half_extents": f.half.to_array(),
-                "view": mat4_json(&f.view()),
-                "projection": mat4_json(&f.projection()),
-            },
+            "light": directional_light_report(self.direction, &self.fit),
             "shadow_maps": self.map.report(),
         })
     }
