@@ -74,20 +74,43 @@ const BOUNDS: &[(&str, f64)] = &[
     ("cascaded_shadows:vsm", 0.5),
 ];
 
+/// AO techniques: (entry, largest MAE against ray-traced AO at the technique's radius).
+const AO_BOUNDS: &[(&str, f64)] = &[
+    // 0.026 measured (correlation 0.84): SSAO sees only the depth buffer, so occluders hidden
+    // behind the first surface and the range check's fade make it lighter than the truth
+    // under the sphere and torus; the box blur softens creases.
+    ("ssao:hemisphere", 0.05),
+    // 0.030 (correlation 0.79): the whole sphere without normals, doubled; flat surfaces are
+    // right, creases are coarser.
+    ("ssao:crytek", 0.06),
+];
+
 #[test]
 fn every_technique_stays_under_its_mismatch_bound() {
     let _lock = common::gl_lock();
     let mut failures = Vec::new();
     for entry in REGISTRY {
-        let Some(&(_, bound)) = BOUNDS.iter().find(|(n, _)| *n == entry.name) else {
-            failures.push(format!("{}: no mismatch bound in tests/mismatch.rs", entry.name));
+        let ambient = entry.info.light == shadowlab::techniques::LightKind::Ambient;
+        let bounds = if ambient { AO_BOUNDS } else { BOUNDS };
+        let Some(&(_, bound)) = bounds.iter().find(|(n, _)| *n == entry.name) else {
+            failures.push(format!("{}: no bound in tests/mismatch.rs", entry.name));
             continue;
         };
         let gpu = common::egl();
         let scene = Scene::load("default", LoadOptions::default()).unwrap();
         let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap();
         r.render_frame();
-        let m = r.reference(LightModel::Hard).metrics;
+        let reference = r.reference(LightModel::Hard);
+        if ambient {
+            let ao = reference.ao.expect("an AO technique gets an AO reference");
+            eprintln!("{:<36} AO MAE {:.4} (bound {bound}), correlation {:.3}", entry.name, ao.mae, ao.correlation);
+            if ao.mae > bound {
+                failures.push(format!("{}: AO MAE {:.4} over its bound {bound}", entry.name, ao.mae));
+            }
+            common::assert_no_gl_errors(&r.gpu);
+            continue;
+        }
+        let m = reference.metrics;
         eprintln!("{:<36} mismatch {:.3}% (bound {bound}%), false {:.3}%, missing {:.3}%", entry.name, m.mismatch_pct, m.false_shadow_pct, m.missing_shadow_pct);
         if m.mismatch_pct > bound {
             failures.push(format!("{}: mismatch {:.3}% over its bound {bound}%", entry.name, m.mismatch_pct));

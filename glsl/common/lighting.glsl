@@ -42,6 +42,19 @@ void shadeAndWrite(vec3 n, vec3 toLight, float visibility) {
     outAux = vec4(0.0, 1.0, 0.0, 0.0);
 }
 
+// Ambient occlusion's composite (A2): the ambient term, made stronger so AO shows, times
+// `ao`; direct light unshadowed. outVisibility holds the AO term.
+const float AMBIENT_FOR_AO = 0.55;
+
+void shadeWithAmbientOcclusion(vec3 n, vec3 toLight, float ao) {
+    float diffuse = max(dot(n, toLight), 0.0);
+    vec3 color = vAlbedo * AMBIENT_FOR_AO * ao + vAlbedo * diffuse * LIGHT_COLOR * 0.6;
+    outColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+    outVisibility = vec4(ao, ao, ao, 1.0);
+    outNormal = vec4(n, 1.0);
+    outAux = vec4(0.0, 1.0, 0.0, 0.0);
+}
+
 // D3's effective resolution: screen pixels covered by one shadow-map texel, from the
 // screen-space derivatives of the texel coordinate (texels per pixel is |det J|).
 float pixelsPerTexel(vec2 texelCoord) {

@@ -16,7 +16,7 @@ use image::RgbaImage;
 use serde_json::json;
 
 use crate::gl::Gpu;
-use crate::reference::{LightModel, VisibilityMetrics};
+use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
 use crate::report::plot::{scatter_png, Point};
 use crate::report::{gray_image, grid, Tile};
 use crate::scene::{Light, Scene};
@@ -46,6 +46,7 @@ struct Measured {
     lit: RgbaImage,
     reference: Vec<f32>,
     metrics: VisibilityMetrics,
+    ao: Option<AoMetrics>,
     formats: String,
     bytes: u64,
     timing: serde_json::Value,
@@ -129,6 +130,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&report)? + "\n").context("cannot write report.json")?;
     let points: Vec<Point> = rows
         .iter()
+        .filter(|r| r.light != LightKind::Ambient)
         .filter_map(|r| r.result.as_ref().ok().map(|m| Point { label: r.name.to_string(), x: m.frame_ms, y: m.metrics.mismatch_pct }))
         .collect();
     scatter_png(&out.join("pareto.png"), "error against frame time", "frame time (ms, CPU with glFinish)", "mismatch against ground truth (%)", &points)
@@ -136,6 +138,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
 
     for r in &rows {
         match &r.result {
+            Ok(m) if m.ao.is_some() => println!("{:<36} {:>8.2} ms  AO MAE {:>6.4}", r.name, m.frame_ms, m.error()),
             Ok(m) => println!("{:<36} {:>8.2} ms  mismatch {:>6.3}%", r.name, m.frame_ms, m.metrics.mismatch_pct),
             Err(e) => println!("{:<36} failed: {e}", r.name),
         }
@@ -152,7 +155,7 @@ fn names() -> String {
 fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
     match kind {
         LightKind::Point => common.light_pos.map(|position| Light::Point { position }),
-        LightKind::Directional => common.light_dir.map(|direction| Light::Directional { direction }),
+        LightKind::Directional | LightKind::Ambient => common.light_dir.map(|direction| Light::Directional { direction }),
     }
 }
 
@@ -183,6 +186,7 @@ fn measure(
     Ok(Measured {
         lit: r.main_pass.lit(),
         metrics: reference.metrics,
+        ao: reference.ao,
         reference: reference.reference,
         formats,
         bytes,
@@ -217,14 +221,18 @@ fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
     let mut tiles = Vec::new();
     for kind in light_kinds(rows) {
         if let Some(m) = rows.iter().filter(|r| r.light == kind).find_map(|r| r.result.as_ref().ok()) {
-            tiles.push(Some(Tile { image: shrink(&gray_image(&m.reference, w, h)), label: format!("reference: {kind:?} light\nray traced, white = lit") }));
+            let label = if kind == LightKind::Ambient { "reference: ambient occlusion\nray traced, white = open".to_string() } else { format!("reference: {kind:?} light\nray traced, white = lit") };
+            tiles.push(Some(Tile { image: shrink(&gray_image(&m.reference, w, h)), label }));
         }
     }
     for r in rows {
         let tile = match &r.result {
             Ok(m) => Tile {
                 image: shrink(&m.lit),
-                label: format!("{}\n{:.1} ms  {:.2}% wrong  {}", r.name, m.frame_ms, m.metrics.mismatch_pct, megabytes(m.bytes)),
+                label: match m.ao {
+                    Some(ao) => format!("{}\n{:.1} ms  AO MAE {:.3}  {}", r.name, m.frame_ms, ao.mae, megabytes(m.bytes)),
+                    None => format!("{}\n{:.1} ms  {:.2}% wrong  {}", r.name, m.frame_ms, m.metrics.mismatch_pct, megabytes(m.bytes)),
+                },
             },
             Err(e) => Tile { image: RgbaImage::from_pixel(tw, th, image::Rgba([90, 30, 30, 255])), label: format!("{}\nfailed: {}", r.name, e.chars().take(60).collect::<String>()) },
         };
@@ -233,9 +241,16 @@ fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
     grid(tiles, 3, image::Rgba([20, 20, 24, 255]))
 }
 
+impl Measured {
+    /// The error the tables sort by: mismatch % for shadows, AO MAE for ambient occlusion.
+    fn error(&self) -> f64 {
+        self.ao.map(|a| a.mae).unwrap_or(self.metrics.mismatch_pct)
+    }
+}
+
 fn sorted(rows: &[Row], kind: LightKind) -> Vec<&Row> {
     let mut v: Vec<&Row> = rows.iter().filter(|r| r.light == kind).collect();
-    let key = |r: &Row| r.result.as_ref().map(|m| m.metrics.mismatch_pct).unwrap_or(f64::INFINITY);
+    let key = |r: &Row| r.result.as_ref().map(Measured::error).unwrap_or(f64::INFINITY);
     v.sort_by(|a, b| key(a).total_cmp(&key(b)));
     v
 }
@@ -246,6 +261,16 @@ fn markdown(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightModel,
         scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model
     );
     for kind in light_kinds(rows) {
+        if kind == LightKind::Ambient {
+            md += "\n## Ambient occlusion\n\nAgainst ray-traced AO (cosine-weighted hemisphere rays, 64 per pixel) at each technique's radius.\n\n| technique | slides | buffers | memory | frame ms | AO MAE | correlation |\n|---|---|---|---|---|---|---|\n";
+            for r in sorted(rows, kind) {
+                md += &match &r.result {
+                    Ok(m) => format!("| {} | {} | {} | {} | {:.2} | {:.4} | {:.3} |\n", r.name, r.slides, m.formats, megabytes(m.bytes), m.frame_ms, m.ao.map(|a| a.mae).unwrap_or(f64::NAN), m.ao.map(|a| a.correlation).unwrap_or(f64::NAN)),
+                    Err(e) => format!("| {} | {} | failed: {} | | | | |\n", r.name, r.slides, e.replace('|', "/")),
+                };
+            }
+            continue;
+        }
         md += &format!("\n## {kind:?} light\n\n| technique | slides | shadow map | memory | shadow ms | prefilter ms | main ms | frame ms | mismatch % | false shadow % | missing shadow % | MAE |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
         for r in sorted(rows, kind) {
             md += &match &r.result {
@@ -268,7 +293,7 @@ fn json_report(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightMod
         .map(|r| match &r.result {
             Ok(m) => json!({
                 "name": r.name, "slides": r.slides, "light": r.light, "shadow_maps": m.formats, "bytes": m.bytes,
-                "timing_ms": m.timing, "reference": m.metrics, "gl_errors": m.gl_errors,
+                "timing_ms": m.timing, "reference": m.metrics, "ao_reference": m.ao, "gl_errors": m.gl_errors,
             }),
             Err(e) => json!({ "name": r.name, "slides": r.slides, "light": r.light, "error": e }),
         })

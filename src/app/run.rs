@@ -13,9 +13,10 @@ use serde_json::json;
 
 use crate::gl::{Gpu, MeshBuffers, TimerQuery};
 use crate::report::{density_legend_image, gray_image, mat4_json, Timings};
-use crate::reference::{self, metrics::compare_visibility, metrics::error_image, LightModel, Receivers, Tracer, VisibilityMetrics};
+use crate::reference::metrics::{compare_ao, compare_visibility, error_image};
+use crate::reference::{self, AoMetrics, CacheKey, LightModel, Receivers, Tracer, VisibilityMetrics};
 use crate::scene::{Camera, CameraPath, Light, LoadOptions, Scene};
-use crate::techniques::{DepthFloor, Frame, MainPass, Technique, TechniqueBuild, View};
+use crate::techniques::{DepthFloor, Frame, LightKind, MainPass, Technique, TechniqueBuild, View};
 
 use super::CommonArgs;
 
@@ -125,14 +126,28 @@ impl Renderer {
 
     /// The ground truth for the pixels the main pass shaded this frame, and the technique's
     /// error against it.
+    /// For an AO technique the ground truth is ray-traced AO at its radius (`model`'s
+    /// samples, 64 for a hard model), scored by MAE and correlation.
     pub fn reference(&self, model: LightModel) -> ReferenceResult {
         let start = Instant::now();
         let tracer = Tracer::new(&self.scene);
         let receivers = Receivers::from_pass(&self.main_pass, &self.view);
-        let reference = reference::visibility(&tracer, &receivers, self.technique.light(), model);
         let mask = receivers.mask();
+        let (reference, ao) = match (self.technique.info().light, self.technique.ao_radius()) {
+            (LightKind::Ambient, Some(radius)) => {
+                let samples = match model {
+                    LightModel::Soft { samples, .. } => samples,
+                    LightModel::Hard => 64,
+                };
+                let key = CacheKey::new(&self.scene, self.view.view_projection(), self.view.width as usize, self.view.height as usize);
+                let ao = reference::ambient_occlusion(&tracer, &receivers, radius, samples, Some(&key));
+                let metrics = compare_ao(&self.main_pass.visibility(), &ao, &mask);
+                (ao, Some(metrics))
+            }
+            _ => (reference::visibility(&tracer, &receivers, self.technique.light(), model), None),
+        };
         let metrics = compare_visibility(&self.main_pass.visibility(), &reference, &mask);
-        ReferenceResult { model, reference, mask, metrics, millis: start.elapsed().as_secs_f64() * 1e3 }
+        ReferenceResult { model, reference, mask, metrics, ao, millis: start.elapsed().as_secs_f64() * 1e3 }
     }
 
     pub fn frame(&self) -> Frame<'_> {
@@ -148,12 +163,20 @@ pub struct ReferenceResult {
     /// The receiver pixels (where the main pass drew something).
     pub mask: Vec<bool>,
     pub metrics: VisibilityMetrics,
+    /// For AO techniques: the AO error against ray-traced AO.
+    pub ao: Option<AoMetrics>,
     /// Time to build the BVH and trace, milliseconds.
     pub millis: f64,
 }
 
 impl ReferenceResult {
     pub fn to_json(&self) -> serde_json::Value {
+        if let Some(ao) = &self.ao {
+            let mut v = serde_json::to_value(ao).unwrap_or_default();
+            v["model"] = json!("ray-traced AO, cosine-weighted, at the technique's radius");
+            v["trace_ms"] = json!(self.millis);
+            return v;
+        }
         let mut v = serde_json::to_value(self.metrics).unwrap_or_default();
         v["model"] = serde_json::to_value(self.model).unwrap_or_default();
         v["trace_ms"] = json!(self.millis);

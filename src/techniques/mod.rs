@@ -14,6 +14,7 @@ pub mod pcf;
 pub mod point_shadows;
 pub mod prefilter;
 pub mod psm;
+pub mod ssao;
 pub mod vsm;
 
 pub use main_pass::{DepthFloor, MainPass, View};
@@ -42,6 +43,8 @@ pub struct TechniqueInfo {
 pub enum LightKind {
     Point,
     Directional,
+    /// Ambient occlusion: judged against ray-traced AO, not a light's visibility.
+    Ambient,
 }
 
 /// Everything a pass needs to draw this frame.
@@ -66,6 +69,11 @@ pub trait Technique {
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)>;
     /// `params`, `light` and `shadow_maps` for report.json.
     fn report(&self) -> serde_json::Value;
+    /// The AO radius, for techniques that compute ambient occlusion (their ground truth is
+    /// ray-traced AO at this radius).
+    fn ao_radius(&self) -> Option<f32> {
+        None
+    }
     /// What the example measures beyond one frame (per-mode costs, sweeps), for
     /// report.json's `measurements`; run once by the example after its frames.
     fn measurements(&self, _frame: &Frame) -> serde_json::Value {
@@ -144,6 +152,8 @@ pub static REGISTRY: &[Entry] = &[
     entry!("cascaded_shadows", cascaded_shadows::CascadedShadows, []),
     entry!("cascaded_shadows:tight", cascaded_shadows::CascadedShadows, ["--fit", "tight"]),
     entry!("cascaded_shadows:vsm", cascaded_shadows::CascadedShadows, ["--filter", "vsm"]),
+    entry!("ssao:hemisphere", ssao::Ssao, ["--variant", "hemisphere"]),
+    entry!("ssao:crytek", ssao::Ssao, ["--variant", "crytek"]),
 ];
 
 /// The registry entry called `name`.

@@ -1,0 +1,415 @@
+//! # Screen-space ambient occlusion (slides A3–A10)
+//!
+//! **What it does.** Ambient light comes from everywhere (A1), and SSAO (Crytek, Mittring
+//! 2007) shadows it on the fly from what reaches the screen only (A3, A4): the volume of a
+//! sphere or hemisphere around the pixel that the depth buffer's surfaces fill (A5), by Monte
+//! Carlo over a fixed set of points (A6) passed as a small texture (A7). Passes: a G-buffer
+//! (view-space position and normal), the SSAO pass, an optional blur, the composite
+//! (ambient × AO, A2).
+//!
+//! **Banding to noise to blur (A8–A10).** The same N points everywhere give K/N, N + 1 values:
+//! bands (`--rotation off`). Turning the set about the normal by a per-pixel angle — from a
+//! 4×4 noise texture (`texture`) or a hash of the pixel (`hash`) — trades the bands for noise
+//! (A9), which a blur the size of the noise tile removes (`--blur box`), or a depth-aware one
+//! (`--blur bilateral`). `banding.png`, `noise.png`, `blurred.png` are the slide's three.
+//!
+//! **What it costs.** N texture reads per pixel per frame, a blur, and parameters tuned to the
+//! scene (radius, bias): the ray-traced AO at the same radius scores it (`--reference`).
+
+use glam::{Vec2, Vec3};
+use glow::HasContext;
+use serde::Serialize;
+
+use crate::app::cli::positive;
+use crate::gl::{read_texture_red, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
+use crate::report::{gray_image, grid, Tile, Timings};
+use crate::scene::{Light, Scene};
+use crate::shader;
+
+use super::directional_shadows::require_directional;
+use super::{Frame, LightKind, Technique, TechniqueBuild, TechniqueInfo};
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Variant {
+    /// Points in the normal-oriented hemisphere (A5, A6).
+    Hemisphere,
+    /// Crytek's original: points in the whole sphere, no normals (A4).
+    Crytek,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Rotation {
+    /// The same set everywhere: banding (A8).
+    Off,
+    /// A tiled 4x4 texture of random angles (A9).
+    Texture,
+    /// A hash of the pixel's coordinates (A9).
+    Hash,
+}
+
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Blur {
+    Off,
+    /// The mean over the 4x4 noise tile.
+    Box,
+    /// Depth-aware 5x5 Gaussian.
+    Bilateral,
+}
+
+/// The side of the rotation noise tile.
+pub const NOISE_TILE: i32 = 4;
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct SsaoParams {
+    /// hemisphere (normal-oriented, A5) or crytek (whole sphere, no normals, A4)
+    #[arg(long, value_enum, default_value_t = Variant::Hemisphere)]
+    pub variant: Variant,
+    /// Points per pixel N (A6)
+    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=256))]
+    pub samples: u32,
+    /// Radius of the sphere/hemisphere, scene units
+    #[arg(long, default_value_t = 0.5, value_parser = positive, allow_negative_numbers = true)]
+    pub radius: f32,
+    /// Depth bias against self-occlusion, scene units
+    #[arg(long, default_value_t = 0.02, value_parser = crate::app::cli::non_negative, allow_negative_numbers = true)]
+    pub bias: f32,
+    /// Per-pixel rotation of the point set: off (banding, A8), texture or hash (noise, A9)
+    #[arg(long, value_enum, default_value_t = Rotation::Texture)]
+    pub rotation: Rotation,
+    /// Blur of the AO buffer: off, box (the noise tile) or bilateral (depth-aware)
+    #[arg(long, value_enum, default_value_t = Blur::Box)]
+    pub blur: Blur,
+    /// Fade out occluders much nearer the camera than the radius (so distant depth discontinuities do not darken); off counts every occluded point fully
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
+    pub range_check: bool,
+    /// Seed of the fixed point set (A7)
+    #[arg(long, default_value_t = 7)]
+    pub seed: u32,
+}
+
+/// A7: the fixed point set, from `seed`: N points in the unit hemisphere (z ≥ 0, around the
+/// normal) or the unit ball, denser near the centre (scale lerp(0.1, 1, (i/N)²)) so near
+/// geometry counts more.
+pub fn kernel(n: usize, variant: Variant, seed: u32) -> Vec<Vec3> {
+    let mut s = seed.wrapping_mul(747796405).wrapping_add(2891336453);
+    let mut rand = || {
+        s = s.wrapping_mul(1664525).wrapping_add(1013904223);
+        (s >> 8) as f32 / (1u32 << 24) as f32
+    };
+    (0..n)
+        .map(|i| {
+            let mut p;
+            loop {
+                p = Vec3::new(rand() * 2.0 - 1.0, rand() * 2.0 - 1.0, rand() * 2.0 - 1.0);
+                if variant == Variant::Hemisphere {
+                    p.z = p.z.abs().max(0.05);
+                }
+                if p.length() <= 1.0 && p.length() > 0.05 {
+                    break;
+                }
+            }
+            let t = i as f32 / n as f32;
+            p * (0.1 + 0.9 * t * t)
+        })
+        .collect()
+}
+
+/// The screen-sized buffers, made for the size of the first frame they serve.
+struct ScreenTargets {
+    size: (i32, i32),
+    position: Texture,
+    normal: Texture,
+    _depth: Texture,
+    gbuffer: Framebuffer,
+    ao: Texture,
+    ao_fb: Framebuffer,
+    blurred: Texture,
+    blurred_fb: Framebuffer,
+}
+
+impl ScreenTargets {
+    fn new(gl: &Gl, w: i32, h: i32) -> Result<ScreenTargets, String> {
+        let position = Texture::new_2d(gl, glow::RGBA32F, w, h);
+        let normal = Texture::new_2d(gl, glow::RGBA16F, w, h);
+        let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT32F, w, h);
+        let gbuffer = Framebuffer::builder(gl, w, h).color(&position).color(&normal).depth(&depth).build()?;
+        let ao = Texture::new_2d(gl, glow::R32F, w, h);
+        let ao_fb = Framebuffer::builder(gl, w, h).color(&ao).build()?;
+        let blurred = Texture::new_2d(gl, glow::R32F, w, h);
+        let blurred_fb = Framebuffer::builder(gl, w, h).color(&blurred).build()?;
+        Ok(ScreenTargets { size: (w, h), position, normal, _depth: depth, gbuffer, ao, ao_fb, blurred, blurred_fb })
+    }
+}
+
+pub struct Ssao {
+    gl: Gl,
+    params: SsaoParams,
+    direction: Vec3,
+    targets: Option<ScreenTargets>,
+    kernel: Texture,
+    noise: Texture,
+    gbuffer_program: Program,
+    ssao_program: Program,
+    blur_program: Option<Program>,
+    main_program: Program,
+    triangle: FullscreenTriangle,
+}
+
+impl TechniqueBuild for Ssao {
+    type Params = SsaoParams;
+    const INFO: TechniqueInfo = TechniqueInfo {
+        name: "ssao",
+        slides: &["A3", "A4", "A5", "A6", "A7", "A8", "A9", "A10"],
+        light: LightKind::Ambient,
+        summary: "screen-space ambient occlusion: a fixed point set tested against the depth buffer, rotated and blurred",
+    };
+
+    fn default_light(scene: &Scene) -> Light {
+        Light::Directional { direction: scene.light_dir }
+    }
+
+    fn new(gpu: &Gpu, scene: &Scene, light: Light, params: SsaoParams) -> anyhow::Result<Self> {
+        let direction = require_directional(light, "ssao")?;
+        let _ = scene;
+        let gl = &gpu.gl;
+        // A7: the points as the texels of an N×1 float texture.
+        let points = kernel(params.samples as usize, params.variant, params.seed);
+        let kernel_tex = Texture::new_2d(gl, glow::RGBA32F, points.len() as i32, 1);
+        upload(gl, &kernel_tex, &points.iter().flat_map(|p| [p.x, p.y, p.z, 0.0]).collect::<Vec<_>>());
+        // A9: a 4x4 tile of random rotations (cos, sin), repeated over the screen.
+        let noise = Texture::new_2d(gl, glow::RGBA32F, NOISE_TILE, NOISE_TILE);
+        let angles = kernel((NOISE_TILE * NOISE_TILE) as usize, Variant::Crytek, params.seed ^ 0x9e37);
+        upload(gl, &noise, &angles.iter().flat_map(|a| { let t = a.x.atan2(a.y) * 2.0; [t.cos(), t.sin(), 0.0, 0.0] }).collect::<Vec<_>>());
+        unsafe {
+            gl.bind_texture(glow::TEXTURE_2D, Some(noise.raw));
+            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_S, glow::REPEAT as i32);
+            gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_T, glow::REPEAT as i32);
+        }
+        let mut defines = vec![
+            ("SAMPLES", params.samples.to_string()),
+            ("ROTATION", match params.rotation { Rotation::Off => "0", Rotation::Texture => "1", Rotation::Hash => "2" }.to_string()),
+        ];
+        if params.variant == Variant::Hemisphere {
+            defines.push(("HEMISPHERE", "1".into()));
+        }
+        defines.push(("RANGE_CHECK", if params.range_check { "1" } else { "0" }.into()));
+        let blur_program = match params.blur {
+            Blur::Off => None,
+            Blur::Box => Some(shader::program(gl, "common/fullscreen.vert", "ssao/blur.frag", &[])?),
+            Blur::Bilateral => Some(shader::program(gl, "common/fullscreen.vert", "ssao/blur.frag", &[("BILATERAL", "1".into())])?),
+        };
+        Ok(Ssao {
+            gl: gl.clone(),
+            gbuffer_program: shader::program(gl, "ssao/gbuffer.vert", "ssao/gbuffer.frag", &[])?,
+            ssao_program: shader::program(gl, "common/fullscreen.vert", "ssao/ssao.frag", &defines)?,
+            main_program: shader::program(gl, "common/scene.vert", "ssao/main.frag", &[])?,
+            blur_program,
+            triangle: FullscreenTriangle::new(gl),
+            params,
+            direction,
+            targets: None,
+            kernel: kernel_tex,
+            noise,
+        })
+    }
+}
+
+fn upload(gl: &Gl, texture: &Texture, data: &[f32]) {
+    let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
+    unsafe {
+        gl.bind_texture(glow::TEXTURE_2D, Some(texture.raw));
+        gl.tex_sub_image_2d(glow::TEXTURE_2D, 0, 0, 0, texture.width, texture.height, glow::RGBA, glow::FLOAT, glow::PixelUnpackData::Slice(Some(&bytes)));
+    }
+}
+
+impl Ssao {
+    /// The AO term the composite uses (after the blur, if any), GL row order; empty before
+    /// the first frame.
+    pub fn ao_buffer(&self) -> Vec<f32> {
+        self.final_ao().map(|t| read_texture_red(&self.gl, t)).unwrap_or_default()
+    }
+
+    fn final_ao(&self) -> Option<&Texture> {
+        let t = self.targets.as_ref()?;
+        Some(if self.blur_program.is_some() { &t.blurred } else { &t.ao })
+    }
+
+    fn variant(&self, gpu: &Gpu, scene: &Scene, p: SsaoParams) -> anyhow::Result<Ssao> {
+        Ssao::new(gpu, scene, self.light(), p)
+    }
+}
+
+impl Technique for Ssao {
+    fn info(&self) -> &'static TechniqueInfo {
+        &Self::INFO
+    }
+
+    fn light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
+    fn ao_radius(&self) -> Option<f32> {
+        Some(self.params.radius)
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // G-buffer, SSAO pass, blur: everything from what reaches the screen (A4)
+    // -----------------------------------------------------------------------------------------
+    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
+        let gl = &self.gl;
+        let size = (frame.view.width, frame.view.height);
+        if self.targets.as_ref().is_none_or(|t| t.size != size) {
+            match ScreenTargets::new(gl, size.0, size.1) {
+                Ok(t) => self.targets = Some(t),
+                Err(e) => {
+                    eprintln!("warning: ssao buffers: {e}");
+                    return;
+                }
+            }
+        }
+        let Some(t) = &self.targets else { return };
+        timings.time(frame.gpu, "gbuffer", || unsafe {
+            t.gbuffer.bind();
+            gl.enable(glow::DEPTH_TEST);
+            gl.depth_func(glow::LESS);
+            gl.clear_buffer_f32_slice(glow::COLOR, 0, &[0.0; 4]);
+            gl.clear_buffer_f32_slice(glow::COLOR, 1, &[0.0; 4]);
+            gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
+            self.gbuffer_program.bind();
+            self.gbuffer_program.set_mat4("uView", &frame.view.view);
+            self.gbuffer_program.set_mat4("uProjection", &frame.view.projection);
+            frame.mesh.draw();
+        });
+        timings.time(frame.gpu, "ssao", || unsafe {
+            t.ao_fb.bind();
+            gl.disable(glow::DEPTH_TEST);
+            let p = &self.ssao_program;
+            p.bind();
+            t.position.bind(0);
+            t.normal.bind(1);
+            self.kernel.bind(2);
+            self.noise.bind(3);
+            for (name, unit) in [("uPosition", 0), ("uNormal", 1), ("uKernel", 2), ("uNoise", 3)] {
+                p.set_i32(name, unit);
+            }
+            p.set_mat4("uProjection", &frame.view.projection);
+            p.set_f32("uRadius", self.params.radius);
+            p.set_f32("uBias", self.params.bias);
+            self.triangle.draw();
+        });
+        if let Some(blur) = &self.blur_program {
+            timings.time(frame.gpu, "blur", || {
+                t.blurred_fb.bind();
+                blur.bind();
+                t.ao.bind(0);
+                t.position.bind(1);
+                blur.set_i32("uAo", 0);
+                blur.set_i32("uPosition", 1);
+                blur.set_i32("uTile", NOISE_TILE);
+                self.triangle.draw();
+            });
+        }
+    }
+
+    // -----------------------------------------------------------------------------------------
+    // Composite: ambient × AO (A2)
+    // -----------------------------------------------------------------------------------------
+    fn bind_main(&self, _frame: &Frame) -> &Program {
+        let p = &self.main_program;
+        p.bind();
+        if let Some(ao) = self.final_ao() {
+            ao.bind(0);
+            p.set_vec2("uViewport", Vec2::new(ao.width as f32, ao.height as f32));
+        }
+        p.set_i32("uAo", 0);
+        p.set_vec3("uLightDir", self.direction);
+        p
+    }
+
+    /// A10's three pictures of the AO term.
+    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        let (w, h) = (frame.view.width as u32, frame.view.height as u32);
+        let mut out = Vec::new();
+        for (file, rotation, blur, samples) in [
+            ("banding.png", Rotation::Off, Blur::Off, 8),
+            ("noise.png", Rotation::Texture, Blur::Off, self.params.samples),
+            ("blurred.png", Rotation::Texture, Blur::Box, self.params.samples),
+        ] {
+            let p = SsaoParams { rotation, blur, samples, ..self.params.clone() };
+            match self.variant(frame.gpu, frame.scene, p) {
+                Ok(mut v) => {
+                    v.render_shadows(frame, &mut Timings::default());
+                    let ao = v.ao_buffer();
+                    // GL rows bottom-up: flip for the image.
+                    let flipped: Vec<f32> = (0..h).rev().flat_map(|y| ao[(y * w) as usize..((y + 1) * w) as usize].to_vec()).collect();
+                    out.push((file.to_string(), gray_image(&flipped, w, h)));
+                }
+                Err(e) => eprintln!("warning: {file} not written: {e}"),
+            }
+        }
+        out
+    }
+
+    fn report(&self) -> serde_json::Value {
+        let maps: Vec<serde_json::Value> = match &self.targets {
+            Some(t) => [("g-buffer position", &t.position, 1), ("g-buffer normal", &t.normal, 1), ("ao and blurred ao", &t.ao, 2)]
+                .iter()
+                .map(|(kind, tex, layers)| serde_json::json!({ "kind": kind, "format": tex.format_name(), "size": [tex.width, tex.height], "layers": layers, "bytes": tex.bytes() * *layers as u64 }))
+                .collect(),
+            None => Vec::new(),
+        };
+        serde_json::json!({
+            "params": self.params,
+            "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
+            "shadow_maps": maps,
+        })
+    }
+
+    /// SSAO pass time for N = 8, 16, 32, 64 and the blur's.
+    fn measurements(&self, frame: &Frame) -> serde_json::Value {
+        let mut rows = Vec::new();
+        for n in [8, 16, 32, 64] {
+            let Ok(mut v) = self.variant(frame.gpu, frame.scene, SsaoParams { samples: n, ..self.params.clone() }) else { continue };
+            let mut t = Timings::default();
+            for _ in 0..7 {
+                v.render_shadows(frame, &mut t);
+            }
+            rows.push(serde_json::json!({ "samples": n, "ssao_ms": t.stats("ssao").map(|s| s.median), "blur_ms": t.stats("blur").map(|s| s.median), "gbuffer_ms": t.stats("gbuffer").map(|s| s.median) }));
+        }
+        serde_json::json!({ "passes_ms_by_samples": rows, "note": "median of 7, CPU time with glFinish around each pass" })
+    }
+
+    fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
+        None
+    }
+}
+
+impl Ssao {
+    /// A 2x2 grid of the three A10 pictures (for the README).
+    pub fn slide_pictures(images: &[(String, image::RgbaImage)]) -> image::RgbaImage {
+        grid(images.iter().map(|(f, i)| Some(Tile { image: i.clone(), label: f.clone() })).collect(), 3, image::Rgba([0, 0, 0, 255]))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_kernel_lies_in_its_hemisphere_or_sphere() {
+        for variant in [Variant::Hemisphere, Variant::Crytek] {
+            let k = kernel(64, variant, 3);
+            assert_eq!(k.len(), 64);
+            assert!(k.iter().all(|p| p.length() <= 1.0 + 1e-6));
+            if variant == Variant::Hemisphere {
+                assert!(k.iter().all(|p| p.z > 0.0));
+            } else {
+                assert!(k.iter().any(|p| p.z < 0.0));
+            }
+            assert_eq!(k, kernel(64, variant, 3), "the set is fixed by its seed");
+        }
+    }
+}

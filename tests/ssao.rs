@@ -1,0 +1,161 @@
+//! ssao (A3–A10) on real GL: banding without rotation (A8), noise with it and less after the
+//! blur (A9, A10), no self-occlusion on an open plane, the niche's corner darker than the
+//! open floor, the golden image.
+
+mod common;
+
+use glam::Vec3;
+use shadowlab::app::Renderer;
+use shadowlab::report::Timings;
+use shadowlab::scene::{Camera, LoadOptions, MeshBuilder, Scene};
+use shadowlab::techniques::ssao::{Blur, Rotation, Ssao, SsaoParams, Variant};
+use shadowlab::techniques::{default_params, Frame, Technique, TechniqueBuild, View};
+
+const W: usize = 320;
+const H: usize = 180;
+
+/// The AO buffer (GL row order) of `p` on `scene`, and the view.
+fn ao(scene: &Scene, p: SsaoParams) -> (Vec<f32>, View) {
+    let gpu = common::egl();
+    let mesh = scene.upload(&gpu.gl);
+    let view = View::new(scene.camera, W as i32, H as i32);
+    let frame = Frame { gpu: &gpu, scene, mesh: &mesh, view: &view };
+    let mut s = Ssao::new(&gpu, scene, Ssao::default_light(scene), p).unwrap();
+    s.render_shadows(&frame, &mut Timings::default());
+    common::assert_no_gl_errors(&gpu);
+    (s.ao_buffer(), view)
+}
+
+fn params(rotation: Rotation, blur: Blur, samples: u32) -> SsaoParams {
+    SsaoParams { rotation, blur, samples, ..default_params() }
+}
+
+/// A large open plane seen from above at a slant: nothing within the radius but the plane.
+fn open_plane() -> Scene {
+    let ground = MeshBuilder::new("ground", Vec3::splat(0.7)).quad(Vec3::new(-50.0, 0.0, 50.0), Vec3::X * 100.0, -Vec3::Z * 100.0, 8).finish();
+    let camera = Camera { eye: Vec3::new(0.0, 4.0, 6.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 50.0, near: 0.1, far: 100.0 };
+    Scene::new("open plane", vec![ground], camera, Vec3::Y * 5.0, Vec3::new(-0.3, -1.0, -0.2))
+}
+
+/// A floor meeting a wall: occlusion grows smoothly towards the crease.
+fn floor_and_wall() -> Scene {
+    let ground = MeshBuilder::new("ground", Vec3::splat(0.7)).quad(Vec3::new(-20.0, 0.0, 20.0), Vec3::X * 40.0, -Vec3::Z * 22.0, 8).finish();
+    let wall = MeshBuilder::new("wall", Vec3::splat(0.6)).quad(Vec3::new(-20.0, 0.0, -2.0), Vec3::X * 40.0, Vec3::Y * 10.0, 4).finish();
+    let camera = Camera { eye: Vec3::new(0.5, 2.5, 3.0), target: Vec3::new(0.0, 0.3, -2.0), up: Vec3::Y, fov_y_deg: 50.0, near: 0.1, far: 100.0 };
+    Scene::new("floor and wall", vec![ground, wall], camera, Vec3::Y * 5.0, Vec3::new(-0.3, -1.0, -0.2))
+}
+
+/// A8, A9, A10 where a floor meets a wall (the range check off: its fading weights are not
+/// part of A8's count). Without rotation K of N visible points takes at most N + 1 values,
+/// in wide bands: neighbouring pixels rarely differ. Rotated, each pixel still takes one of
+/// those N + 1 values (K/N is K/N whatever the rotation), but the bands break into noise:
+/// neighbours differ far more often. Blurred, the local variance falls.
+#[test]
+fn banding_then_noise_then_blur() {
+    let _lock = common::gl_lock();
+    let scene = floor_and_wall();
+    let region: Vec<usize> = (0..W * H).collect();
+    let n = 8;
+    let distinct = |v: &[f32]| {
+        let mut q: Vec<i64> = region.iter().map(|&i| (v[i] as f64 * 1e5).round() as i64).collect();
+        q.sort();
+        q.dedup();
+        q.len()
+    };
+    let p = |rotation, blur| SsaoParams { range_check: false, radius: 1.0, ..params(rotation, blur, n) };
+    let (banded, _) = ao(&scene, p(Rotation::Off, Blur::Off));
+    let (noisy, _) = ao(&scene, p(Rotation::Texture, Blur::Off));
+    let (blurred, _) = ao(&scene, p(Rotation::Texture, Blur::Box));
+    let local_variance = |v: &[f32]| {
+        let mut total = 0.0;
+        let mut count = 0;
+        for y in 2..H - 2 {
+            for x in 2..W - 2 {
+                let vals: Vec<f32> = (0..25).map(|k| v[(y + k / 5 - 2) * W + x + k % 5 - 2]).collect();
+                let mean = vals.iter().sum::<f32>() / 25.0;
+                total += vals.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / 25.0;
+                count += 1;
+            }
+        }
+        total / count as f32
+    };
+    // How often a pixel differs from its right or upper neighbour.
+    let differs = |v: &[f32]| {
+        let (mut d, mut n) = (0, 0);
+        for y in 0..H - 1 {
+            for x in 0..W - 1 {
+                let i = y * W + x;
+                for j in [i + 1, i + W] {
+                    n += 1;
+                    if (v[i] - v[j]).abs() > 1e-5 {
+                        d += 1;
+                    }
+                }
+            }
+        }
+        d as f32 / n as f32
+    };
+    let (db, dn) = (distinct(&banded), distinct(&noisy));
+    let (fb, fnoise) = (differs(&banded), differs(&noisy));
+    let (vn, vb) = (local_variance(&noisy), local_variance(&blurred));
+    eprintln!("N = {n}: {db} distinct values without rotation, {dn} with; neighbours differ {:.1}% banded, {:.1}% rotated; local variance {vn:.5} rotated, {vb:.5} blurred", fb * 100.0, fnoise * 100.0);
+    assert!(db <= n as usize + 1, "banding: {db} values for N = {n}");
+    assert!(dn <= n as usize + 1, "rotated, K/N still takes at most N + 1 values: {dn}");
+    assert!(fnoise > 4.0 * fb, "rotation should break the bands into noise: neighbours differ {fnoise} vs {fb}");
+    assert!(vb < vn * 0.5, "the blur should remove most of the noise: {vb} vs {vn}");
+}
+
+/// A flat, unoccluded plane gets AO ≈ 1 for both variants with the default bias.
+#[test]
+fn an_open_plane_is_not_occluded() {
+    let _lock = common::gl_lock();
+    for variant in [Variant::Hemisphere, Variant::Crytek] {
+        let (v, _) = ao(&open_plane(), SsaoParams { variant, ..default_params() });
+        let region: Vec<f32> = (0..H / 2).flat_map(|y| (0..W).map(move |x| (y, x))).map(|(y, x)| v[y * W + x]).collect();
+        let mean = region.iter().sum::<f32>() / region.len() as f32;
+        let min = region.iter().copied().fold(1.0f32, f32::min);
+        eprintln!("{variant:?}: open plane AO mean {mean:.4}, min {min:.3}");
+        assert!(mean > 0.98, "{variant:?}: the open plane occludes itself (mean AO {mean})");
+    }
+}
+
+/// A1: the niche's inner corner (two walls and the floor) is darker than the open floor.
+#[test]
+fn the_niche_corner_is_darker_than_the_open_floor() {
+    let _lock = common::gl_lock();
+    let mut scene = Scene::load("default", LoadOptions::default()).unwrap();
+    let niche = scene.meshes.iter().find(|m| m.name == "niche").unwrap();
+    let b = shadowlab::scene::Aabb::from_points(niche.positions.iter().copied());
+    // Look into the cubby from in front of its opening (+x).
+    let corner = Vec3::new(b.min.x + 0.16, 0.02, b.max.z - 0.16);
+    scene.camera.eye = Vec3::new(b.max.x + 2.5, 1.2, b.center().z + 0.3);
+    scene.camera.target = Vec3::new(b.min.x, 0.3, b.center().z);
+    let open = Vec3::new(b.max.x + 1.0, 0.0, b.center().z + 0.6);
+    let (v, view) = ao(&scene, default_params());
+    let at = |p: Vec3| {
+        let c = view.view_projection().project_point3(p);
+        let (x, y) = (((c.x * 0.5 + 0.5) * W as f32) as usize, ((c.y * 0.5 + 0.5) * H as f32) as usize);
+        let mut sum = 0.0;
+        for dy in 0..3 {
+            for dx in 0..3 {
+                sum += v[(y + dy - 1).min(H - 1) * W + (x + dx - 1).min(W - 1)];
+            }
+        }
+        sum / 9.0
+    };
+    let (c, o) = (at(corner), at(open));
+    eprintln!("AO in the niche's corner {c:.3}, on the open floor {o:.3}");
+    assert!(c < o - 0.1, "corner {c} not darker than the floor {o}");
+}
+
+#[test]
+fn golden_image() {
+    let _lock = common::gl_lock();
+    let gpu = common::egl();
+    let scene = Scene::load("default", LoadOptions::default()).unwrap();
+    let light = Ssao::default_light(&scene);
+    let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(Ssao::new(gpu, scene, light, default_params())?) as Box<dyn Technique>)).unwrap();
+    r.render_frame();
+    common::assert_no_gl_errors(&r.gpu);
+    common::check_golden("ssao", &r.main_pass.lit(), 0.01, 0.25);
+}
