@@ -76,6 +76,9 @@ const BOUNDS: &[(&str, f64)] = &[
 
 /// AO techniques: (entry, largest MAE against ray-traced AO at the technique's radius).
 const AO_BOUNDS: &[(&str, f64)] = &[
+    // 0.0054 measured (correlation 0.975): the same rays as the reference, from texel centres
+    // 3.6 cm apart on the ground instead of from every pixel, quantised to 8 bits.
+    ("ao_bake", 0.02),
     // 0.026 measured (correlation 0.84): SSAO sees only the depth buffer, so occluders hidden
     // behind the first surface and the range check's fade make it lighter than the truth
     // under the sphere and torus; the box blur softens creases.

@@ -107,7 +107,7 @@ impl Renderer {
         main_query.begin();
         self.timings.time(&self.gpu, "main", || {
             let program = self.technique.bind_main(&frame);
-            self.main_pass.draw(&frame, program);
+            self.main_pass.draw(&frame, program, self.technique.main_mesh());
         });
         main_query.end();
         self.gpu_timer.record("shadow", shadow_query.millis());
@@ -119,7 +119,7 @@ impl Renderer {
         if let Some(observer) = &mut self.observer {
             let frame = Frame { view: &observer.view, ..frame };
             let program = self.technique.bind_main(&frame);
-            observer.pass.draw(&frame, program);
+            observer.pass.draw(&frame, program, self.technique.main_mesh());
             observer.measure();
         }
     }

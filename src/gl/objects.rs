@@ -236,6 +236,7 @@ impl Texture {
             glow::DEPTH_COMPONENT32 => "DEPTH_COMPONENT32",
             glow::DEPTH_COMPONENT32F => "DEPTH_COMPONENT32F",
             glow::R8 => "R8",
+            glow::RG16F => "RG16F",
             glow::R32F => "R32F",
             glow::RG32F => "RG32F",
             glow::RGBA16F => "RGBA16F",

@@ -11,10 +11,12 @@
 //!   light, a cone of angular radius R degrees for a directional one.
 //! - Ambient occlusion: cosine-weighted hemisphere rays limited to a radius, the fraction that
 //!   escapes (XeGTAO's ground-truth method, [`ambient_occlusion`]); cached on disk.
+//! - AO baking ([`bake`]): the same rays from every texel of a per-mesh atlas.
 //!
 //! Every ray starts a little off its surface, along the normal, by [`ray_offset`]: enough to
 //! clear the error of a position unprojected from a 32-bit float depth buffer.
 
+pub mod bake;
 pub mod metrics;
 
 use std::hash::{Hash, Hasher};
@@ -130,7 +132,7 @@ pub enum LightModel {
 
 /// Stratified points in the unit square: a k×k grid, each jittered by a hash of the pixel so
 /// neighbouring pixels do not band.
-fn stratified(k: u32, pixel: usize, sample: u32) -> Vec2 {
+pub(crate) fn stratified(k: u32, pixel: usize, sample: u32) -> Vec2 {
     let (i, j) = (sample % k, sample / k);
     let h = hash(pixel as u32 * 7919 + sample);
     let jitter = Vec2::new((h & 0xffff) as f32 / 65536.0, (h >> 16) as f32 / 65536.0);
@@ -146,7 +148,7 @@ fn hash(mut x: u32) -> u32 {
 }
 
 /// Shirley–Chiu concentric map from the unit square to the unit disk (area-preserving).
-fn concentric_disk(u: Vec2) -> Vec2 {
+pub(crate) fn concentric_disk(u: Vec2) -> Vec2 {
     let p = 2.0 * u - Vec2::ONE;
     if p == Vec2::ZERO {
         return p;
@@ -160,7 +162,7 @@ fn concentric_disk(u: Vec2) -> Vec2 {
 }
 
 /// Two unit vectors perpendicular to `n` and each other.
-fn basis(n: Vec3) -> (Vec3, Vec3) {
+pub(crate) fn basis(n: Vec3) -> (Vec3, Vec3) {
     let t = if n.x.abs() < 0.9 { Vec3::X } else { Vec3::Y };
     let u = n.cross(t).normalize();
     (u, n.cross(u))
@@ -285,12 +287,12 @@ impl CacheKey {
     }
 }
 
-fn read_cache(path: &PathBuf, len: usize) -> Option<Vec<f32>> {
+pub(crate) fn read_cache(path: &PathBuf, len: usize) -> Option<Vec<f32>> {
     let bytes = std::fs::read(path).ok()?;
     (bytes.len() == len * 4).then(|| bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
 }
 
-fn write_cache(path: &PathBuf, values: &[f32]) {
+pub(crate) fn write_cache(path: &PathBuf, values: &[f32]) {
     // A cache that cannot be written only costs time next run.
     if let Some(dir) = path.parent() {
         let _ = std::fs::create_dir_all(dir);

@@ -89,8 +89,9 @@ impl MainPass {
         Ok(MainPass { gl: gl.clone(), framebuffer, _color: color, _visibility: visibility, _normal: normal, _aux: aux, _depth: depth })
     }
 
-    /// Draws the scene with `program` (already bound by the technique).
-    pub fn draw(&self, frame: &Frame, program: &Program) {
+    /// Draws the scene with `program` (already bound by the technique), through the
+    /// technique's own vertex stream if it has one (`mesh`), else the scene's.
+    pub fn draw(&self, frame: &Frame, program: &Program, mesh: Option<&crate::gl::MeshBuffers>) {
         let gl = &self.gl;
         self.framebuffer.bind();
         unsafe {
@@ -107,7 +108,7 @@ impl MainPass {
         }
         program.set_mat4("uViewProjection", &frame.view.view_projection());
         program.set_vec3("uEyePos", frame.view.eye());
-        frame.mesh.draw();
+        mesh.unwrap_or(frame.mesh).draw();
     }
 
     /// The lit image (top row first).
@@ -153,7 +154,7 @@ impl MainPass {
     pub fn render_seen_from(&self, frame: &Frame, seen: &Frame, technique: &mut dyn Technique) {
         technique.render_shadows(frame, &mut crate::report::Timings::default());
         let program = technique.bind_main(seen);
-        self.draw(seen, program);
+        self.draw(seen, program, technique.main_mesh());
     }
 
     /// Median time of `frames` main passes of `technique` (its shadow passes run once first),
@@ -165,7 +166,7 @@ impl MainPass {
         for _ in 0..frames {
             t.time(frame.gpu, "main", || {
                 let program = technique.bind_main(frame);
-                self.draw(frame, program);
+                self.draw(frame, program, technique.main_mesh());
             });
         }
         t.stats("main").map(|s| s.median).unwrap_or(0.0)

@@ -5,6 +5,7 @@
 //! Every technique runs the same frame: its shadow pass(es) → the shared [`MainPass`]
 //! (Blinn-Phong × the technique's shadow factor) with the technique's fragment shader.
 
+pub mod ao_bake;
 pub mod cascaded_shadows;
 pub mod convolution_shadows;
 pub mod directional_shadows;
@@ -69,6 +70,11 @@ pub trait Technique {
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)>;
     /// `params`, `light` and `shadow_maps` for report.json.
     fn report(&self) -> serde_json::Value;
+    /// A vertex stream of the technique's own for the main pass (baked AO's atlas
+    /// coordinates), instead of the scene's.
+    fn main_mesh(&self) -> Option<&MeshBuffers> {
+        None
+    }
     /// The AO radius, for techniques that compute ambient occlusion (their ground truth is
     /// ray-traced AO at this radius).
     fn ao_radius(&self) -> Option<f32> {
@@ -152,6 +158,7 @@ pub static REGISTRY: &[Entry] = &[
     entry!("cascaded_shadows", cascaded_shadows::CascadedShadows, []),
     entry!("cascaded_shadows:tight", cascaded_shadows::CascadedShadows, ["--fit", "tight"]),
     entry!("cascaded_shadows:vsm", cascaded_shadows::CascadedShadows, ["--filter", "vsm"]),
+    entry!("ao_bake", ao_bake::AoBake, []),
     entry!("ssao:hemisphere", ssao::Ssao, ["--variant", "hemisphere"]),
     entry!("ssao:crytek", ssao::Ssao, ["--variant", "crytek"]),
 ];

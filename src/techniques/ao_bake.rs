@@ -1,0 +1,226 @@
+//! # Baked ambient occlusion (slides A1–A2)
+//!
+//! **What it does.** Ambient light "from everywhere" can be shadowed too (A1): corners,
+//! recesses and contacts get less. Baking precomputes it (A2): for every texel of a per-mesh
+//! AO texture, cosine-weighted rays up to `--radius` (`--samples` of them) through the scene's
+//! BVH, the fraction that escapes; stored single-channel (R8) and multiplied into the
+//! ambient term. The meshes carry no UV set, so each gets a generated per-triangle atlas
+//! (`reference::bake`, dilated against bleeding). Cached on disk: a second run starts at once.
+//!
+//! **What it costs (A2).** Nothing per frame but one texture read. But it ignores occlusion
+//! between objects if each was baked alone (`--bake per-object`: the ground under a box stays
+//! lit) and it does not follow animation (`--move OBJECT`: the object moves, its baked
+//! contact stays behind). `bake_compare.png` shows both bakes side by side.
+
+use std::time::Instant;
+
+use glam::Vec3;
+use glow::HasContext;
+use serde::Serialize;
+
+use crate::app::cli::{parse_vec3, positive};
+use crate::gl::{Gpu, MeshBuffers, Program, Texture};
+use crate::reference::bake::{bake_scene, Atlas, BakeMode, BakeParams};
+use crate::report::{gray_image, grid, Tile, Timings};
+use crate::scene::{Light, Scene};
+use crate::shader;
+
+use super::directional_shadows::require_directional;
+use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct AoBakeParams {
+    /// Rays travel at most this far (scene units)
+    #[arg(long, default_value_t = 0.5, value_parser = positive, allow_negative_numbers = true)]
+    pub radius: f32,
+    /// Rays per texel (stratified, rounded up to a square)
+    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    pub samples: u32,
+    /// Bake every object with the others as occluders (scene) or each alone (per-object, A2)
+    #[arg(long, value_enum, default_value_t = BakeMode::Scene)]
+    pub bake: BakeMode,
+    /// After baking, move this object (a mesh name, e.g. boxes or sphere): baked AO does not follow (A2)
+    #[arg(long = "move", value_name = "OBJECT")]
+    pub move_object: Option<String>,
+    /// How far --move moves it, X,Y,Z
+    #[arg(long, default_value = "-1,0,0.9", value_parser = parse_vec3, allow_hyphen_values = true)]
+    #[serde(serialize_with = "vec3")]
+    pub move_by: Vec3,
+}
+
+fn vec3<S: serde::Serializer>(v: &Vec3, s: S) -> Result<S::Ok, S::Error> {
+    v.to_array().serialize(s)
+}
+
+pub struct AoBake {
+    params: AoBakeParams,
+    direction: Vec3,
+    mesh: MeshBuffers,
+    ao: Texture,
+    layers: Vec<(String, Atlas, Vec<f32>)>,
+    main_program: Program,
+    bake_seconds: f64,
+    rays: u64,
+}
+
+impl TechniqueBuild for AoBake {
+    type Params = AoBakeParams;
+    const INFO: TechniqueInfo = TechniqueInfo {
+        name: "ao_bake",
+        slides: &["A1", "A2"],
+        light: LightKind::Ambient,
+        summary: "baked ambient occlusion: cosine rays from every texel of a per-mesh atlas, stored in R8",
+    };
+
+    fn default_light(scene: &Scene) -> Light {
+        Light::Directional { direction: scene.light_dir }
+    }
+
+    fn new(gpu: &Gpu, scene: &Scene, light: Light, params: AoBakeParams) -> anyhow::Result<Self> {
+        let direction = require_directional(light, "ao_bake")?;
+        if let Some(name) = &params.move_object {
+            if !scene.meshes.iter().any(|m| &m.name == name) {
+                let names: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
+                anyhow::bail!("--move {name}: the scene has no such object (it has {})", names.join(", "));
+            }
+        }
+        let gl = &gpu.gl;
+        let start = Instant::now();
+        let (baked, rays) = bake_scene(scene, params.bake, BakeParams { radius: params.radius, samples: params.samples });
+        let bake_seconds = start.elapsed().as_secs_f64();
+        let size = baked.iter().map(|(a, _)| a.size).max().unwrap_or(1) as i32;
+        if size > gpu.info.max_texture_size {
+            anyhow::bail!("the AO atlas needs {size}² texels, over this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+        }
+        // One R8 layer per mesh (A2: a single-channel texture).
+        let ao = Texture::new_2d_array(gl, glow::R8, size, size, baked.len() as i32);
+        ao.set_filter(glow::LINEAR, glow::LINEAR);
+        for (layer, (atlas, texels)) in baked.iter().enumerate() {
+            let bytes: Vec<u8> = texels.iter().map(|v| (v.clamp(0.0, 1.0) * 255.0).round() as u8).collect();
+            unsafe {
+                gl.bind_texture(glow::TEXTURE_2D_ARRAY, Some(ao.raw));
+                gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
+                gl.tex_sub_image_3d(glow::TEXTURE_2D_ARRAY, 0, 0, 0, layer as i32, atlas.size as i32, atlas.size as i32, 1, glow::RED, glow::UNSIGNED_BYTE, glow::PixelUnpackData::Slice(Some(&bytes)));
+                gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
+            }
+        }
+        // Every triangle with its own three vertices: the atlas gives each its own chart.
+        let mut vertices = Vec::new();
+        for (layer, (m, (atlas, _))) in scene.meshes.iter().zip(&baked).enumerate() {
+            let offset = if params.move_object.as_deref() == Some(m.name.as_str()) { params.move_by } else { Vec3::ZERO };
+            let scale = atlas.size as f32 / size as f32;
+            for (ti, t) in m.indices.chunks_exact(3).enumerate() {
+                let uv = atlas.corners(ti);
+                for k in 0..3 {
+                    let (p, n) = (m.positions[t[k] as usize] + offset, m.normals[t[k] as usize]);
+                    vertices.extend_from_slice(&[p.x, p.y, p.z, n.x, n.y, n.z, m.albedo.x, m.albedo.y, m.albedo.z, uv[k].x * scale, uv[k].y * scale, layer as f32]);
+                }
+            }
+        }
+        let indices: Vec<u32> = (0..(vertices.len() / 12) as u32).collect();
+        let mesh = MeshBuffers::new(gl, &vertices, &indices, &[3, 3, 3, 3]);
+        let layers = scene.meshes.iter().zip(baked).map(|(m, (a, t))| (m.name.clone(), a, t)).collect();
+        Ok(AoBake {
+            main_program: shader::program(gl, "ao_bake/main.vert", "ao_bake/main.frag", &[])?,
+            params,
+            direction,
+            mesh,
+            ao,
+            layers,
+            bake_seconds,
+            rays,
+        })
+    }
+}
+
+impl AoBake {
+    /// Each mesh's name, atlas and baked texels (f32, before R8).
+    pub fn baked(&self) -> &[(String, Atlas, Vec<f32>)] {
+        &self.layers
+    }
+
+    fn with_mode(&self, gpu: &Gpu, scene: &Scene, bake: BakeMode) -> anyhow::Result<AoBake> {
+        AoBake::new(gpu, scene, self.light(), AoBakeParams { bake, ..self.params.clone() })
+    }
+}
+
+impl Technique for AoBake {
+    fn info(&self) -> &'static TechniqueInfo {
+        &Self::INFO
+    }
+
+    fn light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
+    fn ao_radius(&self) -> Option<f32> {
+        Some(self.params.radius)
+    }
+
+    /// Nothing per frame: the work was done when baking.
+    fn render_shadows(&mut self, _frame: &Frame, _timings: &mut Timings) {}
+
+    fn main_mesh(&self) -> Option<&MeshBuffers> {
+        Some(&self.mesh)
+    }
+
+    fn bind_main(&self, _frame: &Frame) -> &Program {
+        let p = &self.main_program;
+        p.bind();
+        self.ao.bind(0);
+        p.set_i32("uAo", 0);
+        p.set_vec3("uLightDir", self.direction);
+        p
+    }
+
+    /// Each mesh's AO texture, and per-object against scene baking side by side.
+    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        let mut out: Vec<(String, image::RgbaImage)> = self
+            .layers
+            .iter()
+            .map(|(name, atlas, texels)| (format!("ao_{name}.png"), gray_image(texels, atlas.size, atlas.size)))
+            .collect();
+        let result = (|| -> anyhow::Result<image::RgbaImage> {
+            let pass = MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+            let mut tiles = Vec::new();
+            for (label, mode) in [("--bake per-object: no occlusion between objects (A2)", BakeMode::PerObject), ("--bake scene", BakeMode::Scene)] {
+                let mut v = self.with_mode(frame.gpu, frame.scene, mode)?;
+                pass.render(frame, &mut v);
+                tiles.push(Some(Tile { image: pass.lit(), label: label.to_string() }));
+            }
+            Ok(grid(tiles, 2, image::Rgba([0, 0, 0, 255])))
+        })();
+        match result {
+            Ok(img) => out.push(("bake_compare.png".into(), img)),
+            Err(e) => eprintln!("warning: bake_compare.png not written: {e}"),
+        }
+        out
+    }
+
+    fn report(&self) -> serde_json::Value {
+        let texels: u64 = self.layers.iter().map(|(_, a, _)| (a.size as u64).pow(2)).sum();
+        serde_json::json!({
+            "params": self.params,
+            "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
+            "bake": {
+                "seconds": self.bake_seconds,
+                "rays": self.rays,
+                "rays_per_second": if self.rays > 0 { Some(self.rays as f64 / self.bake_seconds) } else { None },
+                "from_cache": self.rays == 0,
+                "texels": texels,
+                "meshes": self.layers.iter().map(|(n, a, _)| serde_json::json!({ "mesh": n, "atlas": a.size })).collect::<Vec<_>>(),
+            },
+            "shadow_maps": [{
+                "kind": "ao atlas, one layer per mesh",
+                "format": self.ao.format_name(),
+                "size": [self.ao.width, self.ao.height],
+                "layers": self.ao.layers,
+                "bytes": self.ao.bytes(),
+            }],
+        })
+    }
+
+    fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
+        None
+    }
+}

@@ -1,0 +1,87 @@
+//! Baking (A1–A2): the open ground bakes to 1, a floor texel beside a wall bakes to the
+//! analytic unoccluded fraction, per-object baking misses the occlusion between objects that
+//! scene baking has, and the example's golden image.
+
+mod common;
+
+use glam::Vec3;
+use shadowlab::app::Renderer;
+use shadowlab::reference::bake::{bake_scene, texel_points, wall_edge_fraction, BakeMode, BakeParams};
+use shadowlab::scene::{Camera, LoadOptions, Mesh, MeshBuilder, Scene};
+use shadowlab::techniques::ao_bake::{AoBake, AoBakeParams};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
+
+fn scene(meshes: Vec<Mesh>) -> Scene {
+    let camera = Camera { eye: Vec3::new(0.0, 5.0, 10.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0, near: 0.1, far: 50.0 };
+    Scene::new("bake test", meshes, camera, Vec3::Y * 5.0, -Vec3::Y)
+}
+
+fn ground(half: f32, n: u32) -> Mesh {
+    MeshBuilder::new("ground", Vec3::ONE).quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, n).finish()
+}
+
+#[test]
+fn the_open_ground_bakes_to_one() {
+    let (baked, _) = bake_scene(&scene(vec![ground(5.0, 4)]), BakeMode::Scene, BakeParams { radius: 1.0, samples: 16 });
+    assert!(baked[0].1.iter().all(|v| *v == 1.0));
+}
+
+/// A floor meeting a large wall at 90°: at distance d from the wall the unoccluded
+/// cosine-weighted fraction is 1 − (acos(q) − q·√(1 − q²))/π, q = d/R.
+#[test]
+fn a_floor_texel_beside_a_wall_bakes_to_the_analytic_fraction() {
+    let wall = MeshBuilder::new("wall", Vec3::ONE).quad(Vec3::new(0.0, 0.0, 50.0), -Vec3::Z * 100.0, Vec3::Y * 50.0, 1).finish();
+    // The floor only on the wall's open side, so every floor texel has the wall at x = 0.
+    let floor = MeshBuilder::new("floor", Vec3::ONE).quad(Vec3::new(0.0, 0.0, 2.0), Vec3::X * 2.0, -Vec3::Z * 4.0, 12).finish();
+    let s = scene(vec![floor, wall]);
+    let (radius, samples) = (1.0, 256);
+    let (baked, _) = bake_scene(&s, BakeMode::Scene, BakeParams { radius, samples });
+    let points = texel_points(&s.meshes[0], baked[0].0);
+    let (mut checked, mut worst) = (0, 0.0f32);
+    for (p, v) in points.iter().zip(&baked[0].1) {
+        let Some(p) = p else { continue };
+        let expected = wall_edge_fraction(p.x, radius);
+        // Three standard deviations of the stratified estimate (plain Monte Carlo's bound).
+        let tolerance = 3.0 * (expected * (1.0 - expected) / samples as f32).sqrt() + 1e-3;
+        assert!((v - expected).abs() <= tolerance, "texel at {p}: baked {v}, analytic {expected}");
+        worst = worst.max((v - expected).abs());
+        checked += 1;
+    }
+    eprintln!("{checked} floor texels agree with the analytic fraction, worst by {worst:.4}");
+    assert!(checked > 1000);
+}
+
+/// A2's limitation: baked alone, the ground under a box's edge stays at 1; baked with the
+/// box, it darkens.
+#[test]
+fn per_object_baking_misses_the_box_on_the_ground() {
+    let boxed = MeshBuilder::new("box", Vec3::ONE).block(0.0, 0.0, 0.0, Vec3::ONE).finish();
+    let s = scene(vec![ground(3.0, 24), boxed]);
+    let params = BakeParams { radius: 0.5, samples: 64 };
+    let (alone, _) = bake_scene(&s, BakeMode::PerObject, params);
+    let (together, _) = bake_scene(&s, BakeMode::Scene, params);
+    let points = texel_points(&s.meshes[0], alone[0].0);
+    // Ground texels just outside the box's footprint (within 5 cm of its sides).
+    let near: Vec<usize> = (0..points.len())
+        .filter(|&i| points[i].is_some_and(|p| { let m = p.x.abs().max(p.z.abs()); m > 0.5 && m < 0.55 }))
+        .collect();
+    assert!(near.len() > 50, "{} texels near the box", near.len());
+    let mean = |v: &[f32]| near.iter().map(|&i| v[i]).sum::<f32>() / near.len() as f32;
+    let (a, t) = (mean(&alone[0].1), mean(&together[0].1));
+    eprintln!("ground beside the box: per-object {a:.3}, scene {t:.3}");
+    assert!(near.iter().all(|&i| alone[0].1[i] == 1.0), "per-object baking saw the box");
+    assert!(t < 0.8, "scene baking should darken the ground beside the box: {t}");
+}
+
+#[test]
+fn golden_image() {
+    let _lock = common::gl_lock();
+    let gpu = common::egl();
+    let scene = Scene::load("default", LoadOptions::default()).unwrap();
+    let light = AoBake::default_light(&scene);
+    let p = AoBakeParams { samples: 16, ..default_params() };
+    let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(AoBake::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
+    r.render_frame();
+    common::assert_no_gl_errors(&r.gpu);
+    common::check_golden("ao_bake", &r.main_pass.lit(), 0.01, 0.25);
+}
