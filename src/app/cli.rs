@@ -54,6 +54,9 @@ pub struct CommonArgs {
     /// Rays per pixel for a soft or AO reference (stratified, rounded up to a square)
     #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub reference_samples: u32,
+    /// Paint the parameter panel (the window's egui panel) over the left of NAME.png
+    #[arg(long)]
+    pub ui: bool,
     /// A loaded model: leave out the ground plane it is stood on
     #[arg(long)]
     pub no_ground: bool,

@@ -278,7 +278,13 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         outputs.push(file.to_string());
         Ok(())
     };
-    save(&format!("{name}.png"), &renderer.main_pass.lit())?;
+    let mut lit = renderer.main_pass.lit();
+    let mut ui_ms = None;
+    if common.ui {
+        let (img, ms) = with_panel::<T>(&renderer, &matches, lit)?;
+        (lit, ui_ms) = (img, Some(ms));
+    }
+    save(&format!("{name}.png"), &lit)?;
     let (w, h) = common.size;
     save("visibility.png", &gray_image(&renderer.main_pass.visibility(), w, h))?;
     for (file, img) in renderer.technique.debug_images(&renderer.frame()) {
@@ -304,6 +310,9 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     if let Some(r) = &reference {
         report["reference"] = r.to_json();
     }
+    if let Some(ms) = ui_ms {
+        report["ui_ms"] = json!(ms);
+    }
     if !measurements.is_null() {
         report["measurements"] = measurements;
     }
@@ -319,6 +328,25 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }
     println!("{name}: wrote {} files to {}", outputs.len(), out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// `lit` with the technique's parameter panel painted over its left side (`--ui`).
+fn with_panel<T: TechniqueBuild>(r: &Renderer, matches: &clap::ArgMatches, lit: image::RgbaImage) -> anyhow::Result<(image::RgbaImage, f64)> {
+    let params = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
+    let mut panel = super::ui::ParamPanel::from_command(T::INFO.name, &params, matches);
+    let timings = ["shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
+        .iter()
+        .filter_map(|p| r.timings.stats(p).map(|s| (p.to_string(), format!("{:.2} ms", s.median))))
+        .collect();
+    let maps = r.technique.report()["shadow_maps"].as_array().cloned().unwrap_or_default();
+    let bytes: u64 = maps.iter().filter_map(|m| m["bytes"].as_u64()).sum();
+    let info = super::ui::PanelInfo {
+        slides: T::INFO.slides.join(" "),
+        timings,
+        memory: format!("{:.1} MB", bytes as f64 / (1024.0 * 1024.0)),
+        renderer: r.gpu.info.renderer.clone(),
+    };
+    super::ui::paint_over(&r.gpu.gl, &lit, &mut panel, &info)
 }
 
 /// The scene named by `--scene`, with the camera flags applied.

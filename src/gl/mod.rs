@@ -11,14 +11,15 @@ pub use debug::{DebugLog, DebugMessage};
 pub use objects::{bytes_per_texel, Framebuffer, FramebufferBuilder, FullscreenTriangle, MeshBuffers, Program, Texture, TimerQuery};
 pub use readback::{read_depth, read_rgba8, read_rgba_f32, read_texture_channels, read_texture_depth, read_texture_red};
 
-use std::rc::Rc;
+use std::sync::Arc;
 
 use glow::HasContext;
 
 use crate::context::{create_headless, parse_gl_version, Backend, ContextError, NativeContext, MIN_GL};
 
-/// The shared GL function table.
-pub type Gl = Rc<glow::Context>;
+/// The shared GL function table (an Arc, because egui_glow's painter takes one; it is only
+/// ever used on the thread that made the context current).
+pub type Gl = Arc<glow::Context>;
 
 /// What the driver reports about itself (it goes into every report).
 #[derive(Clone, Debug, serde::Serialize)]
@@ -72,7 +73,7 @@ impl Gpu {
                 max_cube_map_size: gl.get_parameter_i32(glow::MAX_CUBE_MAP_TEXTURE_SIZE),
             }
         };
-        Ok(Gpu { gl: Rc::new(gl), info, backend, debug, _native: native })
+        Ok(Gpu { gl: Arc::new(gl), info, backend, debug, _native: native })
     }
 
     /// Waits for the GPU (the timing convention of this project: glFinish around passes).
