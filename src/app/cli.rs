@@ -54,6 +54,9 @@ pub struct CommonArgs {
     /// Rays per pixel for a soft or AO reference (stratified, rounded up to a square)
     #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=4096))]
     pub reference_samples: u32,
+    /// Open the interactive viewer: the technique live in a window with its parameter panel (with --frames N it closes itself after N frames)
+    #[arg(long)]
+    pub window: bool,
     /// Paint the parameter panel (the window's egui panel) over the left of NAME.png
     #[arg(long)]
     pub ui: bool,

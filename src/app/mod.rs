@@ -7,6 +7,7 @@ pub mod cli;
 pub mod compare;
 pub mod run;
 pub mod ui;
+pub mod viewer;
 
 pub use cli::CommonArgs;
 pub use run::{main, Renderer};

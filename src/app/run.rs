@@ -260,6 +260,9 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     // The scene first: a bad model is reported before any GL is touched.
     let scene = load_scene(&common)?;
     let light = choose_light::<T>(&common, &scene);
+    if common.window {
+        return super::viewer::run::<T>(common, matches, scene, light, out);
+    }
     let gpu = Gpu::headless(common.backend, common.device)?;
     let params_for_build = params.clone();
     let mut renderer = Renderer::new(gpu, scene, common.size, move |gpu, scene| {
@@ -269,8 +272,17 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     for _ in 0..common.frames {
         renderer.render_frame();
     }
+    let count = write_outputs::<T>(&renderer, &common, &matches, &out)?;
+    println!("{name}: wrote {count} files to {}", out.display());
+    Ok(ExitCode::SUCCESS)
+}
 
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
+/// Writes NAME.png, visibility.png, the debug images, the reference's images and
+/// report.json for the frame `renderer` last drew; returns how many files. Fails (after
+/// writing) when the driver reported GL errors.
+pub fn write_outputs<T: TechniqueBuild>(renderer: &Renderer, common: &CommonArgs, matches: &clap::ArgMatches, out: &Path) -> anyhow::Result<usize> {
+    let name = T::INFO.name;
+    std::fs::create_dir_all(out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
     let mut outputs = Vec::new();
     let mut save = |file: &str, img: &image::RgbaImage| -> anyhow::Result<()> {
         let path = out.join(file);
@@ -281,11 +293,11 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let mut lit = renderer.main_pass.lit();
     let mut ui_ms = None;
     if common.ui {
-        let (img, ms) = with_panel::<T>(&renderer, &matches, lit)?;
+        let (img, ms) = with_panel::<T>(renderer, matches, lit)?;
         (lit, ui_ms) = (img, Some(ms));
     }
     save(&format!("{name}.png"), &lit)?;
-    let (w, h) = common.size;
+    let (w, h) = (renderer.view.width as u32, renderer.view.height as u32);
     save("visibility.png", &gray_image(&renderer.main_pass.visibility(), w, h))?;
     for (file, img) in renderer.technique.debug_images(&renderer.frame()) {
         save(&file, &img)?;
@@ -303,7 +315,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let measurements = renderer.technique.measurements(&renderer.frame());
 
     let errors = renderer.gpu.errors();
-    let mut report = build_report(&renderer, name, &common, &outputs, &errors);
+    let mut report = build_report(renderer, name, common, &outputs, &errors);
     if let Some((median, p95, _)) = density {
         report["texel_density"] = json!({ "unit": "screen pixels per shadow-map texel (lower is better)", "median": median, "p95": p95 });
     }
@@ -326,12 +338,11 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     if !errors.is_empty() {
         anyhow::bail!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message);
     }
-    println!("{name}: wrote {} files to {}", outputs.len(), out.display());
-    Ok(ExitCode::SUCCESS)
+    Ok(outputs.len())
 }
 
 /// `lit` with the technique's parameter panel painted over its left side (`--ui`).
-fn with_panel<T: TechniqueBuild>(r: &Renderer, matches: &clap::ArgMatches, lit: image::RgbaImage) -> anyhow::Result<(image::RgbaImage, f64)> {
+pub fn with_panel<T: TechniqueBuild>(r: &Renderer, matches: &clap::ArgMatches, lit: image::RgbaImage) -> anyhow::Result<(image::RgbaImage, f64)> {
     let params = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
     let mut panel = super::ui::ParamPanel::from_command(T::INFO.name, &params, matches);
     let timings = ["shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
@@ -370,7 +381,7 @@ pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
     Ok(scene)
 }
 
-fn choose_light<T: TechniqueBuild>(common: &CommonArgs, scene: &Scene) -> Light {
+pub fn choose_light<T: TechniqueBuild>(common: &CommonArgs, scene: &Scene) -> Light {
     match (common.light_pos, common.light_dir) {
         (Some(position), _) => Light::Point { position },
         (None, Some(direction)) => Light::Directional { direction },

@@ -17,6 +17,9 @@ pub enum Backend {
     Egl,
     /// Mesa's off-screen library `libOSMesa.so.8`.
     Osmesa,
+    /// The interactive viewer's window (`--window`), not a headless backend.
+    #[value(skip)]
+    Window,
 }
 
 impl fmt::Display for Backend {
@@ -24,6 +27,7 @@ impl fmt::Display for Backend {
         f.write_str(match self {
             Backend::Egl => "egl",
             Backend::Osmesa => "osmesa",
+            Backend::Window => "window",
         })
     }
 }
@@ -47,6 +51,8 @@ pub const DEVICE_ENV: &str = "SHADOWLAB_EGL_DEVICE";
 pub enum NativeContext {
     Egl(egl::EglContext),
     Osmesa(osmesa::OsmesaContext),
+    /// A window's context, owned by the viewer (it must outlive every GL object).
+    Window,
 }
 
 /// Makes a current headless context and returns the GL function table loaded for it.
@@ -66,6 +72,7 @@ pub fn create_headless(
             let (gl, ctx) = osmesa::create()?;
             Ok((gl, NativeContext::Osmesa(ctx), "OSMesa".to_string()))
         }
+        Backend::Window => Err(ContextError::Unsupported("a window context is made by the viewer (--window), not headless".into())),
     }
 }
 

@@ -48,7 +48,12 @@ pub struct Gpu {
 impl Gpu {
     /// Makes a headless context on `backend` (EGL device `device`, if given).
     pub fn headless(backend: Backend, device: Option<usize>) -> Result<Gpu, ContextError> {
-        let (mut gl, native, device_name) = create_headless(backend, device)?;
+        let (gl, native, device_name) = create_headless(backend, device)?;
+        Gpu::wrap(gl, native, backend, device_name)
+    }
+
+    /// A context made elsewhere (the viewer's window), current on this thread.
+    pub fn wrap(mut gl: glow::Context, native: NativeContext, backend: Backend, device_name: String) -> Result<Gpu, ContextError> {
         let version = unsafe { gl.get_parameter_string(glow::VERSION) };
         match parse_gl_version(&version) {
             Some(v) if v >= MIN_GL => {}

@@ -24,13 +24,34 @@ pub enum ShaderError {
     Link(String, String),
 }
 
-/// The embedded text of `glsl/<path>`.
-pub fn file(path: &str) -> Result<&'static str, ShaderError> {
+/// When set (the viewer's hot reload), shaders are read from this directory instead of the
+/// copies embedded in the binary.
+static DISK: std::sync::RwLock<Option<std::path::PathBuf>> = std::sync::RwLock::new(None);
+
+/// Read shaders from `dir` (a checkout's glsl/) from now on, or from the binary again.
+pub fn read_from_disk(dir: Option<std::path::PathBuf>) {
+    if let Ok(mut d) = DISK.write() {
+        *d = dir;
+    }
+}
+
+/// The text of `glsl/<path>`: from disk when hot reload is on, else embedded.
+pub fn file(path: &str) -> Result<std::borrow::Cow<'static, str>, ShaderError> {
+    if let Some(dir) = DISK.read().ok().and_then(|d| d.clone()) {
+        if let Ok(text) = std::fs::read_to_string(dir.join(path)) {
+            return Ok(std::borrow::Cow::Owned(text));
+        }
+    }
     embedded::FILES
         .iter()
         .find(|(p, _)| *p == path)
-        .map(|(_, s)| *s)
+        .map(|(_, s)| std::borrow::Cow::Borrowed(*s))
         .ok_or_else(|| ShaderError::NotFound(path.to_string()))
+}
+
+/// The embedded files' names (the viewer watches these on disk).
+pub fn files() -> impl Iterator<Item = &'static str> {
+    embedded::FILES.iter().map(|(p, _)| *p)
 }
 
 /// A preprocessed source and the files its `#line` source numbers refer to.

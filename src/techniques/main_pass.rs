@@ -111,6 +111,11 @@ impl MainPass {
         mesh.unwrap_or(frame.mesh).draw();
     }
 
+    /// The shadow-factor texture (the viewer shows it).
+    pub fn visibility_texture(&self) -> &Texture {
+        &self._visibility
+    }
+
     /// The lit image (top row first).
     pub fn lit(&self) -> image::RgbaImage {
         read_rgba8(&self.gl, &self.framebuffer, 0)

@@ -1,0 +1,442 @@
+//! The interactive viewer (`--window`): the technique live in a resizable window (winit +
+//! glutin, GL 3.3+ core, vsync) with the egui panel of `ui` — the parameter widgets generated
+//! from the technique's own flags, the debug views, the pass times — and the camera under
+//! the mouse: drag to orbit, wheel to zoom, WASD to move, R to reset. Shaders reload when a
+//! file under glsl/ changes; a compile error keeps the old programs and shows file:line.
+//! `--frames N` closes the window by itself after N frames (what CI runs under Xvfb).
+
+use std::num::NonZeroU32;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::rc::Rc;
+use std::time::{Instant, SystemTime};
+
+use clap::{Args, FromArgMatches};
+use glam::Vec3;
+use glow::HasContext;
+use glutin::config::{Api, ConfigTemplateBuilder, GlConfig};
+use glutin::context::{ContextApi, ContextAttributesBuilder, GlProfile, PossiblyCurrentContext, Version};
+use glutin::display::{GetGlDisplay, GlDisplay};
+use glutin::prelude::{GlSurface, NotCurrentGlContext};
+use glutin::surface::{Surface, SwapInterval, WindowSurface};
+use glutin_winit::{DisplayBuilder, GlWindow};
+use winit::application::ApplicationHandler;
+use winit::event::{ElementState, MouseButton, MouseScrollDelta, WindowEvent};
+use winit::event_loop::{ActiveEventLoop, EventLoop};
+use winit::keyboard::{KeyCode, PhysicalKey};
+use winit::window::{Window, WindowId};
+
+use crate::context::{Backend, NativeContext};
+use crate::gl::{FullscreenTriangle, Gpu, Program};
+use crate::scene::{Camera, Light, Scene};
+use crate::shader;
+use crate::techniques::{Technique, TechniqueBuild};
+
+use super::run::{write_outputs, Renderer};
+use super::ui::{ParamPanel, PANEL_WIDTH};
+use super::CommonArgs;
+
+/// Opens the viewer for technique `T`; returns when the window closes.
+pub fn run<T: TechniqueBuild>(common: CommonArgs, matches: clap::ArgMatches, scene: Scene, light: Light, out: PathBuf) -> anyhow::Result<ExitCode> {
+    let event_loop = EventLoop::new().map_err(|e| anyhow::anyhow!("cannot open a window ({e}); is a display server running (DISPLAY set, e.g. under xvfb-run)?"))?;
+    let params_cmd = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
+    let panel = ParamPanel::from_command(T::INFO.name, &params_cmd, &matches);
+    let frames = matches.value_source("frames").filter(|s| *s != clap::parser::ValueSource::DefaultValue).map(|_| common.frames);
+    let orbit = Orbit::from(&scene.camera);
+    let mut app = App::<T> {
+        common,
+        matches,
+        scene,
+        light,
+        out,
+        params_cmd,
+        panel,
+        live: None,
+        error: None,
+        frames_left: frames,
+        failure: None,
+        orbit,
+        home: orbit,
+        drag: None,
+        show_visibility: false,
+        animate_light: false,
+        started: Instant::now(),
+        shader_stamp: None,
+        frame: 0,
+        _t: std::marker::PhantomData,
+    };
+    event_loop.run_app(&mut app).map_err(|e| anyhow::anyhow!("the window's event loop failed: {e}"))?;
+    match app.failure {
+        Some(e) => Err(anyhow::anyhow!(e)),
+        None => Ok(ExitCode::SUCCESS),
+    }
+}
+
+/// The camera as yaw/pitch/distance about a target.
+#[derive(Clone, Copy)]
+struct Orbit {
+    target: Vec3,
+    yaw: f32,
+    pitch: f32,
+    distance: f32,
+    base: Camera,
+}
+
+impl Orbit {
+    fn from(c: &Camera) -> Orbit {
+        let d = c.eye - c.target;
+        Orbit { target: c.target, yaw: d.x.atan2(d.z), pitch: (d.y / d.length()).asin(), distance: d.length(), base: *c }
+    }
+    fn camera(&self) -> Camera {
+        let dir = Vec3::new(self.yaw.sin() * self.pitch.cos(), self.pitch.sin(), self.yaw.cos() * self.pitch.cos());
+        Camera { eye: self.target + dir * self.distance, target: self.target, ..self.base }
+    }
+}
+
+/// The window, its context and everything drawn with it; fields drop in order, GL objects
+/// before the context and the context before the window.
+struct Live {
+    painter: egui_glow::Painter,
+    egui: egui_winit::State,
+    present: Program,
+    triangle: FullscreenTriangle,
+    renderer: Renderer,
+    surface: Surface<WindowSurface>,
+    context: PossiblyCurrentContext,
+    window: Window,
+}
+
+struct App<T: TechniqueBuild> {
+    common: CommonArgs,
+    matches: clap::ArgMatches,
+    scene: Scene,
+    light: Light,
+    out: PathBuf,
+    params_cmd: clap::Command,
+    panel: ParamPanel,
+    live: Option<Live>,
+    error: Option<String>,
+    frames_left: Option<u32>,
+    failure: Option<String>,
+    orbit: Orbit,
+    home: Orbit,
+    drag: Option<(f64, f64)>,
+    show_visibility: bool,
+    animate_light: bool,
+    started: Instant,
+    shader_stamp: Option<SystemTime>,
+    frame: u64,
+    _t: std::marker::PhantomData<T>,
+}
+
+/// The newest modification time of the checkout's glsl/ files, when there is a checkout.
+fn shader_stamp() -> Option<SystemTime> {
+    let dir = glsl_dir()?;
+    shader::files().filter_map(|f| std::fs::metadata(dir.join(f)).and_then(|m| m.modified()).ok()).max()
+}
+
+fn glsl_dir() -> Option<PathBuf> {
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("glsl");
+    dir.is_dir().then_some(dir)
+}
+
+impl<T: TechniqueBuild> App<T> {
+    fn open(&mut self, el: &ActiveEventLoop) -> anyhow::Result<Live> {
+        let (w, h) = self.common.size;
+        let attrs = Window::default_attributes().with_title(format!("shadowlab: {}", T::INFO.name)).with_inner_size(winit::dpi::PhysicalSize::new(w, h));
+        let template = ConfigTemplateBuilder::new().with_api(Api::OPENGL).with_depth_size(24);
+        let (window, config) = DisplayBuilder::new()
+            .with_window_attributes(Some(attrs))
+            .build(el, template, |configs| configs.reduce(|a, b| if b.num_samples() < a.num_samples() { b } else { a }).expect("at least one GL config"))
+            .map_err(|e| anyhow::anyhow!("no OpenGL config for a window: {e}"))?;
+        let window = window.ok_or_else(|| anyhow::anyhow!("the window could not be created"))?;
+        let display = config.display();
+        let raw = raw_window_handle::HasWindowHandle::window_handle(&window).map_err(|e| anyhow::anyhow!("{e}"))?.as_raw();
+        let mut context = None;
+        for (major, minor) in [(4, 5), (3, 3)] {
+            let a = ContextAttributesBuilder::new()
+                .with_profile(GlProfile::Core)
+                .with_debug(true)
+                .with_context_api(ContextApi::OpenGl(Some(Version::new(major, minor))))
+                .build(Some(raw));
+            if let Ok(c) = unsafe { display.create_context(&config, &a) } {
+                context = Some(c);
+                break;
+            }
+        }
+        let context = context.ok_or_else(|| anyhow::anyhow!("no OpenGL 3.3 core context for the window"))?;
+        let surface_attrs = window.build_surface_attributes(Default::default()).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let surface = unsafe { display.create_window_surface(&config, &surface_attrs) }.map_err(|e| anyhow::anyhow!("{e}"))?;
+        let context = context.make_current(&surface).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let _ = surface.set_swap_interval(&context, SwapInterval::Wait(NonZeroU32::MIN));
+        let gl = unsafe { glow::Context::from_loader_function_cstr(|s| display.get_proc_address(s)) };
+        let gpu = Rc::new(Gpu::wrap(gl, NativeContext::Window, Backend::Window, "window".into())?);
+        let renderer = self.build_renderer(&gpu)?;
+        let painter = egui_glow::Painter::new(gpu.gl.clone(), "", None, false).map_err(|e| anyhow::anyhow!("egui_glow: {e}"))?;
+        let ctx = egui::Context::default();
+        let egui = egui_winit::State::new(ctx, egui::ViewportId::ROOT, &window, Some(window.scale_factor() as f32), None, None);
+        Ok(Live {
+            painter,
+            egui,
+            present: shader::program(&gpu.gl, "common/fullscreen.vert", "common/present.frag", &[])?,
+            triangle: FullscreenTriangle::new(&gpu.gl),
+            renderer,
+            surface,
+            context,
+            window,
+        })
+    }
+
+    /// A renderer for the panel's current parameters.
+    fn build_renderer(&self, gpu: &Rc<Gpu>) -> anyhow::Result<Renderer> {
+        let m = self.params_cmd.clone().try_get_matches_from(self.panel.args()).map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad value")))?;
+        let params = T::Params::from_arg_matches(&m)?;
+        let light = self.current_light();
+        Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, move |gpu, scene| Ok(Box::new(T::new(gpu, scene, light, params)?) as Box<dyn Technique>))
+    }
+
+    /// The light, turning about the vertical when animated (F2: snapping cannot help then).
+    fn current_light(&self) -> Light {
+        if !self.animate_light {
+            return self.light;
+        }
+        let q = glam::Quat::from_rotation_y(self.started.elapsed().as_secs_f32() * 0.3);
+        match self.light {
+            Light::Directional { direction } => Light::Directional { direction: q * direction },
+            Light::Point { position } => Light::Point { position: q * position },
+        }
+    }
+
+    fn rebuild(&mut self) {
+        let Some(live) = &self.live else { return };
+        match self.build_renderer(&live.renderer.gpu) {
+            Ok(r) => {
+                self.live.as_mut().unwrap().renderer = r;
+                self.error = None;
+            }
+            Err(e) => self.error = Some(super::run::sentence(&e)),
+        }
+    }
+
+    fn redraw(&mut self, el: &ActiveEventLoop) {
+        self.frame += 1;
+        // Hot reload: a changed glsl/ file rebuilds the technique from the files on disk.
+        if self.frame % 20 == 0 {
+            let stamp = shader_stamp();
+            if stamp.is_some() && self.shader_stamp.is_some() && stamp != self.shader_stamp {
+                shader::read_from_disk(glsl_dir());
+                self.rebuild();
+            }
+            self.shader_stamp = stamp;
+        } else if self.shader_stamp.is_none() {
+            self.shader_stamp = shader_stamp();
+        }
+        if self.animate_light {
+            self.rebuild();
+        }
+        let camera = self.orbit.camera();
+        let Some(live) = &mut self.live else { return };
+        live.renderer.start = camera;
+        live.renderer.render_frame();
+        let size = live.window.inner_size();
+        let gl = live.renderer.gpu.gl.clone();
+        unsafe {
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            gl.viewport(0, 0, size.width as i32, size.height as i32);
+            gl.clear_color(0.1, 0.1, 0.12, 1.0);
+            gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
+            let (w, h) = (live.renderer.view.width, live.renderer.view.height);
+            if self.show_visibility {
+                gl.disable(glow::DEPTH_TEST);
+                live.present.bind();
+                live.renderer.main_pass.visibility_texture().bind(0);
+                live.present.set_i32("uImage", 0);
+                live.triangle.draw();
+            } else {
+                gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(live.renderer.main_pass.framebuffer.raw));
+                gl.read_buffer(glow::COLOR_ATTACHMENT0);
+                gl.blit_framebuffer(0, 0, w, h, 0, 0, size.width as i32, size.height as i32, glow::COLOR_BUFFER_BIT, glow::LINEAR);
+                gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            }
+        }
+        // The panel.
+        let input = live.egui.take_egui_input(&live.window);
+        let ctx = live.egui.egui_ctx().clone();
+        let (mut changed, mut save, mut reset) = (false, false, false);
+        let timings: Vec<(String, f64)> = ["fit", "shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
+            .iter()
+            .filter_map(|p| live.renderer.timings.last(p).map(|ms| (p.to_string(), ms)))
+            .collect();
+        let maps = live.renderer.technique.report()["shadow_maps"].as_array().cloned().unwrap_or_default();
+        let bytes: u64 = maps.iter().filter_map(|m| m["bytes"].as_u64()).sum();
+        let (panel, error) = (&mut self.panel, &self.error);
+        let (show_visibility, animate_light) = (&mut self.show_visibility, &mut self.animate_light);
+        let full = ctx.run_ui(input, |ui| {
+            egui::Panel::left("shadowlab").exact_size(PANEL_WIDTH).resizable(false).show(ui, |ui| {
+                ui.heading(T::INFO.name);
+                ui.label(format!("slides {}", T::INFO.slides.join(" ")));
+                ui.separator();
+                egui::ScrollArea::vertical().show(ui, |ui| {
+                    changed |= panel.show(ui);
+                    if let Some(e) = error {
+                        ui.colored_label(egui::Color32::from_rgb(240, 90, 80), e);
+                    }
+                    ui.separator();
+                    ui.checkbox(show_visibility, "show visibility (shadow factor / AO)");
+                    changed |= ui.checkbox(animate_light, "animate the light").changed();
+                    ui.separator();
+                    ui.label("last frame (CPU, glFinish)");
+                    for (pass, ms) in &timings {
+                        ui.label(format!("  {pass}: {ms:.2} ms"));
+                    }
+                    ui.label(format!("shadow maps: {:.1} MB", bytes as f64 / (1024.0 * 1024.0)));
+                    ui.separator();
+                    ui.horizontal(|ui| {
+                        save = ui.button("save").clicked();
+                        reset = ui.button("reset camera (R)").clicked();
+                    });
+                    ui.label("drag: orbit, wheel: zoom, WASD: move");
+                });
+            });
+        });
+        live.egui.handle_platform_output(&live.window, full.platform_output);
+        let primitives = ctx.tessellate(full.shapes, full.pixels_per_point);
+        let mut textures = full.textures_delta;
+        live.painter.paint_and_update_textures([size.width, size.height], full.pixels_per_point, &primitives, &mut textures);
+        unsafe {
+            gl.disable(glow::SCISSOR_TEST);
+            gl.disable(glow::BLEND);
+        }
+        let shot = (self.frames_left == Some(1)).then(|| window_pixels(&gl, size.width, size.height));
+        let _ = live.surface.swap_buffers(&live.context);
+        if save {
+            match write_outputs::<T>(&live.renderer, &self.common, &self.matches, &self.out) {
+                Ok(n) => self.error = Some(format!("saved {n} files to {}", self.out.display())),
+                Err(e) => self.error = Some(super::run::sentence(&e)),
+            }
+        }
+        if reset {
+            self.orbit = self.home;
+        }
+        if changed {
+            self.rebuild();
+        }
+        if let Some(n) = &mut self.frames_left {
+            *n = n.saturating_sub(1);
+            if *n == 0 {
+                // Leave a screenshot of the window behind (what --frames runs are for: CI, docs).
+                if let Some(shot) = &shot {
+                    let path = self.out.join(format!("{}_window.png", T::INFO.name));
+                    let _ = std::fs::create_dir_all(&self.out);
+                    if shot.save(&path).is_ok() {
+                        println!("viewer: {} frames, screenshot {}", self.frame, path.display());
+                    }
+                }
+                self.close(el);
+            }
+        }
+        if let Some(live) = &self.live {
+            live.window.request_redraw();
+        }
+    }
+
+    fn close(&mut self, el: &ActiveEventLoop) {
+        if let Some(mut live) = self.live.take() {
+            let errors = live.renderer.gpu.errors();
+            if !errors.is_empty() && self.failure.is_none() {
+                self.failure = Some(format!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message));
+            }
+            live.painter.destroy();
+        }
+        el.exit();
+    }
+}
+
+/// The window's back buffer as an image, top row first.
+fn window_pixels(gl: &crate::gl::Gl, w: u32, h: u32) -> image::RgbaImage {
+    let mut data = vec![0u8; (w * h * 4) as usize];
+    unsafe {
+        gl.bind_framebuffer(glow::READ_FRAMEBUFFER, None);
+        gl.read_buffer(glow::BACK);
+        gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
+        gl.read_pixels(0, 0, w as i32, h as i32, glow::RGBA, glow::UNSIGNED_BYTE, glow::PixelPackData::Slice(Some(&mut data)));
+    }
+    let img = image::RgbaImage::from_raw(w, h, data).unwrap_or_else(|| image::RgbaImage::new(1, 1));
+    image::imageops::flip_vertical(&img)
+}
+
+impl<T: TechniqueBuild> ApplicationHandler for App<T> {
+    fn resumed(&mut self, el: &ActiveEventLoop) {
+        if self.live.is_some() {
+            return;
+        }
+        match self.open(el) {
+            Ok(live) => {
+                live.window.request_redraw();
+                self.live = Some(live);
+            }
+            Err(e) => {
+                self.failure = Some(super::run::sentence(&e));
+                el.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let consumed = match &mut self.live {
+            Some(live) => live.egui.on_window_event(&live.window, &event).consumed,
+            None => return,
+        };
+        match event {
+            WindowEvent::CloseRequested => self.close(el),
+            WindowEvent::Resized(size) => {
+                if let Some(live) = &self.live {
+                    if let (Some(w), Some(h)) = (NonZeroU32::new(size.width), NonZeroU32::new(size.height)) {
+                        live.surface.resize(&live.context, w, h);
+                    }
+                }
+            }
+            WindowEvent::RedrawRequested => self.redraw(el),
+            _ if consumed => {}
+            WindowEvent::MouseInput { state, button: MouseButton::Left, .. } => {
+                if state == ElementState::Released {
+                    self.drag = None;
+                } else {
+                    self.drag = Some((f64::NAN, f64::NAN));
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                if let Some((x, y)) = self.drag {
+                    if x.is_finite() {
+                        self.orbit.yaw -= ((position.x - x) * 0.01) as f32;
+                        self.orbit.pitch = (self.orbit.pitch + ((position.y - y) * 0.01) as f32).clamp(-1.5, 1.5);
+                    }
+                    self.drag = Some((position.x, position.y));
+                }
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                self.orbit.distance = (self.orbit.distance * (1.0 - 0.1 * lines)).max(0.2);
+            }
+            WindowEvent::KeyboardInput { event, .. } if event.state == ElementState::Pressed => {
+                let cam = self.orbit.camera();
+                let forward = Vec3::new(cam.target.x - cam.eye.x, 0.0, cam.target.z - cam.eye.z).normalize_or_zero();
+                let right = forward.cross(Vec3::Y);
+                let step = self.orbit.distance * 0.05;
+                match event.physical_key {
+                    PhysicalKey::Code(KeyCode::KeyW) => self.orbit.target += forward * step,
+                    PhysicalKey::Code(KeyCode::KeyS) => self.orbit.target -= forward * step,
+                    PhysicalKey::Code(KeyCode::KeyA) => self.orbit.target -= right * step,
+                    PhysicalKey::Code(KeyCode::KeyD) => self.orbit.target += right * step,
+                    PhysicalKey::Code(KeyCode::KeyR) => self.orbit = self.home,
+                    PhysicalKey::Code(KeyCode::Escape) => self.close(el),
+                    _ => {}
+                }
+            }
+            _ => {}
+        }
+    }
+}

@@ -1,0 +1,26 @@
+//! The viewer in a real window: under Xvfb (`.ci/run` runs this with SHADOWLAB_WINDOW_TEST=1
+//! inside xvfb-run), open the viewer of one example, render a few frames, close, exit 0 with
+//! zero GL errors (the viewer exits non-zero on any), and the window shows scene and panel.
+//! Without a display server the test says so and passes: `cargo test` needs no X server.
+
+mod common;
+
+#[test]
+fn the_viewer_opens_renders_and_closes() {
+    if std::env::var("SHADOWLAB_WINDOW_TEST").map(|v| v != "1").unwrap_or(true) {
+        eprintln!("skipped: set SHADOWLAB_WINDOW_TEST=1 and run under xvfb-run (.ci/run does)");
+        return;
+    }
+    let out = std::env::temp_dir().join(format!("shadowlab-window-{}", std::process::id()));
+    let (code, log) = common::run_example("point_shadows", &["--window", "--frames", "5", "--size", "640x360", "--shadow-size", "256", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{log}");
+    assert!(log.contains("viewer: 5 frames"), "{log}");
+    let shot = image::open(out.join("point_shadows_window.png")).unwrap().to_rgba8();
+    assert_eq!(shot.dimensions(), (640, 360));
+    // The panel's fill on the left, the scene (not the clear colour) on the right.
+    let panel = shot.get_pixel(150, 340).0;
+    assert!(panel[0] < 40 && panel[0] == panel[2], "no panel: {panel:?}");
+    let scene = shot.get_pixel(450, 40).0;
+    assert!(scene[2] > 150, "no scene (sky) at the top right: {scene:?}");
+    let _ = std::fs::remove_dir_all(out);
+}
