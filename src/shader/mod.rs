@@ -172,6 +172,22 @@ mod tests {
         }
     }
 
+    /// Hot reload: with a directory set, a file there wins over the embedded copy; files
+    /// missing there still come from the binary.
+    #[test]
+    fn files_are_read_from_disk_when_asked() {
+        let dir = std::env::temp_dir().join(format!("shadowlab-glsl-{}", std::process::id()));
+        std::fs::create_dir_all(dir.join("test")).unwrap();
+        let edited = "// edited on disk\nuniform samplerCube uCube;\nuniform vec3 uDirections[64];\nout vec4 outDirection;\nvoid main() { outDirection = vec4(1.0); }\n";
+        std::fs::write(dir.join("test/sample_cube.frag"), edited).unwrap();
+        read_from_disk(Some(dir.clone()));
+        assert_eq!(file("test/sample_cube.frag").unwrap(), edited);
+        assert!(file("common/lighting.glsl").unwrap().contains("shadeAndWrite"));
+        read_from_disk(None);
+        assert_ne!(file("test/sample_cube.frag").unwrap(), edited);
+        let _ = std::fs::remove_dir_all(dir);
+    }
+
     #[test]
     fn errors_name_the_file_and_line() {
         let files = vec!["main.frag".to_string(), "common/lighting.glsl".to_string()];
