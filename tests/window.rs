@@ -24,3 +24,23 @@ fn the_viewer_opens_renders_and_closes() {
     assert!(scene[2] > 150, "no scene (sky) at the top right: {scene:?}");
     let _ = std::fs::remove_dir_all(out);
 }
+
+/// `compare --window`: two entries side by side, the divider drawn between them.
+#[test]
+fn the_compare_split_view_opens_and_closes() {
+    if std::env::var("SHADOWLAB_WINDOW_TEST").map(|v| v != "1").unwrap_or(true) {
+        eprintln!("skipped: set SHADOWLAB_WINDOW_TEST=1 and run under xvfb-run (.ci/run does)");
+        return;
+    }
+    let out = std::env::temp_dir().join(format!("shadowlab-split-{}", std::process::id()));
+    let (code, log) = common::run_example(
+        "compare",
+        &["--window", "--frames", "4", "--size", "640x360", "--techniques", "directional_shadows:scene,pcf:hardware", "--out", out.to_str().unwrap()],
+    );
+    assert_eq!(code, 0, "{log}");
+    let shot = image::open(out.join("compare_window.png")).unwrap().to_rgba8();
+    // The divider: a white column in the middle, below the top panel.
+    let mid = shot.get_pixel(320, 300).0;
+    assert_eq!(&mid[..3], &[255, 255, 255], "no divider at the middle: {mid:?}");
+    let _ = std::fs::remove_dir_all(out);
+}

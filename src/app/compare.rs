@@ -106,9 +106,13 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         anyhow::bail!("no registered technique matches --techniques and --light");
     }
     let scene = load_scene(&common)?;
+    let extra: Vec<String> = args.shadow_size.map(|n| vec!["--shadow-size".to_string(), n.to_string()]).unwrap_or_default();
+    if common.window {
+        let frames = (matches.value_source("frames") != Some(ValueSource::DefaultValue)).then_some(common.frames);
+        return super::viewer::run_compare(common, frames, scene, entries, extra, out);
+    }
     let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
     let model = common.reference_model().unwrap_or(LightModel::Hard);
-    let extra: Vec<String> = args.shadow_size.map(|n| vec!["--shadow-size".to_string(), n.to_string()]).unwrap_or_default();
 
     let bar = ProgressBar::new(entries.len() as u64);
     bar.set_style(ProgressStyle::with_template("compare [{bar:30}] {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
@@ -152,7 +156,7 @@ fn names() -> String {
 }
 
 /// `--light-pos` / `--light-dir` apply to the techniques of their kind.
-fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
+pub fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
     match kind {
         LightKind::Point => common.light_pos.map(|position| Light::Point { position }),
         LightKind::Directional | LightKind::Ambient => common.light_dir.map(|direction| Light::Directional { direction }),

@@ -129,6 +129,39 @@ struct App<T: TechniqueBuild> {
     _t: std::marker::PhantomData<T>,
 }
 
+/// A window with a current GL 3.3+ core context (4.5 asked), vsync on, and the GPU wrapped.
+fn open_window(el: &ActiveEventLoop, (w, h): (u32, u32), title: &str) -> anyhow::Result<(Window, Surface<WindowSurface>, PossiblyCurrentContext, Rc<Gpu>)> {
+    let attrs = Window::default_attributes().with_title(title).with_inner_size(winit::dpi::PhysicalSize::new(w, h));
+    let template = ConfigTemplateBuilder::new().with_api(Api::OPENGL).with_depth_size(24);
+    let (window, config) = DisplayBuilder::new()
+        .with_window_attributes(Some(attrs))
+        .build(el, template, |configs| configs.reduce(|a, b| if b.num_samples() < a.num_samples() { b } else { a }).expect("at least one GL config"))
+        .map_err(|e| anyhow::anyhow!("no OpenGL config for a window: {e}"))?;
+    let window = window.ok_or_else(|| anyhow::anyhow!("the window could not be created"))?;
+    let display = config.display();
+    let raw = raw_window_handle::HasWindowHandle::window_handle(&window).map_err(|e| anyhow::anyhow!("{e}"))?.as_raw();
+    let mut context = None;
+    for (major, minor) in [(4, 5), (3, 3)] {
+        let a = ContextAttributesBuilder::new()
+            .with_profile(GlProfile::Core)
+            .with_debug(true)
+            .with_context_api(ContextApi::OpenGl(Some(Version::new(major, minor))))
+            .build(Some(raw));
+        if let Ok(c) = unsafe { display.create_context(&config, &a) } {
+            context = Some(c);
+            break;
+        }
+    }
+    let context = context.ok_or_else(|| anyhow::anyhow!("no OpenGL 3.3 core context for the window"))?;
+    let surface_attrs = window.build_surface_attributes(Default::default()).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let surface = unsafe { display.create_window_surface(&config, &surface_attrs) }.map_err(|e| anyhow::anyhow!("{e}"))?;
+    let context = context.make_current(&surface).map_err(|e| anyhow::anyhow!("{e}"))?;
+    let _ = surface.set_swap_interval(&context, SwapInterval::Wait(NonZeroU32::MIN));
+    let gl = unsafe { glow::Context::from_loader_function_cstr(|s| display.get_proc_address(s)) };
+    let gpu = Rc::new(Gpu::wrap(gl, NativeContext::Window, Backend::Window, "window".into())?);
+    Ok((window, surface, context, gpu))
+}
+
 /// The newest modification time of the checkout's glsl/ files, when there is a checkout.
 fn shader_stamp() -> Option<SystemTime> {
     let dir = glsl_dir()?;
@@ -142,35 +175,7 @@ fn glsl_dir() -> Option<PathBuf> {
 
 impl<T: TechniqueBuild> App<T> {
     fn open(&mut self, el: &ActiveEventLoop) -> anyhow::Result<Live> {
-        let (w, h) = self.common.size;
-        let attrs = Window::default_attributes().with_title(format!("shadowlab: {}", T::INFO.name)).with_inner_size(winit::dpi::PhysicalSize::new(w, h));
-        let template = ConfigTemplateBuilder::new().with_api(Api::OPENGL).with_depth_size(24);
-        let (window, config) = DisplayBuilder::new()
-            .with_window_attributes(Some(attrs))
-            .build(el, template, |configs| configs.reduce(|a, b| if b.num_samples() < a.num_samples() { b } else { a }).expect("at least one GL config"))
-            .map_err(|e| anyhow::anyhow!("no OpenGL config for a window: {e}"))?;
-        let window = window.ok_or_else(|| anyhow::anyhow!("the window could not be created"))?;
-        let display = config.display();
-        let raw = raw_window_handle::HasWindowHandle::window_handle(&window).map_err(|e| anyhow::anyhow!("{e}"))?.as_raw();
-        let mut context = None;
-        for (major, minor) in [(4, 5), (3, 3)] {
-            let a = ContextAttributesBuilder::new()
-                .with_profile(GlProfile::Core)
-                .with_debug(true)
-                .with_context_api(ContextApi::OpenGl(Some(Version::new(major, minor))))
-                .build(Some(raw));
-            if let Ok(c) = unsafe { display.create_context(&config, &a) } {
-                context = Some(c);
-                break;
-            }
-        }
-        let context = context.ok_or_else(|| anyhow::anyhow!("no OpenGL 3.3 core context for the window"))?;
-        let surface_attrs = window.build_surface_attributes(Default::default()).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let surface = unsafe { display.create_window_surface(&config, &surface_attrs) }.map_err(|e| anyhow::anyhow!("{e}"))?;
-        let context = context.make_current(&surface).map_err(|e| anyhow::anyhow!("{e}"))?;
-        let _ = surface.set_swap_interval(&context, SwapInterval::Wait(NonZeroU32::MIN));
-        let gl = unsafe { glow::Context::from_loader_function_cstr(|s| display.get_proc_address(s)) };
-        let gpu = Rc::new(Gpu::wrap(gl, NativeContext::Window, Backend::Window, "window".into())?);
+        let (window, surface, context, gpu) = open_window(el, self.common.size, &format!("shadowlab: {}", T::INFO.name))?;
         let renderer = self.build_renderer(&gpu)?;
         let painter = egui_glow::Painter::new(gpu.gl.clone(), "", None, false).map_err(|e| anyhow::anyhow!("egui_glow: {e}"))?;
         let ctx = egui::Context::default();
@@ -435,6 +440,258 @@ impl<T: TechniqueBuild> ApplicationHandler for App<T> {
                     PhysicalKey::Code(KeyCode::Escape) => self.close(el),
                     _ => {}
                 }
+            }
+            _ => {}
+        }
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// compare --window: two registry entries side by side with a draggable divider
+// ---------------------------------------------------------------------------------------------
+
+/// One side of the split view.
+struct Side {
+    entry: usize,
+    renderer: Option<Renderer>,
+    error: Option<String>,
+}
+
+struct SplitLive {
+    painter: egui_glow::Painter,
+    egui: egui_winit::State,
+    sides: [Side; 2],
+    gpu: Rc<Gpu>,
+    surface: Surface<WindowSurface>,
+    context: PossiblyCurrentContext,
+    window: Window,
+}
+
+struct SplitApp {
+    common: CommonArgs,
+    scene: Scene,
+    entries: Vec<&'static crate::techniques::Entry>,
+    extra: Vec<String>,
+    live: Option<SplitLive>,
+    start: [usize; 2],
+    divider: f32,
+    dragging_divider: bool,
+    cursor: (f64, f64),
+    drag: Option<(f64, f64)>,
+    orbit: Orbit,
+    frames_left: Option<u32>,
+    failure: Option<String>,
+    out: PathBuf,
+    frame: u64,
+}
+
+/// `compare --window`: a technique selector for each half and a divider to drag.
+pub fn run_compare(common: CommonArgs, frames: Option<u32>, scene: Scene, entries: Vec<&'static crate::techniques::Entry>, extra: Vec<String>, out: PathBuf) -> anyhow::Result<ExitCode> {
+    let event_loop = EventLoop::new().map_err(|e| anyhow::anyhow!("cannot open a window ({e}); is a display server running (DISPLAY set, e.g. under xvfb-run)?"))?;
+    let second = if entries.len() > 1 { 1 } else { 0 };
+    let orbit = Orbit::from(&scene.camera);
+    let mut app = SplitApp { common, scene, entries, extra, live: None, start: [0, second], divider: 0.5, dragging_divider: false, cursor: (0.0, 0.0), drag: None, orbit, frames_left: frames, failure: None, out, frame: 0 };
+    event_loop.run_app(&mut app).map_err(|e| anyhow::anyhow!("the window's event loop failed: {e}"))?;
+    match app.failure {
+        Some(e) => Err(anyhow::anyhow!(e)),
+        None => Ok(ExitCode::SUCCESS),
+    }
+}
+
+impl SplitApp {
+    fn build(&self, gpu: &Rc<Gpu>, entry: usize) -> Side {
+        let e = self.entries[entry];
+        let light = super::compare::light_for(e.info.light, &self.common);
+        match Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, |gpu, scene| e.build(gpu, scene, light, &self.extra)) {
+            Ok(r) => Side { entry, renderer: Some(r), error: None },
+            Err(err) => Side { entry, renderer: None, error: Some(super::run::sentence(&err)) },
+        }
+    }
+
+    fn redraw(&mut self, el: &ActiveEventLoop) {
+        self.frame += 1;
+        let camera = self.orbit.camera();
+        let Some(live) = &mut self.live else { return };
+        let size = live.window.inner_size();
+        let gl = live.gpu.gl.clone();
+        for side in &mut live.sides {
+            if let Some(r) = &mut side.renderer {
+                r.start = camera;
+                r.render_frame();
+            }
+        }
+        let split = (self.divider * size.width as f32) as i32;
+        unsafe {
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            gl.viewport(0, 0, size.width as i32, size.height as i32);
+            gl.clear_color(0.1, 0.1, 0.12, 1.0);
+            gl.clear(glow::COLOR_BUFFER_BIT);
+            for (i, side) in live.sides.iter().enumerate() {
+                let Some(r) = &side.renderer else { continue };
+                let (w, h) = (r.view.width, r.view.height);
+                // The same view scaled to the window; each side shows its part of it.
+                let (dx0, dx1) = if i == 0 { (0, split) } else { (split, size.width as i32) };
+                let sx = |x: i32| x * w / size.width.max(1) as i32;
+                gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(r.main_pass.framebuffer.raw));
+                gl.read_buffer(glow::COLOR_ATTACHMENT0);
+                gl.blit_framebuffer(sx(dx0), 0, sx(dx1), h, dx0, 0, dx1, size.height as i32, glow::COLOR_BUFFER_BIT, glow::LINEAR);
+            }
+            gl.bind_framebuffer(glow::FRAMEBUFFER, None);
+            // The divider.
+            gl.enable(glow::SCISSOR_TEST);
+            gl.scissor(split - 1, 0, 3, size.height as i32);
+            gl.clear_color(1.0, 1.0, 1.0, 1.0);
+            gl.clear(glow::COLOR_BUFFER_BIT);
+            gl.disable(glow::SCISSOR_TEST);
+        }
+        let input = live.egui.take_egui_input(&live.window);
+        let ctx = live.egui.egui_ctx().clone();
+        let names: Vec<&str> = self.entries.iter().map(|e| e.name).collect();
+        let mut chosen = [live.sides[0].entry, live.sides[1].entry];
+        let info: Vec<String> = live
+            .sides
+            .iter()
+            .map(|s| match (&s.renderer, &s.error) {
+                (Some(r), _) => format!("{}: frame {:.1} ms", names[s.entry], r.timings.last("frame").unwrap_or(0.0)),
+                (None, Some(e)) => format!("{}: {e}", names[s.entry]),
+                _ => String::new(),
+            })
+            .collect();
+        let divider = &mut self.divider;
+        let full = ctx.run_ui(input, |ui| {
+            egui::Panel::top("split").show(ui, |ui| {
+                ui.horizontal(|ui| {
+                    for (side, label) in [(0, "left"), (1, "right")] {
+                        egui::ComboBox::from_label(label).selected_text(names[chosen[side]]).show_ui(ui, |ui| {
+                            for (i, n) in names.iter().enumerate() {
+                                ui.selectable_value(&mut chosen[side], i, *n);
+                            }
+                        });
+                    }
+                    ui.add(egui::Slider::new(divider, 0.05..=0.95).text("divider"));
+                });
+                ui.horizontal(|ui| {
+                    for line in &info {
+                        ui.label(line.as_str());
+                        ui.separator();
+                    }
+                });
+            });
+        });
+        live.egui.handle_platform_output(&live.window, full.platform_output);
+        let primitives = ctx.tessellate(full.shapes, full.pixels_per_point);
+        let mut textures = full.textures_delta;
+        live.painter.paint_and_update_textures([size.width, size.height], full.pixels_per_point, &primitives, &mut textures);
+        unsafe {
+            gl.disable(glow::SCISSOR_TEST);
+            gl.disable(glow::BLEND);
+        }
+        let shot = (self.frames_left == Some(1)).then(|| window_pixels(&gl, size.width, size.height));
+        let _ = live.surface.swap_buffers(&live.context);
+        let current = [live.sides[0].entry, live.sides[1].entry];
+        let gpu = live.gpu.clone();
+        for side in 0..2 {
+            if chosen[side] != current[side] {
+                let new = self.build(&gpu, chosen[side]);
+                if let Some(live) = &mut self.live {
+                    live.sides[side] = new;
+                }
+            }
+        }
+        if let Some(n) = &mut self.frames_left {
+            *n = n.saturating_sub(1);
+            if *n == 0 {
+                if let Some(shot) = &shot {
+                    let _ = std::fs::create_dir_all(&self.out);
+                    let path = self.out.join("compare_window.png");
+                    if shot.save(&path).is_ok() {
+                        println!("viewer: {} frames, screenshot {}", self.frame, path.display());
+                    }
+                }
+                self.close(el);
+                return;
+            }
+        }
+        if let Some(live) = &self.live {
+            live.window.request_redraw();
+        }
+    }
+
+    fn close(&mut self, el: &ActiveEventLoop) {
+        if let Some(mut live) = self.live.take() {
+            let errors = live.gpu.errors();
+            if !errors.is_empty() && self.failure.is_none() {
+                self.failure = Some(format!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message));
+            }
+            live.painter.destroy();
+        }
+        el.exit();
+    }
+}
+
+impl ApplicationHandler for SplitApp {
+    fn resumed(&mut self, el: &ActiveEventLoop) {
+        if self.live.is_some() {
+            return;
+        }
+        let opened = (|| -> anyhow::Result<SplitLive> {
+            let (window, surface, context, gpu) = open_window(el, self.common.size, "shadowlab: compare")?;
+            let sides = [self.build(&gpu, self.start[0]), self.build(&gpu, self.start[1])];
+            let painter = egui_glow::Painter::new(gpu.gl.clone(), "", None, false).map_err(|e| anyhow::anyhow!("egui_glow: {e}"))?;
+            let egui = egui_winit::State::new(egui::Context::default(), egui::ViewportId::ROOT, &window, Some(window.scale_factor() as f32), None, None);
+            Ok(SplitLive { painter, egui, sides, gpu, surface, context, window })
+        })();
+        match opened {
+            Ok(live) => {
+                live.window.request_redraw();
+                self.live = Some(live);
+            }
+            Err(e) => {
+                self.failure = Some(super::run::sentence(&e));
+                el.exit();
+            }
+        }
+    }
+
+    fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
+        let (consumed, width) = match &mut self.live {
+            Some(live) => (live.egui.on_window_event(&live.window, &event).consumed, live.window.inner_size().width as f64),
+            None => return,
+        };
+        match event {
+            WindowEvent::CloseRequested => self.close(el),
+            WindowEvent::Resized(size) => {
+                if let (Some(live), Some(w), Some(h)) = (&self.live, NonZeroU32::new(size.width), NonZeroU32::new(size.height)) {
+                    live.surface.resize(&live.context, w, h);
+                }
+            }
+            WindowEvent::RedrawRequested => self.redraw(el),
+            _ if consumed => {}
+            WindowEvent::MouseInput { state, button: MouseButton::Left, .. } => {
+                if state == ElementState::Released {
+                    (self.drag, self.dragging_divider) = (None, false);
+                } else if (self.cursor.0 - self.divider as f64 * width).abs() < 8.0 {
+                    self.dragging_divider = true;
+                } else {
+                    self.drag = Some(self.cursor);
+                }
+            }
+            WindowEvent::CursorMoved { position, .. } => {
+                if self.dragging_divider {
+                    self.divider = ((position.x / width) as f32).clamp(0.05, 0.95);
+                } else if let Some((x, y)) = self.drag {
+                    self.orbit.yaw -= ((position.x - x) * 0.01) as f32;
+                    self.orbit.pitch = (self.orbit.pitch + ((position.y - y) * 0.01) as f32).clamp(-1.5, 1.5);
+                    self.drag = Some((position.x, position.y));
+                }
+                self.cursor = (position.x, position.y);
+            }
+            WindowEvent::MouseWheel { delta, .. } => {
+                let lines = match delta {
+                    MouseScrollDelta::LineDelta(_, y) => y,
+                    MouseScrollDelta::PixelDelta(p) => p.y as f32 / 40.0,
+                };
+                self.orbit.distance = (self.orbit.distance * (1.0 - 0.1 * lines)).max(0.2);
             }
             _ => {}
         }
