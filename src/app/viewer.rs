@@ -60,6 +60,9 @@ pub fn run<T: TechniqueBuild>(common: CommonArgs, matches: clap::ArgMatches, sce
         drag: None,
         show_visibility: false,
         animate_light: false,
+        light_turn: [0.0, 0.0],
+        insets: Vec::new(),
+        inset: 0,
         started: Instant::now(),
         shader_stamp: None,
         frame: 0,
@@ -123,6 +126,11 @@ struct App<T: TechniqueBuild> {
     drag: Option<(f64, f64)>,
     show_visibility: bool,
     animate_light: bool,
+    /// The light turned about the vertical and tilted, degrees (dragged in the panel).
+    light_turn: [f32; 2],
+    /// The technique's debug images and the error view, as textures for the panel's inset.
+    insets: Vec<(String, egui::TextureHandle)>,
+    inset: usize,
     started: Instant,
     shader_stamp: Option<SystemTime>,
     frame: u64,
@@ -202,13 +210,17 @@ impl<T: TechniqueBuild> App<T> {
 
     /// The light, turning about the vertical when animated (F2: snapping cannot help then).
     fn current_light(&self) -> Light {
-        if !self.animate_light {
-            return self.light;
-        }
-        let q = glam::Quat::from_rotation_y(self.started.elapsed().as_secs_f32() * 0.3);
+        let spin = if self.animate_light { self.started.elapsed().as_secs_f32() * 0.3 } else { 0.0 };
+        let [turn, tilt] = self.light_turn;
+        let q = glam::Quat::from_rotation_y(spin + turn.to_radians());
+        let tilted = |d: Vec3| {
+            // Tilt about the horizontal axis across the direction.
+            let axis = Vec3::Y.cross(d).try_normalize().unwrap_or(Vec3::X);
+            glam::Quat::from_axis_angle(axis, tilt.to_radians()) * d
+        };
         match self.light {
-            Light::Directional { direction } => Light::Directional { direction: q * direction },
-            Light::Point { position } => Light::Point { position: q * position },
+            Light::Directional { direction } => Light::Directional { direction: q * tilted(direction) },
+            Light::Point { position } => Light::Point { position: q * tilted(position) },
         }
     }
 
@@ -268,14 +280,17 @@ impl<T: TechniqueBuild> App<T> {
         let input = live.egui.take_egui_input(&live.window);
         let ctx = live.egui.egui_ctx().clone();
         let (mut changed, mut save, mut reset) = (false, false, false);
-        let timings: Vec<(String, f64)> = ["fit", "shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
+        let timings: Vec<(String, f64, Option<f64>)> = ["fit", "shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
             .iter()
-            .filter_map(|p| live.renderer.timings.last(p).map(|ms| (p.to_string(), ms)))
+            .filter_map(|p| live.renderer.timings.last(p).map(|ms| (p.to_string(), ms, live.renderer.gpu_timer.last(p))))
             .collect();
+        let software = live.renderer.gpu.info.software;
+        let (mut want_debug, mut want_error) = (false, false);
         let maps = live.renderer.technique.report()["shadow_maps"].as_array().cloned().unwrap_or_default();
         let bytes: u64 = maps.iter().filter_map(|m| m["bytes"].as_u64()).sum();
         let (panel, error) = (&mut self.panel, &self.error);
         let (show_visibility, animate_light) = (&mut self.show_visibility, &mut self.animate_light);
+        let (light_turn, insets, inset) = (&mut self.light_turn, &self.insets, &mut self.inset);
         let full = ctx.run_ui(input, |ui| {
             egui::Panel::left("shadowlab").exact_size(PANEL_WIDTH).resizable(false).show(ui, |ui| {
                 ui.heading(T::INFO.name);
@@ -289,10 +304,36 @@ impl<T: TechniqueBuild> App<T> {
                     ui.separator();
                     ui.checkbox(show_visibility, "show visibility (shadow factor / AO)");
                     changed |= ui.checkbox(animate_light, "animate the light").changed();
+                    ui.horizontal(|ui| {
+                        ui.label("light: turn");
+                        changed |= ui.add(egui::DragValue::new(&mut light_turn[0]).speed(1.0).suffix("°")).changed();
+                        ui.label("tilt");
+                        changed |= ui.add(egui::DragValue::new(&mut light_turn[1]).speed(0.5).range(-60.0..=60.0).suffix("°")).changed();
+                    });
                     ui.separator();
-                    ui.label("last frame (CPU, glFinish)");
-                    for (pass, ms) in &timings {
-                        ui.label(format!("  {pass}: {ms:.2} ms"));
+                    ui.horizontal(|ui| {
+                        want_debug = ui.button("debug images").clicked();
+                        want_error = ui.button("error view").on_hover_text("ray-trace the ground truth for this frame").clicked();
+                    });
+                    if !insets.is_empty() {
+                        let i = (*inset).min(insets.len() - 1);
+                        egui::ComboBox::from_id_salt("inset").selected_text(insets[i].0.as_str()).show_ui(ui, |ui| {
+                            for (k, (name, _)) in insets.iter().enumerate() {
+                                ui.selectable_value(inset, k, name.as_str());
+                            }
+                        });
+                        let t = &insets[(*inset).min(insets.len() - 1)].1;
+                        let [w, h] = t.size();
+                        let width = PANEL_WIDTH - 16.0;
+                        ui.image(egui::load::SizedTexture::new(t.id(), egui::vec2(width, width * h as f32 / w.max(1) as f32)));
+                    }
+                    ui.separator();
+                    ui.label(if software { "last frame (CPU, glFinish; GPU timer under-reports on llvmpipe)" } else { "last frame (CPU, glFinish; GPU timer)" });
+                    for (pass, ms, gpu) in &timings {
+                        match gpu {
+                            Some(g) => ui.label(format!("  {pass}: {ms:.2} ms (GPU {g:.2})")),
+                            None => ui.label(format!("  {pass}: {ms:.2} ms")),
+                        };
                     }
                     ui.label(format!("shadow maps: {:.1} MB", bytes as f64 / (1024.0 * 1024.0)));
                     ui.separator();
@@ -322,6 +363,31 @@ impl<T: TechniqueBuild> App<T> {
         }
         if reset {
             self.orbit = self.home;
+        }
+        // A --frames run (CI, docs) opens the inset once before its last frame, so the
+        // screenshot shows every part of the panel.
+        if self.frames_left == Some(2) && self.insets.is_empty() {
+            want_debug = true;
+        }
+        if want_debug || want_error {
+            if let Some(live) = &self.live {
+                let r = &live.renderer;
+                let mut images = if want_debug { r.technique.debug_images(&r.frame()) } else { Vec::new() };
+                if want_error {
+                    let truth = r.reference(crate::reference::LightModel::Hard);
+                    let (w, h) = (r.view.width as u32, r.view.height as u32);
+                    images.push(("error.png".into(), crate::reference::metrics::error_image(&r.main_pass.visibility(), &truth.reference, &truth.mask, w, h)));
+                }
+                let ctx = live.egui.egui_ctx().clone();
+                let start = self.insets.len();
+                for (name, img) in images {
+                    let color = egui::ColorImage::from_rgba_unmultiplied([img.width() as usize, img.height() as usize], img.as_raw());
+                    let handle = ctx.load_texture(name.clone(), color, egui::TextureOptions::LINEAR);
+                    self.insets.retain(|(n, _)| n != &name);
+                    self.insets.push((name, handle));
+                }
+                self.inset = start.min(self.insets.len().saturating_sub(1));
+            }
         }
         if changed {
             self.rebuild();
