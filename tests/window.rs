@@ -17,9 +17,9 @@ fn the_viewer_opens_renders_and_closes() {
     assert!(log.contains("viewer: 5 frames"), "{log}");
     let shot = image::open(out.join("point_shadows_window.png")).unwrap().to_rgba8();
     assert_eq!(shot.dimensions(), (640, 360));
-    // The panel's fill on the left, the scene (not the clear colour) on the right.
-    let panel = shot.get_pixel(150, 340).0;
-    assert!(panel[0] < 40 && panel[0] == panel[2], "no panel: {panel:?}");
+    // The panel's fill down its right margin (left of the separator), the scene on the right.
+    let fill = (0..360).filter(|&y| shot.get_pixel(246, y).0[..3] == [27, 27, 27]).count();
+    assert!(fill > 300, "no panel: its fill in {fill} of 360 pixels of its right margin");
     let scene = shot.get_pixel(450, 40).0;
     assert!(scene[2] > 150, "no scene (sky) at the top right: {scene:?}");
     let _ = std::fs::remove_dir_all(out);
