@@ -342,7 +342,7 @@ pub fn write_outputs<T: TechniqueBuild>(renderer: &Renderer, common: &CommonArgs
 }
 
 /// `lit` with the technique's parameter panel painted over its left side (`--ui`).
-pub fn with_panel<T: TechniqueBuild>(r: &Renderer, matches: &clap::ArgMatches, lit: image::RgbaImage) -> anyhow::Result<(image::RgbaImage, f64)> {
+pub fn with_panel<T: TechniqueBuild>(r: &Renderer, matches: &clap::ArgMatches, lit: image::RgbaImage) -> anyhow::Result<(image::RgbaImage, super::ui::UiCost)> {
     let params = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
     let mut panel = super::ui::ParamPanel::from_command(T::INFO.name, &params, matches);
     let timings = ["shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]

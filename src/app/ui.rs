@@ -126,6 +126,14 @@ pub struct PanelInfo {
     pub renderer: String,
 }
 
+/// What one steady UI frame costs: egui's layout and tessellation on the CPU, and the whole
+/// with painting (glFinish after).
+#[derive(Clone, Copy, Debug, serde::Serialize)]
+pub struct UiCost {
+    pub layout_ms: f64,
+    pub total_ms: f64,
+}
+
 /// The panel's width in points (= pixels here).
 pub const PANEL_WIDTH: f32 = 250.0;
 
@@ -158,7 +166,7 @@ pub fn panel_output(ctx: &egui::Context, size: (u32, u32), panel: &mut ParamPane
 /// `image` with the panel painted over its left side: the image goes into an RGBA8 target,
 /// egui_glow paints into that framebuffer, and the result is read back. Also the UI's own
 /// cost in milliseconds: a steady frame's layout, tessellation and painting (glFinish after).
-pub fn paint_over(gl: &Gl, image: &image::RgbaImage, panel: &mut ParamPanel, info: &PanelInfo) -> anyhow::Result<(image::RgbaImage, f64)> {
+pub fn paint_over(gl: &Gl, image: &image::RgbaImage, panel: &mut ParamPanel, info: &PanelInfo) -> anyhow::Result<(image::RgbaImage, UiCost)> {
     let (w, h) = image.dimensions();
     let texture = Texture::new_2d(gl, glow::RGBA8, w as i32, h as i32);
     // Upload bottom row first: GL's row 0 is the bottom.
@@ -191,9 +199,10 @@ pub fn paint_over(gl: &Gl, image: &image::RgbaImage, panel: &mut ParamPanel, inf
     let start = std::time::Instant::now();
     let mut again = panel_output(&ctx, (w, h), panel, info);
     let primitives = ctx.tessellate(std::mem::take(&mut again.shapes), again.pixels_per_point);
+    let layout = start.elapsed().as_secs_f64() * 1e3;
     painter.paint_and_update_textures([w, h], again.pixels_per_point, &primitives, &mut again.textures_delta);
     unsafe { gl.finish() };
-    let millis = start.elapsed().as_secs_f64() * 1e3;
+    let millis = UiCost { layout_ms: layout, total_ms: start.elapsed().as_secs_f64() * 1e3 };
     painter.destroy();
     unsafe {
         gl.disable(glow::SCISSOR_TEST);
