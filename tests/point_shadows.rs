@@ -97,3 +97,15 @@ fn egl_and_osmesa_agree() {
     assert!(mean < 0.01, "EGL and OSMesa differ: mean FLIP {mean}");
     let _ = std::fs::remove_dir_all(dir);
 }
+
+/// Per-face culling draws fewer objects and changes no pixel: a face's frustum test is
+/// conservative.
+#[test]
+fn per_face_culling_changes_nothing_but_the_work() {
+    let _lock = common::gl_lock();
+    let plain = render(small());
+    let culled = render(PointShadowParams { cull_faces: true, ..small() });
+    assert_eq!(plain.main_pass.visibility(), culled.main_pass.visibility());
+    let drawn = |r: &Renderer| r.technique.report()["objects_drawn_in_six_faces"].as_u64().unwrap();
+    assert!(drawn(&culled) < drawn(&plain), "{} vs {}", drawn(&culled), drawn(&plain));
+}

@@ -3,6 +3,7 @@
 //! debug images and `report.json` ([`run`]), and the error convention: one sentence and a
 //! non-zero exit, never a panic. [`compare`] runs every registered technique side by side.
 
+pub mod bench;
 pub mod cli;
 pub mod compare;
 pub mod run;

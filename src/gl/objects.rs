@@ -389,6 +389,8 @@ pub struct MeshBuffers {
     vbo: glow::Buffer,
     ebo: glow::Buffer,
     pub index_count: i32,
+    /// (first index, index count) of each object, when the buffer holds several.
+    pub ranges: Vec<(i32, i32)>,
 }
 
 impl MeshBuffers {
@@ -411,7 +413,7 @@ impl MeshBuffers {
                 offset += n * 4;
             }
             gl.bind_vertex_array(None);
-            MeshBuffers { gl: gl.clone(), vao, vbo, ebo, index_count: indices.len() as i32 }
+            MeshBuffers { gl: gl.clone(), vao, vbo, ebo, index_count: indices.len() as i32, ranges: vec![(0, indices.len() as i32)] }
         }
     }
 
@@ -419,6 +421,15 @@ impl MeshBuffers {
         unsafe {
             self.gl.bind_vertex_array(Some(self.vao));
             self.gl.draw_elements(glow::TRIANGLES, self.index_count, glow::UNSIGNED_INT, 0);
+        }
+    }
+
+    /// Draws object `i` of [`MeshBuffers::ranges`] alone.
+    pub fn draw_object(&self, i: usize) {
+        let (first, count) = self.ranges[i];
+        unsafe {
+            self.gl.bind_vertex_array(Some(self.vao));
+            self.gl.draw_elements(glow::TRIANGLES, count, glow::UNSIGNED_INT, first * 4);
         }
     }
 }

@@ -102,3 +102,31 @@ pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series:
     root.present()?;
     Ok(())
 }
+
+/// A log-log line plot with a legend (scaling laws: a slope of 1 is linear in x).
+pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
+    register_font();
+    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
+    root.fill(&WHITE)?;
+    let all = series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| *x > 0.0 && *y > 0.0);
+    let (x0, x1, y0, y1) = all.fold((f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64), |(a, b, c, d), (x, y)| (a.min(*x), b.max(*x), c.min(*y), d.max(*y)));
+    let (x0, x1) = if x0.is_finite() { (x0 * 0.8, x1 * 1.25) } else { (1.0, 10.0) };
+    let (y0, y1) = if y0.is_finite() { (y0 * 0.8, y1 * 1.25) } else { (1.0, 10.0) };
+    let mut chart = ChartBuilder::on(&root)
+        .caption(title, (FONT, 22))
+        .margin(20)
+        .x_label_area_size(44)
+        .y_label_area_size(64)
+        .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
+    chart.configure_mesh().x_desc(x_label).y_desc(y_label).label_style((FONT, 15)).axis_desc_style((FONT, 17)).draw()?;
+    for s in series {
+        let color = RGBColor(s.color.0, s.color.1, s.color.2);
+        chart
+            .draw_series(LineSeries::new(s.points.iter().copied().filter(|(x, y)| *x > 0.0 && *y > 0.0), color.stroke_width(2)))?
+            .label(s.label.clone())
+            .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+    }
+    chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font((FONT, 13)).draw()?;
+    root.present()?;
+    Ok(())
+}

@@ -186,14 +186,18 @@ impl Scene {
     pub fn upload(&self, gl: &Gl) -> MeshBuffers {
         let mut vertices = Vec::new();
         let mut indices = Vec::new();
+        let mut ranges = Vec::new();
         for m in &self.meshes {
             let base = (vertices.len() / 9) as u32;
+            ranges.push((indices.len() as i32, m.indices.len() as i32));
             for (p, n) in m.positions.iter().zip(&m.normals) {
                 vertices.extend_from_slice(&[p.x, p.y, p.z, n.x, n.y, n.z, m.albedo.x, m.albedo.y, m.albedo.z]);
             }
             indices.extend(m.indices.iter().map(|i| i + base));
         }
-        MeshBuffers::new(gl, &vertices, &indices, &[3, 3, 3])
+        let mut mesh = MeshBuffers::new(gl, &vertices, &indices, &[3, 3, 3]);
+        mesh.ranges = ranges;
+        mesh
     }
 }
 

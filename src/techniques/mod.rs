@@ -111,9 +111,16 @@ pub struct Entry {
     /// Builds the technique with `args` and then `extra` flags (later flags win), for the
     /// given light or the scene's default light of its kind.
     pub build: fn(&Gpu, &Scene, Option<Light>, &[String]) -> anyhow::Result<Box<dyn Technique>>,
+    /// The technique's parameter flags as a clap command.
+    pub flags: fn() -> clap::Command,
 }
 
 impl Entry {
+    /// The long names of the technique's own flags.
+    pub fn flag_names(&self) -> Vec<String> {
+        (self.flags)().get_arguments().filter_map(|a| a.get_long().map(str::to_string)).collect()
+    }
+
     /// Builds this entry with its own flags followed by `extra`.
     pub fn build(&self, gpu: &Gpu, scene: &Scene, light: Option<Light>, extra: &[String]) -> anyhow::Result<Box<dyn Technique>> {
         let mut args: Vec<String> = self.args.iter().map(|a| a.to_string()).collect();
@@ -129,9 +136,13 @@ fn build_with<T: TechniqueBuild>(gpu: &Gpu, scene: &Scene, light: Option<Light>,
     Ok(Box::new(T::new(gpu, scene, light.unwrap_or_else(|| T::default_light(scene)), params)?))
 }
 
+fn flags_of<T: TechniqueBuild>() -> clap::Command {
+    T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true))
+}
+
 macro_rules! entry {
     ($name:literal, $t:ty, [$($arg:literal),*]) => {
-        Entry { name: $name, info: &<$t as TechniqueBuild>::INFO, args: &[$($arg),*], build: build_with::<$t> }
+        Entry { name: $name, info: &<$t as TechniqueBuild>::INFO, args: &[$($arg),*], build: build_with::<$t>, flags: flags_of::<$t> }
     };
 }
 

@@ -58,6 +58,9 @@ pub struct PointShadowParams {
     /// Filter the shadow sampler with GL_LINEAR: hardware 2x2 PCF (F5) instead of one nearest texel
     #[arg(long)]
     pub hardware_pcf: bool,
+    /// Per-face culling: draw in each face's pass only the objects whose bounds touch that face's frustum (P1 draws everything six times)
+    #[arg(long, default_value_t = false, action = clap::ArgAction::Set, value_name = "BOOL")]
+    pub cull_faces: bool,
 }
 
 pub struct PointShadows {
@@ -69,6 +72,10 @@ pub struct PointShadows {
     framebuffer: Framebuffer,
     shadow_program: Program,
     main_program: Program,
+    /// Each object's bounds, for per-face culling.
+    object_bounds: Vec<crate::scene::Aabb>,
+    /// Objects drawn per face in the last frame (with culling on).
+    drawn: usize,
 }
 
 impl TechniqueBuild for PointShadows {
@@ -116,6 +123,8 @@ impl TechniqueBuild for PointShadows {
             gl: gl.clone(),
             shadow_program: shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
             main_program: shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &[])?,
+            object_bounds: scene.meshes.iter().map(|m| crate::scene::Aabb::from_points(m.positions.iter().copied())).collect(),
+            drawn: 0,
             params,
             light,
             faces,
@@ -159,7 +168,7 @@ impl Technique for PointShadows {
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
         let gl = &self.gl;
-        timings.time(frame.gpu, "shadow", || unsafe {
+        let drawn = timings.time(frame.gpu, "shadow", || unsafe {
             self.framebuffer.bind();
             self.shadow_program.bind();
             gl.enable(glow::DEPTH_TEST);
@@ -167,14 +176,28 @@ impl Technique for PointShadows {
             gl.disable(glow::CULL_FACE);
             gl.enable(glow::POLYGON_OFFSET_FILL);
             gl.polygon_offset(self.params.bias_slope, self.params.bias_constant);
+            let mut drawn = 0;
             for f in &self.faces {
                 self.framebuffer.attach_2d(glow::DEPTH_ATTACHMENT, glow::TEXTURE_CUBE_MAP_POSITIVE_X + f.face as u32, &self.cube);
                 gl.clear(glow::DEPTH_BUFFER_BIT);
-                self.shadow_program.set_mat4("uViewProjection", &f.view_projection());
-                frame.mesh.draw();
+                let vp = f.view_projection();
+                self.shadow_program.set_mat4("uViewProjection", &vp);
+                if self.params.cull_faces && frame.mesh.ranges.len() == self.object_bounds.len() {
+                    for (i, b) in self.object_bounds.iter().enumerate() {
+                        if touches_frustum(&vp, b) {
+                            frame.mesh.draw_object(i);
+                            drawn += 1;
+                        }
+                    }
+                } else {
+                    frame.mesh.draw();
+                    drawn += self.object_bounds.len();
+                }
             }
             gl.disable(glow::POLYGON_OFFSET_FILL);
+            drawn
         });
+        self.drawn = drawn;
     }
 
     // -----------------------------------------------------------------------------------------
@@ -217,6 +240,7 @@ impl Technique for PointShadows {
         serde_json::json!({
             "params": self.params,
             "light": { "kind": "point", "position": self.light.to_array(), "faces": faces },
+            "objects_drawn_in_six_faces": self.drawn,
             "shadow_maps": [{
                 "kind": "cube",
                 "format": self.cube.format_name(),
@@ -230,6 +254,14 @@ impl Technique for PointShadows {
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
         Some((self.cube.width, self.faces.iter().map(CubeFace::view_projection).collect()))
     }
+}
+
+/// Whether the box `b` may touch the frustum of `view_projection`: false only when all its
+/// corners lie outside one and the same clip plane (conservative, as culling must be).
+fn touches_frustum(view_projection: &Mat4, b: &crate::scene::Aabb) -> bool {
+    let clip: Vec<glam::Vec4> = b.corners().iter().map(|c| *view_projection * c.extend(1.0)).collect();
+    let outside = |f: &dyn Fn(&glam::Vec4) -> bool| clip.iter().all(f);
+    !(outside(&|c| c.x < -c.w) || outside(&|c| c.x > c.w) || outside(&|c| c.y < -c.w) || outside(&|c| c.y > c.w) || outside(&|c| c.z < -c.w) || outside(&|c| c.z > c.w))
 }
 
 impl PointShadows {

@@ -1,0 +1,303 @@
+//! The benchmark: every registered technique timed on the same scene and view, and swept
+//! along its cost drivers: shadow-map size, filter size (PCF N, blur radius, SSAO samples,
+//! Fourier terms, cascades), output size, and scene size. Each point renders one warm-up
+//! frame (discarded) then `--frames` timed ones; every pass is CPU time with glFinish around
+//! it (GPU timer figures beside it, flagged on llvmpipe), and each shadow pass is reported as
+//! a ratio to a bare depth-only draw of the same geometry at the same size in the same run.
+//! Writes bench.csv, bench.json and plots into out/bench; `--quick` runs tiny sizes.
+
+use std::ffi::OsString;
+use std::path::PathBuf;
+use std::process::ExitCode;
+use std::rc::Rc;
+
+use anyhow::Context as _;
+use clap::{parser::ValueSource, Args, FromArgMatches};
+use indicatif::{ProgressBar, ProgressStyle};
+use serde::Serialize;
+
+use crate::gl::Gpu;
+use crate::report::plot::{lines_png, loglog_png, Series};
+use crate::scene::{LoadOptions, Scene};
+use crate::techniques::{Entry, REGISTRY};
+
+use super::run::{load_scene, sentence, Renderer};
+use super::CommonArgs;
+
+#[derive(clap::Args, Clone, Debug)]
+pub struct BenchArgs {
+    /// Tiny sizes and two frames: checks that every technique runs, measures nothing useful
+    #[arg(long)]
+    pub quick: bool,
+    /// Only these registry entries, comma-separated
+    #[arg(long)]
+    pub techniques: Option<String>,
+}
+
+/// One measured pass of one run.
+#[derive(Clone, Debug, Serialize)]
+pub struct Row {
+    pub sweep: String,
+    pub entry: String,
+    pub technique: String,
+    pub scene: String,
+    pub size: String,
+    pub parameter: String,
+    pub value: String,
+    pub pass: String,
+    pub median_ms: f64,
+    pub min_ms: f64,
+    pub max_ms: f64,
+    pub gpu_timer_ms: Option<f64>,
+    /// This pass over the bare depth-only draw of the same geometry at the same size.
+    pub floor_ratio: Option<f64>,
+}
+
+pub fn main() -> ExitCode {
+    match run(std::env::args_os().collect()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", sentence(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+pub fn command() -> clap::Command {
+    let cmd = clap::Command::new("bench")
+        .about("Every registered technique timed and swept along its cost drivers")
+        .after_help("Writes bench.csv, bench.json and the plots into --out (default out/bench).");
+    BenchArgs::augment_args(CommonArgs::augment_args(cmd))
+}
+
+/// A point of a sweep: which flags, on which scene, at which output size.
+struct Point {
+    sweep: &'static str,
+    parameter: &'static str,
+    value: String,
+    flags: Vec<String>,
+    scene: String,
+    size: (u32, u32),
+}
+
+pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
+    let matches = match command().try_get_matches_from(args) {
+        Ok(m) => m,
+        Err(e) => {
+            let _ = e.print();
+            return Ok(ExitCode::from(e.exit_code() as u8));
+        }
+    };
+    let common = CommonArgs::from_arg_matches(&matches)?;
+    let args = BenchArgs::from_arg_matches(&matches)?;
+    let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) { if args.quick { 2 } else { 5 } } else { common.frames };
+    let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join("bench"));
+    let entries: Vec<&'static Entry> = match &args.techniques {
+        Some(list) => list
+            .split(',')
+            .map(|n| REGISTRY.iter().find(|e| e.name == n.trim()).ok_or_else(|| anyhow::anyhow!("unknown technique '{}'", n.trim())))
+            .collect::<anyhow::Result<_>>()?,
+        None => REGISTRY.iter().collect(),
+    };
+    // The scene of every sweep but the scene sweep; a bad model fails before any GL.
+    let base = load_scene(&common)?;
+    let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
+    let quick = args.quick;
+    let size = if quick { (160, 90) } else { common.size };
+    let shadow_sizes: &[u32] = if quick { &[64, 128] } else { &[512, 1024, 2048, 4096] };
+    let outputs: &[(u32, u32)] = if quick { &[(96, 54), (160, 90)] } else { &[(640, 360), (1280, 720), (1920, 1080)] };
+    let bunny = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/real/stanford-bunny.obj");
+    let dense = if bunny.exists() { bunny } else { PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/stanford-bunny-5k.obj") };
+    let scenes: Vec<String> = if quick { vec![common.scene.clone()] } else { vec!["default".into(), "large".into(), dense.to_string_lossy().into_owned()] };
+
+    let mut plan: Vec<(&'static Entry, Point)> = Vec::new();
+    for e in &entries {
+        let point = |sweep, parameter, value: String, flags: Vec<String>, scene: String, size| Point { sweep, parameter, value, flags, scene, size };
+        let has = |flag: &str| accepts(e, flag);
+        plan.push((e, point("default", "-", "-".into(), vec![], common.scene.clone(), size)));
+        if has("--shadow-size") {
+            for n in shadow_sizes {
+                plan.push((e, point("shadow_size", "shadow-size", n.to_string(), vec!["--shadow-size".into(), n.to_string()], common.scene.clone(), size)));
+            }
+        }
+        let filters: Vec<(&'static str, Vec<u32>)> = match e.name {
+            "pcf:grid" => vec![("kernel", if quick { vec![1, 3] } else { vec![1, 3, 5, 7, 9, 11] })],
+            "esm" | "vsm" => vec![("blur", if quick { vec![0, 2] } else { vec![0, 1, 2, 4, 8] })],
+            "ssao:hemisphere" => vec![("samples", if quick { vec![8, 16] } else { vec![8, 16, 32, 64] })],
+            "convolution_shadows" => vec![("terms", if quick { vec![1, 2] } else { vec![1, 2, 4, 8] })],
+            "cascaded_shadows" => vec![("cascades", if quick { vec![1, 2] } else { vec![1, 2, 4, 8] })],
+            _ => vec![],
+        };
+        for (flag, values) in filters {
+            for v in values {
+                plan.push((e, point("filter", flag, v.to_string(), vec![format!("--{flag}"), v.to_string()], common.scene.clone(), size)));
+            }
+        }
+        for o in outputs {
+            plan.push((e, point("output_size", "size", format!("{}x{}", o.0, o.1), vec![], common.scene.clone(), *o)));
+        }
+        if e.name == "point_shadows" {
+            for cull in ["false", "true"] {
+                plan.push((e, point("cull_faces", "cull-faces", cull.into(), vec!["--cull-faces".into(), cull.into()], common.scene.clone(), size)));
+            }
+        }
+        for s in &scenes {
+            if *s != common.scene {
+                plan.push((e, point("scene", "scene", scene_label(s), vec![], s.clone(), size)));
+            }
+        }
+    }
+
+    let bar = ProgressBar::new(plan.len() as u64);
+    bar.set_style(ProgressStyle::with_template("bench [{bar:30}] {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    let mut rows: Vec<Row> = Vec::new();
+    let mut failures = Vec::new();
+    let mut scene_cache: Vec<(String, Scene)> = vec![(common.scene.clone(), base)];
+    for (entry, p) in &plan {
+        bar.set_message(format!("{} {}={}", entry.name, p.parameter, p.value));
+        let scene = match scene_cache.iter().find(|(n, _)| *n == p.scene) {
+            Some((_, s)) => s.clone(),
+            None => {
+                let s = Scene::load(&p.scene, LoadOptions { no_ground: common.no_ground, raw: common.raw })?;
+                scene_cache.push((p.scene.clone(), s.clone()));
+                s
+            }
+        };
+        match measure(&gpu, entry, p, scene, frames) {
+            Ok(mut r) => rows.append(&mut r),
+            Err(e) => failures.push(format!("{} {}={}: {}", entry.name, p.parameter, p.value, sentence(&e))),
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+
+    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    write_csv(&out.join("bench.csv"), &rows)?;
+    let json = serde_json::json!({
+        "example": "bench",
+        "gl": { "renderer": gpu.info.renderer, "version": gpu.info.version },
+        "gpu_timer_note": if gpu.info.software { "llvmpipe: GL_TIME_ELAPSED under-reports; read median_ms (CPU, glFinish around each pass)" } else { "GL_TIME_ELAPSED beside the CPU times" },
+        "frames": frames,
+        "quick": quick,
+        "rows": rows,
+        "failures": failures,
+        "outputs": ["bench.csv", "bench.json", "shadow_size.png", "filter_size.png", "pareto.png"],
+    });
+    std::fs::write(out.join("bench.json"), serde_json::to_string_pretty(&json)? + "\n")?;
+    plots(&out, &rows)?;
+    // The error-vs-time Pareto comes from the comparison program, on the same scene.
+    let compare_out = out.join("compare");
+    let mut compare_args: Vec<OsString> = vec!["compare".into(), "--out".into(), compare_out.clone().into(), "--scene".into(), common.scene.clone().into(), "--size".into(), format!("{}x{}", size.0, size.1).into(), "--frames".into(), frames.to_string().into()];
+    if let Some(list) = &args.techniques {
+        compare_args.extend(["--techniques".into(), list.into()]);
+    }
+    super::compare::run(compare_args)?;
+    std::fs::copy(compare_out.join("pareto.png"), out.join("pareto.png")).context("cannot copy pareto.png")?;
+    if gpu.info.software {
+        println!("bench: renderer is llvmpipe: GPU timer figures under-report, the CPU times (glFinish) are the measure");
+    }
+    for f in &failures {
+        println!("bench: failed: {f}");
+    }
+    println!("bench: {} rows from {} runs, wrote bench.csv, bench.json and plots to {}", rows.len(), plan.len(), out.display());
+    Ok(ExitCode::SUCCESS)
+}
+
+fn scene_label(s: &str) -> String {
+    std::path::Path::new(s).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| s.to_string())
+}
+
+/// Whether the entry's technique takes `flag`.
+fn accepts(e: &Entry, flag: &str) -> bool {
+    // Building with a flag the parser does not know fails before any GL: ask the parser.
+    let name = flag.trim_start_matches("--");
+    e.flag_names().iter().any(|f| f == name)
+}
+
+fn measure(gpu: &Rc<Gpu>, entry: &Entry, p: &Point, scene: Scene, frames: u32) -> anyhow::Result<Vec<Row>> {
+    let mut r = Renderer::new(gpu.clone(), scene, p.size, |gpu, scene| entry.build(gpu, scene, None, &p.flags))?;
+    // One warm-up frame (shader compilation, first uploads), discarded.
+    r.render_frame();
+    r.timings = Default::default();
+    r.gpu_timer = Default::default();
+    for _ in 0..frames {
+        r.render_frame();
+    }
+    let floor = r.timings.stats("shadow_floor").map(|s| s.median);
+    let mut rows = Vec::new();
+    for pass in ["fit", "shadow", "shadow_floor", "prefilter", "prefilter_blur", "prefilter_mipmaps", "gbuffer", "ssao", "blur", "main", "frame"] {
+        let Some(s) = r.timings.stats(pass) else { continue };
+        rows.push(Row {
+            sweep: p.sweep.into(),
+            entry: entry.name.into(),
+            technique: entry.info.name.into(),
+            scene: scene_label(&p.scene),
+            size: format!("{}x{}", p.size.0, p.size.1),
+            parameter: p.parameter.into(),
+            value: p.value.clone(),
+            pass: pass.into(),
+            median_ms: s.median,
+            min_ms: s.min,
+            max_ms: s.max,
+            gpu_timer_ms: r.gpu_timer.stats(pass).map(|g| g.median),
+            floor_ratio: match (pass, floor) {
+                ("shadow", Some(f)) if f > 0.0 => Some(s.median / f),
+                _ => None,
+            },
+        });
+    }
+    let errors = r.gpu.errors();
+    if !errors.is_empty() {
+        anyhow::bail!("{} GL error(s), the first: {}", errors.len(), errors[0].message);
+    }
+    Ok(rows)
+}
+
+fn write_csv(path: &std::path::Path, rows: &[Row]) -> anyhow::Result<()> {
+    let mut text = String::from("sweep,entry,technique,scene,size,parameter,value,pass,median_ms,min_ms,max_ms,gpu_timer_ms,floor_ratio\n");
+    let opt = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
+    for r in rows {
+        text += &format!(
+            "{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{},{}\n",
+            r.sweep, r.entry, r.technique, r.scene, r.size, r.parameter, r.value, r.pass, r.median_ms, r.min_ms, r.max_ms, opt(r.gpu_timer_ms), opt(r.floor_ratio)
+        );
+    }
+    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+}
+
+const PALETTE: [(u8, u8, u8); 8] = [(220, 60, 40), (40, 140, 60), (40, 80, 220), (200, 140, 0), (150, 60, 180), (0, 150, 160), (120, 120, 120), (0, 0, 0)];
+
+/// Shadow pass time against shadow-map size (log-log), and the filter sweeps' pass time
+/// against their parameter.
+fn plots(out: &std::path::Path, rows: &[Row]) -> anyhow::Result<()> {
+    let mut series = Vec::new();
+    let mut names: Vec<&str> = rows.iter().filter(|r| r.sweep == "shadow_size" && r.pass == "shadow").map(|r| r.entry.as_str()).collect();
+    names.dedup();
+    for (i, name) in names.iter().enumerate() {
+        let points: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r.sweep == "shadow_size" && r.pass == "shadow" && r.entry == *name)
+            .filter_map(|r| Some((r.value.parse::<f64>().ok()?.powi(2), r.median_ms.max(1e-3))))
+            .collect();
+        series.push(Series { label: name.to_string(), points, color: PALETTE[i % PALETTE.len()], dashed: i >= PALETTE.len() });
+    }
+    if !series.is_empty() {
+        loglog_png(&out.join("shadow_size.png"), "shadow pass against shadow-map texels", "texels (side²)", "shadow pass (ms, CPU with glFinish)", &series).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    let mut series = Vec::new();
+    for (i, (entry, pass)) in [("pcf:grid", "main"), ("esm", "prefilter"), ("vsm", "prefilter"), ("ssao:hemisphere", "ssao"), ("convolution_shadows", "shadow"), ("cascaded_shadows", "shadow")].iter().enumerate() {
+        let points: Vec<(f64, f64)> = rows
+            .iter()
+            .filter(|r| r.sweep == "filter" && r.entry == *entry && r.pass == *pass)
+            .filter_map(|r| Some((r.value.parse::<f64>().ok()?, r.median_ms)))
+            .collect();
+        if !points.is_empty() {
+            let parameter = rows.iter().find(|r| r.sweep == "filter" && r.entry == *entry).map(|r| r.parameter.clone()).unwrap_or_default();
+            series.push(Series { label: format!("{entry}: {pass} vs {parameter}"), points, color: PALETTE[i % PALETTE.len()], dashed: false });
+        }
+    }
+    if !series.is_empty() {
+        lines_png(&out.join("filter_size.png"), "pass time against filter size (PCF N, blur radius, SSAO samples, terms M, cascades K)", "filter size", "pass (ms, CPU with glFinish)", &series).map_err(|e| anyhow::anyhow!("{e}"))?;
+    }
+    Ok(())
+}

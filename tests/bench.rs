@@ -1,0 +1,34 @@
+//! `bench --quick` (tiny sizes, 2 frames) runs and writes valid CSV and JSON with every
+//! registered technique in them. No timing is asserted.
+
+mod common;
+
+use shadowlab::techniques::REGISTRY;
+
+#[test]
+fn quick_bench_writes_every_technique() {
+    let _lock = common::gl_lock();
+    let out = std::env::temp_dir().join(format!("shadowlab-bench-{}", std::process::id()));
+    let (code, log) = common::run_example("bench", &["--quick", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{log}");
+    let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
+    let mut lines = csv.lines();
+    let header: Vec<&str> = lines.next().unwrap().split(',').collect();
+    assert_eq!(header.len(), 13);
+    for line in lines.clone() {
+        assert_eq!(line.split(',').count(), header.len(), "ragged row: {line}");
+    }
+    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    assert_eq!(json["failures"].as_array().map(Vec::len), Some(0), "{}", json["failures"]);
+    let rows = json["rows"].as_array().unwrap();
+    for e in REGISTRY {
+        assert!(rows.iter().any(|r| r["entry"] == e.name && r["pass"] == "frame"), "{} missing from bench.json", e.name);
+        assert!(csv.contains(&format!(",{},", e.name)), "{} missing from bench.csv", e.name);
+    }
+    // The shadow passes carry their ratio to the depth-only floor.
+    assert!(rows.iter().any(|r| r["pass"] == "shadow" && r["floor_ratio"].as_f64().is_some()));
+    for f in ["shadow_size.png", "filter_size.png", "pareto.png"] {
+        assert!(out.join(f).exists(), "{f} missing");
+    }
+    let _ = std::fs::remove_dir_all(out);
+}
