@@ -37,6 +37,8 @@ pub struct Renderer {
     pub timings: Timings,
     /// GL_TIME_ELAPSED per pass, shown beside the CPU times (llvmpipe under-reports them).
     pub gpu_timer: Timings,
+    /// The two timer queries (shadow passes, main pass), made once.
+    queries: [TimerQuery; 2],
     pub gpu: Rc<Gpu>,
 }
 
@@ -73,6 +75,7 @@ impl Renderer {
             frame_index: 0,
             timings: Timings::default(),
             gpu_timer: Timings::default(),
+            queries: [TimerQuery::new(&gpu.gl), TimerQuery::new(&gpu.gl)],
             gpu,
         })
     }
@@ -99,7 +102,7 @@ impl Renderer {
         self.view = View::new(self.path.at(&self.start, self.frame_index), self.view.width, self.view.height);
         self.frame_index += 1;
         let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
-        let (shadow_query, main_query) = (TimerQuery::new(&self.gpu.gl), TimerQuery::new(&self.gpu.gl));
+        let [shadow_query, main_query] = &self.queries;
         let start = Instant::now();
         shadow_query.begin();
         self.technique.render_shadows(&frame, &mut self.timings);

@@ -2,7 +2,7 @@
 //! arrays), framebuffers checked for completeness when built, vertex arrays with their
 //! buffers, and timer queries.
 
-use glam::{Mat4, Vec2, Vec3, Vec4};
+use glam::{Mat4, Vec2, Vec3};
 use glow::HasContext;
 
 use super::Gl;
@@ -41,10 +41,6 @@ impl Program {
     pub fn set_vec2_array(&self, name: &str, vs: &[Vec2]) {
         let flat: Vec<f32> = vs.iter().flat_map(|v| v.to_array()).collect();
         unsafe { self.gl.uniform_2_f32_slice(self.loc(name).as_ref(), &flat) };
-    }
-    pub fn set_vec4_array(&self, name: &str, vs: &[Vec4]) {
-        let flat: Vec<f32> = vs.iter().flat_map(|v| v.to_array()).collect();
-        unsafe { self.gl.uniform_4_f32_slice(self.loc(name).as_ref(), &flat) };
     }
     pub fn set_vec3_array(&self, name: &str, vs: &[Vec3]) {
         let flat: Vec<f32> = vs.iter().flat_map(|v| v.to_array()).collect();
@@ -295,14 +291,6 @@ impl Framebuffer {
         }
     }
 
-    /// Attaches one layer of an array texture with glFramebufferTextureLayer.
-    pub fn attach_layer(&self, attachment: u32, texture: &Texture, layer: i32) {
-        unsafe {
-            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.raw));
-            self.gl.framebuffer_texture_layer(glow::FRAMEBUFFER, attachment, Some(texture.raw), 0, layer);
-        }
-    }
-
     /// The completeness status as a sentence, `Ok` when complete.
     pub fn status(&self) -> Result<(), String> {
         let status = unsafe {
@@ -323,13 +311,6 @@ impl FramebufferBuilder {
     pub fn color(mut self, texture: &Texture) -> Self {
         let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
         self.fb.attach_2d(attachment, glow::TEXTURE_2D, texture);
-        self.colors.push(attachment);
-        self
-    }
-
-    pub fn color_layer(mut self, texture: &Texture, layer: i32) -> Self {
-        let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
-        self.fb.attach_layer(attachment, texture, layer);
         self.colors.push(attachment);
         self
     }

@@ -22,7 +22,7 @@ use serde::Serialize;
 
 use crate::app::cli::positive;
 use crate::gl::{read_texture_red, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
-use crate::report::{gray_image, grid, Tile, Timings};
+use crate::report::{gray_image, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
@@ -384,13 +384,6 @@ impl Technique for Ssao {
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
         None
-    }
-}
-
-impl Ssao {
-    /// A 2x2 grid of the three A10 pictures (for the README).
-    pub fn slide_pictures(images: &[(String, image::RgbaImage)]) -> image::RgbaImage {
-        grid(images.iter().map(|(f, i)| Some(Tile { image: i.clone(), label: f.clone() })).collect(), 3, image::Rgba([0, 0, 0, 255]))
     }
 }
 
