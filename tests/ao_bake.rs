@@ -85,3 +85,30 @@ fn golden_image() {
     common::assert_no_gl_errors(&r.gpu);
     common::check_golden("ao_bake", &r.main_pass.lit(), 0.01, 0.25);
 }
+
+/// Exported files often name every mesh alike; each still gets its own AO file, listed once.
+#[test]
+fn meshes_that_share_a_name_get_their_own_files() {
+    let dir = std::env::temp_dir().join(format!("shadowlab-samename-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let mut obj = String::new();
+    for k in 0..3 {
+        let x = k as f32 * 2.0;
+        obj += &format!("o part\nv {x} 0 0\nv {} 0 0\nv {} 1 0\nv {x} 1 0\nf -4 -3 -2 -1\n", x + 1.0, x + 1.0);
+    }
+    std::fs::write(dir.join("parts.obj"), obj).unwrap();
+    let out = dir.join("out");
+    let (code, log) = common::run_example("ao_bake", &["--scene", dir.join("parts.obj").to_str().unwrap(), "--size", "64x36", "--samples", "16", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{log}");
+    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let outputs: Vec<&str> = report["outputs"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
+    let mut unique = outputs.clone();
+    unique.sort();
+    unique.dedup();
+    assert_eq!(unique.len(), outputs.len(), "a file is listed twice: {outputs:?}");
+    let ao: Vec<_> = outputs.iter().filter(|f| f.starts_with("ao_part")).collect();
+    assert_eq!(ao.len(), 3, "{outputs:?}");
+    for f in &outputs {
+        assert!(out.join(f).is_file(), "{f} is listed but missing");
+    }
+}

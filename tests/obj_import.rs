@@ -48,3 +48,150 @@ fn bunny_with_normals_and_a_missing_texture() {
     assert_eq!(s.triangle_count(), 4968);
     assert_eq!(s.meshes.len(), 1, "--no-ground adds no plane");
 }
+
+// ---- Polygons and normals from files that lack them (issue 13, points 1 and 2) -------------
+
+use glam::Vec2;
+use shadowlab::scene::polygons::outline_area;
+
+/// Writes `text` as NAME.obj in a scratch folder and loads it in the file's own coordinates.
+fn load_text(name: &str, text: &str, crease_deg: f32) -> Scene {
+    let dir = std::env::temp_dir().join(format!("shadowlab-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.obj"));
+    std::fs::write(&path, text).unwrap();
+    Scene::load(path.to_str().unwrap(), LoadOptions { raw: true, crease_deg, ..Default::default() }).unwrap_or_else(|e| panic!("{name}: {e}"))
+}
+
+/// One face in the z = 0 plane with the given outline.
+fn polygon_obj(outline: &[Vec2]) -> String {
+    let mut s: String = outline.iter().map(|p| format!("v {} {} 0\n", p.x, p.y)).collect();
+    s += "f";
+    for i in 1..=outline.len() {
+        s += &format!(" {i}");
+    }
+    s + "\n"
+}
+
+fn inside(outline: &[Vec2], p: Vec2) -> bool {
+    let n = outline.len();
+    let mut crossings = 0;
+    for i in 0..n {
+        let (a, b) = (outline[i], outline[(i + 1) % n]);
+        if (a.y > p.y) != (b.y > p.y) && p.x < a.x + (p.y - a.y) / (b.y - a.y) * (b.x - a.x) {
+            crossings += 1;
+        }
+    }
+    crossings % 2 == 1
+}
+
+/// The triangles cover exactly the polygon's area, each lies inside it, and each faces the
+/// outline's normal (+z, the outline being counter-clockwise).
+fn assert_triangulates(name: &str, outline: &[Vec2]) {
+    let scene = load_text(name, &polygon_obj(outline), 40.0);
+    let expected = outline_area(outline);
+    let mut total = 0.0;
+    for [a, b, c] in scene.triangles() {
+        let cross = (b - a).cross(c - a);
+        assert!(cross.z > 0.0, "{name}: a triangle faces away from the polygon's normal");
+        total += cross.length() * 0.5;
+        let centroid = (a + b + c) / 3.0;
+        assert!(inside(outline, centroid.truncate()), "{name}: triangle {a} {b} {c} lies outside the polygon");
+    }
+    assert_eq!(scene.triangle_count(), outline.len() - 2, "{name}");
+    assert!((total - expected).abs() < 1e-4 * expected, "{name}: triangles cover {total}, the polygon {expected}");
+    let import = scene.import.as_ref().unwrap();
+    assert_eq!((import.polygons.polygons, import.polygons.concave, import.polygons.degenerate), (1, 1, 0), "{name}: {import:?}");
+}
+
+#[test]
+fn concave_polygons_are_triangulated_in_their_plane() {
+    let v = Vec2::new;
+    // Starting at (1, 2), a fan from the first corner would cut across the notch.
+    assert_triangulates("l_hexagon", &[v(1.0, 2.0), v(0.0, 2.0), v(0.0, 0.0), v(2.0, 0.0), v(2.0, 1.0), v(1.0, 1.0)]);
+    assert_triangulates("u_outline", &[v(0.0, 0.0), v(3.0, 0.0), v(3.0, 3.0), v(2.0, 3.0), v(2.0, 1.0), v(1.0, 1.0), v(1.0, 3.0), v(0.0, 3.0)]);
+    let star: Vec<Vec2> = (0..10)
+        .map(|i| {
+            let a = std::f32::consts::TAU * i as f32 / 10.0;
+            Vec2::new(a.cos(), a.sin()) * if i % 2 == 0 { 1.0 } else { 0.4 }
+        })
+        .collect();
+    assert_triangulates("star", &star);
+}
+
+#[test]
+fn degenerate_and_non_planar_polygons_are_kept_and_counted() {
+    let text = "v 0 0 0\nv 1 0 0\nv 2 0 0\nv 3 0 0\nv 0 0 1\nv 1 0 1\nv 1 0.2 2\nv 0 0 2\nf 1 2 3 4\nf 5 6 7 8\n";
+    let scene = load_text("odd", text, 40.0);
+    let r = scene.import.as_ref().unwrap().polygons;
+    assert_eq!((r.polygons, r.degenerate, r.non_planar), (2, 1, 1), "{r:?}");
+    assert_eq!(scene.triangle_count(), 4, "no face is dropped");
+}
+
+const CUBE: &str = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 0 0 1\nv 1 0 1\nv 1 1 1\nv 0 1 1\n\
+f 1 4 3 2\nf 5 6 7 8\nf 1 2 6 5\nf 2 3 7 6\nf 3 4 8 7\nf 4 1 5 8\n";
+
+/// Every corner's normal against its triangle's own normal: the smallest dot product.
+fn flatness(scene: &Scene) -> f32 {
+    let mut worst = 1.0f32;
+    for m in &scene.meshes {
+        for t in m.indices.chunks_exact(3) {
+            let [a, b, c] = [0, 1, 2].map(|k| m.positions[t[k] as usize]);
+            let face = (b - a).cross(c - a).normalize();
+            for &i in t {
+                worst = worst.min(m.normals[i as usize].dot(face));
+            }
+        }
+    }
+    worst
+}
+
+#[test]
+fn a_cube_without_normals_gets_six_flat_faces() {
+    let cube = load_text("cube", CUBE, 40.0);
+    assert!(flatness(&cube) > 0.9999, "corner normals bend away from their face: {}", flatness(&cube));
+    assert_eq!(cube.import.as_ref().unwrap().normals, "computed");
+    // Past the crease angle the same cube shades like a pillow, which is what the old
+    // importer did whatever the angle.
+    let pillow = load_text("cube_smooth", CUBE, 180.0);
+    assert!(flatness(&pillow) < 0.6, "{}", flatness(&pillow));
+    // Smoothing groups: `s off` keeps it flat even at 180°; `s 1` lets the crease decide.
+    assert!(flatness(&load_text("cube_s_off", &format!("s off\n{CUBE}"), 180.0)) > 0.9999);
+    assert!(flatness(&load_text("cube_s_1", &format!("s 1\n{CUBE}"), 180.0)) < 0.6);
+    assert_eq!(load_text("cube_s_1b", &format!("s 1\n{CUBE}"), 40.0).import.unwrap().smoothing_groups, "used");
+}
+
+fn uv_sphere(segments: usize, rings: usize) -> String {
+    let mut s = String::new();
+    for r in 0..=rings {
+        let theta = std::f32::consts::PI * r as f32 / rings as f32;
+        for k in 0..segments {
+            let phi = std::f32::consts::TAU * k as f32 / segments as f32;
+            s += &format!("v {} {} {}\n", theta.sin() * phi.cos(), theta.cos(), theta.sin() * phi.sin());
+        }
+    }
+    let at = |r: usize, k: usize| r * segments + k % segments + 1;
+    for r in 0..rings {
+        for k in 0..segments {
+            s += &format!("f {} {} {} {}\n", at(r, k), at(r, k + 1), at(r + 1, k + 1), at(r + 1, k));
+        }
+    }
+    s
+}
+
+#[test]
+fn a_uv_sphere_without_normals_stays_smooth() {
+    let sphere = load_text("sphere", &uv_sphere(32, 16), 40.0);
+    let worst = sphere.meshes[0].positions.iter().zip(&sphere.meshes[0].normals).filter(|(p, _)| p.y.abs() < 0.99).map(|(p, n)| p.normalize().dot(*n)).fold(1.0, f32::min);
+    // Measured 0.99998 (32 x 16 segments, 40° crease, angle weights); the same sphere with
+    // flat faces (--crease 0) gives 0.9904.
+    assert!(worst > 0.9995, "normals are not the sphere's: worst dot {worst}");
+}
+
+#[test]
+fn a_files_own_normals_are_kept() {
+    let text = "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nvn 0 0.6 0.8\nf 1//1 2//1 3//1 4//1\n";
+    let scene = load_text("own_normals", text, 40.0);
+    assert!(scene.meshes[0].normals.iter().all(|n| (*n - Vec3::new(0.0, 0.6, 0.8)).length() < 1e-6));
+    assert_eq!(scene.import.as_ref().unwrap().normals, "file");
+}

@@ -18,7 +18,7 @@ use serde::Serialize;
 
 use crate::gl::Gpu;
 use crate::report::plot::{lines_png, loglog_png, Series};
-use crate::scene::{LoadOptions, Scene};
+use crate::scene::Scene;
 use crate::techniques::{Entry, REGISTRY};
 
 use super::run::{load_scene, sentence, Renderer};
@@ -158,7 +158,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         let scene = match scene_cache.iter().find(|(n, _)| *n == p.scene) {
             Some((_, s)) => s.clone(),
             None => {
-                let s = Scene::load(&p.scene, LoadOptions { no_ground: common.no_ground, raw: common.raw })?;
+                let s = Scene::load(&p.scene, common.load_options())?;
                 scene_cache.push((p.scene.clone(), s.clone()));
                 s
             }

@@ -66,6 +66,9 @@ pub struct CommonArgs {
     /// A loaded model: keep the file's own coordinates (no scaling, no ground; a Cornell box is a room of its own)
     #[arg(long)]
     pub raw: bool,
+    /// A loaded model without normals: faces meeting at more than this angle keep a hard edge (0 = flat faces, 180 = smooth everywhere); OBJ smoothing groups are honoured within it
+    #[arg(long, default_value_t = crate::scene::LoadOptions::DEFAULT_CREASE_DEG, value_parser = parse_crease, allow_negative_numbers = true)]
+    pub crease: f32,
 }
 
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
@@ -98,6 +101,11 @@ fn parse_f32(s: &str) -> Result<f32, String> {
 fn parse_fov(s: &str) -> Result<f32, String> {
     let v = parse_f32(s)?;
     (1.0..=170.0).contains(&v).then_some(v).ok_or_else(|| format!("{v} is outside 1..170 degrees"))
+}
+
+fn parse_crease(s: &str) -> Result<f32, String> {
+    let v = parse_f32(s)?;
+    (0.0..=180.0).contains(&v).then_some(v).ok_or_else(|| format!("{v} is outside 0..180 degrees"))
 }
 
 /// A number > 0.
@@ -134,6 +142,11 @@ mod tests {
 }
 
 impl CommonArgs {
+    /// How `--scene PATH.obj` is read.
+    pub fn load_options(&self) -> crate::scene::LoadOptions {
+        crate::scene::LoadOptions { no_ground: self.no_ground, raw: self.raw, crease_deg: self.crease }
+    }
+
     /// The ground truth asked for, if any.
     pub fn reference_model(&self) -> Option<crate::reference::LightModel> {
         use crate::reference::LightModel;

@@ -15,7 +15,7 @@ use crate::gl::{Gpu, MeshBuffers, TimerQuery};
 use crate::report::{density_legend_image, gray_image, mat4_json, Timings};
 use crate::reference::metrics::{compare_ao, compare_visibility, error_image};
 use crate::reference::{self, AoMetrics, CacheKey, LightModel, Receivers, Tracer, VisibilityMetrics};
-use crate::scene::{Camera, CameraPath, Light, LoadOptions, Scene};
+use crate::scene::{Camera, CameraPath, Light, Scene};
 use crate::techniques::{DepthFloor, Frame, LightKind, MainPass, Technique, TechniqueBuild, View};
 
 use super::CommonArgs;
@@ -365,7 +365,7 @@ pub fn with_panel<T: TechniqueBuild>(r: &Renderer, matches: &clap::ArgMatches, l
 
 /// The scene named by `--scene`, with the camera flags applied.
 pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
-    let mut scene = Scene::load(&common.scene, LoadOptions { no_ground: common.no_ground, raw: common.raw })?;
+    let mut scene = Scene::load(&common.scene, common.load_options())?;
     let cam = &mut scene.camera;
     if let Some(eye) = common.eye {
         cam.eye = eye;
@@ -422,6 +422,7 @@ fn build_report(r: &Renderer, name: &str, common: &CommonArgs, outputs: &[String
             "triangles": r.scene.triangle_count(),
             "bbox": { "min": r.scene.bounds.min.to_array(), "max": r.scene.bounds.max.to_array() },
             "transform": { "scale": r.scene.transform.scale, "translation": r.scene.transform.translation.to_array() },
+            "import": r.scene.import,
         },
         "camera": {
             "eye": cam.eye.to_array(), "target": cam.target.to_array(), "up": cam.up.to_array(),

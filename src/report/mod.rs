@@ -13,6 +13,26 @@ use glam::Mat4;
 
 use crate::gl::Gpu;
 
+/// File names (without extension) from object names: characters a file name should not have
+/// become `_`, and a name seen before gets `_2`, `_3`, ... so no file overwrites another.
+pub fn unique_file_names(names: impl IntoIterator<Item = String>) -> Vec<String> {
+    let mut seen = std::collections::HashSet::new();
+    names
+        .into_iter()
+        .map(|name| {
+            let clean: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.' { c } else { '_' }).collect();
+            let clean = clean.trim_start_matches('.').to_string();
+            let mut file = clean.clone();
+            let mut n = 1;
+            while !seen.insert(file.to_ascii_lowercase()) {
+                n += 1;
+                file = format!("{clean}_{n}");
+            }
+            file
+        })
+        .collect()
+}
+
 /// Per-pass CPU times, each measured with glFinish before and after the pass.
 #[derive(Default, Debug, Clone)]
 pub struct Timings {
@@ -86,6 +106,12 @@ pub fn mat4_json(m: &Mat4) -> serde_json::Value {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn file_names_are_unique_and_safe() {
+        let names = ["ao_bunny", "ao_bunny", "ao_a/b c", "ao_bunny_2", "ao_bunny"].map(String::from);
+        assert_eq!(unique_file_names(names), ["ao_bunny", "ao_bunny_2", "ao_a_b_c", "ao_bunny_2_2", "ao_bunny_3"]);
+    }
+
     #[test]
     fn stats_are_median_min_max() {
         let mut t = super::Timings::default();

@@ -4,6 +4,7 @@
 //! drawn with one call by every pass.
 
 mod obj;
+pub mod polygons;
 mod shapes;
 mod stages;
 
@@ -11,6 +12,7 @@ use glam::{Mat4, Vec3};
 
 use crate::gl::{Gl, MeshBuffers};
 
+pub use obj::ImportReport;
 pub use shapes::MeshBuilder;
 
 /// One object: an indexed triangle list in world space with per-vertex normals.
@@ -116,15 +118,32 @@ pub struct Scene {
     pub point_light: Vec3,
     pub light_dir: Vec3,
     pub transform: SceneTransform,
+    /// For a loaded model: what the importer repaired and where its normals came from.
+    pub import: Option<ImportReport>,
 }
 
 /// How to read `--scene PATH.obj`.
-#[derive(Clone, Copy, Debug, Default)]
+#[derive(Clone, Copy, Debug)]
 pub struct LoadOptions {
     /// Leave out the added ground plane.
     pub no_ground: bool,
     /// Keep the file's own coordinates (no scaling, no ground).
     pub raw: bool,
+    /// Where the file has no normals: faces meeting at more than this angle (degrees) keep a
+    /// hard edge between them; 180 smooths everything, 0 gives flat faces.
+    pub crease_deg: f32,
+}
+
+impl LoadOptions {
+    /// The crease angle when none is given: a box's 90° edges stay hard, a sphere of 16 or more
+    /// segments (22.5° steps) stays smooth.
+    pub const DEFAULT_CREASE_DEG: f32 = 40.0;
+}
+
+impl Default for LoadOptions {
+    fn default() -> LoadOptions {
+        LoadOptions { no_ground: false, raw: false, crease_deg: Self::DEFAULT_CREASE_DEG }
+    }
 }
 
 /// A scene that cannot be loaded; one sentence each.
@@ -167,6 +186,7 @@ impl Scene {
             point_light,
             light_dir: light_dir.normalize(),
             transform: SceneTransform::IDENTITY,
+            import: None,
         }
     }
 

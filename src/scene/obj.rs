@@ -1,12 +1,15 @@
-//! OBJ import through tobj: triangulated, normals computed when the file has none, scaled
+//! OBJ import through tobj: polygons triangulated in their plane, normals computed (with
+//! smoothing groups and a crease angle) where the file has none, scaled
 //! uniformly to the stage and stood on an added ground plane. Real files have CRLF line
 //! endings, negative (relative) indices, polygons and missing .mtl files; all of that loads.
 //! Everything else that is wrong gets one sentence, never a panic.
 
+use std::collections::HashMap;
 use std::path::Path;
 
 use glam::Vec3;
 
+use super::polygons::{newell_normal, triangulate, PolygonRepairs};
 use super::{Aabb, Camera, LoadOptions, Mesh, MeshBuilder, Scene, SceneError, SceneTransform};
 
 /// The stage a model is scaled to: its largest extent becomes this many metres.
@@ -19,24 +22,49 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
         let why = if e.kind() == std::io::ErrorKind::NotFound { "no such file".to_string() } else { e.to_string() };
         SceneError::Io(path.into(), why)
     })?;
+    let (faces, any_group) = prescan(&bytes);
     let mut reader = std::io::BufReader::new(&bytes[..]);
     let dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
-    let load_options = tobj::LoadOptions { triangulate: true, single_index: true, ignore_points: true, ignore_lines: true };
+    // Polygons stay whole (triangulated in their plane below); positions and normals keep
+    // their own indices, so corners can share a position but not a normal.
+    let load_options = tobj::LoadOptions { triangulate: false, single_index: false, ignore_points: true, ignore_lines: true };
     // A missing or broken .mtl only costs the colours, so it is not an error.
-    let (models, materials) = tobj::load_obj_buf(&mut reader, &load_options, |mtl| {
-        tobj::load_mtl(dir.join(mtl)).map_err(|_| tobj::LoadError::OpenFileFailed)
-    })
-    .map_err(|e| match e {
-        tobj::LoadError::FaceVertexOutOfBounds | tobj::LoadError::FaceNormalOutOfBounds | tobj::LoadError::FaceTexCoordOutOfBounds => {
-            SceneError::Parse(path.into(), "a face refers to a vertex, normal or texture coordinate the file does not have".into())
-        }
-        e => SceneError::Parse(path.into(), e.to_string()),
-    })?;
+    let (models, materials) = tobj::load_obj_buf(&mut reader, &load_options, |mtl| load_mtl(&dir.join(mtl)))
+        .map_err(|e| match e {
+            tobj::LoadError::FaceVertexOutOfBounds | tobj::LoadError::FaceNormalOutOfBounds | tobj::LoadError::FaceTexCoordOutOfBounds => {
+                SceneError::Parse(path.into(), "a face refers to a vertex, normal or texture coordinate the file does not have".into())
+            }
+            e => SceneError::Parse(path.into(), e.to_string()),
+        })?;
     let materials = materials.unwrap_or_default();
+    for mat in &materials {
+        if let Some(kd) = mat.diffuse {
+            if kd.iter().any(|c| !c.is_finite()) {
+                return Err(SceneError::Parse(path.into(), format!("material '{}' has a diffuse colour (Kd) that is not three finite numbers", mat.name)));
+            }
+        }
+    }
 
+    // Smoothing groups and per-face normals from the prescan apply only if its faces line up
+    // one for one with tobj's (they do unless the file has faces tobj drops).
+    let tobj_faces: usize = models.iter().map(|m| face_count(&m.mesh)).sum();
+    let aligned = tobj_faces == faces.len();
+    let uses_groups = aligned && any_group;
+    let mut import = ImportReport {
+        crease_deg: options.crease_deg,
+        smoothing_groups: if uses_groups {
+            "used"
+        } else if aligned {
+            "none in the file"
+        } else {
+            "ignored (the file's faces could not be matched to its s statements)"
+        },
+        ..Default::default()
+    };
     let mut meshes = Vec::new();
+    let mut first_face = 0;
     for m in models {
-        let mesh = m.mesh;
+        let mesh = &m.mesh;
         let n = mesh.positions.len() / 3;
         if let Some(&bad) = mesh.indices.iter().find(|&&i| i as usize >= n) {
             return Err(SceneError::IndexOutOfRange(path.into(), bad as usize + 1, n));
@@ -44,30 +72,30 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
         if let Some(v) = mesh.positions.iter().find(|v| !v.is_finite()) {
             return Err(SceneError::NonFinite(path.into(), v.to_string()));
         }
+        let count = face_count(mesh);
+        let info = aligned.then(|| &faces[first_face..first_face + count]);
+        first_face += count;
         if mesh.indices.len() < 3 {
             continue;
         }
-        let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
-        let normals = if mesh.normals.len() == mesh.positions.len() {
-            mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2]).normalize_or_zero()).collect()
-        } else {
-            Vec::new()
-        };
-        let albedo = mesh
-            .material_id
-            .and_then(|id| materials.get(id))
-            .and_then(|mat| mat.diffuse)
-            .map(Vec3::from_array)
-            .unwrap_or(DEFAULT_ALBEDO);
-        let mut out = Mesh { name: m.name, positions, normals, indices: mesh.indices, albedo };
-        if out.normals.is_empty() || out.normals.iter().any(|n| *n == Vec3::ZERO) {
-            out.normals = area_weighted_normals(&out);
+        let albedo = mesh.material_id.and_then(|id| materials.get(id)).and_then(|mat| mat.diffuse).map(Vec3::from_array).unwrap_or(DEFAULT_ALBEDO);
+        let clamped = albedo.clamp(Vec3::ZERO, Vec3::ONE);
+        if clamped != albedo {
+            import.clamped_colours += 1;
         }
-        meshes.push(out);
+        meshes.push(build_mesh(m.name, clamped, mesh, info, uses_groups, options.crease_deg, &mut import));
     }
     if meshes.iter().all(|m| m.indices.is_empty()) {
         return Err(SceneError::Empty(path.into()));
     }
+    if import.clamped_colours > 0 {
+        eprintln!("warning: {path}: {} material colour(s) outside 0..1 were clamped", import.clamped_colours);
+    }
+    import.normals = match (import.file_corners, import.computed_corners) {
+        (_, 0) => "file",
+        (0, _) => "computed",
+        _ => "mixed",
+    };
 
     let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| path.into());
     let file_bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&Aabb::from_points(m.positions.iter().copied())));
@@ -114,19 +142,170 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     };
     let mut scene = Scene::new(&name, meshes, camera, light, Vec3::new(-0.45, -1.0, -0.35));
     scene.transform = transform;
+    scene.import = Some(import);
     Ok(scene)
 }
 
-/// Vertex normals as the area-weighted average of the faces around each vertex (the cross
-/// product's length is twice the area, so summing unnormalised face normals weights by area).
-fn area_weighted_normals(m: &Mesh) -> Vec<Vec3> {
-    let mut normals = vec![Vec3::ZERO; m.positions.len()];
-    for t in m.indices.chunks_exact(3) {
-        let [a, b, c] = [0, 1, 2].map(|k| m.positions[t[k] as usize]);
-        let n = (b - a).cross(c - a);
-        for &i in t {
-            normals[i as usize] += n;
+
+/// What the importer did with a file, for `report.scene.import`.
+#[derive(Clone, Debug, Default, serde::Serialize)]
+pub struct ImportReport {
+    /// Polygons with more than three corners and what triangulating them repaired.
+    pub polygons: PolygonRepairs,
+    /// Where the normals came from: "file" (its `vn`), "computed" or "mixed".
+    pub normals: &'static str,
+    /// Triangle corners that kept the file's normal, and those whose normal was computed.
+    pub file_corners: usize,
+    pub computed_corners: usize,
+    /// OBJ smoothing groups (`s 1`, `s off`): used, absent, or ignored.
+    pub smoothing_groups: &'static str,
+    /// Computed normals are shared only between faces meeting at less than this angle.
+    pub crease_deg: f32,
+    /// Material colours (Kd) outside 0..1, clamped.
+    pub clamped_colours: usize,
+}
+
+/// The .mtl file's size limit: a material library is a few kilobytes, and `mtllib /dev/zero`
+/// must not read forever.
+const MTL_LIMIT: u64 = 16 << 20;
+
+fn load_mtl(path: &Path) -> tobj::MTLLoadResult {
+    use std::io::Read;
+    let warn = |why: &str| {
+        eprintln!("warning: material library {} {why}; using the default colour", path.display());
+        Err(tobj::LoadError::OpenFileFailed)
+    };
+    match std::fs::metadata(path) {
+        Ok(m) if !m.is_file() => return warn("is not a regular file"),
+        Ok(m) if m.len() > MTL_LIMIT => return warn("is larger than 16 MiB"),
+        Ok(_) => {}
+        Err(_) => return Err(tobj::LoadError::OpenFileFailed),
+    }
+    let mut bytes = Vec::new();
+    let read = std::fs::File::open(path).and_then(|f| f.take(MTL_LIMIT + 1).read_to_end(&mut bytes));
+    if read.is_err() || bytes.len() as u64 > MTL_LIMIT {
+        return warn("cannot be read within 16 MiB");
+    }
+    tobj::load_mtl_buf(&mut &bytes[..])
+}
+
+/// One face as the file wrote it: its smoothing group (0 = `s off`) and whether every corner
+/// names a normal (`v/vt/vn` or `v//vn`).
+#[derive(Clone, Copy, Debug)]
+struct FaceInfo {
+    group: u32,
+    has_normals: bool,
+}
+
+/// tobj keeps neither smoothing groups nor which faces had normals, so one pass over the
+/// lines records both, face by face in file order (the order tobj emits faces in). tobj reads
+/// `l` lines into the same face list, and drops those with fewer than three corners.
+fn prescan(bytes: &[u8]) -> (Vec<FaceInfo>, bool) {
+    let mut faces = Vec::new();
+    let mut group = 0;
+    let mut any_group = false;
+    for line in bytes.split(|&b| b == b'\n') {
+        let line = String::from_utf8_lossy(line);
+        let mut words = line.split_whitespace();
+        match words.next() {
+            Some("s") => {
+                any_group = true;
+                group = match words.next() {
+                    Some("off") | None => 0,
+                    Some(g) => g.parse().unwrap_or(1),
+                }
+            }
+            Some("f") | Some("l") => {
+                let corners: Vec<&str> = words.collect();
+                if corners.len() >= 3 {
+                    let has_normals = corners.iter().all(|c| c.split('/').nth(2).is_some_and(|n| !n.is_empty()));
+                    faces.push(FaceInfo { group, has_normals });
+                }
+            }
+            _ => {}
         }
     }
-    normals.iter().map(|n| n.try_normalize().unwrap_or(Vec3::Y)).collect()
+    (faces, any_group)
+}
+
+fn face_count(mesh: &tobj::Mesh) -> usize {
+    if mesh.face_arities.is_empty() { mesh.indices.len() / 3 } else { mesh.face_arities.len() }
+}
+
+/// One tobj model as a triangle mesh: each polygon triangulated in its plane; each corner
+/// with the file's normal where the face has one, else a normal averaged (by corner angle) over the
+/// faces at that position that share its smoothing group and meet it under the crease angle
+/// (in a file with `s` statements, `s off` faces are flat).
+fn build_mesh(name: String, albedo: Vec3, mesh: &tobj::Mesh, info: Option<&[FaceInfo]>, uses_groups: bool, crease_deg: f32, import: &mut ImportReport) -> Mesh {
+    let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+    let file_normals: Vec<Vec3> = mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
+    let has_file_normals = !file_normals.is_empty() && mesh.normal_indices.len() == mesh.indices.len();
+
+    // The faces: a range of corners each, with its Newell normal (length = twice its area).
+    let mut faces = Vec::new();
+    let mut start = 0;
+    for f in 0..face_count(mesh) {
+        let arity = mesh.face_arities.get(f).map_or(3, |&a| a as usize);
+        let corners: Vec<Vec3> = mesh.indices[start..start + arity].iter().map(|&i| positions[i as usize]).collect();
+        faces.push((start..start + arity, newell_normal(&corners)));
+        start += arity;
+    }
+    let group = |f: usize| info.map_or(0, |i| i[f].group);
+    let face_has_normals = |f: usize| has_file_normals && info.is_none_or(|i| i[f].has_normals);
+
+    // Faces around each position, welded by value (exporters often repeat a position per
+    // face), each weighted by its corner's angle there: angle weights (Thürmer and Wüthrich)
+    // do not depend on how a face happens to be split, area weights do.
+    let weld = |p: Vec3| p.to_array().map(f32::to_bits);
+    let mut around: HashMap<[u32; 3], Vec<(usize, f32)>> = HashMap::new();
+    for (f, (range, _)) in faces.iter().enumerate() {
+        let corners = &mesh.indices[range.clone()];
+        for (k, &i) in corners.iter().enumerate() {
+            let at = |j: usize| positions[corners[j % corners.len()] as usize];
+            let (prev, here, next) = (at(k + corners.len() - 1), at(k), at(k + 1));
+            let angle = (prev - here).angle_between(next - here);
+            around.entry(weld(here)).or_default().push((f, if angle.is_finite() { angle } else { 0.0 }));
+        }
+    }
+    let cos_crease = crease_deg.to_radians().cos();
+    let unit = |f: usize| faces[f].1.normalize_or_zero();
+    let smooth_normal = |f: usize, p: Vec3| -> Vec3 {
+        let n = unit(f);
+        let shares = |g: usize| g == f || ((!uses_groups || (group(f) != 0 && group(f) == group(g))) && unit(g).dot(n) >= cos_crease);
+        let faces_here = &around[&weld(p)];
+        let sum: Vec3 = faces_here.iter().filter(|(g, _)| shares(*g)).map(|&(g, w)| unit(g) * w).sum();
+        sum.try_normalize().or_else(|| n.try_normalize()).or_else(|| faces_here.iter().map(|&(g, _)| faces[g].1).sum::<Vec3>().try_normalize()).unwrap_or(Vec3::Y)
+    };
+
+    // Triangles, with corners deduplicated by (position, normal).
+    let mut out = Mesh { name, positions: Vec::new(), normals: Vec::new(), indices: Vec::new(), albedo };
+    let mut vertex_of: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
+    for (f, (range, _)) in faces.iter().enumerate() {
+        let corner_positions: Vec<Vec3> = mesh.indices[range.clone()].iter().map(|&i| positions[i as usize]).collect();
+        for tri in triangulate(&corner_positions, &mut import.polygons) {
+            for k in tri {
+                let corner = range.start + k;
+                let pi = mesh.indices[corner];
+                let p = positions[pi as usize];
+                let from_file = face_has_normals(f).then(|| file_normals.get(mesh.normal_indices[corner] as usize)).flatten().and_then(|n| n.try_normalize());
+                let normal = match from_file {
+                    Some(n) => {
+                        import.file_corners += 1;
+                        n
+                    }
+                    None => {
+                        import.computed_corners += 1;
+                        smooth_normal(f, p)
+                    }
+                };
+                let index = *vertex_of.entry((pi, weld(normal))).or_insert_with(|| {
+                    out.positions.push(p);
+                    out.normals.push(normal);
+                    out.positions.len() as u32 - 1
+                });
+                out.indices.push(index);
+            }
+        }
+    }
+    out
 }

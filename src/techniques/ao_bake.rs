@@ -21,7 +21,7 @@ use serde::Serialize;
 use crate::app::cli::{parse_vec3, positive};
 use crate::gl::{Gpu, MeshBuffers, Program, Texture};
 use crate::reference::bake::{bake_scene, Atlas, BakeMode, BakeParams};
-use crate::report::{gray_image, grid, Tile, Timings};
+use crate::report::{gray_image, grid, unique_file_names, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
@@ -175,10 +175,13 @@ impl Technique for AoBake {
 
     /// Each mesh's AO texture, and per-object against scene baking side by side.
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+        // Exported files often name every mesh alike: one file per mesh all the same.
+        let files = unique_file_names(self.layers.iter().map(|(name, _, _)| format!("ao_{name}")));
         let mut out: Vec<(String, image::RgbaImage)> = self
             .layers
             .iter()
-            .map(|(name, atlas, texels)| (format!("ao_{name}.png"), gray_image(texels, atlas.size, atlas.size)))
+            .zip(files)
+            .map(|((_, atlas, texels), file)| (format!("{file}.png"), gray_image(texels, atlas.size, atlas.size)))
             .collect();
         let result = (|| -> anyhow::Result<image::RgbaImage> {
             let pass = MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
