@@ -260,7 +260,7 @@ fn build_mesh(name: String, albedo: Vec3, mesh: &tobj::Mesh, info: Option<&[Face
     let mut around: HashMap<[u32; 3], Vec<(usize, f32)>> = HashMap::new();
     for (f, (range, _)) in faces.iter().enumerate() {
         let corners = &mesh.indices[range.clone()];
-        for (k, &i) in corners.iter().enumerate() {
+        for k in 0..corners.len() {
             let at = |j: usize| positions[corners[j % corners.len()] as usize];
             let (prev, here, next) = (at(k + corners.len() - 1), at(k), at(k + 1));
             let angle = (prev - here).angle_between(next - here);
