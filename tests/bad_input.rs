@@ -104,3 +104,39 @@ fn directional_bad_combinations() {
     example_fails_with("directional_shadows", &["--path", "spiral"], "--path");
     example_fails_with("directional_shadows", &["--scene", "/nonexistent.obj"], "no such file");
 }
+
+/// The first line of `--help` is what the example shows, not a parameter struct's doc comment.
+#[test]
+fn every_examples_help_opens_with_its_own_technique() {
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned()).collect();
+    names.sort();
+    for name in names {
+        let (code, help) = common::run_example(&name, &["--help"]);
+        assert_eq!(code, 0, "{name} --help: {help}");
+        let first = help.lines().next().unwrap_or("");
+        assert!(first.starts_with(&format!("{name}: ")), "{name}'s help opens with {first:?}");
+        if let Some(info) = shadowlab::techniques::REGISTRY.iter().map(|e| e.info).find(|i| i.name == name) {
+            assert!(first.contains(info.summary) && first.contains(info.slides[0]), "{name}: {first:?}");
+        }
+    }
+}
+
+/// A write that fails mid-run leaves no partial file, no temporary file and no report.json
+/// (not even one from an earlier run): report.json's presence means the run finished.
+#[test]
+fn a_failed_write_leaves_no_partial_files_and_no_report() {
+    let out = std::env::temp_dir().join(format!("shadowlab-failed-write-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    std::fs::create_dir_all(out.join("visibility.png/blocker")).unwrap();
+    std::fs::write(out.join("report.json"), "{\"from\": \"an earlier run\"}").unwrap();
+    let (code, log) = common::run_example("point_shadows", &["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]);
+    assert_ne!(code, 0, "{log}");
+    assert!(log.starts_with("error: cannot write") && log.contains("visibility.png"), "{log}");
+    assert!(!log.contains("panicked"), "{log}");
+    assert!(!out.join("report.json").exists(), "a report.json is left although the run did not finish");
+    let names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert!(names.iter().all(|n| !n.contains("partial")), "temporary files left: {names:?}");
+    // What was written before the failure is whole.
+    image::open(out.join("point_shadows.png")).expect("point_shadows.png is a complete PNG");
+}

@@ -109,3 +109,24 @@ fn per_face_culling_changes_nothing_but_the_work() {
     let drawn = |r: &Renderer| r.technique.report()["objects_drawn_in_six_faces"].as_u64().unwrap();
     assert!(drawn(&culled) < drawn(&plain), "{} vs {}", drawn(&culled), drawn(&plain));
 }
+
+/// GL_TIME_ELAPSED values in the report can be true: finite, not negative and no longer than
+/// the CPU time of the whole frame (llvmpipe's first result was once the machine's uptime).
+#[test]
+fn every_gpu_timer_value_is_finite_and_plausible() {
+    let _lock = common::gl_lock();
+    let mut r = render(small());
+    for _ in 0..3 {
+        r.render_frame();
+    }
+    let frame_max = r.timings.stats("frame").unwrap().max;
+    let json = r.gpu_timer.to_json();
+    let passes = json.as_object().unwrap();
+    assert!(passes.contains_key("main"), "no GPU time for the main pass: {json}");
+    for (pass, s) in passes {
+        for field in ["median", "min", "max"] {
+            let ms = s[field].as_f64().unwrap();
+            assert!(ms.is_finite() && ms >= 0.0 && ms <= frame_max * 1.5 + 1.0, "{pass}.{field} = {ms} ms, frame at most {frame_max} ms");
+        }
+    }
+}

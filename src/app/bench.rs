@@ -18,10 +18,11 @@ use serde::Serialize;
 
 use crate::gl::Gpu;
 use crate::report::plot::{lines_png, loglog_png, Series};
+use crate::report::write_atomic;
 use crate::scene::Scene;
 use crate::techniques::{Entry, REGISTRY};
 
-use super::run::{load_scene, sentence, Renderer};
+use super::run::{load_scene, sentence, write_json, Renderer};
 use super::CommonArgs;
 
 #[derive(clap::Args, Clone, Debug)]
@@ -64,10 +65,9 @@ pub fn main() -> ExitCode {
 }
 
 pub fn command() -> clap::Command {
-    let cmd = clap::Command::new("bench")
-        .about("Every registered technique timed and swept along its cost drivers")
-        .after_help("Writes bench.csv, bench.json and the plots into --out (default out/bench).");
-    BenchArgs::augment_args(CommonArgs::augment_args(cmd))
+    BenchArgs::augment_args(CommonArgs::augment_args(clap::Command::new("bench")))
+        .about("bench: every registered technique timed and swept along its cost drivers")
+        .after_help("Writes bench.csv, bench.json and the plots into --out (default out/bench).")
 }
 
 /// A point of a sweep: which flags, on which scene, at which output size.
@@ -183,7 +183,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         "failures": failures,
         "outputs": ["bench.csv", "bench.json", "shadow_size.png", "filter_size.png", "pareto.png"],
     });
-    std::fs::write(out.join("bench.json"), serde_json::to_string_pretty(&json)? + "\n")?;
+    write_json(&out.join("bench.json"), &json)?;
     plots(&out, &rows)?;
     // The error-vs-time Pareto comes from the comparison program, on the same scene.
     let compare_out = out.join("compare");
@@ -220,6 +220,7 @@ fn measure(gpu: &Rc<Gpu>, entry: &Entry, p: &Point, scene: Scene, frames: u32) -
     r.render_frame();
     r.timings = Default::default();
     r.gpu_timer = Default::default();
+    r.gpu_timer_discarded = 0;
     for _ in 0..frames {
         r.render_frame();
     }
@@ -262,7 +263,7 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> anyhow::Result<()> {
             r.sweep, r.entry, r.technique, r.scene, r.size, r.parameter, r.value, r.pass, r.median_ms, r.min_ms, r.max_ms, opt(r.gpu_timer_ms), opt(r.floor_ratio)
         );
     }
-    std::fs::write(path, text).with_context(|| format!("cannot write {}", path.display()))
+    write_atomic(path, text.as_bytes())
 }
 
 const PALETTE: [(u8, u8, u8); 8] = [(220, 60, 40), (40, 140, 60), (40, 80, 220), (200, 140, 0), (150, 60, 180), (0, 150, 160), (120, 120, 120), (0, 0, 0)];

@@ -18,11 +18,11 @@ use serde_json::json;
 use crate::gl::Gpu;
 use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
 use crate::report::plot::{scatter_png, Point};
-use crate::report::{gray_image, grid, Tile};
+use crate::report::{gray_image, grid, save_png, write_atomic, Tile};
 use crate::scene::{Light, Scene};
 use crate::techniques::{LightKind, REGISTRY};
 
-use super::run::{load_scene, sentence, Renderer};
+use super::run::{load_scene, remove_stale_report, sentence, write_json, Renderer};
 use super::CommonArgs;
 
 #[derive(clap::Args, Clone, Debug)]
@@ -75,10 +75,9 @@ pub fn main() -> ExitCode {
 }
 
 pub fn command() -> clap::Command {
-    let cmd = clap::Command::new("compare")
-        .about("Every registered technique on one scene, view and light, scored against the ray-traced ground truth")
-        .after_help("Writes grid.png, report.md, report.json and pareto.png into --out (default out/compare).");
-    CompareArgs::augment_args(CommonArgs::augment_args(cmd))
+    CompareArgs::augment_args(CommonArgs::augment_args(clap::Command::new("compare")))
+        .about("compare: every registered technique on one scene, view and light, scored against the ray-traced ground truth")
+        .after_help("Writes grid.png, report.md, report.json and pareto.png into --out (default out/compare).")
 }
 
 pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
@@ -127,11 +126,10 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     bar.finish_and_clear();
 
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
+    remove_stale_report(&out)?;
     let (w, h) = common.size;
-    grid_image(&rows, w, h).save(out.join("grid.png")).context("cannot write grid.png")?;
-    std::fs::write(out.join("report.md"), markdown(&rows, &scene, &common, model, &gpu)).context("cannot write report.md")?;
-    let report = json_report(&rows, &scene, &common, model, &gpu, frames);
-    std::fs::write(out.join("report.json"), serde_json::to_string_pretty(&report)? + "\n").context("cannot write report.json")?;
+    save_png(&out.join("grid.png"), &grid_image(&rows, w, h))?;
+    write_atomic(&out.join("report.md"), markdown(&rows, &scene, &common, model, &gpu).as_bytes())?;
     let points: Vec<Point> = rows
         .iter()
         .filter(|r| r.light != LightKind::Ambient)
@@ -139,6 +137,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         .collect();
     scatter_png(&out.join("pareto.png"), "error against frame time", "frame time (ms, CPU with glFinish)", "mismatch against ground truth (%)", &points)
         .map_err(|e| anyhow::anyhow!("cannot draw pareto.png: {e}"))?;
+    // Last, so that its presence means the run finished.
+    write_json(&out.join("report.json"), &json_report(&rows, &scene, &common, model, &gpu, frames))?;
 
     for r in &rows {
         match &r.result {

@@ -12,7 +12,7 @@ use clap::{Args, FromArgMatches};
 use serde_json::json;
 
 use crate::gl::{Gpu, MeshBuffers, TimerQuery};
-use crate::report::{density_legend_image, gray_image, mat4_json, Timings};
+use crate::report::{density_legend_image, gray_image, mat4_json, save_png, write_atomic, Timings};
 use crate::reference::metrics::{compare_ao, compare_visibility, error_image};
 use crate::reference::{self, AoMetrics, CacheKey, LightModel, Receivers, Tracer, VisibilityMetrics};
 use crate::scene::{Camera, CameraPath, Light, Scene};
@@ -37,6 +37,8 @@ pub struct Renderer {
     pub timings: Timings,
     /// GL_TIME_ELAPSED per pass, shown beside the CPU times (llvmpipe under-reports them).
     pub gpu_timer: Timings,
+    /// Timer results left out of `gpu_timer` as impossible (see [`record_gpu_time`]).
+    pub gpu_timer_discarded: usize,
     /// The two timer queries (shadow passes, main pass), made once.
     queries: [TimerQuery; 2],
     pub gpu: Rc<Gpu>,
@@ -75,6 +77,7 @@ impl Renderer {
             frame_index: 0,
             timings: Timings::default(),
             gpu_timer: Timings::default(),
+            gpu_timer_discarded: 0,
             queries: [TimerQuery::new(&gpu.gl), TimerQuery::new(&gpu.gl)],
             gpu,
         })
@@ -107,15 +110,19 @@ impl Renderer {
         shadow_query.begin();
         self.technique.render_shadows(&frame, &mut self.timings);
         shadow_query.end();
+        let shadow_cpu = start.elapsed().as_secs_f64() * 1e3;
         main_query.begin();
         self.timings.time(&self.gpu, "main", || {
             let program = self.technique.bind_main(&frame);
             self.main_pass.draw(&frame, program, self.technique.main_mesh());
         });
         main_query.end();
-        self.gpu_timer.record("shadow", shadow_query.millis());
-        self.gpu_timer.record("main", main_query.millis());
-        self.timings.record("frame", start.elapsed().as_secs_f64() * 1e3);
+        self.gpu.finish();
+        let frame_cpu = start.elapsed().as_secs_f64() * 1e3;
+        let (timer, discarded) = (&mut self.gpu_timer, &mut self.gpu_timer_discarded);
+        record_gpu_time(timer, discarded, "shadow", shadow_query.millis(), shadow_cpu);
+        record_gpu_time(timer, discarded, "main", main_query.millis(), frame_cpu - shadow_cpu);
+        self.timings.record("frame", frame_cpu);
         if let (Some(floor), Some((_, views))) = (&self.floor, self.technique.shadow_floor()) {
             self.timings.time(&self.gpu, "shadow_floor", || floor.draw(&frame, &views));
         }
@@ -155,6 +162,16 @@ impl Renderer {
 
     pub fn frame(&self) -> Frame<'_> {
         Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// Keeps a GL_TIME_ELAPSED result only if it can be true: finite, and no longer than the CPU
+/// time around the same passes (glFinish bounds both); counts the others. llvmpipe's first
+/// query has returned the machine's uptime.
+fn record_gpu_time(timer: &mut Timings, discarded: &mut usize, pass: &str, gpu_ms: Option<f64>, cpu_ms: f64) {
+    match gpu_ms {
+        Some(ms) if ms >= 0.0 && ms <= cpu_ms * 1.5 + 1.0 => timer.record(pass, ms),
+        _ => *discarded += 1,
     }
 }
 
@@ -239,10 +256,10 @@ pub fn sentence(e: &anyhow::Error) -> String {
 /// The example's command line: the shared flags and the technique's own parameter struct.
 pub fn command<T: TechniqueBuild>() -> clap::Command {
     let info = &T::INFO;
-    let cmd = clap::Command::new(info.name)
-        .about(format!("{} (slides {})", info.summary, info.slides.join(", ")))
-        .after_help("Writes NAME.png, visibility.png (white = lit), debug images and report.json into --out.");
-    T::Params::augment_args(CommonArgs::augment_args(cmd))
+    let cmd = T::Params::augment_args(CommonArgs::augment_args(clap::Command::new(info.name)));
+    // After the flattened structs: each sets its own doc comment as the command's about.
+    cmd.about(format!("{}: {} (slides {})", info.name, info.summary, info.slides.join(", ")))
+        .after_help("Writes NAME.png, visibility.png (white = lit), debug images and report.json into --out.")
 }
 
 /// Parses `args`, renders, writes the outputs. Help and flag errors exit through clap
@@ -287,10 +304,13 @@ pub fn write_outputs<T: TechniqueBuild>(renderer: &Renderer, common: &CommonArgs
     let name = T::INFO.name;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
     let mut outputs = Vec::new();
+    // report.json last, so its presence means the run finished: first remove any earlier one.
+    remove_stale_report(out)?;
     let mut save = |file: &str, img: &image::RgbaImage| -> anyhow::Result<()> {
-        let path = out.join(file);
-        img.save(&path).with_context(|| format!("cannot write {}", path.display()))?;
-        outputs.push(file.to_string());
+        save_png(&out.join(file), img)?;
+        if !outputs.iter().any(|o| o == file) {
+            outputs.push(file.to_string());
+        }
         Ok(())
     };
     let mut lit = renderer.main_pass.lit();
@@ -433,6 +453,7 @@ fn build_report(r: &Renderer, name: &str, common: &CommonArgs, outputs: &[String
         "path": common.path,
         "timing_ms": timing,
         "gpu_timer_ms": r.gpu_timer.to_json(),
+        "gpu_timer_discarded": r.gpu_timer_discarded,
         "gpu_timer_note": if gl.software { "llvmpipe: GL_TIME_ELAPSED under-reports; use timing_ms (CPU, glFinish around each pass)" } else { "GL_TIME_ELAPSED per pass" },
         "outputs": outputs,
     });
@@ -444,7 +465,14 @@ fn build_report(r: &Renderer, name: &str, common: &CommonArgs, outputs: &[String
     report
 }
 
-fn write_json(path: &Path, value: &serde_json::Value) -> anyhow::Result<()> {
-    let text = serde_json::to_string_pretty(value)?;
-    std::fs::write(path, text + "\n").with_context(|| format!("cannot write {}", path.display()))
+pub fn write_json(path: &Path, value: &serde_json::Value) -> anyhow::Result<()> {
+    write_atomic(path, (serde_json::to_string_pretty(value)? + "\n").as_bytes())
+}
+
+/// Removes `report.json` left in `out` by an earlier run before anything else is written.
+pub fn remove_stale_report(out: &Path) -> anyhow::Result<()> {
+    match std::fs::remove_file(out.join("report.json")) {
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e).with_context(|| format!("cannot replace {}", out.join("report.json").display())),
+        _ => Ok(()),
+    }
 }

@@ -399,7 +399,7 @@ impl<T: TechniqueBuild> App<T> {
                 if let Some(shot) = &shot {
                     let path = self.out.join(format!("{}_window.png", T::INFO.name));
                     let _ = std::fs::create_dir_all(&self.out);
-                    if shot.save(&path).is_ok() {
+                    if crate::report::save_png(&path, &shot).is_ok() {
                         println!("viewer: {} frames, screenshot {}", self.frame, path.display());
                     }
                 }
@@ -670,7 +670,7 @@ impl SplitApp {
                 if let Some(shot) = &shot {
                     let _ = std::fs::create_dir_all(&self.out);
                     let path = self.out.join("compare_window.png");
-                    if shot.save(&path).is_ok() {
+                    if crate::report::save_png(&path, &shot).is_ok() {
                         println!("viewer: {} frames, screenshot {}", self.frame, path.display());
                     }
                 }

@@ -476,9 +476,16 @@ impl TimerQuery {
     pub fn end(&self) {
         unsafe { self.gl.end_query(glow::TIME_ELAPSED) };
     }
-    /// Blocks until the result is there; milliseconds.
-    pub fn millis(&self) -> f64 {
-        unsafe { self.gl.get_query_parameter_u64(self.raw, glow::QUERY_RESULT) as f64 / 1.0e6 }
+    /// The elapsed time in milliseconds, if the query has a result (call after glFinish, or
+    /// it may still be pending).
+    pub fn millis(&self) -> Option<f64> {
+        unsafe {
+            if self.gl.get_query_parameter_u32(self.raw, glow::QUERY_RESULT_AVAILABLE) == 0 {
+                return None;
+            }
+            let ms = self.gl.get_query_parameter_u64(self.raw, glow::QUERY_RESULT) as f64 / 1.0e6;
+            ms.is_finite().then_some(ms)
+        }
     }
 }
 

@@ -7,11 +7,38 @@ pub mod plot;
 pub use image_grid::{density_legend_image, draw_label, gray_image, grid, heat_color, Tile};
 
 use std::collections::BTreeMap;
+use std::path::Path;
 use std::time::Instant;
 
 use glam::Mat4;
 
 use crate::gl::Gpu;
+
+/// Writes `bytes` to `path` the way a finished file should appear: under a temporary name in
+/// the same folder, then renamed over `path`, so a full disk or a crash never leaves a
+/// truncated file under the real name.
+pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    use anyhow::Context as _;
+    let name = path.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let temp = path.with_file_name(format!(".{name}.{}.partial", std::process::id()));
+    let written = std::fs::File::create(&temp).and_then(|mut f| {
+        use std::io::Write as _;
+        f.write_all(bytes)?;
+        f.sync_all()
+    });
+    let result = written.and_then(|()| std::fs::rename(&temp, path));
+    if result.is_err() {
+        let _ = std::fs::remove_file(&temp);
+    }
+    result.with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// A PNG through [`write_atomic`].
+pub fn save_png(path: &Path, img: &image::RgbaImage) -> anyhow::Result<()> {
+    let mut bytes = Vec::new();
+    img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)?;
+    write_atomic(path, &bytes)
+}
 
 /// File names (without extension) from object names: characters a file name should not have
 /// become `_`, and a name seen before gets `_2`, `_3`, ... so no file overwrites another.

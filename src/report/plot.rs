@@ -17,6 +17,20 @@ fn register_font() {
     });
 }
 
+const SIZE: (u32, u32) = (1000, 640);
+
+/// Draws a plot into memory, then writes it as a PNG (under a temporary name, renamed).
+fn to_png(path: &Path, draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> anyhow::Result<()>) -> anyhow::Result<()> {
+    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    {
+        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        draw(&root)?;
+        root.present()?;
+    }
+    let rgb = image::RgbImage::from_raw(SIZE.0, SIZE.1, rgb).expect("the buffer is SIZE");
+    super::save_png(path, &image::DynamicImage::ImageRgb8(rgb).to_rgba8())
+}
+
 /// One labelled point of a scatter plot.
 pub struct Point {
     pub label: String,
@@ -28,11 +42,11 @@ pub struct Point {
 /// Pareto front (points no other point beats on both axes) joined by a line.
 pub fn scatter_png(path: &Path, title: &str, x_label: &str, y_label: &str, points: &[Point]) -> anyhow::Result<()> {
     register_font();
-    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
+    to_png(path, |root| {
     root.fill(&WHITE)?;
     let max_x = points.iter().map(|p| p.x).fold(1e-3, f64::max) * 1.15;
     let max_y = points.iter().map(|p| p.y).fold(1e-3, f64::max) * 1.2;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(title, (FONT, 24))
         .margin(20)
         .x_label_area_size(44)
@@ -48,8 +62,8 @@ pub fn scatter_png(path: &Path, title: &str, x_label: &str, y_label: &str, point
             + Circle::new((0, 0), 6, RGBColor(200, 60, 40).filled())
             + Text::new(p.label.clone(), (9, -7), (FONT, 15).into_font().color(&BLACK))
     }))?;
-    root.present()?;
     Ok(())
+    })
 }
 
 /// One curve of a line plot.
@@ -63,7 +77,7 @@ pub struct Series {
 /// A line plot with a legend, written as PNG.
 pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
     register_font();
-    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
+    to_png(path, |root| {
     root.fill(&WHITE)?;
     let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
     let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -76,7 +90,7 @@ pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series:
         }
     }
     let pad = (hi - lo).max(1e-6) * 0.08;
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(title, (FONT, 22))
         .margin(20)
         .x_label_area_size(44)
@@ -99,20 +113,20 @@ pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series:
         }
     }
     chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font((FONT, 14)).draw()?;
-    root.present()?;
     Ok(())
+    })
 }
 
 /// A log-log line plot with a legend (scaling laws: a slope of 1 is linear in x).
 pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
     register_font();
-    let root = BitMapBackend::new(path, (1000, 640)).into_drawing_area();
+    to_png(path, |root| {
     root.fill(&WHITE)?;
     let all = series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| *x > 0.0 && *y > 0.0);
     let (x0, x1, y0, y1) = all.fold((f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64), |(a, b, c, d), (x, y)| (a.min(*x), b.max(*x), c.min(*y), d.max(*y)));
     let (x0, x1) = if x0.is_finite() { (x0 * 0.8, x1 * 1.25) } else { (1.0, 10.0) };
     let (y0, y1) = if y0.is_finite() { (y0 * 0.8, y1 * 1.25) } else { (1.0, 10.0) };
-    let mut chart = ChartBuilder::on(&root)
+    let mut chart = ChartBuilder::on(root)
         .caption(title, (FONT, 22))
         .margin(20)
         .x_label_area_size(44)
@@ -127,6 +141,6 @@ pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, series
             .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
     }
     chart.configure_series_labels().background_style(WHITE.mix(0.85)).border_style(BLACK).label_font((FONT, 13)).draw()?;
-    root.present()?;
     Ok(())
+    })
 }
