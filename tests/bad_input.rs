@@ -140,3 +140,14 @@ fn a_failed_write_leaves_no_partial_files_and_no_report() {
     // What was written before the failure is whole.
     image::open(out.join("point_shadows.png")).expect("point_shadows.png is a complete PNG");
 }
+
+/// A C whose exp(C·z0) overflows float32 shadowed everything and exited 0; now it is refused
+/// with the fix named (the same C in log space renders).
+#[test]
+fn esm_c_past_the_float32_limit_is_refused_without_log_space() {
+    example_fails_with("esm", &["--c", "1000"], "use --log-space");
+    example_fails_with("cascaded_shadows", &["--filter", "esm", "--c", "100"], "overflows float32");
+    let out = std::env::temp_dir().join(format!("shadowlab-esm-log-{}", std::process::id()));
+    let (code, log) = common::run_example("esm", &["--c", "1000", "--log-space", "--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{log}");
+}

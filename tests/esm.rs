@@ -24,7 +24,7 @@ fn non_finite(p: EsmParams) -> usize {
     let mesh = scene.upload(&gpu.gl);
     let view = View::new(scene.camera, 320, 180);
     let frame = Frame { gpu: &gpu, scene: &scene, mesh: &mesh, view: &view };
-    let mut esm = Esm::new(&gpu, &scene, Esm::default_light(&scene), p).unwrap();
+    let mut esm = Esm::overflowing(&gpu, &scene, Esm::default_light(&scene), p).unwrap();
     esm.render_shadows(&frame, &mut Timings::default());
     common::assert_no_gl_errors(&gpu);
     esm.non_finite_texels()

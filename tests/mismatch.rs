@@ -42,6 +42,9 @@ const BOUNDS: &[(&str, f64)] = &[
     ("esm", 0.5),
     // 0.235%: as esm; log space changes the overflow, not the leak.
     ("esm:log-space", 0.5),
+    // 0.254% on the first frame: trilinear reads of the mip chain widen the blur a little at a
+    // distance; the leak is esm's.
+    ("esm:mipmaps", 0.5),
     // 0.157%, mostly missing shadow: the blurred moments' Chebyshev bound stays above 0.5 on
     // the rim of small shadows (the pole's, the plates'), and V9's bleeding under the stacked
     // occluders.
@@ -49,12 +52,16 @@ const BOUNDS: &[(&str, f64)] = &[
     // 0.191%: linstep(0.3, 1, p) removes the bleeding but darkens the outer half of every
     // penumbra, where p < 0.3 becomes shadow (false shadow rises).
     ("vsm:bleed-reduction", 0.45),
+    // 0.165% on the first frame: as vsm, the coarser levels soften distant edges.
+    ("vsm:mipmaps", 0.4),
     // 0.50%, almost all missing shadow: four terms resolve the step only to ~1/(4M·scale) of
     // the light-space depth range (~0.3 m here), so casters closer than that to their
     // receiver (the boxes' contact shadows, the floating plate) leak light (C2).
     ("convolution_shadows", 1.0),
     // 0.30%: eight terms halve the leak band; the ringing is damped by the attenuation.
     ("convolution_shadows:m8", 0.6),
+    // 0.53% on the first frame: as convolution_shadows, the leak band of four terms.
+    ("convolution_shadows:mipmaps", 1.0),
     // 0.249%: on this small stage the last cascade (7.7 m to 22 m) is a sphere ~20 m across
     // in 1024 texels, coarser than one tight map; the stable fit pays for no shimmer. On the
     // large scene the same entry has a third of one map's error (0.52% vs 1.44%).

@@ -171,11 +171,19 @@ impl Texture {
         t
     }
 
-    /// Allows the full mip chain (levels are filled by [`Texture::generate_mipmaps`]).
+    /// Defines the full mip chain of a 2D texture (filled by [`Texture::generate_mipmaps`]).
+    /// Every level must exist before the first glGenerateMipmap: raising GL_TEXTURE_MAX_LEVEL
+    /// alone leaves the texture mipmap-incomplete, and sampling an incomplete texture (the
+    /// first frame's blur did) reads zeros.
     pub fn allocate_mipmaps(&self) {
         let levels = (self.width.max(self.height) as f32).log2().floor() as i32;
+        let (format, ty) = pixel_format(self.internal_format);
         unsafe {
             self.gl.bind_texture(self.target, Some(self.raw));
+            for level in 1..=levels {
+                let (w, h) = ((self.width >> level).max(1), (self.height >> level).max(1));
+                self.gl.tex_image_2d(self.target, level, self.internal_format as i32, w, h, 0, format, ty, glow::PixelUnpackData::Slice(None));
+            }
             self.gl.tex_parameter_i32(self.target, glow::TEXTURE_MAX_LEVEL, levels);
         }
     }

@@ -132,6 +132,9 @@ impl TechniqueBuild for CascadedShadows {
 
     fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: CascadeParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "cascaded_shadows")?;
+        if params.filter == CascadeFilter::Esm {
+            super::esm::check_c_fits_float32(params.c, "")?;
+        }
         let gl = &gpu.gl;
         let k = params.cascades as usize;
         let maps = match params.filter {

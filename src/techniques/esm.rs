@@ -92,12 +92,32 @@ impl TechniqueBuild for Esm {
     }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: EsmParams) -> anyhow::Result<Self> {
-        let encoding = if params.log_space { Encoding::Log } else { Encoding::Exp };
-        Esm::with_encoding(gpu, scene, light, params, encoding)
+        if !params.log_space {
+            check_c_fits_float32(params.c, "--log-space, or ")?;
+        }
+        Esm::overflowing(gpu, scene, light, params)
     }
 }
 
+/// ln(f32::MAX): above this C, exp(C·z0) is infinite for the far texels (E4).
+pub const C_FLOAT32_LIMIT: f32 = 88.72;
+
+/// Refuses a C whose exp(C·z0) overflows float32: the map would shadow everything, silently.
+pub fn check_c_fits_float32(c: f32, fix: &str) -> anyhow::Result<()> {
+    if c > C_FLOAT32_LIMIT {
+        anyhow::bail!("--c {c} overflows float32: exp(C·z0) is infinite above C = {C_FLOAT32_LIMIT} (E4); use {fix}--c {C_FLOAT32_LIMIT} or less");
+    }
+    Ok(())
+}
+
 impl Esm {
+    /// E4's experiment: ESM with any C, even where float32 exp(C·z0) overflows (the map then
+    /// holds infinities, which [`Esm::non_finite_texels`] counts).
+    pub fn overflowing(gpu: &Gpu, scene: &Scene, light: Light, params: EsmParams) -> anyhow::Result<Esm> {
+        let encoding = if params.log_space { Encoding::Log } else { Encoding::Exp };
+        Esm::with_encoding(gpu, scene, light, params, encoding)
+    }
+
     fn with_encoding(gpu: &Gpu, scene: &Scene, light: Light, params: EsmParams, encoding: Encoding) -> anyhow::Result<Esm> {
         let direction = require_directional(light, "esm")?;
         params.fit.check()?;
