@@ -112,3 +112,32 @@ fn meshes_that_share_a_name_get_their_own_files() {
         assert!(out.join(f).is_file(), "{f} is listed but missing");
     }
 }
+
+/// A poisoned cache (NaN where a bake or a reference was) is recomputed, not read back as valid.
+#[test]
+fn a_poisoned_cache_is_recomputed() {
+    let cache = std::env::temp_dir().join(format!("shadowlab-poisoned-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&cache);
+    let out = cache.join("out");
+    let run = || {
+        let o = std::process::Command::new(common::example("ao_bake"))
+            .args(["--size", "96x54", "--samples", "16", "--reference", "--reference-samples", "16", "--out", out.to_str().unwrap()])
+            .env("SHADOWLAB_CACHE_DIR", &cache)
+            .output()
+            .unwrap();
+        assert!(o.status.success(), "{o:?}");
+        let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        (report["reference"]["mae"].as_f64().unwrap(), String::from_utf8_lossy(&o.stderr).into_owned())
+    };
+    let (clean, _) = run();
+    let mut poisoned = 0;
+    for f in std::fs::read_dir(&cache).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "f32")) {
+        let len = std::fs::metadata(&f).unwrap().len() as usize / 4;
+        std::fs::write(&f, f32::NAN.to_le_bytes().repeat(len)).unwrap();
+        poisoned += 1;
+    }
+    assert!(poisoned >= 2, "the bake and the AO reference are cached: {poisoned} files");
+    let (again, log) = run();
+    assert!(log.contains("ignoring the cache file"), "{log}");
+    assert!(again.is_finite() && (again - clean).abs() < 1e-9, "MAE {clean} before, {again} from a poisoned cache");
+}

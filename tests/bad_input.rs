@@ -151,3 +151,65 @@ fn esm_c_past_the_float32_limit_is_refused_without_log_space() {
     let (code, log) = common::run_example("esm", &["--c", "1000", "--log-space", "--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]);
     assert_eq!(code, 0, "{log}");
 }
+
+/// Absurd numbers in files and flags get one sentence naming what is wrong, before any GL or
+/// BVH work; they used to panic in the BVH builder, blame --eye, or exit 0 with NaN matrices.
+#[test]
+fn absurd_numbers_are_refused_centrally() {
+    let one_point = write("one_point.obj", "v 1e30 1e30 1e30\nv 1e30 1e30 1e30\nv 1e30 1e30 1e30\nf 1 2 3\n");
+    fails_with(&["--scene", one_point.to_str().unwrap()], "all of its vertices lie at one point");
+    example_fails_with("esm", &["--scene", one_point.to_str().unwrap(), "--reference"], "lie at one point");
+    let far_away = write("far_away.obj", "v 1e30 0 0\nv 1e30 1 0\nv 1e30 0 1\nf 1 2 3\n");
+    fails_with(&["--scene", far_away.to_str().unwrap()], "float32 cannot hold its shape");
+    let flat = write("no_area.obj", "v 0 0 0\nv 1 0 0\nv 2 0 0\nf 1 2 3\n");
+    fails_with(&["--scene", flat.to_str().unwrap()], "none of its faces has any area");
+    fails_with(&["--light-pos", "1e30,1e30,1e30"], "--light-pos 1e30,1e30,1e30 is");
+    fails_with(&["--eye", "1e30,0,0"], "--eye at 1e30,0.0,0.0 is");
+    // A 16384² cube face is 1 GiB, more than llvmpipe allocates: the sentence says so.
+    fails_with(&["--shadow-size", "16384"], "could not allocate a 16384x16384 render target (1024 MiB");
+}
+
+/// Numbers that look odd but mean something render: a huge light direction is a direction,
+/// and a camera looking straight down is a top view.
+#[test]
+fn huge_directions_and_top_views_render() {
+    let out = std::env::temp_dir().join(format!("shadowlab-top-{}", std::process::id()));
+    let run = |example: &str, args: &[&str]| {
+        let mut all = vec!["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()];
+        all.extend_from_slice(args);
+        let (code, log) = common::run_example(example, &all);
+        assert_eq!(code, 0, "{args:?}: {log}");
+        serde_json::from_str::<serde_json::Value>(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap()
+    };
+    let report = run("directional_shadows", &["--light-dir", "1e30,-1e30,0"]);
+    let d: Vec<f64> = report["light"]["direction"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
+    assert!((d[0] - 0.7071).abs() < 1e-3 && (d[1] + 0.7071).abs() < 1e-3, "{d:?}");
+    let report = run("point_shadows", &["--eye", "0,10,0", "--target", "0,0,0"]);
+    assert_eq!(report["camera"]["up"], serde_json::json!([0.0, 0.0, -1.0]));
+    let img = image::open(out.join("point_shadows.png")).unwrap().to_rgba8();
+    assert!(img.pixels().any(|p| p != img.get_pixel(0, 0)), "the top view is blank");
+}
+
+/// Materials and device choices that were silently ignored or rendered wrong.
+#[test]
+fn bad_materials_and_device_choices_are_named() {
+    let dir = std::env::temp_dir().join(format!("shadowlab-bad-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    std::fs::write(dir.join("nan.mtl"), "newmtl red\nKd nan 5 -3\n").unwrap();
+    let nan_kd = write("nan_kd.obj", "mtllib nan.mtl\nusemtl red\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    fails_with(&["--scene", nan_kd.to_str().unwrap()], "diffuse colour (Kd) that is not three finite numbers");
+    // An endless material library is not read (it grew memory without bound).
+    let endless = write("endless.obj", "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
+    let out = std::env::temp_dir().join(format!("shadowlab-endless-{}", std::process::id()));
+    let (code, log) = common::run_example("point_shadows", &["--scene", endless.to_str().unwrap(), "--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{log}");
+    assert!(log.contains("warning: material library /dev/zero is not a regular file"), "{log}");
+    fails_with(&["--device", "0", "--backend", "osmesa"], "--device picks an EGL device; OSMesa has none");
+    let out = std::process::Command::new(common::example("point_shadows"))
+        .args(["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()])
+        .env("SHADOWLAB_EGL_DEVICE", "abc")
+        .output()
+        .unwrap();
+    assert!(!out.status.success());
+    assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: SHADOWLAB_EGL_DEVICE='abc' is not an EGL device number"), "{out:?}");
+}

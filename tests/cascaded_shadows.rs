@@ -39,7 +39,7 @@ fn steps_along_the_edge(blend_band: f32) -> (f32, Vec<f32>, usize) {
     let (w, h) = (480usize, 360usize);
     let p = CascadeParams { cascades: 4, shadow_size: 512, shadow_distance: Some(300.0), blend_band, ..default_params() };
     let r = render(wall_scene(), (w as u32, h as u32), p, None);
-    let truth = r.reference(LightModel::Hard);
+    let truth = r.reference(LightModel::Hard).unwrap();
     let (vis, aux) = (r.main_pass.visibility(), r.main_pass.aux());
     // Per row: the first shadowed pixel of the reference, from the left (the edge at x = -5).
     let mut line = Vec::new();

@@ -60,7 +60,7 @@ fn no_acne_on_lit_surfaces_facing_the_light() {
     let (w, h) = (640usize, 360usize);
     let mut r = Renderer::new(gpu, scene, (w as u32, h as u32), |gpu, scene| Ok(Box::new(Esm::new(gpu, scene, light, default_params())?) as Box<dyn Technique>)).unwrap();
     r.render_frame();
-    let truth = r.reference(LightModel::Hard);
+    let truth = r.reference(LightModel::Hard).unwrap();
     let (vis, normals) = (r.main_pass.visibility(), r.main_pass.normals());
     let (mut checked, mut acne) = (0, Vec::new());
     // Acne is a surface shadowing itself. So: smooth patches (every normal within R pixels

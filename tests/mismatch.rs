@@ -110,7 +110,7 @@ fn every_technique_stays_under_its_mismatch_bound() {
         let scene = Scene::load("default", LoadOptions::default()).unwrap();
         let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap();
         r.render_frame();
-        let reference = r.reference(LightModel::Hard);
+        let reference = r.reference(LightModel::Hard).unwrap();
         if ambient {
             let ao = reference.ao.expect("an AO technique gets an AO reference");
             eprintln!("{:<36} AO MAE {:.4} (bound {bound}), correlation {:.3}", entry.name, ao.mae, ao.correlation);

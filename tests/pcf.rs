@@ -141,7 +141,7 @@ fn filtering_the_depth_is_worse_than_filtering_the_compare() {
         let e = entry(name).unwrap();
         let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| e.build(gpu, scene, None, &[])).unwrap();
         r.render_frame();
-        r.reference(LightModel::Hard).metrics
+        r.reference(LightModel::Hard).unwrap().metrics
     };
     let (linear, hardware) = (score("pcf:linear-depth"), score("pcf:hardware"));
     eprintln!("linear-depth {linear:?}\nhardware {hardware:?}");

@@ -46,7 +46,7 @@ fn visibility_agrees_with_cpu_rays_away_from_shadow_edges() {
     let r = render(small());
     let (w, h) = (SIZE.0 as usize, SIZE.1 as usize);
     let vis = r.main_pass.visibility();
-    let truth = r.reference(LightModel::Hard).reference;
+    let truth = r.reference(LightModel::Hard).unwrap().reference;
     let (mut checked, mut disagree, mut lit, mut dark) = (0, Vec::new(), 0, 0);
     let depth = r.main_pass.depth();
     for y in (4..h - 4).step_by(5) {
@@ -129,4 +129,45 @@ fn every_gpu_timer_value_is_finite_and_plausible() {
             assert!(ms.is_finite() && ms >= 0.0 && ms <= frame_max * 1.5 + 1.0, "{pass}.{field} = {ms} ms, frame at most {frame_max} ms");
         }
     }
+}
+
+/// --hardware-pcf along the cube-face seams: seamless filtering blends texels of neighbouring
+/// faces, which stored depth along their own axes with their own near/far, and drew the −Y
+/// face's outline on the ground and lines across the stairs and box tops: 1,675 pixels below
+/// 0.78 at 1280x720 with 256² faces where the nearest-sampled render is lit 3 px all round
+/// (1,616 measured here with per-face depths; 3,295 below 0.95).
+/// With distances stored, 22 such pixels remain (measured; bound 50), and 547 below 0.95:
+/// not seams but the 2x2 kernel reaching self-shadowed texels at the sphere's and torus's
+/// terminators and at the risers' feet, a texel (~10 px here) from the nearest-sampled edge.
+#[test]
+fn hardware_pcf_draws_no_lines_along_the_face_seams() {
+    let _lock = common::gl_lock();
+    let (w, h) = (1280usize, 720usize);
+    let render_at = |params: PointShadowParams| {
+        let gpu = common::egl();
+        let scene = Scene::load("default", LoadOptions::default()).unwrap();
+        let light = PointShadows::default_light(&scene);
+        let mut r = Renderer::new(gpu, scene, (w as u32, h as u32), |gpu, scene| Ok(Box::new(PointShadows::new(gpu, scene, light, params)?) as Box<dyn Technique>)).unwrap();
+        r.render_frame();
+        common::assert_no_gl_errors(&r.gpu);
+        (r.main_pass.visibility(), r.main_pass.depth())
+    };
+    let faces = PointShadowParams { shadow_size: 256, ..default_params() };
+    let (nearest, depth) = render_at(faces.clone());
+    let (filtered, _) = render_at(PointShadowParams { hardware_pcf: true, ..faces });
+    let (mut judged, mut dark, mut grey) = (0, 0, 0);
+    for y in 3..h - 3 {
+        for x in 3..w - 3 {
+            let lit_around = (y - 3..=y + 3).all(|yy| (x - 3..=x + 3).all(|xx| nearest[yy * w + xx] > 0.99 && depth[yy * w + xx] < 1.0));
+            if lit_around {
+                judged += 1;
+                let v = filtered[y * w + x];
+                dark += (v < 0.78) as usize;
+                grey += (v < 0.95) as usize;
+            }
+        }
+    }
+    eprintln!("{judged} pixels lit 3 px around with nearest sampling; with hardware PCF {dark} below 0.78, {grey} below 0.95");
+    assert!(judged > 100_000, "{judged}");
+    assert!(dark <= 50, "{dark} pixels below 0.78 where nearest sampling is lit 3 px around: seams?");
 }

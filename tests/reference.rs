@@ -132,7 +132,7 @@ fn reference_speed_on_the_default_view() {
     let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap();
     r.render_frame();
     let start = Instant::now();
-    let hard = r.reference(LightModel::Hard);
+    let hard = r.reference(LightModel::Hard).unwrap();
     eprintln!("hard visibility (BVH build + 1 ray/pixel): {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
     let start = Instant::now();
     let tracer = Tracer::new(&r.scene);

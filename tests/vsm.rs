@@ -87,7 +87,7 @@ fn render(p: VsmParams) -> Renderer {
 fn the_moment_bias_lowers_false_shadow() {
     let _lock = common::gl_lock();
     for blur in [2, 0] {
-        let fs = |bias| render(params(bias, blur, 0.0)).reference(LightModel::Hard).metrics.false_shadow_pct;
+        let fs = |bias| render(params(bias, blur, 0.0)).reference(LightModel::Hard).unwrap().metrics.false_shadow_pct;
         let (off, on) = (fs(false), fs(true));
         eprintln!("blur {blur}: false shadow {off:.4}% with the bias off, {on:.4}% on");
         assert!(on < off, "blur {blur}: bias on {on}% is not below off {off}%");
@@ -100,7 +100,7 @@ fn bleeding_reduction_lowers_the_error_under_the_stacked_occluders() {
     let _lock = common::gl_lock();
     let error = |a| {
         let r = render(params(true, 2, a));
-        let truth = r.reference(LightModel::Hard);
+        let truth = r.reference(LightModel::Hard).unwrap();
         let receivers = Receivers::from_pass(&r.main_pass, &r.view);
         let region = stacked_region(&r.scene, &receivers, r.scene.light_dir).unwrap();
         let e = region_error(&r.main_pass.visibility(), &truth.reference, &region);

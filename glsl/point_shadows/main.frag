@@ -7,6 +7,8 @@ uniform vec3 uLightPos;
 uniform samplerCubeShadow uShadowCube;
 // Each face's own near and far (P6): the faces are fitted separately.
 uniform vec2 uFaceNearFar[6];
+// The far all faces share when they store distances (DISTANCE, with --hardware-pcf).
+uniform float uFar;
 
 // The face GL's cube-map table picks (the major axis of r), and |ma|.
 int majorAxisFace(vec3 r, out float ma) {
@@ -29,7 +31,12 @@ void main() {
     vec3 r = vWorldPos - uLightPos;
     float ma;
     int face = majorAxisFace(r, ma);
+#ifdef DISTANCE
+    // --hardware-pcf: every face stores the distance to the light over one far.
+    float reference = length(r) / uFar;
+#else
     float reference = faceDepth(uFaceNearFar[face], ma);
+#endif
     // samplerCubeShadow: 1 where reference <= stored depth (GL_LEQUAL), i.e. lit.
     float visibility = texture(uShadowCube, vec4(r, reference));
     shadeAndWrite(n, normalize(-r), visibility);

@@ -91,7 +91,9 @@ pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
 
 pub fn parse_direction(s: &str) -> Result<Vec3, String> {
     let v = parse_vec3(s)?;
-    v.try_normalize().ok_or_else(|| format!("'{s}' has no direction (it is the zero vector)"))
+    // Scaled by its largest component first: the length of 1e30,-1e30,0 overflows float32.
+    let largest = v.abs().max_element();
+    (v / largest).try_normalize().filter(|_| largest > 0.0).ok_or_else(|| format!("'{s}' has no direction (it is the zero vector)"))
 }
 
 fn parse_f32(s: &str) -> Result<f32, String> {
@@ -138,6 +140,8 @@ mod tests {
         assert!(parse_vec3("1,2").is_err());
         assert!(parse_vec3("1,2,nan").is_err());
         assert!(parse_direction("0,0,0").is_err());
+        let huge = parse_direction("1e30,-1e30,0").unwrap();
+        assert!((huge - Vec3::new(1.0, -1.0, 0.0).normalize()).length() < 1e-6, "{huge}");
     }
 }
 

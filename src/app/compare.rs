@@ -176,7 +176,7 @@ fn measure(
     for _ in 0..frames {
         r.render_frame();
     }
-    let reference = r.reference(model);
+    let reference = r.reference(model)?;
     let report = r.technique.report();
     let maps = report["shadow_maps"].as_array().cloned().unwrap_or_default();
     let formats = maps

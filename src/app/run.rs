@@ -57,6 +57,11 @@ impl Renderer {
             anyhow::bail!("--size {w}x{h} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
         }
         let technique = build(&gpu, &scene)?;
+        // serde_json writes a NaN or an infinity as null: a light matrix with one is unusable.
+        let light = &technique.report()["light"];
+        if has_null(light) {
+            anyhow::bail!("the light's matrices are not finite numbers ({}); check --light-pos or --light-dir", serde_json::to_string(light).unwrap_or_default());
+        }
         let main_pass = MainPass::new(&gpu.gl, w, h).map_err(anyhow::Error::msg)?;
         let floor = match technique.shadow_floor() {
             Some((size, _)) => Some(DepthFloor::new(&gpu.gl, size)?),
@@ -138,11 +143,18 @@ impl Renderer {
     /// error against it.
     /// For an AO technique the ground truth is ray-traced AO at its radius (`model`'s
     /// samples, 64 for a hard model), scored by MAE and correlation.
-    pub fn reference(&self, model: LightModel) -> ReferenceResult {
+    /// Refused when the technique's own values are not finite numbers: no score is computed
+    /// from NaN.
+    pub fn reference(&self, model: LightModel) -> anyhow::Result<ReferenceResult> {
         let start = Instant::now();
-        let tracer = Tracer::new(&self.scene);
         let receivers = Receivers::from_pass(&self.main_pass, &self.view);
         let mask = receivers.mask();
+        let visibility = self.main_pass.visibility();
+        let non_finite = visibility.iter().zip(&mask).filter(|(v, &m)| m && !v.is_finite()).count();
+        if non_finite > 0 {
+            anyhow::bail!("the technique's shadow factor is not a finite number on {non_finite} pixels, so it is not scored against the ground truth");
+        }
+        let tracer = Tracer::new(&self.scene);
         let (reference, ao) = match (self.technique.info().light, self.technique.ao_radius()) {
             (LightKind::Ambient, Some(radius)) => {
                 let samples = match model {
@@ -151,13 +163,13 @@ impl Renderer {
                 };
                 let key = CacheKey::new(&self.scene, self.view.view_projection(), self.view.width as usize, self.view.height as usize);
                 let ao = reference::ambient_occlusion(&tracer, &receivers, radius, samples, Some(&key));
-                let metrics = compare_ao(&self.main_pass.visibility(), &ao, &mask);
+                let metrics = compare_ao(&visibility, &ao, &mask);
                 (ao, Some(metrics))
             }
             _ => (reference::visibility(&tracer, &receivers, self.technique.light(), model), None),
         };
-        let metrics = compare_visibility(&self.main_pass.visibility(), &reference, &mask);
-        ReferenceResult { model, reference, mask, metrics, ao, millis: start.elapsed().as_secs_f64() * 1e3 }
+        let metrics = compare_visibility(&visibility, &reference, &mask);
+        Ok(ReferenceResult { model, reference, mask, metrics, ao, millis: start.elapsed().as_secs_f64() * 1e3 })
     }
 
     pub fn frame(&self) -> Frame<'_> {
@@ -172,6 +184,15 @@ fn record_gpu_time(timer: &mut Timings, discarded: &mut usize, pass: &str, gpu_m
     match gpu_ms {
         Some(ms) if ms >= 0.0 && ms <= cpu_ms * 1.5 + 1.0 => timer.record(pass, ms),
         _ => *discarded += 1,
+    }
+}
+
+fn has_null(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Null => true,
+        serde_json::Value::Array(a) => a.iter().any(has_null),
+        serde_json::Value::Object(o) => o.values().any(has_null),
+        _ => false,
     }
 }
 
@@ -325,7 +346,7 @@ pub fn write_outputs<T: TechniqueBuild>(renderer: &Renderer, common: &CommonArgs
     for (file, img) in renderer.technique.debug_images(&renderer.frame()) {
         save(&file, &img)?;
     }
-    let reference = common.reference_model().map(|model| renderer.reference(model));
+    let reference = common.reference_model().map(|model| renderer.reference(model)).transpose()?;
     if let Some(r) = &reference {
         save("reference.png", &gray_image(&r.reference, w, h))?;
         save("error.png", &error_image(&renderer.main_pass.visibility(), &r.reference, &r.mask, w, h))?;
@@ -396,12 +417,54 @@ pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
     if let Some(fov) = common.fov {
         cam.fov_y_deg = fov;
     }
-    if cam.eye.distance(cam.target) < 1e-6 || (cam.target - cam.eye).normalize().cross(cam.up).length() < 1e-4 {
-        anyhow::bail!("the camera cannot look from --eye towards --target: they coincide or the view is straight up or down");
+    if cam.eye.distance(cam.target) <= 1e-6 * cam.eye.abs().max_element().max(1.0) {
+        anyhow::bail!("the camera cannot look from --eye towards --target: they are the same point");
+    }
+    // Straight down (a top view) or straight up: the usual up vector is the view direction
+    // itself, so screen-up becomes -z (north on the ground) instead.
+    let forward = (cam.target - cam.eye).normalize();
+    if forward.cross(cam.up).length() < 1e-4 {
+        cam.up = if forward.y < 0.0 { glam::Vec3::NEG_Z } else { glam::Vec3::Z };
     }
     let bounds = scene.bounds;
     scene.camera.fit_depth_range(&bounds);
+    check_setup(&scene, common)?;
     Ok(scene)
+}
+
+/// How far from the scene (in scene radii) an eye or a point light may be: further, and a
+/// float32 depth range no longer tells the scene's parts apart.
+pub const MAX_DISTANCE_IN_RADII: f32 = 1e4;
+
+/// One check, before any GL or BVH work, that the numbers the run will use are finite and
+/// sane: the scene's bounds, the camera's matrices, the light flags. Names the flag at fault.
+pub fn check_setup(scene: &Scene, common: &CommonArgs) -> anyhow::Result<()> {
+    let b = &scene.bounds;
+    let radius = b.size().length() * 0.5;
+    if !(b.min.is_finite() && b.max.is_finite() && radius.is_finite()) {
+        anyhow::bail!("the scene's bounds are not finite numbers ({:?} to {:?})", b.min, b.max);
+    }
+    // In f64: the distance of 1e30,1e30,1e30 overflows float32.
+    let far = |p: glam::Vec3| (p.as_dvec3().distance(b.center().as_dvec3()) / (radius as f64).max(1e-30)) as f32;
+    let cam = &scene.camera;
+    let eye_source = if common.eye.is_some() { "--eye" } else { "the scene's default camera" };
+    if far(cam.eye) > MAX_DISTANCE_IN_RADII {
+        anyhow::bail!("{eye_source} at {} is {:.3e} scene radii from the scene (at most {MAX_DISTANCE_IN_RADII}): its depth range would lose the scene in float32", fmt_vec(cam.eye), far(cam.eye));
+    }
+    let aspect = common.size.0 as f32 / common.size.1 as f32;
+    if !cam.view().is_finite() || !cam.projection(aspect).is_finite() || !(cam.near > 0.0 && cam.far > cam.near) {
+        anyhow::bail!("the camera's matrices are not finite numbers (eye {}, target {}, near {}, far {})", fmt_vec(cam.eye), fmt_vec(cam.target), cam.near, cam.far);
+    }
+    if let Some(p) = common.light_pos {
+        if far(p) > MAX_DISTANCE_IN_RADII {
+            anyhow::bail!("--light-pos {} is {:.3e} scene radii from the scene (at most {MAX_DISTANCE_IN_RADII}): its depth range would lose every shadow in float32; use --light-dir for a light that far", fmt_vec(p), far(p));
+        }
+    }
+    Ok(())
+}
+
+fn fmt_vec(v: glam::Vec3) -> String {
+    format!("{:?},{:?},{:?}", v.x, v.y, v.z)
 }
 
 pub fn choose_light<T: TechniqueBuild>(common: &CommonArgs, scene: &Scene) -> Light {

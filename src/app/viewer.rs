@@ -374,9 +374,11 @@ impl<T: TechniqueBuild> App<T> {
                 let r = &live.renderer;
                 let mut images = if want_debug { r.technique.debug_images(&r.frame()) } else { Vec::new() };
                 if want_error {
-                    let truth = r.reference(crate::reference::LightModel::Hard);
                     let (w, h) = (r.view.width as u32, r.view.height as u32);
-                    images.push(("error.png".into(), crate::reference::metrics::error_image(&r.main_pass.visibility(), &truth.reference, &truth.mask, w, h)));
+                    match r.reference(crate::reference::LightModel::Hard) {
+                        Ok(truth) => images.push(("error.png".into(), crate::reference::metrics::error_image(&r.main_pass.visibility(), &truth.reference, &truth.mask, w, h))),
+                        Err(e) => eprintln!("warning: no error inset: {}", super::run::sentence(&e)),
+                    }
                 }
                 let ctx = live.egui.egui_ctx().clone();
                 let start = self.insets.len();

@@ -62,13 +62,21 @@ pub fn create_headless(
     backend: Backend,
     device: Option<usize>,
 ) -> Result<(glow::Context, NativeContext, String), ContextError> {
+    let from_env = std::env::var(DEVICE_ENV).ok().filter(|v| !v.trim().is_empty());
     match backend {
         Backend::Egl => {
-            let device = device.or_else(|| std::env::var(DEVICE_ENV).ok()?.parse().ok());
-            let (gl, ctx, name) = egl::create(device)?;
+            let env_device = match &from_env {
+                Some(v) => Some(v.trim().parse::<usize>().map_err(|_| ContextError::Unsupported(format!("{DEVICE_ENV}='{v}' is not an EGL device number (0, 1, ...)")))?),
+                None => None,
+            };
+            let (gl, ctx, name) = egl::create(device.or(env_device))?;
             Ok((gl, NativeContext::Egl(ctx), name))
         }
+        Backend::Osmesa if device.is_some() => Err(ContextError::Unsupported("--device picks an EGL device; OSMesa has none (leave out --device, or use --backend egl)".into())),
         Backend::Osmesa => {
+            if from_env.is_some() {
+                eprintln!("warning: {DEVICE_ENV} picks an EGL device and does nothing with --backend osmesa");
+            }
             let (gl, ctx) = osmesa::create()?;
             Ok((gl, NativeContext::Osmesa(ctx), "OSMesa".to_string()))
         }

@@ -271,6 +271,8 @@ pub struct Framebuffer {
 /// Collects attachments; `build` checks completeness so a bad combination fails at set-up
 /// with the GL status named, not as a black image later.
 pub struct FramebufferBuilder {
+    /// Bytes of the images attached so far (one layer or face each).
+    bytes: u64,
     fb: Framebuffer,
     colors: Vec<u32>,
 }
@@ -279,7 +281,7 @@ impl Framebuffer {
     pub fn builder(gl: &Gl, width: i32, height: i32) -> FramebufferBuilder {
         let raw = unsafe { gl.create_framebuffer() }.expect("glGenFramebuffers cannot fail on a live context");
         unsafe { gl.bind_framebuffer(glow::FRAMEBUFFER, Some(raw)) };
-        FramebufferBuilder { fb: Framebuffer { gl: gl.clone(), raw, width, height }, colors: Vec::new() }
+        FramebufferBuilder { fb: Framebuffer { gl: gl.clone(), raw, width, height }, colors: Vec::new(), bytes: 0 }
     }
 
     /// Binds for drawing and sets the viewport to the whole framebuffer.
@@ -316,27 +318,25 @@ impl Framebuffer {
 }
 
 impl FramebufferBuilder {
-    pub fn color(mut self, texture: &Texture) -> Self {
-        let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
-        self.fb.attach_2d(attachment, glow::TEXTURE_2D, texture);
-        self.colors.push(attachment);
-        self
+    pub fn color(self, texture: &Texture) -> Self {
+        self.color_target(glow::TEXTURE_2D, texture)
     }
 
     pub fn color_target(mut self, target: u32, texture: &Texture) -> Self {
         let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
         self.fb.attach_2d(attachment, target, texture);
         self.colors.push(attachment);
+        self.bytes += texture.bytes() / texture.layers.max(1) as u64;
         self
     }
 
     pub fn depth(self, texture: &Texture) -> Self {
-        self.fb.attach_2d(glow::DEPTH_ATTACHMENT, glow::TEXTURE_2D, texture);
-        self
+        self.depth_target(glow::TEXTURE_2D, texture)
     }
 
-    pub fn depth_target(self, target: u32, texture: &Texture) -> Self {
+    pub fn depth_target(mut self, target: u32, texture: &Texture) -> Self {
         self.fb.attach_2d(glow::DEPTH_ATTACHMENT, target, texture);
+        self.bytes += texture.bytes() / texture.layers.max(1) as u64;
         self
     }
 
@@ -352,7 +352,19 @@ impl FramebufferBuilder {
                 self.fb.gl.draw_buffers(&self.colors);
             }
         }
-        self.fb.status()
+        // An image the driver could not allocate (a size past its memory) shows only as an
+        // incomplete attachment, so the sentence says how big it was.
+        self.fb.status().map_err(|e| {
+            if !e.contains("not renderable") {
+                return e;
+            }
+            format!(
+                "the driver could not allocate a {}x{} render target ({:.0} MiB of images in one framebuffer; {e}): try a smaller --size or --shadow-size",
+                self.fb.width,
+                self.fb.height,
+                self.bytes as f64 / (1024.0 * 1024.0)
+            )
+        })
     }
 
     pub fn build(self) -> Result<Framebuffer, String> {

@@ -172,7 +172,7 @@ pub fn bake_scene(scene: &Scene, mode: BakeMode, params: BakeParams) -> (Vec<(At
     let bar = ProgressBar::new(total).with_message("baking AO");
     bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} triangles {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
     let scene_tracer = (mode == BakeMode::Scene).then(|| Tracer::new(scene));
-    let scene_hash = geometry_hash(scene.meshes.iter());
+    let scene_hash = super::geometry_hash(scene.meshes.iter());
     let mut rays = 0;
     let out = scene
         .meshes
@@ -181,13 +181,13 @@ pub fn bake_scene(scene: &Scene, mode: BakeMode, params: BakeParams) -> (Vec<(At
             let atlas = Atlas::for_triangles(mesh.triangle_count());
             let key = {
                 let mut h = std::collections::hash_map::DefaultHasher::new();
-                (2u32, geometry_hash(std::iter::once(mesh)), mode, params.radius.to_bits(), params.samples, CELL).hash(&mut h);
+                (env!("CARGO_PKG_VERSION"), super::geometry_hash(std::iter::once(mesh)), mode, params.radius.to_bits(), params.samples, CELL).hash(&mut h);
                 if mode == BakeMode::Scene {
                     scene_hash.hash(&mut h);
                 }
                 h.finish()
             };
-            let path = std::env::temp_dir().join("shadowlab-cache").join(format!("bake-{key:016x}.f32"));
+            let path = super::cache_dir().join(format!("bake-{key:016x}.f32"));
             if let Some(cached) = super::read_cache(&path, (atlas.size * atlas.size) as usize) {
                 bar.inc(mesh.triangle_count() as u64);
                 return (atlas, cached);
@@ -210,17 +210,6 @@ pub fn bake_scene(scene: &Scene, mode: BakeMode, params: BakeParams) -> (Vec<(At
     (out, rays)
 }
 
-fn geometry_hash<'a>(meshes: impl Iterator<Item = &'a Mesh>) -> u64 {
-    let mut h = std::collections::hash_map::DefaultHasher::new();
-    for m in meshes {
-        m.name.hash(&mut h);
-        for p in &m.positions {
-            p.to_array().map(f32::to_bits).hash(&mut h);
-        }
-        m.indices.hash(&mut h);
-    }
-    h.finish()
-}
 
 /// The unoccluded cosine-weighted fraction at a floor point a distance `d` from an infinite
 /// wall, rays limited to `radius`: a ray towards the wall with horizontal component a

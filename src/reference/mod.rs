@@ -265,31 +265,60 @@ pub fn ambient_occlusion(tracer: &Tracer, receivers: &Receivers, radius: f32, sa
     ao
 }
 
-/// What a cached reference depends on: the scene, the view and the image size.
+/// What a cached reference depends on: the crate's version (a changed tracer must not read
+/// old results), every vertex and index of the scene, the view and the image size.
 pub struct CacheKey {
     hash: u64,
 }
 
+/// Environment variable naming the folder for cached references and bakes (default: the
+/// system's temp folder, `shadowlab-cache`).
+pub const CACHE_DIR_ENV: &str = "SHADOWLAB_CACHE_DIR";
+
 impl CacheKey {
     pub fn new(scene: &Scene, view_projection: Mat4, width: usize, height: usize) -> CacheKey {
         let mut h = std::collections::hash_map::DefaultHasher::new();
-        (1u32, &scene.name, scene.triangle_count(), width, height).hash(&mut h);
-        for v in scene.bounds.min.to_array().iter().chain(&scene.bounds.max.to_array()).chain(&view_projection.to_cols_array()) {
-            v.to_bits().hash(&mut h);
-        }
+        (env!("CARGO_PKG_VERSION"), &scene.name, width, height, geometry_hash(scene.meshes.iter())).hash(&mut h);
+        view_projection.to_cols_array().map(f32::to_bits).hash(&mut h);
         CacheKey { hash: h.finish() }
     }
 
     fn path(&self, kind: &str, params: &impl Hash) -> PathBuf {
         let mut h = std::collections::hash_map::DefaultHasher::new();
         (self.hash, kind, params).hash(&mut h);
-        std::env::temp_dir().join("shadowlab-cache").join(format!("{kind}-{:016x}.f32", h.finish()))
+        cache_dir().join(format!("{kind}-{:016x}.f32", h.finish()))
     }
 }
 
+/// Every name, vertex (position and normal) and index of `meshes`.
+pub(crate) fn geometry_hash<'a>(meshes: impl Iterator<Item = &'a crate::scene::Mesh>) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    for m in meshes {
+        (&m.name, &m.indices).hash(&mut h);
+        m.positions.iter().chain(&m.normals).for_each(|p| p.to_array().map(f32::to_bits).hash(&mut h));
+    }
+    h.finish()
+}
+
+pub(crate) fn cache_dir() -> PathBuf {
+    std::env::var_os(CACHE_DIR_ENV).map(PathBuf::from).unwrap_or_else(|| std::env::temp_dir().join("shadowlab-cache"))
+}
+
+/// A cached array of `len` fractions (visibility, AO), or None when the file is missing, of
+/// another length, or holds anything but numbers in 0..1 (a poisoned or corrupt cache is
+/// recomputed, never trusted).
 pub(crate) fn read_cache(path: &PathBuf, len: usize) -> Option<Vec<f32>> {
     let bytes = std::fs::read(path).ok()?;
-    (bytes.len() == len * 4).then(|| bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect())
+    if bytes.len() != len * 4 {
+        return None;
+    }
+    let values: Vec<f32> = bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    if values.iter().all(|v| (0.0..=1.0).contains(v)) {
+        Some(values)
+    } else {
+        eprintln!("warning: ignoring the cache file {}: it holds values outside 0..1", path.display());
+        None
+    }
 }
 
 pub(crate) fn write_cache(path: &PathBuf, values: &[f32]) {
@@ -298,7 +327,7 @@ pub(crate) fn write_cache(path: &PathBuf, values: &[f32]) {
         let _ = std::fs::create_dir_all(dir);
     }
     let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
-    let _ = std::fs::write(path, bytes);
+    let _ = crate::report::write_atomic(path, &bytes);
 }
 
 #[cfg(test)]

@@ -133,6 +133,8 @@ pub fn mat4_json(m: &Mat4) -> serde_json::Value {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
+
     #[test]
     fn file_names_are_unique_and_safe() {
         let names = ["ao_bunny", "ao_bunny", "ao_a/b c", "ao_bunny_2", "ao_bunny"].map(String::from);

@@ -157,6 +157,8 @@ pub enum SceneError {
     Empty(String),
     #[error("{0} has a vertex with a non-finite coordinate ({1})")]
     NonFinite(String, String),
+    #[error("{0} cannot be drawn: {1}")]
+    Degenerate(String, String),
     #[error("{0} has a face that refers to vertex {1}, but the file has only {2} vertices")]
     IndexOutOfRange(String, usize, usize),
     #[error("unknown scene '{0}': use default, large or a path to an .obj file")]

@@ -99,6 +99,10 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
 
     let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| path.into());
     let file_bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&Aabb::from_points(m.positions.iter().copied())));
+    check_extent(path, &file_bounds)?;
+    if meshes.iter().flat_map(Mesh::triangles).all(|[a, b, c]| (b - a).cross(c - a).length_squared() == 0.0) {
+        return Err(SceneError::Degenerate(path.into(), "none of its faces has any area".into()));
+    }
     let transform = if options.raw {
         SceneTransform::IDENTITY
     } else {
@@ -146,6 +150,24 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     Ok(scene)
 }
 
+
+/// A model must have a shape float32 can hold: some extent, finite, and not so far from its
+/// origin that its vertices collapse onto a few float steps (geographic coordinates, a
+/// model of 20 m at 500 km, still pass).
+fn check_extent(path: &str, b: &Aabb) -> Result<(), SceneError> {
+    let extent = b.size().max_element();
+    let magnitude = b.min.abs().max(b.max.abs()).max_element();
+    if !extent.is_finite() {
+        return Err(SceneError::Degenerate(path.into(), "its coordinates span more than float32 can hold".into()));
+    }
+    if extent == 0.0 {
+        return Err(SceneError::Degenerate(path.into(), format!("all of its vertices lie at one point ({:e}, {:e}, {:e})", b.min.x, b.min.y, b.min.z)));
+    }
+    if extent < 1e-5 * magnitude {
+        return Err(SceneError::Degenerate(path.into(), format!("it is {extent:e} across but {magnitude:e} from its origin: float32 cannot hold its shape there")));
+    }
+    Ok(())
+}
 
 /// What the importer did with a file, for `report.scene.import`.
 #[derive(Clone, Debug, Default, serde::Serialize)]

@@ -13,6 +13,13 @@
 //! (`--fit bounds`, P7) or every vertex (`--fit vertices`, P6); near = the smallest distance
 //! from the light to the scene over √3 (so nothing inside a face is clipped), with a floor.
 //! `--near`/`--far` fix them, so a student can see what clipping does.
+//!
+//! **Filtered lookups (`--hardware-pcf`).** GL_LINEAR on the shadow sampler blends 2x2
+//! comparisons, and seamless cube filtering takes some of them from the neighbouring face. That
+//! face stores depth along its own axis with its own near/far, so along every seam the
+//! comparisons disagree and draw dark lines. Filtered, every face therefore stores the distance
+//! to the light over one far (the largest face far); unfiltered, one texel of one face is read
+//! and the slides' per-face depth is exact.
 
 use glam::{Mat4, Vec2, Vec3};
 use glow::HasContext;
@@ -119,10 +126,16 @@ impl TechniqueBuild for PointShadows {
         }
         let framebuffer = builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X, &cube).build().map_err(anyhow::Error::msg)?;
 
+        let (shadow_program, main_program) = if params.hardware_pcf {
+            let defines = [("DISTANCE", "1".to_string())];
+            (shader::program(gl, "point_shadows/distance.vert", "point_shadows/distance.frag", &[])?, shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &defines)?)
+        } else {
+            (shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?, shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &[])?)
+        };
         Ok(PointShadows {
             gl: gl.clone(),
-            shadow_program: shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
-            main_program: shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &[])?,
+            shadow_program,
+            main_program,
             object_bounds: scene.meshes.iter().map(|m| crate::scene::Aabb::from_points(m.positions.iter().copied())).collect(),
             drawn: 0,
             params,
@@ -176,6 +189,12 @@ impl Technique for PointShadows {
             gl.disable(glow::CULL_FACE);
             gl.enable(glow::POLYGON_OFFSET_FILL);
             gl.polygon_offset(self.params.bias_slope, self.params.bias_constant);
+            if self.params.hardware_pcf {
+                self.shadow_program.set_vec3("uLightPos", self.light);
+                self.shadow_program.set_f32("uFar", self.shared_far());
+                self.shadow_program.set_f32("uBiasSlope", self.params.bias_slope);
+                self.shadow_program.set_f32("uBiasConstant", self.params.bias_constant);
+            }
             let mut drawn = 0;
             for f in &self.faces {
                 self.framebuffer.attach_2d(glow::DEPTH_ATTACHMENT, glow::TEXTURE_CUBE_MAP_POSITIVE_X + f.face as u32, &self.cube);
@@ -212,6 +231,9 @@ impl Technique for PointShadows {
         p.set_vec3("uLightPos", self.light);
         let near_far: Vec<Vec2> = self.faces.iter().map(|f| Vec2::new(f.near, f.far)).collect();
         p.set_vec2_array("uFaceNearFar[0]", &near_far);
+        if self.params.hardware_pcf {
+            p.set_f32("uFar", self.shared_far());
+        }
         p
     }
 
@@ -265,9 +287,15 @@ fn touches_frustum(view_projection: &Mat4, b: &crate::scene::Aabb) -> bool {
 }
 
 impl PointShadows {
+    /// The one far of stored distances (`--hardware-pcf`): the largest face far, times √3
+    /// because a face's far is along its axis and its corners lie up to √3 times further.
+    fn shared_far(&self) -> f32 {
+        self.faces.iter().map(|f| f.far).fold(0.0, f32::max) * 3f32.sqrt()
+    }
+
     /// The usual cross: +Y above +Z, then -X +Z +X -Z, -Y below. Each face is shown in GL's
     /// row order (t = 0 at the top), in which the cross's shared edges meet. Depth is the
-    /// linear distance along each face's axis, black at the nearest and white at the farthest
+    /// linear distance along each face's axis (with --hardware-pcf: the stored distance to the light), black at the nearest and white at the farthest
     /// texel drawn in any face; texels nothing was drawn into (still at the clear depth 1.0)
     /// are blue.
     fn cube_cross(&self) -> image::RgbaImage {
@@ -278,10 +306,12 @@ impl PointShadows {
             .map(|f| {
                 let depth = read_texture_depth(&self.gl, &self.cube, glow::TEXTURE_CUBE_MAP_POSITIVE_X + f as u32);
                 let (n, far) = (self.faces[f].near, self.faces[f].far);
+                let shared_far = self.shared_far();
                 (0..tile * tile)
                     .map(|i| {
                         let d = depth[((i / tile) * step * w + (i % tile) * step) as usize];
-                        (d < 1.0).then(|| 2.0 * far * n / (far + n - (2.0 * d - 1.0) * (far - n)))
+                        let linear = if self.params.hardware_pcf { d * shared_far } else { 2.0 * far * n / (far + n - (2.0 * d - 1.0) * (far - n)) };
+                        (d < 1.0).then_some(linear)
                     })
                     .collect()
             })
