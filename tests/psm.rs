@@ -37,3 +37,58 @@ fn golden_image() {
     let r = render("default", (320, 180), Variant::Lispsm, 1024);
     common::check_golden("psm", &r.main_pass.lit(), 0.01, 0.25);
 }
+
+fn render_view(variant: Variant, eye: glam::Vec3, target: glam::Vec3, light: glam::Vec3, size: (u32, u32)) -> Renderer {
+    let gpu = common::egl();
+    let mut scene = Scene::load("default", LoadOptions::default()).unwrap();
+    (scene.camera.eye, scene.camera.target) = (eye, target);
+    let bounds = scene.bounds;
+    scene.camera.fit_depth_range(&bounds);
+    let p = PsmParams { variant, ..default_params() };
+    let mut r = Renderer::new(gpu, scene, size, |gpu, scene| Ok(Box::new(Psm::new(gpu, scene, Light::Directional { direction: light.normalize() }, p)?) as Box<dyn Technique>)).unwrap();
+    r.render_frame();
+    common::assert_no_gl_errors(&r.gpu);
+    r
+}
+
+/// With the light behind a low camera, the casters of the ground's shadows lie behind the eye.
+/// The old fixed pull-back (5% of the shadow distance) left them behind the virtual camera:
+/// 1.76% of the pixels missed their shadow (the sphere's, the plate's, the floating box's),
+/// against 0.03% for the uniform map. The computed pull-back keeps them: 0.238% measured
+/// (the w > 0 clip alone gives 0.163%, the pull-back alone 0.238%, neither 1.762%).
+#[test]
+fn psm_keeps_the_casters_behind_the_camera() {
+    let _lock = common::gl_lock();
+    let (eye, target, light) = (glam::Vec3::new(0.0, 0.6, 6.5), glam::Vec3::new(0.0, 0.6, 0.0), glam::Vec3::new(0.0, -0.5, -1.0));
+    let r = render_view(Variant::Psm, eye, target, light, (1280, 720));
+    let m = r.reference(shadowlab::reference::LightModel::Hard).unwrap().metrics;
+    let warp = r.technique.report()["light"]["warp_parameter"].as_f64().unwrap();
+    eprintln!("psm: missing {:.3}%, false {:.3}%, pull-back {warp:.2} m", m.missing_shadow_pct, m.false_shadow_pct);
+    assert!(m.missing_shadow_pct < 0.5, "psm misses {:.3}% of the shadow", m.missing_shadow_pct);
+}
+
+/// L4's worst case stays visible: with the camera looking towards the light, PSM's map gives
+/// the view barely more texels than the uniform one (the post-perspective light sits in the
+/// middle of the view). Measured on the large scene at 640x360, 1024²: 387 px per texel
+/// uniform, 304 PSM (1.27x), against 264 and 9.6 (27x) in the good view above.
+#[test]
+fn psm_barely_helps_when_the_camera_looks_at_the_light() {
+    let _lock = common::gl_lock();
+    let gpu = std::rc::Rc::new(common::egl());
+    let scene = Scene::load("large", LoadOptions::default()).unwrap();
+    let mut density = Vec::new();
+    for variant in [Variant::Uniform, Variant::Psm] {
+        let gpu = gpu.clone();
+        let cam = scene.camera;
+        let f = cam.target - cam.eye;
+        let ahead = glam::Vec3::new(f.x, 0.0, f.z).normalize();
+        let worst = (-ahead * 0.89 - glam::Vec3::Y * 0.45).normalize();
+        let p = PsmParams { variant, shadow_size: 1024, ..default_params() };
+        let mut r = Renderer::new(gpu, scene.clone(), (640, 360), |gpu, scene| Ok(Box::new(Psm::new(gpu, scene, Light::Directional { direction: worst }, p)?) as Box<dyn Technique>)).unwrap();
+        r.render_frame();
+        density.push(r.main_pass.texel_density().unwrap().0);
+    }
+    let gain = density[0] / density[1];
+    eprintln!("worst view: px per texel uniform {:.2}, psm {:.2}: gain {gain:.2}x", density[0], density[1]);
+    assert!(gain < 2.0, "PSM gains {gain:.2}x in L4's worst case: the lecture says it barely helps there");
+}

@@ -55,6 +55,9 @@ impl Program {
     pub fn set_vec3(&self, name: &str, v: Vec3) {
         unsafe { self.gl.uniform_3_f32(self.loc(name).as_ref(), v.x, v.y, v.z) };
     }
+    pub fn set_vec4(&self, name: &str, v: glam::Vec4) {
+        unsafe { self.gl.uniform_4_f32(self.loc(name).as_ref(), v.x, v.y, v.z, v.w) };
+    }
     pub fn set_vec2(&self, name: &str, v: Vec2) {
         unsafe { self.gl.uniform_2_f32(self.loc(name).as_ref(), v.x, v.y) };
     }

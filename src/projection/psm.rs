@@ -44,6 +44,10 @@ pub struct WarpFit {
     pub kind: &'static str,
     /// LiSPSM's n (or PSM's pull-back), for the report.
     pub parameter: f32,
+    /// A world-space plane (a·x + b·y + c·z + d ≥ 0 is kept) the shadow pass clips to: PSM's
+    /// w > 0, the half-space in front of the virtual camera. Geometry behind it would come
+    /// out of the post-perspective divide on the wrong side. `Vec4::W` keeps everything.
+    pub clip_plane: Vec4,
 }
 
 /// Maps `points` through `m` (with the divide by w).
@@ -71,7 +75,7 @@ pub fn body(camera: &Camera, aspect: f32, distance: f32, bounds: &Aabb, light_di
 /// The baseline: the `visible` fit with fixed axes.
 pub fn fit_uniform(receivers: &[Vec3], bounds: &Aabb, light_dir: Vec3) -> (WarpFit, OrthoFit) {
     let fit = fit_ortho_to_visible(receivers, bounds, LightAxes::any(light_dir));
-    (WarpFit { matrix: fit.view_projection(), inverted: false, kind: "uniform", parameter: 0.0 }, fit)
+    (WarpFit { matrix: fit.view_projection(), inverted: false, kind: "uniform", parameter: 0.0, clip_plane: Vec4::W }, fit)
 }
 
 /// LiSPSM's n: (z_n + √(z_n·z_f)) / sin γ, the paper's optimum for a view from z_n to z_f.
@@ -91,7 +95,7 @@ pub fn fit_lispsm(camera: &Camera, distance: f32, points: &[Vec3], light_dir: Ve
         let any = LightAxes::any(l);
         let lo_hi = crop_to(&points.iter().map(|p| any.to_light(*p)).collect::<Vec<_>>());
         let view = Mat4::from_cols(any.x.extend(0.0), any.y.extend(0.0), any.z.extend(0.0), Vec4::W).transpose();
-        return WarpFit { matrix: flip_depth() * lo_hi * view, inverted: false, kind: "lispsm (view along the light: uniform)", parameter: f32::INFINITY };
+        return WarpFit { matrix: flip_depth() * lo_hi * view, inverted: false, kind: "lispsm (view along the light: uniform)", parameter: f32::INFINITY, clip_plane: Vec4::W };
     }
     // Light space: x = side, y = warp axis (towards where the camera looks), z = towards the light.
     let z = -l;
@@ -111,7 +115,7 @@ pub fn fit_lispsm(camera: &Camera, distance: f32, points: &[Vec3], light_dir: Ve
     let swap = Mat4::from_cols(Vec4::X, Vec4::Z, Vec4::Y, Vec4::W);
     let pre = swap * warp * warp_view * light_view;
     let crop = crop_to(&project(&pre, points));
-    WarpFit { matrix: flip_depth() * crop * pre, inverted: false, kind: "lispsm", parameter: n }
+    WarpFit { matrix: flip_depth() * crop * pre, inverted: false, kind: "lispsm", parameter: n, clip_plane: Vec4::W }
 }
 
 /// In the uniform fit z points towards the light and maps to clip −1 at the light's side
@@ -121,18 +125,42 @@ fn flip_depth() -> Mat4 {
     Mat4::from_scale(Vec3::new(1.0, 1.0, -1.0))
 }
 
-/// PSM (Stamminger & Drettakis 2002) for the camera pulled back by `pullback`.
-pub fn fit_psm(camera: &Camera, aspect: f32, distance: f32, points: &[Vec3], light_dir: Vec3, pullback: f32) -> WarpFit {
+/// PSM's pull-back: at least `min_pullback`, and far enough that every point of the body
+/// (the visible receivers and every caster that can shadow them, which with the light behind
+/// the camera lie behind the eye) is in front of the virtual eye, a margin of
+/// `PULLBACK_MARGIN` of the body's depth range before it (Stamminger & Drettakis 2002, §4.1;
+/// Kozlov 2004: "all potential occluders must be in front of the virtual camera"). Returns
+/// the pull-back and the virtual near plane (the body's nearest point).
+pub fn psm_pullback(camera: &Camera, distance: f32, points: &[Vec3], min_pullback: f32) -> (f32, f32) {
     let forward = (camera.target - camera.eye).normalize();
+    let depths = points.iter().map(|p| (*p - camera.eye).dot(forward));
+    let (nearest, farthest) = depths.fold((camera.near, distance.min(camera.far)), |(a, b), d| (a.min(d), b.max(d)));
+    let margin = PULLBACK_MARGIN * (farthest - nearest).max(camera.near);
+    let pullback = min_pullback.max(margin - nearest);
+    (pullback, nearest + pullback)
+}
+
+/// How far in front of the virtual eye the body's nearest point must stay, as a fraction of
+/// the body's depth range: a near plane close to the eye makes the warp collapse onto it.
+pub const PULLBACK_MARGIN: f32 = 0.05;
+
+/// PSM (Stamminger & Drettakis 2002) for the camera pulled back by at least `min_pullback`
+/// ([`psm_pullback`]), clipped to w > 0 of the virtual camera.
+pub fn fit_psm(camera: &Camera, aspect: f32, distance: f32, points: &[Vec3], light_dir: Vec3, min_pullback: f32) -> WarpFit {
+    let forward = (camera.target - camera.eye).normalize();
+    let (pullback, near) = psm_pullback(camera, distance, points, min_pullback);
     let virtual_camera = Camera {
         eye: camera.eye - forward * pullback,
         target: camera.target - forward * pullback,
-        near: camera.near + pullback,
+        near,
         far: distance.min(camera.far) + pullback,
         ..*camera
     };
     let m = virtual_camera.projection(aspect) * virtual_camera.view();
-    let pp = project(&m, points);
+    // w of the virtual camera's clip space is a linear function of the world point: its
+    // fourth row is the plane of the virtual eye.
+    let clip_plane = m.row(3);
+    let pp = project(&m, &points.iter().copied().filter(|p| clip_plane.dot(p.extend(1.0)) > 0.0).collect::<Vec<_>>());
     // The light as a homogeneous point in post-perspective space (towards the light, w = 0).
     let lh = m * (-light_dir.normalize()).extend(0.0);
     let xyz_len = lh.xyz().length();
@@ -143,7 +171,7 @@ pub fn fit_psm(camera: &Camera, aspect: f32, distance: f32, points: &[Vec3], lig
         let crop = crop_to(&project(&rot, &pp));
         // As below: undo the mirror of GL's left-handed clip space.
         let mirror = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
-        return WarpFit { matrix: mirror * flip_depth() * crop * rot * m, inverted: false, kind: "psm (directional in post-perspective space)", parameter: pullback };
+        return WarpFit { matrix: mirror * flip_depth() * crop * rot * m, inverted: false, kind: "psm (directional in post-perspective space)", parameter: pullback, clip_plane };
     }
     let q = lh.xyz() / lh.w;
     let inverted = lh.w < 0.0;
@@ -162,7 +190,7 @@ pub fn fit_psm(camera: &Camera, aspect: f32, distance: f32, points: &[Vec3], lig
     // from the far side (inverted) the view mirrors it again, so nothing is turned; there
     // the greatest depth is kept instead (occluders are the farther points).
     let mirror = if inverted { Mat4::IDENTITY } else { Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)) };
-    WarpFit { matrix: mirror * proj * view * m, inverted, kind: if inverted { "psm (light behind the camera: inverted)" } else { "psm" }, parameter: pullback }
+    WarpFit { matrix: mirror * proj * view * m, inverted, kind: if inverted { "psm (light behind the camera: inverted)" } else { "psm" }, parameter: pullback, clip_plane }
 }
 
 /// The map's (u, v) of `p` under `fit` (xy of clip / w, mapped to [0, 1]).
@@ -294,6 +322,30 @@ mod tests {
         let all: Vec<Vec3> = r.iter().chain(&c).copied().collect();
         let across = fit_psm(&cam, 16.0 / 9.0, 400.0, &all, perpendicular, 20.0);
         assert!(across.kind.contains("directional"), "{}", across.kind);
+    }
+
+    /// With the light behind the camera the casters of visible receivers lie behind the eye:
+    /// the pull-back puts every body point in front of the virtual eye (w > 0), whatever the
+    /// minimum asked for.
+    #[test]
+    fn the_pullback_keeps_every_caster_in_front_of_the_virtual_eye() {
+        let cam = Camera { eye: Vec3::new(0.0, 0.6, 6.5), target: Vec3::new(0.0, 0.6, 0.0), up: Vec3::Y, fov_y_deg: 45.0, near: 0.05, far: 22.0 };
+        let bounds = Aabb { min: Vec3::new(-7.0, 0.0, -7.0), max: Vec3::new(7.0, 4.0, 7.0) };
+        let light = Vec3::new(0.0, -0.5, -1.0).normalize();
+        let (r, c) = body(&cam, 16.0 / 9.0, 22.0, &bounds, light);
+        let all: Vec<Vec3> = r.iter().chain(&c).copied().collect();
+        let behind = all.iter().filter(|p| (**p - cam.eye).dot(Vec3::NEG_Z) < 0.0).count();
+        assert!(behind > 0, "the view is meant to have casters behind the eye");
+        let fit = fit_psm(&cam, 16.0 / 9.0, 22.0, &all, light, 0.05);
+        assert!(fit.parameter > 1.1, "pull-back {} is the old 5% of the distance", fit.parameter);
+        for p in &all {
+            assert!(fit.clip_plane.dot(p.extend(1.0)) > 0.0, "{p} is behind the virtual eye (pull-back {})", fit.parameter);
+            let ndc = fit.matrix.project_point3(*p);
+            assert!(ndc.truncate().abs().max_element() <= 1.0 + 1e-3, "{p} maps outside the map: {ndc}");
+        }
+        // Geometry behind the virtual eye is clipped in the shadow pass (w > 0).
+        let behind_virtual_eye = cam.eye + Vec3::Z * (fit.parameter + 1.0);
+        assert!(fit.clip_plane.dot(behind_virtual_eye.extend(1.0)) < 0.0, "the clip plane keeps {behind_virtual_eye}");
     }
 
     #[test]

@@ -169,6 +169,12 @@ impl DepthMap {
     /// As [`DepthMap::draw`]; `inverted` keeps the greatest depth instead (clear to 0,
     /// GL_GREATER, the offset pulled the other way): PSM with the light behind the camera.
     pub fn draw_ordered(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams, inverted: bool) {
+        self.draw_clipped(frame, view_projection, bias, inverted, glam::Vec4::W);
+    }
+
+    /// [`DepthMap::draw_ordered`], keeping only the geometry in front of a world-space plane
+    /// (gl_ClipDistance[0]): PSM's w > 0.
+    pub fn draw_clipped(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams, inverted: bool, clip_plane: glam::Vec4) {
         let gl = &self.gl;
         let sign = if inverted { -1.0 } else { 1.0 };
         unsafe {
@@ -183,7 +189,10 @@ impl DepthMap {
             gl.clear(glow::DEPTH_BUFFER_BIT);
             gl.clear_depth_f32(1.0);
             self.program.set_mat4("uViewProjection", view_projection);
+            self.program.set_vec4("uClipPlane", clip_plane);
+            gl.enable(glow::CLIP_DISTANCE0);
             frame.mesh.draw();
+            gl.disable(glow::CLIP_DISTANCE0);
             gl.disable(glow::POLYGON_OFFSET_FILL);
             gl.depth_func(glow::LESS);
         }

@@ -49,7 +49,7 @@ pub struct PsmParams {
     /// uniform (no warp), psm, or lispsm
     #[arg(long, value_enum, default_value_t = Variant::Lispsm)]
     pub variant: Variant,
-    /// PSM: pull the virtual camera back by this distance (scene units) to keep the near plane useful; default 5% of the shadow distance
+    /// PSM: pull the virtual camera back by at least this distance (scene units; default 5% of the shadow distance), and always far enough that every caster of a visible receiver is in front of it
     #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub pullback: Option<f32>,
     /// LiSPSM: the warp's n instead of the paper's n_opt = (z_n + sqrt(z_n z_f)) / sin(gamma)
@@ -94,7 +94,7 @@ impl TechniqueBuild for Psm {
             gl: gpu.gl.clone(),
             main_program: shader::program(&gpu.gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
             direction: direction.normalize(),
-            fit: WarpFit { matrix: Mat4::IDENTITY, inverted: false, kind: "none yet", parameter: 0.0 },
+            fit: WarpFit { matrix: Mat4::IDENTITY, inverted: false, kind: "none yet", parameter: 0.0, clip_plane: glam::Vec4::W },
             params,
             map,
         })
@@ -150,7 +150,8 @@ impl Technique for Psm {
         self.fit = self.fit_for(frame);
         timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
         self.map.texture.set_compare_func(true, if self.fit.inverted { glow::GEQUAL } else { glow::LEQUAL });
-        timings.time(frame.gpu, "shadow", || self.map.draw_ordered(frame, &self.fit.matrix, &self.params.bias, self.fit.inverted));
+        let fit = self.fit;
+        timings.time(frame.gpu, "shadow", || self.map.draw_clipped(frame, &fit.matrix, &self.params.bias, fit.inverted, fit.clip_plane));
     }
 
     // -----------------------------------------------------------------------------------------
