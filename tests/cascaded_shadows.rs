@@ -93,3 +93,75 @@ fn golden_image() {
     let r = render(Scene::load("default", LoadOptions::default()).unwrap(), (320, 180), p, None);
     common::check_golden("cascaded_shadows", &r.main_pass.lit(), 0.01, 0.25);
 }
+
+use shadowlab::projection::cascades::{Partition, SplitRange};
+use shadowlab::techniques::cascaded_shadows::per_cascade_density;
+
+/// Pixels per cascade (from the main pass's cascade index).
+fn pixels_per_cascade(r: &Renderer, k: u32) -> Vec<u64> {
+    per_cascade_density(&r.main_pass, k as usize).iter().map(|c| c["pixels"].as_u64().unwrap()).collect()
+}
+
+/// B4: splitting where the camera sees the scene (the default, from the objects' bounds) or
+/// SDSM's measured depth range gives every cascade pixels, on the default stage and on
+/// `large`, at K = 2, 4 and 8. Splitting [near, far] as before left the default stage's every
+/// pixel in the last of four cascades (the stage starts ~6.6 m away, the splits at 0.48, 1.5
+/// and 5.3 m).
+#[test]
+fn every_cascade_covers_pixels_on_every_view() {
+    let _lock = common::gl_lock();
+    for scene in ["default", "large"] {
+        for cascades in [2, 4, 8] {
+            for split_range in [SplitRange::Bounds, SplitRange::Depth] {
+                let p = CascadeParams { cascades, shadow_size: 512, split_range, ..default_params() };
+                let r = render(Scene::load(scene, LoadOptions::default()).unwrap(), (640, 360), p, None);
+                let pixels = pixels_per_cascade(&r, cascades);
+                assert!(pixels.iter().all(|&n| n > 0), "{scene}, K = {cascades}, {split_range:?}: pixels per cascade {pixels:?}");
+            }
+        }
+    }
+    let p = CascadeParams { cascades: 4, shadow_size: 512, split_range: SplitRange::Planes, ..default_params() };
+    let planes = pixels_per_cascade(&render(Scene::load("default", LoadOptions::default()).unwrap(), (640, 360), p, None), 4);
+    assert_eq!(planes[..3], [0, 0, 0], "[near, far] on the default stage: {planes:?}");
+}
+
+/// The mismatch of K = 4 cascades of 1024² with `args` against the ray-traced truth.
+fn cascade_mismatch(scene: &str, split_range: SplitRange, partition: Partition) -> f64 {
+    let p = CascadeParams { cascades: 4, shadow_size: 1024, split_range, partition, ..default_params() };
+    let r = render(Scene::load(scene, LoadOptions::default()).unwrap(), (1280, 720), p, None);
+    r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct
+}
+
+/// B4's claim, measured at 1280x720 with 4 x 1024²: SDSM (the depth buffer's range, tight
+/// partitions) scores better than L5's practical split of [near, far] at the same memory,
+/// on the default stage (0.105% against 0.249% measured) and on `large` (0.432% against
+/// 0.520%). The objects' bounds (the default) help where the camera is far from the nearest
+/// object (default stage: 0.161%); on `large` the street's box reaches the camera, so they
+/// split nearly [near, far] (0.563%, within noise of it). On `large` the cascades beat one
+/// visible+tight map of the same memory (2048², 0.898%). On the default stage they do not: there one 2048² visible+tight map
+/// scores 0.063%, since the stage spans only 6.6–21 m of view depth and every near slice is
+/// still nearly the whole stage wide, in a map of half the side.
+#[test]
+fn sdsm_beats_the_practical_split_at_the_same_memory() {
+    let _lock = common::gl_lock();
+    for scene in ["default", "large"] {
+        let planes = cascade_mismatch(scene, SplitRange::Planes, Partition::Slice);
+        let bounds = cascade_mismatch(scene, SplitRange::Bounds, Partition::Slice);
+        let sdsm = cascade_mismatch(scene, SplitRange::Depth, Partition::Tight);
+        eprintln!("{scene}: mismatch practical split of [near, far] {planes:.3}%, of the visible bounds {bounds:.3}%, SDSM tight {sdsm:.3}%");
+        assert!(sdsm < planes, "{scene}: SDSM {sdsm:.3}%, planes {planes:.3}%");
+        if scene == "default" {
+            assert!(bounds < planes, "default: bounds {bounds:.3}%, planes {planes:.3}%");
+        }
+        if scene == "large" {
+            let gpu = common::egl();
+            let scene = Scene::load("large", LoadOptions::default()).unwrap();
+            let entry = shadowlab::techniques::entry("directional_shadows:visible+tight").unwrap();
+            let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &["--shadow-size".into(), "2048".into()])).unwrap();
+            r.render_frame();
+            let single = r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct;
+            eprintln!("large: one 2048² visible+tight map {single:.3}%");
+            assert!(sdsm < single && bounds < single, "one map of the same memory scores {single:.3}%, cascades {bounds:.3}% / SDSM {sdsm:.3}%");
+        }
+    }
+}

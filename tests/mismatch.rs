@@ -62,9 +62,6 @@ const BOUNDS: &[(&str, f64)] = &[
     ("convolution_shadows:m8", 0.6),
     // 0.53% on the first frame: as convolution_shadows, the leak band of four terms.
     ("convolution_shadows:mipmaps", 1.0),
-    // 0.249%: on this small stage the last cascade (7.7 m to 22 m) is a sphere ~20 m across
-    // in 1024 texels, coarser than one tight map; the stable fit pays for no shimmer. On the
-    // large scene the same entry has a third of one map's error (0.52% vs 1.44%).
     // 0.061%: the visible fit at psm's default 2048²: the finest uniform map here.
     ("psm:uniform", 0.2),
     // 0.29%, mostly missing shadow: this light comes from behind the camera, so PSM takes the
@@ -74,11 +71,19 @@ const BOUNDS: &[(&str, f64)] = &[
     // 0.088%: the warp spends texels near the eye; on this small stage it gains little over
     // uniform (the large scene is where it wins, tests/psm.rs).
     ("psm:lispsm", 0.25),
-    ("cascaded_shadows", 0.5),
-    // 0.212%: tight sub-frustum boxes, more texels per cascade.
+    // 0.161%: the splits divide 6.6–21 m, where the camera sees the objects (they divided
+    // 0.05–22 m and every pixel fell into the last cascade: 0.249%); each cascade is a
+    // stable sphere around its slice, so the near ones still span most of the stage.
+    ("cascaded_shadows", 0.35),
+    // 0.122% (0.212% when the splits divided [near, far]): tight sub-frustum boxes, more
+    // texels per cascade.
     ("cascaded_shadows:tight", 0.45),
-    // 0.228%: VSM per cascade: soft edges, the missing-shadow rim of small shadows.
+    // 0.172% (0.228% over [near, far]): VSM per cascade: soft edges, the missing-shadow rim
+    // of small shadows.
     ("cascaded_shadows:vsm", 0.5),
+    // 0.105%: SDSM (B4), the depth buffer's range and each cascade's box fitted to its own
+    // samples: the tightest boxes of all the cascade entries.
+    ("cascaded_shadows:sdsm", 0.25),
 ];
 
 /// AO techniques: (entry, largest MAE against ray-traced AO at the technique's radius).

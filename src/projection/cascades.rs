@@ -1,6 +1,9 @@
 //! Cascaded shadow maps (L5, L6): where the view frustum is split, and each split's box.
 //!
-//! Splits run from the camera's near plane to the shadow distance: `uniform` spaces them
+//! Splits divide a range of view depth (`SplitRange`): by default the depths the camera can
+//! see the scene at (camera frustum ∩ scene bounds), not [near, far], whose first metres are
+//! often empty air; or (SDSM, B4) the nearest and farthest depth in the camera's own depth
+//! buffer. Within the range `uniform` spaces them
 //! evenly (too coarse near the eye), `log` geometrically, n·(f/n)^(i/K), which keeps the
 //! texel-to-pixel ratio the same in every cascade but gives the first one almost nothing,
 //! and `practical` (PSSM, Zhang et al. 2006) blends them: λ·log + (1 − λ)·uniform.
@@ -9,7 +12,66 @@ use glam::Vec3;
 
 use crate::scene::{Aabb, Camera};
 
-use super::ortho::{fit_ortho_snapped, fit_ortho_to_visible, frustum_corners, LightAxes, OrthoFit};
+use super::ortho::{fit_ortho_snapped, fit_ortho_to_visible, frustum_corners, visible_receivers, LightAxes, OrthoFit};
+
+/// The range of view depth the splits divide.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum SplitRange {
+    /// The camera's near plane to the shadow distance (L5 as usually written): on a stage
+    /// metres away the first cascades cover empty air.
+    Planes,
+    /// The view depths of (camera frustum ∩ each object's bounds), computed on the CPU.
+    Bounds,
+    /// SDSM (B4): the nearest and farthest depth in the camera's depth buffer, reduced on the GPU.
+    Depth,
+}
+
+/// What each cascade's box is fitted to.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Partition {
+    /// Its view-depth slice of the camera frustum, by `--fit` (L5).
+    Slice,
+    /// SDSM's tight partition (B4): the light-space bounds of the depth samples in it.
+    Tight,
+}
+
+/// Splits end a little past the farthest depth measured, so the farthest pixel is covered.
+pub const RANGE_MARGIN: f32 = 1e-3;
+
+/// The view depths at which the camera can see any of `objects` (each object's bounds, up to
+/// `distance`): the depth range of the vertices of (frustum ∩ box) over every box, clamped to
+/// [near, distance]. Per object, not the whole scene's box: the scene's box holds the air
+/// above the ground, which the camera sees from its feet on. None when it sees none.
+pub fn visible_depth_range(camera: &Camera, aspect: f32, distance: f32, objects: &[Aabb]) -> Option<(f32, f32)> {
+    let forward = (camera.target - camera.eye).normalize();
+    let points = objects.iter().flat_map(|b| visible_receivers(camera, aspect, distance, b));
+    let (lo, hi) = points.map(|p| (p - camera.eye).dot(forward)).fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| (a.min(d), b.max(d)));
+    clamp_range(lo, hi, camera.near, distance)
+}
+
+/// A measured depth range [lo, hi], clamped to [near, distance] and widened by
+/// [`RANGE_MARGIN`] at the far end; None if it is empty.
+pub fn clamp_range(lo: f32, hi: f32, near: f32, distance: f32) -> Option<(f32, f32)> {
+    let (lo, hi) = (lo.max(near), (hi * (1.0 + RANGE_MARGIN)).min(distance));
+    (lo.is_finite() && hi.is_finite() && hi > lo).then_some((lo, hi))
+}
+
+/// SDSM's tight partition (B4): the box of one cascade fitted to the light-space bounds of the
+/// depth samples that fall into it (`samples`, world positions), casters up to the scene
+/// bounds; None when no sample falls into it.
+pub fn fit_to_samples(samples: &[Vec3], bounds: &Aabb, axes: LightAxes) -> Option<OrthoFit> {
+    if samples.is_empty() {
+        return None;
+    }
+    let (lo, hi) = samples.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| {
+        let q = axes.to_light(*p);
+        (a.min(q), b.max(q))
+    });
+    let corners = Aabb { min: lo, max: hi }.corners().map(|q| axes.to_world(q));
+    Some(fit_ortho_to_visible(&corners, bounds, axes))
+}
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -80,6 +142,27 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// B4 on the CPU: a camera 5 m from a stage sees it from about 4 m on, so the range starts
+    /// there, not at the near plane; a camera looking away sees nothing.
+    #[test]
+    fn the_visible_range_starts_at_the_stage_not_at_the_near_plane() {
+        let bounds = Aabb { min: Vec3::new(-1.0, 0.0, -1.0), max: Vec3::new(1.0, 1.0, 1.0) };
+        let camera = Camera { eye: Vec3::new(0.0, 0.5, 5.0), target: Vec3::new(0.0, 0.5, 0.0), up: Vec3::Y, fov_y_deg: 45.0, near: 0.05, far: 100.0 };
+        let (lo, hi) = visible_depth_range(&camera, 1.0, 100.0, &[bounds]).unwrap();
+        assert!((lo - 4.0).abs() < 1e-3 && (hi - 6.0 * (1.0 + RANGE_MARGIN)).abs() < 1e-3, "{lo}..{hi}");
+        let away = Camera { target: Vec3::new(0.0, 0.5, 10.0), ..camera };
+        assert_eq!(visible_depth_range(&away, 1.0, 100.0, &[bounds]), None);
+        // A flat ground's box is seen only where the frustum's lower plane meets it; the
+        // scene's box (ground and the air above it) from much nearer.
+        let eye = Camera { eye: Vec3::new(0.0, 1.5, 20.0), target: Vec3::new(0.0, 1.0, 0.0), ..camera };
+        let ground = Aabb { min: Vec3::new(-20.0, 0.0, -20.0), max: Vec3::new(20.0, 0.0, 20.0) };
+        let scene = Aabb { max: Vec3::new(20.0, 5.0, 20.0), ..ground };
+        let (g, _) = visible_depth_range(&eye, 1.0, 100.0, &[ground]).unwrap();
+        let (s, _) = visible_depth_range(&eye, 1.0, 100.0, &[scene]).unwrap();
+        assert!(g > 3.0 * s, "ground from {g} m, scene box from {s} m");
+        assert_eq!(clamp_range(3.0, 2.0, 0.1, 10.0), None);
     }
 
     #[test]

@@ -13,6 +13,14 @@
 //! with filtering (L6): `--filter nearest|pcf|esm|vsm` reads each cascade exactly as the
 //! single-map technique does (the same GLSL), with that technique's prefilter per cascade.
 //!
+//! **Which depths are split (B4).** `--split-range bounds` (the default) splits the depths at
+//! which the camera sees any object's bounds (frustum ∩ each box) instead of [near, far]: on a
+//! stage 5 m away, [0.05 m, 22 m] with λ = 0.95 put three of four splits before the stage.
+//! `--split-range depth` is SDSM (Lauritzen et al. 2011): a depth pre-pass from the camera,
+//! reduced on the GPU to its nearest and farthest depth (two floats read back); with
+//! `--partition tight` each cascade's box is fitted to the light-space bounds of the depth
+//! samples that fall into it (read back and reduced on the CPU) instead of to its slice.
+//!
 //! **Separate textures, not a 2D array.** Each cascade is its own 2D texture: the filterable
 //! maps' prefilter (blur, mipmaps) works on 2D textures, so every cascade reuses the
 //! single-map implementation unchanged; the price is one shader branch per cascade, since
@@ -21,11 +29,12 @@
 use std::time::Instant;
 
 use glam::{Mat4, Vec3};
+use glow::HasContext;
 use serde::Serialize;
 
 use crate::app::cli::{non_negative, positive};
-use crate::gl::{Gl, Gpu, Program};
-use crate::projection::cascades::{fit_cascade, split_distances, CascadeFit, SplitScheme};
+use crate::gl::{read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
+use crate::projection::cascades::{clamp_range, fit_cascade, fit_to_samples, split_distances, visible_depth_range, CascadeFit, Partition, SplitRange, SplitScheme};
 use crate::projection::ortho::{LightAxes, OrthoFit};
 use crate::report::{mat4_json, percentile, Timings};
 use crate::scene::{Light, Scene};
@@ -72,6 +81,12 @@ pub struct CascadeParams {
     /// The practical scheme's blend towards log (0.95: near log, as a kilometre of view depth wants)
     #[arg(long, default_value_t = 0.95, value_parser = unit, allow_negative_numbers = true)]
     pub lambda: f32,
+    /// Which view depths are split: bounds (where the camera sees the scene), planes (near to the shadow distance) or depth (SDSM: the camera's depth buffer, min/max reduced on the GPU; B4)
+    #[arg(long, value_enum, default_value_t = SplitRange::Bounds)]
+    pub split_range: SplitRange,
+    /// What each cascade's box is fitted to: slice (its part of the view frustum, by --fit) or tight (SDSM: the light-space bounds of the depth samples in it; B4)
+    #[arg(long, value_enum, default_value_t = Partition::Slice)]
+    pub partition: Partition,
     /// Each cascade's box: tight (its sub-frustum) or stable (sphere + texel snapping, no shimmer)
     #[arg(long, value_enum, default_value_t = CascadeFit::Stable)]
     pub fit: CascadeFit,
@@ -115,6 +130,12 @@ pub struct CascadedShadows {
     maps: Maps,
     main_program: Program,
     show_cascades: bool,
+    /// SDSM's depth pre-pass and reduction (made at the first frame, at the view's size).
+    camera_depth: Option<CameraDepth>,
+    /// The view-depth range this frame's splits divide.
+    range: (f32, f32),
+    /// Each object's bounds, for `--split-range bounds`.
+    object_bounds: Vec<crate::scene::Aabb>,
 }
 
 impl TechniqueBuild for CascadedShadows {
@@ -130,7 +151,7 @@ impl TechniqueBuild for CascadedShadows {
         Light::Directional { direction: scene.light_dir }
     }
 
-    fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: CascadeParams) -> anyhow::Result<Self> {
+    fn new(gpu: &Gpu, scene: &Scene, light: Light, params: CascadeParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "cascaded_shadows")?;
         if params.filter == CascadeFilter::Esm {
             super::esm::check_c_fits_float32(params.c, "")?;
@@ -173,6 +194,9 @@ impl TechniqueBuild for CascadedShadows {
             params,
             maps,
             show_cascades: false,
+            camera_depth: None,
+            range: (0.0, 0.0),
+            object_bounds: scene.meshes.iter().map(|m| crate::scene::Aabb::from_points(m.positions.iter().copied())).collect(),
         })
     }
 }
@@ -183,16 +207,39 @@ impl CascadedShadows {
         (&self.splits, &self.fits)
     }
 
-    fn fit(&mut self, frame: &Frame) {
+    /// This frame's range, splits and boxes; `measured` is SDSM's depth range and `samples`
+    /// the depth samples' world positions, when the pre-pass ran.
+    fn fit(&mut self, frame: &Frame, measured: Option<(f32, f32)>, samples: &[Vec3]) {
         let cam = &frame.view.camera;
         let aspect = frame.view.width as f32 / frame.view.height as f32;
         let distance = self.params.shadow_distance.unwrap_or(cam.far).min(cam.far);
         let k = self.params.cascades as usize;
-        self.splits = split_distances(cam.near, distance, k, self.params.split, self.params.lambda);
+        let bounds = &frame.scene.bounds;
+        let range = match self.params.split_range {
+            SplitRange::Planes => None,
+            SplitRange::Bounds => visible_depth_range(cam, aspect, distance, &self.object_bounds),
+            SplitRange::Depth => measured,
+        };
+        // Nothing of the scene in view: the planes, which at least give valid boxes.
+        self.range = range.unwrap_or((cam.near, distance));
+        self.splits = split_distances(self.range.0, self.range.1, k, self.params.split, self.params.lambda);
         let axes = LightAxes::any(self.direction);
+        let forward = (cam.target - cam.eye).normalize();
         self.fits = (0..k)
-            .map(|i| fit_cascade(cam, aspect, self.splits[i], self.splits[i + 1], &frame.scene.bounds, axes, self.params.fit, self.params.shadow_size))
+            .map(|i| {
+                let slice = || fit_cascade(cam, aspect, self.splits[i], self.splits[i + 1], bounds, axes, self.params.fit, self.params.shadow_size);
+                if self.params.partition == Partition::Slice {
+                    return slice();
+                }
+                let (d0, d1) = (self.splits[i], self.splits[i + 1]);
+                let mine: Vec<Vec3> = samples.iter().copied().filter(|p| (d0..=d1).contains(&(*p - cam.eye).dot(forward))).collect();
+                fit_to_samples(&mine, bounds, axes).unwrap_or_else(slice)
+            })
             .collect();
+    }
+
+    fn needs_camera_depth(&self) -> bool {
+        self.params.split_range == SplitRange::Depth || self.params.partition == Partition::Tight
     }
 
     fn variant(&self, gpu: &Gpu, scene: &Scene) -> anyhow::Result<CascadedShadows> {
@@ -220,8 +267,33 @@ impl Technique for CascadedShadows {
     // The splits and boxes (CPU), then one shadow pass per cascade (and its prefilter)
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
+        // ---------------------------------------------------------------------------------
+        // SDSM (B4): the camera's depth, its nearest and farthest value reduced on the GPU
+        // ---------------------------------------------------------------------------------
+        let (mut measured, mut samples) = (None, Vec::new());
+        if self.needs_camera_depth() {
+            let (w, h) = (frame.view.width, frame.view.height);
+            if self.camera_depth.as_ref().is_none_or(|d| (d.width, d.height) != (w, h)) {
+                match CameraDepth::new(frame.gpu, w, h) {
+                    Ok(d) => self.camera_depth = Some(d),
+                    Err(e) => eprintln!("warning: no SDSM depth pre-pass ({e}); splitting the planes' range"),
+                }
+            }
+            if let Some(depth) = &self.camera_depth {
+                timings.time(frame.gpu, "depth_prepass", || depth.draw(frame));
+                let cam = &frame.view.camera;
+                let distance = self.params.shadow_distance.unwrap_or(cam.far).min(cam.far);
+                measured = timings.time(frame.gpu, "depth_reduce", || depth.reduce()).and_then(|(lo, hi)| {
+                    let (lo, hi) = (frame.view.view_depth(lo), frame.view.view_depth(hi));
+                    clamp_range(lo, hi, cam.near, distance)
+                });
+                if self.params.partition == Partition::Tight {
+                    samples = depth.samples(frame.view);
+                }
+            }
+        }
         let start = Instant::now();
-        self.fit(frame);
+        self.fit(frame, measured, &samples);
         timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
         let fits = &self.fits;
         match &self.maps {
@@ -326,6 +398,7 @@ impl Technique for CascadedShadows {
         };
         serde_json::json!({
             "params": self.params,
+            "split_view_depth": [self.range.0, self.range.1],
             "light": { "kind": "directional", "direction": self.direction.to_array(), "cascades": cascades },
             "shadow_maps": [{
                 "kind": "2d, one per cascade",
@@ -371,4 +444,100 @@ pub fn per_cascade_density(pass: &MainPass, cascades: usize) -> Vec<serde_json::
             serde_json::json!({ "cascade": c, "pixels": v.len(), "median": percentile(&mut v, 0.5), "p95": percentile(&mut v, 0.95) })
         })
         .collect()
+}
+
+// ---------------------------------------------------------------------------------------------
+// SDSM's depth pre-pass and min/max reduction (B4)
+// ---------------------------------------------------------------------------------------------
+
+/// The camera's depth buffer and the chain that reduces it to (nearest, farthest): each level
+/// keeps the min and max of 4x4 texels of the one before, until one texel is left.
+struct CameraDepth {
+    gl: Gl,
+    width: i32,
+    height: i32,
+    depth: Texture,
+    framebuffer: Framebuffer,
+    depth_program: Program,
+    levels: Vec<(Texture, Framebuffer)>,
+    reduce_program: Program,
+    triangle: FullscreenTriangle,
+}
+
+impl CameraDepth {
+    fn new(gpu: &Gpu, width: i32, height: i32) -> anyhow::Result<CameraDepth> {
+        let gl = &gpu.gl;
+        let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT32F, width, height);
+        let framebuffer = Framebuffer::builder(gl, width, height).depth(&depth).build().map_err(anyhow::Error::msg)?;
+        let mut levels = Vec::new();
+        let (mut w, mut h) = (width, height);
+        while w > 1 || h > 1 {
+            (w, h) = ((w + 3) / 4, (h + 3) / 4);
+            let t = Texture::new_2d(gl, glow::RG32F, w, h);
+            let fb = Framebuffer::builder(gl, w, h).color(&t).build().map_err(anyhow::Error::msg)?;
+            levels.push((t, fb));
+        }
+        Ok(CameraDepth {
+            gl: gl.clone(),
+            width,
+            height,
+            depth,
+            framebuffer,
+            depth_program: shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
+            levels,
+            reduce_program: shader::program(gl, "common/fullscreen.vert", "cascaded_shadows/reduce.frag", &[])?,
+            triangle: FullscreenTriangle::new(gl),
+        })
+    }
+
+    /// The depth pre-pass: the scene from the camera, depth only.
+    fn draw(&self, frame: &Frame) {
+        let gl = &self.gl;
+        self.framebuffer.bind();
+        self.depth_program.bind();
+        self.depth_program.set_mat4("uViewProjection", &frame.view.view_projection());
+        unsafe {
+            gl.enable(glow::DEPTH_TEST);
+            gl.depth_func(glow::LESS);
+            gl.disable(glow::CULL_FACE);
+            gl.clear(glow::DEPTH_BUFFER_BIT);
+        }
+        frame.mesh.draw();
+    }
+
+    /// The nearest and farthest window depth of anything drawn; None if nothing was.
+    fn reduce(&self) -> Option<(f32, f32)> {
+        unsafe {
+            self.gl.disable(glow::DEPTH_TEST);
+            self.gl.disable(glow::BLEND);
+        }
+        self.reduce_program.bind();
+        self.reduce_program.set_i32("uSource", 0);
+        let mut source = &self.depth;
+        for (i, (target, fb)) in self.levels.iter().enumerate() {
+            fb.bind();
+            source.bind(0);
+            self.reduce_program.set_i32("uFromDepth", (i == 0) as i32);
+            self.triangle.draw();
+            source = target;
+        }
+        let v = read_texture_channels(&self.gl, source, glow::RG, 2);
+        (v[0] <= v[1]).then_some((v[0], v[1]))
+    }
+
+    /// World positions of every pixel the pre-pass drew (for the tight partition).
+    fn samples(&self, view: &super::View) -> Vec<Vec3> {
+        let depth = read_texture_depth(&self.gl, &self.depth, glow::TEXTURE_2D);
+        let inverse = view.view_projection().inverse();
+        let (w, h) = (self.width as usize, self.height as usize);
+        depth
+            .iter()
+            .enumerate()
+            .filter(|(_, d)| **d < 1.0)
+            .map(|(i, d)| {
+                let ndc = Vec3::new(((i % w) as f32 + 0.5) / w as f32 * 2.0 - 1.0, ((i / w) as f32 + 0.5) / h as f32 * 2.0 - 1.0, d * 2.0 - 1.0);
+                inverse.project_point3(ndc)
+            })
+            .collect()
+    }
 }

@@ -35,6 +35,13 @@ impl View {
         self.camera.eye
     }
 
+    /// The view depth (distance along the view axis) of a window depth in 0..1: perspective
+    /// depth depends on view depth alone, so the centre pixel's ray gives it.
+    pub fn view_depth(&self, window_depth: f32) -> f32 {
+        let p = self.view_projection().inverse().project_point3(Vec3::new(0.0, 0.0, window_depth * 2.0 - 1.0));
+        (p - self.camera.eye).dot((self.camera.target - self.camera.eye).normalize())
+    }
+
     /// A close-up from the same eye onto `target`, with a field of view `zoom` times narrower.
     pub fn looking_at(&self, target: Vec3, zoom: f32) -> View {
         View::new(Camera { target, fov_y_deg: self.camera.fov_y_deg / zoom, ..self.camera }, self.width, self.height)

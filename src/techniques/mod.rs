@@ -172,6 +172,7 @@ pub static REGISTRY: &[Entry] = &[
     entry!("cascaded_shadows", cascaded_shadows::CascadedShadows, []),
     entry!("cascaded_shadows:tight", cascaded_shadows::CascadedShadows, ["--fit", "tight"]),
     entry!("cascaded_shadows:vsm", cascaded_shadows::CascadedShadows, ["--filter", "vsm"]),
+    entry!("cascaded_shadows:sdsm", cascaded_shadows::CascadedShadows, ["--split-range", "depth", "--partition", "tight"]),
     entry!("ao_bake", ao_bake::AoBake, []),
     entry!("ssao:hemisphere", ssao::Ssao, ["--variant", "hemisphere"]),
     entry!("ssao:crytek", ssao::Ssao, ["--variant", "crytek"]),
