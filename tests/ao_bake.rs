@@ -120,14 +120,14 @@ fn a_poisoned_cache_is_recomputed() {
     let _ = std::fs::remove_dir_all(&cache);
     let out = cache.join("out");
     let run = || {
-        let o = std::process::Command::new(common::example("ao_bake"))
-            .args(["--size", "96x54", "--samples", "16", "--reference", "--reference-samples", "16", "--out", out.to_str().unwrap()])
-            .env("SHADOWLAB_CACHE_DIR", &cache)
-            .output()
-            .unwrap();
-        assert!(o.status.success(), "{o:?}");
+        let (code, log) = common::run_command(
+            std::process::Command::new(common::example("ao_bake"))
+                .args(["--size", "96x54", "--samples", "16", "--reference", "--reference-samples", "16", "--out", out.to_str().unwrap()])
+                .env("SHADOWLAB_CACHE_DIR", &cache),
+        );
+        assert_eq!(code, 0, "{log}");
         let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
-        (report["reference"]["mae"].as_f64().unwrap(), String::from_utf8_lossy(&o.stderr).into_owned())
+        (report["reference"]["mae"].as_f64().unwrap(), log)
     };
     let (clean, _) = run();
     let mut poisoned = 0;

@@ -205,11 +205,16 @@ fn bad_materials_and_device_choices_are_named() {
     assert_eq!(code, 0, "{log}");
     assert!(log.contains("warning: material library /dev/zero is not a regular file"), "{log}");
     fails_with(&["--device", "0", "--backend", "osmesa"], "--device picks an EGL device; OSMesa has none");
-    let out = std::process::Command::new(common::example("point_shadows"))
-        .args(["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()])
-        .env("SHADOWLAB_EGL_DEVICE", "abc")
-        .output()
-        .unwrap();
-    assert!(!out.status.success());
-    assert!(String::from_utf8_lossy(&out.stderr).starts_with("error: SHADOWLAB_EGL_DEVICE='abc' is not an EGL device number"), "{out:?}");
+    let (code, log) = common::run_command(
+        std::process::Command::new(common::example("point_shadows")).args(["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]).env("SHADOWLAB_EGL_DEVICE", "abc"),
+    );
+    assert_ne!(code, 0);
+    assert!(log.starts_with("error: SHADOWLAB_EGL_DEVICE='abc' is not an EGL device number"), "{log}");
+}
+
+/// A hung example is killed and fails its test instead of stalling CI.
+#[test]
+#[should_panic(expected = "and was killed")]
+fn a_hung_example_is_killed() {
+    common::run_command_within(std::process::Command::new("sleep").arg("30"), std::time::Duration::from_millis(300));
 }

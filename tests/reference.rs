@@ -104,19 +104,34 @@ fn the_foot_of_a_wall_has_ao_one_half() {
     assert!((ao[0] - 0.5).abs() < 0.01, "AO {}", ao[0]);
 }
 
-/// The AO cache: a second call with the same key reads the first's result.
+/// The AO cache: a second call with the same key reads the first's result — proved by a
+/// sentinel written into the cache file, which the second call returns — and a scene that
+/// differs in one vertex does not read it.
 #[test]
 fn ao_is_cached_by_scene_view_and_parameters() {
+    let dir = std::env::temp_dir().join(format!("shadowlab-cache-test-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    // Only this test in this binary uses a cache.
+    std::env::set_var(shadowlab::reference::CACHE_DIR_ENV, &dir);
     let s = scene(vec![ground(10.0), MeshBuilder::new("box", Vec3::ONE).block(0.0, 0.0, 0.0, Vec3::ONE).finish()]);
     let tracer = Tracer::new(&s);
     let receivers = Receivers::from_points(vec![Some((Vec3::new(0.55, 0.0, 0.0), Vec3::Y)); 64], 8, 8);
-    let key = CacheKey::new(&s, glam::Mat4::from_translation(Vec3::splat(std::process::id() as f32)), 8, 8);
-    let first = ambient_occlusion(&tracer, &receivers, 1.0, 64, Some(&key));
-    let start = Instant::now();
-    let second = ambient_occlusion(&tracer, &receivers, 1.0, 64, Some(&key));
-    assert_eq!(first, second);
+    let view = glam::Mat4::IDENTITY;
+    let first = ambient_occlusion(&tracer, &receivers, 1.0, 64, Some(&CacheKey::new(&s, view, 8, 8)));
     assert!(first[0] < 0.9, "a box beside the point occludes it: {}", first[0]);
+    let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
+    assert_eq!(files.len(), 1, "{files:?}");
+    std::fs::write(&files[0], 0.25f32.to_le_bytes().repeat(64)).unwrap();
+    let start = Instant::now();
+    let second = ambient_occlusion(&tracer, &receivers, 1.0, 64, Some(&CacheKey::new(&s, view, 8, 8)));
     eprintln!("cached read in {:?}", start.elapsed());
+    assert!(second.iter().all(|v| *v == 0.25), "the second call did not read the cache: {}", second[0]);
+    // One vertex moved: another key, so the sentinel is not read.
+    let mut moved = s.clone();
+    moved.meshes[1].positions[0].y += 0.01;
+    let third = ambient_occlusion(&Tracer::new(&moved), &receivers, 1.0, 64, Some(&CacheKey::new(&moved, view, 8, 8)));
+    assert!(third[0] != 0.25 && (third[0] - first[0]).abs() < 0.05, "{} vs {}", third[0], first[0]);
+    let _ = std::fs::remove_dir_all(&dir);
 }
 
 /// Speed of the references on the default view at 1280x720 (measured, not asserted; run

@@ -4,8 +4,19 @@
 mod common;
 
 use shadowlab::app::Renderer;
+use shadowlab::reference::LightModel;
 use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::REGISTRY;
+
+/// How far a shadow technique's mean visibility over the receivers may be from the ground
+/// truth's at 160x90. Measured: at most 0.0106 (convolution_shadows:mipmaps); one that drew
+/// no shadow at all would be 0.032 off.
+const MEAN_TOLERANCE: f32 = 0.016;
+
+/// An AO technique's correlation with ray-traced AO at 160x90. Measured: lowest 0.648
+/// (both ssao variants; crytek's MAE of 0.033 is barely below the 0.0345 of drawing no AO);
+/// no AO at all correlates 0.
+const MIN_AO_CORRELATION: f64 = 0.5;
 
 #[test]
 fn every_technique_renders_the_default_scene_without_gl_errors() {
@@ -19,6 +30,22 @@ fn every_technique_renders_the_default_scene_without_gl_errors() {
         assert_eq!(r.technique.info().name, entry.info.name);
         let lit = r.main_pass.lit();
         assert!(lit.pixels().any(|p| p != lit.get_pixel(0, 0)), "{}: blank image", entry.name);
+        // Not blank is not enough: some receivers lit and some shadowed, and on average as lit
+        // as the ground truth says; an AO technique must follow ray-traced AO's pattern.
+        let truth = r.reference(LightModel::Hard).unwrap();
+        if let Some(ao) = &truth.ao {
+            eprintln!("{:<36} AO correlation {:.3}, MAE {:.4}", entry.name, ao.correlation, ao.mae);
+            assert!(ao.correlation > MIN_AO_CORRELATION, "{}: AO correlation {} with ray-traced AO", entry.name, ao.correlation);
+        } else {
+            let vis = r.main_pass.visibility();
+            let on = |v: &[f32]| -> Vec<f32> { v.iter().zip(&truth.mask).filter(|(_, m)| **m).map(|(v, _)| *v).collect() };
+            let (mine, theirs) = (on(&vis), on(&truth.reference));
+            let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+            let (lit_px, dark_px) = (mine.iter().filter(|v| **v > 0.9).count(), mine.iter().filter(|v| **v < 0.6).count());
+            eprintln!("{:<36} mean visibility {:.4}, reference {:.4}; {lit_px} lit, {dark_px} dark of {}", entry.name, mean(&mine), mean(&theirs), mine.len());
+            assert!(lit_px > mine.len() / 4 && dark_px > mine.len() / 100, "{}: {lit_px} lit, {dark_px} dark of {} receivers", entry.name, mine.len());
+            assert!((mean(&mine) - mean(&theirs)).abs() < MEAN_TOLERANCE, "{}: mean visibility {} against the reference's {}", entry.name, mean(&mine), mean(&theirs));
+        }
         let errors = r.gpu.errors();
         assert!(errors.is_empty(), "{}: GL errors {errors:#?}", entry.name);
     }

@@ -34,10 +34,42 @@ pub fn example(name: &str) -> PathBuf {
     dir
 }
 
-/// Runs an example; returns (exit code, stdout + stderr).
+/// How long an example may run in a test before it is killed and the test fails: a hung
+/// example must not stall CI (the slowest, `bench --quick`, takes about 45 s here).
+pub const EXAMPLE_TIMEOUT: std::time::Duration = std::time::Duration::from_secs(300);
+
+/// Runs an example; returns (exit code, stdout + stderr). Panics if it runs past
+/// [`EXAMPLE_TIMEOUT`].
 pub fn run_example(name: &str, args: &[&str]) -> (i32, String) {
-    let out = Command::new(example(name)).args(args).output().expect("the example binary runs");
-    (out.status.code().unwrap_or(-1), String::from_utf8_lossy(&out.stdout).into_owned() + &String::from_utf8_lossy(&out.stderr))
+    run_command(Command::new(example(name)).args(args))
+}
+
+/// Runs `command` to completion within [`EXAMPLE_TIMEOUT`]; (exit code, stdout + stderr).
+pub fn run_command(command: &mut Command) -> (i32, String) {
+    run_command_within(command, EXAMPLE_TIMEOUT)
+}
+
+/// Runs `command` to completion; kills it and panics past `timeout`.
+pub fn run_command_within(command: &mut Command, timeout: std::time::Duration) -> (i32, String) {
+    use std::io::Read;
+    let mut child = command.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().expect("the example binary runs");
+    // Drain both pipes on threads, so a chatty child never blocks on a full pipe.
+    let drain = |mut r: Box<dyn Read + Send>| std::thread::spawn(move || { let mut s = Vec::new(); let _ = r.read_to_end(&mut s); s });
+    let (out, err) = (drain(Box::new(child.stdout.take().unwrap())), drain(Box::new(child.stderr.take().unwrap())));
+    let start = std::time::Instant::now();
+    let status = loop {
+        if let Some(status) = child.try_wait().expect("waiting for the example") {
+            break status;
+        }
+        if start.elapsed() > timeout {
+            let _ = child.kill();
+            let _ = child.wait();
+            panic!("{command:?} ran past {timeout:?} and was killed");
+        }
+        std::thread::sleep(std::time::Duration::from_millis(20));
+    };
+    let text = String::from_utf8_lossy(&out.join().unwrap()).into_owned() + &String::from_utf8_lossy(&err.join().unwrap());
+    (status.code().unwrap_or(-1), text)
 }
 
 /// Whether Debian's libosmesa6 is installed. On CI (CI=true) it must be: there the OSMesa
@@ -77,6 +109,16 @@ pub fn check_golden(name: &str, actual: &RgbaImage, max_mean: f32, max_p99: f32)
     let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
     let golden = root.join("golden").join(format!("{name}.png"));
     if std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1") {
+        assert!(!std::env::var("CI").is_ok_and(|v| v == "true"), "UPDATE_GOLDEN=1 is refused under CI=true: goldens are updated by hand, with the figures read");
+        // Old against new, so whoever updates sees what changed.
+        match image::open(&golden).map(|g| g.to_rgba8()) {
+            Ok(old) if old.dimensions() == actual.dimensions() => {
+                let (mean, p99, _) = flip(&old, actual);
+                eprintln!("{name}: old vs new golden: FLIP mean {mean:.4}, p99 {p99:.4}");
+            }
+            Ok(_) => eprintln!("{name}: the old golden has another size"),
+            Err(_) => eprintln!("{name}: no old golden"),
+        }
         actual.save(&golden).unwrap();
         eprintln!("wrote {}", golden.display());
         return;
