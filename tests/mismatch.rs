@@ -10,80 +10,82 @@ use shadowlab::reference::LightModel;
 use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::REGISTRY;
 
-/// (entry, largest mismatch %, why that much error remains). Measured values at the time the
-/// bound was set are in the comments; bounds leave about 2x headroom for driver differences.
+/// (entry, largest mismatch %, why that much error remains). The score counts receivers
+/// whose shading depends on visibility (N·L > 0.01, `app::run::FACING`); the measured value
+/// is in the comment beside each bound (the figure over all receivers, edge-on and
+/// back-facing faces included, in brackets), and each bound is 1.3x the measurement.
 const BOUNDS: &[(&str, f64)] = &[
-    // 0.26% measured: a 1024² face spreads a texel over ~1 cm at 5 m; the staircase of F1 along
+    // 0.093% (all receivers 0.26%) measured: a 1024² face spreads a texel over ~1 cm at 5 m; the staircase of F1 along
     // every shadow edge, and a few acne specks where the torus turns from the light.
-    ("point_shadows", 0.6),
-    // 0.17%: the whole 14 m stage in 1024 texels, ~1.4 cm texels: edge staircase (F1, D5).
-    ("directional_shadows:scene", 0.4),
-    // 0.155%: the view covers almost the whole stage, so the visible fit gains little here.
-    ("directional_shadows:visible", 0.4),
-    // 0.14%: the tightest texels of the three (D7); what remains is the edge staircase.
-    ("directional_shadows:visible+tight", 0.35),
-    // 0.28%: the stable extent is a sphere around the whole view frustum out to the far plane
+    ("point_shadows", 0.125),
+    // 0.102% (all receivers 0.17%): the whole 14 m stage in 1024 texels, ~1.4 cm texels: edge staircase (F1, D5).
+    ("directional_shadows:scene", 0.135),
+    // 0.096% (all receivers 0.155%): the view covers almost the whole stage, so the visible fit gains little here.
+    ("directional_shadows:visible", 0.125),
+    // 0.082% (all receivers 0.14%): the tightest texels of the three (D7); what remains is the edge staircase.
+    ("directional_shadows:visible+tight", 0.110),
+    // 0.181% (all receivers 0.28%): the stable extent is a sphere around the whole view frustum out to the far plane
     // (~45 m across), so texels are ~3x coarser than the visible fit's: stability costs
     // resolution (F2).
-    ("directional_shadows:snap", 0.6),
-    // 0.138%: the same map as directional_shadows:visible+tight, read the same way (F1).
-    ("pcf:nearest", 0.35),
-    // 0.181%: F4's artefact: interpolated depths bend the edge and add false shadow where
+    ("directional_shadows:snap", 0.240),
+    // 0.082% (all receivers 0.138%): the same map as directional_shadows:visible+tight, read the same way (F1).
+    ("pcf:nearest", 0.110),
+    // 0.113% (all receivers 0.181%): F4's artefact: interpolated depths bend the edge and add false shadow where
     // depths differ a lot (silhouettes), on top of the staircase.
-    ("pcf:linear-depth", 0.4),
-    // 0.119%: 2x2 PCF blends the staircase; what remains is the edge's half-texel offset.
-    ("pcf:hardware", 0.3),
-    // 0.104%: 5x5 taps with receiver-plane bias: a penumbra ±2.5 texels wide, centred on the
+    ("pcf:linear-depth", 0.150),
+    // 0.066% (all receivers 0.119%): 2x2 PCF blends the staircase; what remains is the edge's half-texel offset.
+    ("pcf:hardware", 0.090),
+    // 0.047% (all receivers 0.104%): 5x5 taps with receiver-plane bias: a penumbra ±2.5 texels wide, centred on the
     // hard edge, so only its outer half is on the wrong side of 0.5.
-    ("pcf:grid", 0.3),
-    // 0.242%, mostly missing shadow: at C = 80 exp(-C·(z - z0)) stays above 0.5 where the
+    ("pcf:grid", 0.065),
+    // 0.113% (all receivers 0.242%), mostly missing shadow: at C = 80 exp(-C·(z - z0)) stays above 0.5 where the
     // receiver is within ~0.9% of the light-space depth range below its occluder (contacts,
     // the floating plate), and the blur lights the rim of small shadows (E4's leak).
-    ("esm", 0.5),
-    // 0.235%: as esm; log space changes the overflow, not the leak.
-    ("esm:log-space", 0.5),
-    // 0.254% on the first frame: trilinear reads of the mip chain widen the blur a little at a
+    ("esm", 0.150),
+    // 0.109% (all receivers 0.235%): as esm; log space changes the overflow, not the leak.
+    ("esm:log-space", 0.145),
+    // 0.115% (all receivers 0.254%) on the first frame: trilinear reads of the mip chain widen the blur a little at a
     // distance; the leak is esm's.
-    ("esm:mipmaps", 0.5),
-    // 0.157%, mostly missing shadow: the blurred moments' Chebyshev bound stays above 0.5 on
+    ("esm:mipmaps", 0.150),
+    // 0.046% (all receivers 0.157%), mostly missing shadow: the blurred moments' Chebyshev bound stays above 0.5 on
     // the rim of small shadows (the pole's, the plates'), and V9's bleeding under the stacked
     // occluders.
-    ("vsm", 0.4),
-    // 0.191%: linstep(0.3, 1, p) removes the bleeding but darkens the outer half of every
+    ("vsm", 0.060),
+    // 0.092% (all receivers 0.191%): linstep(0.3, 1, p) removes the bleeding but darkens the outer half of every
     // penumbra, where p < 0.3 becomes shadow (false shadow rises).
-    ("vsm:bleed-reduction", 0.45),
-    // 0.165% on the first frame: as vsm, the coarser levels soften distant edges.
-    ("vsm:mipmaps", 0.4),
-    // 0.50%, almost all missing shadow: four terms resolve the step only to ~1/(4M·scale) of
+    ("vsm:bleed-reduction", 0.120),
+    // 0.045% (all receivers 0.165%) on the first frame: as vsm, the coarser levels soften distant edges.
+    ("vsm:mipmaps", 0.060),
+    // 0.358% (all receivers 0.50%), almost all missing shadow: four terms resolve the step only to ~1/(4M·scale) of
     // the light-space depth range (~0.3 m here), so casters closer than that to their
     // receiver (the boxes' contact shadows, the floating plate) leak light (C2).
-    ("convolution_shadows", 1.0),
-    // 0.30%: eight terms halve the leak band; the ringing is damped by the attenuation.
-    ("convolution_shadows:m8", 0.6),
-    // 0.53% on the first frame: as convolution_shadows, the leak band of four terms.
-    ("convolution_shadows:mipmaps", 1.0),
-    // 0.061%: the visible fit at psm's default 2048²: the finest uniform map here.
-    ("psm:uniform", 0.2),
-    // 0.29%, mostly missing shadow: this light comes from behind the camera, so PSM takes the
+    ("convolution_shadows", 0.470),
+    // 0.190% (all receivers 0.30%): eight terms halve the leak band; the ringing is damped by the attenuation.
+    ("convolution_shadows:m8", 0.250),
+    // 0.383% (all receivers 0.53%) on the first frame: as convolution_shadows, the leak band of four terms.
+    ("convolution_shadows:mipmaps", 0.500),
+    // 0.034% (all receivers 0.061%): the visible fit at psm's default 2048²: the finest uniform map here.
+    ("psm:uniform", 0.045),
+    // 0.164% (all receivers 0.29%), mostly missing shadow: this light comes from behind the camera, so PSM takes the
     // inverted projection; with the depth order reversed the polygon offset pulls receivers
     // towards their occluders and light leaks along the sphere's and torus's terminators.
-    ("psm:psm", 0.6),
-    // 0.088%: the warp spends texels near the eye; on this small stage it gains little over
+    ("psm:psm", 0.215),
+    // 0.053% (all receivers 0.088%): the warp spends texels near the eye; on this small stage it gains little over
     // uniform (the large scene is where it wins, tests/psm.rs).
-    ("psm:lispsm", 0.25),
-    // 0.161%: the splits divide 6.6–21 m, where the camera sees the objects (they divided
+    ("psm:lispsm", 0.070),
+    // 0.085% (all receivers 0.161%): the splits divide 6.6–21 m, where the camera sees the objects (they divided
     // 0.05–22 m and every pixel fell into the last cascade: 0.249%); each cascade is a
     // stable sphere around its slice, so the near ones still span most of the stage.
-    ("cascaded_shadows", 0.35),
-    // 0.122% (0.212% when the splits divided [near, far]): tight sub-frustum boxes, more
+    ("cascaded_shadows", 0.115),
+    // 0.069% (all receivers 0.122%) (0.212% when the splits divided [near, far]): tight sub-frustum boxes, more
     // texels per cascade.
-    ("cascaded_shadows:tight", 0.45),
-    // 0.172% (0.228% over [near, far]): VSM per cascade: soft edges, the missing-shadow rim
+    ("cascaded_shadows:tight", 0.090),
+    // 0.074% (all receivers 0.172%) (0.228% over [near, far]): VSM per cascade: soft edges, the missing-shadow rim
     // of small shadows.
-    ("cascaded_shadows:vsm", 0.5),
-    // 0.105%: SDSM (B4), the depth buffer's range and each cascade's box fitted to its own
+    ("cascaded_shadows:vsm", 0.100),
+    // 0.067% (all receivers 0.105%): SDSM (B4), the depth buffer's range and each cascade's box fitted to its own
     // samples: the tightest boxes of all the cascade entries.
-    ("cascaded_shadows:sdsm", 0.25),
+    ("cascaded_shadows:sdsm", 0.090),
 ];
 
 /// AO techniques: (entry, largest MAE against ray-traced AO at the technique's radius).

@@ -54,17 +54,35 @@ fn render_view(variant: Variant, eye: glam::Vec3, target: glam::Vec3, light: gla
 /// With the light behind a low camera, the casters of the ground's shadows lie behind the eye.
 /// The old fixed pull-back (5% of the shadow distance) left them behind the virtual camera:
 /// 1.76% of the pixels missed their shadow (the sphere's, the plate's, the floating box's),
-/// against 0.03% for the uniform map. The computed pull-back keeps them: 0.238% measured
-/// (the w > 0 clip alone gives 0.163%, the pull-back alone 0.238%, neither 1.762%).
+/// against 0.03% for the uniform map. The computed pull-back keeps them: 0.093% measured over
+/// the receivers facing the light, 0.238% over all (the w > 0 clip alone gives 0.163%, the
+/// pull-back alone 0.238%, neither 1.762%, all over all receivers).
 #[test]
 fn psm_keeps_the_casters_behind_the_camera() {
     let _lock = common::gl_lock();
     let (eye, target, light) = (glam::Vec3::new(0.0, 0.6, 6.5), glam::Vec3::new(0.0, 0.6, 0.0), glam::Vec3::new(0.0, -0.5, -1.0));
     let r = render_view(Variant::Psm, eye, target, light, (1280, 720));
     let m = r.reference(shadowlab::reference::LightModel::Hard).unwrap().metrics;
+    let all = r.reference(shadowlab::reference::LightModel::Hard).unwrap().all_receivers;
     let warp = r.technique.report()["light"]["warp_parameter"].as_f64().unwrap();
-    eprintln!("psm: missing {:.3}%, false {:.3}%, pull-back {warp:.2} m", m.missing_shadow_pct, m.false_shadow_pct);
-    assert!(m.missing_shadow_pct < 0.5, "psm misses {:.3}% of the shadow", m.missing_shadow_pct);
+    eprintln!("psm: missing {:.3}% (all receivers {:.3}%), false {:.3}%, pull-back {warp:.2} m", m.missing_shadow_pct, all.missing_shadow_pct, m.false_shadow_pct);
+    assert!(all.missing_shadow_pct < 0.5, "psm misses {:.3}% of the shadow", all.missing_shadow_pct);
+}
+
+/// The score counts what a viewer sees. On the same view the uniform map's "false shadow"
+/// was 2.268% of all receivers, every one on a box face parallel to the light (N·L = 0),
+/// where the shadow factor changes nothing; over the receivers facing the light it is
+/// 0.009% (measured), and those receivers are fewer (495,562 of 514,903).
+#[test]
+fn receivers_edge_on_to_the_light_are_not_scored() {
+    let _lock = common::gl_lock();
+    let (eye, target, light) = (glam::Vec3::new(0.0, 0.6, 6.5), glam::Vec3::new(0.0, 0.6, 0.0), glam::Vec3::new(0.0, -0.5, -1.0));
+    let r = render_view(Variant::Uniform, eye, target, light, (1280, 720));
+    let truth = r.reference(shadowlab::reference::LightModel::Hard).unwrap();
+    let (m, all) = (truth.metrics, truth.all_receivers);
+    eprintln!("uniform: false shadow {:.3}% of {} facing receivers, {:.3}% of all {}", m.false_shadow_pct, m.receivers, all.false_shadow_pct, all.receivers);
+    assert!(all.false_shadow_pct > 2.0, "the edge-on faces are in the view: {:.3}%", all.false_shadow_pct);
+    assert!(m.false_shadow_pct < 0.05 && m.receivers < all.receivers, "{:.3}% of {} receivers", m.false_shadow_pct, m.receivers);
 }
 
 /// L4's worst case stays visible: with the camera looking towards the light, PSM's map gives

@@ -261,8 +261,8 @@ fn sorted(rows: &[Row], kind: LightKind) -> Vec<&Row> {
 
 fn markdown(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightModel, gpu: &Gpu) -> String {
     let mut md = format!(
-        "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded. Times are medians of CPU time with glFinish around each pass.\n",
-        scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model
+        "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded; mismatch, false and missing shadow count the receivers whose shading depends on visibility (N·L > {}: not faces edge-on to the light or turned away from it). Times are medians of CPU time with glFinish around each pass.\n",
+        scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model, super::run::FACING
     );
     for kind in light_kinds(rows) {
         if kind == LightKind::Ambient {

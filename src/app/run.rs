@@ -168,8 +168,19 @@ impl Renderer {
             }
             _ => (reference::visibility(&tracer, &receivers, self.technique.light(), model), None),
         };
-        let metrics = compare_visibility(&visibility, &reference, &mask);
-        Ok(ReferenceResult { model, reference, mask, metrics, ao, millis: start.elapsed().as_secs_f64() * 1e3 })
+        // The score counts what a viewer can see: receivers whose shading depends on
+        // visibility. Faces edge-on to the light or turned away from it (N·L ≤ FACING) shade
+        // the same lit or shadowed; they are scored apart, in `all_receivers`.
+        let light = self.technique.light();
+        let facing: Vec<bool> = receivers
+            .points
+            .iter()
+            .zip(&mask)
+            .map(|(p, &m)| m && p.is_some_and(|(p, n)| n.dot(light.to_light(p)) > FACING))
+            .collect();
+        let metrics = if ao.is_some() { compare_visibility(&visibility, &reference, &mask) } else { compare_visibility(&visibility, &reference, &facing) };
+        let all_receivers = compare_visibility(&visibility, &reference, &mask);
+        Ok(ReferenceResult { model, reference, mask, metrics, all_receivers, ao, millis: start.elapsed().as_secs_f64() * 1e3 })
     }
 
     pub fn frame(&self) -> Frame<'_> {
@@ -196,6 +207,11 @@ fn has_null(v: &serde_json::Value) -> bool {
     }
 }
 
+/// N·L above which a receiver's shading depends on its visibility (diffuse and specular are
+/// max(N·L, 0)-weighted): at 0.01 a shadow changes the direct light by 1%, under one 8-bit step
+/// for most albedos.
+pub const FACING: f32 = 0.01;
+
 /// The ground truth of one frame and the technique's error against it.
 pub struct ReferenceResult {
     pub model: LightModel,
@@ -203,7 +219,10 @@ pub struct ReferenceResult {
     pub reference: Vec<f32>,
     /// The receiver pixels (where the main pass drew something).
     pub mask: Vec<bool>,
+    /// The score: receivers facing the light ([`FACING`]).
     pub metrics: VisibilityMetrics,
+    /// The same over every receiver, edge-on and back-facing ones included.
+    pub all_receivers: VisibilityMetrics,
     /// For AO techniques: the AO error against ray-traced AO.
     pub ao: Option<AoMetrics>,
     /// Time to build the BVH and trace, milliseconds.
@@ -219,6 +238,8 @@ impl ReferenceResult {
             return v;
         }
         let mut v = serde_json::to_value(self.metrics).unwrap_or_default();
+        v["rule"] = json!(format!("receivers whose shading depends on visibility: N·L > {FACING} with N the shading normal; all_receivers counts faces edge-on to the light and turned away too"));
+        v["all_receivers"] = serde_json::to_value(self.all_receivers).unwrap_or_default();
         v["model"] = serde_json::to_value(self.model).unwrap_or_default();
         v["trace_ms"] = json!(self.millis);
         v["ray_offset"] = json!("1e-4 x scene diagonal + 4 float-depth steps at the pixel's distance, along the normal");

@@ -231,6 +231,14 @@ pub enum Light {
 }
 
 impl Light {
+    /// The unit vector from `p` towards the light.
+    pub fn to_light(&self, p: Vec3) -> Vec3 {
+        match self {
+            Light::Point { position } => (*position - p).normalize_or_zero(),
+            Light::Directional { direction } => -direction.normalize_or_zero(),
+        }
+    }
+
     pub fn to_json(&self) -> serde_json::Value {
         match self {
             Light::Point { position } => serde_json::json!({"kind": "point", "position": position.to_array()}),
