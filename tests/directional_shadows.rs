@@ -65,6 +65,10 @@ fn snapping_stops_the_shimmer_of_an_orbiting_camera() {
             r.render_frame();
         }
         common::assert_no_gl_errors(&r.gpu);
+        // A shimmer of 0 over no pixel would prove nothing: the observer compares 29,599 of
+        // its 57,600 pixels each frame (measured; the receivers inside the map both frames).
+        let compared = r.shimmer_pixels().unwrap();
+        assert!(compared.iter().all(|&n| n > 20_000), "pixels compared per frame: {compared:?}");
         r.shimmer().unwrap().to_vec()
     };
     let snapped = shimmer(true);

@@ -195,3 +195,66 @@ fn a_files_own_normals_are_kept() {
     assert!(scene.meshes[0].normals.iter().all(|n| (*n - Vec3::new(0.0, 0.6, 0.8)).length() < 1e-6));
     assert_eq!(scene.import.as_ref().unwrap().normals, "file");
 }
+
+// ---- More of what real files do (issue 14, point 14) ---------------------------------------
+
+fn load_err(name: &str, text: &str) -> String {
+    let dir = std::env::temp_dir().join(format!("shadowlab-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.obj"));
+    std::fs::write(&path, text).unwrap();
+    match Scene::load(path.to_str().unwrap(), LoadOptions { raw: true, ..Default::default() }) {
+        Ok(_) => panic!("{name} loaded"),
+        Err(e) => e.to_string(),
+    }
+}
+
+#[test]
+fn files_that_cannot_be_drawn_say_why() {
+    assert!(load_err("empty", "").contains("has no triangles"));
+    assert!(load_err("inf", "v 0 0 0\nv inf 0 0\nv 0 1 0\nf 1 2 3\n").contains("non-finite"));
+    assert!(load_err("zero_size", "v 2 2 2\nv 2 2 2\nv 2 2 2\nf 1 2 3\n").contains("lie at one point"));
+}
+
+#[test]
+fn groups_missing_materials_degenerate_triangles_and_mixed_index_forms_load() {
+    let text = "mtllib nowhere.mtl\nv 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nv 2 0 0\nvt 0 0\nvn 0 0 1\n\
+o first\nusemtl missing\nf 1/1/1 2//1 3\nf 1 3 4\no second\nf 2 5 5\nf 2 5 3\n";
+    let scene = load_text("mixed", text, 40.0);
+    assert_eq!(scene.meshes.len(), 2, "two groups");
+    // The degenerate triangle (2 5 5) is kept, not dropped.
+    assert_eq!(scene.triangle_count(), 4);
+    // A face whose corners do not all name a normal gets computed normals, facing its winding.
+    for m in &scene.meshes {
+        for n in &m.normals {
+            assert!((n.length() - 1.0).abs() < 1e-4, "{n}");
+        }
+    }
+    let import = scene.import.unwrap();
+    assert_eq!(import.normals, "computed", "{import:?}");
+}
+
+/// Computed normals face the way the triangles wind: vertex normal · face normal > 0 on at
+/// least 99% of the triangles of the real models (measured: all of them).
+#[test]
+fn computed_normals_face_their_triangles_on_real_models() {
+    for (name, options) in [("teapot.obj", LoadOptions::default()), ("CornellBox-Original.obj", LoadOptions { raw: true, ..Default::default() })] {
+        let s = load(name, options);
+        let (mut facing, mut total) = (0usize, 0usize);
+        for m in &s.meshes {
+            for t in m.indices.chunks_exact(3) {
+                let [a, b, c] = [0, 1, 2].map(|k| m.positions[t[k] as usize]);
+                let face = (b - a).cross(c - a);
+                if face.length_squared() == 0.0 {
+                    continue;
+                }
+                total += 1;
+                if t.iter().all(|&i| m.normals[i as usize].dot(face) > 0.0) {
+                    facing += 1;
+                }
+            }
+        }
+        eprintln!("{name}: {facing} of {total} triangles' corner normals face them");
+        assert!(facing as f64 >= 0.99 * total as f64, "{name}: {facing} of {total}");
+    }
+}

@@ -94,7 +94,7 @@ impl Renderer {
         self.path = path;
         if path != CameraPath::None && self.observer.is_none() {
             let pass = MainPass::new(&self.gpu.gl, self.view.width, self.view.height).map_err(anyhow::Error::msg)?;
-            self.observer = Some(Observer { pass, view: View::new(self.start, self.view.width, self.view.height), previous: None, shimmer: Vec::new() });
+            self.observer = Some(Observer { pass, view: View::new(self.start, self.view.width, self.view.height), previous: None, shimmer: Vec::new(), compared: Vec::new() });
         }
         Ok(())
     }
@@ -102,6 +102,11 @@ impl Renderer {
     /// The shimmer of each frame after the first (see [`Observer`]).
     pub fn shimmer(&self) -> Option<&[f64]> {
         self.observer.as_ref().map(|o| &o.shimmer[..])
+    }
+
+    /// How many pixels each shimmer figure compared.
+    pub fn shimmer_pixels(&self) -> Option<&[usize]> {
+        self.observer.as_ref().map(|o| &o.compared[..])
     }
 
     /// Shadow pass(es), then the main pass, each timed between glFinish calls; then, untimed
@@ -256,6 +261,8 @@ struct Observer {
     view: View,
     previous: Option<(Vec<f32>, Vec<bool>)>,
     shimmer: Vec<f64>,
+    /// The pixels each shimmer figure was taken over: 0% over no pixel means nothing.
+    compared: Vec<usize>,
 }
 
 impl Observer {
@@ -273,6 +280,7 @@ impl Observer {
                 }
             }
             self.shimmer.push(if n == 0 { 0.0 } else { changed as f64 / n as f64 });
+            self.compared.push(n);
         }
         self.previous = Some((vis, covered));
     }
@@ -396,7 +404,9 @@ pub fn write_outputs<T: TechniqueBuild>(renderer: &Renderer, common: &CommonArgs
     if let Some(shimmer) = renderer.shimmer() {
         let max = shimmer.iter().copied().fold(0.0, f64::max);
         let mean = if shimmer.is_empty() { 0.0 } else { shimmer.iter().sum::<f64>() / shimmer.len() as f64 };
+        let compared = renderer.shimmer_pixels().unwrap_or_default();
         report["shimmer"] = json!({ "path": common.path, "per_frame": shimmer, "mean": mean, "max": max,
+            "pixels_compared": compared, "fewest_pixels_compared": compared.iter().min(),
             "definition": "fraction of the fixed observer's receiver pixels, inside the shadow map in both frames, whose shadow value changed since the previous frame" });
     }
     write_json(&out.join("report.json"), &report)?;
