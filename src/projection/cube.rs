@@ -214,6 +214,25 @@ mod tests {
         }
     }
 
+    /// P6 is tight, not only containing: on a sphere mesh (whose vertices are not its box
+    /// corners) each face's far is exactly max |(V − C)·D| · (1 + FAR_MARGIN) over the
+    /// vertices. P7's corners give the very same far: D is a coordinate axis, and the box's
+    /// extreme along an axis is some vertex's, so for cube faces P7 costs nothing.
+    #[test]
+    fn vertex_fit_is_exactly_the_farthest_vertex_and_the_corner_fit_the_same() {
+        let mesh = MeshBuilder::new("sphere", Vec3::ONE).sphere(Vec3::new(2.0, 1.0, -1.0), 1.5, 48, 24).finish();
+        let bounds = Aabb::from_points(mesh.positions.iter().copied());
+        let light = Vec3::new(-3.0, 4.0, 2.0);
+        let by_vertices = fit_point_faces(light, &mesh.positions, 0.05);
+        let by_corners = fit_point_faces(light, &bounds.corners(), 0.05);
+        for (v, c) in by_vertices.iter().zip(&by_corners) {
+            let d = FACES[v.face].forward;
+            let exact = mesh.positions.iter().map(|p| (*p - light).dot(d).abs()).fold(0.0f32, f32::max) * (1.0 + FAR_MARGIN);
+            assert!((v.far - exact).abs() <= 1e-5 * exact, "face {}: far {} against {exact}", FACES[v.face].name, v.far);
+            assert!((c.far - v.far).abs() <= 1e-5 * v.far, "face {}: corners {} against vertices {}", FACES[v.face].name, c.far, v.far);
+        }
+    }
+
     /// P6: far contains every corner: each corner's depth along each face axis is ≤ far,
     /// and for the corners that lie inside a face's frustum, their depth maps inside [0, 1].
     #[test]

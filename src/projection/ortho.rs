@@ -283,6 +283,33 @@ mod tests {
         }
     }
 
+    /// D4 is tight, not only containing: each of the box's six faces touches a corner of the
+    /// scene bounds (a larger box would contain them too).
+    #[test]
+    fn scene_fit_touches_each_of_its_faces() {
+        let b = scene_bounds();
+        let fit = fit_ortho_to_bounds(&b, LightAxes::any(DIR));
+        let q: Vec<Vec3> = b.corners().iter().map(|c| fit.axes.to_light(*c - fit.center)).collect();
+        for axis in 0..3 {
+            for side in [-1.0, 1.0] {
+                let touches = q.iter().any(|p| (p[axis] * side - fit.half[axis]).abs() <= 1e-4 * fit.half[axis].max(1.0));
+                assert!(touches, "no corner on the box face {side}·axis {axis} (half {})", fit.half);
+            }
+        }
+    }
+
+    /// D3/D7: on a scene turned 30° about the light's axis, the minimum-area axes give a
+    /// strictly smaller light-plane rectangle than the fixed ones.
+    #[test]
+    fn tight_axes_beat_fixed_ones_on_a_rotated_scene() {
+        let any = LightAxes::any(Vec3::NEG_Y);
+        let turn = glam::Quat::from_rotation_y(30f32.to_radians());
+        let points: Vec<Vec3> = Aabb { min: Vec3::new(-8.0, 0.0, -1.0), max: Vec3::new(8.0, 2.0, 1.0) }.corners().iter().map(|c| turn * *c).collect();
+        let (fixed, tight) = (light_plane_area(&points, &any), light_plane_area(&points, &tight_axes(&points, any)));
+        assert!(tight < fixed * 0.8, "tight {tight} against fixed {fixed}");
+        assert!((tight - 16.0 * 2.0).abs() < 1e-2, "the rotated 16 x 2 rectangle itself: {tight}");
+    }
+
     /// D5/D6: every receiver and every caster (a scene point between a receiver and the
     /// light) lies inside the visible fit, for both kinds of axes.
     #[test]
