@@ -103,3 +103,30 @@ fn golden_image() {
     common::check_golden("esm", &r.main_pass.lit(), 0.01, 0.25);
 
 }
+
+/// E2, read back: without blur or mipmaps each texel holds exp(C·z0), z0 the depth the same
+/// pass wrote into its depth buffer (to the depth buffer's 24-bit step: C·2⁻²⁴ relative), and
+/// empty texels the clear value exp(C). Measured: worst 3.5e-6 relative at C = 40.
+#[test]
+fn the_stored_map_is_exp_c_times_depth() {
+    let _lock = common::gl_lock();
+    let gpu = common::egl();
+    let scene = Scene::load("default", LoadOptions::default()).unwrap();
+    let mesh = scene.upload(&gpu.gl);
+    let view = View::new(scene.camera, 320, 180);
+    let frame = Frame { gpu: &gpu, scene: &scene, mesh: &mesh, view: &view };
+    let c = 40.0f32;
+    let mut esm = Esm::new(&gpu, &scene, Esm::default_light(&scene), EsmParams { blur: 0, ..params(c, false) }).unwrap();
+    esm.render_shadows(&frame, &mut Timings::default());
+    let (map, depth) = esm.map_and_depth();
+    let (mut written, mut worst) = (0, 0.0f32);
+    for (m, d) in map.iter().zip(&depth) {
+        let expected = (c * d).exp();
+        worst = worst.max((m - expected).abs() / expected);
+        written += (*d < 1.0) as usize;
+    }
+    eprintln!("{written} texels written; worst relative error against exp(C·z0) {worst:e}");
+    assert!(written > 10_000, "{written}");
+    assert!(worst < 1e-5, "a texel differs from exp(C·z0) by {worst:e} (relative)");
+    common::assert_no_gl_errors(&gpu);
+}

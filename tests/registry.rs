@@ -81,3 +81,38 @@ fn mipmapped_maps_are_right_on_the_first_frame() {
         common::assert_no_gl_errors(&r.gpu);
     }
 }
+
+/// EGL and OSMesa (the same llvmpipe behind two context APIs) render every example alike,
+/// not only point_shadows: FLIP mean and p99 of the lit images at 160x90 (measured: 0 and 0
+/// for all ten, identical pictures).
+#[test]
+fn every_example_agrees_on_egl_and_osmesa() {
+    if !common::osmesa_available() {
+        eprintln!("skipped: libOSMesa.so.8 is not installed (apt-get install libosmesa6)");
+        return;
+    }
+    let _lock = common::gl_lock();
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned()).collect();
+    names.retain(|n| n != "compare" && n != "bench");
+    names.sort();
+    let out = std::env::temp_dir().join(format!("shadowlab-backends-all-{}", std::process::id()));
+    for name in names {
+        let (_, help) = common::run_example(&name, &["--help"]);
+        let mut images = Vec::new();
+        for backend in ["egl", "osmesa"] {
+            let o = out.join(&name).join(backend);
+            let mut args = vec!["--backend", backend, "--size", "160x90", "--out", o.to_str().unwrap()];
+            if help.contains("--shadow-size") {
+                args.extend(["--shadow-size", "256"]);
+            }
+            let (code, log) = common::run_example(&name, &args);
+            assert_eq!(code, 0, "{name} on {backend}: {log}");
+            images.push(image::open(o.join(format!("{name}.png"))).unwrap().to_rgba8());
+        }
+        let (mean, p99, _) = common::flip(&images[0], &images[1]);
+        eprintln!("{name:<20} EGL vs OSMesa: FLIP mean {mean:.5}, p99 {p99:.4}");
+        assert!(mean < 1e-3 && p99 < 1e-2, "{name}: EGL and OSMesa differ (FLIP mean {mean}, p99 {p99})");
+    }
+    let _ = std::fs::remove_dir_all(out);
+}

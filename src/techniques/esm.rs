@@ -19,7 +19,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 use crate::app::cli::positive;
-use crate::gl::{read_texture_red, Gl, Gpu, Program};
+use crate::gl::{read_texture_depth, read_texture_red, Gl, Gpu, Program};
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::reference::{self, LightModel, Receivers, Tracer};
 use crate::report::{grid, Tile, Timings};
@@ -158,6 +158,12 @@ impl Esm {
         self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());
         self.shadow_program.set_f32("uC", self.params.c);
         self.map.render(frame, &self.shadow_program, [self.clear_value(); 4]);
+    }
+
+    /// The map as stored (its red channel) and the depth buffer it was drawn with, texel for
+    /// texel (GL's row order): E2's exp(C·z0) can be checked against z0.
+    pub fn map_and_depth(&self) -> (Vec<f32>, Vec<f32>) {
+        (read_texture_red(&self.gl, &self.map.targets[0]), read_texture_depth(&self.gl, &self.map.depth, glow::TEXTURE_2D))
     }
 
     /// Texels of the map that are not finite numbers (E4's overflow).

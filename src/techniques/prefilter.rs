@@ -78,7 +78,8 @@ impl Prefilter {
 pub struct FilterableMap {
     gl: Gl,
     pub targets: Vec<Texture>,
-    _depth: Texture,
+    /// The depth buffer the targets were drawn with.
+    pub depth: Texture,
     framebuffer: Framebuffer,
     prefilters: Vec<Prefilter>,
     pub blur_radius: u32,
@@ -105,7 +106,7 @@ impl FilterableMap {
         for t in &targets {
             t.set_filter(if mipmaps { glow::LINEAR_MIPMAP_LINEAR } else { glow::LINEAR }, glow::LINEAR);
         }
-        Ok(FilterableMap { gl: gl.clone(), targets, _depth: depth, framebuffer, prefilters, blur_radius: blur, mipmaps })
+        Ok(FilterableMap { gl: gl.clone(), targets, depth, framebuffer, prefilters, blur_radius: blur, mipmaps })
     }
 
     /// Draws the scene with `program` (bound, its uniforms set) into every target at once,
