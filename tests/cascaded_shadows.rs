@@ -135,7 +135,8 @@ fn cascade_score(scene: &str, split_range: SplitRange, partition: Partition) -> 
 
 /// B4's claims, measured at 1280x720 with 4 x 1024² (mismatch over receivers facing the light):
 /// - default stage: SDSM (the depth buffer's range, tight partitions) 0.067% against 0.142%
-///   for L5's practical split of [near, far]; the objects' bounds (the default) 0.085%.
+///   for L5's practical split of [near, far]; the objects' bounds (the default, its range snapped
+///   to 1/8-octave steps so stable cascades hold still) 0.092%.
 /// - large: SDSM's texels are finer (median 2.1 px per texel against 7.6, p95 23 against
 ///   50), but its mismatch is not lower: 0.441% against 0.418% (0.432% against 0.520% over
 ///   all receivers). A finding, not asserted: what remains there is the long street's far
@@ -165,4 +166,32 @@ fn sdsm_beats_the_practical_split_at_the_same_memory() {
     let single = r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct;
     eprintln!("large: one 2048² visible+tight map {single:.3}%");
     assert!(sdsm < single && planes < single, "one map of the same memory scores {single:.3}%, cascades {planes:.3}% / SDSM {sdsm:.3}%");
+}
+
+/// F2 per cascade along `--path dolly`: stable cascades keep their slices still, so with the
+/// range the camera sees (snapped to 1/8-octave steps) the fixed observer sees no change but
+/// on the frame where an end of the range crosses a step (1 frame in 11 measured, 2.45% of
+/// its pixels then); unsnapped, the range followed the camera and 2.3% changed every frame.
+/// SDSM's tight partitions follow their samples and shimmer every frame (1.8% measured).
+#[test]
+fn stable_cascades_hold_still_along_a_dolly() {
+    let _lock = common::gl_lock();
+    let shimmer = |partition| {
+        let gpu = common::egl();
+        let scene = Scene::load("default", LoadOptions::default()).unwrap();
+        let light = CascadedShadows::default_light(&scene);
+        let p = CascadeParams { shadow_size: 512, split_range: if partition == Partition::Tight { SplitRange::Depth } else { SplitRange::Bounds }, partition, ..default_params() };
+        let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(CascadedShadows::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
+        r.set_path(shadowlab::scene::CameraPath::Dolly).unwrap();
+        for _ in 0..12 {
+            r.render_frame();
+        }
+        assert!(r.shimmer_pixels().unwrap().iter().all(|&n| n > 20_000));
+        r.shimmer().unwrap().to_vec()
+    };
+    let stable = shimmer(Partition::Slice);
+    let tight = shimmer(Partition::Tight);
+    eprintln!("shimmer per frame: stable {stable:?}; SDSM tight {tight:?}");
+    assert!(stable.iter().filter(|s| **s > 0.0).count() <= 2, "stable cascades shimmer: {stable:?}");
+    assert!(tight.iter().filter(|s| **s > 0.0).count() >= 8, "tight partitions held still: {tight:?}");
 }

@@ -73,16 +73,17 @@ const BOUNDS: &[(&str, f64)] = &[
     // 0.053% (all receivers 0.088%): the warp spends texels near the eye; on this small stage it gains little over
     // uniform (the large scene is where it wins, tests/psm.rs).
     ("psm:lispsm", 0.070),
-    // 0.085% (all receivers 0.161%): the splits divide 6.6–21 m, where the camera sees the objects (they divided
+    // 0.092% (0.085% before the range was snapped to 1/8-octave steps for stability; all
+    // receivers 0.161%): the splits divide 6.6–21 m, where the camera sees the objects (they divided
     // 0.05–22 m and every pixel fell into the last cascade: 0.249%); each cascade is a
     // stable sphere around its slice, so the near ones still span most of the stage.
-    ("cascaded_shadows", 0.115),
+    ("cascaded_shadows", 0.120),
     // 0.069% (all receivers 0.122%) (0.212% when the splits divided [near, far]): tight sub-frustum boxes, more
     // texels per cascade.
     ("cascaded_shadows:tight", 0.090),
-    // 0.074% (all receivers 0.172%) (0.228% over [near, far]): VSM per cascade: soft edges, the missing-shadow rim
+    // 0.081% (0.074% with the range unsnapped; all receivers 0.172%): VSM per cascade: soft edges, the missing-shadow rim
     // of small shadows.
-    ("cascaded_shadows:vsm", 0.100),
+    ("cascaded_shadows:vsm", 0.110),
     // 0.067% (all receivers 0.105%): SDSM (B4), the depth buffer's range and each cascade's box fitted to its own
     // samples: the tightest boxes of all the cascade entries.
     ("cascaded_shadows:sdsm", 0.090),

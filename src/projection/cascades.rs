@@ -37,6 +37,19 @@ pub enum Partition {
     Tight,
 }
 
+/// Steps of a measured range's ends for stable cascades, in octaves: the stable fit keeps each
+/// cascade's sphere fixed while the camera moves only if its slice stays put, and a range that
+/// follows the camera every frame moves every slice; snapped outwards to 1/8-octave steps it
+/// changes only when an end crosses a step.
+pub const RANGE_STEPS_PER_OCTAVE: f32 = 8.0;
+
+/// `range` widened to the enclosing 1/8-octave steps (see [`RANGE_STEPS_PER_OCTAVE`]),
+/// clamped to [near, distance].
+pub fn snap_range(range: (f32, f32), near: f32, distance: f32) -> (f32, f32) {
+    let step = |d: f32, round: fn(f32) -> f32| 2f32.powf(round(d.log2() * RANGE_STEPS_PER_OCTAVE) / RANGE_STEPS_PER_OCTAVE);
+    (step(range.0, f32::floor).max(near), step(range.1, f32::ceil).min(distance))
+}
+
 /// Splits end a little past the farthest depth measured, so the farthest pixel is covered.
 pub const RANGE_MARGIN: f32 = 1e-3;
 
@@ -163,6 +176,15 @@ mod tests {
         let (s, _) = visible_depth_range(&eye, 1.0, 100.0, &[scene]).unwrap();
         assert!(g > 3.0 * s, "ground from {g} m, scene box from {s} m");
         assert_eq!(clamp_range(3.0, 2.0, 0.1, 10.0), None);
+    }
+
+    /// Snapped ranges enclose the measured one, and a range that moves a little keeps the
+    /// same snapped ends.
+    #[test]
+    fn snapped_ranges_enclose_and_hold_still() {
+        let (lo, hi) = snap_range((6.57, 20.9), 0.05, 22.0);
+        assert!(lo <= 6.57 && lo > 6.57 / 2f32.powf(1.0 / 8.0) && hi >= 20.9 && hi <= 22.0, "{lo}..{hi}");
+        assert_eq!(snap_range((6.6, 20.8), 0.05, 22.0), (lo, hi));
     }
 
     #[test]

@@ -34,7 +34,7 @@ use serde::Serialize;
 
 use crate::app::cli::{non_negative, positive};
 use crate::gl::{read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
-use crate::projection::cascades::{clamp_range, fit_cascade, fit_to_samples, split_distances, visible_depth_range, CascadeFit, Partition, SplitRange, SplitScheme};
+use crate::projection::cascades::{clamp_range, fit_cascade, fit_to_samples, snap_range, split_distances, visible_depth_range, CascadeFit, Partition, SplitRange, SplitScheme};
 use crate::projection::ortho::{LightAxes, OrthoFit};
 use crate::report::{mat4_json, percentile, Timings};
 use crate::scene::{Light, Scene};
@@ -220,6 +220,9 @@ impl CascadedShadows {
             SplitRange::Bounds => visible_depth_range(cam, aspect, distance, &self.object_bounds),
             SplitRange::Depth => measured,
         };
+        // Stable cascades need slices that hold still while the camera moves (F2).
+        let stable = self.params.fit == CascadeFit::Stable && self.params.partition == Partition::Slice;
+        let range = if stable { range.map(|r| snap_range(r, cam.near, distance)) } else { range };
         // Nothing of the scene in view: the planes, which at least give valid boxes.
         self.range = range.unwrap_or((cam.near, distance));
         self.splits = split_distances(self.range.0, self.range.1, k, self.params.split, self.params.lambda);
