@@ -116,3 +116,41 @@ fn every_example_agrees_on_egl_and_osmesa() {
     }
     let _ = std::fs::remove_dir_all(out);
 }
+
+/// Flags no other test ran: each must change the picture, or it did nothing. (entry, flags
+/// for the baseline, flags that must make a difference, pixels that must change: half the
+/// count measured at 160x90, given beside each).
+#[test]
+fn flags_that_must_change_the_picture() {
+    let _lock = common::gl_lock();
+    let cases: &[(&str, &[&str], &[&str], usize)] = &[
+        // A9/A10: depth-aware blur against the box blur of the noise tile.
+        ("ssao:hemisphere", &["--blur", "box"], &["--blur", "bilateral"], 900), // 1,978
+        // A9: per-pixel rotation by a hash instead of the noise texture.
+        ("ssao:hemisphere", &["--rotation", "texture"], &["--rotation", "hash"], 2400), // 4,932
+        // A2: baked AO does not follow a moved object.
+        ("ao_bake", &["--samples", "16"], &["--samples", "16", "--move", "sphere"], 25), // 58: the sphere is small here
+        // F7: the blur changes the map.
+        ("esm", &["--blur", "0"], &["--blur", "2"], 70), // 145
+        // C2: without the attenuation the series rings.
+        ("convolution_shadows", &[], &["--attenuation", "0"], 65), // 136
+        // L6: cascades read with ESM instead of 2x2 PCF.
+        ("cascaded_shadows", &["--filter", "pcf"], &["--filter", "esm"], 100), // 216
+    ];
+    for &(name, base, flags, min_changed) in cases {
+        let entry = shadowlab::techniques::entry(name).unwrap();
+        let render = |extra: &[&str]| {
+            let gpu = common::egl();
+            let scene = Scene::load("default", LoadOptions::default()).unwrap();
+            let extra: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+            let mut r = Renderer::new(gpu, scene, (160, 90), |gpu, scene| entry.build(gpu, scene, None, &extra)).unwrap_or_else(|e| panic!("{name} {extra:?}: {e}"));
+            r.render_frame();
+            common::assert_no_gl_errors(&r.gpu);
+            r.main_pass.visibility()
+        };
+        let (a, b) = (render(base), render(flags));
+        let changed = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 1.0 / 255.0).count();
+        eprintln!("{name}: {flags:?} changes {changed} of {} pixels", a.len());
+        assert!(changed >= min_changed, "{name}: {flags:?} changed only {changed} pixels");
+    }
+}
