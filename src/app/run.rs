@@ -127,6 +127,8 @@ impl Renderer {
             self.main_pass.draw(&frame, program, self.technique.main_mesh());
         });
         main_query.end();
+        // The query ended after the main pass's own glFinish: finish again so its result is
+        // available (without this llvmpipe reports none for the main pass).
         self.gpu.finish();
         let frame_cpu = start.elapsed().as_secs_f64() * 1e3;
         let (timer, discarded) = (&mut self.gpu_timer, &mut self.gpu_timer_discarded);
@@ -183,8 +185,8 @@ impl Renderer {
             .zip(&mask)
             .map(|(p, &m)| m && p.is_some_and(|(p, n)| n.dot(light.to_light(p)) > FACING))
             .collect();
-        let metrics = if ao.is_some() { compare_visibility(&visibility, &reference, &mask) } else { compare_visibility(&visibility, &reference, &facing) };
         let all_receivers = compare_visibility(&visibility, &reference, &mask);
+        let metrics = if ao.is_some() { all_receivers } else { compare_visibility(&visibility, &reference, &facing) };
         Ok(ReferenceResult { model, reference, mask, metrics, all_receivers, ao, millis: start.elapsed().as_secs_f64() * 1e3 })
     }
 

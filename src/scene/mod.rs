@@ -29,6 +29,9 @@ impl Mesh {
     pub fn triangle_count(&self) -> usize {
         self.indices.len() / 3
     }
+    pub fn bounds(&self) -> Aabb {
+        Aabb::from_points(self.positions.iter().copied())
+    }
     pub fn triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
         self.indices.chunks_exact(3).map(|t| [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]])
     }
@@ -178,7 +181,7 @@ impl Scene {
 
     /// Builds a scene from meshes and fills in bounds and the camera's depth range.
     pub fn new(name: &str, meshes: Vec<Mesh>, mut camera: Camera, point_light: Vec3, light_dir: Vec3) -> Scene {
-        let bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&Aabb::from_points(m.positions.iter().copied())));
+        let bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&m.bounds()));
         camera.fit_depth_range(&bounds);
         Scene {
             name: name.to_string(),

@@ -98,7 +98,7 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     };
 
     let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| path.into());
-    let file_bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&Aabb::from_points(m.positions.iter().copied())));
+    let file_bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&m.bounds()));
     check_extent(path, &file_bounds)?;
     if meshes.iter().flat_map(Mesh::triangles).all(|[a, b, c]| (b - a).cross(c - a).length_squared() == 0.0) {
         return Err(SceneError::Degenerate(path.into(), "none of its faces has any area".into()));

@@ -42,7 +42,7 @@ use crate::shader;
 
 use super::directional_shadows::{require_directional, BiasParams, DepthMap};
 use super::prefilter::FilterableMap;
-use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{DepthFloor, Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -196,7 +196,7 @@ impl TechniqueBuild for CascadedShadows {
             show_cascades: false,
             camera_depth: None,
             range: (0.0, 0.0),
-            object_bounds: scene.meshes.iter().map(|m| crate::scene::Aabb::from_points(m.positions.iter().copied())).collect(),
+            object_bounds: scene.meshes.iter().map(crate::scene::Mesh::bounds).collect(),
         })
     }
 }
@@ -459,9 +459,8 @@ struct CameraDepth {
     gl: Gl,
     width: i32,
     height: i32,
-    depth: Texture,
-    framebuffer: Framebuffer,
-    depth_program: Program,
+    /// The depth pre-pass: the same depth-only draw the shadow passes are timed against.
+    prepass: DepthFloor,
     levels: Vec<(Texture, Framebuffer)>,
     reduce_program: Program,
     triangle: FullscreenTriangle,
@@ -470,23 +469,24 @@ struct CameraDepth {
 impl CameraDepth {
     fn new(gpu: &Gpu, width: i32, height: i32) -> anyhow::Result<CameraDepth> {
         let gl = &gpu.gl;
-        let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT32F, width, height);
-        let framebuffer = Framebuffer::builder(gl, width, height).depth(&depth).build().map_err(anyhow::Error::msg)?;
+        let prepass = DepthFloor::sized(gl, width, height, glow::DEPTH_COMPONENT32F)?;
+        // At least one level, so even a 1x1 view is read back as (min, max).
         let mut levels = Vec::new();
         let (mut w, mut h) = (width, height);
-        while w > 1 || h > 1 {
+        loop {
             (w, h) = ((w + 3) / 4, (h + 3) / 4);
             let t = Texture::new_2d(gl, glow::RG32F, w, h);
             let fb = Framebuffer::builder(gl, w, h).color(&t).build().map_err(anyhow::Error::msg)?;
             levels.push((t, fb));
+            if w == 1 && h == 1 {
+                break;
+            }
         }
         Ok(CameraDepth {
             gl: gl.clone(),
             width,
             height,
-            depth,
-            framebuffer,
-            depth_program: shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
+            prepass,
             levels,
             reduce_program: shader::program(gl, "common/fullscreen.vert", "cascaded_shadows/reduce.frag", &[])?,
             triangle: FullscreenTriangle::new(gl),
@@ -495,17 +495,7 @@ impl CameraDepth {
 
     /// The depth pre-pass: the scene from the camera, depth only.
     fn draw(&self, frame: &Frame) {
-        let gl = &self.gl;
-        self.framebuffer.bind();
-        self.depth_program.bind();
-        self.depth_program.set_mat4("uViewProjection", &frame.view.view_projection());
-        unsafe {
-            gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(glow::LESS);
-            gl.disable(glow::CULL_FACE);
-            gl.clear(glow::DEPTH_BUFFER_BIT);
-        }
-        frame.mesh.draw();
+        self.prepass.draw(frame, &[frame.view.view_projection()]);
     }
 
     /// The nearest and farthest window depth of anything drawn; None if nothing was.
@@ -516,7 +506,7 @@ impl CameraDepth {
         }
         self.reduce_program.bind();
         self.reduce_program.set_i32("uSource", 0);
-        let mut source = &self.depth;
+        let mut source = &self.prepass.depth;
         for (i, (target, fb)) in self.levels.iter().enumerate() {
             fb.bind();
             source.bind(0);
@@ -530,7 +520,7 @@ impl CameraDepth {
 
     /// World positions of every pixel the pre-pass drew (for the tight partition).
     fn samples(&self, view: &super::View) -> Vec<Vec3> {
-        let depth = read_texture_depth(&self.gl, &self.depth, glow::TEXTURE_2D);
+        let depth = read_texture_depth(&self.gl, &self.prepass.depth, glow::TEXTURE_2D);
         let inverse = view.view_projection().inverse();
         let (w, h) = (self.width as usize, self.height as usize);
         depth

@@ -196,16 +196,22 @@ impl MainPass {
 pub struct DepthFloor {
     gl: Gl,
     framebuffer: Framebuffer,
-    _depth: Texture,
+    /// What the last draw left (SDSM's camera depth pre-pass reads it).
+    pub depth: Texture,
     program: Program,
 }
 
 impl DepthFloor {
     pub fn new(gl: &Gl, size: i32) -> anyhow::Result<DepthFloor> {
-        let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
-        let framebuffer = Framebuffer::builder(gl, size, size).depth(&depth).build().map_err(anyhow::Error::msg)?;
+        DepthFloor::sized(gl, size, size, glow::DEPTH_COMPONENT24)
+    }
+
+    /// A `width` x `height` depth-only target of `format`.
+    pub fn sized(gl: &Gl, width: i32, height: i32, format: u32) -> anyhow::Result<DepthFloor> {
+        let depth = Texture::new_2d(gl, format, width, height);
+        let framebuffer = Framebuffer::builder(gl, width, height).depth(&depth).build().map_err(anyhow::Error::msg)?;
         let program = crate::shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
-        Ok(DepthFloor { gl: gl.clone(), framebuffer, _depth: depth, program })
+        Ok(DepthFloor { gl: gl.clone(), framebuffer, depth, program })
     }
 
     /// One depth-only draw of the scene per matrix.
@@ -214,6 +220,8 @@ impl DepthFloor {
         self.program.bind();
         unsafe {
             self.gl.enable(glow::DEPTH_TEST);
+            self.gl.depth_func(glow::LESS);
+            self.gl.disable(glow::CULL_FACE);
             self.gl.disable(glow::POLYGON_OFFSET_FILL);
         }
         for vp in view_projections {

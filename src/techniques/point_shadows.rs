@@ -136,7 +136,7 @@ impl TechniqueBuild for PointShadows {
             gl: gl.clone(),
             shadow_program,
             main_program,
-            object_bounds: scene.meshes.iter().map(|m| crate::scene::Aabb::from_points(m.positions.iter().copied())).collect(),
+            object_bounds: scene.meshes.iter().map(crate::scene::Mesh::bounds).collect(),
             drawn: 0,
             params,
             light,
