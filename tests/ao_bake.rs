@@ -5,11 +5,8 @@
 mod common;
 
 use glam::Vec3;
-use shadowlab::app::Renderer;
 use shadowlab::reference::bake::{bake_scene, texel_points, wall_edge_fraction, BakeMode, BakeParams};
-use shadowlab::scene::{Camera, LoadOptions, Mesh, MeshBuilder, Scene};
-use shadowlab::techniques::ao_bake::{AoBake, AoBakeParams};
-use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
+use shadowlab::scene::{Camera, Mesh, MeshBuilder, Scene};
 
 fn scene(meshes: Vec<Mesh>) -> Scene {
     let camera = Camera { eye: Vec3::new(0.0, 5.0, 10.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0, near: 0.1, far: 50.0 };
@@ -71,19 +68,6 @@ fn per_object_baking_misses_the_box_on_the_ground() {
     eprintln!("ground beside the box: per-object {a:.3}, scene {t:.3}");
     assert!(near.iter().all(|&i| alone[0].1[i] == 1.0), "per-object baking saw the box");
     assert!(t < 0.8, "scene baking should darken the ground beside the box: {t}");
-}
-
-#[test]
-fn golden_image() {
-    let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = AoBake::default_light(&scene);
-    let p = AoBakeParams { samples: 16, ..default_params() };
-    let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(AoBake::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    common::check_golden("ao_bake", &r.main_pass.lit(), 0.01, 0.25);
 }
 
 /// Exported files often name every mesh alike; each still gets its own AO file, listed once.

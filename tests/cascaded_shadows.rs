@@ -1,23 +1,14 @@
 //! cascaded_shadows (L5–L6) on real GL: no seam at a cascade transition with the blend band,
-//! 4 cascades of 1024² beat one 2048² map (same memory) on the large scene, golden image.
+//! 4 cascades of 1024² beat one 2048² map (same memory) on the large scene.
 
 mod common;
 
 use glam::Vec3;
 use shadowlab::app::Renderer;
 use shadowlab::reference::LightModel;
-use shadowlab::scene::{Camera, Light, LoadOptions, MeshBuilder, Scene};
+use shadowlab::scene::{Camera, LoadOptions, MeshBuilder, Scene};
 use shadowlab::techniques::cascaded_shadows::{CascadeParams, CascadedShadows};
-use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
-
-fn render(scene: Scene, size: (u32, u32), p: CascadeParams, light: Option<Light>) -> Renderer {
-    let gpu = common::egl();
-    let light = light.unwrap_or_else(|| CascadedShadows::default_light(&scene));
-    let mut r = Renderer::new(gpu, scene, size, |gpu, scene| Ok(Box::new(CascadedShadows::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    r
-}
+use shadowlab::techniques::default_params;
 
 /// A wall 1 km long beside a road: its shadow edge on the ground runs straight away from the
 /// camera through every cascade.
@@ -38,7 +29,7 @@ fn wall_scene() -> Scene {
 fn steps_along_the_edge(blend_band: f32) -> (f32, Vec<f32>, usize) {
     let (w, h) = (480usize, 360usize);
     let p = CascadeParams { cascades: 4, shadow_size: 512, shadow_distance: Some(300.0), blend_band, ..default_params() };
-    let r = render(wall_scene(), (w as u32, h as u32), p, None);
+    let r = common::render_in::<CascadedShadows>(wall_scene(), None, (w as u32, h as u32), p);
     let truth = r.reference(LightModel::Hard).unwrap();
     let (vis, aux) = (r.main_pass.visibility(), r.main_pass.aux());
     // Per row: the first shadowed pixel of the reference, from the left (the edge at x = -5).
@@ -78,20 +69,12 @@ fn four_cascades_beat_one_map_of_the_same_memory() {
     let _lock = common::gl_lock();
     let density = |cascades, shadow_size| {
         let p = CascadeParams { cascades, shadow_size, ..default_params() };
-        let r = render(Scene::load("large", LoadOptions::default()).unwrap(), (640, 360), p, None);
+        let r = common::render_in::<CascadedShadows>(Scene::load("large", LoadOptions::default()).unwrap(), None, (640, 360), p);
         r.main_pass.texel_density().unwrap()
     };
     let (one, four) = (density(1, 2048), density(4, 1024));
     eprintln!("px per texel, median / p95: one 2048² {:.2} / {:.1}; four 1024² {:.2} / {:.1}", one.0, one.1, four.0, four.1);
     assert!(four.0 < one.0 && four.1 < one.1);
-}
-
-#[test]
-fn golden_image() {
-    let _lock = common::gl_lock();
-    let p = CascadeParams { shadow_size: 512, ..default_params() };
-    let r = render(Scene::load("default", LoadOptions::default()).unwrap(), (320, 180), p, None);
-    common::check_golden("cascaded_shadows", &r.main_pass.lit(), 0.01, 0.25);
 }
 
 use shadowlab::projection::cascades::{Partition, SplitRange};
@@ -114,21 +97,21 @@ fn every_cascade_covers_pixels_on_every_view() {
         for cascades in [2, 4, 8] {
             for split_range in [SplitRange::Bounds, SplitRange::Depth] {
                 let p = CascadeParams { cascades, shadow_size: 512, split_range, ..default_params() };
-                let r = render(Scene::load(scene, LoadOptions::default()).unwrap(), (640, 360), p, None);
+                let r = common::render_in::<CascadedShadows>(Scene::load(scene, LoadOptions::default()).unwrap(), None, (640, 360), p);
                 let pixels = pixels_per_cascade(&r, cascades);
                 assert!(pixels.iter().all(|&n| n > 0), "{scene}, K = {cascades}, {split_range:?}: pixels per cascade {pixels:?}");
             }
         }
     }
     let p = CascadeParams { cascades: 4, shadow_size: 512, split_range: SplitRange::Planes, ..default_params() };
-    let planes = pixels_per_cascade(&render(Scene::load("default", LoadOptions::default()).unwrap(), (640, 360), p, None), 4);
+    let planes = pixels_per_cascade(&common::render_in::<CascadedShadows>(Scene::load("default", LoadOptions::default()).unwrap(), None, (640, 360), p), 4);
     assert_eq!(planes[..3], [0, 0, 0], "[near, far] on the default stage: {planes:?}");
 }
 
 /// K = 4 cascades of 1024² at 1280x720: (mismatch %, median and p95 px per texel).
 fn cascade_score(scene: &str, split_range: SplitRange, partition: Partition) -> (f64, f32, f32) {
     let p = CascadeParams { cascades: 4, shadow_size: 1024, split_range, partition, ..default_params() };
-    let r = render(Scene::load(scene, LoadOptions::default()).unwrap(), (1280, 720), p, None);
+    let r = common::render_in::<CascadedShadows>(Scene::load(scene, LoadOptions::default()).unwrap(), None, (1280, 720), p);
     let density = r.main_pass.texel_density().unwrap();
     (r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct, density.0, density.1)
 }
@@ -158,11 +141,7 @@ fn sdsm_beats_the_practical_split_at_the_same_memory() {
     let (sdsm, sdsm_median, sdsm_p95) = cascade_score("large", SplitRange::Depth, Partition::Tight);
     eprintln!("large: practical split {planes:.3}% at {planes_median:.2} / {planes_p95:.1} px per texel, SDSM tight {sdsm:.3}% at {sdsm_median:.2} / {sdsm_p95:.1}");
     assert!(sdsm_median < planes_median && sdsm_p95 < planes_p95);
-    let gpu = common::egl();
-    let scene = Scene::load("large", LoadOptions::default()).unwrap();
-    let entry = shadowlab::techniques::entry("directional_shadows:visible+tight").unwrap();
-    let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &["--shadow-size".into(), "2048".into()])).unwrap();
-    r.render_frame();
+    let r = common::render_entry("directional_shadows:visible+tight", Scene::load("large", LoadOptions::default()).unwrap(), None, (1280, 720), &["--shadow-size", "2048"]);
     let single = r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct;
     eprintln!("large: one 2048² visible+tight map {single:.3}%");
     assert!(sdsm < single && planes < single, "one map of the same memory scores {single:.3}%, cascades {planes:.3}% / SDSM {sdsm:.3}%");
@@ -177,11 +156,8 @@ fn sdsm_beats_the_practical_split_at_the_same_memory() {
 fn stable_cascades_hold_still_along_a_dolly() {
     let _lock = common::gl_lock();
     let shimmer = |partition| {
-        let gpu = common::egl();
-        let scene = Scene::load("default", LoadOptions::default()).unwrap();
-        let light = CascadedShadows::default_light(&scene);
         let p = CascadeParams { shadow_size: 512, split_range: if partition == Partition::Tight { SplitRange::Depth } else { SplitRange::Bounds }, partition, ..default_params() };
-        let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(CascadedShadows::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
+        let mut r = common::renderer::<CascadedShadows>(common::default_scene(), None, (320, 180), p);
         r.set_path(shadowlab::scene::CameraPath::Dolly).unwrap();
         for _ in 0..12 {
             r.render_frame();

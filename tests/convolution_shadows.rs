@@ -1,29 +1,23 @@
 //! convolution_shadows (C1–C2) on real GL: the stored coefficients are sin/cos(c_k·z0) of one
-//! depth, the GPU reconstruction at a texel equals the CPU series, and the golden image.
+//! depth, the GPU reconstruction at a texel equals the CPU series.
 
 mod common;
 
-use shadowlab::app::Renderer;
 use shadowlab::gl::{read_rgba_f32, read_texture_channels, Framebuffer, FullscreenTriangle, Texture};
 use shadowlab::report::Timings;
-use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::shader;
 use shadowlab::techniques::convolution_shadows::{coefficients, frequency, shadow_factor, ConvolutionParams, ConvolutionShadows};
-use shadowlab::techniques::{default_params, Frame, Technique, TechniqueBuild, View};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 #[test]
 fn the_gpu_series_at_a_texel_is_the_cpu_series() {
     let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let gl = &gpu.gl;
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let mesh = scene.upload(gl);
-    let view = View::new(scene.camera, 320, 180);
-    let frame = Frame { gpu: &gpu, scene: &scene, mesh: &mesh, view: &view };
+    let stage = common::Stage::new(320, 180);
+    let (gpu, gl, scene, frame) = (&stage.gpu, &stage.gpu.gl, &stage.scene, stage.frame());
     for terms in [3u32, 8] {
         let p = ConvolutionParams { terms, blur: 0, shadow_size: 128, ..default_params() };
         let shape = p.shape();
-        let mut csm = ConvolutionShadows::new(&gpu, &scene, ConvolutionShadows::default_light(&scene), p.clone()).unwrap();
+        let mut csm = ConvolutionShadows::new(gpu, scene, ConvolutionShadows::default_light(scene), p.clone()).unwrap();
         csm.render_shadows(&frame, &mut Timings::default());
         let n = 128usize;
         let targets: Vec<Vec<f32>> = csm.targets().iter().map(|t| read_texture_channels(gl, t, glow::RGBA, 4)).collect();
@@ -59,18 +53,6 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
         }
         assert_eq!(checked, 5 * 64);
     }
-    common::assert_no_gl_errors(&gpu);
+    common::assert_no_gl_errors(gpu);
 }
 
-#[test]
-fn golden_image() {
-    let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = ConvolutionShadows::default_light(&scene);
-    let p = ConvolutionParams { shadow_size: 512, ..default_params() };
-    let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(ConvolutionShadows::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    common::check_golden("convolution_shadows", &r.main_pass.lit(), 0.01, 0.25);
-}

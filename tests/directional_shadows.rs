@@ -1,35 +1,16 @@
-//! directional_shadows (D1–D7, F1–F2) on real GL: golden images for each fit, zero GL errors,
-//! the effective-resolution ordering of D3/D5/D7 on the default view, and the shimmer of a
+//! directional_shadows (D1–D7, F1–F2) on real GL (golden frames: tests/golden.rs): zero GL
+//! errors, the effective-resolution ordering of D3/D5/D7 on the default view, and the shimmer of a
 //! moving camera seen by a fixed observer, with and without texel snapping (F2).
 
 mod common;
 
-use shadowlab::app::Renderer;
-use shadowlab::scene::{CameraPath, LoadOptions, Scene};
+use shadowlab::scene::CameraPath;
 use shadowlab::techniques::directional_shadows::{Axes, DirectionalShadowParams, DirectionalShadows, Fit, FitParams};
-use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
-
-fn renderer(size: (u32, u32), params: DirectionalShadowParams) -> Renderer {
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = DirectionalShadows::default_light(&scene);
-    Renderer::new(gpu, scene, size, |gpu, scene| Ok(Box::new(DirectionalShadows::new(gpu, scene, light, params)?) as Box<dyn Technique>)).unwrap()
-}
+use shadowlab::techniques::default_params;
 
 fn params(fit: Fit, axes: Axes, snap: bool, shadow_size: u32) -> DirectionalShadowParams {
     let defaults: DirectionalShadowParams = default_params();
     DirectionalShadowParams { fit: FitParams { fit, axes, snap, ..defaults.fit.clone() }, shadow_size, ..defaults }
-}
-
-#[test]
-fn golden_images_for_each_fit() {
-    let _lock = common::gl_lock();
-    for (name, fit, axes) in [("scene", Fit::Scene, Axes::Any), ("visible", Fit::Visible, Axes::Any), ("visible_tight", Fit::Visible, Axes::Tight)] {
-        let mut r = renderer((320, 180), params(fit, axes, false, 512));
-        r.render_frame();
-        common::assert_no_gl_errors(&r.gpu);
-        common::check_golden(&format!("directional_shadows_{name}"), &r.main_pass.lit(), 0.01, 0.25);
-    }
 }
 
 /// D3, D5, D7 on the default scene's default view: fitting to what the camera sees gives
@@ -39,9 +20,7 @@ fn golden_images_for_each_fit() {
 fn visible_beats_scene_and_tight_does_not_lose_to_any() {
     let _lock = common::gl_lock();
     let median = |fit, axes| {
-        let mut r = renderer((1280, 720), params(fit, axes, false, 1024));
-        r.render_frame();
-        common::assert_no_gl_errors(&r.gpu);
+        let r = common::render::<DirectionalShadows>((1280, 720), params(fit, axes, false, 1024));
         r.main_pass.texel_density().expect("directional_shadows measures texel density").0
     };
     let scene = median(Fit::Scene, Axes::Any);
@@ -59,7 +38,7 @@ fn visible_beats_scene_and_tight_does_not_lose_to_any() {
 fn snapping_stops_the_shimmer_of_an_orbiting_camera() {
     let _lock = common::gl_lock();
     let shimmer = |snap| {
-        let mut r = renderer((320, 180), params(Fit::Visible, Axes::Any, snap, 512));
+        let mut r = common::renderer::<DirectionalShadows>(common::default_scene(), None, (320, 180), params(Fit::Visible, Axes::Any, snap, 512));
         r.set_path(CameraPath::Orbit).unwrap();
         for _ in 0..8 {
             r.render_frame();

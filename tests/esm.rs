@@ -1,16 +1,15 @@
 //! esm (F7, F8, E1–E4) on real GL: the blurred map stays finite up to C = 80, no acne on lit
 //! surfaces facing the light, log space holds at C = 200 where float32 exp(C·z0) does not,
-//! and the golden image.
+//! and the stored map is exp(C·z0).
 
 mod common;
 
 
-use shadowlab::app::Renderer;
 use shadowlab::reference::LightModel;
 use shadowlab::report::Timings;
-use shadowlab::scene::{Light, LoadOptions, Scene};
+use shadowlab::scene::Light;
 use shadowlab::techniques::esm::{Esm, EsmParams};
-use shadowlab::techniques::{default_params, Frame, Technique, TechniqueBuild, View};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 fn params(c: f32, log_space: bool) -> EsmParams {
     EsmParams { c, log_space, shadow_size: 512, ..default_params() }
@@ -19,14 +18,10 @@ fn params(c: f32, log_space: bool) -> EsmParams {
 /// Runs the shadow pass and prefilter of ESM with `p` on the default view; returns the count
 /// of non-finite texels in the filtered map.
 fn non_finite(p: EsmParams) -> usize {
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let mesh = scene.upload(&gpu.gl);
-    let view = View::new(scene.camera, 320, 180);
-    let frame = Frame { gpu: &gpu, scene: &scene, mesh: &mesh, view: &view };
-    let mut esm = Esm::overflowing(&gpu, &scene, Esm::default_light(&scene), p).unwrap();
-    esm.render_shadows(&frame, &mut Timings::default());
-    common::assert_no_gl_errors(&gpu);
+    let stage = common::Stage::new(320, 180);
+    let mut esm = Esm::overflowing(&stage.gpu, &stage.scene, Esm::default_light(&stage.scene), p).unwrap();
+    esm.render_shadows(&stage.frame(), &mut Timings::default());
+    common::assert_no_gl_errors(&stage.gpu);
     esm.non_finite_texels()
 }
 
@@ -53,13 +48,9 @@ fn log_space_holds_at_c_200_where_float32_overflows() {
 #[test]
 fn no_acne_on_lit_surfaces_facing_the_light() {
     let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = Esm::default_light(&scene);
-    let Light::Directional { direction } = light else { unreachable!() };
     let (w, h) = (640usize, 360usize);
-    let mut r = Renderer::new(gpu, scene, (w as u32, h as u32), |gpu, scene| Ok(Box::new(Esm::new(gpu, scene, light, default_params())?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
+    let r = common::render::<Esm>((w as u32, h as u32), default_params());
+    let Light::Directional { direction } = r.technique.light() else { unreachable!() };
     let truth = r.reference(LightModel::Hard).unwrap();
     let (vis, normals) = (r.main_pass.visibility(), r.main_pass.normals());
     let (mut checked, mut acne) = (0, Vec::new());
@@ -91,33 +82,16 @@ fn no_acne_on_lit_surfaces_facing_the_light() {
     common::assert_no_gl_errors(&r.gpu);
 }
 
-#[test]
-fn golden_image() {
-    let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = Esm::default_light(&scene);
-    let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(Esm::new(gpu, scene, light, params(80.0, false))?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    common::check_golden("esm", &r.main_pass.lit(), 0.01, 0.25);
-
-}
-
 /// E2, read back: without blur or mipmaps each texel holds exp(C·z0), z0 the depth the same
 /// pass wrote into its depth buffer (to the depth buffer's 24-bit step: C·2⁻²⁴ relative), and
 /// empty texels the clear value exp(C). Measured: worst 3.5e-6 relative at C = 40.
 #[test]
 fn the_stored_map_is_exp_c_times_depth() {
     let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let mesh = scene.upload(&gpu.gl);
-    let view = View::new(scene.camera, 320, 180);
-    let frame = Frame { gpu: &gpu, scene: &scene, mesh: &mesh, view: &view };
+    let stage = common::Stage::new(320, 180);
     let c = 40.0f32;
-    let mut esm = Esm::new(&gpu, &scene, Esm::default_light(&scene), EsmParams { blur: 0, ..params(c, false) }).unwrap();
-    esm.render_shadows(&frame, &mut Timings::default());
+    let mut esm = Esm::new(&stage.gpu, &stage.scene, Esm::default_light(&stage.scene), EsmParams { blur: 0, ..params(c, false) }).unwrap();
+    esm.render_shadows(&stage.frame(), &mut Timings::default());
     let (map, depth) = esm.map_and_depth();
     let (mut written, mut worst) = (0, 0.0f32);
     for (m, d) in map.iter().zip(&depth) {
@@ -128,5 +102,5 @@ fn the_stored_map_is_exp_c_times_depth() {
     eprintln!("{written} texels written; worst relative error against exp(C·z0) {worst:e}");
     assert!(written > 10_000, "{written}");
     assert!(worst < 1e-5, "a texel differs from exp(C·z0) by {worst:e} (relative)");
-    common::assert_no_gl_errors(&gpu);
+    common::assert_no_gl_errors(&stage.gpu);
 }

@@ -5,9 +5,7 @@
 
 mod common;
 
-use shadowlab::app::Renderer;
 use shadowlab::reference::LightModel;
-use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::REGISTRY;
 
 /// (entry, largest mismatch %, why that much error remains). The score counts receivers
@@ -114,10 +112,7 @@ fn every_technique_stays_under_its_mismatch_bound() {
             failures.push(format!("{}: no bound in tests/mismatch.rs", entry.name));
             continue;
         };
-        let gpu = common::egl();
-        let scene = Scene::load("default", LoadOptions::default()).unwrap();
-        let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap();
-        r.render_frame();
+        let r = common::render_entry(entry.name, common::default_scene(), None, (1280, 720), &[]);
         let reference = r.reference(LightModel::Hard).unwrap();
         if ambient {
             let ao = reference.ao.expect("an AO technique gets an AO reference");

@@ -1,31 +1,19 @@
 //! pcf (F3–F6) on real GL: hardware PCF is the bilinear blend of four 0/1 compares (F5),
 //! nearest gives only 0 or 1, grid N = 1 is the single tap, wider grids widen the penumbra,
-//! filtering the depth itself (F4) is worse than PCF, and the golden image.
+//! filtering the depth itself (F4) is worse than PCF.
 
 mod common;
 
 use glam::Vec3;
-use shadowlab::app::Renderer;
 use shadowlab::gl::{read_rgba_f32, read_texture_depth, Framebuffer, FullscreenTriangle, Texture};
 use shadowlab::reference::LightModel;
 use shadowlab::report::Timings;
-use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::shader;
 use shadowlab::techniques::pcf::{Filter, Pcf, PcfParams, Taps};
-use shadowlab::techniques::{default_params, entry, Frame, Technique, TechniqueBuild, View};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 fn params(filter: Filter, kernel: u32, taps: Taps) -> PcfParams {
     PcfParams { filter, kernel, taps, shadow_size: 256, ..default_params() }
-}
-
-fn render(size: (u32, u32), p: PcfParams) -> Renderer {
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = Pcf::default_light(&scene);
-    let mut r = Renderer::new(gpu, scene, size, |gpu, scene| Ok(Box::new(Pcf::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    r
 }
 
 /// F5: with GL_LINEAR and GL_COMPARE_REF_TO_TEXTURE the sampler returns the bilinear blend of
@@ -34,14 +22,10 @@ fn render(size: (u32, u32), p: PcfParams) -> Renderer {
 #[test]
 fn hardware_pcf_is_the_bilinear_blend_of_four_compares() {
     let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let gl = &gpu.gl;
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let mesh = scene.upload(gl);
-    let view = View::new(scene.camera, 320, 180);
-    let frame = Frame { gpu: &gpu, scene: &scene, mesh: &mesh, view: &view };
-    let mut pcf = Pcf::new(&gpu, &scene, Pcf::default_light(&scene), params(Filter::Hardware, 1, Taps::Hardware)).unwrap();
-    pcf.render_shadows(&frame, &mut Timings::default());
+    let stage = common::Stage::new(320, 180);
+    let (gpu, gl) = (&stage.gpu, &stage.gpu.gl);
+    let mut pcf = Pcf::new(gpu, &stage.scene, Pcf::default_light(&stage.scene), params(Filter::Hardware, 1, Taps::Hardware)).unwrap();
+    pcf.render_shadows(&stage.frame(), &mut Timings::default());
     let (map, _) = pcf.shadow_map();
     let n = map.width as usize;
     let depth = read_texture_depth(gl, map, glow::TEXTURE_2D);
@@ -105,15 +89,15 @@ fn hardware_pcf_is_the_bilinear_blend_of_four_compares() {
             assert!(fractional > checked / 4, "hardware PCF blended too few samples: {fractional} of {checked}");
         }
     }
-    common::assert_no_gl_errors(&gpu);
+    common::assert_no_gl_errors(gpu);
 }
 
 #[test]
 fn grid_of_one_is_the_single_tap() {
     let _lock = common::gl_lock();
     for (taps, single) in [(Taps::Hardware, Filter::Hardware), (Taps::Nearest, Filter::Nearest)] {
-        let a = render((320, 180), params(Filter::Grid, 1, taps)).main_pass.visibility();
-        let b = render((320, 180), params(single, 1, taps)).main_pass.visibility();
+        let a = common::render::<Pcf>((320, 180), params(Filter::Grid, 1, taps)).main_pass.visibility();
+        let b = common::render::<Pcf>((320, 180), params(single, 1, taps)).main_pass.visibility();
         let max = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).fold(0.0, f32::max);
         assert!(max <= 1.0 / 255.0, "grid 1x1 with {taps:?} taps differs from {single:?} by {max}");
     }
@@ -124,7 +108,7 @@ fn wider_grids_widen_the_penumbra() {
     let _lock = common::gl_lock();
     let penumbra: Vec<usize> = [1, 3, 5, 7, 9]
         .iter()
-        .map(|&n| render((320, 180), params(Filter::Grid, n, Taps::Hardware)).main_pass.visibility().iter().filter(|v| **v > 0.02 && **v < 0.98).count())
+        .map(|&n| common::render::<Pcf>((320, 180), params(Filter::Grid, n, Taps::Hardware)).main_pass.visibility().iter().filter(|v| **v > 0.02 && **v < 0.98).count())
         .collect();
     eprintln!("penumbra pixels for N = 1, 3, 5, 7, 9: {penumbra:?}");
     assert!(penumbra.windows(2).all(|w| w[1] > w[0]), "penumbra does not widen: {penumbra:?}");
@@ -135,23 +119,9 @@ fn wider_grids_widen_the_penumbra() {
 #[test]
 fn filtering_the_depth_is_worse_than_filtering_the_compare() {
     let _lock = common::gl_lock();
-    let score = |name: &str| {
-        let gpu = common::egl();
-        let scene = Scene::load("default", LoadOptions::default()).unwrap();
-        let e = entry(name).unwrap();
-        let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| e.build(gpu, scene, None, &[])).unwrap();
-        r.render_frame();
-        r.reference(LightModel::Hard).unwrap().metrics
-    };
+    let score = |name: &str| common::render_entry(name, common::default_scene(), None, (1280, 720), &[]).reference(LightModel::Hard).unwrap().metrics;
     let (linear, hardware) = (score("pcf:linear-depth"), score("pcf:hardware"));
     eprintln!("linear-depth {linear:?}\nhardware {hardware:?}");
     assert!(linear.mismatch_pct > hardware.mismatch_pct);
     assert!(linear.false_shadow_pct > hardware.false_shadow_pct);
-}
-
-#[test]
-fn golden_image() {
-    let _lock = common::gl_lock();
-    let r = render((320, 180), params(Filter::Hardware, 1, Taps::Hardware));
-    common::check_golden("pcf", &r.main_pass.lit(), 0.01, 0.25);
 }

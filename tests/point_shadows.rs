@@ -1,23 +1,17 @@
-//! point_shadows (P1–P7) on real GL: zero GL errors, the golden image, agreement with CPU rays
+//! point_shadows (P1–P7) on real GL (golden frame: tests/golden.rs): zero GL errors, agreement with CPU rays
 //! away from shadow edges, and EGL and OSMesa giving the same picture.
 
 mod common;
 
 use shadowlab::app::Renderer;
 use shadowlab::reference::LightModel;
-use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::point_shadows::{PointShadowParams, PointShadows};
-use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
+use shadowlab::techniques::default_params;
 
 const SIZE: (u32, u32) = (320, 180);
 
 fn render(params: PointShadowParams) -> Renderer {
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = PointShadows::default_light(&scene);
-    let mut r = Renderer::new(gpu, scene, SIZE, |gpu, scene| Ok(Box::new(PointShadows::new(gpu, scene, light, params)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    r
+    common::render::<PointShadows>(SIZE, params)
 }
 
 fn small() -> PointShadowParams {
@@ -25,7 +19,7 @@ fn small() -> PointShadowParams {
 }
 
 #[test]
-fn renders_the_default_scene_with_no_gl_errors_and_matches_the_golden() {
+fn renders_the_default_scene_and_its_debug_images_with_no_gl_errors() {
     let _lock = common::gl_lock();
     let r = render(small());
     let lit = r.main_pass.lit();
@@ -35,7 +29,7 @@ fn renders_the_default_scene_with_no_gl_errors_and_matches_the_golden() {
     let vis = r.main_pass.visibility();
     let shadowed = vis.iter().filter(|v| **v < 0.5).count() as f32 / vis.len() as f32;
     assert!((0.02..0.6).contains(&shadowed), "{:.1}% of pixels shadowed", shadowed * 100.0);
-    common::check_golden("point_shadows", &lit, 0.01, 0.25);
+    assert!(lit.pixels().any(|p| p != lit.get_pixel(0, 0)), "blank image");
 }
 
 /// For pixels of the default view whose 5x5 neighbourhood is all lit or all shadowed, a CPU
@@ -144,12 +138,7 @@ fn hardware_pcf_draws_no_lines_along_the_face_seams() {
     let _lock = common::gl_lock();
     let (w, h) = (1280usize, 720usize);
     let render_at = |params: PointShadowParams| {
-        let gpu = common::egl();
-        let scene = Scene::load("default", LoadOptions::default()).unwrap();
-        let light = PointShadows::default_light(&scene);
-        let mut r = Renderer::new(gpu, scene, (w as u32, h as u32), |gpu, scene| Ok(Box::new(PointShadows::new(gpu, scene, light, params)?) as Box<dyn Technique>)).unwrap();
-        r.render_frame();
-        common::assert_no_gl_errors(&r.gpu);
+        let r = common::render::<PointShadows>((w as u32, h as u32), params);
         (r.main_pass.visibility(), r.main_pass.depth())
     };
     let faces = PointShadowParams { shadow_size: 256, ..default_params() };

@@ -1,22 +1,19 @@
 //! psm (L1–L4) on real GL: in the good view of the large scene PSM and LiSPSM give each
-//! texel fewer screen pixels than the uniform map; zero GL errors; the golden image.
+//! texel fewer screen pixels than the uniform map; in the worst view (L4) PSM barely helps and
+//! LiSPSM still does; the pull-back keeps casters behind the camera; zero GL errors.
 
 mod common;
 
 use shadowlab::app::Renderer;
 use shadowlab::scene::{Light, LoadOptions, Scene};
 use shadowlab::techniques::psm::{Psm, PsmParams, Variant};
-use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
+use shadowlab::techniques::default_params;
+
+/// LiSPSM's least gain over the uniform map in L4's worst view (measured 9.94x; PSM's is 1.27x).
+const LISPSM_MIN_GAIN: f32 = 7.5;
 
 fn render(scene: &str, size: (u32, u32), variant: Variant, shadow_size: u32) -> Renderer {
-    let gpu = common::egl();
-    let scene = Scene::load(scene, LoadOptions::default()).unwrap();
-    let light: Light = Psm::default_light(&scene);
-    let p = PsmParams { variant, shadow_size, ..default_params() };
-    let mut r = Renderer::new(gpu, scene, size, |gpu, scene| Ok(Box::new(Psm::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    r
+    common::render_in::<Psm>(Scene::load(scene, LoadOptions::default()).unwrap(), None, size, PsmParams { variant, shadow_size, ..default_params() })
 }
 
 /// L3: on the large scene, with the light from the side of the view (its default light),
@@ -31,24 +28,12 @@ fn warps_beat_the_uniform_map_in_the_good_view() {
     assert!(lispsm.0 < uniform.0 && lispsm.1 < uniform.1);
 }
 
-#[test]
-fn golden_image() {
-    let _lock = common::gl_lock();
-    let r = render("default", (320, 180), Variant::Lispsm, 1024);
-    common::check_golden("psm", &r.main_pass.lit(), 0.01, 0.25);
-}
-
 fn render_view(variant: Variant, eye: glam::Vec3, target: glam::Vec3, light: glam::Vec3, size: (u32, u32)) -> Renderer {
-    let gpu = common::egl();
-    let mut scene = Scene::load("default", LoadOptions::default()).unwrap();
+    let mut scene = common::default_scene();
     (scene.camera.eye, scene.camera.target) = (eye, target);
     let bounds = scene.bounds;
     scene.camera.fit_depth_range(&bounds);
-    let p = PsmParams { variant, ..default_params() };
-    let mut r = Renderer::new(gpu, scene, size, |gpu, scene| Ok(Box::new(Psm::new(gpu, scene, Light::Directional { direction: light.normalize() }, p)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    r
+    common::render_in::<Psm>(scene, Some(Light::Directional { direction: light.normalize() }), size, PsmParams { variant, ..default_params() })
 }
 
 /// With the light behind a low camera, the casters of the ground's shadows lie behind the eye.
@@ -87,26 +72,26 @@ fn receivers_edge_on_to_the_light_are_not_scored() {
 
 /// L4's worst case stays visible: with the camera looking towards the light, PSM's map gives
 /// the view barely more texels than the uniform one (the post-perspective light sits in the
-/// middle of the view). Measured on the large scene at 640x360, 1024²: 387 px per texel
-/// uniform, 304 PSM (1.27x), against 264 and 9.6 (27x) in the good view above.
+/// middle of the view), while LiSPSM, whose warp does not depend on where the light lands
+/// after the perspective, still does. Measured on the large scene at 640x360, 1024²: 387 px per
+/// texel uniform, 304 PSM (1.27x), 39 LiSPSM (9.9x), against 264 and 9.6 (27x) in the good view above.
 #[test]
-fn psm_barely_helps_when_the_camera_looks_at_the_light() {
+fn psm_barely_helps_when_the_camera_looks_at_the_light_and_lispsm_does() {
     let _lock = common::gl_lock();
-    let gpu = std::rc::Rc::new(common::egl());
     let scene = Scene::load("large", LoadOptions::default()).unwrap();
-    let mut density = Vec::new();
-    for variant in [Variant::Uniform, Variant::Psm] {
-        let gpu = gpu.clone();
-        let cam = scene.camera;
-        let f = cam.target - cam.eye;
-        let ahead = glam::Vec3::new(f.x, 0.0, f.z).normalize();
-        let worst = (-ahead * 0.89 - glam::Vec3::Y * 0.45).normalize();
-        let p = PsmParams { variant, shadow_size: 1024, ..default_params() };
-        let mut r = Renderer::new(gpu, scene.clone(), (640, 360), |gpu, scene| Ok(Box::new(Psm::new(gpu, scene, Light::Directional { direction: worst }, p)?) as Box<dyn Technique>)).unwrap();
-        r.render_frame();
-        density.push(r.main_pass.texel_density().unwrap().0);
-    }
-    let gain = density[0] / density[1];
-    eprintln!("worst view: px per texel uniform {:.2}, psm {:.2}: gain {gain:.2}x", density[0], density[1]);
-    assert!(gain < 2.0, "PSM gains {gain:.2}x in L4's worst case: the lecture says it barely helps there");
+    let cam = scene.camera;
+    let f = cam.target - cam.eye;
+    let ahead = glam::Vec3::new(f.x, 0.0, f.z).normalize();
+    let worst = Light::Directional { direction: (-ahead * 0.89 - glam::Vec3::Y * 0.45).normalize() };
+    let density: Vec<f32> = [Variant::Uniform, Variant::Psm, Variant::Lispsm]
+        .into_iter()
+        .map(|variant| {
+            let p = PsmParams { variant, shadow_size: 1024, ..default_params() };
+            common::render_in::<Psm>(scene.clone(), Some(worst), (640, 360), p).main_pass.texel_density().unwrap().0
+        })
+        .collect();
+    let (psm, lispsm) = (density[0] / density[1], density[0] / density[2]);
+    eprintln!("worst view: px per texel uniform {:.2}, psm {:.2}, lispsm {:.2}: gains {psm:.2}x and {lispsm:.2}x", density[0], density[1], density[2]);
+    assert!(psm < 2.0, "PSM gains {psm:.2}x in L4's worst case: the lecture says it barely helps there");
+    assert!(lispsm > LISPSM_MIN_GAIN, "LiSPSM gains only {lispsm:.2}x in L4's worst case");
 }

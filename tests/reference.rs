@@ -1,5 +1,7 @@
 //! The ground truth on scenes with a known answer. CPU only.
 
+mod common;
+
 use glam::Vec3;
 use shadowlab::reference::{ambient_occlusion, visibility, CacheKey, LightModel, Receivers, Tracer};
 use std::time::Instant;
@@ -139,13 +141,7 @@ fn ao_is_cached_by_scene_view_and_parameters() {
 #[test]
 #[ignore]
 fn reference_speed_on_the_default_view() {
-    use shadowlab::app::Renderer;
-    use shadowlab::scene::LoadOptions;
-    let gpu = shadowlab::gl::Gpu::headless(shadowlab::context::Backend::Egl, None).unwrap();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let entry = shadowlab::techniques::entry("point_shadows").unwrap();
-    let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap();
-    r.render_frame();
+    let r = common::render_entry("point_shadows", common::default_scene(), None, (1280, 720), &[]);
     let start = Instant::now();
     let hard = r.reference(LightModel::Hard).unwrap();
     eprintln!("hard visibility (BVH build + 1 ray/pixel): {:.0} ms", start.elapsed().as_secs_f64() * 1e3);

@@ -3,9 +3,7 @@
 
 mod common;
 
-use shadowlab::app::Renderer;
 use shadowlab::reference::LightModel;
-use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::REGISTRY;
 
 /// How far a shadow technique's mean visibility over the receivers may be from the ground
@@ -23,10 +21,7 @@ fn every_technique_renders_the_default_scene_without_gl_errors() {
     let _lock = common::gl_lock();
     assert!(!REGISTRY.is_empty());
     for entry in REGISTRY {
-        let gpu = common::egl();
-        let scene = Scene::load("default", LoadOptions::default()).unwrap();
-        let mut r = Renderer::new(gpu, scene, (160, 90), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap_or_else(|e| panic!("{}: {e}", entry.name));
-        r.render_frame();
+        let r = common::render_entry(entry.name, common::default_scene(), None, (160, 90), &[]);
         assert_eq!(r.technique.info().name, entry.info.name);
         let lit = r.main_pass.lit();
         assert!(lit.pixels().any(|p| p != lit.get_pixel(0, 0)), "{}: blank image", entry.name);
@@ -68,10 +63,7 @@ fn mipmapped_maps_are_right_on_the_first_frame() {
     let entries: Vec<_> = REGISTRY.iter().filter(|e| e.args.contains(&"--mipmaps")).collect();
     assert!(entries.len() >= 3, "esm, vsm and convolution_shadows each have a :mipmaps entry");
     for entry in entries {
-        let gpu = common::egl();
-        let scene = Scene::load("default", LoadOptions::default()).unwrap();
-        let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| entry.build(gpu, scene, None, &[])).unwrap();
-        r.render_frame();
+        let mut r = common::render_entry(entry.name, common::default_scene(), None, (320, 180), &[]);
         let first = r.main_pass.visibility();
         r.render_frame();
         let second = r.main_pass.visibility();
@@ -138,16 +130,8 @@ fn flags_that_must_change_the_picture() {
         ("cascaded_shadows", &["--filter", "pcf"], &["--filter", "esm"], 100), // 216
     ];
     for &(name, base, flags, min_changed) in cases {
-        let entry = shadowlab::techniques::entry(name).unwrap();
-        let render = |extra: &[&str]| {
-            let gpu = common::egl();
-            let scene = Scene::load("default", LoadOptions::default()).unwrap();
-            let extra: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
-            let mut r = Renderer::new(gpu, scene, (160, 90), |gpu, scene| entry.build(gpu, scene, None, &extra)).unwrap_or_else(|e| panic!("{name} {extra:?}: {e}"));
-            r.render_frame();
-            common::assert_no_gl_errors(&r.gpu);
-            r.main_pass.visibility()
-        };
+        let _entry = shadowlab::techniques::entry(name).unwrap();
+        let render = |extra: &[&str]| common::render_entry(name, common::default_scene(), None, (160, 90), extra).main_pass.visibility();
         let (a, b) = (render(base), render(flags));
         let changed = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 1.0 / 255.0).count();
         eprintln!("{name}: {flags:?} changes {changed} of {} pixels", a.len());

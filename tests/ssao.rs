@@ -5,7 +5,6 @@
 mod common;
 
 use glam::Vec3;
-use shadowlab::app::Renderer;
 use shadowlab::report::Timings;
 use shadowlab::scene::{Camera, LoadOptions, MeshBuilder, Scene};
 use shadowlab::techniques::ssao::{Blur, Rotation, Ssao, SsaoParams, Variant};
@@ -148,14 +147,3 @@ fn the_niche_corner_is_darker_than_the_open_floor() {
     assert!(c < o - 0.1, "corner {c} not darker than the floor {o}");
 }
 
-#[test]
-fn golden_image() {
-    let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = Ssao::default_light(&scene);
-    let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(Ssao::new(gpu, scene, light, default_params())?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    common::check_golden("ssao", &r.main_pass.lit(), 0.01, 0.25);
-}

@@ -5,10 +5,7 @@ mod common;
 
 use clap::{Args, FromArgMatches};
 use shadowlab::app::ui::ParamPanel;
-use shadowlab::app::Renderer;
-use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::directional_shadows::{DirectionalShadowParams, DirectionalShadows};
-use shadowlab::techniques::{Technique, TechniqueBuild};
 
 fn run(extra: &[&str], tag: &str) -> image::RgbaImage {
     let out = std::env::temp_dir().join(format!("shadowlab-ui-{tag}-{}", std::process::id()));
@@ -50,12 +47,7 @@ fn changing_a_parameter_through_the_panel_changes_the_render_and_the_report() {
     let mut panel = ParamPanel::from_command("directional_shadows", &cmd, &defaults);
     let render = |panel: &ParamPanel| {
         let params = DirectionalShadowParams::from_arg_matches(&cmd.clone().try_get_matches_from(panel.args()).unwrap()).unwrap();
-        let gpu = common::egl();
-        let scene = Scene::load("default", LoadOptions::default()).unwrap();
-        let light = DirectionalShadows::default_light(&scene);
-        let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(DirectionalShadows::new(gpu, scene, light, params)?) as Box<dyn Technique>)).unwrap();
-        r.render_frame();
-        common::assert_no_gl_errors(&r.gpu);
+        let r = common::render::<DirectionalShadows>((320, 180), params);
         (r.main_pass.lit(), r.technique.report()["params"].clone())
     };
     let (before, report_before) = render(&panel);

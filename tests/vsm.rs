@@ -1,14 +1,13 @@
 //! vsm (V1–V9) on real GL: the stored moments, V7's moment bias against acne, V9's bleeding
-//! reduction, the golden image.
+//! reduction.
 
 mod common;
 
 use shadowlab::app::Renderer;
 use shadowlab::reference::{compare_visibility, LightModel, Receivers};
 use shadowlab::report::Timings;
-use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::vsm::{region_error, stacked_region, Vsm, VsmParams};
-use shadowlab::techniques::{default_params, Frame, Technique, TechniqueBuild, View};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 fn params(moment_bias: bool, blur: u32, bleed_reduction: f32) -> VsmParams {
     VsmParams { moment_bias, blur, bleed_reduction, ..default_params() }
@@ -18,14 +17,10 @@ fn moments(mut p: VsmParams) -> (Vec<[f32; 2]>, usize) {
     // A coarse map: ¼|∇z|² per texel then stands far above float32's resolution of z²
     // (at 1024² on the ground it is ~2e-8, the size of one ulp of z² ≈ 0.25).
     p.shadow_size = 128;
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let mesh = scene.upload(&gpu.gl);
-    let view = View::new(scene.camera, 320, 180);
-    let frame = Frame { gpu: &gpu, scene: &scene, mesh: &mesh, view: &view };
-    let mut vsm = Vsm::new(&gpu, &scene, Vsm::default_light(&scene), p).unwrap();
-    vsm.render_shadows(&frame, &mut Timings::default());
-    common::assert_no_gl_errors(&gpu);
+    let stage = common::Stage::new(320, 180);
+    let mut vsm = Vsm::new(&stage.gpu, &stage.scene, Vsm::default_light(&stage.scene), p).unwrap();
+    vsm.render_shadows(&stage.frame(), &mut Timings::default());
+    common::assert_no_gl_errors(&stage.gpu);
     (vsm.moments(), vsm.map_size() as usize)
 }
 
@@ -72,13 +67,7 @@ fn stored_moments_are_z_and_z_squared_plus_the_gradient_term() {
 }
 
 fn render(p: VsmParams) -> Renderer {
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = Vsm::default_light(&scene);
-    let mut r = Renderer::new(gpu, scene, (1280, 720), |gpu, scene| Ok(Box::new(Vsm::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    r
+    common::render::<Vsm>((1280, 720), p)
 }
 
 /// V7, measured: the moment bias lowers false shadow (acne) on the default scene, with the
@@ -112,17 +101,4 @@ fn bleeding_reduction_lowers_the_error_under_the_stacked_occluders() {
     assert!(off.pixels > 1000);
     assert!(off.excess_light > 0.005, "the default scene should show light bleeding: {}", off.excess_light);
     assert!(on.mae < off.mae && on.excess_light < off.excess_light);
-}
-
-#[test]
-fn golden_image() {
-    let _lock = common::gl_lock();
-    let gpu = common::egl();
-    let scene = Scene::load("default", LoadOptions::default()).unwrap();
-    let light = Vsm::default_light(&scene);
-    let p = VsmParams { shadow_size: 512, ..default_params() };
-    let mut r = Renderer::new(gpu, scene, (320, 180), |gpu, scene| Ok(Box::new(Vsm::new(gpu, scene, light, p)?) as Box<dyn Technique>)).unwrap();
-    r.render_frame();
-    common::assert_no_gl_errors(&r.gpu);
-    common::check_golden("vsm", &r.main_pass.lit(), 0.01, 0.25);
 }

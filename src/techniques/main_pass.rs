@@ -87,7 +87,9 @@ const BACKGROUND: [f32; 4] = [0.60, 0.70, 0.84, 1.0];
 impl MainPass {
     pub fn new(gl: &Gl, width: i32, height: i32) -> Result<MainPass, String> {
         let color = Texture::new_2d(gl, glow::RGBA8, width, height);
-        let visibility = Texture::new_2d(gl, glow::R8, width, height);
+        // The shadow factor in full float: the score and the golden buffers read what the
+        // shader computed, not an 8-bit rounding of it.
+        let visibility = Texture::new_2d(gl, glow::R32F, width, height);
         let normal = Texture::new_2d(gl, glow::RGBA16F, width, height);
         let aux = Texture::new_2d(gl, glow::RGBA32F, width, height);
         let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT32F, width, height);

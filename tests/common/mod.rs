@@ -6,8 +6,11 @@ use std::process::Command;
 use std::sync::{Mutex, MutexGuard};
 
 use image::RgbaImage;
+use shadowlab::app::Renderer;
 use shadowlab::context::Backend;
-use shadowlab::gl::Gpu;
+use shadowlab::gl::{Gpu, MeshBuffers};
+use shadowlab::scene::{Light, LoadOptions, Scene};
+use shadowlab::techniques::{Frame, Technique, TechniqueBuild, View};
 
 static GL_LOCK: Mutex<()> = Mutex::new(());
 
@@ -102,37 +105,196 @@ pub fn flip(reference: &RgbaImage, test: &RgbaImage) -> (f32, f32, RgbaImage) {
     (mean, p99, diff)
 }
 
-/// Compares `actual` with tests/golden/NAME.png by FLIP (mean and 99th percentile); on
-/// failure writes tests/actual/NAME.png and NAME.diff.png. A missing golden fails unless
-/// UPDATE_GOLDEN=1, which writes it.
-pub fn check_golden(name: &str, actual: &RgbaImage, max_mean: f32, max_p99: f32) {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("tests");
-    let golden = root.join("golden").join(format!("{name}.png"));
-    if std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1") {
+/// The default stage.
+pub fn default_scene() -> Scene {
+    Scene::load("default", LoadOptions::default()).unwrap()
+}
+
+/// The default stage uploaded, seen by its camera at `width`×`height`: for tests that run a
+/// technique's shadow passes alone and read its maps back. Fields drop in order, the
+/// context last.
+pub struct Stage {
+    pub mesh: MeshBuffers,
+    pub scene: Scene,
+    pub view: View,
+    pub gpu: Gpu,
+}
+
+impl Stage {
+    pub fn new(width: i32, height: i32) -> Stage {
+        let (gpu, scene) = (egl(), default_scene());
+        let mesh = scene.upload(&gpu.gl);
+        Stage { mesh, view: View::new(scene.camera, width, height), scene, gpu }
+    }
+
+    pub fn frame(&self) -> Frame<'_> {
+        Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// The one fixture: technique `T` built from `params` on the default stage with its default
+/// light, one frame rendered at `size`, checked for GL errors.
+pub fn render<T: TechniqueBuild>(size: (u32, u32), params: T::Params) -> Renderer {
+    render_in::<T>(default_scene(), None, size, params)
+}
+
+/// [`render`] on `scene`, lit by `light` (or `T`'s default light for the scene).
+pub fn render_in<T: TechniqueBuild>(scene: Scene, light: Option<Light>, size: (u32, u32), params: T::Params) -> Renderer {
+    first_frame(renderer::<T>(scene, light, size, params))
+}
+
+/// [`render_in`] before its first frame (to set a camera path first).
+pub fn renderer<T: TechniqueBuild>(scene: Scene, light: Option<Light>, size: (u32, u32), params: T::Params) -> Renderer {
+    let light = light.unwrap_or_else(|| T::default_light(&scene));
+    let r = Renderer::new(egl(), scene, size, |gpu, scene| Ok(Box::new(T::new(gpu, scene, light, params)?) as Box<dyn Technique>));
+    r.unwrap_or_else(|e| panic!("{}: {e}", T::INFO.name))
+}
+
+/// Registry entry `name` with `extra` flags after its own, on `scene` (its default light
+/// unless `light`), one frame at `size`, checked for GL errors.
+pub fn render_entry(name: &str, scene: Scene, light: Option<Light>, size: (u32, u32), extra: &[&str]) -> Renderer {
+    let entry = shadowlab::techniques::entry(name).unwrap_or_else(|| panic!("no registry entry {name}"));
+    let extra: Vec<String> = extra.iter().map(|s| s.to_string()).collect();
+    let r = Renderer::new(egl(), scene, size, |gpu, scene| entry.build(gpu, scene, light, &extra));
+    first_frame(r.unwrap_or_else(|e| panic!("{name} {extra:?}: {e}")))
+}
+
+fn first_frame(mut r: Renderer) -> Renderer {
+    r.render_frame();
+    let errors = r.gpu.errors();
+    assert!(errors.is_empty(), "{}: GL errors {errors:#?}", r.technique.info().name);
+    r
+}
+
+/// What a golden image test allows.
+#[derive(Clone, Copy, Debug)]
+pub struct GoldenBounds {
+    /// The lit PNG, a coarse check: FLIP mean and 99th percentile.
+    pub lit_mean: f32,
+    pub lit_p99: f32,
+    /// The float shadow factor, per pixel: a pixel whose value moved by more than
+    /// `tolerance` is an outlier, and at most `outliers` of them are allowed.
+    pub tolerance: f32,
+    pub outliers: usize,
+}
+
+fn golden_dir() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("tests").join("golden")
+}
+
+fn updating_goldens() -> bool {
+    let update = std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1");
+    if update {
         assert!(!std::env::var("CI").is_ok_and(|v| v == "true"), "UPDATE_GOLDEN=1 is refused under CI=true: goldens are updated by hand, with the figures read");
-        // Old against new, so whoever updates sees what changed.
-        match image::open(&golden).map(|g| g.to_rgba8()) {
-            Ok(old) if old.dimensions() == actual.dimensions() => {
-                let (mean, p99, _) = flip(&old, actual);
-                eprintln!("{name}: old vs new golden: FLIP mean {mean:.4}, p99 {p99:.4}");
+    }
+    update
+}
+
+/// A float buffer stored losslessly: each f32's four little-endian bytes are one RGBA8
+/// pixel of a PNG (deflate packs the large lit and shadowed areas well).
+pub fn save_f32_png(path: &Path, values: &[f32], width: u32, height: u32) {
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    RgbaImage::from_raw(width, height, bytes).expect("width × height values").save(path).unwrap();
+}
+
+/// Reads what [`save_f32_png`] wrote: (values, width, height).
+pub fn load_f32_png(path: &Path) -> Option<(Vec<f32>, u32, u32)> {
+    let img = image::open(path).ok()?.to_rgba8();
+    let (w, h) = img.dimensions();
+    Some((img.as_raw().chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect(), w, h))
+}
+
+/// Pixels where `a` and `b` differ by more than `tolerance` (a NaN always counts), and the
+/// largest difference.
+pub fn outliers(a: &[f32], b: &[f32], tolerance: f32) -> (usize, f32) {
+    assert_eq!(a.len(), b.len());
+    let d: Vec<f32> = a.iter().zip(b).map(|(x, y)| if x.is_finite() && y.is_finite() { (x - y).abs() } else { f32::INFINITY }).collect();
+    (d.iter().filter(|d| **d > tolerance).count(), d.iter().copied().fold(0.0, f32::max))
+}
+
+/// The golden buffer tests/golden/NAME.visibility.png, if there is one.
+pub fn golden_visibility(name: &str) -> Option<(Vec<f32>, u32, u32)> {
+    load_f32_png(&golden_dir().join(format!("{name}.visibility.png")))
+}
+
+/// Compares a frame with its goldens: the float shadow factor per pixel with
+/// tests/golden/NAME.visibility.png, the lit image by FLIP with tests/golden/NAME.png. On
+/// failure writes both to tests/actual/ with the FLIP map. UPDATE_GOLDEN=1 rewrites both and
+/// prints what changed (refused under CI=true).
+pub fn check_golden_frame(name: &str, r: &Renderer, bounds: GoldenBounds) {
+    let (w, h) = (r.view.width as u32, r.view.height as u32);
+    let (lit, vis) = (r.main_pass.lit(), r.main_pass.visibility());
+    let (lit_path, vis_path) = (golden_dir().join(format!("{name}.png")), golden_dir().join(format!("{name}.visibility.png")));
+    if updating_goldens() {
+        match load_f32_png(&vis_path) {
+            Some((old, ow, oh)) if (ow, oh) == (w, h) => {
+                let (n, max) = outliers(&old, &vis, bounds.tolerance);
+                eprintln!("{name}: old vs new shadow factor: {n} pixels off by more than {}, largest {max:.4}", bounds.tolerance);
             }
-            Ok(_) => eprintln!("{name}: the old golden has another size"),
-            Err(_) => eprintln!("{name}: no old golden"),
+            _ => eprintln!("{name}: no old shadow-factor golden of this size"),
         }
-        actual.save(&golden).unwrap();
-        eprintln!("wrote {}", golden.display());
+        report_lit_update(name, &lit_path, &lit);
+        save_f32_png(&vis_path, &vis, w, h);
+        lit.save(&lit_path).unwrap();
         return;
     }
-    let Ok(expected) = image::open(&golden) else {
-        panic!("{} is missing; run with UPDATE_GOLDEN=1 to write it", golden.display());
+    let Some((expected, ew, eh)) = load_f32_png(&vis_path) else {
+        panic!("{} is missing; run with UPDATE_GOLDEN=1 to write it", vis_path.display());
     };
-    let expected = expected.to_rgba8();
-    let (mean, p99, diff) = if expected.dimensions() == actual.dimensions() { flip(&expected, actual) } else { (1.0, 1.0, actual.clone()) };
+    assert_eq!((ew, eh), (w, h), "{name}: the golden is {ew}x{eh}, the frame {w}x{h}");
+    let (n, max) = outliers(&expected, &vis, bounds.tolerance);
+    let (mean, p99, diff) = flip_against(&lit_path, &lit);
+    if n > bounds.outliers || mean > bounds.lit_mean || p99 > bounds.lit_p99 {
+        let dir = golden_dir().parent().unwrap().join("actual");
+        std::fs::create_dir_all(&dir).unwrap();
+        lit.save(dir.join(format!("{name}.png"))).unwrap();
+        save_f32_png(&dir.join(format!("{name}.visibility.png")), &vis, w, h);
+        diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
+        panic!(
+            "{name}: {n} pixels of the shadow factor off by more than {} (max {}), largest {max:.4}; lit FLIP mean {mean:.4} (max {}), p99 {p99:.4} (max {}); see tests/actual/",
+            bounds.tolerance, bounds.outliers, bounds.lit_mean, bounds.lit_p99
+        );
+    }
+}
+
+/// Compares `actual` with the golden tests/golden/NAME.png by FLIP (mean and 99th
+/// percentile), for pictures with no shadow-factor buffer (the panel); UPDATE_GOLDEN=1
+/// rewrites it.
+pub fn check_golden(name: &str, actual: &RgbaImage, max_mean: f32, max_p99: f32) {
+    let golden = golden_dir().join(format!("{name}.png"));
+    if updating_goldens() {
+        report_lit_update(name, &golden, actual);
+        actual.save(&golden).unwrap();
+        return;
+    }
+    let (mean, p99, diff) = flip_against(&golden, actual);
     if mean > max_mean || p99 > max_p99 {
-        let dir = root.join("actual");
+        let dir = golden_dir().parent().unwrap().join("actual");
         std::fs::create_dir_all(&dir).unwrap();
         actual.save(dir.join(format!("{name}.png"))).unwrap();
         diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
         panic!("{name}: FLIP mean {mean:.4} (max {max_mean}), p99 {p99:.4} (max {max_p99}); see tests/actual/");
     }
+}
+
+/// FLIP of `actual` against the PNG at `golden` (1, 1 for a golden of another size).
+fn flip_against(golden: &Path, actual: &RgbaImage) -> (f32, f32, RgbaImage) {
+    let Ok(expected) = image::open(golden) else {
+        panic!("{} is missing; run with UPDATE_GOLDEN=1 to write it", golden.display());
+    };
+    let expected = expected.to_rgba8();
+    if expected.dimensions() == actual.dimensions() { flip(&expected, actual) } else { (1.0, 1.0, actual.clone()) }
+}
+
+/// Old against new, so whoever updates a golden sees what changed.
+fn report_lit_update(name: &str, path: &Path, new: &RgbaImage) {
+    match image::open(path).map(|g| g.to_rgba8()) {
+        Ok(old) if old.dimensions() == new.dimensions() => {
+            let (mean, p99, _) = flip(&old, new);
+            eprintln!("{name}: old vs new lit image: FLIP mean {mean:.4}, p99 {p99:.4}");
+        }
+        Ok(_) => eprintln!("{name}: the old lit golden has another size"),
+        Err(_) => eprintln!("{name}: no old lit golden"),
+    }
+    eprintln!("wrote {}", path.display());
 }

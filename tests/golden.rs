@@ -1,0 +1,129 @@
+//! The golden frames: one per registry entry, declared in one table with its size, flags and
+//! bounds. Each frame's float shadow factor is compared per pixel with a lossless golden
+//! buffer, its lit image by FLIP as a coarse check; and every entry's golden must fail
+//! against every other entry's, or the goldens could not tell them apart.
+
+mod common;
+
+use common::GoldenBounds;
+use shadowlab::techniques::REGISTRY;
+
+/// One golden frame: a registry entry, on the default stage at `size`, with `flags` after
+/// the entry's own.
+struct Golden {
+    entry: &'static str,
+    size: (u32, u32),
+    flags: &'static [&'static str],
+    bounds: GoldenBounds,
+}
+
+/// The shadow factor of a frame is the same from run to run and on EGL and OSMesa (measured:
+/// 0 pixels differ at all, every entry); 16 of a 320x180 frame's pixels (0.03%) may move by
+/// more than 1/255 before the test fails, for a driver or compiler that rounds differently.
+/// The closest two entries that should differ are 57 pixels apart (directional_shadows'
+/// scene and visible fits). The lit image's FLIP bounds are the coarse check the goldens
+/// had before.
+const BOUNDS: GoldenBounds = GoldenBounds { lit_mean: 0.01, lit_p99: 0.25, tolerance: 1.0 / 255.0, outliers: 16 };
+
+const SIZE: (u32, u32) = (320, 180);
+/// A shadow map no larger than the frame needs, so the table renders quickly.
+const SMALL_MAP: &[&str] = &["--shadow-size", "512"];
+
+macro_rules! golden {
+    ($entry:literal) => {
+        Golden { entry: $entry, size: SIZE, flags: SMALL_MAP, bounds: BOUNDS }
+    };
+    ($entry:literal, $flags:expr) => {
+        Golden { entry: $entry, size: SIZE, flags: $flags, bounds: BOUNDS }
+    };
+}
+
+const GOLDENS: &[Golden] = &[
+    golden!("point_shadows", &["--shadow-size", "256"]),
+    golden!("directional_shadows:scene"),
+    golden!("directional_shadows:visible"),
+    golden!("directional_shadows:visible+tight"),
+    golden!("directional_shadows:snap"),
+    golden!("pcf:nearest"),
+    golden!("pcf:linear-depth"),
+    golden!("pcf:hardware"),
+    golden!("pcf:grid"),
+    golden!("esm"),
+    golden!("esm:log-space"),
+    golden!("esm:mipmaps"),
+    golden!("vsm"),
+    golden!("vsm:bleed-reduction"),
+    golden!("vsm:mipmaps"),
+    golden!("convolution_shadows"),
+    golden!("convolution_shadows:m8"),
+    golden!("convolution_shadows:mipmaps"),
+    golden!("psm:uniform"),
+    golden!("psm:psm"),
+    golden!("psm:lispsm"),
+    golden!("cascaded_shadows"),
+    golden!("cascaded_shadows:tight"),
+    golden!("cascaded_shadows:vsm"),
+    golden!("cascaded_shadows:sdsm"),
+    golden!("ao_bake", &["--samples", "16"]),
+    golden!("ssao:hemisphere", &[]),
+    golden!("ssao:crytek", &[]),
+];
+
+/// The golden's file stem: the entry's name with `:` and `+` as `_`.
+fn file_name(entry: &str) -> String {
+    entry.replace([':', '+'], "_")
+}
+
+#[test]
+fn every_registry_entry_has_one_golden() {
+    for e in REGISTRY {
+        assert_eq!(GOLDENS.iter().filter(|g| g.entry == e.name).count(), 1, "{}: add it to GOLDENS", e.name);
+    }
+    assert_eq!(GOLDENS.len(), REGISTRY.len(), "a golden names an entry the registry lacks");
+}
+
+#[test]
+fn every_entry_matches_its_golden() {
+    let _lock = common::gl_lock();
+    for g in GOLDENS {
+        let r = common::render_entry(g.entry, common::default_scene(), None, g.size, g.flags);
+        common::check_golden_frame(&file_name(g.entry), &r, g.bounds);
+    }
+}
+
+/// Pixels of golden A's shadow factor that B's would leave as outliers under A's bounds.
+fn outliers_between(a: &Golden, b: &Golden) -> usize {
+    let load = |g: &Golden| common::golden_visibility(&file_name(g.entry)).unwrap_or_else(|| panic!("{}: no golden buffer", g.entry));
+    let ((va, wa, ha), (vb, wb, hb)) = (load(a), load(b));
+    if (wa, ha) != (wb, hb) {
+        return usize::MAX;
+    }
+    common::outliers(&va, &vb, a.bounds.tolerance).0
+}
+
+/// Entries that draw the same picture by design. F3: PCF's `nearest` filter is the single
+/// unfiltered compare of plain shadow mapping, with D7's visible+tight fit, which is
+/// directional_shadows:visible+tight.
+const THE_SAME_BY_DESIGN: &[(&str, &str)] = &[("pcf:nearest", "directional_shadows:visible+tight")];
+
+/// The goldens tell entries apart: each entry's golden, offered as another entry's frame,
+/// fails that entry's test (the lit PNGs with FLIP alone did not: esm and vsm passed each
+/// other's test in both directions). The pairs that are the same by design are identical.
+#[test]
+fn every_golden_fails_against_every_other_entrys() {
+    let mut closest = (usize::MAX, "", "");
+    for a in GOLDENS {
+        for b in GOLDENS.iter().filter(|b| b.entry != a.entry) {
+            let n = outliers_between(a, b);
+            if THE_SAME_BY_DESIGN.iter().any(|&(x, y)| (x, y) == (a.entry, b.entry) || (y, x) == (a.entry, b.entry)) {
+                assert_eq!(n, 0, "{} and {} should draw the same picture", a.entry, b.entry);
+                continue;
+            }
+            assert!(n > a.bounds.outliers, "{}'s golden passes {}'s test: only {n} pixels differ", b.entry, a.entry);
+            if n < closest.0 {
+                closest = (n, a.entry, b.entry);
+            }
+        }
+    }
+    eprintln!("closest pair: {} and {}, {} pixels apart", closest.1, closest.2, closest.0);
+}
