@@ -155,3 +155,74 @@ fn reference_speed_on_the_default_view() {
     eprintln!("soft visibility, 64 rays/pixel: {:.2} s", start.elapsed().as_secs_f64());
     assert_eq!(ao.len(), hard.reference.len());
 }
+
+/// The soft reference across a straight edge (`--reference-soft R`): a half-plane plate at
+/// height h over a line of receivers across its edge, a directional light of angular radius
+/// R straight overhead. The reference's rays go along axis + tan R·(u·x + v·y), (x, y)
+/// uniform on the unit disk, so at the plate's height they have moved h·tan R·(x, y) sideways:
+/// a receiver at distance p beside the edge's foot sees the disk points beyond the chord at
+/// c = −p / (h·tan R), the disk's fraction V = (acos c − c·√(1 − c²)) / π. Measured with
+/// 256 stratified rays: worst error 0.0217, mean 0.0033 over 401 receivers, which is the
+/// stratification's noise (about 16 of the 256 cells straddle the chord).
+#[test]
+fn the_soft_reference_has_the_disk_lights_penumbra_across_a_straight_edge() {
+    let (h, radius_deg) = (1.0f32, 5.0f32);
+    let plate = MeshBuilder::new("half-plane", Vec3::ONE).quad(Vec3::new(-20.0, h, 20.0), Vec3::X * 20.0, -Vec3::Z * 40.0, 1).finish();
+    let s = scene(vec![plate]);
+    let tracer = Tracer::new(&s);
+    let half_width = h * radius_deg.to_radians().tan();
+    let n = 401;
+    let ps: Vec<f32> = (0..n).map(|i| half_width * (-1.5 + 3.0 * i as f32 / (n - 1) as f32)).collect();
+    let receivers = Receivers::from_points(ps.iter().map(|&p| Some((Vec3::new(p, 0.0, 0.0), Vec3::Y))).collect(), n, 1);
+    let vis = visibility(&tracer, &receivers, Light::Directional { direction: -Vec3::Y }, LightModel::Soft { radius: radius_deg, samples: 256 });
+    let exact = |p: f32| {
+        let c = (-p / half_width).clamp(-1.0, 1.0);
+        (c.acos() - c * (1.0 - c * c).sqrt()) / std::f32::consts::PI
+    };
+    let errors: Vec<f32> = ps.iter().zip(&vis).map(|(&p, &v)| (v - exact(p)).abs()).collect();
+    let worst = errors.iter().copied().fold(0.0, f32::max);
+    let mean = errors.iter().sum::<f32>() / n as f32;
+    let inside = vis.iter().filter(|v| **v > 0.02 && **v < 0.98).count();
+    eprintln!("penumbra across the edge: worst error {worst:.4}, mean {mean:.4}; {inside} of {n} receivers in the penumbra");
+    assert!(inside > n / 2, "the penumbra spans the middle third of the line: {inside} receivers");
+    assert!(worst < SOFT_WORST && mean < SOFT_MEAN, "worst {worst}, mean {mean}");
+}
+
+/// The soft reference's error bounds against the penumbra profile: 1.3x the measured values.
+const SOFT_WORST: f32 = 0.0217 * 1.3;
+const SOFT_MEAN: f32 = 0.0033 * 1.3;
+
+/// The soft reference through the renderer, at a size CI affords (320x180, 16 rays per pixel,
+/// a 3° cone; it used to run only in the ignored speed test): it grows penumbrae around the
+/// hard reference's edges and agrees with it away from them. Measured: 405 fractional pixels
+/// (hard: 0; bound half that), mean visibility 0.9671 against 0.9671, and 99.99% of the
+/// 23,083 pixels 3 px from any hard edge equal to the hard answer.
+#[test]
+fn the_soft_reference_of_the_default_view_softens_only_the_hard_edges() {
+    let _lock = common::gl_lock();
+    let r = common::render_entry("pcf:grid", common::default_scene(), None, (320, 180), &[]);
+    let hard = r.reference(LightModel::Hard).unwrap();
+    let soft = r.reference(LightModel::Soft { radius: 3.0, samples: 16 }).unwrap();
+    let (w, h) = (320usize, 180usize);
+    let on = |v: &[f32]| -> Vec<f32> { v.iter().zip(&hard.mask).filter(|(_, m)| **m).map(|(v, _)| *v).collect() };
+    let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
+    let fractional = |v: &[f32]| v.iter().filter(|x| **x > 0.0 && **x < 1.0).count();
+    let (hs, ss) = (on(&hard.reference), on(&soft.reference));
+    let (mut away, mut same) = (0, 0);
+    for y in 3..h - 3 {
+        for x in 3..w - 3 {
+            let i = y * w + x;
+            let uniform = (y - 3..=y + 3).all(|yy| (x - 3..=x + 3).all(|xx| hard.mask[yy * w + xx] && hard.reference[yy * w + xx] == hard.reference[i]));
+            if uniform {
+                away += 1;
+                same += (soft.reference[i] == hard.reference[i]) as usize;
+            }
+        }
+    }
+    let same_pct = 100.0 * same as f32 / away as f32;
+    eprintln!("soft: {} fractional pixels (hard {}), mean {:.4} against {:.4}; {same_pct:.2}% of {away} pixels away from hard edges unchanged", fractional(&ss), fractional(&hs), mean(&ss), mean(&hs));
+    assert_eq!(fractional(&hs), 0);
+    assert!(fractional(&ss) > 200, "the soft reference drew {} penumbra pixels", fractional(&ss));
+    assert!((mean(&ss) - mean(&hs)).abs() < 0.01, "mean {} against {}", mean(&ss), mean(&hs));
+    assert!(away > 5000 && same_pct > 99.0, "{same_pct}% of {away}");
+}
