@@ -147,3 +147,36 @@ fn the_niche_corner_is_darker_than_the_open_floor() {
     assert!(c < o - 0.1, "corner {c} not darker than the floor {o}");
 }
 
+
+/// A7, read back from GL: the kernel texture holds exactly the fixed point set of the seed,
+/// in the hemisphere around the normal (z > 0) or the whole ball (crytek), scaled towards the
+/// centre (lerp(0.1, 1, (i/N)²)) so near geometry counts more. Measured for the default
+/// N = 16, seed 7: mean length by quarter 0.075, 0.164, 0.293, 0.623; 13 of 16 points within
+/// 0.5 of the centre (a uniform ball would have 2); crytek puts 8 below the tangent plane.
+#[test]
+fn the_kernel_texture_holds_the_seeded_points_denser_near_the_centre() {
+    let _lock = common::gl_lock();
+    let stage = common::Stage::new(64, 36);
+    for variant in [Variant::Hemisphere, Variant::Crytek] {
+        let p = SsaoParams { variant, ..default_params() };
+        let s = Ssao::new(&stage.gpu, &stage.scene, Ssao::default_light(&stage.scene), p.clone()).unwrap();
+        let texels = shadowlab::gl::read_texture_channels(&stage.gpu.gl, s.kernel_texture(), glow::RGBA, 4);
+        let points: Vec<Vec3> = texels.chunks_exact(4).map(|t| Vec3::new(t[0], t[1], t[2])).collect();
+        assert_eq!(points, shadowlab::techniques::ssao::kernel(p.samples as usize, variant, p.seed), "{variant:?}: the texture is not the seeded set");
+        let n = points.len();
+        let lengths: Vec<f32> = points.iter().map(|p| p.length()).collect();
+        let quarter = |q: usize| lengths[q * n / 4..(q + 1) * n / 4].iter().sum::<f32>() / (n / 4) as f32;
+        let near = lengths.iter().filter(|l| **l < 0.5).count();
+        let below = points.iter().filter(|p| p.z < 0.0).count();
+        eprintln!("{variant:?}: {n} points, mean length by quarter {:.3} {:.3} {:.3} {:.3}; {near} within 0.5 of the centre, {below} below the tangent plane", quarter(0), quarter(1), quarter(2), quarter(3));
+        assert!(lengths.iter().all(|l| *l <= 1.0 && *l > 0.0));
+        assert!(quarter(0) < quarter(1) && quarter(1) < quarter(2) && quarter(2) < quarter(3), "not scaled towards the centre");
+        assert!(near * 2 > n, "{near} of {n} points within 0.5 of the centre");
+        if variant == Variant::Hemisphere {
+            assert_eq!(below, 0, "hemisphere points below the tangent plane");
+        } else {
+            assert!(below * 4 > n, "the crytek ball has only {below} of {n} points below the plane");
+        }
+    }
+    common::assert_no_gl_errors(&stage.gpu);
+}

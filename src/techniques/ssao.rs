@@ -232,6 +232,11 @@ impl Ssao {
         self.final_ao().map(|t| read_texture_red(&self.gl, t)).unwrap_or_default()
     }
 
+    /// A7's point set as the shader reads it: one RGBA32F texel per point (xyz, 0).
+    pub fn kernel_texture(&self) -> &Texture {
+        &self.kernel
+    }
+
     fn final_ao(&self) -> Option<&Texture> {
         let t = self.targets.as_ref()?;
         Some(if self.blur_program.is_some() { &t.blurred } else { &t.ao })
