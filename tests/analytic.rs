@@ -16,17 +16,32 @@ use shadowlab::techniques::{LightKind, REGISTRY};
 /// The occluders, as boxes (min, max): a 2 m square plate, 4 cm thick, its underside 1 m
 /// over the ground; and a 0.8 m cube resting on the ground, whose shadow must start at its
 /// foot (a bias that detaches it, peter-panning, shows there).
-const BOXES: [(Vec3, Vec3); 2] = [(Vec3::new(-1.0, 1.0, -1.0), Vec3::new(1.0, 1.04, 1.0)), (Vec3::new(1.6, 0.0, -2.4), Vec3::new(2.4, 0.8, -1.6))];
+const BOXES: [(Vec3, Vec3); 2] =
+    [(Vec3::new(-1.0, 1.0, -1.0), Vec3::new(1.0, 1.04, 1.0)), (Vec3::new(1.6, 0.0, -2.4), Vec3::new(2.4, 0.8, -1.6))];
 /// The ground: y = 0, |x|, |z| ≤ GROUND.
 const GROUND: f32 = 9.0;
 const SIZE: (u32, u32) = (480, 270);
 
 fn plate_scene() -> Scene {
     let meshes = vec![
-        MeshBuilder::new("ground", Vec3::splat(0.7)).quad(Vec3::new(-GROUND, 0.0, GROUND), Vec3::X * 2.0 * GROUND, -Vec3::Z * 2.0 * GROUND, 16).finish(),
-        BOXES.iter().fold(MeshBuilder::new("occluders", Vec3::splat(0.6)), |b, (lo, hi)| b.cuboid((*lo + *hi) * 0.5, (*hi - *lo) * 0.5)).finish(),
+        MeshBuilder::new("ground", Vec3::splat(0.7))
+            .quad(Vec3::new(-GROUND, 0.0, GROUND), Vec3::X * 2.0 * GROUND, -Vec3::Z * 2.0 * GROUND, 16)
+            .finish(),
+        BOXES
+            .iter()
+            .fold(MeshBuilder::new("occluders", Vec3::splat(0.6)), |b, (lo, hi)| {
+                b.cuboid((*lo + *hi) * 0.5, (*hi - *lo) * 0.5)
+            })
+            .finish(),
     ];
-    let camera = Camera { eye: Vec3::new(1.5, 4.5, 5.5), target: Vec3::new(0.3, 0.0, 0.0), up: Vec3::Y, fov_y_deg: 50.0, near: 0.1, far: 40.0 };
+    let camera = Camera {
+        eye: Vec3::new(1.5, 4.5, 5.5),
+        target: Vec3::new(0.3, 0.0, 0.0),
+        up: Vec3::Y,
+        fov_y_deg: 50.0,
+        near: 0.1,
+        far: 40.0,
+    };
     Scene::new("plate", meshes, camera, Vec3::new(0.4, 4.0, 0.3), Vec3::new(0.3, -1.0, 0.2))
 }
 
@@ -69,7 +84,8 @@ fn exact_at(inverse: Mat4, eye: Vec3, light: Light, w: u32, h: u32, x: f32, y: f
 fn exact_answer(r: &Renderer) -> Vec<Option<bool>> {
     let (w, h) = (r.view.width as u32, r.view.height as u32);
     let (inverse, eye, light) = (r.view.view_projection().inverse(), r.view.eye(), r.technique.light());
-    let at: Vec<Option<bool>> = (0..w * h).map(|i| exact_at(inverse, eye, light, w, h, (i % w) as f32 + 0.5, (i / w) as f32 + 0.5)).collect();
+    let at: Vec<Option<bool>> =
+        (0..w * h).map(|i| exact_at(inverse, eye, light, w, h, (i % w) as f32 + 0.5, (i / w) as f32 + 0.5)).collect();
     (0..(w * h) as i64)
         .map(|i| {
             let (x, y) = (i % w as i64, i / w as i64);
@@ -81,7 +97,8 @@ fn exact_answer(r: &Renderer) -> Vec<Option<bool>> {
                 }
                 // A neighbour that sees an occluder is no edge of the shadow: judge it by the
                 // ground point behind the occluder.
-                let n = exact_at(inverse, eye, light, w, h, nx as f32 + 0.5, ny as f32 + 0.5).or_else(|| behind_plate(inverse, eye, light, w, h, nx as f32 + 0.5, ny as f32 + 0.5));
+                let n = exact_at(inverse, eye, light, w, h, nx as f32 + 0.5, ny as f32 + 0.5)
+                    .or_else(|| behind_plate(inverse, eye, light, w, h, nx as f32 + 0.5, ny as f32 + 0.5));
                 if n != Some(centre) {
                     return None;
                 }
@@ -126,7 +143,8 @@ impl Judged {
 }
 
 fn judge(values: &[f32], answer: &[Option<bool>]) -> Judged {
-    let judged: Vec<(f32, f32)> = values.iter().zip(answer).filter_map(|(v, a)| a.map(|lit| (*v, if lit { 1.0 } else { 0.0 }))).collect();
+    let judged: Vec<(f32, f32)> =
+        values.iter().zip(answer).filter_map(|(v, a)| a.map(|lit| (*v, if lit { 1.0 } else { 0.0 }))).collect();
     Judged {
         pixels: judged.len(),
         in_shadow: judged.iter().filter(|(_, a)| *a == 0.0).count(),
@@ -188,7 +206,8 @@ const MIN_MAE: f32 = 0.0005;
 
 /// The most wrong pixels and the largest MAE `entry` may have under `light`.
 fn bound(entry: &str, light: &str) -> (usize, f32) {
-    let &(_, steep, grazing) = MEASURED.iter().find(|b| b.0 == entry).unwrap_or_else(|| panic!("{entry}: measure it and add it to MEASURED"));
+    let &(_, steep, grazing) =
+        MEASURED.iter().find(|b| b.0 == entry).unwrap_or_else(|| panic!("{entry}: measure it and add it to MEASURED"));
     let (wrong, mae) = if light == "steep" { steep } else { grazing };
     (((wrong as f32 * 1.3).ceil() as usize).max(MIN_WRONG), (mae * 1.3).max(MIN_MAE))
 }
@@ -199,20 +218,40 @@ fn every_shadow_technique_matches_the_exact_shadow_of_a_square() {
     let mut failures = Vec::new();
     for entry in REGISTRY {
         for (name, light) in lights(entry.info.light) {
-            let small_map: &[&str] = if entry.flag_names().iter().any(|f| f == "shadow-size") { &["--shadow-size", "512"] } else { &[] };
+            let small_map: &[&str] =
+                if entry.flag_names().iter().any(|f| f == "shadow-size") { &["--shadow-size", "512"] } else { &[] };
             let r = common::render_entry(entry.name, plate_scene(), Some(light), SIZE, small_map);
             let answer = exact_answer(&r);
             if std::env::var("ANALYTIC_PICTURES").is_ok_and(|v| v == "1") {
                 let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/actual/analytic");
                 std::fs::create_dir_all(&dir).unwrap();
-                r.main_pass.lit().save(dir.join(format!("{}_{name}.png", entry.name.replace([':', '+'], "_")))).unwrap();
+                r.main_pass
+                    .lit()
+                    .save(dir.join(format!("{}_{name}.png", entry.name.replace([':', '+'], "_"))))
+                    .unwrap();
             }
             let j = judge(&r.main_pass.visibility(), &answer);
-            assert!(j.pixels > 40_000 && j.in_shadow > 3_000, "{} {name}: {} pixels judged, {} in shadow", entry.name, j.pixels, j.in_shadow);
+            assert!(
+                j.pixels > 40_000 && j.in_shadow > 3_000,
+                "{} {name}: {} pixels judged, {} in shadow",
+                entry.name,
+                j.pixels,
+                j.in_shadow
+            );
             let (max_wrong, max_mae) = bound(entry.name, name);
-            eprintln!("{:<36} {name:<8} wrong {:>4} of {} ({:.3}%, bound {max_wrong}), MAE {:.5} (bound {max_mae:.5})", entry.name, j.wrong, j.pixels, j.wrong_pct(), j.mae);
+            eprintln!(
+                "{:<36} {name:<8} wrong {:>4} of {} ({:.3}%, bound {max_wrong}), MAE {:.5} (bound {max_mae:.5})",
+                entry.name,
+                j.wrong,
+                j.pixels,
+                j.wrong_pct(),
+                j.mae
+            );
             if j.wrong > max_wrong || j.mae > max_mae {
-                failures.push(format!("{} {name}: {} pixels wrong (bound {max_wrong}), MAE {:.5} (bound {max_mae:.5})", entry.name, j.wrong, j.mae));
+                failures.push(format!(
+                    "{} {name}: {} pixels wrong (bound {max_wrong}), MAE {:.5} (bound {max_mae:.5})",
+                    entry.name, j.wrong, j.mae
+                ));
             }
         }
     }
@@ -224,15 +263,24 @@ fn every_shadow_technique_matches_the_exact_shadow_of_a_square() {
 #[test]
 fn the_ray_tracer_gives_the_exact_shadow_of_a_square() {
     let _lock = common::gl_lock();
-    for (entry, kind) in [("directional_shadows:visible+tight", LightKind::Directional), ("point_shadows", LightKind::Point)] {
+    for (entry, kind) in
+        [("directional_shadows:visible+tight", LightKind::Directional), ("point_shadows", LightKind::Point)]
+    {
         for (name, light) in lights(kind) {
             let r = common::render_entry(entry, plate_scene(), Some(light), SIZE, &[]);
             let answer = exact_answer(&r);
             let truth = r.reference(LightModel::Hard).unwrap();
             let j = judge(&truth.reference, &answer);
-            eprintln!("ray tracer, {kind:?} {name}: {} of {} judged pixels wrong, {} in shadow", j.wrong, j.pixels, j.in_shadow);
+            eprintln!(
+                "ray tracer, {kind:?} {name}: {} of {} judged pixels wrong, {} in shadow",
+                j.wrong, j.pixels, j.in_shadow
+            );
             assert!(j.pixels > 40_000 && j.in_shadow > 3_000, "{} judged, {} in shadow", j.pixels, j.in_shadow);
-            assert_eq!(j.wrong, 0, "the ray tracer disagrees with the exact answer on {} pixels ({kind:?} {name})", j.wrong);
+            assert_eq!(
+                j.wrong, 0,
+                "the ray tracer disagrees with the exact answer on {} pixels ({kind:?} {name})",
+                j.wrong
+            );
         }
     }
 }

@@ -9,12 +9,21 @@ use shadowlab::reference::bake::{bake_scene, texel_points, wall_edge_fraction, B
 use shadowlab::scene::{Camera, Mesh, MeshBuilder, Scene};
 
 fn scene(meshes: Vec<Mesh>) -> Scene {
-    let camera = Camera { eye: Vec3::new(0.0, 5.0, 10.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0, near: 0.1, far: 50.0 };
+    let camera = Camera {
+        eye: Vec3::new(0.0, 5.0, 10.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 45.0,
+        near: 0.1,
+        far: 50.0,
+    };
     Scene::new("bake test", meshes, camera, Vec3::Y * 5.0, -Vec3::Y)
 }
 
 fn ground(half: f32, n: u32) -> Mesh {
-    MeshBuilder::new("ground", Vec3::ONE).quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, n).finish()
+    MeshBuilder::new("ground", Vec3::ONE)
+        .quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, n)
+        .finish()
 }
 
 #[test]
@@ -27,9 +36,12 @@ fn the_open_ground_bakes_to_one() {
 /// cosine-weighted fraction is 1 − (acos(q) − q·√(1 − q²))/π, q = d/R.
 #[test]
 fn a_floor_texel_beside_a_wall_bakes_to_the_analytic_fraction() {
-    let wall = MeshBuilder::new("wall", Vec3::ONE).quad(Vec3::new(0.0, 0.0, 50.0), -Vec3::Z * 100.0, Vec3::Y * 50.0, 1).finish();
+    let wall = MeshBuilder::new("wall", Vec3::ONE)
+        .quad(Vec3::new(0.0, 0.0, 50.0), -Vec3::Z * 100.0, Vec3::Y * 50.0, 1)
+        .finish();
     // The floor only on the wall's open side, so every floor texel has the wall at x = 0.
-    let floor = MeshBuilder::new("floor", Vec3::ONE).quad(Vec3::new(0.0, 0.0, 2.0), Vec3::X * 2.0, -Vec3::Z * 4.0, 12).finish();
+    let floor =
+        MeshBuilder::new("floor", Vec3::ONE).quad(Vec3::new(0.0, 0.0, 2.0), Vec3::X * 2.0, -Vec3::Z * 4.0, 12).finish();
     let s = scene(vec![floor, wall]);
     let (radius, samples) = (1.0, 256);
     let (baked, _) = bake_scene(&s, BakeMode::Scene, BakeParams { radius, samples });
@@ -60,7 +72,12 @@ fn per_object_baking_misses_the_box_on_the_ground() {
     let points = texel_points(&s.meshes[0], alone[0].0);
     // Ground texels just outside the box's footprint (within 5 cm of its sides).
     let near: Vec<usize> = (0..points.len())
-        .filter(|&i| points[i].is_some_and(|p| { let m = p.x.abs().max(p.z.abs()); m > 0.5 && m < 0.55 }))
+        .filter(|&i| {
+            points[i].is_some_and(|p| {
+                let m = p.x.abs().max(p.z.abs());
+                m > 0.5 && m < 0.55
+            })
+        })
         .collect();
     assert!(near.len() > 50, "{} texels near the box", near.len());
     let mean = |v: &[f32]| near.iter().map(|&i| v[i]).sum::<f32>() / near.len() as f32;
@@ -82,9 +99,22 @@ fn meshes_that_share_a_name_get_their_own_files() {
     }
     std::fs::write(dir.join("parts.obj"), obj).unwrap();
     let out = dir.join("out");
-    let (code, log) = common::run_example("ao_bake", &["--scene", dir.join("parts.obj").to_str().unwrap(), "--size", "64x36", "--samples", "16", "--out", out.to_str().unwrap()]);
+    let (code, log) = common::run_example(
+        "ao_bake",
+        &[
+            "--scene",
+            dir.join("parts.obj").to_str().unwrap(),
+            "--size",
+            "64x36",
+            "--samples",
+            "16",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
     assert_eq!(code, 0, "{log}");
-    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     let outputs: Vec<&str> = report["outputs"].as_array().unwrap().iter().map(|v| v.as_str().unwrap()).collect();
     let mut unique = outputs.clone();
     unique.sort();
@@ -106,16 +136,31 @@ fn a_poisoned_cache_is_recomputed() {
     let run = || {
         let (code, log) = common::run_command(
             std::process::Command::new(common::example("ao_bake"))
-                .args(["--size", "96x54", "--samples", "16", "--reference", "--reference-samples", "16", "--out", out.to_str().unwrap()])
+                .args([
+                    "--size",
+                    "96x54",
+                    "--samples",
+                    "16",
+                    "--reference",
+                    "--reference-samples",
+                    "16",
+                    "--out",
+                    out.to_str().unwrap(),
+                ])
                 .env("SHADOWLAB_CACHE_DIR", &cache),
         );
         assert_eq!(code, 0, "{log}");
-        let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
         (report["reference"]["mae"].as_f64().unwrap(), log)
     };
     let (clean, _) = run();
     let mut poisoned = 0;
-    for f in std::fs::read_dir(&cache).unwrap().map(|e| e.unwrap().path()).filter(|p| p.extension().is_some_and(|e| e == "f32")) {
+    for f in std::fs::read_dir(&cache)
+        .unwrap()
+        .map(|e| e.unwrap().path())
+        .filter(|p| p.extension().is_some_and(|e| e == "f32"))
+    {
         let len = std::fs::metadata(&f).unwrap().len() as usize / 4;
         std::fs::write(&f, f32::NAN.to_le_bytes().repeat(len)).unwrap();
         poisoned += 1;

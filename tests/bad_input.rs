@@ -34,7 +34,12 @@ fn example_fails_with(example: &str, args: &[&str], expect: &str) {
     assert!(first.starts_with("error:"), "{args:?}: expected one error sentence, got {log:?}");
     assert!(log.contains(expect), "{args:?}: expected '{expect}' in {log:?}");
     // One sentence: clap adds only its "For more information" hint and the list of possible values.
-    let other: Vec<_> = log.lines().skip_while(|l| l.trim().is_empty()).skip(1).filter(|l| !l.trim().is_empty() && !l.contains("--help") && !l.trim_start().starts_with("[possible values")).collect();
+    let other: Vec<_> = log
+        .lines()
+        .skip_while(|l| l.trim().is_empty())
+        .skip(1)
+        .filter(|l| !l.trim().is_empty() && !l.contains("--help") && !l.trim_start().starts_with("[possible values"))
+        .collect();
     assert!(other.is_empty(), "{args:?}: more than one sentence: {log:?}");
 }
 
@@ -109,7 +114,10 @@ fn directional_bad_combinations() {
 #[test]
 fn every_examples_help_opens_with_its_own_technique() {
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
     names.sort();
     for name in names {
         let (code, help) = common::run_example(&name, &["--help"]);
@@ -130,12 +138,16 @@ fn a_failed_write_leaves_no_partial_files_and_no_report() {
     let _ = std::fs::remove_dir_all(&out);
     std::fs::create_dir_all(out.join("visibility.png/blocker")).unwrap();
     std::fs::write(out.join("report.json"), "{\"from\": \"an earlier run\"}").unwrap();
-    let (code, log) = common::run_example("point_shadows", &["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]);
+    let (code, log) = common::run_example(
+        "point_shadows",
+        &["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()],
+    );
     assert_ne!(code, 0, "{log}");
     assert!(log.starts_with("error: cannot write") && log.contains("visibility.png"), "{log}");
     assert!(!log.contains("panicked"), "{log}");
     assert!(!out.join("report.json").exists(), "a report.json is left although the run did not finish");
-    let names: Vec<String> = std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    let names: Vec<String> =
+        std::fs::read_dir(&out).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert!(names.iter().all(|n| !n.contains("partial")), "temporary files left: {names:?}");
     // What was written before the failure is whole.
     image::open(out.join("point_shadows.png")).expect("point_shadows.png is a complete PNG");
@@ -148,7 +160,10 @@ fn esm_c_past_the_float32_limit_is_refused_without_log_space() {
     example_fails_with("esm", &["--c", "1000"], "use --log-space");
     example_fails_with("cascaded_shadows", &["--filter", "esm", "--c", "100"], "overflows float32");
     let out = std::env::temp_dir().join(format!("shadowlab-esm-log-{}", std::process::id()));
-    let (code, log) = common::run_example("esm", &["--c", "1000", "--log-space", "--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]);
+    let (code, log) = common::run_example(
+        "esm",
+        &["--c", "1000", "--log-space", "--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()],
+    );
     assert_eq!(code, 0, "{log}");
 }
 
@@ -201,12 +216,26 @@ fn bad_materials_and_device_choices_are_named() {
     // An endless material library is not read (it grew memory without bound).
     let endless = write("endless.obj", "mtllib /dev/zero\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n");
     let out = std::env::temp_dir().join(format!("shadowlab-endless-{}", std::process::id()));
-    let (code, log) = common::run_example("point_shadows", &["--scene", endless.to_str().unwrap(), "--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]);
+    let (code, log) = common::run_example(
+        "point_shadows",
+        &[
+            "--scene",
+            endless.to_str().unwrap(),
+            "--size",
+            "64x64",
+            "--shadow-size",
+            "64",
+            "--out",
+            out.to_str().unwrap(),
+        ],
+    );
     assert_eq!(code, 0, "{log}");
     assert!(log.contains("warning: material library /dev/zero is not a regular file"), "{log}");
     fails_with(&["--device", "0", "--backend", "osmesa"], "--device picks an EGL device; OSMesa has none");
     let (code, log) = common::run_command(
-        std::process::Command::new(common::example("point_shadows")).args(["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()]).env("SHADOWLAB_EGL_DEVICE", "abc"),
+        std::process::Command::new(common::example("point_shadows"))
+            .args(["--size", "64x64", "--shadow-size", "64", "--out", out.to_str().unwrap()])
+            .env("SHADOWLAB_EGL_DEVICE", "abc"),
     );
     assert_ne!(code, 0);
     assert!(log.starts_with("error: SHADOWLAB_EGL_DEVICE='abc' is not an EGL device number"), "{log}");

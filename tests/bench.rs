@@ -18,11 +18,16 @@ fn quick_bench_writes_every_technique() {
     for line in lines.clone() {
         assert_eq!(line.split(',').count(), header.len(), "ragged row: {line}");
     }
-    let json: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
     assert_eq!(json["failures"].as_array().map(Vec::len), Some(0), "{}", json["failures"]);
     let rows = json["rows"].as_array().unwrap();
     for e in REGISTRY {
-        assert!(rows.iter().any(|r| r["entry"] == e.name && r["pass"] == "frame"), "{} missing from bench.json", e.name);
+        assert!(
+            rows.iter().any(|r| r["entry"] == e.name && r["pass"] == "frame"),
+            "{} missing from bench.json",
+            e.name
+        );
         assert!(csv.contains(&format!(",{},", e.name)), "{} missing from bench.csv", e.name);
     }
     // The shadow passes carry their ratio to the depth-only floor.

@@ -14,10 +14,21 @@ use shadowlab::techniques::default_params;
 /// camera through every cascade.
 fn wall_scene() -> Scene {
     let meshes = vec![
-        MeshBuilder::new("ground", Vec3::splat(0.7)).quad(Vec3::new(-100.0, 0.0, 50.0), Vec3::X * 200.0, -Vec3::Z * 1150.0, 8).finish(),
-        MeshBuilder::new("wall", Vec3::splat(0.6)).cuboid(Vec3::new(0.15, 2.5, -500.0), Vec3::new(0.15, 2.5, 500.0)).finish(),
+        MeshBuilder::new("ground", Vec3::splat(0.7))
+            .quad(Vec3::new(-100.0, 0.0, 50.0), Vec3::X * 200.0, -Vec3::Z * 1150.0, 8)
+            .finish(),
+        MeshBuilder::new("wall", Vec3::splat(0.6))
+            .cuboid(Vec3::new(0.15, 2.5, -500.0), Vec3::new(0.15, 2.5, 500.0))
+            .finish(),
     ];
-    let camera = Camera { eye: Vec3::new(-3.0, 2.0, 20.0), target: Vec3::new(-6.0, 0.0, -150.0), up: Vec3::Y, fov_y_deg: 50.0, near: 0.1, far: 1200.0 };
+    let camera = Camera {
+        eye: Vec3::new(-3.0, 2.0, 20.0),
+        target: Vec3::new(-6.0, 0.0, -150.0),
+        up: Vec3::Y,
+        fov_y_deg: 50.0,
+        near: 0.1,
+        far: 1200.0,
+    };
     Scene::new("wall", meshes, camera, Vec3::Y * 10.0, Vec3::new(-1.0, -1.0, 0.0))
 }
 
@@ -28,7 +39,8 @@ fn wall_scene() -> Scene {
 /// (largest step inside a cascade, steps where the cascade changes, rows on the edge).
 fn steps_along_the_edge(blend_band: f32) -> (f32, Vec<f32>, usize) {
     let (w, h) = (480usize, 360usize);
-    let p = CascadeParams { cascades: 4, shadow_size: 512, shadow_distance: Some(300.0), blend_band, ..default_params() };
+    let p =
+        CascadeParams { cascades: 4, shadow_size: 512, shadow_distance: Some(300.0), blend_band, ..default_params() };
     let r = common::render_in::<CascadedShadows>(wall_scene(), None, (w as u32, h as u32), p);
     let truth = r.reference(LightModel::Hard).unwrap();
     let (vis, aux) = (r.main_pass.visibility(), r.main_pass.aux());
@@ -36,11 +48,17 @@ fn steps_along_the_edge(blend_band: f32) -> (f32, Vec<f32>, usize) {
     let mut line = Vec::new();
     for y in 0..h {
         let row = |x: usize| y * w + x;
-        if let Some(x) = (1..w).find(|&x| truth.mask[row(x)] && truth.mask[row(x - 1)] && truth.reference[row(x - 1)] == 1.0 && truth.reference[row(x)] == 0.0) {
+        if let Some(x) = (1..w).find(|&x| {
+            truth.mask[row(x)]
+                && truth.mask[row(x - 1)]
+                && truth.reference[row(x - 1)] == 1.0
+                && truth.reference[row(x)] == 0.0
+        }) {
             line.push((vis[row(x)], aux[row(x)][2].round() as i32, aux[row(x)][1] > 0.5));
         }
     }
-    let steps: Vec<(f32, bool)> = line.windows(2).filter(|p| p[0].2 && p[1].2).map(|p| ((p[1].0 - p[0].0).abs(), p[0].1 != p[1].1)).collect();
+    let steps: Vec<(f32, bool)> =
+        line.windows(2).filter(|p| p[0].2 && p[1].2).map(|p| ((p[1].0 - p[0].0).abs(), p[0].1 != p[1].1)).collect();
     let inside = steps.iter().filter(|s| !s.1).map(|s| s.0).fold(0.0f32, f32::max);
     (inside, steps.iter().filter(|s| s.1).map(|s| s.0).collect(), line.len())
 }
@@ -54,7 +72,11 @@ fn no_seam_at_cascade_transitions_with_the_blend_band() {
     let (inside, across, rows) = steps_along_the_edge(0.2);
     let (_, hard, _) = steps_along_the_edge(0.0);
     eprintln!("{rows} rows on the edge; largest step inside a cascade {inside:.3}; across transitions {across:?} with the band, {hard:?} without");
-    assert!(rows > 60 && across.len() >= 2, "the edge must cross at least two transitions: {rows} rows, {} transitions", across.len());
+    assert!(
+        rows > 60 && across.len() >= 2,
+        "the edge must cross at least two transitions: {rows} rows, {} transitions",
+        across.len()
+    );
     for a in &across {
         assert!(*a <= inside + 1.0 / 255.0, "seam: a step of {a} across a transition, {inside} at most inside");
     }
@@ -69,11 +91,19 @@ fn four_cascades_beat_one_map_of_the_same_memory() {
     let _lock = common::gl_lock();
     let density = |cascades, shadow_size| {
         let p = CascadeParams { cascades, shadow_size, ..default_params() };
-        let r = common::render_in::<CascadedShadows>(Scene::load("large", LoadOptions::default()).unwrap(), None, (640, 360), p);
+        let r = common::render_in::<CascadedShadows>(
+            Scene::load("large", LoadOptions::default()).unwrap(),
+            None,
+            (640, 360),
+            p,
+        );
         r.main_pass.texel_density().unwrap()
     };
     let (one, four) = (density(1, 2048), density(4, 1024));
-    eprintln!("px per texel, median / p95: one 2048² {:.2} / {:.1}; four 1024² {:.2} / {:.1}", one.0, one.1, four.0, four.1);
+    eprintln!(
+        "px per texel, median / p95: one 2048² {:.2} / {:.1}; four 1024² {:.2} / {:.1}",
+        one.0, one.1, four.0, four.1
+    );
     assert!(four.0 < one.0 && four.1 < one.1);
 }
 
@@ -97,21 +127,38 @@ fn every_cascade_covers_pixels_on_every_view() {
         for cascades in [2, 4, 8] {
             for split_range in [SplitRange::Bounds, SplitRange::Depth] {
                 let p = CascadeParams { cascades, shadow_size: 512, split_range, ..default_params() };
-                let r = common::render_in::<CascadedShadows>(Scene::load(scene, LoadOptions::default()).unwrap(), None, (640, 360), p);
+                let r = common::render_in::<CascadedShadows>(
+                    Scene::load(scene, LoadOptions::default()).unwrap(),
+                    None,
+                    (640, 360),
+                    p,
+                );
                 let pixels = pixels_per_cascade(&r, cascades);
-                assert!(pixels.iter().all(|&n| n > 0), "{scene}, K = {cascades}, {split_range:?}: pixels per cascade {pixels:?}");
+                assert!(
+                    pixels.iter().all(|&n| n > 0),
+                    "{scene}, K = {cascades}, {split_range:?}: pixels per cascade {pixels:?}"
+                );
             }
         }
     }
     let p = CascadeParams { cascades: 4, shadow_size: 512, split_range: SplitRange::Planes, ..default_params() };
-    let planes = pixels_per_cascade(&common::render_in::<CascadedShadows>(Scene::load("default", LoadOptions::default()).unwrap(), None, (640, 360), p), 4);
+    let planes = pixels_per_cascade(
+        &common::render_in::<CascadedShadows>(
+            Scene::load("default", LoadOptions::default()).unwrap(),
+            None,
+            (640, 360),
+            p,
+        ),
+        4,
+    );
     assert_eq!(planes[..3], [0, 0, 0], "[near, far] on the default stage: {planes:?}");
 }
 
 /// K = 4 cascades of 1024² at 1280x720: (mismatch %, median and p95 px per texel).
 fn cascade_score(scene: &str, split_range: SplitRange, partition: Partition) -> (f64, f32, f32) {
     let p = CascadeParams { cascades: 4, shadow_size: 1024, split_range, partition, ..default_params() };
-    let r = common::render_in::<CascadedShadows>(Scene::load(scene, LoadOptions::default()).unwrap(), None, (1280, 720), p);
+    let r =
+        common::render_in::<CascadedShadows>(Scene::load(scene, LoadOptions::default()).unwrap(), None, (1280, 720), p);
     let density = r.main_pass.texel_density().unwrap();
     (r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct, density.0, density.1)
 }
@@ -141,10 +188,19 @@ fn sdsm_beats_the_practical_split_at_the_same_memory() {
     let (sdsm, sdsm_median, sdsm_p95) = cascade_score("large", SplitRange::Depth, Partition::Tight);
     eprintln!("large: practical split {planes:.3}% at {planes_median:.2} / {planes_p95:.1} px per texel, SDSM tight {sdsm:.3}% at {sdsm_median:.2} / {sdsm_p95:.1}");
     assert!(sdsm_median < planes_median && sdsm_p95 < planes_p95);
-    let r = common::render_entry("directional_shadows:visible+tight", Scene::load("large", LoadOptions::default()).unwrap(), None, (1280, 720), &["--shadow-size", "2048"]);
+    let r = common::render_entry(
+        "directional_shadows:visible+tight",
+        Scene::load("large", LoadOptions::default()).unwrap(),
+        None,
+        (1280, 720),
+        &["--shadow-size", "2048"],
+    );
     let single = r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct;
     eprintln!("large: one 2048² visible+tight map {single:.3}%");
-    assert!(sdsm < single && planes < single, "one map of the same memory scores {single:.3}%, cascades {planes:.3}% / SDSM {sdsm:.3}%");
+    assert!(
+        sdsm < single && planes < single,
+        "one map of the same memory scores {single:.3}%, cascades {planes:.3}% / SDSM {sdsm:.3}%"
+    );
 }
 
 /// F2 per cascade along `--path dolly`: stable cascades keep their slices still, so with the
@@ -156,7 +212,12 @@ fn sdsm_beats_the_practical_split_at_the_same_memory() {
 fn stable_cascades_hold_still_along_a_dolly() {
     let _lock = common::gl_lock();
     let shimmer = |partition| {
-        let p = CascadeParams { shadow_size: 512, split_range: if partition == Partition::Tight { SplitRange::Depth } else { SplitRange::Bounds }, partition, ..default_params() };
+        let p = CascadeParams {
+            shadow_size: 512,
+            split_range: if partition == Partition::Tight { SplitRange::Depth } else { SplitRange::Bounds },
+            partition,
+            ..default_params()
+        };
         let mut r = common::renderer::<CascadedShadows>(common::default_scene(), None, (320, 180), p);
         r.set_path(shadowlab::scene::CameraPath::Dolly).unwrap();
         for _ in 0..12 {

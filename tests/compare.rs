@@ -11,12 +11,19 @@ fn real_model(name: &str) -> PathBuf {
     let root = Path::new(env!("CARGO_MANIFEST_DIR"));
     let shared = root.join("../shared/assets/real").join(name);
     // The same bytes ship in assets/models for checkouts without the course's shared folder.
-    if shared.exists() { shared } else { root.join("assets/models").join(name) }
+    if shared.exists() {
+        shared
+    } else {
+        root.join("assets/models").join(name)
+    }
 }
 
 fn compare(scene: &str, tag: &str) -> serde_json::Value {
     let out = std::env::temp_dir().join(format!("shadowlab-compare-{tag}-{}", std::process::id()));
-    let (code, log) = common::run_example("compare", &["--scene", scene, "--size", "320x180", "--frames", "2", "--out", out.to_str().unwrap()]);
+    let (code, log) = common::run_example(
+        "compare",
+        &["--scene", scene, "--size", "320x180", "--frames", "2", "--out", out.to_str().unwrap()],
+    );
     assert_eq!(code, 0, "{log}");
     for f in ["grid.png", "report.md", "report.json", "pareto.png"] {
         let p = out.join(f);
@@ -25,10 +32,16 @@ fn compare(scene: &str, tag: &str) -> serde_json::Value {
     let grid = image::open(out.join("grid.png")).unwrap();
     assert!(grid.width() >= 320 * 3, "grid.png is {}x{}", grid.width(), grid.height());
     let md = std::fs::read_to_string(out.join("report.md")).unwrap();
-    let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
     for e in REGISTRY {
         assert!(md.contains(e.name), "report.md lacks {}", e.name);
-        let t = report["techniques"].as_array().unwrap().iter().find(|t| t["name"] == e.name).unwrap_or_else(|| panic!("report.json lacks {}", e.name));
+        let t = report["techniques"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .find(|t| t["name"] == e.name)
+            .unwrap_or_else(|| panic!("report.json lacks {}", e.name));
         assert!(t.get("error").is_none(), "{} failed: {}", e.name, t["error"]);
         assert!(t["reference"]["mismatch_pct"].as_f64().is_some());
         assert_eq!(t["gl_errors"].as_array().map(Vec::len), Some(0), "{}: GL errors", e.name);

@@ -4,12 +4,14 @@
 
 mod common;
 
+use glam::Vec3;
 use shadowlab::gl::{read_rgba_f32, read_texture_channels, Framebuffer, FullscreenTriangle, Texture};
 use shadowlab::report::Timings;
-use shadowlab::shader;
-use shadowlab::techniques::convolution_shadows::{coefficients, frequency, shadow_factor, ConvolutionParams, ConvolutionShadows};
-use glam::Vec3;
 use shadowlab::scene::{Camera, MeshBuilder, Scene};
+use shadowlab::shader;
+use shadowlab::techniques::convolution_shadows::{
+    coefficients, frequency, shadow_factor, ConvolutionParams, ConvolutionShadows,
+};
 use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 #[test]
@@ -23,10 +25,19 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
         let mut csm = ConvolutionShadows::new(gpu, scene, ConvolutionShadows::default_light(scene), p.clone()).unwrap();
         csm.render_shadows(&frame, &mut Timings::default());
         let n = 128usize;
-        let targets: Vec<Vec<f32>> = csm.targets().iter().map(|t| read_texture_channels(gl, t, glow::RGBA, 4)).collect();
-        let texel = |i: usize, j: usize| -> Vec<f32> { (0..2 * terms as usize).map(|c| targets[c / 4][(j * n + i) * 4 + c % 4]).collect() };
+        let targets: Vec<Vec<f32>> =
+            csm.targets().iter().map(|t| read_texture_channels(gl, t, glow::RGBA, 4)).collect();
+        let texel = |i: usize, j: usize| -> Vec<f32> {
+            (0..2 * terms as usize).map(|c| targets[c / 4][(j * n + i) * 4 + c % 4]).collect()
+        };
 
-        let program = shader::program(gl, "common/fullscreen.vert", "test/convolution_texel.frag", &[("TERMS", terms.to_string()), ("TARGETS", p.targets().to_string())]).unwrap();
+        let program = shader::program(
+            gl,
+            "common/fullscreen.vert",
+            "test/convolution_texel.frag",
+            &[("TERMS", terms.to_string()), ("TARGETS", p.targets().to_string())],
+        )
+        .unwrap();
         let out = Texture::new_2d(gl, glow::RGBA32F, 64, 1);
         let fb = Framebuffer::builder(gl, 64, 1).color(&out).build().unwrap();
         let triangle = FullscreenTriangle::new(gl);
@@ -38,7 +49,10 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
             let z0 = if z0 < 0.0 { z0 + 2.0 } else { z0 };
             let expect = coefficients(z0, terms as usize);
             for (a, b) in v.iter().zip(&expect) {
-                assert!((a - b).abs() < 2e-4, "texel ({i},{j}), M = {terms}: stored {v:?}, sin/cos of z0 = {z0}: {expect:?}");
+                assert!(
+                    (a - b).abs() < 2e-4,
+                    "texel ({i},{j}), M = {terms}: stored {v:?}, sin/cos of z0 = {z0}: {expect:?}"
+                );
             }
             let depths: Vec<f32> = (0..64).map(|k| k as f32 / 63.0).collect();
             fb.bind();
@@ -50,7 +64,11 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
             let got = read_rgba_f32(gl, &fb, 0);
             for (k, z) in depths.iter().enumerate() {
                 let cpu = shadow_factor(&v, *z, shape);
-                assert!((got[k * 4] - cpu).abs() < 1e-3, "M = {terms}, texel ({i},{j}), z = {z}: GPU {}, CPU {cpu}", got[k * 4]);
+                assert!(
+                    (got[k * 4] - cpu).abs() < 1e-3,
+                    "M = {terms}, texel ({i},{j}), z = {z}: GPU {}, CPU {cpu}",
+                    got[k * 4]
+                );
                 checked += 1;
             }
         }
@@ -59,17 +77,25 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
     common::assert_no_gl_errors(gpu);
 }
 
-
 /// A wall 3 m high and 6 m long on a ground plane, a light 26.6° over the horizon shining
 /// across it, and a camera looking straight down: along the image's middle row the ground
 /// behind the wall lies ever deeper behind it (z − z0 grows linearly with the distance from
 /// the foot), so the series' rings in depth become bands across the shadow.
 fn wall_scene() -> Scene {
     let meshes = vec![
-        MeshBuilder::new("ground", Vec3::splat(0.7)).quad(Vec3::new(-10.0, 0.0, 10.0), Vec3::X * 20.0, -Vec3::Z * 20.0, 8).finish(),
+        MeshBuilder::new("ground", Vec3::splat(0.7))
+            .quad(Vec3::new(-10.0, 0.0, 10.0), Vec3::X * 20.0, -Vec3::Z * 20.0, 8)
+            .finish(),
         MeshBuilder::new("wall", Vec3::splat(0.6)).cuboid(Vec3::new(0.0, 1.5, 0.0), Vec3::new(0.05, 1.5, 3.0)).finish(),
     ];
-    let camera = Camera { eye: Vec3::new(3.0, 9.0, 0.0), target: Vec3::new(3.0, 0.0, 0.0), up: -Vec3::Z, fov_y_deg: 50.0, near: 0.1, far: 30.0 };
+    let camera = Camera {
+        eye: Vec3::new(3.0, 9.0, 0.0),
+        target: Vec3::new(3.0, 0.0, 0.0),
+        up: -Vec3::Z,
+        fov_y_deg: 50.0,
+        near: 0.1,
+        far: 30.0,
+    };
     Scene::new("wall", meshes, camera, Vec3::Y * 10.0, Vec3::new(1.0, -0.5, 0.0))
 }
 
@@ -86,7 +112,13 @@ fn the_bare_series_rings_across_a_shadow_and_damping_removes_it() {
     let _lock = common::gl_lock();
     let (w, h) = (960usize, 540usize);
     let excess = |attenuation: &str| {
-        let r = common::render_entry("convolution_shadows", wall_scene(), None, (w as u32, h as u32), &["--attenuation", attenuation, "--scale", "1", "--offset", "0", "--blur", "0"]);
+        let r = common::render_entry(
+            "convolution_shadows",
+            wall_scene(),
+            None,
+            (w as u32, h as u32),
+            &["--attenuation", attenuation, "--scale", "1", "--offset", "0", "--blur", "0"],
+        );
         let truth = r.reference(shadowlab::reference::LightModel::Hard).unwrap();
         let vis = r.main_pass.visibility();
         let row = h / 2 * w;

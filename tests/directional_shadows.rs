@@ -5,8 +5,8 @@
 mod common;
 
 use shadowlab::scene::CameraPath;
-use shadowlab::techniques::directional_shadows::{Axes, DirectionalShadowParams, DirectionalShadows, Fit, FitParams};
 use shadowlab::techniques::default_params;
+use shadowlab::techniques::directional_shadows::{Axes, DirectionalShadowParams, DirectionalShadows, Fit, FitParams};
 
 fn params(fit: Fit, axes: Axes, snap: bool, shadow_size: u32) -> DirectionalShadowParams {
     let defaults: DirectionalShadowParams = default_params();
@@ -38,7 +38,12 @@ fn visible_beats_scene_and_tight_does_not_lose_to_any() {
 fn snapping_stops_the_shimmer_of_an_orbiting_camera() {
     let _lock = common::gl_lock();
     let shimmer = |snap| {
-        let mut r = common::renderer::<DirectionalShadows>(common::default_scene(), None, (320, 180), params(Fit::Visible, Axes::Any, snap, 512));
+        let mut r = common::renderer::<DirectionalShadows>(
+            common::default_scene(),
+            None,
+            (320, 180),
+            params(Fit::Visible, Axes::Any, snap, 512),
+        );
         r.set_path(CameraPath::Orbit).unwrap();
         for _ in 0..8 {
             r.render_frame();

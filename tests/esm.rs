@@ -4,7 +4,6 @@
 
 mod common;
 
-
 use shadowlab::reference::LightModel;
 use shadowlab::report::Timings;
 use shadowlab::scene::Light;
@@ -65,8 +64,10 @@ fn no_acne_on_lit_surfaces_facing_the_light() {
     for y in R..h - R {
         for x in R..w - R {
             let i = y * w + x;
-            let lit_around = (y - R..=y + R).all(|yy| (x - R..=x + R).all(|xx| truth.mask[yy * w + xx] && truth.reference[yy * w + xx] == 1.0));
-            let smooth = (y - R..=y + R).all(|yy| (x - R..=x + R).all(|xx| normals[yy * w + xx].dot(normals[i]) > 0.98));
+            let lit_around = (y - R..=y + R)
+                .all(|yy| (x - R..=x + R).all(|xx| truth.mask[yy * w + xx] && truth.reference[yy * w + xx] == 1.0));
+            let smooth =
+                (y - R..=y + R).all(|yy| (x - R..=x + R).all(|xx| normals[yy * w + xx].dot(normals[i]) > 0.98));
             if !lit_around || !smooth || normals[i].dot(-direction) < 0.3 {
                 continue;
             }
@@ -90,7 +91,9 @@ fn the_stored_map_is_exp_c_times_depth() {
     let _lock = common::gl_lock();
     let stage = common::Stage::new(320, 180);
     let c = 40.0f32;
-    let mut esm = Esm::new(&stage.gpu, &stage.scene, Esm::default_light(&stage.scene), EsmParams { blur: 0, ..params(c, false) }).unwrap();
+    let mut esm =
+        Esm::new(&stage.gpu, &stage.scene, Esm::default_light(&stage.scene), EsmParams { blur: 0, ..params(c, false) })
+            .unwrap();
     esm.render_shadows(&stage.frame(), &mut Timings::default());
     let (map, depth) = esm.map_and_depth();
     let (mut written, mut worst) = (0, 0.0f32);

@@ -31,7 +31,9 @@ fn an_incomplete_framebuffer_fails_when_built() {
 fn a_shader_error_names_the_included_file_and_line() {
     let _lock = common::gl_lock();
     let gpu = common::egl();
-    let err = shader::program(&gpu.gl, "common/fullscreen.vert", "test/compile_error.frag", &[]).err().expect("the test shader must not compile");
+    let err = shader::program(&gpu.gl, "common/fullscreen.vert", "test/compile_error.frag", &[])
+        .err()
+        .expect("the test shader must not compile");
     let msg = err.to_string();
     assert!(msg.contains("glsl/test/broken_include.glsl:4"), "{msg}");
 }

@@ -93,7 +93,9 @@ fn every_entry_matches_its_golden() {
 
 /// Pixels of golden A's shadow factor that B's would leave as outliers under A's bounds.
 fn outliers_between(a: &Golden, b: &Golden) -> usize {
-    let load = |g: &Golden| common::golden_visibility(&file_name(g.entry)).unwrap_or_else(|| panic!("{}: no golden buffer", g.entry));
+    let load = |g: &Golden| {
+        common::golden_visibility(&file_name(g.entry)).unwrap_or_else(|| panic!("{}: no golden buffer", g.entry))
+    };
     let ((va, wa, ha), (vb, wb, hb)) = (load(a), load(b));
     if (wa, ha) != (wb, hb) {
         return usize::MAX;

@@ -124,7 +124,10 @@ fn every_technique_stays_under_its_mismatch_bound() {
             continue;
         }
         let m = reference.metrics;
-        eprintln!("{:<36} mismatch {:.3}% (bound {bound}%), false {:.3}%, missing {:.3}%", entry.name, m.mismatch_pct, m.false_shadow_pct, m.missing_shadow_pct);
+        eprintln!(
+            "{:<36} mismatch {:.3}% (bound {bound}%), false {:.3}%, missing {:.3}%",
+            entry.name, m.mismatch_pct, m.false_shadow_pct, m.missing_shadow_pct
+        );
         if m.mismatch_pct > bound {
             failures.push(format!("{}: mismatch {:.3}% over its bound {bound}%", entry.name, m.mismatch_pct));
         }

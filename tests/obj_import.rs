@@ -60,7 +60,8 @@ fn load_text(name: &str, text: &str, crease_deg: f32) -> Scene {
     std::fs::create_dir_all(&dir).unwrap();
     let path = dir.join(format!("{name}.obj"));
     std::fs::write(&path, text).unwrap();
-    Scene::load(path.to_str().unwrap(), LoadOptions { raw: true, crease_deg, ..Default::default() }).unwrap_or_else(|e| panic!("{name}: {e}"))
+    Scene::load(path.to_str().unwrap(), LoadOptions { raw: true, crease_deg, ..Default::default() })
+        .unwrap_or_else(|e| panic!("{name}: {e}"))
 }
 
 /// One face in the z = 0 plane with the given outline.
@@ -101,7 +102,11 @@ fn assert_triangulates(name: &str, outline: &[Vec2]) {
     assert_eq!(scene.triangle_count(), outline.len() - 2, "{name}");
     assert!((total - expected).abs() < 1e-4 * expected, "{name}: triangles cover {total}, the polygon {expected}");
     let import = scene.import.as_ref().unwrap();
-    assert_eq!((import.polygons.polygons, import.polygons.concave, import.polygons.degenerate), (1, 1, 0), "{name}: {import:?}");
+    assert_eq!(
+        (import.polygons.polygons, import.polygons.concave, import.polygons.degenerate),
+        (1, 1, 0),
+        "{name}: {import:?}"
+    );
 }
 
 #[test]
@@ -109,7 +114,10 @@ fn concave_polygons_are_triangulated_in_their_plane() {
     let v = Vec2::new;
     // Starting at (1, 2), a fan from the first corner would cut across the notch.
     assert_triangulates("l_hexagon", &[v(1.0, 2.0), v(0.0, 2.0), v(0.0, 0.0), v(2.0, 0.0), v(2.0, 1.0), v(1.0, 1.0)]);
-    assert_triangulates("u_outline", &[v(0.0, 0.0), v(3.0, 0.0), v(3.0, 3.0), v(2.0, 3.0), v(2.0, 1.0), v(1.0, 1.0), v(1.0, 3.0), v(0.0, 3.0)]);
+    assert_triangulates(
+        "u_outline",
+        &[v(0.0, 0.0), v(3.0, 0.0), v(3.0, 3.0), v(2.0, 3.0), v(2.0, 1.0), v(1.0, 1.0), v(1.0, 3.0), v(0.0, 3.0)],
+    );
     let star: Vec<Vec2> = (0..10)
         .map(|i| {
             let a = std::f32::consts::TAU * i as f32 / 10.0;
@@ -182,7 +190,13 @@ fn uv_sphere(segments: usize, rings: usize) -> String {
 #[test]
 fn a_uv_sphere_without_normals_stays_smooth() {
     let sphere = load_text("sphere", &uv_sphere(32, 16), 40.0);
-    let worst = sphere.meshes[0].positions.iter().zip(&sphere.meshes[0].normals).filter(|(p, _)| p.y.abs() < 0.99).map(|(p, n)| p.normalize().dot(*n)).fold(1.0, f32::min);
+    let worst = sphere.meshes[0]
+        .positions
+        .iter()
+        .zip(&sphere.meshes[0].normals)
+        .filter(|(p, _)| p.y.abs() < 0.99)
+        .map(|(p, n)| p.normalize().dot(*n))
+        .fold(1.0, f32::min);
     // Measured 0.99998 (32 x 16 segments, 40° crease, angle weights); the same sphere with
     // flat faces (--crease 0) gives 0.9904.
     assert!(worst > 0.9995, "normals are not the sphere's: worst dot {worst}");
@@ -238,7 +252,10 @@ o first\nusemtl missing\nf 1/1/1 2//1 3\nf 1 3 4\no second\nf 2 5 5\nf 2 5 3\n";
 /// least 99% of the triangles of the real models (measured: all of them).
 #[test]
 fn computed_normals_face_their_triangles_on_real_models() {
-    for (name, options) in [("teapot.obj", LoadOptions::default()), ("CornellBox-Original.obj", LoadOptions { raw: true, ..Default::default() })] {
+    for (name, options) in [
+        ("teapot.obj", LoadOptions::default()),
+        ("CornellBox-Original.obj", LoadOptions { raw: true, ..Default::default() }),
+    ] {
         let s = load(name, options);
         let (mut facing, mut total) = (0usize, 0usize);
         for m in &s.meshes {

@@ -24,7 +24,9 @@ fn hardware_pcf_is_the_bilinear_blend_of_four_compares() {
     let _lock = common::gl_lock();
     let stage = common::Stage::new(320, 180);
     let (gpu, gl) = (&stage.gpu, &stage.gpu.gl);
-    let mut pcf = Pcf::new(gpu, &stage.scene, Pcf::default_light(&stage.scene), params(Filter::Hardware, 1, Taps::Hardware)).unwrap();
+    let mut pcf =
+        Pcf::new(gpu, &stage.scene, Pcf::default_light(&stage.scene), params(Filter::Hardware, 1, Taps::Hardware))
+            .unwrap();
     pcf.render_shadows(&stage.frame(), &mut Timings::default());
     let (map, _) = pcf.shadow_map();
     let n = map.width as usize;
@@ -71,7 +73,10 @@ fn hardware_pcf_is_the_bilinear_blend_of_four_compares() {
                 let (i0, j0) = (x.floor() as i64, y.floor() as i64);
                 let expected = if filter == glow::LINEAR {
                     let (a, b) = (x - x.floor(), y - y.floor());
-                    (1.0 - a) * (1.0 - b) * cmp(i0, j0) + a * (1.0 - b) * cmp(i0 + 1, j0) + (1.0 - a) * b * cmp(i0, j0 + 1) + a * b * cmp(i0 + 1, j0 + 1)
+                    (1.0 - a) * (1.0 - b) * cmp(i0, j0)
+                        + a * (1.0 - b) * cmp(i0 + 1, j0)
+                        + (1.0 - a) * b * cmp(i0, j0 + 1)
+                        + a * b * cmp(i0 + 1, j0 + 1)
                 } else {
                     assert!(value == 0.0 || value == 1.0, "nearest returned {value}");
                     cmp((p.x * n as f32).floor() as i64, (p.y * n as f32).floor() as i64)
@@ -108,7 +113,14 @@ fn wider_grids_widen_the_penumbra() {
     let _lock = common::gl_lock();
     let penumbra: Vec<usize> = [1, 3, 5, 7, 9]
         .iter()
-        .map(|&n| common::render::<Pcf>((320, 180), params(Filter::Grid, n, Taps::Hardware)).main_pass.visibility().iter().filter(|v| **v > 0.02 && **v < 0.98).count())
+        .map(|&n| {
+            common::render::<Pcf>((320, 180), params(Filter::Grid, n, Taps::Hardware))
+                .main_pass
+                .visibility()
+                .iter()
+                .filter(|v| **v > 0.02 && **v < 0.98)
+                .count()
+        })
         .collect();
     eprintln!("penumbra pixels for N = 1, 3, 5, 7, 9: {penumbra:?}");
     assert!(penumbra.windows(2).all(|w| w[1] > w[0]), "penumbra does not widen: {penumbra:?}");
@@ -119,7 +131,12 @@ fn wider_grids_widen_the_penumbra() {
 #[test]
 fn filtering_the_depth_is_worse_than_filtering_the_compare() {
     let _lock = common::gl_lock();
-    let score = |name: &str| common::render_entry(name, common::default_scene(), None, (1280, 720), &[]).reference(LightModel::Hard).unwrap().metrics;
+    let score = |name: &str| {
+        common::render_entry(name, common::default_scene(), None, (1280, 720), &[])
+            .reference(LightModel::Hard)
+            .unwrap()
+            .metrics
+    };
     let (linear, hardware) = (score("pcf:linear-depth"), score("pcf:hardware"));
     eprintln!("linear-depth {linear:?}\nhardware {hardware:?}");
     assert!(linear.mismatch_pct > hardware.mismatch_pct);

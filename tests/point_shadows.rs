@@ -5,8 +5,8 @@ mod common;
 
 use shadowlab::app::Renderer;
 use shadowlab::reference::LightModel;
-use shadowlab::techniques::point_shadows::{PointShadowParams, PointShadows};
 use shadowlab::techniques::default_params;
+use shadowlab::techniques::point_shadows::{PointShadowParams, PointShadows};
 
 const SIZE: (u32, u32) = (320, 180);
 
@@ -47,19 +47,27 @@ fn visibility_agrees_with_cpu_rays_away_from_shadow_edges() {
         for x in (4..w - 4).step_by(5) {
             let i = y * w + x;
             let v = vis[i] > 0.5;
-            let uniform = (y - 2..=y + 2).all(|yy| (x - 2..=x + 2).all(|xx| (vis[yy * w + xx] > 0.5) == v && depth[yy * w + xx] < 1.0));
+            let uniform = (y - 2..=y + 2)
+                .all(|yy| (x - 2..=x + 2).all(|xx| (vis[yy * w + xx] > 0.5) == v && depth[yy * w + xx] < 1.0));
             if !uniform {
                 continue;
             }
             checked += 1;
             let t = truth[i] > 0.5;
-            if t { lit += 1 } else { dark += 1 }
+            if t {
+                lit += 1
+            } else {
+                dark += 1
+            }
             if t != v {
                 disagree.push((x, y, v, t));
             }
         }
     }
-    eprintln!("{checked} pixels checked ({lit} lit, {dark} shadowed by the rays), {} disagree: {disagree:?}", disagree.len());
+    eprintln!(
+        "{checked} pixels checked ({lit} lit, {dark} shadowed by the rays), {} disagree: {disagree:?}",
+        disagree.len()
+    );
     assert!(checked > 150 && lit > 20 && dark > 20, "too few pixels to judge: {checked} ({lit} lit, {dark} dark)");
     assert!(disagree.is_empty(), "rendered visibility disagrees with CPU rays at {disagree:?}");
 }
@@ -82,7 +90,8 @@ fn egl_and_osmesa_agree() {
         );
         assert_eq!(code, 0, "{backend}: {log}");
         images.push(image::open(out.join("point_shadows.png")).unwrap().to_rgba8());
-        let report: serde_json::Value = serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
         assert_eq!(report["backend"], backend);
         assert_eq!(report["gl"]["errors"].as_array().map(Vec::len), Some(0));
     }
@@ -120,7 +129,10 @@ fn every_gpu_timer_value_is_finite_and_plausible() {
     for (pass, s) in passes {
         for field in ["median", "min", "max"] {
             let ms = s[field].as_f64().unwrap();
-            assert!(ms.is_finite() && ms >= 0.0 && ms <= frame_max * 1.5 + 1.0, "{pass}.{field} = {ms} ms, frame at most {frame_max} ms");
+            assert!(
+                ms.is_finite() && ms >= 0.0 && ms <= frame_max * 1.5 + 1.0,
+                "{pass}.{field} = {ms} ms, frame at most {frame_max} ms"
+            );
         }
     }
 }
@@ -147,7 +159,8 @@ fn hardware_pcf_draws_no_lines_along_the_face_seams() {
     let (mut judged, mut dark, mut grey) = (0, 0, 0);
     for y in 3..h - 3 {
         for x in 3..w - 3 {
-            let lit_around = (y - 3..=y + 3).all(|yy| (x - 3..=x + 3).all(|xx| nearest[yy * w + xx] > 0.99 && depth[yy * w + xx] < 1.0));
+            let lit_around = (y - 3..=y + 3)
+                .all(|yy| (x - 3..=x + 3).all(|xx| nearest[yy * w + xx] > 0.99 && depth[yy * w + xx] < 1.0));
             if lit_around {
                 judged += 1;
                 let v = filtered[y * w + x];
@@ -156,7 +169,9 @@ fn hardware_pcf_draws_no_lines_along_the_face_seams() {
             }
         }
     }
-    eprintln!("{judged} pixels lit 3 px around with nearest sampling; with hardware PCF {dark} below 0.78, {grey} below 0.95");
+    eprintln!(
+        "{judged} pixels lit 3 px around with nearest sampling; with hardware PCF {dark} below 0.78, {grey} below 0.95"
+    );
     assert!(judged > 100_000, "{judged}");
     assert!(dark <= 50, "{dark} pixels below 0.78 where nearest sampling is lit 3 px around: seams?");
 }

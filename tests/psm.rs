@@ -6,14 +6,19 @@ mod common;
 
 use shadowlab::app::Renderer;
 use shadowlab::scene::{Light, LoadOptions, Scene};
-use shadowlab::techniques::psm::{Psm, PsmParams, Variant};
 use shadowlab::techniques::default_params;
+use shadowlab::techniques::psm::{Psm, PsmParams, Variant};
 
 /// LiSPSM's least gain over the uniform map in L4's worst view (measured 9.94x; PSM's is 1.27x).
 const LISPSM_MIN_GAIN: f32 = 7.5;
 
 fn render(scene: &str, size: (u32, u32), variant: Variant, shadow_size: u32) -> Renderer {
-    common::render_in::<Psm>(Scene::load(scene, LoadOptions::default()).unwrap(), None, size, PsmParams { variant, shadow_size, ..default_params() })
+    common::render_in::<Psm>(
+        Scene::load(scene, LoadOptions::default()).unwrap(),
+        None,
+        size,
+        PsmParams { variant, shadow_size, ..default_params() },
+    )
 }
 
 /// L3: on the large scene, with the light from the side of the view (its default light),
@@ -23,7 +28,10 @@ fn warps_beat_the_uniform_map_in_the_good_view() {
     let _lock = common::gl_lock();
     let median = |v| render("large", (640, 360), v, 1024).main_pass.texel_density().unwrap();
     let (uniform, psm, lispsm) = (median(Variant::Uniform), median(Variant::Psm), median(Variant::Lispsm));
-    eprintln!("px per texel (median / p95): uniform {:.1} / {:.0}, psm {:.2} / {:.1}, lispsm {:.2} / {:.1}", uniform.0, uniform.1, psm.0, psm.1, lispsm.0, lispsm.1);
+    eprintln!(
+        "px per texel (median / p95): uniform {:.1} / {:.0}, psm {:.2} / {:.1}, lispsm {:.2} / {:.1}",
+        uniform.0, uniform.1, psm.0, psm.1, lispsm.0, lispsm.1
+    );
     assert!(psm.0 < uniform.0 && psm.1 < uniform.1);
     assert!(lispsm.0 < uniform.0 && lispsm.1 < uniform.1);
 }
@@ -33,7 +41,12 @@ fn render_view(variant: Variant, eye: glam::Vec3, target: glam::Vec3, light: gla
     (scene.camera.eye, scene.camera.target) = (eye, target);
     let bounds = scene.bounds;
     scene.camera.fit_depth_range(&bounds);
-    common::render_in::<Psm>(scene, Some(Light::Directional { direction: light.normalize() }), size, PsmParams { variant, ..default_params() })
+    common::render_in::<Psm>(
+        scene,
+        Some(Light::Directional { direction: light.normalize() }),
+        size,
+        PsmParams { variant, ..default_params() },
+    )
 }
 
 /// With the light behind a low camera, the casters of the ground's shadows lie behind the eye.
@@ -45,12 +58,16 @@ fn render_view(variant: Variant, eye: glam::Vec3, target: glam::Vec3, light: gla
 #[test]
 fn psm_keeps_the_casters_behind_the_camera() {
     let _lock = common::gl_lock();
-    let (eye, target, light) = (glam::Vec3::new(0.0, 0.6, 6.5), glam::Vec3::new(0.0, 0.6, 0.0), glam::Vec3::new(0.0, -0.5, -1.0));
+    let (eye, target, light) =
+        (glam::Vec3::new(0.0, 0.6, 6.5), glam::Vec3::new(0.0, 0.6, 0.0), glam::Vec3::new(0.0, -0.5, -1.0));
     let r = render_view(Variant::Psm, eye, target, light, (1280, 720));
     let m = r.reference(shadowlab::reference::LightModel::Hard).unwrap().metrics;
     let all = r.reference(shadowlab::reference::LightModel::Hard).unwrap().all_receivers;
     let warp = r.technique.report()["light"]["warp_parameter"].as_f64().unwrap();
-    eprintln!("psm: missing {:.3}% (all receivers {:.3}%), false {:.3}%, pull-back {warp:.2} m", m.missing_shadow_pct, all.missing_shadow_pct, m.false_shadow_pct);
+    eprintln!(
+        "psm: missing {:.3}% (all receivers {:.3}%), false {:.3}%, pull-back {warp:.2} m",
+        m.missing_shadow_pct, all.missing_shadow_pct, m.false_shadow_pct
+    );
     assert!(all.missing_shadow_pct < 0.5, "psm misses {:.3}% of the shadow", all.missing_shadow_pct);
 }
 
@@ -61,13 +78,22 @@ fn psm_keeps_the_casters_behind_the_camera() {
 #[test]
 fn receivers_edge_on_to_the_light_are_not_scored() {
     let _lock = common::gl_lock();
-    let (eye, target, light) = (glam::Vec3::new(0.0, 0.6, 6.5), glam::Vec3::new(0.0, 0.6, 0.0), glam::Vec3::new(0.0, -0.5, -1.0));
+    let (eye, target, light) =
+        (glam::Vec3::new(0.0, 0.6, 6.5), glam::Vec3::new(0.0, 0.6, 0.0), glam::Vec3::new(0.0, -0.5, -1.0));
     let r = render_view(Variant::Uniform, eye, target, light, (1280, 720));
     let truth = r.reference(shadowlab::reference::LightModel::Hard).unwrap();
     let (m, all) = (truth.metrics, truth.all_receivers);
-    eprintln!("uniform: false shadow {:.3}% of {} facing receivers, {:.3}% of all {}", m.false_shadow_pct, m.receivers, all.false_shadow_pct, all.receivers);
+    eprintln!(
+        "uniform: false shadow {:.3}% of {} facing receivers, {:.3}% of all {}",
+        m.false_shadow_pct, m.receivers, all.false_shadow_pct, all.receivers
+    );
     assert!(all.false_shadow_pct > 2.0, "the edge-on faces are in the view: {:.3}%", all.false_shadow_pct);
-    assert!(m.false_shadow_pct < 0.05 && m.receivers < all.receivers, "{:.3}% of {} receivers", m.false_shadow_pct, m.receivers);
+    assert!(
+        m.false_shadow_pct < 0.05 && m.receivers < all.receivers,
+        "{:.3}% of {} receivers",
+        m.false_shadow_pct,
+        m.receivers
+    );
 }
 
 /// L4's worst case stays visible: with the camera looking towards the light, PSM's map gives
@@ -91,7 +117,10 @@ fn psm_barely_helps_when_the_camera_looks_at_the_light_and_lispsm_does() {
         })
         .collect();
     let (psm, lispsm) = (density[0] / density[1], density[0] / density[2]);
-    eprintln!("worst view: px per texel uniform {:.2}, psm {:.2}, lispsm {:.2}: gains {psm:.2}x and {lispsm:.2}x", density[0], density[1], density[2]);
+    eprintln!(
+        "worst view: px per texel uniform {:.2}, psm {:.2}, lispsm {:.2}: gains {psm:.2}x and {lispsm:.2}x",
+        density[0], density[1], density[2]
+    );
     assert!(psm < 2.0, "PSM gains {psm:.2}x in L4's worst case: the lecture says it barely helps there");
     assert!(lispsm > LISPSM_MIN_GAIN, "LiSPSM gains only {lispsm:.2}x in L4's worst case");
 }

@@ -4,22 +4,33 @@ mod common;
 
 use glam::Vec3;
 use shadowlab::reference::{ambient_occlusion, visibility, CacheKey, LightModel, Receivers, Tracer};
-use std::time::Instant;
 use shadowlab::scene::{Camera, Light, Mesh, MeshBuilder, Scene};
+use std::time::Instant;
 
 fn scene(meshes: Vec<Mesh>) -> Scene {
-    let camera = Camera { eye: Vec3::new(0.0, 5.0, 10.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0, near: 0.1, far: 50.0 };
+    let camera = Camera {
+        eye: Vec3::new(0.0, 5.0, 10.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 45.0,
+        near: 0.1,
+        far: 50.0,
+    };
     Scene::new("analytic", meshes, camera, Vec3::Y * 5.0, -Vec3::Y)
 }
 
 fn ground(half: f32) -> Mesh {
-    MeshBuilder::new("ground", Vec3::ONE).quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, 4).finish()
+    MeshBuilder::new("ground", Vec3::ONE)
+        .quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, 4)
+        .finish()
 }
 
 /// A grid of receivers on the ground (y = 0, normal up), spacing `step`: one "pixel" each.
 fn floor_receivers(half: f32, step: f32) -> (Receivers, Vec<Vec3>) {
     let n = (2.0 * half / step) as usize;
-    let pts: Vec<Vec3> = (0..n * n).map(|i| Vec3::new(-half + step * (0.5 + (i % n) as f32), 0.0, -half + step * (0.5 + (i / n) as f32))).collect();
+    let pts: Vec<Vec3> = (0..n * n)
+        .map(|i| Vec3::new(-half + step * (0.5 + (i % n) as f32), 0.0, -half + step * (0.5 + (i / n) as f32)))
+        .collect();
     (Receivers::from_points(pts.iter().map(|p| Some((*p, Vec3::Y))).collect(), n, n), pts)
 }
 
@@ -27,7 +38,9 @@ fn floor_receivers(half: f32, step: f32) -> (Receivers, Vec<Vec3>) {
 /// projection along the light, for every receiver more than one pixel from its boundary.
 #[test]
 fn square_occluder_shadows_its_projection() {
-    let square = MeshBuilder::new("square", Vec3::ONE).quad(Vec3::new(-1.0, 1.0, 1.0), Vec3::X * 2.0, -Vec3::Z * 2.0, 1).finish();
+    let square = MeshBuilder::new("square", Vec3::ONE)
+        .quad(Vec3::new(-1.0, 1.0, 1.0), Vec3::X * 2.0, -Vec3::Z * 2.0, 1)
+        .finish();
     let s = scene(vec![ground(5.0), square]);
     let tracer = Tracer::new(&s);
     let step = 0.02;
@@ -89,7 +102,8 @@ fn sphere_shadows_the_analytic_conic_region() {
 fn an_open_plane_has_no_occlusion() {
     let s = scene(vec![ground(10.0)]);
     let tracer = Tracer::new(&s);
-    let receivers = Receivers::from_points(vec![Some((Vec3::ZERO, Vec3::Y)), Some((Vec3::new(2.0, 0.0, -3.0), Vec3::Y))], 2, 1);
+    let receivers =
+        Receivers::from_points(vec![Some((Vec3::ZERO, Vec3::Y)), Some((Vec3::new(2.0, 0.0, -3.0), Vec3::Y))], 2, 1);
     let ao = ambient_occlusion(&tracer, &receivers, 1.0, 256, None);
     assert_eq!(ao, vec![1.0, 1.0]);
 }
@@ -98,7 +112,9 @@ fn an_open_plane_has_no_occlusion() {
 /// holds the normal and cuts the cosine-weighted hemisphere in half.
 #[test]
 fn the_foot_of_a_wall_has_ao_one_half() {
-    let wall = MeshBuilder::new("wall", Vec3::ONE).quad(Vec3::new(0.0, 0.0, 100.0), -Vec3::Z * 200.0, Vec3::Y * 100.0, 1).finish();
+    let wall = MeshBuilder::new("wall", Vec3::ONE)
+        .quad(Vec3::new(0.0, 0.0, 100.0), -Vec3::Z * 200.0, Vec3::Y * 100.0, 1)
+        .finish();
     let s = scene(vec![ground(100.0), wall]);
     let tracer = Tracer::new(&s);
     let receivers = Receivers::from_points(vec![Some((Vec3::new(0.001, 0.0, 0.0), Vec3::Y))], 1, 1);
@@ -167,14 +183,21 @@ fn reference_speed_on_the_default_view() {
 #[test]
 fn the_soft_reference_has_the_disk_lights_penumbra_across_a_straight_edge() {
     let (h, radius_deg) = (1.0f32, 5.0f32);
-    let plate = MeshBuilder::new("half-plane", Vec3::ONE).quad(Vec3::new(-20.0, h, 20.0), Vec3::X * 20.0, -Vec3::Z * 40.0, 1).finish();
+    let plate = MeshBuilder::new("half-plane", Vec3::ONE)
+        .quad(Vec3::new(-20.0, h, 20.0), Vec3::X * 20.0, -Vec3::Z * 40.0, 1)
+        .finish();
     let s = scene(vec![plate]);
     let tracer = Tracer::new(&s);
     let half_width = h * radius_deg.to_radians().tan();
     let n = 401;
     let ps: Vec<f32> = (0..n).map(|i| half_width * (-1.5 + 3.0 * i as f32 / (n - 1) as f32)).collect();
     let receivers = Receivers::from_points(ps.iter().map(|&p| Some((Vec3::new(p, 0.0, 0.0), Vec3::Y))).collect(), n, 1);
-    let vis = visibility(&tracer, &receivers, Light::Directional { direction: -Vec3::Y }, LightModel::Soft { radius: radius_deg, samples: 256 });
+    let vis = visibility(
+        &tracer,
+        &receivers,
+        Light::Directional { direction: -Vec3::Y },
+        LightModel::Soft { radius: radius_deg, samples: 256 },
+    );
     let exact = |p: f32| {
         let c = (-p / half_width).clamp(-1.0, 1.0);
         (c.acos() - c * (1.0 - c * c).sqrt()) / std::f32::consts::PI
@@ -183,7 +206,9 @@ fn the_soft_reference_has_the_disk_lights_penumbra_across_a_straight_edge() {
     let worst = errors.iter().copied().fold(0.0, f32::max);
     let mean = errors.iter().sum::<f32>() / n as f32;
     let inside = vis.iter().filter(|v| **v > 0.02 && **v < 0.98).count();
-    eprintln!("penumbra across the edge: worst error {worst:.4}, mean {mean:.4}; {inside} of {n} receivers in the penumbra");
+    eprintln!(
+        "penumbra across the edge: worst error {worst:.4}, mean {mean:.4}; {inside} of {n} receivers in the penumbra"
+    );
     assert!(inside > n / 2, "the penumbra spans the middle third of the line: {inside} receivers");
     assert!(worst < SOFT_WORST && mean < SOFT_MEAN, "worst {worst}, mean {mean}");
 }
@@ -212,7 +237,9 @@ fn the_soft_reference_of_the_default_view_softens_only_the_hard_edges() {
     for y in 3..h - 3 {
         for x in 3..w - 3 {
             let i = y * w + x;
-            let uniform = (y - 3..=y + 3).all(|yy| (x - 3..=x + 3).all(|xx| hard.mask[yy * w + xx] && hard.reference[yy * w + xx] == hard.reference[i]));
+            let uniform = (y - 3..=y + 3).all(|yy| {
+                (x - 3..=x + 3).all(|xx| hard.mask[yy * w + xx] && hard.reference[yy * w + xx] == hard.reference[i])
+            });
             if uniform {
                 away += 1;
                 same += (soft.reference[i] == hard.reference[i]) as usize;

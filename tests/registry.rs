@@ -30,16 +30,40 @@ fn every_technique_renders_the_default_scene_without_gl_errors() {
         let truth = r.reference(LightModel::Hard).unwrap();
         if let Some(ao) = &truth.ao {
             eprintln!("{:<36} AO correlation {:.3}, MAE {:.4}", entry.name, ao.correlation, ao.mae);
-            assert!(ao.correlation > MIN_AO_CORRELATION, "{}: AO correlation {} with ray-traced AO", entry.name, ao.correlation);
+            assert!(
+                ao.correlation > MIN_AO_CORRELATION,
+                "{}: AO correlation {} with ray-traced AO",
+                entry.name,
+                ao.correlation
+            );
         } else {
             let vis = r.main_pass.visibility();
-            let on = |v: &[f32]| -> Vec<f32> { v.iter().zip(&truth.mask).filter(|(_, m)| **m).map(|(v, _)| *v).collect() };
+            let on =
+                |v: &[f32]| -> Vec<f32> { v.iter().zip(&truth.mask).filter(|(_, m)| **m).map(|(v, _)| *v).collect() };
             let (mine, theirs) = (on(&vis), on(&truth.reference));
             let mean = |v: &[f32]| v.iter().sum::<f32>() / v.len() as f32;
-            let (lit_px, dark_px) = (mine.iter().filter(|v| **v > 0.9).count(), mine.iter().filter(|v| **v < 0.6).count());
-            eprintln!("{:<36} mean visibility {:.4}, reference {:.4}; {lit_px} lit, {dark_px} dark of {}", entry.name, mean(&mine), mean(&theirs), mine.len());
-            assert!(lit_px > mine.len() / 4 && dark_px > mine.len() / 100, "{}: {lit_px} lit, {dark_px} dark of {} receivers", entry.name, mine.len());
-            assert!((mean(&mine) - mean(&theirs)).abs() < MEAN_TOLERANCE, "{}: mean visibility {} against the reference's {}", entry.name, mean(&mine), mean(&theirs));
+            let (lit_px, dark_px) =
+                (mine.iter().filter(|v| **v > 0.9).count(), mine.iter().filter(|v| **v < 0.6).count());
+            eprintln!(
+                "{:<36} mean visibility {:.4}, reference {:.4}; {lit_px} lit, {dark_px} dark of {}",
+                entry.name,
+                mean(&mine),
+                mean(&theirs),
+                mine.len()
+            );
+            assert!(
+                lit_px > mine.len() / 4 && dark_px > mine.len() / 100,
+                "{}: {lit_px} lit, {dark_px} dark of {} receivers",
+                entry.name,
+                mine.len()
+            );
+            assert!(
+                (mean(&mine) - mean(&theirs)).abs() < MEAN_TOLERANCE,
+                "{}: mean visibility {} against the reference's {}",
+                entry.name,
+                mean(&mine),
+                mean(&theirs)
+            );
         }
         let errors = r.gpu.errors();
         assert!(errors.is_empty(), "{}: GL errors {errors:#?}", entry.name);
@@ -85,7 +109,10 @@ fn every_example_agrees_on_egl_and_osmesa() {
     }
     let _lock = common::gl_lock();
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
-    let mut names: Vec<String> = std::fs::read_dir(dir).unwrap().map(|e| e.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned()).collect();
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
     names.retain(|n| n != "compare" && n != "bench");
     names.sort();
     let out = std::env::temp_dir().join(format!("shadowlab-backends-all-{}", std::process::id()));
@@ -131,7 +158,9 @@ fn flags_that_must_change_the_picture() {
     ];
     for &(name, base, flags, min_changed) in cases {
         let _entry = shadowlab::techniques::entry(name).unwrap();
-        let render = |extra: &[&str]| common::render_entry(name, common::default_scene(), None, (160, 90), extra).main_pass.visibility();
+        let render = |extra: &[&str]| {
+            common::render_entry(name, common::default_scene(), None, (160, 90), extra).main_pass.visibility()
+        };
         let (a, b) = (render(base), render(flags));
         let changed = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 1.0 / 255.0).count();
         eprintln!("{name}: {flags:?} changes {changed} of {} pixels", a.len());

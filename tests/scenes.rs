@@ -7,7 +7,18 @@ fn the_default_stage_has_every_lecture_object() {
     let s = Scene::load("default", LoadOptions::default()).unwrap();
     let tris = s.triangle_count();
     assert!((10_000..=100_000).contains(&tris), "{tris} triangles");
-    for name in ["ground", "boxes", "pillar", "pole", "sphere", "torus", "floating_plate", "stacked_occluders", "staircase", "niche"] {
+    for name in [
+        "ground",
+        "boxes",
+        "pillar",
+        "pole",
+        "sphere",
+        "torus",
+        "floating_plate",
+        "stacked_occluders",
+        "staircase",
+        "niche",
+    ] {
         assert!(s.meshes.iter().any(|m| m.name == name), "no {name}");
     }
     // The floating plate hovers: its lowest point is above the ground, by a few centimetres.

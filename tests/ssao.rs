@@ -31,16 +31,36 @@ fn params(rotation: Rotation, blur: Blur, samples: u32) -> SsaoParams {
 
 /// A large open plane seen from above at a slant: nothing within the radius but the plane.
 fn open_plane() -> Scene {
-    let ground = MeshBuilder::new("ground", Vec3::splat(0.7)).quad(Vec3::new(-50.0, 0.0, 50.0), Vec3::X * 100.0, -Vec3::Z * 100.0, 8).finish();
-    let camera = Camera { eye: Vec3::new(0.0, 4.0, 6.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 50.0, near: 0.1, far: 100.0 };
+    let ground = MeshBuilder::new("ground", Vec3::splat(0.7))
+        .quad(Vec3::new(-50.0, 0.0, 50.0), Vec3::X * 100.0, -Vec3::Z * 100.0, 8)
+        .finish();
+    let camera = Camera {
+        eye: Vec3::new(0.0, 4.0, 6.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 50.0,
+        near: 0.1,
+        far: 100.0,
+    };
     Scene::new("open plane", vec![ground], camera, Vec3::Y * 5.0, Vec3::new(-0.3, -1.0, -0.2))
 }
 
 /// A floor meeting a wall: occlusion grows smoothly towards the crease.
 fn floor_and_wall() -> Scene {
-    let ground = MeshBuilder::new("ground", Vec3::splat(0.7)).quad(Vec3::new(-20.0, 0.0, 20.0), Vec3::X * 40.0, -Vec3::Z * 22.0, 8).finish();
-    let wall = MeshBuilder::new("wall", Vec3::splat(0.6)).quad(Vec3::new(-20.0, 0.0, -2.0), Vec3::X * 40.0, Vec3::Y * 10.0, 4).finish();
-    let camera = Camera { eye: Vec3::new(0.5, 2.5, 3.0), target: Vec3::new(0.0, 0.3, -2.0), up: Vec3::Y, fov_y_deg: 50.0, near: 0.1, far: 100.0 };
+    let ground = MeshBuilder::new("ground", Vec3::splat(0.7))
+        .quad(Vec3::new(-20.0, 0.0, 20.0), Vec3::X * 40.0, -Vec3::Z * 22.0, 8)
+        .finish();
+    let wall = MeshBuilder::new("wall", Vec3::splat(0.6))
+        .quad(Vec3::new(-20.0, 0.0, -2.0), Vec3::X * 40.0, Vec3::Y * 10.0, 4)
+        .finish();
+    let camera = Camera {
+        eye: Vec3::new(0.5, 2.5, 3.0),
+        target: Vec3::new(0.0, 0.3, -2.0),
+        up: Vec3::Y,
+        fov_y_deg: 50.0,
+        near: 0.1,
+        far: 100.0,
+    };
     Scene::new("floor and wall", vec![ground, wall], camera, Vec3::Y * 5.0, Vec3::new(-0.3, -1.0, -0.2))
 }
 
@@ -110,7 +130,8 @@ fn an_open_plane_is_not_occluded() {
     let _lock = common::gl_lock();
     for variant in [Variant::Hemisphere, Variant::Crytek] {
         let (v, _) = ao(&open_plane(), SsaoParams { variant, ..default_params() });
-        let region: Vec<f32> = (0..H / 2).flat_map(|y| (0..W).map(move |x| (y, x))).map(|(y, x)| v[y * W + x]).collect();
+        let region: Vec<f32> =
+            (0..H / 2).flat_map(|y| (0..W).map(move |x| (y, x))).map(|(y, x)| v[y * W + x]).collect();
         let mean = region.iter().sum::<f32>() / region.len() as f32;
         let min = region.iter().copied().fold(1.0f32, f32::min);
         eprintln!("{variant:?}: open plane AO mean {mean:.4}, min {min:.3}");
@@ -147,7 +168,6 @@ fn the_niche_corner_is_darker_than_the_open_floor() {
     assert!(c < o - 0.1, "corner {c} not darker than the floor {o}");
 }
 
-
 /// A7, read back from GL: the kernel texture holds exactly the fixed point set of the seed,
 /// in the hemisphere around the normal (z > 0) or the whole ball (crytek), scaled towards the
 /// centre (lerp(0.1, 1, (i/N)²)) so near geometry counts more. Measured for the default
@@ -162,7 +182,11 @@ fn the_kernel_texture_holds_the_seeded_points_denser_near_the_centre() {
         let s = Ssao::new(&stage.gpu, &stage.scene, Ssao::default_light(&stage.scene), p.clone()).unwrap();
         let texels = shadowlab::gl::read_texture_channels(&stage.gpu.gl, s.kernel_texture(), glow::RGBA, 4);
         let points: Vec<Vec3> = texels.chunks_exact(4).map(|t| Vec3::new(t[0], t[1], t[2])).collect();
-        assert_eq!(points, shadowlab::techniques::ssao::kernel(p.samples as usize, variant, p.seed), "{variant:?}: the texture is not the seeded set");
+        assert_eq!(
+            points,
+            shadowlab::techniques::ssao::kernel(p.samples as usize, variant, p.seed),
+            "{variant:?}: the texture is not the seeded set"
+        );
         let n = points.len();
         let lengths: Vec<f32> = points.iter().map(|p| p.length()).collect();
         let quarter = |q: usize| lengths[q * n / 4..(q + 1) * n / 4].iter().sum::<f32>() / (n / 4) as f32;
@@ -170,7 +194,10 @@ fn the_kernel_texture_holds_the_seeded_points_denser_near_the_centre() {
         let below = points.iter().filter(|p| p.z < 0.0).count();
         eprintln!("{variant:?}: {n} points, mean length by quarter {:.3} {:.3} {:.3} {:.3}; {near} within 0.5 of the centre, {below} below the tangent plane", quarter(0), quarter(1), quarter(2), quarter(3));
         assert!(lengths.iter().all(|l| *l <= 1.0 && *l > 0.0));
-        assert!(quarter(0) < quarter(1) && quarter(1) < quarter(2) && quarter(2) < quarter(3), "not scaled towards the centre");
+        assert!(
+            quarter(0) < quarter(1) && quarter(1) < quarter(2) && quarter(2) < quarter(3),
+            "not scaled towards the centre"
+        );
         assert!(near * 2 > n, "{near} of {n} points within 0.5 of the centre");
         if variant == Variant::Hemisphere {
             assert_eq!(below, 0, "hemisphere points below the tangent plane");

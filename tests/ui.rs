@@ -46,7 +46,9 @@ fn changing_a_parameter_through_the_panel_changes_the_render_and_the_report() {
     let defaults = cmd.clone().try_get_matches_from(Vec::<String>::new()).unwrap();
     let mut panel = ParamPanel::from_command("directional_shadows", &cmd, &defaults);
     let render = |panel: &ParamPanel| {
-        let params = DirectionalShadowParams::from_arg_matches(&cmd.clone().try_get_matches_from(panel.args()).unwrap()).unwrap();
+        let params =
+            DirectionalShadowParams::from_arg_matches(&cmd.clone().try_get_matches_from(panel.args()).unwrap())
+                .unwrap();
         let r = common::render::<DirectionalShadows>((320, 180), params);
         (r.main_pass.lit(), r.technique.report()["params"].clone())
     };

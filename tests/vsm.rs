@@ -45,7 +45,10 @@ fn stored_moments_are_z_and_z_squared_plus_the_gradient_term() {
         for i in 4..n - 4 {
             // Planar, written neighbourhood: second differences vanish.
             let nb = [z(i - 1, j), z(i + 1, j), z(i, j - 1), z(i, j + 1), z(i, j)];
-            if nb.iter().any(|v| *v >= 1.0) || (z(i + 1, j) - 2.0 * z(i, j) + z(i - 1, j)).abs() > 1e-7 || (z(i, j + 1) - 2.0 * z(i, j) + z(i, j - 1)).abs() > 1e-7 {
+            if nb.iter().any(|v| *v >= 1.0)
+                || (z(i + 1, j) - 2.0 * z(i, j) + z(i - 1, j)).abs() > 1e-7
+                || (z(i, j + 1) - 2.0 * z(i, j) + z(i, j - 1)).abs() > 1e-7
+            {
                 continue;
             }
             let (dx, dy) = ((z(i + 1, j) - z(i - 1, j)) * 0.5, (z(i, j + 1) - z(i, j - 1)) * 0.5);

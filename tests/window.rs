@@ -12,7 +12,10 @@ fn the_viewer_opens_renders_and_closes() {
         return;
     }
     let out = std::env::temp_dir().join(format!("shadowlab-window-{}", std::process::id()));
-    let (code, log) = common::run_example("point_shadows", &["--window", "--frames", "5", "--size", "640x360", "--shadow-size", "256", "--out", out.to_str().unwrap()]);
+    let (code, log) = common::run_example(
+        "point_shadows",
+        &["--window", "--frames", "5", "--size", "640x360", "--shadow-size", "256", "--out", out.to_str().unwrap()],
+    );
     assert_eq!(code, 0, "{log}");
     assert!(log.contains("viewer: 5 frames"), "{log}");
     let shot = image::open(out.join("point_shadows_window.png")).unwrap().to_rgba8();
@@ -35,7 +38,17 @@ fn the_compare_split_view_opens_and_closes() {
     let out = std::env::temp_dir().join(format!("shadowlab-split-{}", std::process::id()));
     let (code, log) = common::run_example(
         "compare",
-        &["--window", "--frames", "4", "--size", "640x360", "--techniques", "directional_shadows:scene,pcf:hardware", "--out", out.to_str().unwrap()],
+        &[
+            "--window",
+            "--frames",
+            "4",
+            "--size",
+            "640x360",
+            "--techniques",
+            "directional_shadows:scene,pcf:hardware",
+            "--out",
+            out.to_str().unwrap(),
+        ],
     );
     assert_eq!(code, 0, "{log}");
     let shot = image::open(out.join("compare_window.png")).unwrap().to_rgba8();

@@ -90,12 +90,25 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
     let args = BenchArgs::from_arg_matches(&matches)?;
-    let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) { if args.quick { 2 } else { 5 } } else { common.frames };
+    let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) {
+        if args.quick {
+            2
+        } else {
+            5
+        }
+    } else {
+        common.frames
+    };
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join("bench"));
     let entries: Vec<&'static Entry> = match &args.techniques {
         Some(list) => list
             .split(',')
-            .map(|n| REGISTRY.iter().find(|e| e.name == n.trim()).ok_or_else(|| anyhow::anyhow!("unknown technique '{}'", n.trim())))
+            .map(|n| {
+                REGISTRY
+                    .iter()
+                    .find(|e| e.name == n.trim())
+                    .ok_or_else(|| anyhow::anyhow!("unknown technique '{}'", n.trim()))
+            })
             .collect::<anyhow::Result<_>>()?,
         None => REGISTRY.iter().collect(),
     };
@@ -107,17 +120,42 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let shadow_sizes: &[u32] = if quick { &[64, 128] } else { &[512, 1024, 2048, 4096] };
     let outputs: &[(u32, u32)] = if quick { &[(96, 54), (160, 90)] } else { &[(640, 360), (1280, 720), (1920, 1080)] };
     let bunny = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/real/stanford-bunny.obj");
-    let dense = if bunny.exists() { bunny } else { PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/stanford-bunny-5k.obj") };
-    let scenes: Vec<String> = if quick { vec![common.scene.clone()] } else { vec!["default".into(), "large".into(), dense.to_string_lossy().into_owned()] };
+    let dense = if bunny.exists() {
+        bunny
+    } else {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/stanford-bunny-5k.obj")
+    };
+    let scenes: Vec<String> = if quick {
+        vec![common.scene.clone()]
+    } else {
+        vec!["default".into(), "large".into(), dense.to_string_lossy().into_owned()]
+    };
 
     let mut plan: Vec<(&'static Entry, Point)> = Vec::new();
     for e in &entries {
-        let point = |sweep, parameter, value: String, flags: Vec<String>, scene: String, size| Point { sweep, parameter, value, flags, scene, size };
+        let point = |sweep, parameter, value: String, flags: Vec<String>, scene: String, size| Point {
+            sweep,
+            parameter,
+            value,
+            flags,
+            scene,
+            size,
+        };
         let has = |flag: &str| accepts(e, flag);
         plan.push((e, point("default", "-", "-".into(), vec![], common.scene.clone(), size)));
         if has("--shadow-size") {
             for n in shadow_sizes {
-                plan.push((e, point("shadow_size", "shadow-size", n.to_string(), vec!["--shadow-size".into(), n.to_string()], common.scene.clone(), size)));
+                plan.push((
+                    e,
+                    point(
+                        "shadow_size",
+                        "shadow-size",
+                        n.to_string(),
+                        vec!["--shadow-size".into(), n.to_string()],
+                        common.scene.clone(),
+                        size,
+                    ),
+                ));
             }
         }
         let filters: Vec<(&'static str, Vec<u32>)> = match e.name {
@@ -130,7 +168,17 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         };
         for (flag, values) in filters {
             for v in values {
-                plan.push((e, point("filter", flag, v.to_string(), vec![format!("--{flag}"), v.to_string()], common.scene.clone(), size)));
+                plan.push((
+                    e,
+                    point(
+                        "filter",
+                        flag,
+                        v.to_string(),
+                        vec![format!("--{flag}"), v.to_string()],
+                        common.scene.clone(),
+                        size,
+                    ),
+                ));
             }
         }
         for o in outputs {
@@ -138,7 +186,17 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         }
         if e.name == "point_shadows" {
             for cull in ["false", "true"] {
-                plan.push((e, point("cull_faces", "cull-faces", cull.into(), vec!["--cull-faces".into(), cull.into()], common.scene.clone(), size)));
+                plan.push((
+                    e,
+                    point(
+                        "cull_faces",
+                        "cull-faces",
+                        cull.into(),
+                        vec!["--cull-faces".into(), cull.into()],
+                        common.scene.clone(),
+                        size,
+                    ),
+                ));
             }
         }
         for s in &scenes {
@@ -149,7 +207,10 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }
 
     let bar = ProgressBar::new(plan.len() as u64);
-    bar.set_style(ProgressStyle::with_template("bench [{bar:30}] {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("bench [{bar:30}] {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let mut rows: Vec<Row> = Vec::new();
     let mut failures = Vec::new();
     let mut scene_cache: Vec<(String, Scene)> = vec![(common.scene.clone(), base)];
@@ -187,19 +248,36 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     plots(&out, &rows)?;
     // The error-vs-time Pareto comes from the comparison program, on the same scene.
     let compare_out = out.join("compare");
-    let mut compare_args: Vec<OsString> = vec!["compare".into(), "--out".into(), compare_out.clone().into(), "--scene".into(), common.scene.clone().into(), "--size".into(), format!("{}x{}", size.0, size.1).into(), "--frames".into(), frames.to_string().into()];
+    let mut compare_args: Vec<OsString> = vec![
+        "compare".into(),
+        "--out".into(),
+        compare_out.clone().into(),
+        "--scene".into(),
+        common.scene.clone().into(),
+        "--size".into(),
+        format!("{}x{}", size.0, size.1).into(),
+        "--frames".into(),
+        frames.to_string().into(),
+    ];
     if let Some(list) = &args.techniques {
         compare_args.extend(["--techniques".into(), list.into()]);
     }
     super::compare::run(compare_args)?;
     std::fs::copy(compare_out.join("pareto.png"), out.join("pareto.png")).context("cannot copy pareto.png")?;
     if gpu.info.software {
-        println!("bench: renderer is llvmpipe: GPU timer figures under-report, the CPU times (glFinish) are the measure");
+        println!(
+            "bench: renderer is llvmpipe: GPU timer figures under-report, the CPU times (glFinish) are the measure"
+        );
     }
     for f in &failures {
         println!("bench: failed: {f}");
     }
-    println!("bench: {} rows from {} runs, wrote bench.csv, bench.json and plots to {}", rows.len(), plan.len(), out.display());
+    println!(
+        "bench: {} rows from {} runs, wrote bench.csv, bench.json and plots to {}",
+        rows.len(),
+        plan.len(),
+        out.display()
+    );
     Ok(ExitCode::SUCCESS)
 }
 
@@ -226,7 +304,19 @@ fn measure(gpu: &Rc<Gpu>, entry: &Entry, p: &Point, scene: Scene, frames: u32) -
     }
     let floor = r.timings.stats("shadow_floor").map(|s| s.median);
     let mut rows = Vec::new();
-    for pass in ["fit", "shadow", "shadow_floor", "prefilter", "prefilter_blur", "prefilter_mipmaps", "gbuffer", "ssao", "blur", "main", "frame"] {
+    for pass in [
+        "fit",
+        "shadow",
+        "shadow_floor",
+        "prefilter",
+        "prefilter_blur",
+        "prefilter_mipmaps",
+        "gbuffer",
+        "ssao",
+        "blur",
+        "main",
+        "frame",
+    ] {
         let Some(s) = r.timings.stats(pass) else { continue };
         rows.push(Row {
             sweep: p.sweep.into(),
@@ -255,24 +345,48 @@ fn measure(gpu: &Rc<Gpu>, entry: &Entry, p: &Point, scene: Scene, frames: u32) -
 }
 
 fn write_csv(path: &std::path::Path, rows: &[Row]) -> anyhow::Result<()> {
-    let mut text = String::from("sweep,entry,technique,scene,size,parameter,value,pass,median_ms,min_ms,max_ms,gpu_timer_ms,floor_ratio\n");
+    let mut text = String::from(
+        "sweep,entry,technique,scene,size,parameter,value,pass,median_ms,min_ms,max_ms,gpu_timer_ms,floor_ratio\n",
+    );
     let opt = |v: Option<f64>| v.map(|x| format!("{x:.4}")).unwrap_or_default();
     for r in rows {
         text += &format!(
             "{},{},{},{},{},{},{},{},{:.4},{:.4},{:.4},{},{}\n",
-            r.sweep, r.entry, r.technique, r.scene, r.size, r.parameter, r.value, r.pass, r.median_ms, r.min_ms, r.max_ms, opt(r.gpu_timer_ms), opt(r.floor_ratio)
+            r.sweep,
+            r.entry,
+            r.technique,
+            r.scene,
+            r.size,
+            r.parameter,
+            r.value,
+            r.pass,
+            r.median_ms,
+            r.min_ms,
+            r.max_ms,
+            opt(r.gpu_timer_ms),
+            opt(r.floor_ratio)
         );
     }
     write_atomic(path, text.as_bytes())
 }
 
-const PALETTE: [(u8, u8, u8); 8] = [(220, 60, 40), (40, 140, 60), (40, 80, 220), (200, 140, 0), (150, 60, 180), (0, 150, 160), (120, 120, 120), (0, 0, 0)];
+const PALETTE: [(u8, u8, u8); 8] = [
+    (220, 60, 40),
+    (40, 140, 60),
+    (40, 80, 220),
+    (200, 140, 0),
+    (150, 60, 180),
+    (0, 150, 160),
+    (120, 120, 120),
+    (0, 0, 0),
+];
 
 /// Shadow pass time against shadow-map size (log-log), and the filter sweeps' pass time
 /// against their parameter.
 fn plots(out: &std::path::Path, rows: &[Row]) -> anyhow::Result<()> {
     let mut series = Vec::new();
-    let mut names: Vec<&str> = rows.iter().filter(|r| r.sweep == "shadow_size" && r.pass == "shadow").map(|r| r.entry.as_str()).collect();
+    let mut names: Vec<&str> =
+        rows.iter().filter(|r| r.sweep == "shadow_size" && r.pass == "shadow").map(|r| r.entry.as_str()).collect();
     names.dedup();
     for (i, name) in names.iter().enumerate() {
         let points: Vec<(f64, f64)> = rows
@@ -280,25 +394,63 @@ fn plots(out: &std::path::Path, rows: &[Row]) -> anyhow::Result<()> {
             .filter(|r| r.sweep == "shadow_size" && r.pass == "shadow" && r.entry == *name)
             .filter_map(|r| Some((r.value.parse::<f64>().ok()?.powi(2), r.median_ms.max(1e-3))))
             .collect();
-        series.push(Series { label: name.to_string(), points, color: PALETTE[i % PALETTE.len()], dashed: i >= PALETTE.len() });
+        series.push(Series {
+            label: name.to_string(),
+            points,
+            color: PALETTE[i % PALETTE.len()],
+            dashed: i >= PALETTE.len(),
+        });
     }
     if !series.is_empty() {
-        loglog_png(&out.join("shadow_size.png"), "shadow pass against shadow-map texels", "texels (side²)", "shadow pass (ms, CPU with glFinish)", &series).map_err(|e| anyhow::anyhow!("{e}"))?;
+        loglog_png(
+            &out.join("shadow_size.png"),
+            "shadow pass against shadow-map texels",
+            "texels (side²)",
+            "shadow pass (ms, CPU with glFinish)",
+            &series,
+        )
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     let mut series = Vec::new();
-    for (i, (entry, pass)) in [("pcf:grid", "main"), ("esm", "prefilter"), ("vsm", "prefilter"), ("ssao:hemisphere", "ssao"), ("convolution_shadows", "shadow"), ("cascaded_shadows", "shadow")].iter().enumerate() {
+    for (i, (entry, pass)) in [
+        ("pcf:grid", "main"),
+        ("esm", "prefilter"),
+        ("vsm", "prefilter"),
+        ("ssao:hemisphere", "ssao"),
+        ("convolution_shadows", "shadow"),
+        ("cascaded_shadows", "shadow"),
+    ]
+    .iter()
+    .enumerate()
+    {
         let points: Vec<(f64, f64)> = rows
             .iter()
             .filter(|r| r.sweep == "filter" && r.entry == *entry && r.pass == *pass)
             .filter_map(|r| Some((r.value.parse::<f64>().ok()?, r.median_ms)))
             .collect();
         if !points.is_empty() {
-            let parameter = rows.iter().find(|r| r.sweep == "filter" && r.entry == *entry).map(|r| r.parameter.clone()).unwrap_or_default();
-            series.push(Series { label: format!("{entry}: {pass} vs {parameter}"), points, color: PALETTE[i % PALETTE.len()], dashed: false });
+            let parameter = rows
+                .iter()
+                .find(|r| r.sweep == "filter" && r.entry == *entry)
+                .map(|r| r.parameter.clone())
+                .unwrap_or_default();
+            series.push(Series {
+                label: format!("{entry}: {pass} vs {parameter}"),
+                points,
+                color: PALETTE[i % PALETTE.len()],
+                dashed: false,
+            });
         }
     }
     if !series.is_empty() {
-        lines_png(&out.join("filter_size.png"), "pass time against filter size (PCF N, blur radius, SSAO samples, terms M, cascades K)", "filter size", "pass (ms, CPU with glFinish)", &series).map_err(|e| anyhow::anyhow!("{e}"))?;
+        lines_png(
+            &out.join("filter_size.png"),
+            "pass time against filter size (PCF N, blur radius, SSAO samples, terms M, cascades K)",
+            "filter size",
+            "pass (ms, CPU with glFinish)",
+            &series,
+        )
+        .map_err(|e| anyhow::anyhow!("{e}"))?;
     }
     Ok(())
 }

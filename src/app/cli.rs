@@ -82,7 +82,11 @@ pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
 }
 
 pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
-    let v: Vec<f32> = s.split(',').map(|c| c.trim().parse::<f32>()).collect::<Result<_, _>>().map_err(|_| format!("'{s}' is not X,Y,Z"))?;
+    let v: Vec<f32> = s
+        .split(',')
+        .map(|c| c.trim().parse::<f32>())
+        .collect::<Result<_, _>>()
+        .map_err(|_| format!("'{s}' is not X,Y,Z"))?;
     match v[..] {
         [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(x, y, z)),
         _ => Err(format!("'{s}' is not X,Y,Z with three finite numbers")),
@@ -93,7 +97,10 @@ pub fn parse_direction(s: &str) -> Result<Vec3, String> {
     let v = parse_vec3(s)?;
     // Scaled by its largest component first: the length of 1e30,-1e30,0 overflows float32.
     let largest = v.abs().max_element();
-    (v / largest).try_normalize().filter(|_| largest > 0.0).ok_or_else(|| format!("'{s}' has no direction (it is the zero vector)"))
+    (v / largest)
+        .try_normalize()
+        .filter(|_| largest > 0.0)
+        .ok_or_else(|| format!("'{s}' has no direction (it is the zero vector)"))
 }
 
 fn parse_f32(s: &str) -> Result<f32, String> {

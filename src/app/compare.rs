@@ -11,8 +11,8 @@ use std::rc::Rc;
 
 use anyhow::Context as _;
 use clap::{parser::ValueSource, Args, FromArgMatches};
-use indicatif::{ProgressBar, ProgressStyle};
 use image::RgbaImage;
+use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
 use crate::gl::Gpu;
@@ -90,14 +90,20 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
     let args = CompareArgs::from_arg_matches(&matches)?;
-    let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) { DEFAULT_FRAMES } else { common.frames };
+    let frames =
+        if matches.value_source("frames") == Some(ValueSource::DefaultValue) { DEFAULT_FRAMES } else { common.frames };
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join("compare"));
 
     let entries: Vec<_> = match &args.techniques {
-        Some(list) => list
-            .split(',')
-            .map(|n| REGISTRY.iter().find(|e| e.name == n.trim()).ok_or_else(|| anyhow::anyhow!("unknown technique '{}': the registry has {}", n.trim(), names())))
-            .collect::<anyhow::Result<_>>()?,
+        Some(list) => {
+            list.split(',')
+                .map(|n| {
+                    REGISTRY.iter().find(|e| e.name == n.trim()).ok_or_else(|| {
+                        anyhow::anyhow!("unknown technique '{}': the registry has {}", n.trim(), names())
+                    })
+                })
+                .collect::<anyhow::Result<_>>()?
+        }
         None => REGISTRY.iter().collect(),
     };
     let entries: Vec<_> = entries.into_iter().filter(|e| args.light.is_none_or(|l| e.info.light == l)).collect();
@@ -105,7 +111,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         anyhow::bail!("no registered technique matches --techniques and --light");
     }
     let scene = load_scene(&common)?;
-    let extra: Vec<String> = args.shadow_size.map(|n| vec!["--shadow-size".to_string(), n.to_string()]).unwrap_or_default();
+    let extra: Vec<String> =
+        args.shadow_size.map(|n| vec!["--shadow-size".to_string(), n.to_string()]).unwrap_or_default();
     if common.window {
         let frames = (matches.value_source("frames") != Some(ValueSource::DefaultValue)).then_some(common.frames);
         return super::viewer::run_compare(common, frames, scene, entries, extra, out);
@@ -114,12 +121,16 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let model = common.reference_model().unwrap_or(LightModel::Hard);
 
     let bar = ProgressBar::new(entries.len() as u64);
-    bar.set_style(ProgressStyle::with_template("compare [{bar:30}] {pos}/{len} {msg}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("compare [{bar:30}] {pos}/{len} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let mut rows = Vec::new();
     for entry in entries {
         bar.set_message(entry.name);
         let light = light_for(entry.info.light, &common);
-        let result = measure(&gpu, &scene, &common, frames, model, |gpu, scene| entry.build(gpu, scene, light, &extra)).map_err(|e| sentence(&e));
+        let result = measure(&gpu, &scene, &common, frames, model, |gpu, scene| entry.build(gpu, scene, light, &extra))
+            .map_err(|e| sentence(&e));
         rows.push(Row { name: entry.name, slides: entry.info.slides.join(" "), light: entry.info.light, result });
         bar.inc(1);
     }
@@ -133,10 +144,22 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let points: Vec<Point> = rows
         .iter()
         .filter(|r| r.light != LightKind::Ambient)
-        .filter_map(|r| r.result.as_ref().ok().map(|m| Point { label: r.name.to_string(), x: m.frame_ms, y: m.metrics.mismatch_pct }))
+        .filter_map(|r| {
+            r.result.as_ref().ok().map(|m| Point {
+                label: r.name.to_string(),
+                x: m.frame_ms,
+                y: m.metrics.mismatch_pct,
+            })
+        })
         .collect();
-    scatter_png(&out.join("pareto.png"), "error against frame time", "frame time (ms, CPU with glFinish)", "mismatch against ground truth (%)", &points)
-        .map_err(|e| anyhow::anyhow!("cannot draw pareto.png: {e}"))?;
+    scatter_png(
+        &out.join("pareto.png"),
+        "error against frame time",
+        "frame time (ms, CPU with glFinish)",
+        "mismatch against ground truth (%)",
+        &points,
+    )
+    .map_err(|e| anyhow::anyhow!("cannot draw pareto.png: {e}"))?;
     // Last, so that its presence means the run finished.
     write_json(&out.join("report.json"), &json_report(&rows, &scene, &common, model, &gpu, frames))?;
 
@@ -159,7 +182,9 @@ fn names() -> String {
 pub fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
     match kind {
         LightKind::Point => common.light_pos.map(|position| Light::Point { position }),
-        LightKind::Directional | LightKind::Ambient => common.light_dir.map(|direction| Light::Directional { direction }),
+        LightKind::Directional | LightKind::Ambient => {
+            common.light_dir.map(|direction| Light::Directional { direction })
+        }
     }
 }
 
@@ -225,7 +250,11 @@ fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
     let mut tiles = Vec::new();
     for kind in light_kinds(rows) {
         if let Some(m) = rows.iter().filter(|r| r.light == kind).find_map(|r| r.result.as_ref().ok()) {
-            let label = if kind == LightKind::Ambient { "reference: ambient occlusion\nray traced, white = open".to_string() } else { format!("reference: {kind:?} light\nray traced, white = lit") };
+            let label = if kind == LightKind::Ambient {
+                "reference: ambient occlusion\nray traced, white = open".to_string()
+            } else {
+                format!("reference: {kind:?} light\nray traced, white = lit")
+            };
             tiles.push(Some(Tile { image: shrink(&gray_image(&m.reference, w, h)), label }));
         }
     }
@@ -234,11 +263,22 @@ fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
             Ok(m) => Tile {
                 image: shrink(&m.lit),
                 label: match m.ao {
-                    Some(ao) => format!("{}\n{:.1} ms  AO MAE {:.3}  {}", r.name, m.frame_ms, ao.mae, megabytes(m.bytes)),
-                    None => format!("{}\n{:.1} ms  {:.2}% wrong  {}", r.name, m.frame_ms, m.metrics.mismatch_pct, megabytes(m.bytes)),
+                    Some(ao) => {
+                        format!("{}\n{:.1} ms  AO MAE {:.3}  {}", r.name, m.frame_ms, ao.mae, megabytes(m.bytes))
+                    }
+                    None => format!(
+                        "{}\n{:.1} ms  {:.2}% wrong  {}",
+                        r.name,
+                        m.frame_ms,
+                        m.metrics.mismatch_pct,
+                        megabytes(m.bytes)
+                    ),
                 },
             },
-            Err(e) => Tile { image: RgbaImage::from_pixel(tw, th, image::Rgba([90, 30, 30, 255])), label: format!("{}\nfailed: {}", r.name, e.chars().take(60).collect::<String>()) },
+            Err(e) => Tile {
+                image: RgbaImage::from_pixel(tw, th, image::Rgba([90, 30, 30, 255])),
+                label: format!("{}\nfailed: {}", r.name, e.chars().take(60).collect::<String>()),
+            },
         };
         tiles.push(Some(tile));
     }
@@ -269,7 +309,16 @@ fn markdown(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightModel,
             md += "\n## Ambient occlusion\n\nAgainst ray-traced AO (cosine-weighted hemisphere rays, 64 per pixel) at each technique's radius.\n\n| technique | slides | buffers | memory | frame ms | AO MAE | correlation |\n|---|---|---|---|---|---|---|\n";
             for r in sorted(rows, kind) {
                 md += &match &r.result {
-                    Ok(m) => format!("| {} | {} | {} | {} | {:.2} | {:.4} | {:.3} |\n", r.name, r.slides, m.formats, megabytes(m.bytes), m.frame_ms, m.ao.map(|a| a.mae).unwrap_or(f64::NAN), m.ao.map(|a| a.correlation).unwrap_or(f64::NAN)),
+                    Ok(m) => format!(
+                        "| {} | {} | {} | {} | {:.2} | {:.4} | {:.3} |\n",
+                        r.name,
+                        r.slides,
+                        m.formats,
+                        megabytes(m.bytes),
+                        m.frame_ms,
+                        m.ao.map(|a| a.mae).unwrap_or(f64::NAN),
+                        m.ao.map(|a| a.correlation).unwrap_or(f64::NAN)
+                    ),
                     Err(e) => format!("| {} | {} | failed: {} | | | | |\n", r.name, r.slides, e.replace('|', "/")),
                 };
             }
@@ -280,18 +329,36 @@ fn markdown(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightModel,
             md += &match &r.result {
                 Ok(m) => format!(
                     "| {} | {} | {} | {} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.4} |\n",
-                    r.name, r.slides, m.formats, megabytes(m.bytes), m.shadow_ms,
+                    r.name,
+                    r.slides,
+                    m.formats,
+                    megabytes(m.bytes),
+                    m.shadow_ms,
                     m.prefilter_ms.map(|v| format!("{v:.2}")).unwrap_or_else(|| "–".into()),
-                    m.main_ms, m.frame_ms, m.metrics.mismatch_pct, m.metrics.false_shadow_pct, m.metrics.missing_shadow_pct, m.metrics.mae
+                    m.main_ms,
+                    m.frame_ms,
+                    m.metrics.mismatch_pct,
+                    m.metrics.false_shadow_pct,
+                    m.metrics.missing_shadow_pct,
+                    m.metrics.mae
                 ),
-                Err(e) => format!("| {} | {} | failed: {} | | | | | | | | | |\n", r.name, r.slides, e.replace('|', "/")),
+                Err(e) => {
+                    format!("| {} | {} | failed: {} | | | | | | | | | |\n", r.name, r.slides, e.replace('|', "/"))
+                }
             };
         }
     }
     md
 }
 
-fn json_report(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightModel, gpu: &Gpu, frames: u32) -> serde_json::Value {
+fn json_report(
+    rows: &[Row],
+    scene: &Scene,
+    common: &CommonArgs,
+    model: LightModel,
+    gpu: &Gpu,
+    frames: u32,
+) -> serde_json::Value {
     let techniques: Vec<_> = rows
         .iter()
         .map(|r| match &r.result {
@@ -314,4 +381,3 @@ fn json_report(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightMod
         "outputs": ["grid.png", "report.md", "report.json", "pareto.png"],
     })
 }
-

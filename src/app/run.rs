@@ -12,9 +12,9 @@ use clap::{Args, FromArgMatches};
 use serde_json::json;
 
 use crate::gl::{Gpu, MeshBuffers, TimerQuery};
-use crate::report::{density_legend_image, gray_image, mat4_json, save_png, write_atomic, Timings};
 use crate::reference::metrics::{compare_ao, compare_visibility, error_image};
 use crate::reference::{self, AoMetrics, CacheKey, LightModel, Receivers, Tracer, VisibilityMetrics};
+use crate::report::{density_legend_image, gray_image, mat4_json, save_png, write_atomic, Timings};
 use crate::scene::{Camera, CameraPath, Light, Scene};
 use crate::techniques::{DepthFloor, Frame, LightKind, MainPass, Technique, TechniqueBuild, View};
 
@@ -60,7 +60,10 @@ impl Renderer {
         // serde_json writes a NaN or an infinity as null: a light matrix with one is unusable.
         let light = &technique.report()["light"];
         if has_null(light) {
-            anyhow::bail!("the light's matrices are not finite numbers ({}); check --light-pos or --light-dir", serde_json::to_string(light).unwrap_or_default());
+            anyhow::bail!(
+                "the light's matrices are not finite numbers ({}); check --light-pos or --light-dir",
+                serde_json::to_string(light).unwrap_or_default()
+            );
         }
         let main_pass = MainPass::new(&gpu.gl, w, h).map_err(anyhow::Error::msg)?;
         let floor = match technique.shadow_floor() {
@@ -94,7 +97,13 @@ impl Renderer {
         self.path = path;
         if path != CameraPath::None && self.observer.is_none() {
             let pass = MainPass::new(&self.gpu.gl, self.view.width, self.view.height).map_err(anyhow::Error::msg)?;
-            self.observer = Some(Observer { pass, view: View::new(self.start, self.view.width, self.view.height), previous: None, shimmer: Vec::new(), compared: Vec::new() });
+            self.observer = Some(Observer {
+                pass,
+                view: View::new(self.start, self.view.width, self.view.height),
+                previous: None,
+                shimmer: Vec::new(),
+                compared: Vec::new(),
+            });
         }
         Ok(())
     }
@@ -168,7 +177,12 @@ impl Renderer {
                     LightModel::Soft { samples, .. } => samples,
                     LightModel::Hard => 64,
                 };
-                let key = CacheKey::new(&self.scene, self.view.view_projection(), self.view.width as usize, self.view.height as usize);
+                let key = CacheKey::new(
+                    &self.scene,
+                    self.view.view_projection(),
+                    self.view.width as usize,
+                    self.view.height as usize,
+                );
                 let ao = reference::ambient_occlusion(&tracer, &receivers, radius, samples, Some(&key));
                 let metrics = compare_ao(&visibility, &ao, &mask);
                 (ao, Some(metrics))
@@ -187,7 +201,15 @@ impl Renderer {
             .collect();
         let all_receivers = compare_visibility(&visibility, &reference, &mask);
         let metrics = if ao.is_some() { all_receivers } else { compare_visibility(&visibility, &reference, &facing) };
-        Ok(ReferenceResult { model, reference, mask, metrics, all_receivers, ao, millis: start.elapsed().as_secs_f64() * 1e3 })
+        Ok(ReferenceResult {
+            model,
+            reference,
+            mask,
+            metrics,
+            all_receivers,
+            ao,
+            millis: start.elapsed().as_secs_f64() * 1e3,
+        })
     }
 
     pub fn frame(&self) -> Frame<'_> {
@@ -249,7 +271,8 @@ impl ReferenceResult {
         v["all_receivers"] = serde_json::to_value(self.all_receivers).unwrap_or_default();
         v["model"] = serde_json::to_value(self.model).unwrap_or_default();
         v["trace_ms"] = json!(self.millis);
-        v["ray_offset"] = json!("1e-4 x scene diagonal + 4 float-depth steps at the pixel's distance, along the normal");
+        v["ray_offset"] =
+            json!("1e-4 x scene diagonal + 4 float-depth steps at the pixel's distance, along the normal");
         v
     }
 }
@@ -352,7 +375,12 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
 /// Writes NAME.png, visibility.png, the debug images, the reference's images and
 /// report.json for the frame `renderer` last drew; returns how many files. Fails (after
 /// writing) when the driver reported GL errors.
-pub fn write_outputs<T: TechniqueBuild>(renderer: &Renderer, common: &CommonArgs, matches: &clap::ArgMatches, out: &Path) -> anyhow::Result<usize> {
+pub fn write_outputs<T: TechniqueBuild>(
+    renderer: &Renderer,
+    common: &CommonArgs,
+    matches: &clap::ArgMatches,
+    out: &Path,
+) -> anyhow::Result<usize> {
     let name = T::INFO.name;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
     let mut outputs = Vec::new();
@@ -392,7 +420,8 @@ pub fn write_outputs<T: TechniqueBuild>(renderer: &Renderer, common: &CommonArgs
     let errors = renderer.gpu.errors();
     let mut report = build_report(renderer, name, common, &outputs, &errors);
     if let Some((median, p95, _)) = density {
-        report["texel_density"] = json!({ "unit": "screen pixels per shadow-map texel (lower is better)", "median": median, "p95": p95 });
+        report["texel_density"] =
+            json!({ "unit": "screen pixels per shadow-map texel (lower is better)", "median": median, "p95": p95 });
     }
     if let Some(r) = &reference {
         report["reference"] = r.to_json();
@@ -419,7 +448,11 @@ pub fn write_outputs<T: TechniqueBuild>(renderer: &Renderer, common: &CommonArgs
 }
 
 /// `lit` with the technique's parameter panel painted over its left side (`--ui`).
-pub fn with_panel<T: TechniqueBuild>(r: &Renderer, matches: &clap::ArgMatches, lit: image::RgbaImage) -> anyhow::Result<(image::RgbaImage, super::ui::UiCost)> {
+pub fn with_panel<T: TechniqueBuild>(
+    r: &Renderer,
+    matches: &clap::ArgMatches,
+    lit: image::RgbaImage,
+) -> anyhow::Result<(image::RgbaImage, super::ui::UiCost)> {
     let params = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
     let mut panel = super::ui::ParamPanel::from_command(T::INFO.name, &params, matches);
     let timings = ["shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
@@ -486,7 +519,13 @@ pub fn check_setup(scene: &Scene, common: &CommonArgs) -> anyhow::Result<()> {
     }
     let aspect = common.size.0 as f32 / common.size.1 as f32;
     if !cam.view().is_finite() || !cam.projection(aspect).is_finite() || !(cam.near > 0.0 && cam.far > cam.near) {
-        anyhow::bail!("the camera's matrices are not finite numbers (eye {}, target {}, near {}, far {})", fmt_vec(cam.eye), fmt_vec(cam.target), cam.near, cam.far);
+        anyhow::bail!(
+            "the camera's matrices are not finite numbers (eye {}, target {}, near {}, far {})",
+            fmt_vec(cam.eye),
+            fmt_vec(cam.target),
+            cam.near,
+            cam.far
+        );
     }
     if let Some(p) = common.light_pos {
         if far(p) > MAX_DISTANCE_IN_RADII {
@@ -508,7 +547,13 @@ pub fn choose_light<T: TechniqueBuild>(common: &CommonArgs, scene: &Scene) -> Li
     }
 }
 
-fn build_report(r: &Renderer, name: &str, common: &CommonArgs, outputs: &[String], errors: &[crate::gl::DebugMessage]) -> serde_json::Value {
+fn build_report(
+    r: &Renderer,
+    name: &str,
+    common: &CommonArgs,
+    outputs: &[String],
+    errors: &[crate::gl::DebugMessage],
+) -> serde_json::Value {
     let info = r.technique.info();
     let cam = &r.view.camera;
     let technique = r.technique.report();
@@ -568,7 +613,9 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> anyhow::Result<()> 
 /// Removes `report.json` left in `out` by an earlier run before anything else is written.
 pub fn remove_stale_report(out: &Path) -> anyhow::Result<()> {
     match std::fs::remove_file(out.join("report.json")) {
-        Err(e) if e.kind() != std::io::ErrorKind::NotFound => Err(e).with_context(|| format!("cannot replace {}", out.join("report.json").display())),
+        Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
+            Err(e).with_context(|| format!("cannot replace {}", out.join("report.json").display()))
+        }
         _ => Ok(()),
     }
 }

@@ -46,11 +46,22 @@ impl ParamPanel {
                 let long = arg.get_long()?.to_string();
                 let id = arg.get_id().to_string();
                 let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
-                let raw = || matches.try_get_raw(&id).ok().flatten().and_then(|mut v| v.next()).map(|v| v.to_string_lossy().into_owned());
+                let raw = || {
+                    matches
+                        .try_get_raw(&id)
+                        .ok()
+                        .flatten()
+                        .and_then(|mut v| v.next())
+                        .map(|v| v.to_string_lossy().into_owned())
+                };
                 let (kind, value) = match arg.get_action() {
-                    ArgAction::SetTrue => (FieldKind::Flag, matches.try_get_one::<bool>(&id).ok().flatten().copied().unwrap_or(false).to_string()),
+                    ArgAction::SetTrue => (
+                        FieldKind::Flag,
+                        matches.try_get_one::<bool>(&id).ok().flatten().copied().unwrap_or(false).to_string(),
+                    ),
                     _ => {
-                        let choices: Vec<String> = arg.get_possible_values().iter().map(|p| p.get_name().to_string()).collect();
+                        let choices: Vec<String> =
+                            arg.get_possible_values().iter().map(|p| p.get_name().to_string()).collect();
                         let kind = if choices.is_empty() { FieldKind::Value } else { FieldKind::Choice(choices) };
                         (kind, raw().unwrap_or_default())
                     }
@@ -138,7 +149,12 @@ pub struct UiCost {
 pub const PANEL_WIDTH: f32 = 250.0;
 
 /// Lays the panel out with egui for a `size` screen; returns what to paint.
-pub fn panel_output(ctx: &egui::Context, size: (u32, u32), panel: &mut ParamPanel, info: &PanelInfo) -> egui::FullOutput {
+pub fn panel_output(
+    ctx: &egui::Context,
+    size: (u32, u32),
+    panel: &mut ParamPanel,
+    info: &PanelInfo,
+) -> egui::FullOutput {
     let input = egui::RawInput {
         screen_rect: Some(egui::Rect::from_min_size(egui::Pos2::ZERO, egui::vec2(size.0 as f32, size.1 as f32))),
         ..Default::default()
@@ -166,7 +182,12 @@ pub fn panel_output(ctx: &egui::Context, size: (u32, u32), panel: &mut ParamPane
 /// `image` with the panel painted over its left side: the image goes into an RGBA8 target,
 /// egui_glow paints into that framebuffer, and the result is read back. Also the UI's own
 /// cost in milliseconds: a steady frame's layout, tessellation and painting (glFinish after).
-pub fn paint_over(gl: &Gl, image: &image::RgbaImage, panel: &mut ParamPanel, info: &PanelInfo) -> anyhow::Result<(image::RgbaImage, UiCost)> {
+pub fn paint_over(
+    gl: &Gl,
+    image: &image::RgbaImage,
+    panel: &mut ParamPanel,
+    info: &PanelInfo,
+) -> anyhow::Result<(image::RgbaImage, UiCost)> {
     let (w, h) = image.dimensions();
     let texture = Texture::new_2d(gl, glow::RGBA8, w as i32, h as i32);
     // Upload bottom row first: GL's row 0 is the bottom.
@@ -174,16 +195,28 @@ pub fn paint_over(gl: &Gl, image: &image::RgbaImage, panel: &mut ParamPanel, inf
     unsafe {
         gl.bind_texture(glow::TEXTURE_2D, Some(texture.raw));
         gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
-        gl.tex_sub_image_2d(glow::TEXTURE_2D, 0, 0, 0, w as i32, h as i32, glow::RGBA, glow::UNSIGNED_BYTE, glow::PixelUnpackData::Slice(Some(flipped.as_raw())));
+        gl.tex_sub_image_2d(
+            glow::TEXTURE_2D,
+            0,
+            0,
+            0,
+            w as i32,
+            h as i32,
+            glow::RGBA,
+            glow::UNSIGNED_BYTE,
+            glow::PixelUnpackData::Slice(Some(flipped.as_raw())),
+        );
         gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
     }
-    let framebuffer = Framebuffer::builder(gl, w as i32, h as i32).color(&texture).build().map_err(anyhow::Error::msg)?;
+    let framebuffer =
+        Framebuffer::builder(gl, w as i32, h as i32).color(&texture).build().map_err(anyhow::Error::msg)?;
     framebuffer.bind();
     let ctx = egui::Context::default();
     // Two passes: the first lays out and measures, the second draws with the sizes known;
     // the font atlas arrives in the first pass's texture changes, so both are applied.
     let first = panel_output(&ctx, (w, h), panel, info);
-    let mut painter = egui_glow::Painter::new(gl.clone(), "", None, false).map_err(|e| anyhow::anyhow!("egui_glow cannot paint here: {e}"))?;
+    let mut painter = egui_glow::Painter::new(gl.clone(), "", None, false)
+        .map_err(|e| anyhow::anyhow!("egui_glow cannot paint here: {e}"))?;
     unsafe { gl.finish() };
     let start = std::time::Instant::now();
     let mut output = panel_output(&ctx, (w, h), panel, info);

@@ -37,11 +37,20 @@ use super::ui::{ParamPanel, PANEL_WIDTH};
 use super::CommonArgs;
 
 /// Opens the viewer for technique `T`; returns when the window closes.
-pub fn run<T: TechniqueBuild>(common: CommonArgs, matches: clap::ArgMatches, scene: Scene, light: Light, out: PathBuf) -> anyhow::Result<ExitCode> {
-    let event_loop = EventLoop::new().map_err(|e| anyhow::anyhow!("cannot open a window ({e}); is a display server running (DISPLAY set, e.g. under xvfb-run)?"))?;
+pub fn run<T: TechniqueBuild>(
+    common: CommonArgs,
+    matches: clap::ArgMatches,
+    scene: Scene,
+    light: Light,
+    out: PathBuf,
+) -> anyhow::Result<ExitCode> {
+    let event_loop = EventLoop::new().map_err(|e| {
+        anyhow::anyhow!("cannot open a window ({e}); is a display server running (DISPLAY set, e.g. under xvfb-run)?")
+    })?;
     let params_cmd = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
     let panel = ParamPanel::from_command(T::INFO.name, &params_cmd, &matches);
-    let frames = matches.value_source("frames").filter(|s| *s != clap::parser::ValueSource::DefaultValue).map(|_| common.frames);
+    let frames =
+        matches.value_source("frames").filter(|s| *s != clap::parser::ValueSource::DefaultValue).map(|_| common.frames);
     let orbit = Orbit::from(&scene.camera);
     let mut app = App::<T> {
         common,
@@ -88,7 +97,13 @@ struct Orbit {
 impl Orbit {
     fn from(c: &Camera) -> Orbit {
         let d = c.eye - c.target;
-        Orbit { target: c.target, yaw: d.x.atan2(d.z), pitch: (d.y / d.length()).asin(), distance: d.length(), base: *c }
+        Orbit {
+            target: c.target,
+            yaw: d.x.atan2(d.z),
+            pitch: (d.y / d.length()).asin(),
+            distance: d.length(),
+            base: *c,
+        }
     }
     fn camera(&self) -> Camera {
         let dir = Vec3::new(self.yaw.sin() * self.pitch.cos(), self.pitch.sin(), self.yaw.cos() * self.pitch.cos());
@@ -138,12 +153,20 @@ struct App<T: TechniqueBuild> {
 }
 
 /// A window with a current GL 3.3+ core context (4.5 asked), vsync on, and the GPU wrapped.
-fn open_window(el: &ActiveEventLoop, (w, h): (u32, u32), title: &str) -> anyhow::Result<(Window, Surface<WindowSurface>, PossiblyCurrentContext, Rc<Gpu>)> {
+fn open_window(
+    el: &ActiveEventLoop,
+    (w, h): (u32, u32),
+    title: &str,
+) -> anyhow::Result<(Window, Surface<WindowSurface>, PossiblyCurrentContext, Rc<Gpu>)> {
     let attrs = Window::default_attributes().with_title(title).with_inner_size(winit::dpi::PhysicalSize::new(w, h));
     let template = ConfigTemplateBuilder::new().with_api(Api::OPENGL).with_depth_size(24);
     let (window, config) = DisplayBuilder::new()
         .with_window_attributes(Some(attrs))
-        .build(el, template, |configs| configs.reduce(|a, b| if b.num_samples() < a.num_samples() { b } else { a }).expect("at least one GL config"))
+        .build(el, template, |configs| {
+            configs
+                .reduce(|a, b| if b.num_samples() < a.num_samples() { b } else { a })
+                .expect("at least one GL config")
+        })
         .map_err(|e| anyhow::anyhow!("no OpenGL config for a window: {e}"))?;
     let window = window.ok_or_else(|| anyhow::anyhow!("the window could not be created"))?;
     let display = config.display();
@@ -162,7 +185,8 @@ fn open_window(el: &ActiveEventLoop, (w, h): (u32, u32), title: &str) -> anyhow:
     }
     let context = context.ok_or_else(|| anyhow::anyhow!("no OpenGL 3.3 core context for the window"))?;
     let surface_attrs = window.build_surface_attributes(Default::default()).map_err(|e| anyhow::anyhow!("{e}"))?;
-    let surface = unsafe { display.create_window_surface(&config, &surface_attrs) }.map_err(|e| anyhow::anyhow!("{e}"))?;
+    let surface =
+        unsafe { display.create_window_surface(&config, &surface_attrs) }.map_err(|e| anyhow::anyhow!("{e}"))?;
     let context = context.make_current(&surface).map_err(|e| anyhow::anyhow!("{e}"))?;
     let _ = surface.set_swap_interval(&context, SwapInterval::Wait(NonZeroU32::MIN));
     let gl = unsafe { glow::Context::from_loader_function_cstr(|s| display.get_proc_address(s)) };
@@ -183,11 +207,20 @@ fn glsl_dir() -> Option<PathBuf> {
 
 impl<T: TechniqueBuild> App<T> {
     fn open(&mut self, el: &ActiveEventLoop) -> anyhow::Result<Live> {
-        let (window, surface, context, gpu) = open_window(el, self.common.size, &format!("shadowlab: {}", T::INFO.name))?;
+        let (window, surface, context, gpu) =
+            open_window(el, self.common.size, &format!("shadowlab: {}", T::INFO.name))?;
         let renderer = self.build_renderer(&gpu)?;
-        let painter = egui_glow::Painter::new(gpu.gl.clone(), "", None, false).map_err(|e| anyhow::anyhow!("egui_glow: {e}"))?;
+        let painter =
+            egui_glow::Painter::new(gpu.gl.clone(), "", None, false).map_err(|e| anyhow::anyhow!("egui_glow: {e}"))?;
         let ctx = egui::Context::default();
-        let egui = egui_winit::State::new(ctx, egui::ViewportId::ROOT, &window, Some(window.scale_factor() as f32), None, None);
+        let egui = egui_winit::State::new(
+            ctx,
+            egui::ViewportId::ROOT,
+            &window,
+            Some(window.scale_factor() as f32),
+            None,
+            None,
+        );
         Ok(Live {
             painter,
             egui,
@@ -202,10 +235,16 @@ impl<T: TechniqueBuild> App<T> {
 
     /// A renderer for the panel's current parameters.
     fn build_renderer(&self, gpu: &Rc<Gpu>) -> anyhow::Result<Renderer> {
-        let m = self.params_cmd.clone().try_get_matches_from(self.panel.args()).map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad value")))?;
+        let m = self
+            .params_cmd
+            .clone()
+            .try_get_matches_from(self.panel.args())
+            .map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad value")))?;
         let params = T::Params::from_arg_matches(&m)?;
         let light = self.current_light();
-        Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, move |gpu, scene| Ok(Box::new(T::new(gpu, scene, light, params)?) as Box<dyn Technique>))
+        Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, move |gpu, scene| {
+            Ok(Box::new(T::new(gpu, scene, light, params)?) as Box<dyn Technique>)
+        })
     }
 
     /// The light, turning about the vertical when animated (F2: snapping cannot help then).
@@ -272,7 +311,18 @@ impl<T: TechniqueBuild> App<T> {
             } else {
                 gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(live.renderer.main_pass.framebuffer.raw));
                 gl.read_buffer(glow::COLOR_ATTACHMENT0);
-                gl.blit_framebuffer(0, 0, w, h, 0, 0, size.width as i32, size.height as i32, glow::COLOR_BUFFER_BIT, glow::LINEAR);
+                gl.blit_framebuffer(
+                    0,
+                    0,
+                    w,
+                    h,
+                    0,
+                    0,
+                    size.width as i32,
+                    size.height as i32,
+                    glow::COLOR_BUFFER_BIT,
+                    glow::LINEAR,
+                );
                 gl.bind_framebuffer(glow::FRAMEBUFFER, None);
             }
         }
@@ -280,10 +330,13 @@ impl<T: TechniqueBuild> App<T> {
         let input = live.egui.take_egui_input(&live.window);
         let ctx = live.egui.egui_ctx().clone();
         let (mut changed, mut save, mut reset) = (false, false, false);
-        let timings: Vec<(String, f64, Option<f64>)> = ["fit", "shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
-            .iter()
-            .filter_map(|p| live.renderer.timings.last(p).map(|ms| (p.to_string(), ms, live.renderer.gpu_timer.last(p))))
-            .collect();
+        let timings: Vec<(String, f64, Option<f64>)> =
+            ["fit", "shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
+                .iter()
+                .filter_map(|p| {
+                    live.renderer.timings.last(p).map(|ms| (p.to_string(), ms, live.renderer.gpu_timer.last(p)))
+                })
+                .collect();
         let software = live.renderer.gpu.info.software;
         let (mut want_debug, mut want_error) = (false, false);
         let maps = live.renderer.technique.report()["shadow_maps"].as_array().cloned().unwrap_or_default();
@@ -308,12 +361,17 @@ impl<T: TechniqueBuild> App<T> {
                         ui.label("light: turn");
                         changed |= ui.add(egui::DragValue::new(&mut light_turn[0]).speed(1.0).suffix("°")).changed();
                         ui.label("tilt");
-                        changed |= ui.add(egui::DragValue::new(&mut light_turn[1]).speed(0.5).range(-60.0..=60.0).suffix("°")).changed();
+                        changed |= ui
+                            .add(egui::DragValue::new(&mut light_turn[1]).speed(0.5).range(-60.0..=60.0).suffix("°"))
+                            .changed();
                     });
                     ui.separator();
                     ui.horizontal(|ui| {
                         want_debug = ui.button("debug images").clicked();
-                        want_error = ui.button("error view").on_hover_text("ray-trace the ground truth for this frame").clicked();
+                        want_error = ui
+                            .button("error view")
+                            .on_hover_text("ray-trace the ground truth for this frame")
+                            .clicked();
                     });
                     if !insets.is_empty() {
                         let i = (*inset).min(insets.len() - 1);
@@ -325,10 +383,17 @@ impl<T: TechniqueBuild> App<T> {
                         let t = &insets[(*inset).min(insets.len() - 1)].1;
                         let [w, h] = t.size();
                         let width = PANEL_WIDTH - 16.0;
-                        ui.image(egui::load::SizedTexture::new(t.id(), egui::vec2(width, width * h as f32 / w.max(1) as f32)));
+                        ui.image(egui::load::SizedTexture::new(
+                            t.id(),
+                            egui::vec2(width, width * h as f32 / w.max(1) as f32),
+                        ));
                     }
                     ui.separator();
-                    ui.label(if software { "last frame (CPU, glFinish; GPU timer under-reports on llvmpipe)" } else { "last frame (CPU, glFinish; GPU timer)" });
+                    ui.label(if software {
+                        "last frame (CPU, glFinish; GPU timer under-reports on llvmpipe)"
+                    } else {
+                        "last frame (CPU, glFinish; GPU timer)"
+                    });
                     for (pass, ms, gpu) in &timings {
                         match gpu {
                             Some(g) => ui.label(format!("  {pass}: {ms:.2} ms (GPU {g:.2})")),
@@ -348,7 +413,12 @@ impl<T: TechniqueBuild> App<T> {
         live.egui.handle_platform_output(&live.window, full.platform_output);
         let primitives = ctx.tessellate(full.shapes, full.pixels_per_point);
         let mut textures = full.textures_delta;
-        live.painter.paint_and_update_textures([size.width, size.height], full.pixels_per_point, &primitives, &mut textures);
+        live.painter.paint_and_update_textures(
+            [size.width, size.height],
+            full.pixels_per_point,
+            &primitives,
+            &mut textures,
+        );
         unsafe {
             gl.disable(glow::SCISSOR_TEST);
             gl.disable(glow::BLEND);
@@ -376,14 +446,26 @@ impl<T: TechniqueBuild> App<T> {
                 if want_error {
                     let (w, h) = (r.view.width as u32, r.view.height as u32);
                     match r.reference(crate::reference::LightModel::Hard) {
-                        Ok(truth) => images.push(("error.png".into(), crate::reference::metrics::error_image(&r.main_pass.visibility(), &truth.reference, &truth.mask, w, h))),
+                        Ok(truth) => images.push((
+                            "error.png".into(),
+                            crate::reference::metrics::error_image(
+                                &r.main_pass.visibility(),
+                                &truth.reference,
+                                &truth.mask,
+                                w,
+                                h,
+                            ),
+                        )),
                         Err(e) => eprintln!("warning: no error inset: {}", super::run::sentence(&e)),
                     }
                 }
                 let ctx = live.egui.egui_ctx().clone();
                 let start = self.insets.len();
                 for (name, img) in images {
-                    let color = egui::ColorImage::from_rgba_unmultiplied([img.width() as usize, img.height() as usize], img.as_raw());
+                    let color = egui::ColorImage::from_rgba_unmultiplied(
+                        [img.width() as usize, img.height() as usize],
+                        img.as_raw(),
+                    );
                     let handle = ctx.load_texture(name.clone(), color, egui::TextureOptions::LINEAR);
                     self.insets.retain(|(n, _)| n != &name);
                     self.insets.push((name, handle));
@@ -417,7 +499,8 @@ impl<T: TechniqueBuild> App<T> {
         if let Some(mut live) = self.live.take() {
             let errors = live.renderer.gpu.errors();
             if !errors.is_empty() && self.failure.is_none() {
-                self.failure = Some(format!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message));
+                self.failure =
+                    Some(format!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message));
             }
             live.painter.destroy();
         }
@@ -432,7 +515,15 @@ fn window_pixels(gl: &crate::gl::Gl, w: u32, h: u32) -> image::RgbaImage {
         gl.bind_framebuffer(glow::READ_FRAMEBUFFER, None);
         gl.read_buffer(glow::BACK);
         gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
-        gl.read_pixels(0, 0, w as i32, h as i32, glow::RGBA, glow::UNSIGNED_BYTE, glow::PixelPackData::Slice(Some(&mut data)));
+        gl.read_pixels(
+            0,
+            0,
+            w as i32,
+            h as i32,
+            glow::RGBA,
+            glow::UNSIGNED_BYTE,
+            glow::PixelPackData::Slice(Some(&mut data)),
+        );
     }
     let img = image::RgbaImage::from_raw(w, h, data).unwrap_or_else(|| image::RgbaImage::new(1, 1));
     image::imageops::flip_vertical(&img)
@@ -554,11 +645,36 @@ struct SplitApp {
 }
 
 /// `compare --window`: a technique selector for each half and a divider to drag.
-pub fn run_compare(common: CommonArgs, frames: Option<u32>, scene: Scene, entries: Vec<&'static crate::techniques::Entry>, extra: Vec<String>, out: PathBuf) -> anyhow::Result<ExitCode> {
-    let event_loop = EventLoop::new().map_err(|e| anyhow::anyhow!("cannot open a window ({e}); is a display server running (DISPLAY set, e.g. under xvfb-run)?"))?;
+pub fn run_compare(
+    common: CommonArgs,
+    frames: Option<u32>,
+    scene: Scene,
+    entries: Vec<&'static crate::techniques::Entry>,
+    extra: Vec<String>,
+    out: PathBuf,
+) -> anyhow::Result<ExitCode> {
+    let event_loop = EventLoop::new().map_err(|e| {
+        anyhow::anyhow!("cannot open a window ({e}); is a display server running (DISPLAY set, e.g. under xvfb-run)?")
+    })?;
     let second = if entries.len() > 1 { 1 } else { 0 };
     let orbit = Orbit::from(&scene.camera);
-    let mut app = SplitApp { common, scene, entries, extra, live: None, start: [0, second], divider: 0.5, dragging_divider: false, cursor: (0.0, 0.0), drag: None, orbit, frames_left: frames, failure: None, out, frame: 0 };
+    let mut app = SplitApp {
+        common,
+        scene,
+        entries,
+        extra,
+        live: None,
+        start: [0, second],
+        divider: 0.5,
+        dragging_divider: false,
+        cursor: (0.0, 0.0),
+        drag: None,
+        orbit,
+        frames_left: frames,
+        failure: None,
+        out,
+        frame: 0,
+    };
     event_loop.run_app(&mut app).map_err(|e| anyhow::anyhow!("the window's event loop failed: {e}"))?;
     match app.failure {
         Some(e) => Err(anyhow::anyhow!(e)),
@@ -570,7 +686,9 @@ impl SplitApp {
     fn build(&self, gpu: &Rc<Gpu>, entry: usize) -> Side {
         let e = self.entries[entry];
         let light = super::compare::light_for(e.info.light, &self.common);
-        match Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, |gpu, scene| e.build(gpu, scene, light, &self.extra)) {
+        match Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, |gpu, scene| {
+            e.build(gpu, scene, light, &self.extra)
+        }) {
             Ok(r) => Side { entry, renderer: Some(r), error: None },
             Err(err) => Side { entry, renderer: None, error: Some(super::run::sentence(&err)) },
         }
@@ -602,7 +720,18 @@ impl SplitApp {
                 let sx = |x: i32| x * w / size.width.max(1) as i32;
                 gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(r.main_pass.framebuffer.raw));
                 gl.read_buffer(glow::COLOR_ATTACHMENT0);
-                gl.blit_framebuffer(sx(dx0), 0, sx(dx1), h, dx0, 0, dx1, size.height as i32, glow::COLOR_BUFFER_BIT, glow::LINEAR);
+                gl.blit_framebuffer(
+                    sx(dx0),
+                    0,
+                    sx(dx1),
+                    h,
+                    dx0,
+                    0,
+                    dx1,
+                    size.height as i32,
+                    glow::COLOR_BUFFER_BIT,
+                    glow::LINEAR,
+                );
             }
             gl.bind_framebuffer(glow::FRAMEBUFFER, None);
             // The divider.
@@ -649,7 +778,12 @@ impl SplitApp {
         live.egui.handle_platform_output(&live.window, full.platform_output);
         let primitives = ctx.tessellate(full.shapes, full.pixels_per_point);
         let mut textures = full.textures_delta;
-        live.painter.paint_and_update_textures([size.width, size.height], full.pixels_per_point, &primitives, &mut textures);
+        live.painter.paint_and_update_textures(
+            [size.width, size.height],
+            full.pixels_per_point,
+            &primitives,
+            &mut textures,
+        );
         unsafe {
             gl.disable(glow::SCISSOR_TEST);
             gl.disable(glow::BLEND);
@@ -689,7 +823,8 @@ impl SplitApp {
         if let Some(mut live) = self.live.take() {
             let errors = live.gpu.errors();
             if !errors.is_empty() && self.failure.is_none() {
-                self.failure = Some(format!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message));
+                self.failure =
+                    Some(format!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message));
             }
             live.painter.destroy();
         }
@@ -705,8 +840,16 @@ impl ApplicationHandler for SplitApp {
         let opened = (|| -> anyhow::Result<SplitLive> {
             let (window, surface, context, gpu) = open_window(el, self.common.size, "shadowlab: compare")?;
             let sides = [self.build(&gpu, self.start[0]), self.build(&gpu, self.start[1])];
-            let painter = egui_glow::Painter::new(gpu.gl.clone(), "", None, false).map_err(|e| anyhow::anyhow!("egui_glow: {e}"))?;
-            let egui = egui_winit::State::new(egui::Context::default(), egui::ViewportId::ROOT, &window, Some(window.scale_factor() as f32), None, None);
+            let painter = egui_glow::Painter::new(gpu.gl.clone(), "", None, false)
+                .map_err(|e| anyhow::anyhow!("egui_glow: {e}"))?;
+            let egui = egui_winit::State::new(
+                egui::Context::default(),
+                egui::ViewportId::ROOT,
+                &window,
+                Some(window.scale_factor() as f32),
+                None,
+                None,
+            );
             Ok(SplitLive { painter, egui, sides, gpu, surface, context, window })
         })();
         match opened {
@@ -723,13 +866,17 @@ impl ApplicationHandler for SplitApp {
 
     fn window_event(&mut self, el: &ActiveEventLoop, _id: WindowId, event: WindowEvent) {
         let (consumed, width) = match &mut self.live {
-            Some(live) => (live.egui.on_window_event(&live.window, &event).consumed, live.window.inner_size().width as f64),
+            Some(live) => {
+                (live.egui.on_window_event(&live.window, &event).consumed, live.window.inner_size().width as f64)
+            }
             None => return,
         };
         match event {
             WindowEvent::CloseRequested => self.close(el),
             WindowEvent::Resized(size) => {
-                if let (Some(live), Some(w), Some(h)) = (&self.live, NonZeroU32::new(size.width), NonZeroU32::new(size.height)) {
+                if let (Some(live), Some(w), Some(h)) =
+                    (&self.live, NonZeroU32::new(size.width), NonZeroU32::new(size.height))
+                {
                     live.surface.resize(&live.context, w, h);
                 }
             }

@@ -59,10 +59,7 @@ pub fn create(forced: Option<usize>) -> Result<(glow::Context, EglContext, Strin
     for i in order {
         match try_device(&devices[i]) {
             Ok((gl, ctx)) => {
-                let name = format!(
-                    "EGL device {i}{}",
-                    if is_software(&devices[i]) { " (software)" } else { "" }
-                );
+                let name = format!("EGL device {i}{}", if is_software(&devices[i]) { " (software)" } else { "" });
                 return Ok((gl, ctx, name));
             }
             Err(e) => last = e,
@@ -77,14 +74,10 @@ pub fn create(forced: Option<usize>) -> Result<(glow::Context, EglContext, Strin
 fn try_device(device: &Device) -> Result<(glow::Context, EglContext), String> {
     // SAFETY: no native display handle is passed; EGL owns the display it returns.
     let display = unsafe { Display::with_device(device, None) }.map_err(|e| e.to_string())?;
-    let template = ConfigTemplateBuilder::new()
-        .with_surface_type(ConfigSurfaceTypes::empty())
-        .with_api(Api::OPENGL)
-        .build();
-    let config = unsafe { display.find_configs(template) }
-        .map_err(|e| e.to_string())?
-        .next()
-        .ok_or("no OpenGL config")?;
+    let template =
+        ConfigTemplateBuilder::new().with_surface_type(ConfigSurfaceTypes::empty()).with_api(Api::OPENGL).build();
+    let config =
+        unsafe { display.find_configs(template) }.map_err(|e| e.to_string())?.next().ok_or("no OpenGL config")?;
     // Ask for 4.5 (debug, so KHR_debug reports everything); accept anything from 3.3 up.
     let mut context = None;
     for (major, minor) in [(4, 5), (4, 3), (3, 3)] {
@@ -98,12 +91,7 @@ fn try_device(device: &Device) -> Result<(glow::Context, EglContext), String> {
             break;
         }
     }
-    let context = context
-        .ok_or("context creation failed")?
-        .make_current_surfaceless()
-        .map_err(|e| e.to_string())?;
-    let gl = unsafe {
-        glow::Context::from_loader_function_cstr(|name: &CStr| display.get_proc_address(name))
-    };
+    let context = context.ok_or("context creation failed")?.make_current_surfaceless().map_err(|e| e.to_string())?;
+    let gl = unsafe { glow::Context::from_loader_function_cstr(|name: &CStr| display.get_proc_address(name)) };
     Ok((gl, EglContext { _context: context, _display: display }))
 }

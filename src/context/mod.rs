@@ -66,13 +66,17 @@ pub fn create_headless(
     match backend {
         Backend::Egl => {
             let env_device = match &from_env {
-                Some(v) => Some(v.trim().parse::<usize>().map_err(|_| ContextError::Unsupported(format!("{DEVICE_ENV}='{v}' is not an EGL device number (0, 1, ...)")))?),
+                Some(v) => Some(v.trim().parse::<usize>().map_err(|_| {
+                    ContextError::Unsupported(format!("{DEVICE_ENV}='{v}' is not an EGL device number (0, 1, ...)"))
+                })?),
                 None => None,
             };
             let (gl, ctx, name) = egl::create(device.or(env_device))?;
             Ok((gl, NativeContext::Egl(ctx), name))
         }
-        Backend::Osmesa if device.is_some() => Err(ContextError::Unsupported("--device picks an EGL device; OSMesa has none (leave out --device, or use --backend egl)".into())),
+        Backend::Osmesa if device.is_some() => Err(ContextError::Unsupported(
+            "--device picks an EGL device; OSMesa has none (leave out --device, or use --backend egl)".into(),
+        )),
         Backend::Osmesa => {
             if from_env.is_some() {
                 eprintln!("warning: {DEVICE_ENV} picks an EGL device and does nothing with --backend osmesa");
@@ -80,7 +84,9 @@ pub fn create_headless(
             let (gl, ctx) = osmesa::create()?;
             Ok((gl, NativeContext::Osmesa(ctx), "OSMesa".to_string()))
         }
-        Backend::Window => Err(ContextError::Unsupported("a window context is made by the viewer (--window), not headless".into())),
+        Backend::Window => {
+            Err(ContextError::Unsupported("a window context is made by the viewer (--window), not headless".into()))
+        }
     }
 }
 

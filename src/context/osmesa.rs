@@ -49,7 +49,9 @@ pub fn create() -> Result<(glow::Context, OsmesaContext), ContextError> {
         )
     })?;
     let missing = |name: &str| {
-        ContextError::Unsupported(format!("libOSMesa.so.8 lacks {name}; it is older than Mesa 12, install a current libosmesa6"))
+        ContextError::Unsupported(format!(
+            "libOSMesa.so.8 lacks {name}; it is older than Mesa 12, install a current libosmesa6"
+        ))
     };
     unsafe {
         let create: CreateContextAttribs =
@@ -63,13 +65,20 @@ pub fn create() -> Result<(glow::Context, OsmesaContext), ContextError> {
         let mut ctx = std::ptr::null_mut();
         for (major, minor) in [(4, 5), (3, 3)] {
             let attribs = [
-                OSMESA_FORMAT, OSMESA_RGBA,
-                OSMESA_DEPTH_BITS, 24,
-                OSMESA_STENCIL_BITS, 8,
-                OSMESA_ACCUM_BITS, 0,
-                OSMESA_PROFILE, OSMESA_CORE_PROFILE,
-                OSMESA_CONTEXT_MAJOR_VERSION, major,
-                OSMESA_CONTEXT_MINOR_VERSION, minor,
+                OSMESA_FORMAT,
+                OSMESA_RGBA,
+                OSMESA_DEPTH_BITS,
+                24,
+                OSMESA_STENCIL_BITS,
+                8,
+                OSMESA_ACCUM_BITS,
+                0,
+                OSMESA_PROFILE,
+                OSMESA_CORE_PROFILE,
+                OSMESA_CONTEXT_MAJOR_VERSION,
+                major,
+                OSMESA_CONTEXT_MINOR_VERSION,
+                minor,
                 0,
             ];
             ctx = create(attribs.as_ptr(), std::ptr::null_mut());
@@ -84,7 +93,9 @@ pub fn create() -> Result<(glow::Context, OsmesaContext), ContextError> {
             )));
         }
         let mut buffer = vec![0u8; BACKBUFFER * BACKBUFFER * 4];
-        if make_current(ctx, buffer.as_mut_ptr().cast(), GL_UNSIGNED_BYTE, BACKBUFFER as c_int, BACKBUFFER as c_int) == 0 {
+        if make_current(ctx, buffer.as_mut_ptr().cast(), GL_UNSIGNED_BYTE, BACKBUFFER as c_int, BACKBUFFER as c_int)
+            == 0
+        {
             destroy(ctx);
             return Err(ContextError::Unsupported("OSMesaMakeCurrent failed".into()));
         }

@@ -8,8 +8,12 @@ mod objects;
 mod readback;
 
 pub use debug::{DebugLog, DebugMessage};
-pub use objects::{bytes_per_texel, Framebuffer, FramebufferBuilder, FullscreenTriangle, MeshBuffers, Program, Texture, TimerQuery};
-pub use readback::{read_depth, read_rgba8, read_rgba_f32, read_texture_channels, read_texture_depth, read_texture_red};
+pub use objects::{
+    bytes_per_texel, Framebuffer, FramebufferBuilder, FullscreenTriangle, MeshBuffers, Program, Texture, TimerQuery,
+};
+pub use readback::{
+    read_depth, read_rgba8, read_rgba_f32, read_texture_channels, read_texture_depth, read_texture_red,
+};
 
 use std::sync::Arc;
 
@@ -53,7 +57,12 @@ impl Gpu {
     }
 
     /// A context made elsewhere (the viewer's window), current on this thread.
-    pub fn wrap(mut gl: glow::Context, native: NativeContext, backend: Backend, device_name: String) -> Result<Gpu, ContextError> {
+    pub fn wrap(
+        mut gl: glow::Context,
+        native: NativeContext,
+        backend: Backend,
+        device_name: String,
+    ) -> Result<Gpu, ContextError> {
         let version = unsafe { gl.get_parameter_string(glow::VERSION) };
         match parse_gl_version(&version) {
             Some(v) if v >= MIN_GL => {}

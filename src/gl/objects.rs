@@ -111,7 +111,12 @@ pub fn bytes_per_texel(internal: u32) -> u64 {
     match internal {
         glow::R8 => 1,
         glow::DEPTH_COMPONENT16 | glow::R16F => 2,
-        glow::DEPTH_COMPONENT24 | glow::DEPTH_COMPONENT32 | glow::DEPTH_COMPONENT32F | glow::R32F | glow::RG16F | glow::RGBA8 => 4,
+        glow::DEPTH_COMPONENT24
+        | glow::DEPTH_COMPONENT32
+        | glow::DEPTH_COMPONENT32F
+        | glow::R32F
+        | glow::RG16F
+        | glow::RGBA8 => 4,
         glow::RG32F | glow::RGBA16F => 8,
         glow::RGBA32F => 16,
         _ => 4,
@@ -137,7 +142,19 @@ impl Texture {
     pub fn new_2d(gl: &Gl, internal: u32, w: i32, h: i32) -> Texture {
         let t = Texture::create(gl, glow::TEXTURE_2D, internal, w, h, 1);
         let (format, ty) = pixel_format(internal);
-        unsafe { gl.tex_image_2d(glow::TEXTURE_2D, 0, internal as i32, w, h, 0, format, ty, glow::PixelUnpackData::Slice(None)) };
+        unsafe {
+            gl.tex_image_2d(
+                glow::TEXTURE_2D,
+                0,
+                internal as i32,
+                w,
+                h,
+                0,
+                format,
+                ty,
+                glow::PixelUnpackData::Slice(None),
+            )
+        };
         t
     }
 
@@ -169,7 +186,18 @@ impl Texture {
         let t = Texture::create(gl, glow::TEXTURE_2D_ARRAY, internal, w, h, layers);
         let (format, ty) = pixel_format(internal);
         unsafe {
-            gl.tex_image_3d(glow::TEXTURE_2D_ARRAY, 0, internal as i32, w, h, layers, 0, format, ty, glow::PixelUnpackData::Slice(None))
+            gl.tex_image_3d(
+                glow::TEXTURE_2D_ARRAY,
+                0,
+                internal as i32,
+                w,
+                h,
+                layers,
+                0,
+                format,
+                ty,
+                glow::PixelUnpackData::Slice(None),
+            )
         };
         t
     }
@@ -185,7 +213,17 @@ impl Texture {
             self.gl.bind_texture(self.target, Some(self.raw));
             for level in 1..=levels {
                 let (w, h) = ((self.width >> level).max(1), (self.height >> level).max(1));
-                self.gl.tex_image_2d(self.target, level, self.internal_format as i32, w, h, 0, format, ty, glow::PixelUnpackData::Slice(None));
+                self.gl.tex_image_2d(
+                    self.target,
+                    level,
+                    self.internal_format as i32,
+                    w,
+                    h,
+                    0,
+                    format,
+                    ty,
+                    glow::PixelUnpackData::Slice(None),
+                );
             }
             self.gl.tex_parameter_i32(self.target, glow::TEXTURE_MAX_LEVEL, levels);
         }
@@ -312,9 +350,13 @@ impl Framebuffer {
         };
         match status {
             glow::FRAMEBUFFER_COMPLETE => Ok(()),
-            glow::FRAMEBUFFER_INCOMPLETE_ATTACHMENT => Err("framebuffer incomplete: an attachment is not renderable".into()),
+            glow::FRAMEBUFFER_INCOMPLETE_ATTACHMENT => {
+                Err("framebuffer incomplete: an attachment is not renderable".into())
+            }
             glow::FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT => Err("framebuffer incomplete: no attachment".into()),
-            glow::FRAMEBUFFER_UNSUPPORTED => Err("framebuffer unsupported: this driver cannot render to these formats".into()),
+            glow::FRAMEBUFFER_UNSUPPORTED => {
+                Err("framebuffer unsupported: this driver cannot render to these formats".into())
+            }
             s => Err(format!("framebuffer incomplete (status 0x{s:04X})")),
         }
     }
@@ -417,7 +459,14 @@ impl MeshBuffers {
                 offset += n * 4;
             }
             gl.bind_vertex_array(None);
-            MeshBuffers { gl: gl.clone(), vao, vbo, ebo, index_count: indices.len() as i32, ranges: vec![(0, indices.len() as i32)] }
+            MeshBuffers {
+                gl: gl.clone(),
+                vao,
+                vbo,
+                ebo,
+                index_count: indices.len() as i32,
+                ranges: vec![(0, indices.len() as i32)],
+            }
         }
     }
 

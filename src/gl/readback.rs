@@ -22,7 +22,15 @@ pub fn read_rgba8(gl: &Gl, fb: &Framebuffer, index: u32) -> RgbaImage {
         gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(fb.raw));
         gl.read_buffer(glow::COLOR_ATTACHMENT0 + index);
         gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
-        gl.read_pixels(0, 0, w as i32, h as i32, glow::RGBA, glow::UNSIGNED_BYTE, glow::PixelPackData::Slice(Some(&mut data)));
+        gl.read_pixels(
+            0,
+            0,
+            w as i32,
+            h as i32,
+            glow::RGBA,
+            glow::UNSIGNED_BYTE,
+            glow::PixelPackData::Slice(Some(&mut data)),
+        );
     }
     flip_rows(&mut data, w * 4);
     RgbaImage::from_raw(w as u32, h as u32, data).unwrap_or_else(|| RgbaImage::from_pixel(1, 1, Rgba([0, 0, 0, 255])))
@@ -35,7 +43,15 @@ pub fn read_rgba_f32(gl: &Gl, fb: &Framebuffer, index: u32) -> Vec<f32> {
     unsafe {
         gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(fb.raw));
         gl.read_buffer(glow::COLOR_ATTACHMENT0 + index);
-        gl.read_pixels(0, 0, w as i32, h as i32, glow::RGBA, glow::FLOAT, glow::PixelPackData::Slice(Some(bytes_mut(&mut data))));
+        gl.read_pixels(
+            0,
+            0,
+            w as i32,
+            h as i32,
+            glow::RGBA,
+            glow::FLOAT,
+            glow::PixelPackData::Slice(Some(bytes_mut(&mut data))),
+        );
     }
     flip_rows(&mut data, w * 4);
     data
@@ -47,7 +63,15 @@ pub fn read_depth(gl: &Gl, fb: &Framebuffer) -> Vec<f32> {
     let mut data = vec![0f32; w * h];
     unsafe {
         gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(fb.raw));
-        gl.read_pixels(0, 0, w as i32, h as i32, glow::DEPTH_COMPONENT, glow::FLOAT, glow::PixelPackData::Slice(Some(bytes_mut(&mut data))));
+        gl.read_pixels(
+            0,
+            0,
+            w as i32,
+            h as i32,
+            glow::DEPTH_COMPONENT,
+            glow::FLOAT,
+            glow::PixelPackData::Slice(Some(bytes_mut(&mut data))),
+        );
     }
     flip_rows(&mut data, w);
     data
@@ -59,7 +83,13 @@ pub fn read_texture_depth(gl: &Gl, texture: &Texture, target: u32) -> Vec<f32> {
     let mut data = vec![0f32; (texture.width * texture.height) as usize];
     unsafe {
         gl.bind_texture(texture.target, Some(texture.raw));
-        gl.get_tex_image(target, 0, glow::DEPTH_COMPONENT, glow::FLOAT, glow::PixelPackData::Slice(Some(bytes_mut(&mut data))));
+        gl.get_tex_image(
+            target,
+            0,
+            glow::DEPTH_COMPONENT,
+            glow::FLOAT,
+            glow::PixelPackData::Slice(Some(bytes_mut(&mut data))),
+        );
     }
     data
 }
@@ -76,7 +106,13 @@ pub fn read_texture_channels(gl: &Gl, texture: &Texture, format: u32, channels: 
     unsafe {
         gl.bind_texture(texture.target, Some(texture.raw));
         gl.pixel_store_i32(glow::PACK_ALIGNMENT, 4);
-        gl.get_tex_image(texture.target, 0, format, glow::FLOAT, glow::PixelPackData::Slice(Some(bytes_mut(&mut data))));
+        gl.get_tex_image(
+            texture.target,
+            0,
+            format,
+            glow::FLOAT,
+            glow::PixelPackData::Slice(Some(bytes_mut(&mut data))),
+        );
     }
     data
 }

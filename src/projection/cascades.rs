@@ -46,7 +46,8 @@ pub const RANGE_STEPS_PER_OCTAVE: f32 = 8.0;
 /// `range` widened to the enclosing 1/8-octave steps (see [`RANGE_STEPS_PER_OCTAVE`]),
 /// clamped to [near, distance].
 pub fn snap_range(range: (f32, f32), near: f32, distance: f32) -> (f32, f32) {
-    let step = |d: f32, round: fn(f32) -> f32| 2f32.powf(round(d.log2() * RANGE_STEPS_PER_OCTAVE) / RANGE_STEPS_PER_OCTAVE);
+    let step =
+        |d: f32, round: fn(f32) -> f32| 2f32.powf(round(d.log2() * RANGE_STEPS_PER_OCTAVE) / RANGE_STEPS_PER_OCTAVE);
     (step(range.0, f32::floor).max(near), step(range.1, f32::ceil).min(distance))
 }
 
@@ -60,7 +61,9 @@ pub const RANGE_MARGIN: f32 = 1e-3;
 pub fn visible_depth_range(camera: &Camera, aspect: f32, distance: f32, objects: &[Aabb]) -> Option<(f32, f32)> {
     let forward = (camera.target - camera.eye).normalize();
     let points = objects.iter().flat_map(|b| visible_receivers(camera, aspect, distance, b));
-    let (lo, hi) = points.map(|p| (p - camera.eye).dot(forward)).fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| (a.min(d), b.max(d)));
+    let (lo, hi) = points
+        .map(|p| (p - camera.eye).dot(forward))
+        .fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), d| (a.min(d), b.max(d)));
     clamp_range(lo, hi, camera.near, distance)
 }
 
@@ -108,7 +111,13 @@ pub fn split_distances(near: f32, far: f32, cascades: usize, scheme: SplitScheme
                 SplitScheme::Practical => lambda * log + (1.0 - lambda) * uniform,
             };
             // The ends exactly, whatever the rounding of powf.
-            if i == 0 { near } else if i == k { far } else { d }
+            if i == 0 {
+                near
+            } else if i == k {
+                far
+            } else {
+                d
+            }
         })
         .collect()
 }
@@ -126,7 +135,16 @@ pub enum CascadeFit {
 }
 
 /// The box of the cascade between view depths `d0` and `d1`.
-pub fn fit_cascade(camera: &Camera, aspect: f32, d0: f32, d1: f32, bounds: &Aabb, axes: LightAxes, fit: CascadeFit, size: u32) -> OrthoFit {
+pub fn fit_cascade(
+    camera: &Camera,
+    aspect: f32,
+    d0: f32,
+    d1: f32,
+    bounds: &Aabb,
+    axes: LightAxes,
+    fit: CascadeFit,
+    size: u32,
+) -> OrthoFit {
     let slice = Camera { near: d0, ..*camera };
     match fit {
         CascadeFit::Tight => fit_ortho_to_visible(&frustum_corners(&slice, aspect, d1), bounds, axes),
@@ -162,7 +180,14 @@ mod tests {
     #[test]
     fn the_visible_range_starts_at_the_stage_not_at_the_near_plane() {
         let bounds = Aabb { min: Vec3::new(-1.0, 0.0, -1.0), max: Vec3::new(1.0, 1.0, 1.0) };
-        let camera = Camera { eye: Vec3::new(0.0, 0.5, 5.0), target: Vec3::new(0.0, 0.5, 0.0), up: Vec3::Y, fov_y_deg: 45.0, near: 0.05, far: 100.0 };
+        let camera = Camera {
+            eye: Vec3::new(0.0, 0.5, 5.0),
+            target: Vec3::new(0.0, 0.5, 0.0),
+            up: Vec3::Y,
+            fov_y_deg: 45.0,
+            near: 0.05,
+            far: 100.0,
+        };
         let (lo, hi) = visible_depth_range(&camera, 1.0, 100.0, &[bounds]).unwrap();
         assert!((lo - 4.0).abs() < 1e-3 && (hi - 6.0 * (1.0 + RANGE_MARGIN)).abs() < 1e-3, "{lo}..{hi}");
         let away = Camera { target: Vec3::new(0.0, 0.5, 10.0), ..camera };
@@ -190,8 +215,14 @@ mod tests {
     #[test]
     fn practical_is_uniform_at_lambda_0_and_log_at_lambda_1() {
         for k in 1..=8 {
-            let (u, l) = (split_distances(0.5, 800.0, k, SplitScheme::Uniform, 0.0), split_distances(0.5, 800.0, k, SplitScheme::Log, 0.0));
-            let (p0, p1) = (split_distances(0.5, 800.0, k, SplitScheme::Practical, 0.0), split_distances(0.5, 800.0, k, SplitScheme::Practical, 1.0));
+            let (u, l) = (
+                split_distances(0.5, 800.0, k, SplitScheme::Uniform, 0.0),
+                split_distances(0.5, 800.0, k, SplitScheme::Log, 0.0),
+            );
+            let (p0, p1) = (
+                split_distances(0.5, 800.0, k, SplitScheme::Practical, 0.0),
+                split_distances(0.5, 800.0, k, SplitScheme::Practical, 1.0),
+            );
             for i in 0..=k {
                 assert!((p0[i] - u[i]).abs() < 1e-3 && (p1[i] - l[i]).abs() < 1e-3 * l[i]);
             }
@@ -202,7 +233,14 @@ mod tests {
     #[test]
     fn every_sub_frustum_point_is_inside_its_cascade() {
         let bounds = Aabb { min: Vec3::new(-60.0, 0.0, -620.0), max: Vec3::new(60.0, 40.0, 620.0) };
-        let camera = Camera { eye: Vec3::new(-2.0, 1.7, 580.0), target: Vec3::new(0.0, 3.0, 0.0), up: Vec3::Y, fov_y_deg: 60.0, near: 0.1, far: 1300.0 };
+        let camera = Camera {
+            eye: Vec3::new(-2.0, 1.7, 580.0),
+            target: Vec3::new(0.0, 3.0, 0.0),
+            up: Vec3::Y,
+            fov_y_deg: 60.0,
+            near: 0.1,
+            far: 1300.0,
+        };
         let axes = LightAxes::any(Vec3::new(-0.6, -0.7, -0.25));
         let s = split_distances(0.1, 400.0, 4, SplitScheme::Practical, 0.75);
         for fit in [CascadeFit::Tight, CascadeFit::Stable] {
@@ -214,8 +252,14 @@ mod tests {
                     for b in 0..8 {
                         let p = c[a].lerp(c[b], 0.37);
                         let q = f.axes.to_light(p - f.center).abs();
-                        assert!(q.x <= f.half.x * 1.0001 + 1e-3 && q.y <= f.half.y * 1.0001 + 1e-3, "{fit:?} cascade {i}: {p} outside");
-                        assert!(q.z <= f.half.z * 1.0001 + 1e-3 || !bounds.contains(p), "{fit:?} cascade {i}: {p} clipped in depth");
+                        assert!(
+                            q.x <= f.half.x * 1.0001 + 1e-3 && q.y <= f.half.y * 1.0001 + 1e-3,
+                            "{fit:?} cascade {i}: {p} outside"
+                        );
+                        assert!(
+                            q.z <= f.half.z * 1.0001 + 1e-3 || !bounds.contains(p),
+                            "{fit:?} cascade {i}: {p} clipped in depth"
+                        );
                     }
                 }
             }

@@ -72,9 +72,17 @@ pub fn face_projection(near: f32, far: f32) -> Mat4 {
 pub fn gl_cube_lookup(r: Vec3) -> (usize, f32, f32) {
     let a = r.abs();
     let (face, sc, tc, ma) = if a.x >= a.y && a.x >= a.z {
-        if r.x > 0.0 { (0, -r.z, -r.y, a.x) } else { (1, r.z, -r.y, a.x) }
+        if r.x > 0.0 {
+            (0, -r.z, -r.y, a.x)
+        } else {
+            (1, r.z, -r.y, a.x)
+        }
     } else if a.y >= a.z {
-        if r.y > 0.0 { (2, r.x, r.z, a.y) } else { (3, r.x, -r.z, a.y) }
+        if r.y > 0.0 {
+            (2, r.x, r.z, a.y)
+        } else {
+            (3, r.x, -r.z, a.y)
+        }
     } else if r.z > 0.0 {
         (4, r.x, -r.y, a.z)
     } else {
@@ -183,7 +191,11 @@ mod tests {
                     let world = inv.project_point3(Vec3::new(2.0 * s - 1.0, 2.0 * t - 1.0, 0.5));
                     let (face, s2, t2) = gl_cube_lookup(world - light);
                     assert_eq!(face, f.face, "texel ({s},{t}) of face {}", FACES[f.face].name);
-                    assert!((s - s2).abs() < 1e-4 && (t - t2).abs() < 1e-4, "face {} ({s},{t}) -> ({s2},{t2})", FACES[f.face].name);
+                    assert!(
+                        (s - s2).abs() < 1e-4 && (t - t2).abs() < 1e-4,
+                        "face {} ({s},{t}) -> ({s2},{t2})",
+                        FACES[f.face].name
+                    );
                 }
             }
         }
@@ -202,7 +214,8 @@ mod tests {
     /// P7 = P6 for a box: the corner fit and the vertex fit give the same near/far.
     #[test]
     fn bounds_fit_equals_vertex_fit_for_a_box() {
-        let mesh = MeshBuilder::new("box", Vec3::ONE).cuboid(Vec3::new(1.0, 0.5, -2.0), Vec3::new(2.0, 0.5, 1.5)).finish();
+        let mesh =
+            MeshBuilder::new("box", Vec3::ONE).cuboid(Vec3::new(1.0, 0.5, -2.0), Vec3::new(2.0, 0.5, 1.5)).finish();
         let bounds = Aabb::from_points(mesh.positions.iter().copied());
         for light in [Vec3::new(0.0, 4.0, 0.0), Vec3::new(1.0, 0.5, -2.0), Vec3::new(-6.0, 1.0, 3.0)] {
             let near = near_from_distance(distance_to_triangles(light, mesh.triangles()), 0.01);
@@ -227,9 +240,21 @@ mod tests {
         let by_corners = fit_point_faces(light, &bounds.corners(), 0.05);
         for (v, c) in by_vertices.iter().zip(&by_corners) {
             let d = FACES[v.face].forward;
-            let exact = mesh.positions.iter().map(|p| (*p - light).dot(d).abs()).fold(0.0f32, f32::max) * (1.0 + FAR_MARGIN);
-            assert!((v.far - exact).abs() <= 1e-5 * exact, "face {}: far {} against {exact}", FACES[v.face].name, v.far);
-            assert!((c.far - v.far).abs() <= 1e-5 * v.far, "face {}: corners {} against vertices {}", FACES[v.face].name, c.far, v.far);
+            let exact =
+                mesh.positions.iter().map(|p| (*p - light).dot(d).abs()).fold(0.0f32, f32::max) * (1.0 + FAR_MARGIN);
+            assert!(
+                (v.far - exact).abs() <= 1e-5 * exact,
+                "face {}: far {} against {exact}",
+                FACES[v.face].name,
+                v.far
+            );
+            assert!(
+                (c.far - v.far).abs() <= 1e-5 * v.far,
+                "face {}: corners {} against vertices {}",
+                FACES[v.face].name,
+                c.far,
+                v.far
+            );
         }
     }
 
@@ -246,7 +271,11 @@ mod tests {
                 assert!(depth.abs() <= f.far + 1e-4);
                 let clip = f.view_projection() * c.extend(1.0);
                 if clip.w > 0.0 && clip.x.abs() <= clip.w && clip.y.abs() <= clip.w {
-                    assert!(clip.z <= clip.w * (1.0 + 1e-5), "corner {c} clipped by far of face {}", FACES[f.face].name);
+                    assert!(
+                        clip.z <= clip.w * (1.0 + 1e-5),
+                        "corner {c} clipped by far of face {}",
+                        FACES[f.face].name
+                    );
                 }
             }
         }

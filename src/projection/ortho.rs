@@ -149,7 +149,8 @@ pub fn visible_receivers(camera: &Camera, aspect: f32, distance: f32, bounds: &A
     let eps = 1e-4 * scale;
     let in_frustum = |p: Vec3| planes.iter().all(|(o, n)| (p - o).dot(*n) >= -eps);
     let in_bounds = |p: Vec3| p.cmpge(bounds.min - eps).all() && p.cmple(bounds.max + eps).all();
-    let frustum_edges = [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5), (2, 6), (3, 7)];
+    let frustum_edges =
+        [(0, 1), (1, 2), (2, 3), (3, 0), (4, 5), (5, 6), (6, 7), (7, 4), (0, 4), (1, 5), (2, 6), (3, 7)];
     let b = bounds.corners();
     // Corner index bits: 1 = x max, 2 = y max, 4 = z max (see Aabb::corners).
     let box_edges = [(0, 1), (2, 3), (4, 5), (6, 7), (0, 2), (1, 3), (4, 6), (5, 7), (0, 4), (1, 5), (2, 6), (3, 7)];
@@ -230,7 +231,14 @@ pub fn view_sphere(camera: &Camera, aspect: f32, distance: f32) -> (f32, f32) {
 /// F2: a stable fit. |X| = |Y| = the view sphere's radius (unchanged by camera rotation);
 /// the centre is the sphere's centre moved to whole multiples of a texel in light space; Z
 /// spans the scene bounds (fixed while the light is). `axes` must not depend on the camera.
-pub fn fit_ortho_snapped(camera: &Camera, aspect: f32, distance: f32, bounds: &Aabb, axes: LightAxes, size: u32) -> OrthoFit {
+pub fn fit_ortho_snapped(
+    camera: &Camera,
+    aspect: f32,
+    distance: f32,
+    bounds: &Aabb,
+    axes: LightAxes,
+    size: u32,
+) -> OrthoFit {
     let (z, r) = view_sphere(camera, aspect, distance);
     let center = camera.view().inverse().transform_point3(Vec3::new(0.0, 0.0, -z));
     let texel = 2.0 * r / size as f32;
@@ -238,11 +246,7 @@ pub fn fit_ortho_snapped(camera: &Camera, aspect: f32, distance: f32, bounds: &A
     let snapped = (c.truncate() / texel).round() * texel;
     let (lo, hi) = light_box(&bounds.corners(), &axes);
     let zc = 0.5 * (lo.z + hi.z);
-    OrthoFit {
-        center: axes.to_world(snapped.extend(zc)),
-        axes,
-        half: Vec3::new(r, r, (0.5 * (hi.z - lo.z)).max(1e-4)),
-    }
+    OrthoFit { center: axes.to_world(snapped.extend(zc)), axes, half: Vec3::new(r, r, (0.5 * (hi.z - lo.z)).max(1e-4)) }
 }
 
 #[cfg(test)]
@@ -255,7 +259,14 @@ mod tests {
     }
 
     fn camera() -> Camera {
-        Camera { eye: Vec3::new(6.5, 5.5, 8.5), target: Vec3::new(-0.2, 0.6, 0.0), up: Vec3::Y, fov_y_deg: 50.0, near: 0.05, far: 22.0 }
+        Camera {
+            eye: Vec3::new(6.5, 5.5, 8.5),
+            target: Vec3::new(-0.2, 0.6, 0.0),
+            up: Vec3::Y,
+            fov_y_deg: 50.0,
+            near: 0.05,
+            far: 22.0,
+        }
     }
 
     const DIR: Vec3 = Vec3::new(-0.45, -1.0, -0.35);
@@ -292,7 +303,8 @@ mod tests {
         let q: Vec<Vec3> = b.corners().iter().map(|c| fit.axes.to_light(*c - fit.center)).collect();
         for axis in 0..3 {
             for side in [-1.0, 1.0] {
-                let touches = q.iter().any(|p| (p[axis] * side - fit.half[axis]).abs() <= 1e-4 * fit.half[axis].max(1.0));
+                let touches =
+                    q.iter().any(|p| (p[axis] * side - fit.half[axis]).abs() <= 1e-4 * fit.half[axis].max(1.0));
                 assert!(touches, "no corner on the box face {side}·axis {axis} (half {})", fit.half);
             }
         }
@@ -304,7 +316,11 @@ mod tests {
     fn tight_axes_beat_fixed_ones_on_a_rotated_scene() {
         let any = LightAxes::any(Vec3::NEG_Y);
         let turn = glam::Quat::from_rotation_y(30f32.to_radians());
-        let points: Vec<Vec3> = Aabb { min: Vec3::new(-8.0, 0.0, -1.0), max: Vec3::new(8.0, 2.0, 1.0) }.corners().iter().map(|c| turn * *c).collect();
+        let points: Vec<Vec3> = Aabb { min: Vec3::new(-8.0, 0.0, -1.0), max: Vec3::new(8.0, 2.0, 1.0) }
+            .corners()
+            .iter()
+            .map(|c| turn * *c)
+            .collect();
         let (fixed, tight) = (light_plane_area(&points, &any), light_plane_area(&points, &tight_axes(&points, any)));
         assert!(tight < fixed * 0.8, "tight {tight} against fixed {fixed}");
         assert!((tight - 16.0 * 2.0).abs() < 1e-2, "the rotated 16 x 2 rectangle itself: {tight}");

@@ -57,7 +57,9 @@ fn project(m: &Mat4, points: &[Vec3]) -> Vec<Vec3> {
 
 /// The affine map that takes the box of `points` onto [−1, 1]³.
 fn crop_to(points: &[Vec3]) -> Mat4 {
-    let (lo, hi) = points.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| (a.min(*p), b.max(*p)));
+    let (lo, hi) = points
+        .iter()
+        .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| (a.min(*p), b.max(*p)));
     let size = (hi - lo).max(Vec3::splat(1e-6));
     Mat4::from_scale(2.0 / size) * Mat4::from_translation(-(lo + hi) * 0.5)
 }
@@ -75,7 +77,16 @@ pub fn body(camera: &Camera, aspect: f32, distance: f32, bounds: &Aabb, light_di
 /// The baseline: the `visible` fit with fixed axes.
 pub fn fit_uniform(receivers: &[Vec3], bounds: &Aabb, light_dir: Vec3) -> (WarpFit, OrthoFit) {
     let fit = fit_ortho_to_visible(receivers, bounds, LightAxes::any(light_dir));
-    (WarpFit { matrix: fit.view_projection(), inverted: false, kind: "uniform", parameter: 0.0, clip_plane: Vec4::W }, fit)
+    (
+        WarpFit {
+            matrix: fit.view_projection(),
+            inverted: false,
+            kind: "uniform",
+            parameter: 0.0,
+            clip_plane: Vec4::W,
+        },
+        fit,
+    )
 }
 
 /// LiSPSM's n: (z_n + √(z_n·z_f)) / sin γ, the paper's optimum for a view from z_n to z_f.
@@ -95,14 +106,22 @@ pub fn fit_lispsm(camera: &Camera, distance: f32, points: &[Vec3], light_dir: Ve
         let any = LightAxes::any(l);
         let lo_hi = crop_to(&points.iter().map(|p| any.to_light(*p)).collect::<Vec<_>>());
         let view = Mat4::from_cols(any.x.extend(0.0), any.y.extend(0.0), any.z.extend(0.0), Vec4::W).transpose();
-        return WarpFit { matrix: flip_depth() * lo_hi * view, inverted: false, kind: "lispsm (view along the light: uniform)", parameter: f32::INFINITY, clip_plane: Vec4::W };
+        return WarpFit {
+            matrix: flip_depth() * lo_hi * view,
+            inverted: false,
+            kind: "lispsm (view along the light: uniform)",
+            parameter: f32::INFINITY,
+            clip_plane: Vec4::W,
+        };
     }
     // Light space: x = side, y = warp axis (towards where the camera looks), z = towards the light.
     let z = -l;
     let x = up.cross(z).normalize();
     let light_view = Mat4::from_cols(x.extend(0.0), up.extend(0.0), z.extend(0.0), Vec4::W).transpose();
     let ls: Vec<Vec3> = points.iter().map(|p| light_view.transform_point3(*p)).collect();
-    let (lo, hi) = ls.iter().fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| (a.min(*p), b.max(*p)));
+    let (lo, hi) = ls
+        .iter()
+        .fold((Vec3::splat(f32::INFINITY), Vec3::splat(f32::NEG_INFINITY)), |(a, b), p| (a.min(*p), b.max(*p)));
     let depth = (hi.y - lo.y).max(1e-3);
     let n = n.unwrap_or_else(|| lispsm_n_opt(camera.near, distance.min(camera.far), sin_gamma)).max(1e-3);
     // The warp's centre: n before the body's near side along the warp axis, at the camera's x.
@@ -146,7 +165,14 @@ pub const PULLBACK_MARGIN: f32 = 0.05;
 
 /// PSM (Stamminger & Drettakis 2002) for the camera pulled back by at least `min_pullback`
 /// ([`psm_pullback`]), clipped to w > 0 of the virtual camera.
-pub fn fit_psm(camera: &Camera, aspect: f32, distance: f32, points: &[Vec3], light_dir: Vec3, min_pullback: f32) -> WarpFit {
+pub fn fit_psm(
+    camera: &Camera,
+    aspect: f32,
+    distance: f32,
+    points: &[Vec3],
+    light_dir: Vec3,
+    min_pullback: f32,
+) -> WarpFit {
     let forward = (camera.target - camera.eye).normalize();
     let (pullback, near) = psm_pullback(camera, distance, points, min_pullback);
     let virtual_camera = Camera {
@@ -171,7 +197,13 @@ pub fn fit_psm(camera: &Camera, aspect: f32, distance: f32, points: &[Vec3], lig
         let crop = crop_to(&project(&rot, &pp));
         // As below: undo the mirror of GL's left-handed clip space.
         let mirror = Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0));
-        return WarpFit { matrix: mirror * flip_depth() * crop * rot * m, inverted: false, kind: "psm (directional in post-perspective space)", parameter: pullback, clip_plane };
+        return WarpFit {
+            matrix: mirror * flip_depth() * crop * rot * m,
+            inverted: false,
+            kind: "psm (directional in post-perspective space)",
+            parameter: pullback,
+            clip_plane,
+        };
     }
     let q = lh.xyz() / lh.w;
     let inverted = lh.w < 0.0;
@@ -190,7 +222,13 @@ pub fn fit_psm(camera: &Camera, aspect: f32, distance: f32, points: &[Vec3], lig
     // from the far side (inverted) the view mirrors it again, so nothing is turned; there
     // the greatest depth is kept instead (occluders are the farther points).
     let mirror = if inverted { Mat4::IDENTITY } else { Mat4::from_scale(Vec3::new(-1.0, 1.0, 1.0)) };
-    WarpFit { matrix: mirror * proj * view * m, inverted, kind: if inverted { "psm (light behind the camera: inverted)" } else { "psm" }, parameter: pullback, clip_plane }
+    WarpFit {
+        matrix: mirror * proj * view * m,
+        inverted,
+        kind: if inverted { "psm (light behind the camera: inverted)" } else { "psm" },
+        parameter: pullback,
+        clip_plane,
+    }
 }
 
 /// The map's (u, v) of `p` under `fit` (xy of clip / w, mapped to [0, 1]).
@@ -208,7 +246,14 @@ mod tests {
     }
 
     fn street_camera() -> Camera {
-        Camera { eye: Vec3::new(-2.0, 1.7, 580.0), target: Vec3::new(0.0, 3.0, 0.0), up: Vec3::Y, fov_y_deg: 60.0, near: 0.1, far: 1300.0 }
+        Camera {
+            eye: Vec3::new(-2.0, 1.7, 580.0),
+            target: Vec3::new(0.0, 3.0, 0.0),
+            up: Vec3::Y,
+            fov_y_deg: 60.0,
+            near: 0.1,
+            far: 1300.0,
+        }
     }
 
     /// The two views of L4: light from the side, and the camera looking towards the light.
@@ -264,15 +309,24 @@ mod tests {
                             let (a, b, c) = (receivers[i], receivers[j], receivers[k]);
                             let plane = |p: Vec3| any.to_light(p).truncate();
                             let area = (plane(b) - plane(a)).perp_dot(plane(c) - plane(a));
-                            let map = (map_coordinates(&fit, b) - map_coordinates(&fit, a)).perp_dot(map_coordinates(&fit, c) - map_coordinates(&fit, a));
+                            let map = (map_coordinates(&fit, b) - map_coordinates(&fit, a))
+                                .perp_dot(map_coordinates(&fit, c) - map_coordinates(&fit, a));
                             if area.abs() < 1e-2 || map.abs() < 1e-9 {
                                 continue;
                             }
-                            if (area > 0.0) == (map > 0.0) { same += 1 } else { opposite += 1 }
+                            if (area > 0.0) == (map > 0.0) {
+                                same += 1
+                            } else {
+                                opposite += 1
+                            }
                         }
                     }
                 }
-                assert!(same > 0 && opposite == 0, "{} with light {light}: {same} triangles keep their orientation, {opposite} flip", fit.kind);
+                assert!(
+                    same > 0 && opposite == 0,
+                    "{} with light {light}: {same} triangles keep their orientation, {opposite} flip",
+                    fit.kind
+                );
             }
         }
     }
@@ -289,7 +343,12 @@ mod tests {
                     let o = *r + to_light * 3.0;
                     let (cr, co) = (fit.matrix * r.extend(1.0), fit.matrix * o.extend(1.0));
                     let (nr, no) = (cr.xyz() / cr.w, co.xyz() / co.w);
-                    assert!((nr.truncate() - no.truncate()).length() < 1e-3, "{}: ray through {r} spreads {} in the map", fit.kind, (nr.truncate() - no.truncate()).length());
+                    assert!(
+                        (nr.truncate() - no.truncate()).length() < 1e-3,
+                        "{}: ray through {r} spreads {} in the map",
+                        fit.kind,
+                        (nr.truncate() - no.truncate()).length()
+                    );
                     if fit.inverted {
                         assert!(no.z > nr.z, "{}: occluder not farther", fit.kind);
                     } else {
@@ -329,7 +388,14 @@ mod tests {
     /// minimum asked for.
     #[test]
     fn the_pullback_keeps_every_caster_in_front_of_the_virtual_eye() {
-        let cam = Camera { eye: Vec3::new(0.0, 0.6, 6.5), target: Vec3::new(0.0, 0.6, 0.0), up: Vec3::Y, fov_y_deg: 45.0, near: 0.05, far: 22.0 };
+        let cam = Camera {
+            eye: Vec3::new(0.0, 0.6, 6.5),
+            target: Vec3::new(0.0, 0.6, 0.0),
+            up: Vec3::Y,
+            fov_y_deg: 45.0,
+            near: 0.05,
+            far: 22.0,
+        };
         let bounds = Aabb { min: Vec3::new(-7.0, 0.0, -7.0), max: Vec3::new(7.0, 4.0, 7.0) };
         let light = Vec3::new(0.0, -0.5, -1.0).normalize();
         let (r, c) = body(&cam, 16.0 / 9.0, 22.0, &bounds, light);
@@ -339,7 +405,11 @@ mod tests {
         let fit = fit_psm(&cam, 16.0 / 9.0, 22.0, &all, light, 0.05);
         assert!(fit.parameter > 1.1, "pull-back {} is the old 5% of the distance", fit.parameter);
         for p in &all {
-            assert!(fit.clip_plane.dot(p.extend(1.0)) > 0.0, "{p} is behind the virtual eye (pull-back {})", fit.parameter);
+            assert!(
+                fit.clip_plane.dot(p.extend(1.0)) > 0.0,
+                "{p} is behind the virtual eye (pull-back {})",
+                fit.parameter
+            );
             let ndc = fit.matrix.project_point3(*p);
             assert!(ndc.truncate().abs().max_element() <= 1.0 + 1e-3, "{p} maps outside the map: {ndc}");
         }

@@ -98,7 +98,10 @@ mod tests {
         for deg in [0.0f32, 10.0, 30.0, 45.0, 77.0] {
             let (s, c) = deg.to_radians().sin_cos();
             let rot = |p: Vec2| Vec2::new(c * p.x - s * p.y, s * p.x + c * p.y) + Vec2::new(5.0, -2.0);
-            let pts: Vec<Vec2> = [Vec2::ZERO, Vec2::new(w, 0.0), Vec2::new(w, h), Vec2::new(0.0, h), Vec2::new(1.0, 0.5)].map(rot).to_vec();
+            let pts: Vec<Vec2> =
+                [Vec2::ZERO, Vec2::new(w, 0.0), Vec2::new(w, h), Vec2::new(0.0, h), Vec2::new(1.0, 0.5)]
+                    .map(rot)
+                    .to_vec();
             let r = min_area_rect(&pts);
             assert!((r.area() - w * h).abs() < 1e-3, "{deg}°: area {}", r.area());
             assert!(r.area() <= bounding_rect(&pts, Vec2::X).area() + 1e-4);
@@ -113,7 +116,8 @@ mod tests {
         for _ in 0..200 {
             let n = 3 + (lcg(&mut seed) * 30.0) as usize;
             let stretch = Vec2::new(1.0 + lcg(&mut seed) * 5.0, 1.0);
-            let pts: Vec<Vec2> = (0..n).map(|_| Vec2::new(lcg(&mut seed) - 0.5, lcg(&mut seed) - 0.5) * stretch).collect();
+            let pts: Vec<Vec2> =
+                (0..n).map(|_| Vec2::new(lcg(&mut seed) - 0.5, lcg(&mut seed) - 0.5) * stretch).collect();
             let tight = min_area_rect(&pts);
             let any = bounding_rect(&pts, Vec2::X);
             assert!(tight.area() <= any.area() * (1.0 + 1e-5), "{} > {}", tight.area(), any.area());

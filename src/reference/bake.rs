@@ -43,7 +43,11 @@ impl Atlas {
         let (x, y) = self.cell_origin(triangle);
         let (lo, hi) = (1.0, (CELL - 1) as f32);
         let s = self.size as f32;
-        [Vec2::new(x as f32 + lo, y as f32 + lo) / s, Vec2::new(x as f32 + hi, y as f32 + lo) / s, Vec2::new(x as f32 + lo, y as f32 + hi) / s]
+        [
+            Vec2::new(x as f32 + lo, y as f32 + lo) / s,
+            Vec2::new(x as f32 + hi, y as f32 + lo) / s,
+            Vec2::new(x as f32 + lo, y as f32 + hi) / s,
+        ]
     }
 
     /// The barycentric (s, t) of texel (i, j) of a cell: the corners are at texel
@@ -146,7 +150,10 @@ pub fn bake_mesh(mesh: &Mesh, tracer: &Tracer, atlas: Atlas, params: BakeParams,
 
 /// Fills the texels outside the triangle with the nearest texel inside it.
 fn dilate(cell: &mut [f32]) {
-    let inside: Vec<(i32, i32, f32)> = (0..CELL * CELL).filter(|&k| !cell[k as usize].is_nan()).map(|k| ((k % CELL) as i32, (k / CELL) as i32, cell[k as usize])).collect();
+    let inside: Vec<(i32, i32, f32)> = (0..CELL * CELL)
+        .filter(|&k| !cell[k as usize].is_nan())
+        .map(|k| ((k % CELL) as i32, (k / CELL) as i32, cell[k as usize]))
+        .collect();
     for k in 0..(CELL * CELL) as usize {
         if cell[k].is_nan() {
             let (x, y) = ((k as u32 % CELL) as i32, (k as u32 / CELL) as i32);
@@ -170,7 +177,10 @@ pub enum BakeMode {
 pub fn bake_scene(scene: &Scene, mode: BakeMode, params: BakeParams) -> (Vec<(Atlas, Vec<f32>)>, u64) {
     let total: u64 = scene.meshes.iter().map(|m| m.triangle_count() as u64).sum();
     let bar = ProgressBar::new(total).with_message("baking AO");
-    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} triangles {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} triangles {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let scene_tracer = (mode == BakeMode::Scene).then(|| Tracer::new(scene));
     let scene_hash = super::geometry_hash(scene.meshes.iter());
     let mut rays = 0;
@@ -181,7 +191,15 @@ pub fn bake_scene(scene: &Scene, mode: BakeMode, params: BakeParams) -> (Vec<(At
             let atlas = Atlas::for_triangles(mesh.triangle_count());
             let key = {
                 let mut h = std::collections::hash_map::DefaultHasher::new();
-                (env!("CARGO_PKG_VERSION"), super::geometry_hash(std::iter::once(mesh)), mode, params.radius.to_bits(), params.samples, CELL).hash(&mut h);
+                (
+                    env!("CARGO_PKG_VERSION"),
+                    super::geometry_hash(std::iter::once(mesh)),
+                    mode,
+                    params.radius.to_bits(),
+                    params.samples,
+                    CELL,
+                )
+                    .hash(&mut h);
                 if mode == BakeMode::Scene {
                     scene_hash.hash(&mut h);
                 }
@@ -196,7 +214,13 @@ pub fn bake_scene(scene: &Scene, mode: BakeMode, params: BakeParams) -> (Vec<(At
             let tracer = match &scene_tracer {
                 Some(t) => t,
                 None => {
-                    alone = Tracer::new(&Scene::new(&mesh.name, vec![mesh.clone()], scene.camera, scene.point_light, scene.light_dir));
+                    alone = Tracer::new(&Scene::new(
+                        &mesh.name,
+                        vec![mesh.clone()],
+                        scene.camera,
+                        scene.point_light,
+                        scene.light_dir,
+                    ));
                     &alone
                 }
             };
@@ -209,7 +233,6 @@ pub fn bake_scene(scene: &Scene, mode: BakeMode, params: BakeParams) -> (Vec<(At
     bar.finish_and_clear();
     (out, rays)
 }
-
 
 /// The unoccluded cosine-weighted fraction at a floor point a distance `d` from an infinite
 /// wall, rays limited to `radius`: a ray towards the wall with horizontal component a

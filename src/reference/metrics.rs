@@ -18,7 +18,8 @@ pub struct VisibilityMetrics {
 }
 
 pub fn compare_visibility(v: &[f32], reference: &[f32], mask: &[bool]) -> VisibilityMetrics {
-    let (mut n, mut mismatch, mut false_shadow, mut missing, mut abs, mut sq) = (0usize, 0usize, 0usize, 0usize, 0f64, 0f64);
+    let (mut n, mut mismatch, mut false_shadow, mut missing, mut abs, mut sq) =
+        (0usize, 0usize, 0usize, 0usize, 0f64, 0f64);
     for i in 0..v.len() {
         if !mask[i] {
             continue;
@@ -59,12 +60,14 @@ pub struct AoMetrics {
 }
 
 pub fn compare_ao(ao: &[f32], reference: &[f32], mask: &[bool]) -> AoMetrics {
-    let pairs: Vec<(f64, f64)> = (0..ao.len()).filter(|&i| mask[i]).map(|i| (ao[i] as f64, reference[i] as f64)).collect();
+    let pairs: Vec<(f64, f64)> =
+        (0..ao.len()).filter(|&i| mask[i]).map(|i| (ao[i] as f64, reference[i] as f64)).collect();
     let n = pairs.len().max(1) as f64;
     let mae = pairs.iter().map(|(a, b)| (a - b).abs()).sum::<f64>() / n;
     let (ma, mb) = (pairs.iter().map(|p| p.0).sum::<f64>() / n, pairs.iter().map(|p| p.1).sum::<f64>() / n);
     let cov: f64 = pairs.iter().map(|(a, b)| (a - ma) * (b - mb)).sum();
-    let (va, vb): (f64, f64) = (pairs.iter().map(|(a, _)| (a - ma).powi(2)).sum(), pairs.iter().map(|(_, b)| (b - mb).powi(2)).sum());
+    let (va, vb): (f64, f64) =
+        (pairs.iter().map(|(a, _)| (a - ma).powi(2)).sum(), pairs.iter().map(|(_, b)| (b - mb).powi(2)).sum());
     let correlation = if va > 0.0 && vb > 0.0 { cov / (va * vb).sqrt() } else { 0.0 };
     AoMetrics { mae, correlation, receivers: pairs.len() }
 }

@@ -57,7 +57,9 @@ impl Tracer {
     /// Whether anything lies on the segment from `origin` along `dir` (unit) up to `t_max`.
     pub fn occluded(&self, origin: Vec3, dir: Vec3, t_max: f32) -> bool {
         let ray = Ray::new(origin.into(), dir.into(), 0.0, t_max);
-        !self.bvh.ray_traverse_miss(ray, |ray, id| self.triangles[self.bvh.primitive_indices[id] as usize].intersect(ray))
+        !self
+            .bvh
+            .ray_traverse_miss(ray, |ray, id| self.triangles[self.bvh.primitive_indices[id] as usize].intersect(ray))
     }
 }
 
@@ -74,7 +76,15 @@ pub struct Receivers {
 impl Receivers {
     /// Unprojects a depth buffer (window depth, top row first) through the inverse of the
     /// camera's view-projection; `normals` from the same pass.
-    pub fn from_depth(depth: &[f32], normals: &[Vec3], width: usize, height: usize, view_projection: Mat4, eye: Vec3, near: f32) -> Receivers {
+    pub fn from_depth(
+        depth: &[f32],
+        normals: &[Vec3],
+        width: usize,
+        height: usize,
+        view_projection: Mat4,
+        eye: Vec3,
+        near: f32,
+    ) -> Receivers {
         let inverse = view_projection.inverse();
         let mut distances = vec![0.0; depth.len()];
         let points = (0..depth.len())
@@ -85,7 +95,12 @@ impl Receivers {
                 }
                 let (x, y) = (i % width, i / width);
                 // Pixel centre to NDC; row 0 of the readback is the top of the image.
-                let ndc = Vec4::new(2.0 * (x as f32 + 0.5) / width as f32 - 1.0, 1.0 - 2.0 * (y as f32 + 0.5) / height as f32, 2.0 * d - 1.0, 1.0);
+                let ndc = Vec4::new(
+                    2.0 * (x as f32 + 0.5) / width as f32 - 1.0,
+                    1.0 - 2.0 * (y as f32 + 0.5) / height as f32,
+                    2.0 * d - 1.0,
+                    1.0,
+                );
                 let p = inverse * ndc;
                 let p = p.truncate() / p.w;
                 distances[i] = p.distance(eye);
@@ -103,7 +118,15 @@ impl Receivers {
     }
 
     pub fn from_pass(pass: &crate::techniques::MainPass, view: &crate::techniques::View) -> Receivers {
-        Receivers::from_depth(&pass.depth(), &pass.normals(), view.width as usize, view.height as usize, view.view_projection(), view.eye(), view.camera.near)
+        Receivers::from_depth(
+            &pass.depth(),
+            &pass.normals(),
+            view.width as usize,
+            view.height as usize,
+            view.view_projection(),
+            view.eye(),
+            view.camera.near,
+        )
     }
 
     pub fn mask(&self) -> Vec<bool> {
@@ -170,9 +193,17 @@ pub(crate) fn basis(n: Vec3) -> (Vec3, Vec3) {
 
 /// Runs `per_pixel` over every receiver in parallel, a row at a time, with a progress bar
 /// named `what`; background pixels get `background`.
-fn per_receiver(receivers: &Receivers, what: &str, background: f32, per_pixel: impl Fn(usize, Vec3, Vec3) -> f32 + Sync) -> Vec<f32> {
+fn per_receiver(
+    receivers: &Receivers,
+    what: &str,
+    background: f32,
+    per_pixel: impl Fn(usize, Vec3, Vec3) -> f32 + Sync,
+) -> Vec<f32> {
     let bar = ProgressBar::new(receivers.height as u64).with_message(what.to_string());
-    bar.set_style(ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows {elapsed}").unwrap_or_else(|_| ProgressStyle::default_bar()));
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows {elapsed}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
     let mut out = vec![background; receivers.points.len()];
     out.par_chunks_mut(receivers.width).enumerate().for_each(|(y, row)| {
         for (x, v) in row.iter_mut().enumerate() {
@@ -204,7 +235,11 @@ pub fn visibility(tracer: &Tracer, receivers: &Receivers, light: Light, model: L
                     Light::Point { position } => towards(position),
                     Light::Directional { direction } => (-direction.normalize(), far),
                 };
-                if tracer.occluded(origin, dir, t) { 0.0 } else { 1.0 }
+                if tracer.occluded(origin, dir, t) {
+                    0.0
+                } else {
+                    1.0
+                }
             }
             LightModel::Soft { radius, samples } => {
                 let k = (samples as f32).sqrt().ceil().max(1.0) as u32;
@@ -238,7 +273,13 @@ pub fn visibility(tracer: &Tracer, receivers: &Receivers, light: Light, model: L
 /// hemisphere rays (stratified, rounded up to a square) that travel `radius` without a hit.
 /// 1 = open, background = 1. With a `cache` key, results are kept under the system's
 /// temporary directory, keyed by scene, view and parameters, and a second run reads them.
-pub fn ambient_occlusion(tracer: &Tracer, receivers: &Receivers, radius: f32, samples: u32, cache: Option<&CacheKey>) -> Vec<f32> {
+pub fn ambient_occlusion(
+    tracer: &Tracer,
+    receivers: &Receivers,
+    radius: f32,
+    samples: u32,
+    cache: Option<&CacheKey>,
+) -> Vec<f32> {
     let path = cache.map(|key| key.path("ao", &(radius.to_bits(), samples)));
     if let Some(cached) = path.as_ref().and_then(|p| read_cache(p, receivers.points.len())) {
         return cached;

@@ -70,7 +70,8 @@ pub fn gray_image(values: &[f32], w: u32, h: u32) -> RgbaImage {
 
 /// A perceptually ordered colour ramp (dark blue → teal → yellow → red) for t in [0, 1].
 pub fn heat_color(t: f32) -> Rgba<u8> {
-    const STOPS: [[f32; 3]; 5] = [[0.10, 0.10, 0.45], [0.10, 0.50, 0.75], [0.30, 0.78, 0.45], [0.98, 0.85, 0.20], [0.85, 0.15, 0.10]];
+    const STOPS: [[f32; 3]; 5] =
+        [[0.10, 0.10, 0.45], [0.10, 0.50, 0.75], [0.30, 0.78, 0.45], [0.98, 0.85, 0.20], [0.85, 0.15, 0.10]];
     let x = t.clamp(0.0, 1.0) * (STOPS.len() - 1) as f32;
     let i = (x.floor() as usize).min(STOPS.len() - 2);
     let f = x - i as f32;
@@ -86,7 +87,11 @@ pub fn density_legend_image(pixels_per_texel: &[f32], w: u32, h: u32) -> RgbaIma
     let t = |v: f32| (v.log2() - lo) / (hi - lo);
     let mut img = RgbaImage::from_fn(w, h, |x, y| {
         let v = pixels_per_texel[(y * w + x) as usize];
-        if v > 0.0 && v.is_finite() { heat_color(t(v)) } else { Rgba([70, 70, 70, 255]) }
+        if v > 0.0 && v.is_finite() {
+            heat_color(t(v))
+        } else {
+            Rgba([70, 70, 70, 255])
+        }
     });
     let scale = (w / 400).clamp(1, 2);
     let (bar_h, margin) = (10 * scale, 4 * scale);
@@ -100,7 +105,8 @@ pub fn density_legend_image(pixels_per_texel: &[f32], w: u32, h: u32) -> RgbaIma
             }
         }
     }
-    for (label, v) in [("1/16", 1.0 / 16.0), ("1/4", 0.25), ("1", 1.0), ("4", 4.0), ("16", 16.0), ("64 px/texel", 64.0)] {
+    for (label, v) in [("1/16", 1.0 / 16.0), ("1/4", 0.25), ("1", 1.0), ("4", 4.0), ("16", 16.0), ("64 px/texel", 64.0)]
+    {
         let x = bar_x + (t(v) * bar_w as f32) as u32;
         let x = x.min(w.saturating_sub((label.len() as u32 * 8 + 4) * scale));
         draw_label(&mut img, x, bar_y + bar_h, label, scale);

@@ -47,7 +47,10 @@ pub fn unique_file_names(names: impl IntoIterator<Item = String>) -> Vec<String>
     names
         .into_iter()
         .map(|name| {
-            let clean: String = name.chars().map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.' { c } else { '_' }).collect();
+            let clean: String = name
+                .chars()
+                .map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.' { c } else { '_' })
+                .collect();
             let clean = clean.trim_start_matches('.').to_string();
             let mut file = clean.clone();
             let mut n = 1;
@@ -107,11 +110,8 @@ impl Timings {
     }
 
     pub fn to_json(&self) -> serde_json::Value {
-        let map: serde_json::Map<String, serde_json::Value> = self
-            .samples
-            .keys()
-            .filter_map(|k| Some((k.clone(), serde_json::to_value(self.stats(k)?).ok()?)))
-            .collect();
+        let map: serde_json::Map<String, serde_json::Value> =
+            self.samples.keys().filter_map(|k| Some((k.clone(), serde_json::to_value(self.stats(k)?).ok()?))).collect();
         serde_json::Value::Object(map)
     }
 }

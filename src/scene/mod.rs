@@ -33,7 +33,9 @@ impl Mesh {
         Aabb::from_points(self.positions.iter().copied())
     }
     pub fn triangles(&self) -> impl Iterator<Item = [Vec3; 3]> + '_ {
-        self.indices.chunks_exact(3).map(|t| [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]])
+        self.indices
+            .chunks_exact(3)
+            .map(|t| [self.positions[t[0] as usize], self.positions[t[1] as usize], self.positions[t[2] as usize]])
     }
 }
 
@@ -64,8 +66,14 @@ impl Aabb {
     pub fn corners(&self) -> [Vec3; 8] {
         let (a, b) = (self.min, self.max);
         [
-            Vec3::new(a.x, a.y, a.z), Vec3::new(b.x, a.y, a.z), Vec3::new(a.x, b.y, a.z), Vec3::new(b.x, b.y, a.z),
-            Vec3::new(a.x, a.y, b.z), Vec3::new(b.x, a.y, b.z), Vec3::new(a.x, b.y, b.z), Vec3::new(b.x, b.y, b.z),
+            Vec3::new(a.x, a.y, a.z),
+            Vec3::new(b.x, a.y, a.z),
+            Vec3::new(a.x, b.y, a.z),
+            Vec3::new(b.x, b.y, a.z),
+            Vec3::new(a.x, a.y, b.z),
+            Vec3::new(b.x, a.y, b.z),
+            Vec3::new(a.x, b.y, b.z),
+            Vec3::new(b.x, b.y, b.z),
         ]
     }
     pub fn contains(&self, p: Vec3) -> bool {
@@ -245,7 +253,9 @@ impl Light {
     pub fn to_json(&self) -> serde_json::Value {
         match self {
             Light::Point { position } => serde_json::json!({"kind": "point", "position": position.to_array()}),
-            Light::Directional { direction } => serde_json::json!({"kind": "directional", "direction": direction.to_array()}),
+            Light::Directional { direction } => {
+                serde_json::json!({"kind": "directional", "direction": direction.to_array()})
+            }
         }
     }
 }
@@ -271,7 +281,9 @@ impl CameraPath {
         let offset = start.eye - start.target;
         let eye = match self {
             CameraPath::None => start.eye,
-            CameraPath::Orbit => start.target + glam::Quat::from_rotation_y((Self::ORBIT_DEG_PER_FRAME * i as f32).to_radians()) * offset,
+            CameraPath::Orbit => {
+                start.target + glam::Quat::from_rotation_y((Self::ORBIT_DEG_PER_FRAME * i as f32).to_radians()) * offset
+            }
             CameraPath::Dolly => start.target + offset * (1.0 - Self::DOLLY_PER_FRAME * i as f32).max(0.05),
         };
         Camera { eye, ..*start }

@@ -27,20 +27,27 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
     // Polygons stay whole (triangulated in their plane below); positions and normals keep
     // their own indices, so corners can share a position but not a normal.
-    let load_options = tobj::LoadOptions { triangulate: false, single_index: false, ignore_points: true, ignore_lines: true };
+    let load_options =
+        tobj::LoadOptions { triangulate: false, single_index: false, ignore_points: true, ignore_lines: true };
     // A missing or broken .mtl only costs the colours, so it is not an error.
-    let (models, materials) = tobj::load_obj_buf(&mut reader, &load_options, |mtl| load_mtl(&dir.join(mtl)))
-        .map_err(|e| match e {
-            tobj::LoadError::FaceVertexOutOfBounds | tobj::LoadError::FaceNormalOutOfBounds | tobj::LoadError::FaceTexCoordOutOfBounds => {
-                SceneError::Parse(path.into(), "a face refers to a vertex, normal or texture coordinate the file does not have".into())
-            }
+    let (models, materials) =
+        tobj::load_obj_buf(&mut reader, &load_options, |mtl| load_mtl(&dir.join(mtl))).map_err(|e| match e {
+            tobj::LoadError::FaceVertexOutOfBounds
+            | tobj::LoadError::FaceNormalOutOfBounds
+            | tobj::LoadError::FaceTexCoordOutOfBounds => SceneError::Parse(
+                path.into(),
+                "a face refers to a vertex, normal or texture coordinate the file does not have".into(),
+            ),
             e => SceneError::Parse(path.into(), e.to_string()),
         })?;
     let materials = materials.unwrap_or_default();
     for mat in &materials {
         if let Some(kd) = mat.diffuse {
             if kd.iter().any(|c| !c.is_finite()) {
-                return Err(SceneError::Parse(path.into(), format!("material '{}' has a diffuse colour (Kd) that is not three finite numbers", mat.name)));
+                return Err(SceneError::Parse(
+                    path.into(),
+                    format!("material '{}' has a diffuse colour (Kd) that is not three finite numbers", mat.name),
+                ));
             }
         }
     }
@@ -78,7 +85,12 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
         if mesh.indices.len() < 3 {
             continue;
         }
-        let albedo = mesh.material_id.and_then(|id| materials.get(id)).and_then(|mat| mat.diffuse).map(Vec3::from_array).unwrap_or(DEFAULT_ALBEDO);
+        let albedo = mesh
+            .material_id
+            .and_then(|id| materials.get(id))
+            .and_then(|mat| mat.diffuse)
+            .map(Vec3::from_array)
+            .unwrap_or(DEFAULT_ALBEDO);
         let clamped = albedo.clamp(Vec3::ZERO, Vec3::ONE);
         if clamped != albedo {
             import.clamped_colours += 1;
@@ -122,7 +134,12 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
         let c = model_bounds.center();
         meshes.push(
             MeshBuilder::new("ground", Vec3::new(0.72, 0.72, 0.68))
-                .quad(Vec3::new(c.x - half, model_bounds.min.y, c.z + half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, 16)
+                .quad(
+                    Vec3::new(c.x - half, model_bounds.min.y, c.z + half),
+                    Vec3::X * 2.0 * half,
+                    -Vec3::Z * 2.0 * half,
+                    16,
+                )
                 .finish(),
         );
     }
@@ -136,20 +153,12 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     } else {
         (Vec3::new(0.9, 0.7, 1.6).normalize() * 1.3, c + Vec3::new(0.5, 2.2, 0.6) * r)
     };
-    let camera = Camera {
-        eye: c + eye_dir * r * 2.0,
-        target: c,
-        up: Vec3::Y,
-        fov_y_deg: 45.0,
-        near: 0.05,
-        far: 100.0,
-    };
+    let camera = Camera { eye: c + eye_dir * r * 2.0, target: c, up: Vec3::Y, fov_y_deg: 45.0, near: 0.05, far: 100.0 };
     let mut scene = Scene::new(&name, meshes, camera, light, Vec3::new(-0.45, -1.0, -0.35));
     scene.transform = transform;
     scene.import = Some(import);
     Ok(scene)
 }
-
 
 /// A model must have a shape float32 can hold: some extent, finite, and not so far from its
 /// origin that its vertices collapse onto a few float steps (geographic coordinates, a
@@ -161,10 +170,16 @@ fn check_extent(path: &str, b: &Aabb) -> Result<(), SceneError> {
         return Err(SceneError::Degenerate(path.into(), "its coordinates span more than float32 can hold".into()));
     }
     if extent == 0.0 {
-        return Err(SceneError::Degenerate(path.into(), format!("all of its vertices lie at one point ({:e}, {:e}, {:e})", b.min.x, b.min.y, b.min.z)));
+        return Err(SceneError::Degenerate(
+            path.into(),
+            format!("all of its vertices lie at one point ({:e}, {:e}, {:e})", b.min.x, b.min.y, b.min.z),
+        ));
     }
     if extent < 1e-5 * magnitude {
-        return Err(SceneError::Degenerate(path.into(), format!("it is {extent:e} across but {magnitude:e} from its origin: float32 cannot hold its shape there")));
+        return Err(SceneError::Degenerate(
+            path.into(),
+            format!("it is {extent:e} across but {magnitude:e} from its origin: float32 cannot hold its shape there"),
+        ));
     }
     Ok(())
 }
@@ -251,14 +266,26 @@ fn prescan(bytes: &[u8]) -> (Vec<FaceInfo>, bool) {
 }
 
 fn face_count(mesh: &tobj::Mesh) -> usize {
-    if mesh.face_arities.is_empty() { mesh.indices.len() / 3 } else { mesh.face_arities.len() }
+    if mesh.face_arities.is_empty() {
+        mesh.indices.len() / 3
+    } else {
+        mesh.face_arities.len()
+    }
 }
 
 /// One tobj model as a triangle mesh: each polygon triangulated in its plane; each corner
 /// with the file's normal where the face has one, else a normal averaged (by corner angle) over the
 /// faces at that position that share its smoothing group and meet it under the crease angle
 /// (in a file with `s` statements, `s off` faces are flat).
-fn build_mesh(name: String, albedo: Vec3, mesh: &tobj::Mesh, info: Option<&[FaceInfo]>, uses_groups: bool, crease_deg: f32, import: &mut ImportReport) -> Mesh {
+fn build_mesh(
+    name: String,
+    albedo: Vec3,
+    mesh: &tobj::Mesh,
+    info: Option<&[FaceInfo]>,
+    uses_groups: bool,
+    crease_deg: f32,
+    import: &mut ImportReport,
+) -> Mesh {
     let positions: Vec<Vec3> = mesh.positions.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
     let file_normals: Vec<Vec3> = mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
     let has_file_normals = !file_normals.is_empty() && mesh.normal_indices.len() == mesh.indices.len();
@@ -293,10 +320,15 @@ fn build_mesh(name: String, albedo: Vec3, mesh: &tobj::Mesh, info: Option<&[Face
     let unit = |f: usize| faces[f].1.normalize_or_zero();
     let smooth_normal = |f: usize, p: Vec3| -> Vec3 {
         let n = unit(f);
-        let shares = |g: usize| g == f || ((!uses_groups || (group(f) != 0 && group(f) == group(g))) && unit(g).dot(n) >= cos_crease);
+        let shares = |g: usize| {
+            g == f || ((!uses_groups || (group(f) != 0 && group(f) == group(g))) && unit(g).dot(n) >= cos_crease)
+        };
         let faces_here = &around[&weld(p)];
         let sum: Vec3 = faces_here.iter().filter(|(g, _)| shares(*g)).map(|&(g, w)| unit(g) * w).sum();
-        sum.try_normalize().or_else(|| n.try_normalize()).or_else(|| faces_here.iter().map(|&(g, _)| faces[g].1).sum::<Vec3>().try_normalize()).unwrap_or(Vec3::Y)
+        sum.try_normalize()
+            .or_else(|| n.try_normalize())
+            .or_else(|| faces_here.iter().map(|&(g, _)| faces[g].1).sum::<Vec3>().try_normalize())
+            .unwrap_or(Vec3::Y)
     };
 
     // Triangles, with corners deduplicated by (position, normal).
@@ -309,7 +341,10 @@ fn build_mesh(name: String, albedo: Vec3, mesh: &tobj::Mesh, info: Option<&[Face
                 let corner = range.start + k;
                 let pi = mesh.indices[corner];
                 let p = positions[pi as usize];
-                let from_file = face_has_normals(f).then(|| file_normals.get(mesh.normal_indices[corner] as usize)).flatten().and_then(|n| n.try_normalize());
+                let from_file = face_has_normals(f)
+                    .then(|| file_normals.get(mesh.normal_indices[corner] as usize))
+                    .flatten()
+                    .and_then(|n| n.try_normalize());
                 let normal = match from_file {
                     Some(n) => {
                         import.file_corners += 1;

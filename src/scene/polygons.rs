@@ -50,7 +50,8 @@ pub fn triangulate(corners: &[Vec3], repairs: &mut PolygonRepairs) -> Vec<[usize
     let u = axis.any_orthonormal_vector();
     let v = axis.cross(u);
     let origin = corners[0];
-    let flat: Vec<[f64; 2]> = corners.iter().map(|p| [(*p - origin).dot(u) as f64, (*p - origin).dot(v) as f64]).collect();
+    let flat: Vec<[f64; 2]> =
+        corners.iter().map(|p| [(*p - origin).dot(u) as f64, (*p - origin).dot(v) as f64]).collect();
     let size = corners.iter().map(|p| p.distance(origin)).fold(0.0, f32::max);
     let offset = |p: &Vec3| (*p - origin).dot(axis).abs();
     if corners.iter().map(offset).fold(0.0, f32::max) > 1e-3 * size {
@@ -71,7 +72,11 @@ pub fn triangulate(corners: &[Vec3], repairs: &mut PolygonRepairs) -> Vec<[usize
             let [a, b, c] = [t[0] as usize, t[1] as usize, t[2] as usize];
             // earcut's winding follows its own convention; keep the outline's.
             let area = cross2(flat[a], flat[b], flat[c]);
-            if area < 0.0 { [a, c, b] } else { [a, b, c] }
+            if area < 0.0 {
+                [a, c, b]
+            } else {
+                [a, b, c]
+            }
         })
         .collect()
 }

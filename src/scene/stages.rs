@@ -21,7 +21,9 @@ const BLUE: Vec3 = Vec3::new(0.40, 0.52, 0.80);
 /// - a staircase and a concave niche: creases for ambient occlusion (A1).
 pub fn default_stage() -> Scene {
     let meshes = vec![
-        MeshBuilder::new("ground", GROUND).quad(Vec3::new(-7.0, 0.0, 7.0), Vec3::X * 14.0, -Vec3::Z * 14.0, 48).finish(),
+        MeshBuilder::new("ground", GROUND)
+            .quad(Vec3::new(-7.0, 0.0, 7.0), Vec3::X * 14.0, -Vec3::Z * 14.0, 48)
+            .finish(),
         MeshBuilder::new("boxes", CLAY)
             .block(-2.6, 1.4, 0.0, Vec3::splat(1.0))
             .block(-1.2, 2.6, 0.0, Vec3::new(0.8, 0.6, 0.8))
@@ -31,7 +33,9 @@ pub fn default_stage() -> Scene {
         MeshBuilder::new("pole", METAL).cylinder(Vec3::new(1.3, 0.0, 2.9), 0.04, 3.0, 24).finish(),
         MeshBuilder::new("sphere", BLUE).sphere(Vec3::new(0.6, 0.8, 0.2), 0.8, 96, 48).finish(),
         MeshBuilder::new("torus", GREEN).torus(Vec3::new(2.6, 0.25, 1.4), 0.7, 0.25, 128, 48).finish(),
-        MeshBuilder::new("floating_plate", METAL).cuboid(Vec3::new(0.0, 0.075, 2.9), Vec3::new(0.6, 0.025, 0.6)).finish(),
+        MeshBuilder::new("floating_plate", METAL)
+            .cuboid(Vec3::new(0.0, 0.075, 2.9), Vec3::new(0.6, 0.025, 0.6))
+            .finish(),
         MeshBuilder::new("stacked_occluders", STONE)
             .cuboid(Vec3::new(-3.4, 2.0, -2.0), Vec3::new(0.9, 0.03, 0.9))
             .cuboid(Vec3::new(-3.1, 1.0, -1.7), Vec3::new(0.45, 0.03, 0.45))
@@ -108,9 +112,12 @@ pub fn large_town() -> Scene {
             poles = poles.cylinder(Vec3::new(side * 9.0, 0.0, z), 0.12, 8.0, 10);
             let tz = z + 15.0;
             if tz < HALF_LENGTH {
-                trees = trees
-                    .cylinder(Vec3::new(side * 7.0, 0.0, tz), 0.25, 3.0, 8)
-                    .sphere(Vec3::new(side * 7.0, 4.2, tz), rng.range(1.4, 2.0), 12, 8);
+                trees = trees.cylinder(Vec3::new(side * 7.0, 0.0, tz), 0.25, 3.0, 8).sphere(
+                    Vec3::new(side * 7.0, 4.2, tz),
+                    rng.range(1.4, 2.0),
+                    12,
+                    8,
+                );
             }
         }
         z += 30.0;

@@ -191,7 +191,10 @@ mod tests {
     #[test]
     fn errors_name_the_file_and_line() {
         let files = vec!["main.frag".to_string(), "common/lighting.glsl".to_string()];
-        assert_eq!(name_lines("1:12(5): error: x undeclared", &files), "glsl/common/lighting.glsl:12: error: x undeclared");
+        assert_eq!(
+            name_lines("1:12(5): error: x undeclared", &files),
+            "glsl/common/lighting.glsl:12: error: x undeclared"
+        );
         assert_eq!(name_lines("0(7) : error C1008: bad", &files), "glsl/main.frag:7 : error C1008: bad");
     }
 }

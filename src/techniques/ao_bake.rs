@@ -86,11 +86,15 @@ impl TechniqueBuild for AoBake {
         }
         let gl = &gpu.gl;
         let start = Instant::now();
-        let (baked, rays) = bake_scene(scene, params.bake, BakeParams { radius: params.radius, samples: params.samples });
+        let (baked, rays) =
+            bake_scene(scene, params.bake, BakeParams { radius: params.radius, samples: params.samples });
         let bake_seconds = start.elapsed().as_secs_f64();
         let size = baked.iter().map(|(a, _)| a.size).max().unwrap_or(1) as i32;
         if size > gpu.info.max_texture_size {
-            anyhow::bail!("the AO atlas needs {size}² texels, over this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+            anyhow::bail!(
+                "the AO atlas needs {size}² texels, over this driver's GL_MAX_TEXTURE_SIZE ({})",
+                gpu.info.max_texture_size
+            );
         }
         // One R8 layer per mesh (A2: a single-channel texture).
         let ao = Texture::new_2d_array(gl, glow::R8, size, size, baked.len() as i32);
@@ -100,20 +104,46 @@ impl TechniqueBuild for AoBake {
             unsafe {
                 gl.bind_texture(glow::TEXTURE_2D_ARRAY, Some(ao.raw));
                 gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 1);
-                gl.tex_sub_image_3d(glow::TEXTURE_2D_ARRAY, 0, 0, 0, layer as i32, atlas.size as i32, atlas.size as i32, 1, glow::RED, glow::UNSIGNED_BYTE, glow::PixelUnpackData::Slice(Some(&bytes)));
+                gl.tex_sub_image_3d(
+                    glow::TEXTURE_2D_ARRAY,
+                    0,
+                    0,
+                    0,
+                    layer as i32,
+                    atlas.size as i32,
+                    atlas.size as i32,
+                    1,
+                    glow::RED,
+                    glow::UNSIGNED_BYTE,
+                    glow::PixelUnpackData::Slice(Some(&bytes)),
+                );
                 gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
             }
         }
         // Every triangle with its own three vertices: the atlas gives each its own chart.
         let mut vertices = Vec::new();
         for (layer, (m, (atlas, _))) in scene.meshes.iter().zip(&baked).enumerate() {
-            let offset = if params.move_object.as_deref() == Some(m.name.as_str()) { params.move_by } else { Vec3::ZERO };
+            let offset =
+                if params.move_object.as_deref() == Some(m.name.as_str()) { params.move_by } else { Vec3::ZERO };
             let scale = atlas.size as f32 / size as f32;
             for (ti, t) in m.indices.chunks_exact(3).enumerate() {
                 let uv = atlas.corners(ti);
                 for k in 0..3 {
                     let (p, n) = (m.positions[t[k] as usize] + offset, m.normals[t[k] as usize]);
-                    vertices.extend_from_slice(&[p.x, p.y, p.z, n.x, n.y, n.z, m.albedo.x, m.albedo.y, m.albedo.z, uv[k].x * scale, uv[k].y * scale, layer as f32]);
+                    vertices.extend_from_slice(&[
+                        p.x,
+                        p.y,
+                        p.z,
+                        n.x,
+                        n.y,
+                        n.z,
+                        m.albedo.x,
+                        m.albedo.y,
+                        m.albedo.z,
+                        uv[k].x * scale,
+                        uv[k].y * scale,
+                        layer as f32,
+                    ]);
                 }
             }
         }
@@ -186,7 +216,10 @@ impl Technique for AoBake {
         let result = (|| -> anyhow::Result<image::RgbaImage> {
             let pass = MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
             let mut tiles = Vec::new();
-            for (label, mode) in [("--bake per-object: no occlusion between objects (A2)", BakeMode::PerObject), ("--bake scene", BakeMode::Scene)] {
+            for (label, mode) in [
+                ("--bake per-object: no occlusion between objects (A2)", BakeMode::PerObject),
+                ("--bake scene", BakeMode::Scene),
+            ] {
                 let mut v = self.with_mode(frame.gpu, frame.scene, mode)?;
                 pass.render(frame, &mut v);
                 tiles.push(Some(Tile { image: pass.lit(), label: label.to_string() }));

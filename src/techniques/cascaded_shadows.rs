@@ -33,8 +33,13 @@ use glow::HasContext;
 use serde::Serialize;
 
 use crate::app::cli::{non_negative, positive};
-use crate::gl::{read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
-use crate::projection::cascades::{clamp_range, fit_cascade, fit_to_samples, snap_range, split_distances, visible_depth_range, CascadeFit, Partition, SplitRange, SplitScheme};
+use crate::gl::{
+    read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture,
+};
+use crate::projection::cascades::{
+    clamp_range, fit_cascade, fit_to_samples, snap_range, split_distances, visible_depth_range, CascadeFit, Partition,
+    SplitRange, SplitScheme,
+};
 use crate::projection::ortho::{LightAxes, OrthoFit};
 use crate::report::{mat4_json, percentile, Timings};
 use crate::scene::{Light, Scene};
@@ -160,7 +165,8 @@ impl TechniqueBuild for CascadedShadows {
         let k = params.cascades as usize;
         let maps = match params.filter {
             CascadeFilter::Nearest | CascadeFilter::Pcf => {
-                let maps = (0..k).map(|_| DepthMap::new(gpu, params.shadow_size)).collect::<anyhow::Result<Vec<_>>>()?;
+                let maps =
+                    (0..k).map(|_| DepthMap::new(gpu, params.shadow_size)).collect::<anyhow::Result<Vec<_>>>()?;
                 for m in &maps {
                     m.texture.set_compare(true);
                     if params.filter == CascadeFilter::Pcf {
@@ -175,7 +181,9 @@ impl TechniqueBuild for CascadedShadows {
                 } else {
                     (glow::RG32F, "vsm/shadow.frag", vec![("MOMENT_BIAS", "1".to_string())])
                 };
-                let maps = (0..k).map(|_| FilterableMap::new(gpu, format, params.shadow_size, 1, params.blur, false, false)).collect::<anyhow::Result<Vec<_>>>()?;
+                let maps = (0..k)
+                    .map(|_| FilterableMap::new(gpu, format, params.shadow_size, 1, params.blur, false, false))
+                    .collect::<anyhow::Result<Vec<_>>>()?;
                 Maps::Filterable(maps, shader::program(gl, "common/depth.vert", frag, &defines)?)
             }
         };
@@ -230,12 +238,24 @@ impl CascadedShadows {
         let forward = (cam.target - cam.eye).normalize();
         self.fits = (0..k)
             .map(|i| {
-                let slice = || fit_cascade(cam, aspect, self.splits[i], self.splits[i + 1], bounds, axes, self.params.fit, self.params.shadow_size);
+                let slice = || {
+                    fit_cascade(
+                        cam,
+                        aspect,
+                        self.splits[i],
+                        self.splits[i + 1],
+                        bounds,
+                        axes,
+                        self.params.fit,
+                        self.params.shadow_size,
+                    )
+                };
                 if self.params.partition == Partition::Slice {
                     return slice();
                 }
                 let (d0, d1) = (self.splits[i], self.splits[i + 1]);
-                let mine: Vec<Vec3> = samples.iter().copied().filter(|p| (d0..=d1).contains(&(*p - cam.eye).dot(forward))).collect();
+                let mine: Vec<Vec3> =
+                    samples.iter().copied().filter(|p| (d0..=d1).contains(&(*p - cam.eye).dot(forward))).collect();
                 fit_to_samples(&mine, bounds, axes).unwrap_or_else(slice)
             })
             .collect();
@@ -419,7 +439,9 @@ impl Technique for CascadedShadows {
             let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
             let mut v = self.variant(frame.gpu, frame.scene)?;
             pass.render(frame, &mut v);
-            Ok(serde_json::json!({ "texel_density_per_cascade": per_cascade_density(&pass, self.params.cascades as usize) }))
+            Ok(
+                serde_json::json!({ "texel_density_per_cascade": per_cascade_density(&pass, self.params.cascades as usize) }),
+            )
         })();
         result.unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }))
     }
@@ -528,7 +550,11 @@ impl CameraDepth {
             .enumerate()
             .filter(|(_, d)| **d < 1.0)
             .map(|(i, d)| {
-                let ndc = Vec3::new(((i % w) as f32 + 0.5) / w as f32 * 2.0 - 1.0, ((i / w) as f32 + 0.5) / h as f32 * 2.0 - 1.0, d * 2.0 - 1.0);
+                let ndc = Vec3::new(
+                    ((i % w) as f32 + 0.5) / w as f32 * 2.0 - 1.0,
+                    ((i / w) as f32 + 0.5) / h as f32 * 2.0 - 1.0,
+                    d * 2.0 - 1.0,
+                );
                 inverse.project_point3(ndc)
             })
             .collect()

@@ -27,7 +27,7 @@ use crate::report::Timings;
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{directional_light_report, require_directional, bind_directional, FitParams};
+use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::FilterableMap;
 use super::{Frame, LightKind, Technique, TechniqueBuild, TechniqueInfo};
 
@@ -83,7 +83,10 @@ pub fn shadow_factor(v: &[f32], z: f32, shape: Shape) -> f32 {
 pub fn auto_offset(terms: usize, shape: Shape) -> f32 {
     let z0 = 0.5;
     let v = coefficients(z0, terms);
-    (0..5000).map(|i| i as f32 * 1e-4).find(|&d| shadow_factor(&v, z0 + d, Shape { offset: 2.0 * d, ..shape }) >= 0.99).unwrap_or(0.5)
+    (0..5000)
+        .map(|i| i as f32 * 1e-4)
+        .find(|&d| shadow_factor(&v, z0 + d, Shape { offset: 2.0 * d, ..shape }) >= 0.99)
+        .unwrap_or(0.5)
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -155,7 +158,15 @@ impl TechniqueBuild for ConvolutionShadows {
         let direction = require_directional(light, "convolution_shadows")?;
         params.fit.check()?;
         let gl = &gpu.gl;
-        let map = FilterableMap::new(gpu, glow::RGBA32F, params.shadow_size, params.targets(), params.blur, params.mipmaps, false)?;
+        let map = FilterableMap::new(
+            gpu,
+            glow::RGBA32F,
+            params.shadow_size,
+            params.targets(),
+            params.blur,
+            params.mipmaps,
+            false,
+        )?;
         let defines = [("TERMS", params.terms.to_string()), ("TARGETS", params.targets().to_string())];
         Ok(ConvolutionShadows {
             shadow_program: shader::program(gl, "common/depth.vert", "convolution_shadows/shadow.frag", &defines)?,
@@ -193,16 +204,33 @@ impl ConvolutionShadows {
         let z0 = 0.5;
         let xs: Vec<f32> = (0..=400).map(|i| i as f32 / 400.0).collect();
         let a = if self.params.attenuation > 0.0 { self.params.attenuation } else { 1.0 };
-        let mut series_list = vec![Series { label: "exact step".into(), points: xs.iter().map(|&z| (z as f64, if z <= z0 { 1.0 } else { 0.0 })).collect(), color: (0, 0, 0), dashed: false }];
+        let mut series_list = vec![Series {
+            label: "exact step".into(),
+            points: xs.iter().map(|&z| (z as f64, if z <= z0 { 1.0 } else { 0.0 })).collect(),
+            color: (0, 0, 0),
+            dashed: false,
+        }];
         for (m, color) in [(2usize, (220, 60, 40)), (4, (40, 140, 60)), (8, (40, 80, 220))] {
             let v = coefficients(z0, m);
             for (attenuation, dashed) in [(0.0, false), (a, true)] {
                 let shape = Shape { attenuation, ..Shape::RAW };
-                let label = if attenuation > 0.0 { format!("M = {m}, attenuation {attenuation}") } else { format!("M = {m}") };
-                series_list.push(Series { label, points: xs.iter().map(|&z| (z as f64, series(&v, z, shape) as f64)).collect(), color, dashed });
+                let label =
+                    if attenuation > 0.0 { format!("M = {m}, attenuation {attenuation}") } else { format!("M = {m}") };
+                series_list.push(Series {
+                    label,
+                    points: xs.iter().map(|&z| (z as f64, series(&v, z, shape) as f64)).collect(),
+                    color,
+                    dashed,
+                });
             }
         }
-        lines_png(path, "Fourier reconstruction of the shadow test, occluder at z0 = 0.5", "receiver depth z", "reconstructed visibility (before the clamp)", &series_list)
+        lines_png(
+            path,
+            "Fourier reconstruction of the shadow test, occluder at z0 = 0.5",
+            "receiver depth z",
+            "reconstructed visibility (before the clamp)",
+            &series_list,
+        )
     }
 }
 
@@ -298,7 +326,9 @@ mod tests {
         let z0 = 0.5;
         for m in [4, 8] {
             let v = coefficients(z0, m);
-            let peak = |shape: Shape| (0..=1000).map(|i| series(&v, i as f32 / 1000.0, shape)).fold(f32::NEG_INFINITY, f32::max);
+            let peak = |shape: Shape| {
+                (0..=1000).map(|i| series(&v, i as f32 / 1000.0, shape)).fold(f32::NEG_INFINITY, f32::max)
+            };
             let raw = peak(Shape::RAW);
             let damped = peak(Shape { attenuation: 1.0, ..Shape::RAW });
             assert!(raw > 1.06, "M = {m}: no overshoot ({raw})");

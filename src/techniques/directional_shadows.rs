@@ -26,7 +26,6 @@ use glam::{Mat4, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
-
 use crate::app::cli::{non_negative, positive};
 use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
 use crate::projection::ortho::{
@@ -152,7 +151,10 @@ impl DepthMap {
     pub fn new(gpu: &Gpu, size: u32) -> anyhow::Result<DepthMap> {
         let size = size as i32;
         if size > gpu.info.max_texture_size {
-            anyhow::bail!("--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+            anyhow::bail!(
+                "--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})",
+                gpu.info.max_texture_size
+            );
         }
         let gl = &gpu.gl;
         let texture = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
@@ -174,7 +176,14 @@ impl DepthMap {
 
     /// [`DepthMap::draw_ordered`], keeping only the geometry in front of a world-space plane
     /// (gl_ClipDistance[0]): PSM's w > 0.
-    pub fn draw_clipped(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams, inverted: bool, clip_plane: glam::Vec4) {
+    pub fn draw_clipped(
+        &self,
+        frame: &Frame,
+        view_projection: &Mat4,
+        bias: &BiasParams,
+        inverted: bool,
+        clip_plane: glam::Vec4,
+    ) {
         let gl = &self.gl;
         let sign = if inverted { -1.0 } else { 1.0 };
         unsafe {
@@ -205,7 +214,9 @@ impl DepthMap {
         let step = (n / tile).max(1);
         let depth = read_texture_depth(&self.gl, &self.texture, glow::TEXTURE_2D);
         // GL's row 0 is the bottom.
-        let values: Vec<f32> = (0..tile * tile).map(|i| depth[(((tile - 1 - i / tile) * step) * n + (i % tile) * step) as usize]).collect();
+        let values: Vec<f32> = (0..tile * tile)
+            .map(|i| depth[(((tile - 1 - i / tile) * step) * n + (i % tile) * step) as usize])
+            .collect();
         gray_image(&values, tile, tile)
     }
 }
@@ -363,11 +374,16 @@ impl DirectionalShadows {
     /// median effective resolution.
     fn fits_image(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
         let mut tiles = Vec::new();
-        for (label, fit, axes) in [("scene", Fit::Scene, Axes::Any), ("visible", Fit::Visible, Axes::Any), ("visible+tight", Fit::Visible, Axes::Tight)] {
+        for (label, fit, axes) in [
+            ("scene", Fit::Scene, Axes::Any),
+            ("visible", Fit::Visible, Axes::Any),
+            ("visible+tight", Fit::Visible, Axes::Tight),
+        ] {
             let mut variant = self.variant(frame.gpu, frame.scene, fit, axes)?;
             let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
             pass.render(frame, &mut variant);
-            let density = pass.texel_density().map(|(median, _, _)| format!("{median:.2} px/texel")).unwrap_or_default();
+            let density =
+                pass.texel_density().map(|(median, _, _)| format!("{median:.2} px/texel")).unwrap_or_default();
             tiles.push(Some(Tile { image: pass.lit(), label: format!("{label}: {density}") }));
         }
         Ok(grid(tiles, 3, image::Rgba([0, 0, 0, 255])))

@@ -26,7 +26,7 @@ use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{directional_light_report, require_directional, bind_directional, FitParams};
+use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::FilterableMap;
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
@@ -118,12 +118,26 @@ impl Esm {
         Esm::with_encoding(gpu, scene, light, params, encoding)
     }
 
-    fn with_encoding(gpu: &Gpu, scene: &Scene, light: Light, params: EsmParams, encoding: Encoding) -> anyhow::Result<Esm> {
+    fn with_encoding(
+        gpu: &Gpu,
+        scene: &Scene,
+        light: Light,
+        params: EsmParams,
+        encoding: Encoding,
+    ) -> anyhow::Result<Esm> {
         let direction = require_directional(light, "esm")?;
         params.fit.check()?;
         let gl = &gpu.gl;
         // E4: a floating-point colour target for exp(C·z0), with a depth buffer of its own.
-        let map = FilterableMap::new(gpu, glow::R32F, params.shadow_size, 1, params.blur, params.mipmaps, encoding == Encoding::Log)?;
+        let map = FilterableMap::new(
+            gpu,
+            glow::R32F,
+            params.shadow_size,
+            1,
+            params.blur,
+            params.mipmaps,
+            encoding == Encoding::Log,
+        )?;
         let defines = match encoding {
             Encoding::Exp => vec![],
             Encoding::Log => vec![("LOG_SPACE", "1".to_string())],
@@ -163,7 +177,10 @@ impl Esm {
     /// The map as stored (its red channel) and the depth buffer it was drawn with, texel for
     /// texel (GL's row order): E2's exp(C·z0) can be checked against z0.
     pub fn map_and_depth(&self) -> (Vec<f32>, Vec<f32>) {
-        (read_texture_red(&self.gl, &self.map.targets[0]), read_texture_depth(&self.gl, &self.map.depth, glow::TEXTURE_2D))
+        (
+            read_texture_red(&self.gl, &self.map.targets[0]),
+            read_texture_depth(&self.gl, &self.map.depth, glow::TEXTURE_2D),
+        )
     }
 
     /// Texels of the map that are not finite numbers (E4's overflow).
@@ -171,7 +188,14 @@ impl Esm {
         read_texture_red(&self.gl, &self.map.targets[0]).iter().filter(|v| !v.is_finite()).count()
     }
 
-    fn variant(&self, gpu: &Gpu, scene: &Scene, c: f32, log_space: bool, encoding: Option<Encoding>) -> anyhow::Result<Esm> {
+    fn variant(
+        &self,
+        gpu: &Gpu,
+        scene: &Scene,
+        c: f32,
+        log_space: bool,
+        encoding: Option<Encoding>,
+    ) -> anyhow::Result<Esm> {
         let params = EsmParams { c, log_space, ..self.params.clone() };
         let encoding = encoding.unwrap_or(if log_space { Encoding::Log } else { Encoding::Exp });
         Esm::with_encoding(gpu, scene, self.light(), params, encoding)
@@ -215,7 +239,9 @@ impl Technique for Esm {
     // -----------------------------------------------------------------------------------------
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
         let mut out = Vec::new();
-        for (file, result) in [("blur_compare.png", self.blur_compare(frame)), ("precision.png", self.precision_image(frame))] {
+        for (file, result) in
+            [("blur_compare.png", self.blur_compare(frame)), ("precision.png", self.precision_image(frame))]
+        {
             match result {
                 Ok(img) => out.push((file.to_string(), img)),
                 Err(e) => eprintln!("warning: {file} not written: {e}"),
@@ -247,7 +273,9 @@ impl Technique for Esm {
             for log_space in [false, true] {
                 let Ok(mut v) = self.variant(gpu, frame.scene, c, log_space, None) else { continue };
                 v.render_shadows(frame, &mut Timings::default());
-                precision.push(serde_json::json!({ "c": c, "log_space": log_space, "non_finite_texels": v.non_finite_texels() }));
+                precision.push(
+                    serde_json::json!({ "c": c, "log_space": log_space, "non_finite_texels": v.non_finite_texels() }),
+                );
             }
         }
 
@@ -258,14 +286,16 @@ impl Technique for Esm {
             pass.render(frame, &mut probe);
             let receivers = Receivers::from_pass(&pass, frame.view);
             let truth = reference::visibility(&Tracer::new(frame.scene), &receivers, self.light(), LightModel::Hard);
-            let shadowed: Vec<usize> = (0..truth.len()).filter(|&i| receivers.points[i].is_some() && truth[i] < 0.5).collect();
+            let shadowed: Vec<usize> =
+                (0..truth.len()).filter(|&i| receivers.points[i].is_some() && truth[i] < 0.5).collect();
             let mut rows = Vec::new();
             for c in [5.0, 10.0, 20.0, 40.0, 80.0, self.params.c] {
                 let mut v = self.variant(gpu, frame.scene, c, true, None)?;
                 pass.render(frame, &mut v);
                 let vis = pass.visibility();
                 let mean = shadowed.iter().map(|&i| vis[i] as f64).sum::<f64>() / shadowed.len().max(1) as f64;
-                let lit = shadowed.iter().filter(|&&i| vis[i] > 0.5).count() as f64 / shadowed.len().max(1) as f64 * 100.0;
+                let lit =
+                    shadowed.iter().filter(|&&i| vis[i] > 0.5).count() as f64 / shadowed.len().max(1) as f64 * 100.0;
                 rows.push(serde_json::json!({ "c": c, "mean_visibility_in_shadow": mean, "lit_in_shadow_pct": lit }));
             }
             Ok(rows)
@@ -297,7 +327,10 @@ impl Esm {
         let seen = Frame { view: &zoom, ..*frame };
         let blur = self.params.blur.max(2);
         let mut tiles = Vec::new();
-        for (label, encoding) in [(format!("blurred depth map, compared (F4), radius {blur}"), Encoding::Depth), (format!("blurred ESM (F7), radius {blur}, C = {}", self.params.c), Encoding::Log)] {
+        for (label, encoding) in [
+            (format!("blurred depth map, compared (F4), radius {blur}"), Encoding::Depth),
+            (format!("blurred ESM (F7), radius {blur}, C = {}", self.params.c), Encoding::Log),
+        ] {
             let params = EsmParams { blur, ..self.params.clone() };
             let mut v = Esm::with_encoding(frame.gpu, frame.scene, self.light(), params, encoding)?;
             pass.render_seen_from(frame, &seen, &mut v);
@@ -310,11 +343,21 @@ impl Esm {
     fn precision_image(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
         let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
         let mut tiles = Vec::new();
-        for (label, log_space) in [("C = 200, exp(C z0) in float32 (E4)", false), ("C = 200, filtered in log space", true)] {
+        for (label, log_space) in
+            [("C = 200, exp(C z0) in float32 (E4)", false), ("C = 200, filtered in log space", true)]
+        {
             let mut v = self.variant(frame.gpu, frame.scene, 200.0, log_space, None)?;
             pass.render(frame, &mut v);
-            let img = image::imageops::resize(&pass.lit(), frame.view.width as u32 / 2, frame.view.height as u32 / 2, image::imageops::FilterType::Triangle);
-            tiles.push(Some(Tile { image: img, label: format!("{label}\n{} non-finite texels", v.non_finite_texels()) }));
+            let img = image::imageops::resize(
+                &pass.lit(),
+                frame.view.width as u32 / 2,
+                frame.view.height as u32 / 2,
+                image::imageops::FilterType::Triangle,
+            );
+            tiles.push(Some(Tile {
+                image: img,
+                label: format!("{label}\n{} non-finite texels", v.non_finite_texels()),
+            }));
         }
         Ok(grid(tiles, 2, image::Rgba([0, 0, 0, 255])))
     }

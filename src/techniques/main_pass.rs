@@ -9,7 +9,6 @@ use glow::HasContext;
 use crate::gl::{read_depth, read_rgba8, read_rgba_f32, Framebuffer, Gl, Program, Texture};
 use crate::scene::Camera;
 
-
 use crate::report::percentile;
 
 use super::{Frame, Technique};
@@ -58,14 +57,21 @@ impl View {
             .flat_map(|y| (1..w - 1).map(move |x| (x, y)))
             .filter(|&(x, y)| {
                 let i = y * w + x;
-                depth[i] < 1.0 && vis[i] < 0.5 && [i + 1, i - 1, i + w, i - w].iter().any(|&j| depth[j] < 1.0 && vis[j] >= 0.5)
+                depth[i] < 1.0
+                    && vis[i] < 0.5
+                    && [i + 1, i - 1, i + w, i - w].iter().any(|&j| depth[j] < 1.0 && vis[j] >= 0.5)
             })
             .min_by(|a, b| {
                 let d = |p: &(usize, usize)| Vec3::new(p.0 as f32, p.1 as f32, 0.0).distance(centre);
                 d(a).total_cmp(&d(b))
             })?;
         let (x, y) = edge;
-        let ndc = glam::Vec4::new(2.0 * (x as f32 + 0.5) / w as f32 - 1.0, 1.0 - 2.0 * (y as f32 + 0.5) / h as f32, 2.0 * depth[y * w + x] - 1.0, 1.0);
+        let ndc = glam::Vec4::new(
+            2.0 * (x as f32 + 0.5) / w as f32 - 1.0,
+            1.0 - 2.0 * (y as f32 + 0.5) / h as f32,
+            2.0 * depth[y * w + x] - 1.0,
+            1.0,
+        );
         let p = self.view_projection().inverse() * ndc;
         Some(self.looking_at(p.truncate() / p.w, zoom))
     }
@@ -93,9 +99,22 @@ impl MainPass {
         let normal = Texture::new_2d(gl, glow::RGBA16F, width, height);
         let aux = Texture::new_2d(gl, glow::RGBA32F, width, height);
         let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT32F, width, height);
-        let framebuffer =
-            Framebuffer::builder(gl, width, height).color(&color).color(&visibility).color(&normal).color(&aux).depth(&depth).build()?;
-        Ok(MainPass { gl: gl.clone(), framebuffer, _color: color, _visibility: visibility, _normal: normal, _aux: aux, _depth: depth })
+        let framebuffer = Framebuffer::builder(gl, width, height)
+            .color(&color)
+            .color(&visibility)
+            .color(&normal)
+            .color(&aux)
+            .depth(&depth)
+            .build()?;
+        Ok(MainPass {
+            gl: gl.clone(),
+            framebuffer,
+            _color: color,
+            _visibility: visibility,
+            _normal: normal,
+            _aux: aux,
+            _depth: depth,
+        })
     }
 
     /// Draws the scene with `program` (already bound by the technique), through the
@@ -149,7 +168,8 @@ impl MainPass {
     /// where none), if the technique measures it.
     pub fn texel_density(&self) -> Option<(f32, f32, Vec<f32>)> {
         let (aux, depth) = (self.aux(), self.depth());
-        let per_pixel: Vec<f32> = aux.iter().zip(&depth).map(|(a, d)| if *d < 1.0 && a[1] > 0.5 { a[0] } else { 0.0 }).collect();
+        let per_pixel: Vec<f32> =
+            aux.iter().zip(&depth).map(|(a, d)| if *d < 1.0 && a[1] > 0.5 { a[0] } else { 0.0 }).collect();
         let mut values: Vec<f32> = per_pixel.iter().copied().filter(|v| *v > 0.0 && v.is_finite()).collect();
         if values.is_empty() {
             return None;

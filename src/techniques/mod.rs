@@ -122,16 +122,29 @@ impl Entry {
     }
 
     /// Builds this entry with its own flags followed by `extra`.
-    pub fn build(&self, gpu: &Gpu, scene: &Scene, light: Option<Light>, extra: &[String]) -> anyhow::Result<Box<dyn Technique>> {
+    pub fn build(
+        &self,
+        gpu: &Gpu,
+        scene: &Scene,
+        light: Option<Light>,
+        extra: &[String],
+    ) -> anyhow::Result<Box<dyn Technique>> {
         let mut args: Vec<String> = self.args.iter().map(|a| a.to_string()).collect();
         args.extend_from_slice(extra);
         (self.build)(gpu, scene, light, &args)
     }
 }
 
-fn build_with<T: TechniqueBuild>(gpu: &Gpu, scene: &Scene, light: Option<Light>, args: &[String]) -> anyhow::Result<Box<dyn Technique>> {
+fn build_with<T: TechniqueBuild>(
+    gpu: &Gpu,
+    scene: &Scene,
+    light: Option<Light>,
+    args: &[String],
+) -> anyhow::Result<Box<dyn Technique>> {
     let cmd = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
-    let matches = cmd.try_get_matches_from(args).map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad flags")))?;
+    let matches = cmd
+        .try_get_matches_from(args)
+        .map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad flags")))?;
     let params = T::Params::from_arg_matches(&matches)?;
     Ok(Box::new(T::new(gpu, scene, light.unwrap_or_else(|| T::default_light(scene)), params)?))
 }
@@ -150,9 +163,21 @@ macro_rules! entry {
 pub static REGISTRY: &[Entry] = &[
     entry!("point_shadows", point_shadows::PointShadows, []),
     entry!("directional_shadows:scene", directional_shadows::DirectionalShadows, ["--fit", "scene", "--axes", "any"]),
-    entry!("directional_shadows:visible", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "any"]),
-    entry!("directional_shadows:visible+tight", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "tight"]),
-    entry!("directional_shadows:snap", directional_shadows::DirectionalShadows, ["--fit", "visible", "--axes", "any", "--snap"]),
+    entry!(
+        "directional_shadows:visible",
+        directional_shadows::DirectionalShadows,
+        ["--fit", "visible", "--axes", "any"]
+    ),
+    entry!(
+        "directional_shadows:visible+tight",
+        directional_shadows::DirectionalShadows,
+        ["--fit", "visible", "--axes", "tight"]
+    ),
+    entry!(
+        "directional_shadows:snap",
+        directional_shadows::DirectionalShadows,
+        ["--fit", "visible", "--axes", "any", "--snap"]
+    ),
     entry!("pcf:nearest", pcf::Pcf, ["--filter", "nearest"]),
     entry!("pcf:linear-depth", pcf::Pcf, ["--filter", "linear-depth"]),
     entry!("pcf:hardware", pcf::Pcf, ["--filter", "hardware"]),
@@ -172,7 +197,11 @@ pub static REGISTRY: &[Entry] = &[
     entry!("cascaded_shadows", cascaded_shadows::CascadedShadows, []),
     entry!("cascaded_shadows:tight", cascaded_shadows::CascadedShadows, ["--fit", "tight"]),
     entry!("cascaded_shadows:vsm", cascaded_shadows::CascadedShadows, ["--filter", "vsm"]),
-    entry!("cascaded_shadows:sdsm", cascaded_shadows::CascadedShadows, ["--split-range", "depth", "--partition", "tight"]),
+    entry!(
+        "cascaded_shadows:sdsm",
+        cascaded_shadows::CascadedShadows,
+        ["--split-range", "depth", "--partition", "tight"]
+    ),
     entry!("ao_bake", ao_bake::AoBake, []),
     entry!("ssao:hemisphere", ssao::Ssao, ["--variant", "hemisphere"]),
     entry!("ssao:crytek", ssao::Ssao, ["--variant", "crytek"]),

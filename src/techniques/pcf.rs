@@ -26,7 +26,9 @@ use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{directional_light_report, require_directional, bind_directional, BiasParams, DepthMap, FitParams};
+use super::directional_shadows::{
+    bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, FitParams,
+};
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
@@ -57,7 +59,11 @@ pub enum Taps {
 
 fn odd_kernel(s: &str) -> Result<u32, String> {
     let n: u32 = s.trim().parse().map_err(|_| format!("'{s}' is not a whole number"))?;
-    if n % 2 == 1 && (1..=15).contains(&n) { Ok(n) } else { Err(format!("{n} must be odd, from 1 to 15")) }
+    if n % 2 == 1 && (1..=15).contains(&n) {
+        Ok(n)
+    } else {
+        Err(format!("{n} must be odd, from 1 to 15"))
+    }
 }
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
@@ -242,7 +248,10 @@ impl Technique for Pcf {
         .into_iter()
         .map(|(name, f, n)| (name.to_string(), serde_json::json!(time(f, n, self.params.taps))))
         .collect();
-        let grid: Vec<_> = [1, 3, 5, 7, 9, 11].into_iter().map(|n| serde_json::json!({ "kernel": n, "main_ms": time(Filter::Grid, n, self.params.taps) })).collect();
+        let grid: Vec<_> = [1, 3, 5, 7, 9, 11]
+            .into_iter()
+            .map(|n| serde_json::json!({ "kernel": n, "main_ms": time(Filter::Grid, n, self.params.taps) }))
+            .collect();
         serde_json::json!({
             "main_pass_ms_per_filter": per_filter,
             "grid_main_pass_ms": grid,
@@ -288,7 +297,12 @@ impl Pcf {
             let params = PcfParams { filter, kernel, taps, mipmaps, ..self.params.clone() };
             let mut v = Pcf::new(frame.gpu, frame.scene, self.light(), params)?;
             pass.render_seen_from(frame, &seen, &mut v);
-            let img = image::imageops::resize(&pass.lit(), frame.view.width as u32 / 2, frame.view.height as u32 / 2, image::imageops::FilterType::Triangle);
+            let img = image::imageops::resize(
+                &pass.lit(),
+                frame.view.width as u32 / 2,
+                frame.view.height as u32 / 2,
+                image::imageops::FilterType::Triangle,
+            );
             tiles.push(Some(Tile { image: img, label: label.to_string() }));
         }
         Ok(Some(grid(tiles, 5, image::Rgba([0, 0, 0, 255]))))

@@ -124,13 +124,20 @@ impl TechniqueBuild for PointShadows {
             builder = builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X + face, &cube);
             builder.status().map_err(anyhow::Error::msg)?;
         }
-        let framebuffer = builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X, &cube).build().map_err(anyhow::Error::msg)?;
+        let framebuffer =
+            builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X, &cube).build().map_err(anyhow::Error::msg)?;
 
         let (shadow_program, main_program) = if params.hardware_pcf {
             let defines = [("DISTANCE", "1".to_string())];
-            (shader::program(gl, "point_shadows/distance.vert", "point_shadows/distance.frag", &[])?, shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &defines)?)
+            (
+                shader::program(gl, "point_shadows/distance.vert", "point_shadows/distance.frag", &[])?,
+                shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &defines)?,
+            )
         } else {
-            (shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?, shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &[])?)
+            (
+                shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
+                shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &[])?,
+            )
         };
         Ok(PointShadows {
             gl: gl.clone(),
@@ -153,7 +160,8 @@ fn fit_faces(scene: &Scene, light: Vec3, p: &PointShadowParams) -> anyhow::Resul
         FitPoints::Bounds => scene.bounds.corners().to_vec(),
         FitPoints::Vertices => scene.vertices().collect(),
     };
-    let near = p.near.unwrap_or_else(|| near_from_distance(distance_to_triangles(light, scene.triangles()), p.near_floor));
+    let near =
+        p.near.unwrap_or_else(|| near_from_distance(distance_to_triangles(light, scene.triangles()), p.near_floor));
     let mut faces = fit_point_faces(light, &points, near);
     if let Some(far) = p.far {
         if far <= near {
@@ -197,7 +205,11 @@ impl Technique for PointShadows {
             }
             let mut drawn = 0;
             for f in &self.faces {
-                self.framebuffer.attach_2d(glow::DEPTH_ATTACHMENT, glow::TEXTURE_CUBE_MAP_POSITIVE_X + f.face as u32, &self.cube);
+                self.framebuffer.attach_2d(
+                    glow::DEPTH_ATTACHMENT,
+                    glow::TEXTURE_CUBE_MAP_POSITIVE_X + f.face as u32,
+                    &self.cube,
+                );
                 gl.clear(glow::DEPTH_BUFFER_BIT);
                 let vp = f.view_projection();
                 self.shadow_program.set_mat4("uViewProjection", &vp);
@@ -283,7 +295,12 @@ impl Technique for PointShadows {
 fn touches_frustum(view_projection: &Mat4, b: &crate::scene::Aabb) -> bool {
     let clip: Vec<glam::Vec4> = b.corners().iter().map(|c| *view_projection * c.extend(1.0)).collect();
     let outside = |f: &dyn Fn(&glam::Vec4) -> bool| clip.iter().all(f);
-    !(outside(&|c| c.x < -c.w) || outside(&|c| c.x > c.w) || outside(&|c| c.y < -c.w) || outside(&|c| c.y > c.w) || outside(&|c| c.z < -c.w) || outside(&|c| c.z > c.w))
+    !(outside(&|c| c.x < -c.w)
+        || outside(&|c| c.x > c.w)
+        || outside(&|c| c.y < -c.w)
+        || outside(&|c| c.y > c.w)
+        || outside(&|c| c.z < -c.w)
+        || outside(&|c| c.z > c.w))
 }
 
 impl PointShadows {
@@ -310,13 +327,18 @@ impl PointShadows {
                 (0..tile * tile)
                     .map(|i| {
                         let d = depth[((i / tile) * step * w + (i % tile) * step) as usize];
-                        let linear = if self.params.hardware_pcf { d * shared_far } else { 2.0 * far * n / (far + n - (2.0 * d - 1.0) * (far - n)) };
+                        let linear = if self.params.hardware_pcf {
+                            d * shared_far
+                        } else {
+                            2.0 * far * n / (far + n - (2.0 * d - 1.0) * (far - n))
+                        };
                         (d < 1.0).then_some(linear)
                     })
                     .collect()
             })
             .collect();
-        let (lo, hi) = linear.iter().flatten().flatten().fold((f32::INFINITY, 0.0f32), |(a, b), &z| (a.min(z), b.max(z)));
+        let (lo, hi) =
+            linear.iter().flatten().flatten().fold((f32::INFINITY, 0.0f32), |(a, b), &z| (a.min(z), b.max(z)));
         let mut tiles: Vec<Option<Tile>> = (0..12).map(|_| None).collect();
         for (f, cell) in [(0usize, 6usize), (1, 4), (2, 1), (3, 9), (4, 5), (5, 7)] {
             let image = image::RgbaImage::from_fn(tile, tile, |x, y| match linear[f][(y * tile + x) as usize] {
@@ -331,4 +353,3 @@ impl PointShadows {
         grid(tiles, 4, image::Rgba([40, 40, 48, 255]))
     }
 }
-

@@ -36,17 +36,33 @@ impl Prefilter {
     pub fn new(gpu: &Gpu, map: &Texture, radius: u32, mipmaps: bool, log_space: bool) -> anyhow::Result<Prefilter> {
         let gl = &gpu.gl;
         let scratch = Texture::new_2d(gl, map.internal_format, map.width, map.height);
-        let into_scratch = Framebuffer::builder(gl, map.width, map.height).color(&scratch).build().map_err(anyhow::Error::msg)?;
-        let into_map = Framebuffer::builder(gl, map.width, map.height).color(map).build().map_err(anyhow::Error::msg)?;
+        let into_scratch =
+            Framebuffer::builder(gl, map.width, map.height).color(&scratch).build().map_err(anyhow::Error::msg)?;
+        let into_map =
+            Framebuffer::builder(gl, map.width, map.height).color(map).build().map_err(anyhow::Error::msg)?;
         let mut defines = vec![("RADIUS", radius.max(1).to_string())];
         if log_space {
             defines.push(("LOG_SPACE", "1".into()));
         }
-        let program = if radius > 0 { Some(shader::program(gl, "common/fullscreen.vert", "common/blur.frag", &defines)?) } else { None };
+        let program = if radius > 0 {
+            Some(shader::program(gl, "common/fullscreen.vert", "common/blur.frag", &defines)?)
+        } else {
+            None
+        };
         if mipmaps {
             map.allocate_mipmaps();
         }
-        Ok(Prefilter { gl: gl.clone(), radius, mipmaps, scratch, into_scratch, into_map, program, weights: gaussian_weights(radius.max(1)), triangle: FullscreenTriangle::new(gl) })
+        Ok(Prefilter {
+            gl: gl.clone(),
+            radius,
+            mipmaps,
+            scratch,
+            into_scratch,
+            into_map,
+            program,
+            weights: gaussian_weights(radius.max(1)),
+            triangle: FullscreenTriangle::new(gl),
+        })
     }
 
     /// Blurs `map` in place: across into the scratch texture, down back into `map`.
@@ -68,7 +84,11 @@ impl Prefilter {
     }
 
     pub fn bytes(&self) -> u64 {
-        if self.program.is_some() { self.scratch.bytes() } else { 0 }
+        if self.program.is_some() {
+            self.scratch.bytes()
+        } else {
+            0
+        }
     }
 }
 
@@ -89,10 +109,21 @@ pub struct FilterableMap {
 impl FilterableMap {
     /// `count` targets of `format`, `size`², blurred with `blur` (0 = off) and mipmapped if
     /// asked; `log_space` blurs logarithms (ESM).
-    pub fn new(gpu: &Gpu, format: u32, size: u32, count: usize, blur: u32, mipmaps: bool, log_space: bool) -> anyhow::Result<FilterableMap> {
+    pub fn new(
+        gpu: &Gpu,
+        format: u32,
+        size: u32,
+        count: usize,
+        blur: u32,
+        mipmaps: bool,
+        log_space: bool,
+    ) -> anyhow::Result<FilterableMap> {
         let size = size as i32;
         if size > gpu.info.max_texture_size {
-            anyhow::bail!("--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+            anyhow::bail!(
+                "--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})",
+                gpu.info.max_texture_size
+            );
         }
         let gl = &gpu.gl;
         let targets: Vec<Texture> = (0..count).map(|_| Texture::new_2d(gl, format, size, size)).collect();
@@ -102,7 +133,10 @@ impl FilterableMap {
             builder = builder.color(t);
         }
         let framebuffer = builder.depth(&depth).build().map_err(anyhow::Error::msg)?;
-        let prefilters = targets.iter().map(|t| Prefilter::new(gpu, t, blur, mipmaps, log_space)).collect::<anyhow::Result<Vec<_>>>()?;
+        let prefilters = targets
+            .iter()
+            .map(|t| Prefilter::new(gpu, t, blur, mipmaps, log_space))
+            .collect::<anyhow::Result<Vec<_>>>()?;
         for t in &targets {
             t.set_filter(if mipmaps { glow::LINEAR_MIPMAP_LINEAR } else { glow::LINEAR }, glow::LINEAR);
         }
@@ -132,7 +166,8 @@ impl FilterableMap {
     pub fn prefilter(&self, gpu: &Gpu, timings: &mut Timings) {
         let mut total = 0.0;
         if self.blur_radius > 0 {
-            timings.time(gpu, "prefilter_blur", || self.targets.iter().zip(&self.prefilters).for_each(|(t, p)| p.blur(t)));
+            timings
+                .time(gpu, "prefilter_blur", || self.targets.iter().zip(&self.prefilters).for_each(|(t, p)| p.blur(t)));
             total += timings.last("prefilter_blur").unwrap_or(0.0);
         }
         if self.mipmaps {

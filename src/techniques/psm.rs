@@ -27,7 +27,7 @@ use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{require_directional, bind_directional_matrix, BiasParams, DepthMap};
+use super::directional_shadows::{bind_directional_matrix, require_directional, BiasParams, DepthMap};
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -94,7 +94,13 @@ impl TechniqueBuild for Psm {
             gl: gpu.gl.clone(),
             main_program: shader::program(&gpu.gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
             direction: direction.normalize(),
-            fit: WarpFit { matrix: Mat4::IDENTITY, inverted: false, kind: "none yet", parameter: 0.0, clip_plane: glam::Vec4::W },
+            fit: WarpFit {
+                matrix: Mat4::IDENTITY,
+                inverted: false,
+                kind: "none yet",
+                parameter: 0.0,
+                clip_plane: glam::Vec4::W,
+            },
             params,
             map,
         })
@@ -115,7 +121,9 @@ impl Psm {
         let all: Vec<Vec3> = receivers.iter().chain(&casters).copied().collect();
         match self.params.variant {
             Variant::Uniform => fit_uniform(&receivers, bounds, self.direction).0,
-            Variant::Psm => fit_psm(cam, aspect, distance, &all, self.direction, self.params.pullback.unwrap_or(0.05 * distance)),
+            Variant::Psm => {
+                fit_psm(cam, aspect, distance, &all, self.direction, self.params.pullback.unwrap_or(0.05 * distance))
+            }
             Variant::Lispsm => fit_lispsm(cam, distance, &all, self.direction, self.params.lispsm_n),
         }
     }
@@ -129,7 +137,10 @@ impl Psm {
     pub fn views(&self, frame: &Frame) -> [(&'static str, Vec3); 2] {
         let f = frame.view.camera.target - frame.view.camera.eye;
         let ahead = Vec3::new(f.x, 0.0, f.z).normalize_or(Vec3::NEG_Z);
-        [("good: light from the side", self.direction), ("worst: camera looking towards the light", (-ahead * 0.89 - Vec3::Y * 0.45).normalize())]
+        [
+            ("good: light from the side", self.direction),
+            ("worst: camera looking towards the light", (-ahead * 0.89 - Vec3::Y * 0.45).normalize()),
+        ]
     }
 }
 
@@ -151,7 +162,9 @@ impl Technique for Psm {
         timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
         self.map.texture.set_compare_func(true, if self.fit.inverted { glow::GEQUAL } else { glow::LEQUAL });
         let fit = self.fit;
-        timings.time(frame.gpu, "shadow", || self.map.draw_clipped(frame, &fit.matrix, &self.params.bias, fit.inverted, fit.clip_plane));
+        timings.time(frame.gpu, "shadow", || {
+            self.map.draw_clipped(frame, &fit.matrix, &self.params.bias, fit.inverted, fit.clip_plane)
+        });
     }
 
     // -----------------------------------------------------------------------------------------
@@ -221,14 +234,21 @@ impl Psm {
                 pass.render(frame, &mut v);
                 let density = pass.texel_density();
                 let label = match density {
-                    Some((median, p95, _)) => format!("{view}\n{variant:?}: {median:.2} px/texel (p95 {p95:.1})\n{}", v.fit.kind),
+                    Some((median, p95, _)) => {
+                        format!("{view}\n{variant:?}: {median:.2} px/texel (p95 {p95:.1})\n{}", v.fit.kind)
+                    }
                     None => format!("{view}\n{variant:?}"),
                 };
                 table.push(serde_json::json!({
                     "view": view, "variant": variant, "light_direction": direction.to_array(), "warp": v.fit.kind,
                     "median": density.as_ref().map(|d| d.0), "p95": density.as_ref().map(|d| d.1),
                 }));
-                let img = image::imageops::resize(&pass.lit(), frame.view.width as u32 / 2, frame.view.height as u32 / 2, image::imageops::FilterType::Triangle);
+                let img = image::imageops::resize(
+                    &pass.lit(),
+                    frame.view.width as u32 / 2,
+                    frame.view.height as u32 / 2,
+                    image::imageops::FilterType::Triangle,
+                );
                 tiles.push(Some(Tile { image: img, label }));
             }
         }

@@ -164,7 +164,8 @@ impl TechniqueBuild for Ssao {
         name: "ssao",
         slides: &["A3", "A4", "A5", "A6", "A7", "A8", "A9", "A10"],
         light: LightKind::Ambient,
-        summary: "screen-space ambient occlusion: a fixed point set tested against the depth buffer, rotated and blurred",
+        summary:
+            "screen-space ambient occlusion: a fixed point set tested against the depth buffer, rotated and blurred",
     };
 
     fn default_light(scene: &Scene) -> Light {
@@ -182,7 +183,17 @@ impl TechniqueBuild for Ssao {
         // A9: a 4x4 tile of random rotations (cos, sin), repeated over the screen.
         let noise = Texture::new_2d(gl, glow::RGBA32F, NOISE_TILE, NOISE_TILE);
         let angles = kernel((NOISE_TILE * NOISE_TILE) as usize, Variant::Crytek, params.seed ^ 0x9e37);
-        upload(gl, &noise, &angles.iter().flat_map(|a| { let t = a.x.atan2(a.y) * 2.0; [t.cos(), t.sin(), 0.0, 0.0] }).collect::<Vec<_>>());
+        upload(
+            gl,
+            &noise,
+            &angles
+                .iter()
+                .flat_map(|a| {
+                    let t = a.x.atan2(a.y) * 2.0;
+                    [t.cos(), t.sin(), 0.0, 0.0]
+                })
+                .collect::<Vec<_>>(),
+        );
         unsafe {
             gl.bind_texture(glow::TEXTURE_2D, Some(noise.raw));
             gl.tex_parameter_i32(glow::TEXTURE_2D, glow::TEXTURE_WRAP_S, glow::REPEAT as i32);
@@ -190,7 +201,15 @@ impl TechniqueBuild for Ssao {
         }
         let mut defines = vec![
             ("SAMPLES", params.samples.to_string()),
-            ("ROTATION", match params.rotation { Rotation::Off => "0", Rotation::Texture => "1", Rotation::Hash => "2" }.to_string()),
+            (
+                "ROTATION",
+                match params.rotation {
+                    Rotation::Off => "0",
+                    Rotation::Texture => "1",
+                    Rotation::Hash => "2",
+                }
+                .to_string(),
+            ),
         ];
         if params.variant == Variant::Hemisphere {
             defines.push(("HEMISPHERE", "1".into()));
@@ -199,7 +218,9 @@ impl TechniqueBuild for Ssao {
         let blur_program = match params.blur {
             Blur::Off => None,
             Blur::Box => Some(shader::program(gl, "common/fullscreen.vert", "ssao/blur.frag", &[])?),
-            Blur::Bilateral => Some(shader::program(gl, "common/fullscreen.vert", "ssao/blur.frag", &[("BILATERAL", "1".into())])?),
+            Blur::Bilateral => {
+                Some(shader::program(gl, "common/fullscreen.vert", "ssao/blur.frag", &[("BILATERAL", "1".into())])?)
+            }
         };
         Ok(Ssao {
             gl: gl.clone(),
@@ -221,7 +242,17 @@ fn upload(gl: &Gl, texture: &Texture, data: &[f32]) {
     let bytes: Vec<u8> = data.iter().flat_map(|v| v.to_le_bytes()).collect();
     unsafe {
         gl.bind_texture(glow::TEXTURE_2D, Some(texture.raw));
-        gl.tex_sub_image_2d(glow::TEXTURE_2D, 0, 0, 0, texture.width, texture.height, glow::RGBA, glow::FLOAT, glow::PixelUnpackData::Slice(Some(&bytes)));
+        gl.tex_sub_image_2d(
+            glow::TEXTURE_2D,
+            0,
+            0,
+            0,
+            texture.width,
+            texture.height,
+            glow::RGBA,
+            glow::FLOAT,
+            glow::PixelUnpackData::Slice(Some(&bytes)),
+        );
     }
 }
 
@@ -349,7 +380,8 @@ impl Technique for Ssao {
                     v.render_shadows(frame, &mut Timings::default());
                     let ao = v.ao_buffer();
                     // GL rows bottom-up: flip for the image.
-                    let flipped: Vec<f32> = (0..h).rev().flat_map(|y| ao[(y * w) as usize..((y + 1) * w) as usize].to_vec()).collect();
+                    let flipped: Vec<f32> =
+                        (0..h).rev().flat_map(|y| ao[(y * w) as usize..((y + 1) * w) as usize].to_vec()).collect();
                     out.push((file.to_string(), gray_image(&flipped, w, h)));
                 }
                 Err(e) => eprintln!("warning: {file} not written: {e}"),
@@ -377,7 +409,10 @@ impl Technique for Ssao {
     fn measurements(&self, frame: &Frame) -> serde_json::Value {
         let mut rows = Vec::new();
         for n in [8, 16, 32, 64] {
-            let Ok(mut v) = self.variant(frame.gpu, frame.scene, SsaoParams { samples: n, ..self.params.clone() }) else { continue };
+            let Ok(mut v) = self.variant(frame.gpu, frame.scene, SsaoParams { samples: n, ..self.params.clone() })
+            else {
+                continue;
+            };
             let mut t = Timings::default();
             for _ in 0..7 {
                 v.render_shadows(frame, &mut t);

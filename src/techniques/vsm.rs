@@ -30,7 +30,7 @@ use crate::report::{grid, Tile, Timings};
 use crate::scene::{Aabb, Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{directional_light_report, require_directional, bind_directional, FitParams};
+use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::FilterableMap;
 use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo, View};
 
@@ -120,7 +120,10 @@ impl TechniqueBuild for Vsm {
 impl Vsm {
     /// The moments texture as (E[z], E[z²]) per texel, GL row order (for tests).
     pub fn moments(&self) -> Vec<[f32; 2]> {
-        read_texture_channels(&self.gl, &self.map.targets[0], glow::RG, 2).chunks_exact(2).map(|c| [c[0], c[1]]).collect()
+        read_texture_channels(&self.gl, &self.map.targets[0], glow::RG, 2)
+            .chunks_exact(2)
+            .map(|c| [c[0], c[1]])
+            .collect()
     }
 
     pub fn map_size(&self) -> u32 {
@@ -181,7 +184,9 @@ impl Technique for Vsm {
     // -----------------------------------------------------------------------------------------
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
         let mut out = Vec::new();
-        for (file, result) in [("moment_bias.png", self.moment_bias_image(frame)), ("bleeding.png", self.bleeding_image(frame))] {
+        for (file, result) in
+            [("moment_bias.png", self.moment_bias_image(frame)), ("bleeding.png", self.bleeding_image(frame))]
+        {
             match result {
                 Ok(Some(img)) => out.push((file.to_string(), img)),
                 Ok(None) => {}
@@ -214,19 +219,26 @@ impl Technique for Vsm {
                 pass.render(frame, &mut v);
                 pass.visibility()
             };
-            let score = |bias: bool, reduction: f32| -> anyhow::Result<Vec<f32>> { Ok(render(self.variant(gpu, frame.scene, bias, reduction)?)) };
+            let score = |bias: bool, reduction: f32| -> anyhow::Result<Vec<f32>> {
+                Ok(render(self.variant(gpu, frame.scene, bias, reduction)?))
+            };
             let mut bias = serde_json::Map::new();
             for (key, unblurred) in [("as_configured", false), ("unblurred", true)] {
                 let mut rows = serde_json::Map::new();
                 for on in [false, true] {
-                    let v = if unblurred { render(self.unblurred(gpu, frame.scene, on)?) } else { score(on, self.params.bleed_reduction)? };
+                    let v = if unblurred {
+                        render(self.unblurred(gpu, frame.scene, on)?)
+                    } else {
+                        score(on, self.params.bleed_reduction)?
+                    };
                     let m = compare_visibility(&v, &truth, &mask);
                     rows.insert(if on { "on" } else { "off" }.into(), serde_json::json!({ "false_shadow_pct": m.false_shadow_pct, "mismatch_pct": m.mismatch_pct, "mae": m.mae }));
                 }
                 bias.insert(key.into(), serde_json::Value::Object(rows));
             }
             let region = stacked_region(frame.scene, &receivers, self.direction);
-            let reduction = if self.params.bleed_reduction > 0.0 { self.params.bleed_reduction } else { DEFAULT_REDUCTION };
+            let reduction =
+                if self.params.bleed_reduction > 0.0 { self.params.bleed_reduction } else { DEFAULT_REDUCTION };
             let bleeding = match &region {
                 Some(region) if region.iter().any(|&r| r) => {
                     let mut rows = serde_json::Map::new();
@@ -263,7 +275,13 @@ pub fn stacked_region(scene: &Scene, receivers: &Receivers, direction: Vec3) -> 
     let mesh = scene.meshes.iter().find(|m| m.name == "stacked_occluders")?;
     let b = Aabb::from_points(mesh.positions.iter().copied());
     let to_light = -direction.normalize();
-    Some(receivers.points.iter().map(|p| p.is_some_and(|(p, _)| p.y < b.min.y && ray_hits_box(p, to_light, &b))).collect())
+    Some(
+        receivers
+            .points
+            .iter()
+            .map(|p| p.is_some_and(|(p, _)| p.y < b.min.y && ray_hits_box(p, to_light, &b)))
+            .collect(),
+    )
 }
 
 fn ray_hits_box(origin: Vec3, dir: Vec3, b: &Aabb) -> bool {
@@ -293,7 +311,12 @@ pub fn region_error(v: &[f32], truth: &[f32], region: &[bool]) -> RegionError {
 
 impl Vsm {
     /// Renders `variants` seen through `views`, one row per view.
-    fn zoomed(&self, frame: &Frame, views: &[(String, View)], variants: &[(String, &dyn Fn() -> anyhow::Result<Vsm>)]) -> anyhow::Result<image::RgbaImage> {
+    fn zoomed(
+        &self,
+        frame: &Frame,
+        views: &[(String, View)],
+        variants: &[(String, &dyn Fn() -> anyhow::Result<Vsm>)],
+    ) -> anyhow::Result<image::RgbaImage> {
         let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
         let mut tiles = Vec::new();
         for (where_, view) in views {
@@ -301,7 +324,12 @@ impl Vsm {
             for (label, build) in variants {
                 let mut v = build()?;
                 pass.render_seen_from(frame, &seen, &mut v);
-                let img = image::imageops::resize(&pass.lit(), frame.view.width as u32 / 2, frame.view.height as u32 / 2, image::imageops::FilterType::Triangle);
+                let img = image::imageops::resize(
+                    &pass.lit(),
+                    frame.view.width as u32 / 2,
+                    frame.view.height as u32 / 2,
+                    image::imageops::FilterType::Triangle,
+                );
                 tiles.push(Some(Tile { image: img, label: format!("{where_}\n{label}") }));
             }
         }
@@ -309,7 +337,9 @@ impl Vsm {
     }
 
     fn moment_bias_image(&self, frame: &Frame) -> anyhow::Result<Option<image::RgbaImage>> {
-        let target = |name: &str| frame.scene.meshes.iter().find(|m| m.name == name).map(|m| Aabb::from_points(m.positions.iter().copied()));
+        let target = |name: &str| {
+            frame.scene.meshes.iter().find(|m| m.name == name).map(|m| Aabb::from_points(m.positions.iter().copied()))
+        };
         let mut views = Vec::new();
         if let Some(b) = target("sphere") {
             views.push(("curved (sphere)".to_string(), frame.view.looking_at(b.center(), 5.0)));
@@ -318,11 +348,18 @@ impl Vsm {
             views.push(("curved (torus)".to_string(), frame.view.looking_at(b.center(), 5.0)));
         }
         // The ground meets the light at a slant: a sloped receiver, away from every caster.
-        views.push(("sloped (ground)".to_string(), frame.view.looking_at(frame.view.camera.target + Vec3::new(1.5, -frame.view.camera.target.y, 2.5), 8.0)));
+        views.push((
+            "sloped (ground)".to_string(),
+            frame.view.looking_at(frame.view.camera.target + Vec3::new(1.5, -frame.view.camera.target.y, 2.5), 8.0),
+        ));
         let (g, s) = (frame.gpu, frame.scene);
         let off = || self.unblurred(g, s, false);
         let on = || self.unblurred(g, s, true);
-        Ok(Some(self.zoomed(frame, &views, &[("unblurred, moment bias off (V3)".into(), &off), ("unblurred, moment bias on (V7)".into(), &on)])?))
+        Ok(Some(self.zoomed(
+            frame,
+            &views,
+            &[("unblurred, moment bias off (V3)".into(), &off), ("unblurred, moment bias on (V7)".into(), &on)],
+        )?))
     }
 
     fn bleeding_image(&self, frame: &Frame) -> anyhow::Result<Option<image::RgbaImage>> {
@@ -336,7 +373,11 @@ impl Vsm {
         let (g, s, bias) = (frame.gpu, frame.scene, self.params.moment_bias);
         let off = || self.variant(g, s, bias, 0.0);
         let on = || self.variant(g, s, bias, a);
-        Ok(Some(self.zoomed(frame, &views, &[("no reduction: light bleeds (V9)".into(), &off), (format!("reduction linstep({a}, 1, p)"), &on)])?))
+        Ok(Some(self.zoomed(
+            frame,
+            &views,
+            &[("no reduction: light bleeds (V9)".into(), &off), (format!("reduction linstep({a}, 1, p)"), &on)],
+        )?))
     }
 }
 
@@ -358,7 +399,8 @@ mod tests {
             let n = 2 + (rand() * 30.0) as usize;
             // Occluders in one or two clusters (a texel straddling an edge).
             let split = rand();
-            let samples: Vec<f32> = (0..n).map(|_| if rand() < split { 0.2 + 0.1 * rand() } else { 0.6 + 0.3 * rand() }).collect();
+            let samples: Vec<f32> =
+                (0..n).map(|_| if rand() < split { 0.2 + 0.1 * rand() } else { 0.6 + 0.3 * rand() }).collect();
             let mean = samples.iter().sum::<f32>() / n as f32;
             let mean_sq = samples.iter().map(|z| z * z).sum::<f32>() / n as f32;
             let variance = (mean_sq - mean * mean).max(1e-9);

@@ -55,9 +55,19 @@ pub fn run_command(command: &mut Command) -> (i32, String) {
 /// Runs `command` to completion; kills it and panics past `timeout`.
 pub fn run_command_within(command: &mut Command, timeout: std::time::Duration) -> (i32, String) {
     use std::io::Read;
-    let mut child = command.stdout(std::process::Stdio::piped()).stderr(std::process::Stdio::piped()).spawn().expect("the example binary runs");
+    let mut child = command
+        .stdout(std::process::Stdio::piped())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .expect("the example binary runs");
     // Drain both pipes on threads, so a chatty child never blocks on a full pipe.
-    let drain = |mut r: Box<dyn Read + Send>| std::thread::spawn(move || { let mut s = Vec::new(); let _ = r.read_to_end(&mut s); s });
+    let drain = |mut r: Box<dyn Read + Send>| {
+        std::thread::spawn(move || {
+            let mut s = Vec::new();
+            let _ = r.read_to_end(&mut s);
+            s
+        })
+    };
     let (out, err) = (drain(Box::new(child.stdout.take().unwrap())), drain(Box::new(child.stderr.take().unwrap())));
     let start = std::time::Instant::now();
     let status = loop {
@@ -71,7 +81,8 @@ pub fn run_command_within(command: &mut Command, timeout: std::time::Duration) -
         }
         std::thread::sleep(std::time::Duration::from_millis(20));
     };
-    let text = String::from_utf8_lossy(&out.join().unwrap()).into_owned() + &String::from_utf8_lossy(&err.join().unwrap());
+    let text =
+        String::from_utf8_lossy(&out.join().unwrap()).into_owned() + &String::from_utf8_lossy(&err.join().unwrap());
     (status.code().unwrap_or(-1), text)
 }
 
@@ -139,14 +150,26 @@ pub fn render<T: TechniqueBuild>(size: (u32, u32), params: T::Params) -> Rendere
 }
 
 /// [`render`] on `scene`, lit by `light` (or `T`'s default light for the scene).
-pub fn render_in<T: TechniqueBuild>(scene: Scene, light: Option<Light>, size: (u32, u32), params: T::Params) -> Renderer {
+pub fn render_in<T: TechniqueBuild>(
+    scene: Scene,
+    light: Option<Light>,
+    size: (u32, u32),
+    params: T::Params,
+) -> Renderer {
     first_frame(renderer::<T>(scene, light, size, params))
 }
 
 /// [`render_in`] before its first frame (to set a camera path first).
-pub fn renderer<T: TechniqueBuild>(scene: Scene, light: Option<Light>, size: (u32, u32), params: T::Params) -> Renderer {
+pub fn renderer<T: TechniqueBuild>(
+    scene: Scene,
+    light: Option<Light>,
+    size: (u32, u32),
+    params: T::Params,
+) -> Renderer {
     let light = light.unwrap_or_else(|| T::default_light(&scene));
-    let r = Renderer::new(egl(), scene, size, |gpu, scene| Ok(Box::new(T::new(gpu, scene, light, params)?) as Box<dyn Technique>));
+    let r = Renderer::new(egl(), scene, size, |gpu, scene| {
+        Ok(Box::new(T::new(gpu, scene, light, params)?) as Box<dyn Technique>)
+    });
     r.unwrap_or_else(|e| panic!("{}: {e}", T::INFO.name))
 }
 
@@ -185,7 +208,10 @@ fn golden_dir() -> PathBuf {
 fn updating_goldens() -> bool {
     let update = std::env::var("UPDATE_GOLDEN").is_ok_and(|v| v == "1");
     if update {
-        assert!(!std::env::var("CI").is_ok_and(|v| v == "true"), "UPDATE_GOLDEN=1 is refused under CI=true: goldens are updated by hand, with the figures read");
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "UPDATE_GOLDEN=1 is refused under CI=true: goldens are updated by hand, with the figures read"
+        );
     }
     update
 }
@@ -208,7 +234,11 @@ pub fn load_f32_png(path: &Path) -> Option<(Vec<f32>, u32, u32)> {
 /// largest difference.
 pub fn outliers(a: &[f32], b: &[f32], tolerance: f32) -> (usize, f32) {
     assert_eq!(a.len(), b.len());
-    let d: Vec<f32> = a.iter().zip(b).map(|(x, y)| if x.is_finite() && y.is_finite() { (x - y).abs() } else { f32::INFINITY }).collect();
+    let d: Vec<f32> = a
+        .iter()
+        .zip(b)
+        .map(|(x, y)| if x.is_finite() && y.is_finite() { (x - y).abs() } else { f32::INFINITY })
+        .collect();
     (d.iter().filter(|d| **d > tolerance).count(), d.iter().copied().fold(0.0, f32::max))
 }
 
@@ -224,12 +254,16 @@ pub fn golden_visibility(name: &str) -> Option<(Vec<f32>, u32, u32)> {
 pub fn check_golden_frame(name: &str, r: &Renderer, bounds: GoldenBounds) {
     let (w, h) = (r.view.width as u32, r.view.height as u32);
     let (lit, vis) = (r.main_pass.lit(), r.main_pass.visibility());
-    let (lit_path, vis_path) = (golden_dir().join(format!("{name}.png")), golden_dir().join(format!("{name}.visibility.png")));
+    let (lit_path, vis_path) =
+        (golden_dir().join(format!("{name}.png")), golden_dir().join(format!("{name}.visibility.png")));
     if updating_goldens() {
         match load_f32_png(&vis_path) {
             Some((old, ow, oh)) if (ow, oh) == (w, h) => {
                 let (n, max) = outliers(&old, &vis, bounds.tolerance);
-                eprintln!("{name}: old vs new shadow factor: {n} pixels off by more than {}, largest {max:.4}", bounds.tolerance);
+                eprintln!(
+                    "{name}: old vs new shadow factor: {n} pixels off by more than {}, largest {max:.4}",
+                    bounds.tolerance
+                );
             }
             _ => eprintln!("{name}: no old shadow-factor golden of this size"),
         }
@@ -283,7 +317,11 @@ fn flip_against(golden: &Path, actual: &RgbaImage) -> (f32, f32, RgbaImage) {
         panic!("{} is missing; run with UPDATE_GOLDEN=1 to write it", golden.display());
     };
     let expected = expected.to_rgba8();
-    if expected.dimensions() == actual.dimensions() { flip(&expected, actual) } else { (1.0, 1.0, actual.clone()) }
+    if expected.dimensions() == actual.dimensions() {
+        flip(&expected, actual)
+    } else {
+        (1.0, 1.0, actual.clone())
+    }
 }
 
 /// Old against new, so whoever updates a golden sees what changed.
