@@ -7,6 +7,7 @@
 //! - [`context`]: where GL comes from: headless EGL (device platform) or OSMesa.
 //! - [`gl`]: RAII wrappers over glow, the `KHR_debug` log, pixel readback.
 //! - [`shader`]: shaders embedded from `glsl/`, with includes, defines and file:line errors.
+//! - [`params`]: value parsers that keep each flag in its range.
 //! - [`scene`]: meshes, bounds, camera, lights; the procedural stages and OBJ import.
 //! - [`projection`]: the lecture's CPU math (cube faces, near/far fits), pure and tested.
 //! - [`techniques`]: one module per technique, each reading like its slide, and their registry.
@@ -17,6 +18,7 @@
 pub mod app;
 pub mod context;
 pub mod gl;
+pub mod params;
 pub mod projection;
 pub mod reference;
 pub mod report;

@@ -168,11 +168,14 @@ fn lights(kind: LightKind) -> Vec<(&'static str, Light)> {
     }
 }
 
+/// Wrong pixels and MAE.
+type Measured = (usize, f32);
+
 /// What each entry measured here (480x270, 512² maps, 256² cube faces), per light:
 /// (entry, steep (wrong pixels, MAE), grazing (wrong pixels, MAE)). The test allows 1.3x
 /// each, and at least [`MIN_WRONG`] pixels and an MAE of [`MIN_MAE`] where the measurement
 /// is (near) zero.
-const MEASURED: &[(&str, (usize, f32), (usize, f32))] = &[
+const MEASURED: &[(&str, Measured, Measured)] = &[
     ("point_shadows", (0, 0.00000), (1, 0.00001)),
     ("directional_shadows:scene", (0, 0.00000), (0, 0.00000)),
     ("directional_shadows:visible", (0, 0.00000), (0, 0.00000)),

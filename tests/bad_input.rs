@@ -198,7 +198,8 @@ fn huge_directions_and_top_views_render() {
     };
     let report = run("directional_shadows", &["--light-dir", "1e30,-1e30,0"]);
     let d: Vec<f64> = report["light"]["direction"].as_array().unwrap().iter().map(|v| v.as_f64().unwrap()).collect();
-    assert!((d[0] - 0.7071).abs() < 1e-3 && (d[1] + 0.7071).abs() < 1e-3, "{d:?}");
+    let half = std::f64::consts::FRAC_1_SQRT_2;
+    assert!((d[0] - half).abs() < 1e-3 && (d[1] + half).abs() < 1e-3, "{d:?}");
     let report = run("point_shadows", &["--eye", "0,10,0", "--target", "0,0,0"]);
     assert_eq!(report["camera"]["up"], serde_json::json!([0.0, 0.0, -1.0]));
     let img = image::open(out.join("point_shadows.png")).unwrap().to_rgba8();

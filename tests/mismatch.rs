@@ -9,7 +9,7 @@ use shadowlab::reference::LightModel;
 use shadowlab::techniques::REGISTRY;
 
 /// (entry, largest mismatch %, why that much error remains). The score counts receivers
-/// whose shading depends on visibility (N·L > 0.01, `app::run::FACING`); the measured value
+/// whose shading depends on visibility (N·L > 0.01, `app::renderer::FACING`); the measured value
 /// is in the comment beside each bound (the figure over all receivers, edge-on and
 /// back-facing faces included, in brackets), and each bound is 1.3x the measurement.
 const BOUNDS: &[(&str, f64)] = &[

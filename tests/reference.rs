@@ -163,7 +163,7 @@ fn reference_speed_on_the_default_view() {
     eprintln!("hard visibility (BVH build + 1 ray/pixel): {:.0} ms", start.elapsed().as_secs_f64() * 1e3);
     let start = Instant::now();
     let tracer = Tracer::new(&r.scene);
-    let receivers = Receivers::from_pass(&r.main_pass, &r.view);
+    let receivers = r.main_pass.receivers(&r.view);
     let ao = ambient_occlusion(&tracer, &receivers, 1.0, 64, None);
     eprintln!("AO, 64 rays/pixel, radius 1: {:.2} s", start.elapsed().as_secs_f64());
     let start = Instant::now();

@@ -6,9 +6,10 @@ mod common;
 
 use glam::Vec3;
 use shadowlab::report::Timings;
+use shadowlab::scene::View;
 use shadowlab::scene::{Camera, LoadOptions, MeshBuilder, Scene};
 use shadowlab::techniques::ssao::{Blur, Rotation, Ssao, SsaoParams, Variant};
-use shadowlab::techniques::{default_params, Frame, Technique, TechniqueBuild, View};
+use shadowlab::techniques::{default_params, Frame, Technique, TechniqueBuild};
 
 const W: usize = 320;
 const H: usize = 180;

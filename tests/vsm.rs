@@ -4,7 +4,7 @@
 mod common;
 
 use shadowlab::app::Renderer;
-use shadowlab::reference::{compare_visibility, LightModel, Receivers};
+use shadowlab::reference::{compare_visibility, LightModel};
 use shadowlab::report::Timings;
 use shadowlab::techniques::vsm::{region_error, stacked_region, Vsm, VsmParams};
 use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
@@ -93,7 +93,7 @@ fn bleeding_reduction_lowers_the_error_under_the_stacked_occluders() {
     let error = |a| {
         let r = render(params(true, 2, a));
         let truth = r.reference(LightModel::Hard).unwrap();
-        let receivers = Receivers::from_pass(&r.main_pass, &r.view);
+        let receivers = r.main_pass.receivers(&r.view);
         let region = stacked_region(&r.scene, &receivers, r.scene.light_dir).unwrap();
         let e = region_error(&r.main_pass.visibility(), &truth.reference, &region);
         let whole = compare_visibility(&r.main_pass.visibility(), &truth.reference, &truth.mask);

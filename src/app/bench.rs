@@ -22,7 +22,9 @@ use crate::report::write_atomic;
 use crate::scene::Scene;
 use crate::techniques::{Entry, REGISTRY};
 
-use super::run::{load_scene, sentence, write_json, Renderer};
+use super::cli::{load_scene, sentence};
+use super::output::write_json;
+use super::renderer::Renderer;
 use super::CommonArgs;
 
 #[derive(clap::Args, Clone, Debug)]

@@ -1,11 +1,13 @@
-//! Flags every example takes, and the value parsers that keep each in range.
+//! Flags every example takes; their value parsers are in [`crate::params`].
 
 use std::path::PathBuf;
 
 use glam::Vec3;
 
 use crate::context::Backend;
-use crate::scene::CameraPath;
+use crate::params::{parse_crease, parse_direction, parse_fov, parse_size, parse_vec3, positive};
+use crate::scene::{CameraPath, Light, Scene};
+use crate::techniques::{LightKind, TechniqueBuild};
 
 #[derive(clap::Args, Clone, Debug)]
 pub struct CommonArgs {
@@ -71,87 +73,6 @@ pub struct CommonArgs {
     pub crease: f32,
 }
 
-pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
-    let bad = || format!("'{s}' is not a size: write WIDTHxHEIGHT with each side from 1 to 16384, e.g. 1280x720");
-    let (w, h) = s.split_once(['x', 'X']).ok_or_else(bad)?;
-    let (w, h): (u32, u32) = (w.trim().parse().map_err(|_| bad())?, h.trim().parse().map_err(|_| bad())?);
-    if !(1..=16384).contains(&w) || !(1..=16384).contains(&h) {
-        return Err(bad());
-    }
-    Ok((w, h))
-}
-
-pub fn parse_vec3(s: &str) -> Result<Vec3, String> {
-    let v: Vec<f32> = s
-        .split(',')
-        .map(|c| c.trim().parse::<f32>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("'{s}' is not X,Y,Z"))?;
-    match v[..] {
-        [x, y, z] if v.iter().all(|c| c.is_finite()) => Ok(Vec3::new(x, y, z)),
-        _ => Err(format!("'{s}' is not X,Y,Z with three finite numbers")),
-    }
-}
-
-pub fn parse_direction(s: &str) -> Result<Vec3, String> {
-    let v = parse_vec3(s)?;
-    // Scaled by its largest component first: the length of 1e30,-1e30,0 overflows float32.
-    let largest = v.abs().max_element();
-    (v / largest)
-        .try_normalize()
-        .filter(|_| largest > 0.0)
-        .ok_or_else(|| format!("'{s}' has no direction (it is the zero vector)"))
-}
-
-fn parse_f32(s: &str) -> Result<f32, String> {
-    s.trim().parse::<f32>().ok().filter(|v| v.is_finite()).ok_or_else(|| format!("'{s}' is not a finite number"))
-}
-
-fn parse_fov(s: &str) -> Result<f32, String> {
-    let v = parse_f32(s)?;
-    (1.0..=170.0).contains(&v).then_some(v).ok_or_else(|| format!("{v} is outside 1..170 degrees"))
-}
-
-fn parse_crease(s: &str) -> Result<f32, String> {
-    let v = parse_f32(s)?;
-    (0.0..=180.0).contains(&v).then_some(v).ok_or_else(|| format!("{v} is outside 0..180 degrees"))
-}
-
-/// A number > 0.
-pub fn positive(s: &str) -> Result<f32, String> {
-    let v = parse_f32(s)?;
-    (v > 0.0).then_some(v).ok_or_else(|| format!("{v} must be greater than 0"))
-}
-
-/// A number ≥ 0.
-pub fn non_negative(s: &str) -> Result<f32, String> {
-    let v = parse_f32(s)?;
-    (v >= 0.0).then_some(v).ok_or_else(|| format!("{v} must not be negative"))
-}
-
-#[cfg(test)]
-mod tests {
-    use super::*;
-
-    #[test]
-    fn sizes() {
-        assert_eq!(parse_size("320x180"), Ok((320, 180)));
-        assert!(parse_size("0x0").is_err());
-        assert!(parse_size("wide").is_err());
-        assert!(parse_size("99999x2").is_err());
-    }
-
-    #[test]
-    fn vectors() {
-        assert_eq!(parse_vec3("1,-2,3.5"), Ok(Vec3::new(1.0, -2.0, 3.5)));
-        assert!(parse_vec3("1,2").is_err());
-        assert!(parse_vec3("1,2,nan").is_err());
-        assert!(parse_direction("0,0,0").is_err());
-        let huge = parse_direction("1e30,-1e30,0").unwrap();
-        assert!((huge - Vec3::new(1.0, -1.0, 0.0).normalize()).length() < 1e-6, "{huge}");
-    }
-}
-
 impl CommonArgs {
     /// How `--scene PATH.obj` is read.
     pub fn load_options(&self) -> crate::scene::LoadOptions {
@@ -165,6 +86,100 @@ impl CommonArgs {
             (_, Some(radius)) => Some(LightModel::Soft { radius, samples: self.reference_samples }),
             (true, None) => Some(LightModel::Hard),
             (false, None) => None,
+        }
+    }
+}
+
+/// The error and its causes as one line.
+pub fn sentence(e: &anyhow::Error) -> String {
+    e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ")
+}
+
+/// The scene named by `--scene`, with the camera flags applied.
+pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
+    let mut scene = Scene::load(&common.scene, common.load_options())?;
+    let cam = &mut scene.camera;
+    if let Some(eye) = common.eye {
+        cam.eye = eye;
+    }
+    if let Some(target) = common.target {
+        cam.target = target;
+    }
+    if let Some(fov) = common.fov {
+        cam.fov_y_deg = fov;
+    }
+    if cam.eye.distance(cam.target) <= 1e-6 * cam.eye.abs().max_element().max(1.0) {
+        anyhow::bail!("the camera cannot look from --eye towards --target: they are the same point");
+    }
+    // Straight down (a top view) or straight up: the usual up vector is the view direction
+    // itself, so screen-up becomes -z (north on the ground) instead.
+    let forward = (cam.target - cam.eye).normalize();
+    if forward.cross(cam.up).length() < 1e-4 {
+        cam.up = if forward.y < 0.0 { glam::Vec3::NEG_Z } else { glam::Vec3::Z };
+    }
+    let bounds = scene.bounds;
+    scene.camera.fit_depth_range(&bounds);
+    check_setup(&scene, common)?;
+    Ok(scene)
+}
+
+/// How far from the scene (in scene radii) an eye or a point light may be: further, and a
+/// float32 depth range no longer tells the scene's parts apart.
+pub const MAX_DISTANCE_IN_RADII: f32 = 1e4;
+
+/// One check, before any GL or BVH work, that the numbers the run will use are finite and
+/// sane: the scene's bounds, the camera's matrices, the light flags. Names the flag at fault.
+pub fn check_setup(scene: &Scene, common: &CommonArgs) -> anyhow::Result<()> {
+    let b = &scene.bounds;
+    let radius = b.size().length() * 0.5;
+    if !(b.min.is_finite() && b.max.is_finite() && radius.is_finite()) {
+        anyhow::bail!("the scene's bounds are not finite numbers ({:?} to {:?})", b.min, b.max);
+    }
+    // In f64: the distance of 1e30,1e30,1e30 overflows float32.
+    let far = |p: glam::Vec3| (p.as_dvec3().distance(b.center().as_dvec3()) / (radius as f64).max(1e-30)) as f32;
+    let cam = &scene.camera;
+    let eye_source = if common.eye.is_some() { "--eye" } else { "the scene's default camera" };
+    if far(cam.eye) > MAX_DISTANCE_IN_RADII {
+        anyhow::bail!("{eye_source} at {} is {:.3e} scene radii from the scene (at most {MAX_DISTANCE_IN_RADII}): its depth range would lose the scene in float32", fmt_vec(cam.eye), far(cam.eye));
+    }
+    let aspect = common.size.0 as f32 / common.size.1 as f32;
+    // Written so that a NaN near or far fails too.
+    let ordered = cam.near > 0.0 && cam.far > cam.near;
+    if !cam.view().is_finite() || !cam.projection(aspect).is_finite() || !ordered {
+        anyhow::bail!(
+            "the camera's matrices are not finite numbers (eye {}, target {}, near {}, far {})",
+            fmt_vec(cam.eye),
+            fmt_vec(cam.target),
+            cam.near,
+            cam.far
+        );
+    }
+    if let Some(p) = common.light_pos {
+        if far(p) > MAX_DISTANCE_IN_RADII {
+            anyhow::bail!("--light-pos {} is {:.3e} scene radii from the scene (at most {MAX_DISTANCE_IN_RADII}): its depth range would lose every shadow in float32; use --light-dir for a light that far", fmt_vec(p), far(p));
+        }
+    }
+    Ok(())
+}
+
+fn fmt_vec(v: glam::Vec3) -> String {
+    format!("{:?},{:?},{:?}", v.x, v.y, v.z)
+}
+
+pub fn choose_light<T: TechniqueBuild>(common: &CommonArgs, scene: &Scene) -> Light {
+    match (common.light_pos, common.light_dir) {
+        (Some(position), _) => Light::Point { position },
+        (None, Some(direction)) => Light::Directional { direction },
+        (None, None) => T::default_light(scene),
+    }
+}
+
+/// `--light-pos` / `--light-dir` apply to the techniques of their kind.
+pub fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
+    match kind {
+        LightKind::Point => common.light_pos.map(|position| Light::Point { position }),
+        LightKind::Directional | LightKind::Ambient => {
+            common.light_dir.map(|direction| Light::Directional { direction })
         }
     }
 }

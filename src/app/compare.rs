@@ -19,10 +19,12 @@ use crate::gl::Gpu;
 use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
 use crate::report::plot::{scatter_png, Point};
 use crate::report::{gray_image, grid, save_png, write_atomic, Tile};
-use crate::scene::{Light, Scene};
+use crate::scene::Scene;
 use crate::techniques::{LightKind, REGISTRY};
 
-use super::run::{load_scene, remove_stale_report, sentence, write_json, Renderer};
+use super::cli::{light_for, load_scene, sentence};
+use super::output::{remove_stale_report, write_json};
+use super::renderer::{Renderer, FACING};
 use super::CommonArgs;
 
 #[derive(clap::Args, Clone, Debug)]
@@ -178,16 +180,6 @@ fn names() -> String {
     REGISTRY.iter().map(|e| e.name).collect::<Vec<_>>().join(", ")
 }
 
-/// `--light-pos` / `--light-dir` apply to the techniques of their kind.
-pub fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
-    match kind {
-        LightKind::Point => common.light_pos.map(|position| Light::Point { position }),
-        LightKind::Directional | LightKind::Ambient => {
-            common.light_dir.map(|direction| Light::Directional { direction })
-        }
-    }
-}
-
 fn measure(
     gpu: &Rc<Gpu>,
     scene: &Scene,
@@ -302,7 +294,7 @@ fn sorted(rows: &[Row], kind: LightKind) -> Vec<&Row> {
 fn markdown(rows: &[Row], scene: &Scene, common: &CommonArgs, model: LightModel, gpu: &Gpu) -> String {
     let mut md = format!(
         "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded; mismatch, false and missing shadow count the receivers whose shading depends on visibility (N·L > {}: not faces edge-on to the light or turned away from it). Times are medians of CPU time with glFinish around each pass.\n",
-        scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model, super::run::FACING
+        scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model, FACING
     );
     for kind in light_kinds(rows) {
         if kind == LightKind::Ambient {

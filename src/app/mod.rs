@@ -1,14 +1,24 @@
-//! The example contract of DESIGN.md, implemented once: shared flags ([`cli`]), the headless
-//! runner that renders `--frames N` timed frames and writes `NAME.png`, `visibility.png`, the
-//! debug images and `report.json` ([`run`]), and the error convention: one sentence and a
-//! non-zero exit, never a panic. [`compare`] runs every registered technique side by side.
+//! The example contract of DESIGN.md, implemented once, in layers that import one way:
+//!
+//! - [`cli`]: the shared flags and what they decide (scene, light, checks), and the error
+//!   convention: one sentence and a non-zero exit, never a panic ([`cli::sentence`]);
+//! - [`renderer`]: one technique drawing one scene, its frame loop, readbacks and score;
+//! - [`output`]: `NAME.png`, `visibility.png`, the debug images and `report.json`;
+//! - [`ui`]: the egui parameter panel;
+//! - [`viewer`]: the interactive window, over the four above;
+//! - [`run`] (every example's `main`) and [`compare`] (every registered technique side by
+//!   side), which open the viewer with `--window`;
+//! - [`bench`], which runs `compare` among its sweeps.
 
 pub mod bench;
 pub mod cli;
 pub mod compare;
+pub mod output;
+pub mod renderer;
 pub mod run;
 pub mod ui;
 pub mod viewer;
 
 pub use cli::CommonArgs;
-pub use run::{main, Renderer};
+pub use renderer::Renderer;
+pub use run::main;

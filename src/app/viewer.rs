@@ -32,7 +32,9 @@ use crate::scene::{Camera, Light, Scene};
 use crate::shader;
 use crate::techniques::{Technique, TechniqueBuild};
 
-use super::run::{write_outputs, Renderer};
+use super::cli::{light_for, sentence};
+use super::output::write_outputs;
+use super::renderer::Renderer;
 use super::ui::{ParamPanel, PANEL_WIDTH};
 use super::CommonArgs;
 
@@ -270,7 +272,7 @@ impl<T: TechniqueBuild> App<T> {
                 self.live.as_mut().unwrap().renderer = r;
                 self.error = None;
             }
-            Err(e) => self.error = Some(super::run::sentence(&e)),
+            Err(e) => self.error = Some(sentence(&e)),
         }
     }
 
@@ -428,7 +430,7 @@ impl<T: TechniqueBuild> App<T> {
         if save {
             match write_outputs::<T>(&live.renderer, &self.common, &self.matches, &self.out) {
                 Ok(n) => self.error = Some(format!("saved {n} files to {}", self.out.display())),
-                Err(e) => self.error = Some(super::run::sentence(&e)),
+                Err(e) => self.error = Some(sentence(&e)),
             }
         }
         if reset {
@@ -456,7 +458,7 @@ impl<T: TechniqueBuild> App<T> {
                                 h,
                             ),
                         )),
-                        Err(e) => eprintln!("warning: no error inset: {}", super::run::sentence(&e)),
+                        Err(e) => eprintln!("warning: no error inset: {}", sentence(&e)),
                     }
                 }
                 let ctx = live.egui.egui_ctx().clone();
@@ -483,7 +485,7 @@ impl<T: TechniqueBuild> App<T> {
                 if let Some(shot) = &shot {
                     let path = self.out.join(format!("{}_window.png", T::INFO.name));
                     let _ = std::fs::create_dir_all(&self.out);
-                    if crate::report::save_png(&path, &shot).is_ok() {
+                    if crate::report::save_png(&path, shot).is_ok() {
                         println!("viewer: {} frames, screenshot {}", self.frame, path.display());
                     }
                 }
@@ -540,7 +542,7 @@ impl<T: TechniqueBuild> ApplicationHandler for App<T> {
                 self.live = Some(live);
             }
             Err(e) => {
-                self.failure = Some(super::run::sentence(&e));
+                self.failure = Some(sentence(&e));
                 el.exit();
             }
         }
@@ -685,12 +687,12 @@ pub fn run_compare(
 impl SplitApp {
     fn build(&self, gpu: &Rc<Gpu>, entry: usize) -> Side {
         let e = self.entries[entry];
-        let light = super::compare::light_for(e.info.light, &self.common);
+        let light = light_for(e.info.light, &self.common);
         match Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, |gpu, scene| {
             e.build(gpu, scene, light, &self.extra)
         }) {
             Ok(r) => Side { entry, renderer: Some(r), error: None },
-            Err(err) => Side { entry, renderer: None, error: Some(super::run::sentence(&err)) },
+            Err(err) => Side { entry, renderer: None, error: Some(sentence(&err)) },
         }
     }
 
@@ -806,7 +808,7 @@ impl SplitApp {
                 if let Some(shot) = &shot {
                     let _ = std::fs::create_dir_all(&self.out);
                     let path = self.out.join("compare_window.png");
-                    if crate::report::save_png(&path, &shot).is_ok() {
+                    if crate::report::save_png(&path, shot).is_ok() {
                         println!("viewer: {} frames, screenshot {}", self.frame, path.display());
                     }
                 }
@@ -858,7 +860,7 @@ impl ApplicationHandler for SplitApp {
                 self.live = Some(live);
             }
             Err(e) => {
-                self.failure = Some(super::run::sentence(&e));
+                self.failure = Some(sentence(&e));
                 el.exit();
             }
         }

@@ -29,8 +29,7 @@ pub struct DebugLog {
 
 impl DebugLog {
     pub fn install(gl: &mut glow::Context) -> DebugLog {
-        let mut log = DebugLog::default();
-        log.khr_debug = gl.supported_extensions().contains("GL_KHR_debug");
+        let log = DebugLog { khr_debug: gl.supported_extensions().contains("GL_KHR_debug"), ..DebugLog::default() };
         if log.khr_debug {
             let sink = log.messages.clone();
             unsafe {

@@ -138,8 +138,7 @@ pub enum CascadeFit {
 pub fn fit_cascade(
     camera: &Camera,
     aspect: f32,
-    d0: f32,
-    d1: f32,
+    (d0, d1): (f32, f32),
     bounds: &Aabb,
     axes: LightAxes,
     fit: CascadeFit,
@@ -208,7 +207,7 @@ mod tests {
     #[test]
     fn snapped_ranges_enclose_and_hold_still() {
         let (lo, hi) = snap_range((6.57, 20.9), 0.05, 22.0);
-        assert!(lo <= 6.57 && lo > 6.57 / 2f32.powf(1.0 / 8.0) && hi >= 20.9 && hi <= 22.0, "{lo}..{hi}");
+        assert!(lo <= 6.57 && lo > 6.57 / 2f32.powf(1.0 / 8.0) && (20.9..=22.0).contains(&hi), "{lo}..{hi}");
         assert_eq!(snap_range((6.6, 20.8), 0.05, 22.0), (lo, hi));
     }
 
@@ -245,7 +244,7 @@ mod tests {
         let s = split_distances(0.1, 400.0, 4, SplitScheme::Practical, 0.75);
         for fit in [CascadeFit::Tight, CascadeFit::Stable] {
             for i in 0..4 {
-                let f = fit_cascade(&camera, 16.0 / 9.0, s[i], s[i + 1], &bounds, axes, fit, 1024);
+                let f = fit_cascade(&camera, 16.0 / 9.0, (s[i], s[i + 1]), &bounds, axes, fit, 1024);
                 let c = sub_frustum(&camera, 16.0 / 9.0, s[i], s[i + 1]);
                 // Corners and points inside the sub-frustum (convex: their mixes).
                 for a in 0..8 {

@@ -154,10 +154,10 @@ fn dilate(cell: &mut [f32]) {
         .filter(|&k| !cell[k as usize].is_nan())
         .map(|k| ((k % CELL) as i32, (k / CELL) as i32, cell[k as usize]))
         .collect();
-    for k in 0..(CELL * CELL) as usize {
-        if cell[k].is_nan() {
+    for (k, texel) in cell.iter_mut().enumerate() {
+        if texel.is_nan() {
             let (x, y) = ((k as u32 % CELL) as i32, (k as u32 / CELL) as i32);
-            cell[k] = inside.iter().min_by_key(|(i, j, _)| (i - x).pow(2) + (j - y).pow(2)).map(|t| t.2).unwrap_or(1.0);
+            *texel = inside.iter().min_by_key(|(i, j, _)| (i - x).pow(2) + (j - y).pow(2)).map(|t| t.2).unwrap_or(1.0);
         }
     }
 }

@@ -2,7 +2,7 @@
 //! scene's triangles (`obvhs`, built once per scene), cast in parallel with `rayon`.
 //!
 //! - Receivers are the main camera's own pixels: its depth buffer read back and unprojected
-//!   to world positions, with the normals of the same pass ([`Receivers::from_pass`]), so a
+//!   to world positions, with the normals of the same pass ([`Receivers::from_depth`]), so a
 //!   technique is judged on exactly the pixels it shaded.
 //! - Hard shadows: one ray per pixel towards the point light, or against the directional
 //!   light's direction ([`visibility`] with [`LightModel::Hard`]).
@@ -115,18 +115,6 @@ impl Receivers {
     pub fn from_points(points: Vec<Option<(Vec3, Vec3)>>, width: usize, height: usize) -> Receivers {
         let n = points.len();
         Receivers { width, height, points, distances: vec![0.0; n], near: 1.0 }
-    }
-
-    pub fn from_pass(pass: &crate::techniques::MainPass, view: &crate::techniques::View) -> Receivers {
-        Receivers::from_depth(
-            &pass.depth(),
-            &pass.normals(),
-            view.width as usize,
-            view.height as usize,
-            view.view_projection(),
-            view.eye(),
-            view.camera.near,
-        )
     }
 
     pub fn mask(&self) -> Vec<bool> {
@@ -362,7 +350,7 @@ pub(crate) fn read_cache(path: &PathBuf, len: usize) -> Option<Vec<f32>> {
     }
 }
 
-pub(crate) fn write_cache(path: &PathBuf, values: &[f32]) {
+pub(crate) fn write_cache(path: &std::path::Path, values: &[f32]) {
     // A cache that cannot be written only costs time next run.
     if let Some(dir) = path.parent() {
         let _ = std::fs::create_dir_all(dir);

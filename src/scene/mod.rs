@@ -107,6 +107,40 @@ impl Camera {
     }
 }
 
+/// The camera of one frame and its matrices.
+#[derive(Clone, Copy, Debug)]
+pub struct View {
+    pub camera: Camera,
+    pub width: i32,
+    pub height: i32,
+    pub view: Mat4,
+    pub projection: Mat4,
+}
+
+impl View {
+    pub fn new(camera: Camera, width: i32, height: i32) -> View {
+        View { camera, width, height, view: camera.view(), projection: camera.projection(width as f32 / height as f32) }
+    }
+    pub fn view_projection(&self) -> Mat4 {
+        self.projection * self.view
+    }
+    pub fn eye(&self) -> Vec3 {
+        self.camera.eye
+    }
+
+    /// The view depth (distance along the view axis) of a window depth in 0..1: perspective
+    /// depth depends on view depth alone, so the centre pixel's ray gives it.
+    pub fn view_depth(&self, window_depth: f32) -> f32 {
+        let p = self.view_projection().inverse().project_point3(Vec3::new(0.0, 0.0, window_depth * 2.0 - 1.0));
+        (p - self.camera.eye).dot((self.camera.target - self.camera.eye).normalize())
+    }
+
+    /// A close-up from the same eye onto `target`, with a field of view `zoom` times narrower.
+    pub fn looking_at(&self, target: Vec3, zoom: f32) -> View {
+        View::new(Camera { target, fov_y_deg: self.camera.fov_y_deg / zoom, ..self.camera }, self.width, self.height)
+    }
+}
+
 /// The uniform scale and translation applied to a loaded model (world = scale·file + translation).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct SceneTransform {

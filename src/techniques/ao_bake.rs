@@ -18,8 +18,8 @@ use glam::Vec3;
 use glow::HasContext;
 use serde::Serialize;
 
-use crate::app::cli::{parse_vec3, positive};
 use crate::gl::{Gpu, MeshBuffers, Program, Texture};
+use crate::params::{parse_vec3, positive};
 use crate::reference::bake::{bake_scene, Atlas, BakeMode, BakeParams};
 use crate::report::{gray_image, grid, unique_file_names, Tile, Timings};
 use crate::scene::{Light, Scene};

@@ -32,10 +32,10 @@ use glam::{Mat4, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
-use crate::app::cli::{non_negative, positive};
 use crate::gl::{
     read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture,
 };
+use crate::params::{non_negative, positive};
 use crate::projection::cascades::{
     clamp_range, fit_cascade, fit_to_samples, snap_range, split_distances, visible_depth_range, CascadeFit, Partition,
     SplitRange, SplitScheme,
@@ -242,8 +242,7 @@ impl CascadedShadows {
                     fit_cascade(
                         cam,
                         aspect,
-                        self.splits[i],
-                        self.splits[i + 1],
+                        (self.splits[i], self.splits[i + 1]),
                         bounds,
                         axes,
                         self.params.fit,

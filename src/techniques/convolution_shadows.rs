@@ -19,8 +19,8 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::Serialize;
 
-use crate::app::cli::{non_negative, positive};
 use crate::gl::{Gpu, Program};
+use crate::params::{non_negative, positive};
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::report::plot::{lines_png, Series};
 use crate::report::Timings;

@@ -26,8 +26,8 @@ use glam::{Mat4, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
-use crate::app::cli::{non_negative, positive};
 use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
+use crate::params::{non_negative, positive};
 use crate::projection::ortho::{
     fit_ortho_snapped, fit_ortho_to_bounds, fit_ortho_to_visible, tight_axes, visible_receivers, LightAxes, OrthoFit,
 };

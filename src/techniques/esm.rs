@@ -18,10 +18,10 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::Serialize;
 
-use crate::app::cli::positive;
 use crate::gl::{read_texture_depth, read_texture_red, Gl, Gpu, Program};
+use crate::params::positive;
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
-use crate::reference::{self, LightModel, Receivers, Tracer};
+use crate::reference::{self, LightModel, Tracer};
 use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
@@ -284,7 +284,7 @@ impl Technique for Esm {
             let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
             let mut probe = self.variant(gpu, frame.scene, self.params.c, self.params.log_space, None)?;
             pass.render(frame, &mut probe);
-            let receivers = Receivers::from_pass(&pass, frame.view);
+            let receivers = pass.receivers(frame.view);
             let truth = reference::visibility(&Tracer::new(frame.scene), &receivers, self.light(), LightModel::Hard);
             let shadowed: Vec<usize> =
                 (0..truth.len()).filter(|&i| receivers.points[i].is_some() && truth[i] < 0.5).collect();
@@ -323,7 +323,7 @@ impl Esm {
         let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
         let mut probe = self.variant(frame.gpu, frame.scene, self.params.c, self.params.log_space, None)?;
         pass.render(frame, &mut probe);
-        let zoom = frame.view.zoomed_on_shadow_edge(&pass, 10.0).unwrap_or(*frame.view);
+        let zoom = pass.zoomed_on_shadow_edge(frame.view, 10.0).unwrap_or(*frame.view);
         let seen = Frame { view: &zoom, ..*frame };
         let blur = self.params.blur.max(2);
         let mut tiles = Vec::new();

@@ -7,75 +7,12 @@ use glam::{Mat4, Vec3};
 use glow::HasContext;
 
 use crate::gl::{read_depth, read_rgba8, read_rgba_f32, Framebuffer, Gl, Program, Texture};
-use crate::scene::Camera;
+use crate::reference::Receivers;
+use crate::scene::View;
 
 use crate::report::percentile;
 
 use super::{Frame, Technique};
-
-/// The camera of one frame and its matrices.
-#[derive(Clone, Copy, Debug)]
-pub struct View {
-    pub camera: Camera,
-    pub width: i32,
-    pub height: i32,
-    pub view: Mat4,
-    pub projection: Mat4,
-}
-
-impl View {
-    pub fn new(camera: Camera, width: i32, height: i32) -> View {
-        View { camera, width, height, view: camera.view(), projection: camera.projection(width as f32 / height as f32) }
-    }
-    pub fn view_projection(&self) -> Mat4 {
-        self.projection * self.view
-    }
-    pub fn eye(&self) -> Vec3 {
-        self.camera.eye
-    }
-
-    /// The view depth (distance along the view axis) of a window depth in 0..1: perspective
-    /// depth depends on view depth alone, so the centre pixel's ray gives it.
-    pub fn view_depth(&self, window_depth: f32) -> f32 {
-        let p = self.view_projection().inverse().project_point3(Vec3::new(0.0, 0.0, window_depth * 2.0 - 1.0));
-        (p - self.camera.eye).dot((self.camera.target - self.camera.eye).normalize())
-    }
-
-    /// A close-up from the same eye onto `target`, with a field of view `zoom` times narrower.
-    pub fn looking_at(&self, target: Vec3, zoom: f32) -> View {
-        View::new(Camera { target, fov_y_deg: self.camera.fov_y_deg / zoom, ..self.camera }, self.width, self.height)
-    }
-
-    /// A close-up from the same eye onto the shadow edge nearest the centre of `pass`'s
-    /// image (a receiver pixel whose neighbour differs in shadow), with a field of view
-    /// `zoom` times narrower: the slides' "texels" pictures. `None` without any edge.
-    pub fn zoomed_on_shadow_edge(&self, pass: &MainPass, zoom: f32) -> Option<View> {
-        let (w, h) = (self.width as usize, self.height as usize);
-        let (vis, depth) = (pass.visibility(), pass.depth());
-        let centre = Vec3::new(w as f32 * 0.5, h as f32 * 0.5, 0.0);
-        let edge = (1..h - 1)
-            .flat_map(|y| (1..w - 1).map(move |x| (x, y)))
-            .filter(|&(x, y)| {
-                let i = y * w + x;
-                depth[i] < 1.0
-                    && vis[i] < 0.5
-                    && [i + 1, i - 1, i + w, i - w].iter().any(|&j| depth[j] < 1.0 && vis[j] >= 0.5)
-            })
-            .min_by(|a, b| {
-                let d = |p: &(usize, usize)| Vec3::new(p.0 as f32, p.1 as f32, 0.0).distance(centre);
-                d(a).total_cmp(&d(b))
-            })?;
-        let (x, y) = edge;
-        let ndc = glam::Vec4::new(
-            2.0 * (x as f32 + 0.5) / w as f32 - 1.0,
-            1.0 - 2.0 * (y as f32 + 0.5) / h as f32,
-            2.0 * depth[y * w + x] - 1.0,
-            1.0,
-        );
-        let p = self.view_projection().inverse() * ndc;
-        Some(self.looking_at(p.truncate() / p.w, zoom))
-    }
-}
 
 pub struct MainPass {
     gl: Gl,
@@ -209,6 +146,50 @@ impl MainPass {
     /// Window-space depth per pixel, 1 where nothing was drawn (top row first).
     pub fn depth(&self) -> Vec<f32> {
         read_depth(&self.gl, &self.framebuffer)
+    }
+
+    /// The receivers the ground truth traces from: this pass's depth buffer unprojected through
+    /// `view`, with its normals.
+    pub fn receivers(&self, view: &View) -> Receivers {
+        Receivers::from_depth(
+            &self.depth(),
+            &self.normals(),
+            view.width as usize,
+            view.height as usize,
+            view.view_projection(),
+            view.eye(),
+            view.camera.near,
+        )
+    }
+
+    /// A close-up from `view`'s eye onto the shadow edge nearest the centre of this pass's
+    /// image (a receiver pixel whose neighbour differs in shadow), with a field of view
+    /// `zoom` times narrower: the slides' "texels" pictures. `None` without any edge.
+    pub fn zoomed_on_shadow_edge(&self, view: &View, zoom: f32) -> Option<View> {
+        let (w, h) = (view.width as usize, view.height as usize);
+        let (vis, depth) = (self.visibility(), self.depth());
+        let centre = Vec3::new(w as f32 * 0.5, h as f32 * 0.5, 0.0);
+        let edge = (1..h - 1)
+            .flat_map(|y| (1..w - 1).map(move |x| (x, y)))
+            .filter(|&(x, y)| {
+                let i = y * w + x;
+                depth[i] < 1.0
+                    && vis[i] < 0.5
+                    && [i + 1, i - 1, i + w, i - w].iter().any(|&j| depth[j] < 1.0 && vis[j] >= 0.5)
+            })
+            .min_by(|a, b| {
+                let d = |p: &(usize, usize)| Vec3::new(p.0 as f32, p.1 as f32, 0.0).distance(centre);
+                d(a).total_cmp(&d(b))
+            })?;
+        let (x, y) = edge;
+        let ndc = glam::Vec4::new(
+            2.0 * (x as f32 + 0.5) / w as f32 - 1.0,
+            1.0 - 2.0 * (y as f32 + 0.5) / h as f32,
+            2.0 * depth[y * w + x] - 1.0,
+            1.0,
+        );
+        let p = view.view_projection().inverse() * ndc;
+        Some(view.looking_at(p.truncate() / p.w, zoom))
     }
 }
 

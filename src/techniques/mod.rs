@@ -18,13 +18,13 @@ pub mod psm;
 pub mod ssao;
 pub mod vsm;
 
-pub use main_pass::{DepthFloor, MainPass, View};
+pub use main_pass::{DepthFloor, MainPass};
 
 use clap::{Args, FromArgMatches};
 
 use crate::gl::{Gpu, MeshBuffers, Program};
 use crate::report::Timings;
-use crate::scene::{Light, Scene};
+use crate::scene::{Light, Scene, View};
 
 /// What a technique is, in the lecture's words.
 #[derive(Debug)]
@@ -100,6 +100,10 @@ pub trait TechniqueBuild: Technique + Sized + 'static {
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: Self::Params) -> anyhow::Result<Self>;
 }
 
+/// How a registry entry builds its technique: the GPU, the scene, the light (or the scene's
+/// default of the technique's kind) and the flags.
+pub type BuildFn = fn(&Gpu, &Scene, Option<Light>, &[String]) -> anyhow::Result<Box<dyn Technique>>;
+
 /// A registry entry: one technique with one set of flags (so each fit mode of a technique is
 /// its own entry), and how to build it.
 pub struct Entry {
@@ -110,7 +114,7 @@ pub struct Entry {
     pub args: &'static [&'static str],
     /// Builds the technique with `args` and then `extra` flags (later flags win), for the
     /// given light or the scene's default light of its kind.
-    pub build: fn(&Gpu, &Scene, Option<Light>, &[String]) -> anyhow::Result<Box<dyn Technique>>,
+    pub build: BuildFn,
     /// The technique's parameter flags as a clap command.
     pub flags: fn() -> clap::Command,
 }

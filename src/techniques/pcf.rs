@@ -282,7 +282,7 @@ impl Pcf {
         let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
         let mut hard = self.variant(frame.gpu, frame.scene, Filter::Nearest, 1, Taps::Nearest)?;
         pass.render(frame, &mut hard);
-        let Some(zoom) = frame.view.zoomed_on_shadow_edge(&pass, 10.0) else { return Ok(None) };
+        let Some(zoom) = pass.zoomed_on_shadow_edge(frame.view, 10.0) else { return Ok(None) };
         let seen = Frame { view: &zoom, ..*frame };
         let n = self.params.kernel;
         let modes = [

@@ -25,8 +25,8 @@ use glam::{Mat4, Vec2, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
-use crate::app::cli::{non_negative, positive};
 use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
+use crate::params::{non_negative, positive};
 use crate::projection::cube::{distance_to_triangles, face_projection, near_from_distance, FACES};
 use crate::projection::{fit_point_faces, CubeFace, FitPoints};
 use crate::report::{grid, mat4_json, Tile, Timings};

@@ -20,8 +20,8 @@ use std::time::Instant;
 use glam::{Mat4, Vec3};
 use serde::Serialize;
 
-use crate::app::cli::positive;
 use crate::gl::{Gl, Gpu, Program};
+use crate::params::positive;
 use crate::projection::psm::{body, fit_lispsm, fit_psm, fit_uniform, WarpFit};
 use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};

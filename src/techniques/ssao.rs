@@ -20,8 +20,8 @@ use glam::{Vec2, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
-use crate::app::cli::positive;
 use crate::gl::{read_texture_red, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
+use crate::params::positive;
 use crate::report::{gray_image, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
@@ -74,7 +74,7 @@ pub struct SsaoParams {
     #[arg(long, default_value_t = 0.5, value_parser = positive, allow_negative_numbers = true)]
     pub radius: f32,
     /// Depth bias against self-occlusion, scene units
-    #[arg(long, default_value_t = 0.02, value_parser = crate::app::cli::non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.02, value_parser = crate::params::non_negative, allow_negative_numbers = true)]
     pub bias: f32,
     /// Per-pixel rotation of the point set: off (banding, A8), texture or hash (noise, A9)
     #[arg(long, value_enum, default_value_t = Rotation::Texture)]

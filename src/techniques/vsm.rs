@@ -22,8 +22,8 @@ use std::time::Instant;
 use glam::Vec3;
 use serde::Serialize;
 
-use crate::app::cli::{non_negative, positive};
 use crate::gl::{read_texture_channels, Gl, Gpu, Program};
+use crate::params::{non_negative, positive};
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::reference::{self, compare_visibility, LightModel, Receivers, Tracer};
 use crate::report::{grid, Tile, Timings};
@@ -32,7 +32,8 @@ use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::FilterableMap;
-use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo, View};
+use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use crate::scene::View;
 
 /// V5, equation 3, on the CPU (the shader's chebyshevUpperBound): the upper bound of the lit
 /// fraction at receiver depth `z` from the moments E[z] and E[z²].
@@ -212,7 +213,7 @@ impl Technique for Vsm {
             let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
             let mut probe = self.variant(gpu, frame.scene, self.params.moment_bias, self.params.bleed_reduction)?;
             pass.render(frame, &mut probe);
-            let receivers = Receivers::from_pass(&pass, frame.view);
+            let receivers = pass.receivers(frame.view);
             let mask = receivers.mask();
             let truth = reference::visibility(&Tracer::new(frame.scene), &receivers, self.light(), LightModel::Hard);
             let render = |mut v: Vsm| -> Vec<f32> {

@@ -9,8 +9,9 @@ use image::RgbaImage;
 use shadowlab::app::Renderer;
 use shadowlab::context::Backend;
 use shadowlab::gl::{Gpu, MeshBuffers};
+use shadowlab::scene::View;
 use shadowlab::scene::{Light, LoadOptions, Scene};
-use shadowlab::techniques::{Frame, Technique, TechniqueBuild, View};
+use shadowlab::techniques::{Frame, Technique, TechniqueBuild};
 
 static GL_LOCK: Mutex<()> = Mutex::new(());
 

@@ -1,0 +1,306 @@
+//! One technique drawing one scene: [`Renderer`] runs the frame loop (shadow passes, the
+//! shared main pass, the fixed observer that measures shimmer), reads the frame back and
+//! scores it against the ground truth ([`Renderer::reference`]).
+
+use std::rc::Rc;
+use std::time::Instant;
+
+use serde_json::json;
+
+use crate::gl::{Gpu, MeshBuffers, TimerQuery};
+use crate::reference::metrics::{compare_ao, compare_visibility};
+use crate::reference::{self, AoMetrics, CacheKey, LightModel, Tracer, VisibilityMetrics};
+use crate::report::Timings;
+use crate::scene::{Camera, CameraPath, Scene, View};
+use crate::techniques::{DepthFloor, Frame, LightKind, MainPass, Technique};
+
+/// One technique drawing one scene: the frame loop and its readbacks. Fields drop in order,
+/// so every GL object goes before the context that owns it.
+pub struct Renderer {
+    pub technique: Box<dyn Technique>,
+    pub main_pass: MainPass,
+    floor: Option<DepthFloor>,
+    observer: Option<Observer>,
+    pub mesh: MeshBuffers,
+    pub scene: Scene,
+    pub view: View,
+    /// The camera of frame 0; `--path` moves the camera from there.
+    pub start: Camera,
+    pub path: CameraPath,
+    pub frame_index: u32,
+    pub timings: Timings,
+    /// GL_TIME_ELAPSED per pass, shown beside the CPU times (llvmpipe under-reports them).
+    pub gpu_timer: Timings,
+    /// Timer results left out of `gpu_timer` as impossible (see [`record_gpu_time`]).
+    pub gpu_timer_discarded: usize,
+    /// The two timer queries (shadow passes, main pass), made once.
+    queries: [TimerQuery; 2],
+    pub gpu: Rc<Gpu>,
+}
+
+impl Renderer {
+    pub fn new(
+        gpu: impl Into<Rc<Gpu>>,
+        scene: Scene,
+        size: (u32, u32),
+        build: impl FnOnce(&Gpu, &Scene) -> anyhow::Result<Box<dyn Technique>>,
+    ) -> anyhow::Result<Renderer> {
+        let gpu: Rc<Gpu> = gpu.into();
+        let (w, h) = (size.0 as i32, size.1 as i32);
+        if w > gpu.info.max_texture_size || h > gpu.info.max_texture_size {
+            anyhow::bail!("--size {w}x{h} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+        }
+        let technique = build(&gpu, &scene)?;
+        // serde_json writes a NaN or an infinity as null: a light matrix with one is unusable.
+        let light = &technique.report()["light"];
+        if has_null(light) {
+            anyhow::bail!(
+                "the light's matrices are not finite numbers ({}); check --light-pos or --light-dir",
+                serde_json::to_string(light).unwrap_or_default()
+            );
+        }
+        let main_pass = MainPass::new(&gpu.gl, w, h).map_err(anyhow::Error::msg)?;
+        let floor = match technique.shadow_floor() {
+            Some((size, _)) => Some(DepthFloor::new(&gpu.gl, size)?),
+            None => None,
+        };
+        let mesh = scene.upload(&gpu.gl);
+        let view = View::new(scene.camera, w, h);
+        Ok(Renderer {
+            technique,
+            main_pass,
+            floor,
+            observer: None,
+            mesh,
+            start: scene.camera,
+            scene,
+            view,
+            path: CameraPath::None,
+            frame_index: 0,
+            timings: Timings::default(),
+            gpu_timer: Timings::default(),
+            gpu_timer_discarded: 0,
+            queries: [TimerQuery::new(&gpu.gl), TimerQuery::new(&gpu.gl)],
+            gpu,
+        })
+    }
+
+    /// Moves the camera along `path` over the frames and watches the shadows from a fixed
+    /// observer (the starting camera) to measure shimmer.
+    pub fn set_path(&mut self, path: CameraPath) -> anyhow::Result<()> {
+        self.path = path;
+        if path != CameraPath::None && self.observer.is_none() {
+            let pass = MainPass::new(&self.gpu.gl, self.view.width, self.view.height).map_err(anyhow::Error::msg)?;
+            self.observer = Some(Observer {
+                pass,
+                view: View::new(self.start, self.view.width, self.view.height),
+                previous: None,
+                shimmer: Vec::new(),
+                compared: Vec::new(),
+            });
+        }
+        Ok(())
+    }
+
+    /// The shimmer of each frame after the first (see [`Observer`]).
+    pub fn shimmer(&self) -> Option<&[f64]> {
+        self.observer.as_ref().map(|o| &o.shimmer[..])
+    }
+
+    /// How many pixels each shimmer figure compared.
+    pub fn shimmer_pixels(&self) -> Option<&[usize]> {
+        self.observer.as_ref().map(|o| &o.compared[..])
+    }
+
+    /// Shadow pass(es), then the main pass, each timed between glFinish calls; then, untimed
+    /// as part of the frame, the depth-only floor of the shadow pass and the observer's view.
+    pub fn render_frame(&mut self) {
+        self.view = View::new(self.path.at(&self.start, self.frame_index), self.view.width, self.view.height);
+        self.frame_index += 1;
+        let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
+        let [shadow_query, main_query] = &self.queries;
+        let start = Instant::now();
+        shadow_query.begin();
+        self.technique.render_shadows(&frame, &mut self.timings);
+        shadow_query.end();
+        let shadow_cpu = start.elapsed().as_secs_f64() * 1e3;
+        main_query.begin();
+        self.timings.time(&self.gpu, "main", || {
+            let program = self.technique.bind_main(&frame);
+            self.main_pass.draw(&frame, program, self.technique.main_mesh());
+        });
+        main_query.end();
+        // The query ended after the main pass's own glFinish: finish again so its result is
+        // available (without this llvmpipe reports none for the main pass).
+        self.gpu.finish();
+        let frame_cpu = start.elapsed().as_secs_f64() * 1e3;
+        let (timer, discarded) = (&mut self.gpu_timer, &mut self.gpu_timer_discarded);
+        record_gpu_time(timer, discarded, "shadow", shadow_query.millis(), shadow_cpu);
+        record_gpu_time(timer, discarded, "main", main_query.millis(), frame_cpu - shadow_cpu);
+        self.timings.record("frame", frame_cpu);
+        if let (Some(floor), Some((_, views))) = (&self.floor, self.technique.shadow_floor()) {
+            self.timings.time(&self.gpu, "shadow_floor", || floor.draw(&frame, &views));
+        }
+        if let Some(observer) = &mut self.observer {
+            let frame = Frame { view: &observer.view, ..frame };
+            let program = self.technique.bind_main(&frame);
+            observer.pass.draw(&frame, program, self.technique.main_mesh());
+            observer.measure();
+        }
+    }
+
+    /// The ground truth for the pixels the main pass shaded this frame, and the technique's
+    /// error against it.
+    /// For an AO technique the ground truth is ray-traced AO at its radius (`model`'s
+    /// samples, 64 for a hard model), scored by MAE and correlation.
+    /// Refused when the technique's own values are not finite numbers: no score is computed
+    /// from NaN.
+    pub fn reference(&self, model: LightModel) -> anyhow::Result<ReferenceResult> {
+        let start = Instant::now();
+        let receivers = self.main_pass.receivers(&self.view);
+        let mask = receivers.mask();
+        let visibility = self.main_pass.visibility();
+        let non_finite = visibility.iter().zip(&mask).filter(|(v, &m)| m && !v.is_finite()).count();
+        if non_finite > 0 {
+            anyhow::bail!("the technique's shadow factor is not a finite number on {non_finite} pixels, so it is not scored against the ground truth");
+        }
+        let tracer = Tracer::new(&self.scene);
+        let (reference, ao) = match (self.technique.info().light, self.technique.ao_radius()) {
+            (LightKind::Ambient, Some(radius)) => {
+                let samples = match model {
+                    LightModel::Soft { samples, .. } => samples,
+                    LightModel::Hard => 64,
+                };
+                let key = CacheKey::new(
+                    &self.scene,
+                    self.view.view_projection(),
+                    self.view.width as usize,
+                    self.view.height as usize,
+                );
+                let ao = reference::ambient_occlusion(&tracer, &receivers, radius, samples, Some(&key));
+                let metrics = compare_ao(&visibility, &ao, &mask);
+                (ao, Some(metrics))
+            }
+            _ => (reference::visibility(&tracer, &receivers, self.technique.light(), model), None),
+        };
+        // The score counts what a viewer can see: receivers whose shading depends on
+        // visibility. Faces edge-on to the light or turned away from it (N·L ≤ FACING) shade
+        // the same lit or shadowed; they are scored apart, in `all_receivers`.
+        let light = self.technique.light();
+        let facing: Vec<bool> = receivers
+            .points
+            .iter()
+            .zip(&mask)
+            .map(|(p, &m)| m && p.is_some_and(|(p, n)| n.dot(light.to_light(p)) > FACING))
+            .collect();
+        let all_receivers = compare_visibility(&visibility, &reference, &mask);
+        let metrics = if ao.is_some() { all_receivers } else { compare_visibility(&visibility, &reference, &facing) };
+        Ok(ReferenceResult {
+            model,
+            reference,
+            mask,
+            metrics,
+            all_receivers,
+            ao,
+            millis: start.elapsed().as_secs_f64() * 1e3,
+        })
+    }
+
+    pub fn frame(&self) -> Frame<'_> {
+        Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// Keeps a GL_TIME_ELAPSED result only if it can be true: finite, and no longer than the CPU
+/// time around the same passes (glFinish bounds both); counts the others. llvmpipe's first
+/// query has returned the machine's uptime.
+fn record_gpu_time(timer: &mut Timings, discarded: &mut usize, pass: &str, gpu_ms: Option<f64>, cpu_ms: f64) {
+    match gpu_ms {
+        Some(ms) if ms >= 0.0 && ms <= cpu_ms * 1.5 + 1.0 => timer.record(pass, ms),
+        _ => *discarded += 1,
+    }
+}
+
+fn has_null(v: &serde_json::Value) -> bool {
+    match v {
+        serde_json::Value::Null => true,
+        serde_json::Value::Array(a) => a.iter().any(has_null),
+        serde_json::Value::Object(o) => o.values().any(has_null),
+        _ => false,
+    }
+}
+
+/// N·L above which a receiver's shading depends on its visibility (diffuse and specular are
+/// max(N·L, 0)-weighted): at 0.01 a shadow changes the direct light by 1%, under one 8-bit step
+/// for most albedos.
+pub const FACING: f32 = 0.01;
+
+/// The ground truth of one frame and the technique's error against it.
+pub struct ReferenceResult {
+    pub model: LightModel,
+    /// Reference visibility per pixel, top row first (1 = lit).
+    pub reference: Vec<f32>,
+    /// The receiver pixels (where the main pass drew something).
+    pub mask: Vec<bool>,
+    /// The score: receivers facing the light ([`FACING`]).
+    pub metrics: VisibilityMetrics,
+    /// The same over every receiver, edge-on and back-facing ones included.
+    pub all_receivers: VisibilityMetrics,
+    /// For AO techniques: the AO error against ray-traced AO.
+    pub ao: Option<AoMetrics>,
+    /// Time to build the BVH and trace, milliseconds.
+    pub millis: f64,
+}
+
+impl ReferenceResult {
+    pub fn to_json(&self) -> serde_json::Value {
+        if let Some(ao) = &self.ao {
+            let mut v = serde_json::to_value(ao).unwrap_or_default();
+            v["model"] = json!("ray-traced AO, cosine-weighted, at the technique's radius");
+            v["trace_ms"] = json!(self.millis);
+            return v;
+        }
+        let mut v = serde_json::to_value(self.metrics).unwrap_or_default();
+        v["rule"] = json!(format!("receivers whose shading depends on visibility: N·L > {FACING} with N the shading normal; all_receivers counts faces edge-on to the light and turned away too"));
+        v["all_receivers"] = serde_json::to_value(self.all_receivers).unwrap_or_default();
+        v["model"] = serde_json::to_value(self.model).unwrap_or_default();
+        v["trace_ms"] = json!(self.millis);
+        v["ray_offset"] =
+            json!("1e-4 x scene diagonal + 4 float-depth steps at the pixel's distance, along the normal");
+        v
+    }
+}
+
+/// A second, fixed camera that watches the shadows while the main camera moves (F1, F2).
+/// Shimmer of a frame = the fraction of the observer's receiver pixels, inside the shadow
+/// map in this frame and the last, whose shadow value changed since the last frame. A static
+/// scene under a static light should not change at all; what does is texel crawl.
+struct Observer {
+    pass: MainPass,
+    view: View,
+    previous: Option<(Vec<f32>, Vec<bool>)>,
+    shimmer: Vec<f64>,
+    /// The pixels each shimmer figure was taken over: 0% over no pixel means nothing.
+    compared: Vec<usize>,
+}
+
+impl Observer {
+    fn measure(&mut self) {
+        let (vis, aux, depth) = (self.pass.visibility(), self.pass.aux(), self.pass.depth());
+        let covered: Vec<bool> = aux.iter().zip(&depth).map(|(a, d)| *d < 1.0 && a[1] > 0.5).collect();
+        if let Some((prev_vis, prev_covered)) = &self.previous {
+            let (mut n, mut changed) = (0usize, 0usize);
+            for i in 0..vis.len() {
+                if covered[i] && prev_covered[i] {
+                    n += 1;
+                    if (vis[i] - prev_vis[i]).abs() > 0.5 / 255.0 {
+                        changed += 1;
+                    }
+                }
+            }
+            self.shimmer.push(if n == 0 { 0.0 } else { changed as f64 / n as f64 });
+            self.compared.push(n);
+        }
+        self.previous = Some((vis, covered));
+    }
+}
