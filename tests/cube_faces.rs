@@ -43,11 +43,8 @@ fn cube_faces_store_the_directions_gl_samples() {
     let read = shader::program(gl, "common/fullscreen.vert", "test/sample_cube.frag", &[]).unwrap();
     unsafe { gl.enable(glow::TEXTURE_CUBE_MAP_SEAMLESS) };
     cube.bind(0);
-    let mut seed = 12345u32;
-    let mut rand = || {
-        seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
-        (seed >> 8) as f32 / (1u32 << 24) as f32 * 2.0 - 1.0
-    };
+    let mut lcg = shadowlab::scene::Lcg32(12345);
+    let mut rand = || lcg.uniform() * 2.0 - 1.0;
     let mut worst: f32 = 0.0;
     let mut checked = 0;
     for batch in 0..16 {

@@ -20,9 +20,9 @@ use crate::gl::Gpu;
 use crate::report::plot::{lines_png, loglog_png, Series};
 use crate::report::write_atomic;
 use crate::scene::Scene;
-use crate::techniques::{Entry, REGISTRY};
+use crate::techniques::{entries_named, Entry};
 
-use super::cli::{load_scene, sentence};
+use super::cli::{exit_with, load_scene, parse, sentence};
 use super::output::write_json;
 use super::renderer::Renderer;
 use super::CommonArgs;
@@ -57,13 +57,7 @@ pub struct Row {
 }
 
 pub fn main() -> ExitCode {
-    match run(std::env::args_os().collect()) {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {}", sentence(&e));
-            ExitCode::FAILURE
-        }
-    }
+    exit_with(run)
 }
 
 pub fn command() -> clap::Command {
@@ -83,12 +77,9 @@ struct Point {
 }
 
 pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
-    let matches = match command().try_get_matches_from(args) {
+    let matches = match parse(command(), args) {
         Ok(m) => m,
-        Err(e) => {
-            let _ = e.print();
-            return Ok(ExitCode::from(e.exit_code() as u8));
-        }
+        Err(code) => return Ok(code),
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
     let args = BenchArgs::from_arg_matches(&matches)?;
@@ -102,18 +93,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         common.frames
     };
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join("bench"));
-    let entries: Vec<&'static Entry> = match &args.techniques {
-        Some(list) => list
-            .split(',')
-            .map(|n| {
-                REGISTRY
-                    .iter()
-                    .find(|e| e.name == n.trim())
-                    .ok_or_else(|| anyhow::anyhow!("unknown technique '{}'", n.trim()))
-            })
-            .collect::<anyhow::Result<_>>()?,
-        None => REGISTRY.iter().collect(),
-    };
+    let entries = entries_named(args.techniques.as_deref())?;
     // The scene of every sweep but the scene sweep; a bad model fails before any GL.
     let base = load_scene(&common)?;
     let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);

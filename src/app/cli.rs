@@ -1,6 +1,8 @@
 //! Flags every example takes; their value parsers are in [`crate::params`].
 
+use std::ffi::OsString;
 use std::path::PathBuf;
+use std::process::ExitCode;
 
 use glam::Vec3;
 
@@ -182,4 +184,25 @@ pub fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
             common.light_dir.map(|direction| Light::Directional { direction })
         }
     }
+}
+
+/// A program's whole `main`: `run` with the process's arguments; any error is printed as one
+/// sentence and exits non-zero.
+pub fn exit_with(run: impl FnOnce(Vec<OsString>) -> anyhow::Result<ExitCode>) -> ExitCode {
+    match run(std::env::args_os().collect()) {
+        Ok(code) => code,
+        Err(e) => {
+            eprintln!("error: {}", sentence(&e));
+            ExitCode::FAILURE
+        }
+    }
+}
+
+/// `args` parsed by `command`; where clap printed help or a flag error instead, the exit
+/// code it chose (0 and 2).
+pub fn parse(command: clap::Command, args: Vec<OsString>) -> Result<clap::ArgMatches, ExitCode> {
+    command.try_get_matches_from(args).map_err(|e| {
+        let _ = e.print();
+        ExitCode::from(e.exit_code() as u8)
+    })
 }

@@ -20,9 +20,9 @@ use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
 use crate::report::plot::{scatter_png, Point};
 use crate::report::{gray_image, grid, save_png, write_atomic, Tile};
 use crate::scene::Scene;
-use crate::techniques::{LightKind, REGISTRY};
+use crate::techniques::{entries_named, LightKind};
 
-use super::cli::{light_for, load_scene, sentence};
+use super::cli::{exit_with, light_for, load_scene, parse, sentence};
 use super::output::{remove_stale_report, write_json};
 use super::renderer::{Renderer, FACING};
 use super::CommonArgs;
@@ -67,13 +67,7 @@ struct Row {
 }
 
 pub fn main() -> ExitCode {
-    match run(std::env::args_os().collect()) {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {}", sentence(&e));
-            ExitCode::FAILURE
-        }
-    }
+    exit_with(run)
 }
 
 pub fn command() -> clap::Command {
@@ -83,12 +77,9 @@ pub fn command() -> clap::Command {
 }
 
 pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
-    let matches = match command().try_get_matches_from(args) {
+    let matches = match parse(command(), args) {
         Ok(m) => m,
-        Err(e) => {
-            let _ = e.print();
-            return Ok(ExitCode::from(e.exit_code() as u8));
-        }
+        Err(code) => return Ok(code),
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
     let args = CompareArgs::from_arg_matches(&matches)?;
@@ -96,18 +87,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         if matches.value_source("frames") == Some(ValueSource::DefaultValue) { DEFAULT_FRAMES } else { common.frames };
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join("compare"));
 
-    let entries: Vec<_> = match &args.techniques {
-        Some(list) => {
-            list.split(',')
-                .map(|n| {
-                    REGISTRY.iter().find(|e| e.name == n.trim()).ok_or_else(|| {
-                        anyhow::anyhow!("unknown technique '{}': the registry has {}", n.trim(), names())
-                    })
-                })
-                .collect::<anyhow::Result<_>>()?
-        }
-        None => REGISTRY.iter().collect(),
-    };
+    let entries = entries_named(args.techniques.as_deref())?;
     let entries: Vec<_> = entries.into_iter().filter(|e| args.light.is_none_or(|l| e.info.light == l)).collect();
     if entries.is_empty() {
         anyhow::bail!("no registered technique matches --techniques and --light");
@@ -174,10 +154,6 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }
     println!("compare: wrote grid.png, report.md, report.json, pareto.png to {}", out.display());
     Ok(ExitCode::SUCCESS)
-}
-
-fn names() -> String {
-    REGISTRY.iter().map(|e| e.name).collect::<Vec<_>>().join(", ")
 }
 
 fn measure(

@@ -9,7 +9,7 @@ use clap::{Args, FromArgMatches};
 use crate::gl::Gpu;
 use crate::techniques::{Technique, TechniqueBuild};
 
-use super::cli::{choose_light, load_scene, sentence};
+use super::cli::{choose_light, exit_with, load_scene, parse};
 use super::output::write_outputs;
 use super::renderer::Renderer;
 use super::CommonArgs;
@@ -17,13 +17,7 @@ use super::CommonArgs;
 /// An example's `main`: runs technique `T` with the process's arguments; on any error prints
 /// one sentence and exits non-zero.
 pub fn main<T: TechniqueBuild>() -> ExitCode {
-    match run::<T>(std::env::args_os().collect()) {
-        Ok(code) => code,
-        Err(e) => {
-            eprintln!("error: {}", sentence(&e));
-            ExitCode::FAILURE
-        }
-    }
+    exit_with(run::<T>)
 }
 
 /// The example's command line: the shared flags and the technique's own parameter struct.
@@ -38,12 +32,9 @@ pub fn command<T: TechniqueBuild>() -> clap::Command {
 /// Parses `args`, renders, writes the outputs. Help and flag errors exit through clap
 /// (code 0 and 2); everything else comes back as an error sentence.
 pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
-    let matches = match command::<T>().try_get_matches_from(args) {
+    let matches = match parse(command::<T>(), args) {
         Ok(m) => m,
-        Err(e) => {
-            let _ = e.print();
-            return Ok(ExitCode::from(e.exit_code() as u8));
-        }
+        Err(code) => return Ok(code),
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
     let params = T::Params::from_arg_matches(&matches)?;

@@ -79,11 +79,6 @@ pub fn min_area_rect(points: &[Vec2]) -> Rect {
 mod tests {
     use super::*;
 
-    fn lcg(seed: &mut u32) -> f32 {
-        *seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
-        (*seed >> 8) as f32 / (1u32 << 24) as f32
-    }
-
     #[test]
     fn hull_of_a_square_with_inner_points() {
         let pts = [Vec2::ZERO, Vec2::X, Vec2::ONE, Vec2::Y, Vec2::splat(0.5), Vec2::new(0.5, 0.0)];
@@ -112,12 +107,11 @@ mod tests {
     /// contains every point.
     #[test]
     fn tight_rect_never_loses_to_fixed_axes() {
-        let mut seed = 7;
+        let mut seed = crate::scene::Lcg32(7);
         for _ in 0..200 {
-            let n = 3 + (lcg(&mut seed) * 30.0) as usize;
-            let stretch = Vec2::new(1.0 + lcg(&mut seed) * 5.0, 1.0);
-            let pts: Vec<Vec2> =
-                (0..n).map(|_| Vec2::new(lcg(&mut seed) - 0.5, lcg(&mut seed) - 0.5) * stretch).collect();
+            let n = 3 + (seed.uniform() * 30.0) as usize;
+            let stretch = Vec2::new(1.0 + seed.uniform() * 5.0, 1.0);
+            let pts: Vec<Vec2> = (0..n).map(|_| Vec2::new(seed.uniform() - 0.5, seed.uniform() - 0.5) * stretch).collect();
             let tight = min_area_rect(&pts);
             let any = bounding_rect(&pts, Vec2::X);
             assert!(tight.area() <= any.area() * (1.0 + 1e-5), "{} > {}", tight.area(), any.area());

@@ -89,6 +89,14 @@ impl Timings {
         r
     }
 
+    /// Times CPU work (a fit, a bake), with no glFinish around it.
+    pub fn time_cpu<R>(&mut self, name: &str, work: impl FnOnce() -> R) -> R {
+        let start = Instant::now();
+        let r = work();
+        self.record(name, start.elapsed().as_secs_f64() * 1e3);
+        r
+    }
+
     pub fn record(&mut self, name: &str, ms: f64) {
         self.samples.entry(name.to_string()).or_default().push(ms);
     }

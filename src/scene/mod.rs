@@ -14,6 +14,7 @@ use crate::gl::{Gl, MeshBuffers};
 
 pub use obj::ImportReport;
 pub use shapes::MeshBuilder;
+pub use stages::Lcg32;
 
 /// One object: an indexed triangle list in world space with per-vertex normals.
 #[derive(Clone, Debug)]

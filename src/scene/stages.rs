@@ -75,7 +75,18 @@ fn niche(c: Vec3) -> super::Mesh {
         .finish()
 }
 
-/// A deterministic generator (an LCG) so the town is the same on every machine.
+/// The small deterministic generator for point sets and tests (Numerical Recipes' 32-bit
+/// LCG): uniform floats in [0, 1) from the top 24 bits, the same on every machine.
+pub struct Lcg32(pub u32);
+
+impl Lcg32 {
+    pub fn uniform(&mut self) -> f32 {
+        self.0 = self.0.wrapping_mul(1664525).wrapping_add(1013904223);
+        (self.0 >> 8) as f32 / (1u32 << 24) as f32
+    }
+}
+
+/// A deterministic generator (a 64-bit LCG) so the town is the same on every machine.
 struct Lcg(u64);
 impl Lcg {
     fn next(&mut self) -> f32 {

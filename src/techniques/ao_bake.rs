@@ -72,10 +72,6 @@ impl TechniqueBuild for AoBake {
         summary: "baked ambient occlusion: cosine rays from every texel of a per-mesh atlas, stored in R8",
     };
 
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: AoBakeParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "ao_bake")?;
         if let Some(name) = &params.move_object {

@@ -26,8 +26,6 @@
 //! single-map implementation unchanged; the price is one shader branch per cascade, since
 //! GLSL 3.30 cannot index an array of samplers with a variable.
 
-use std::time::Instant;
-
 use glam::{Mat4, Vec3};
 use glow::HasContext;
 use serde::Serialize;
@@ -151,10 +149,6 @@ impl TechniqueBuild for CascadedShadows {
         light: LightKind::Directional,
         summary: "cascaded shadow maps: the view frustum split by depth, one map per slice",
     };
-
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: CascadeParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "cascaded_shadows")?;
@@ -314,9 +308,7 @@ impl Technique for CascadedShadows {
                 }
             }
         }
-        let start = Instant::now();
-        self.fit(frame, measured, &samples);
-        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time_cpu("fit", || self.fit(frame, measured, &samples));
         let fits = &self.fits;
         match &self.maps {
             Maps::Depth(maps) => timings.time(frame.gpu, "shadow", || {

@@ -14,7 +14,6 @@
 //! ½) evaluated at z − offset. `ringing.png` plots the series for one texel.
 
 use std::f32::consts::PI;
-use std::time::Instant;
 
 use glam::Vec3;
 use serde::Serialize;
@@ -150,10 +149,6 @@ impl TechniqueBuild for ConvolutionShadows {
         summary: "convolution shadow maps: the shadow test's Fourier coefficients, filtered like any texture",
     };
 
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: ConvolutionParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "convolution_shadows")?;
         params.fit.check()?;
@@ -247,9 +242,7 @@ impl Technique for ConvolutionShadows {
     // Shadow pass: the coefficients into every target at once (C1, C2), then the prefilter
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let start = Instant::now();
-        self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size);
-        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
         timings.time(frame.gpu, "shadow", || {
             self.shadow_program.bind();
             self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());

@@ -20,8 +20,6 @@
 //! **What it costs.** One depth pass and N² depth texels; the fit is a few microseconds of
 //! CPU per frame.
 
-use std::time::Instant;
-
 use glam::{Mat4, Vec3};
 use glow::HasContext;
 use serde::Serialize;
@@ -276,10 +274,6 @@ impl TechniqueBuild for DirectionalShadows {
         summary: "directional light: one orthographic shadow map fitted to the scene or to what the camera sees",
     };
 
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: DirectionalShadowParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "directional_shadows")?;
         params.fit.check()?;
@@ -319,9 +313,7 @@ impl Technique for DirectionalShadows {
     // The fit (CPU), then the shadow pass: the scene's depth through the orthographic box
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let start = Instant::now();
-        self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size);
-        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
         timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), &self.params.bias));
     }
 

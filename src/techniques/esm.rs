@@ -13,8 +13,6 @@
 //! holds at any C; small C leaks light near contacts, where z − z0 is small and
 //! exp(−C·(z − z0)) stays near 1. The report measures both sides.
 
-use std::time::Instant;
-
 use glam::Vec3;
 use serde::Serialize;
 
@@ -86,10 +84,6 @@ impl TechniqueBuild for Esm {
         light: LightKind::Directional,
         summary: "exponential shadow maps: store exp(C·z0), blur and mipmap it, multiply by exp(-C·z)",
     };
-
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: EsmParams) -> anyhow::Result<Self> {
         if !params.log_space {
@@ -212,9 +206,7 @@ impl Technique for Esm {
     }
 
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let start = Instant::now();
-        self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size);
-        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
         timings.time(frame.gpu, "shadow", || self.encode(frame));
         // -------------------------------------------------------------------------------------
         // Prefilter (F7): blur across and down, then the mip chain

@@ -95,8 +95,14 @@ pub trait Technique {
 pub trait TechniqueBuild: Technique + Sized + 'static {
     type Params: clap::Args + clap::FromArgMatches + serde::Serialize + Clone;
     const INFO: TechniqueInfo;
-    /// The light this technique shadows by default in `scene`.
-    fn default_light(scene: &Scene) -> Light;
+    /// The light this technique shadows by default in `scene`: the scene's own light of the
+    /// technique's kind (AO techniques light their composite with the directional one).
+    fn default_light(scene: &Scene) -> Light {
+        match Self::INFO.light {
+            LightKind::Point => Light::Point { position: scene.point_light },
+            LightKind::Directional | LightKind::Ambient => Light::Directional { direction: scene.light_dir },
+        }
+    }
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: Self::Params) -> anyhow::Result<Self>;
 }
 
@@ -210,6 +216,19 @@ pub static REGISTRY: &[Entry] = &[
     entry!("ssao:hemisphere", ssao::Ssao, ["--variant", "hemisphere"]),
     entry!("ssao:crytek", ssao::Ssao, ["--variant", "crytek"]),
 ];
+
+/// The entries of a comma-separated list of names (`--techniques`), or every entry.
+pub fn entries_named(list: Option<&str>) -> anyhow::Result<Vec<&'static Entry>> {
+    let Some(list) = list else { return Ok(REGISTRY.iter().collect()) };
+    list.split(',')
+        .map(|n| {
+            entry(n.trim()).ok_or_else(|| {
+                let names: Vec<_> = REGISTRY.iter().map(|e| e.name).collect();
+                anyhow::anyhow!("unknown technique '{}': the registry has {}", n.trim(), names.join(", "))
+            })
+        })
+        .collect()
+}
 
 /// The registry entry called `name`.
 pub fn entry(name: &str) -> Option<&'static Entry> {

@@ -15,8 +15,6 @@
 //! N = 1, 3, 5, 7, 9, 11. The light is directional with the `visible` fit of
 //! directional_shadows (its flags apply here too).
 
-use std::time::Instant;
-
 use glam::Vec3;
 use serde::Serialize;
 
@@ -112,10 +110,6 @@ impl TechniqueBuild for Pcf {
         summary: "filtering the shadow test: linear depth (pointless), hardware 2x2 PCF, N×N PCF",
     };
 
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PcfParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "pcf")?;
         params.fit.check()?;
@@ -179,9 +173,7 @@ impl Technique for Pcf {
     // Shadow pass (as directional_shadows), then, for linear-depth with mipmaps, the mip chain
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let start = Instant::now();
-        self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size);
-        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
         timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), &self.params.bias));
         if self.params.mipmaps {
             timings.time(frame.gpu, "prefilter", || self.map.texture.generate_mipmaps());

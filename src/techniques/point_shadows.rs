@@ -94,10 +94,6 @@ impl TechniqueBuild for PointShadows {
         summary: "point light: six perspective faces of a depth cube map",
     };
 
-    fn default_light(scene: &Scene) -> Light {
-        Light::Point { position: scene.point_light }
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PointShadowParams) -> anyhow::Result<Self> {
         let Light::Point { position: light } = light else {
             anyhow::bail!("point_shadows needs a point light (--light-pos), not a directional one");

@@ -15,8 +15,6 @@
 //! uniform map and PSM's post-perspective light sits inside or behind the view volume.
 //! `psm_variants.png` and the report show both views (psm.png is the lit image, as for every example).
 
-use std::time::Instant;
-
 use glam::{Mat4, Vec3};
 use serde::Serialize;
 
@@ -81,10 +79,6 @@ impl TechniqueBuild for Psm {
         summary: "perspective shadow maps: PSM and LiSPSM warp the light's map towards the camera",
     };
 
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
-
     fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: PsmParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "psm")?;
         let map = DepthMap::new(gpu, params.shadow_size)?;
@@ -92,7 +86,7 @@ impl TechniqueBuild for Psm {
         map.texture.set_filter(glow::LINEAR, glow::LINEAR);
         Ok(Psm {
             gl: gpu.gl.clone(),
-            main_program: shader::program(&gpu.gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
+            main_program: shader::program(&gpu.gl, "common/scene.vert", "psm/main.frag", &[])?,
             direction: direction.normalize(),
             fit: WarpFit {
                 matrix: Mat4::IDENTITY,
@@ -157,9 +151,7 @@ impl Technique for Psm {
     // The warp (CPU), then the shadow pass through it
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let start = Instant::now();
-        self.fit = self.fit_for(frame);
-        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time_cpu("fit", || self.fit = self.fit_for(frame));
         self.map.texture.set_compare_func(true, if self.fit.inverted { glow::GEQUAL } else { glow::LEQUAL });
         let fit = self.fit;
         timings.time(frame.gpu, "shadow", || {

@@ -94,11 +94,8 @@ pub struct SsaoParams {
 /// normal) or the unit ball, denser near the centre (scale lerp(0.1, 1, (i/N)²)) so near
 /// geometry counts more.
 pub fn kernel(n: usize, variant: Variant, seed: u32) -> Vec<Vec3> {
-    let mut s = seed.wrapping_mul(747796405).wrapping_add(2891336453);
-    let mut rand = || {
-        s = s.wrapping_mul(1664525).wrapping_add(1013904223);
-        (s >> 8) as f32 / (1u32 << 24) as f32
-    };
+    let mut lcg = crate::scene::Lcg32(seed.wrapping_mul(747796405).wrapping_add(2891336453));
+    let mut rand = || lcg.uniform();
     (0..n)
         .map(|i| {
             let mut p;
@@ -167,10 +164,6 @@ impl TechniqueBuild for Ssao {
         summary:
             "screen-space ambient occlusion: a fixed point set tested against the depth buffer, rotated and blurred",
     };
-
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: SsaoParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "ssao")?;

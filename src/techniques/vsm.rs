@@ -17,8 +17,6 @@
 //! σ² is large and the bound stays well above 0 inside shadows. `--bleed-reduction A` maps
 //! bounds below A to shadow and stretches the rest (linstep(A, 1, p)); A depends on the scene.
 
-use std::time::Instant;
-
 use glam::Vec3;
 use serde::Serialize;
 
@@ -95,10 +93,6 @@ impl TechniqueBuild for Vsm {
         summary: "variance shadow maps: depth moments, Chebyshev's bound, the dFdx/dFdy moment bias and light bleeding",
     };
 
-    fn default_light(scene: &Scene) -> Light {
-        Light::Directional { direction: scene.light_dir }
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: VsmParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "vsm")?;
         params.fit.check()?;
@@ -155,9 +149,7 @@ impl Technique for Vsm {
     // Shadow pass: the moments (V1, V3, V7), then the prefilter (V6, F7)
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let start = Instant::now();
-        self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size);
-        timings.record("fit", start.elapsed().as_secs_f64() * 1e3);
+        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
         timings.time(frame.gpu, "shadow", || {
             self.shadow_program.bind();
             self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());
@@ -391,11 +383,8 @@ mod tests {
     /// inequality), and it is exactly σ² / (σ² + (z − μ)²).
     #[test]
     fn chebyshev_bounds_the_lit_fraction_of_sampled_distributions() {
-        let mut seed = 11u32;
-        let mut rand = || {
-            seed = seed.wrapping_mul(1664525).wrapping_add(1013904223);
-            (seed >> 8) as f32 / (1u32 << 24) as f32
-        };
+        let mut lcg = crate::scene::Lcg32(11);
+        let mut rand = || lcg.uniform();
         for _ in 0..300 {
             let n = 2 + (rand() * 30.0) as usize;
             // Occluders in one or two clusters (a texel straddling an edge).
