@@ -20,7 +20,7 @@ use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
 use crate::report::plot::{scatter_png, Point};
 use crate::report::{gray_image, grid, save_png, write_atomic, Tile};
 use crate::scene::Scene;
-use crate::techniques::{entries_named, LightKind};
+use crate::techniques::{entries_named, LightKind, MapInfo};
 
 use super::cli::{exit_with, light_for, load_scene, parse, sentence};
 use super::output::{remove_stale_report, write_json};
@@ -170,14 +170,8 @@ fn measure(
         r.render_frame();
     }
     let reference = r.reference(model)?;
-    let report = r.technique.report();
-    let maps = report["shadow_maps"].as_array().cloned().unwrap_or_default();
-    let formats = maps
-        .iter()
-        .map(|m| format!("{} {}x{}x{}", m["format"].as_str().unwrap_or("?"), m["size"][0], m["size"][1], m["layers"]))
-        .collect::<Vec<_>>()
-        .join(" + ");
-    let bytes = maps.iter().filter_map(|m| m["bytes"].as_u64()).sum();
+    let maps = r.technique.shadow_maps();
+    let (formats, bytes) = (MapInfo::formats(&maps), MapInfo::total_bytes(&maps));
     let median = |pass: &str| r.timings.stats(pass).map(|s| s.median);
     let gl_errors = r.gpu.errors().iter().skip(errors_before).map(|e| e.message.clone()).collect();
     Ok(Measured {

@@ -10,7 +10,7 @@ use serde_json::json;
 
 use crate::reference::metrics::error_image;
 use crate::report::{density_legend_image, gray_image, mat4_json, save_png, write_atomic};
-use crate::techniques::TechniqueBuild;
+use crate::techniques::{MapInfo, TechniqueBuild};
 
 use super::renderer::Renderer;
 use super::CommonArgs;
@@ -102,8 +102,7 @@ pub fn with_panel<T: TechniqueBuild>(
         .iter()
         .filter_map(|p| r.timings.stats(p).map(|s| (p.to_string(), format!("{:.2} ms", s.median))))
         .collect();
-    let maps = r.technique.report()["shadow_maps"].as_array().cloned().unwrap_or_default();
-    let bytes: u64 = maps.iter().filter_map(|m| m["bytes"].as_u64()).sum();
+    let bytes = MapInfo::total_bytes(&r.technique.shadow_maps());
     let info = super::ui::PanelInfo {
         slides: T::INFO.slides.join(" "),
         timings,
@@ -122,7 +121,8 @@ fn build_report(
 ) -> serde_json::Value {
     let info = r.technique.info();
     let cam = &r.view.camera;
-    let technique = r.technique.report();
+    let mut technique = r.technique.report();
+    technique["shadow_maps"] = serde_json::to_value(r.technique.shadow_maps()).unwrap_or_default();
     let mut timing = r.timings.to_json();
     let ratio = match (r.timings.stats("shadow"), r.timings.stats("shadow_floor")) {
         (Some(s), Some(f)) if f.median > 0.0 => Some(s.median / f.median),

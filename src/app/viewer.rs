@@ -341,8 +341,7 @@ impl<T: TechniqueBuild> App<T> {
                 .collect();
         let software = live.renderer.gpu.info.software;
         let (mut want_debug, mut want_error) = (false, false);
-        let maps = live.renderer.technique.report()["shadow_maps"].as_array().cloned().unwrap_or_default();
-        let bytes: u64 = maps.iter().filter_map(|m| m["bytes"].as_u64()).sum();
+        let bytes = crate::techniques::MapInfo::total_bytes(&live.renderer.technique.shadow_maps());
         let (panel, error) = (&mut self.panel, &self.error);
         let (show_visibility, animate_light) = (&mut self.show_visibility, &mut self.animate_light);
         let (light_turn, insets, inset) = (&mut self.light_turn, &self.insets, &mut self.inset);

@@ -111,7 +111,8 @@ mod tests {
         for _ in 0..200 {
             let n = 3 + (seed.uniform() * 30.0) as usize;
             let stretch = Vec2::new(1.0 + seed.uniform() * 5.0, 1.0);
-            let pts: Vec<Vec2> = (0..n).map(|_| Vec2::new(seed.uniform() - 0.5, seed.uniform() - 0.5) * stretch).collect();
+            let pts: Vec<Vec2> =
+                (0..n).map(|_| Vec2::new(seed.uniform() - 0.5, seed.uniform() - 0.5) * stretch).collect();
             let tight = min_area_rect(&pts);
             let any = bounding_rect(&pts, Vec2::X);
             assert!(tight.area() <= any.area() * (1.0 + 1e-5), "{} > {}", tight.area(), any.area());

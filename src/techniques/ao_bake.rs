@@ -26,7 +26,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::require_directional;
-use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct AoBakeParams {
@@ -229,6 +229,10 @@ impl Technique for AoBake {
         out
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        vec![MapInfo::of("ao atlas, one layer per mesh", &self.ao, self.ao.layers)]
+    }
+
     fn report(&self) -> serde_json::Value {
         let texels: u64 = self.layers.iter().map(|(_, a, _)| (a.size as u64).pow(2)).sum();
         serde_json::json!({
@@ -242,13 +246,6 @@ impl Technique for AoBake {
                 "texels": texels,
                 "meshes": self.layers.iter().map(|(n, a, _)| serde_json::json!({ "mesh": n, "atlas": a.size })).collect::<Vec<_>>(),
             },
-            "shadow_maps": [{
-                "kind": "ao atlas, one layer per mesh",
-                "format": self.ao.format_name(),
-                "size": [self.ao.width, self.ao.height],
-                "layers": self.ao.layers,
-                "bytes": self.ao.bytes(),
-            }],
         })
     }
 

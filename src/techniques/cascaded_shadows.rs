@@ -45,7 +45,7 @@ use crate::shader;
 
 use super::directional_shadows::{require_directional, BiasParams, DepthMap};
 use super::prefilter::FilterableMap;
-use super::{DepthFloor, Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{DepthFloor, Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -387,6 +387,24 @@ impl Technique for CascadedShadows {
         }
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        let format = match self.params.filter {
+            CascadeFilter::Nearest | CascadeFilter::Pcf => "DEPTH_COMPONENT24",
+            CascadeFilter::Esm => "R32F",
+            CascadeFilter::Vsm => "RG32F",
+        };
+        let size = self.params.shadow_size as i32;
+        vec![MapInfo {
+            kind: "2d, one per cascade",
+            format,
+            size: [size, size],
+            layers: self.params.cascades as i32,
+            mipmaps: None,
+            bytes: self.texel_bytes(),
+            note: None,
+        }]
+    }
+
     fn report(&self) -> serde_json::Value {
         let per_map = self.texel_bytes() / self.params.cascades as u64;
         let cascades: Vec<_> = self
@@ -405,22 +423,10 @@ impl Technique for CascadedShadows {
                 })
             })
             .collect();
-        let format = match self.params.filter {
-            CascadeFilter::Nearest | CascadeFilter::Pcf => "DEPTH_COMPONENT24",
-            CascadeFilter::Esm => "R32F",
-            CascadeFilter::Vsm => "RG32F",
-        };
         serde_json::json!({
             "params": self.params,
             "split_view_depth": [self.range.0, self.range.1],
             "light": { "kind": "directional", "direction": self.direction.to_array(), "cascades": cascades },
-            "shadow_maps": [{
-                "kind": "2d, one per cascade",
-                "format": format,
-                "size": [self.params.shadow_size, self.params.shadow_size],
-                "layers": self.params.cascades,
-                "bytes": self.texel_bytes(),
-            }],
         })
     }
 

@@ -28,7 +28,7 @@ use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::FilterableMap;
-use super::{Frame, LightKind, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // The series on the CPU (glsl/convolution_shadows/series.glsl is the same on the GPU)
@@ -276,13 +276,16 @@ impl Technique for ConvolutionShadows {
         out
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        self.map.shadow_maps()
+    }
+
     fn report(&self) -> serde_json::Value {
         serde_json::json!({
             "params": self.params,
             "shape_used": self.params.shape(),
             "components_per_texel": 2 * self.params.terms,
             "light": directional_light_report(self.direction, &self.fit),
-            "shadow_maps": self.map.report(),
         })
     }
 

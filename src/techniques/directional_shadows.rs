@@ -33,7 +33,7 @@ use crate::report::{gray_image, grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -340,19 +340,16 @@ impl Technique for DirectionalShadows {
         out
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        vec![MapInfo::of("2d", &self.map.texture, 1)]
+    }
+
     fn report(&self) -> serde_json::Value {
         let mut light = directional_light_report(self.direction, &self.fit);
         light["texel_world_size"] = serde_json::json!(self.fit.texel(self.params.shadow_size).to_array());
         serde_json::json!({
             "params": self.params,
             "light": light,
-            "shadow_maps": [{
-                "kind": "2d",
-                "format": self.map.texture.format_name(),
-                "size": [self.map.texture.width, self.map.texture.height],
-                "layers": 1,
-                "bytes": self.map.texture.bytes(),
-            }],
         })
     }
 

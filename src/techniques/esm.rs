@@ -26,7 +26,7 @@ use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::FilterableMap;
-use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -242,11 +242,14 @@ impl Technique for Esm {
         out
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        self.map.shadow_maps()
+    }
+
     fn report(&self) -> serde_json::Value {
         serde_json::json!({
             "params": self.params,
             "light": directional_light_report(self.direction, &self.fit),
-            "shadow_maps": self.map.report(),
         })
     }
 

@@ -38,6 +38,48 @@ pub struct TechniqueInfo {
     pub light: LightKind,
 }
 
+/// One texture a technique keeps between frames, as report.json lists it (V8, L6).
+#[derive(Clone, Debug, serde::Serialize)]
+pub struct MapInfo {
+    pub kind: &'static str,
+    pub format: &'static str,
+    pub size: [i32; 2],
+    pub layers: i32,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub mipmaps: Option<bool>,
+    pub bytes: u64,
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub note: Option<&'static str>,
+}
+
+impl MapInfo {
+    /// `texture` as it is, `layers` counted as given (a 2D texture is one).
+    pub fn of(kind: &'static str, texture: &crate::gl::Texture, layers: i32) -> MapInfo {
+        MapInfo {
+            kind,
+            format: texture.format_name(),
+            size: [texture.width, texture.height],
+            layers,
+            mipmaps: None,
+            bytes: texture.bytes(),
+            note: None,
+        }
+    }
+
+    /// The bytes of every map.
+    pub fn total_bytes(maps: &[MapInfo]) -> u64 {
+        maps.iter().map(|m| m.bytes).sum()
+    }
+
+    /// "FORMAT WxHxLAYERS + ...", for tables.
+    pub fn formats(maps: &[MapInfo]) -> String {
+        maps.iter()
+            .map(|m| format!("{} {}x{}x{}", m.format, m.size[0], m.size[1], m.layers))
+            .collect::<Vec<_>>()
+            .join(" + ")
+    }
+}
+
 /// The kind of light a technique shadows.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -68,8 +110,10 @@ pub trait Technique {
     fn bind_main(&self, frame: &Frame) -> &Program;
     /// The slide's debug pictures (file name, image).
     fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)>;
-    /// `params`, `light` and `shadow_maps` for report.json.
+    /// `params` and `light` (and what else the technique reports) for report.json.
     fn report(&self) -> serde_json::Value;
+    /// The textures it keeps between frames: report.json's `shadow_maps`, the panel's memory.
+    fn shadow_maps(&self) -> Vec<MapInfo>;
     /// A vertex stream of the technique's own for the main pass (baked AO's atlas
     /// coordinates), instead of the scene's.
     fn main_mesh(&self) -> Option<&MeshBuffers> {

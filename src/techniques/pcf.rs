@@ -27,7 +27,7 @@ use crate::shader;
 use super::directional_shadows::{
     bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, FitParams,
 };
-use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -206,18 +206,17 @@ impl Technique for Pcf {
         }
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        let mut map = MapInfo::of("2d", &self.map.texture, 1);
+        map.mipmaps = Some(self.params.mipmaps);
+        map.bytes = self.map.texture.bytes() * if self.params.mipmaps { 4 } else { 3 } / 3;
+        vec![map]
+    }
+
     fn report(&self) -> serde_json::Value {
         serde_json::json!({
             "params": self.params,
             "light": directional_light_report(self.direction, &self.fit),
-            "shadow_maps": [{
-                "kind": "2d",
-                "format": self.map.texture.format_name(),
-                "size": [self.map.texture.width, self.map.texture.height],
-                "layers": 1,
-                "mipmaps": self.params.mipmaps,
-                "bytes": self.map.texture.bytes() * if self.params.mipmaps { 4 } else { 3 } / 3,
-            }],
         })
     }
 

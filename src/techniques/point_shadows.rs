@@ -33,7 +33,7 @@ use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::{Frame, LightKind, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -252,6 +252,10 @@ impl Technique for PointShadows {
         vec![("cube_cross.png".into(), self.cube_cross())]
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        vec![MapInfo::of("cube", &self.cube, self.cube.layers)]
+    }
+
     fn report(&self) -> serde_json::Value {
         let faces: Vec<_> = self
             .faces
@@ -271,13 +275,6 @@ impl Technique for PointShadows {
             "params": self.params,
             "light": { "kind": "point", "position": self.light.to_array(), "faces": faces },
             "objects_drawn_in_six_faces": self.drawn,
-            "shadow_maps": [{
-                "kind": "cube",
-                "format": self.cube.format_name(),
-                "size": [self.cube.width, self.cube.height],
-                "layers": self.cube.layers,
-                "bytes": self.cube.bytes(),
-            }],
         })
     }
 

@@ -9,6 +9,8 @@ use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
 use crate::report::Timings;
 use crate::shader;
 
+use super::MapInfo;
+
 pub struct Prefilter {
     gl: Gl,
     pub radius: u32,
@@ -193,16 +195,13 @@ impl FilterableMap {
         targets + self.prefilters.iter().map(Prefilter::bytes).sum::<u64>()
     }
 
-    pub fn report(&self) -> serde_json::Value {
+    pub fn shadow_maps(&self) -> Vec<MapInfo> {
         let t = &self.targets[0];
-        serde_json::json!([{
-            "kind": "2d",
-            "format": t.format_name(),
-            "size": [t.width, t.height],
-            "layers": self.targets.len(),
-            "mipmaps": self.mipmaps,
-            "bytes": self.bytes(),
-            "note": "bytes: every target with its mip chain, plus the blur's scratch textures",
-        }])
+        vec![MapInfo {
+            mipmaps: Some(self.mipmaps),
+            bytes: self.bytes(),
+            note: Some("bytes: every target with its mip chain, plus the blur's scratch textures"),
+            ..MapInfo::of("2d", t, self.targets.len() as i32)
+        }]
     }
 }

@@ -26,7 +26,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::{bind_directional_matrix, require_directional, BiasParams, DepthMap};
-use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -180,6 +180,10 @@ impl Technique for Psm {
         }
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        vec![MapInfo::of("2d", &self.map.texture, 1)]
+    }
+
     fn report(&self) -> serde_json::Value {
         serde_json::json!({
             "params": self.params,
@@ -191,13 +195,6 @@ impl Technique for Psm {
                 "warp_parameter": self.fit.parameter,
                 "view_projection": mat4_json(&self.fit.matrix),
             },
-            "shadow_maps": [{
-                "kind": "2d",
-                "format": self.map.texture.format_name(),
-                "size": [self.map.texture.width, self.map.texture.height],
-                "layers": 1,
-                "bytes": self.map.texture.bytes(),
-            }],
         })
     }
 

@@ -27,7 +27,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::require_directional;
-use super::{Frame, LightKind, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -383,18 +383,21 @@ impl Technique for Ssao {
         out
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        let Some(t) = &self.targets else { return Vec::new() };
+        [("g-buffer position", &t.position, 1), ("g-buffer normal", &t.normal, 1), ("ao and blurred ao", &t.ao, 2)]
+            .into_iter()
+            .map(|(kind, texture, layers)| MapInfo {
+                bytes: texture.bytes() * layers as u64,
+                ..MapInfo::of(kind, texture, layers)
+            })
+            .collect()
+    }
+
     fn report(&self) -> serde_json::Value {
-        let maps: Vec<serde_json::Value> = match &self.targets {
-            Some(t) => [("g-buffer position", &t.position, 1), ("g-buffer normal", &t.normal, 1), ("ao and blurred ao", &t.ao, 2)]
-                .iter()
-                .map(|(kind, tex, layers)| serde_json::json!({ "kind": kind, "format": tex.format_name(), "size": [tex.width, tex.height], "layers": layers, "bytes": tex.bytes() * *layers as u64 }))
-                .collect(),
-            None => Vec::new(),
-        };
         serde_json::json!({
             "params": self.params,
             "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
-            "shadow_maps": maps,
         })
     }
 

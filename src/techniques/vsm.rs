@@ -30,7 +30,7 @@ use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::FilterableMap;
-use super::{Frame, LightKind, MainPass, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 use crate::scene::View;
 
 /// V5, equation 3, on the CPU (the shader's chebyshevUpperBound): the upper bound of the lit
@@ -189,11 +189,14 @@ impl Technique for Vsm {
         out
     }
 
+    fn shadow_maps(&self) -> Vec<MapInfo> {
+        self.map.shadow_maps()
+    }
+
     fn report(&self) -> serde_json::Value {
         serde_json::json!({
             "params": self.params,
             "light": directional_light_report(self.direction, &self.fit),
-            "shadow_maps": self.map.report(),
         })
     }
 
