@@ -23,7 +23,8 @@ fn renders_the_default_scene_and_its_debug_images_with_no_gl_errors() {
     let _lock = common::gl_lock();
     let r = render(small());
     let lit = r.main_pass.lit();
-    let _ = r.technique.debug_images(&r.frame());
+    let debug = r.technique.debug_images(&r.frame()).expect("the debug pictures");
+    assert_eq!(debug.len(), 1, "cube_cross.png");
     common::assert_no_gl_errors(&r.gpu);
     // Something is in shadow and something is lit.
     let vis = r.main_pass.visibility();

@@ -45,7 +45,7 @@ pub fn write_outputs<T: TechniqueBuild>(
     save(&format!("{name}.png"), &lit)?;
     let (w, h) = (renderer.view.width as u32, renderer.view.height as u32);
     save("visibility.png", &gray_image(&renderer.main_pass.visibility(), w, h))?;
-    for (file, img) in renderer.technique.debug_images(&renderer.frame()) {
+    for (file, img) in renderer.technique.debug_images(&renderer.frame()).context("the debug pictures")? {
         save(&file, &img)?;
     }
     let reference = common.reference_model().map(|model| renderer.reference(model)).transpose()?;

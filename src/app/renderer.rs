@@ -59,7 +59,7 @@ impl Renderer {
                 serde_json::to_string(light).unwrap_or_default()
             );
         }
-        let main_pass = MainPass::new(&gpu.gl, w, h).map_err(anyhow::Error::msg)?;
+        let main_pass = MainPass::new(&gpu.gl, w, h)?;
         let floor = match technique.shadow_floor() {
             Some((size, _)) => Some(DepthFloor::new(&gpu.gl, size)?),
             None => None,
@@ -90,7 +90,7 @@ impl Renderer {
     pub fn set_path(&mut self, path: CameraPath) -> anyhow::Result<()> {
         self.path = path;
         if path != CameraPath::None && self.observer.is_none() {
-            let pass = MainPass::new(&self.gpu.gl, self.view.width, self.view.height).map_err(anyhow::Error::msg)?;
+            let pass = MainPass::new(&self.gpu.gl, self.view.width, self.view.height)?;
             self.observer = Some(Observer {
                 pass,
                 view: View::new(self.start, self.view.width, self.view.height),

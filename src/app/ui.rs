@@ -208,8 +208,7 @@ pub fn paint_over(
         );
         gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
     }
-    let framebuffer =
-        Framebuffer::builder(gl, w as i32, h as i32).color(&texture).build().map_err(anyhow::Error::msg)?;
+    let framebuffer = Framebuffer::builder(gl, w as i32, h as i32).color(&texture).build()?;
     framebuffer.bind();
     let ctx = egui::Context::default();
     // Two passes: the first lays out and measures, the second draws with the sizes known;

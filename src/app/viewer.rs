@@ -443,7 +443,14 @@ impl<T: TechniqueBuild> App<T> {
         if want_debug || want_error {
             if let Some(live) = &self.live {
                 let r = &live.renderer;
-                let mut images = if want_debug { r.technique.debug_images(&r.frame()) } else { Vec::new() };
+                // A picture that cannot be made is said in the panel, not dropped.
+                let mut images = match want_debug {
+                    true => r.technique.debug_images(&r.frame()).unwrap_or_else(|e| {
+                        self.error = Some(format!("no debug pictures: {}", sentence(&e)));
+                        Vec::new()
+                    }),
+                    false => Vec::new(),
+                };
                 if want_error {
                     let (w, h) = (r.view.width as u32, r.view.height as u32);
                     match r.reference(crate::reference::LightModel::Hard) {
@@ -457,7 +464,7 @@ impl<T: TechniqueBuild> App<T> {
                                 h,
                             ),
                         )),
-                        Err(e) => eprintln!("warning: no error inset: {}", sentence(&e)),
+                        Err(e) => self.error = Some(format!("no error inset: {}", sentence(&e))),
                     }
                 }
                 let ctx = live.egui.egui_ctx().clone();

@@ -9,7 +9,8 @@ mod readback;
 
 pub use debug::{DebugLog, DebugMessage};
 pub use objects::{
-    bytes_per_texel, Framebuffer, FramebufferBuilder, FullscreenTriangle, MeshBuffers, Program, Texture, TimerQuery,
+    bytes_per_texel, Framebuffer, FramebufferBuilder, FramebufferError, FullscreenTriangle, MeshBuffers, Program,
+    Texture, TimerQuery,
 };
 pub use readback::{
     read_depth, read_rgba8, read_rgba_f32, read_texture_channels, read_texture_depth, read_texture_red,

@@ -342,24 +342,37 @@ impl Framebuffer {
         }
     }
 
-    /// The completeness status as a sentence, `Ok` when complete.
-    pub fn status(&self) -> Result<(), String> {
+    /// The completeness status, `Ok` when complete.
+    pub fn status(&self) -> Result<(), FramebufferError> {
         let status = unsafe {
             self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.raw));
             self.gl.check_framebuffer_status(glow::FRAMEBUFFER)
         };
         match status {
             glow::FRAMEBUFFER_COMPLETE => Ok(()),
-            glow::FRAMEBUFFER_INCOMPLETE_ATTACHMENT => {
-                Err("framebuffer incomplete: an attachment is not renderable".into())
-            }
-            glow::FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT => Err("framebuffer incomplete: no attachment".into()),
-            glow::FRAMEBUFFER_UNSUPPORTED => {
-                Err("framebuffer unsupported: this driver cannot render to these formats".into())
-            }
-            s => Err(format!("framebuffer incomplete (status 0x{s:04X})")),
+            glow::FRAMEBUFFER_INCOMPLETE_ATTACHMENT => Err(FramebufferError::NotRenderable),
+            glow::FRAMEBUFFER_INCOMPLETE_MISSING_ATTACHMENT => Err(FramebufferError::NoAttachment),
+            glow::FRAMEBUFFER_UNSUPPORTED => Err(FramebufferError::Unsupported),
+            s => Err(FramebufferError::Incomplete(s)),
         }
     }
+}
+
+/// Why a framebuffer cannot be drawn into, in one sentence each.
+#[derive(Debug, thiserror::Error)]
+pub enum FramebufferError {
+    #[error("framebuffer incomplete: an attachment is not renderable")]
+    NotRenderable,
+    /// An image the driver could not allocate (a size past its memory) shows only as an
+    /// incomplete attachment, so the sentence says how big it was.
+    #[error("the driver could not allocate a {width}x{height} render target ({mib:.0} MiB of images in one framebuffer; framebuffer incomplete: an attachment is not renderable): try a smaller --size or --shadow-size")]
+    NotAllocated { width: i32, height: i32, mib: f64 },
+    #[error("framebuffer incomplete: no attachment")]
+    NoAttachment,
+    #[error("framebuffer unsupported: this driver cannot render to these formats")]
+    Unsupported,
+    #[error("framebuffer incomplete (status 0x{0:04X})")]
+    Incomplete(u32),
 }
 
 impl FramebufferBuilder {
@@ -386,7 +399,7 @@ impl FramebufferBuilder {
     }
 
     /// The completeness of what is attached so far.
-    pub fn status(&self) -> Result<(), String> {
+    pub fn status(&self) -> Result<(), FramebufferError> {
         unsafe {
             self.fb.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.fb.raw));
             if self.colors.is_empty() {
@@ -399,20 +412,17 @@ impl FramebufferBuilder {
         }
         // An image the driver could not allocate (a size past its memory) shows only as an
         // incomplete attachment, so the sentence says how big it was.
-        self.fb.status().map_err(|e| {
-            if !e.contains("not renderable") {
-                return e;
-            }
-            format!(
-                "the driver could not allocate a {}x{} render target ({:.0} MiB of images in one framebuffer; {e}): try a smaller --size or --shadow-size",
-                self.fb.width,
-                self.fb.height,
-                self.bytes as f64 / (1024.0 * 1024.0)
-            )
+        self.fb.status().map_err(|e| match e {
+            FramebufferError::NotRenderable => FramebufferError::NotAllocated {
+                width: self.fb.width,
+                height: self.fb.height,
+                mib: self.bytes as f64 / (1024.0 * 1024.0),
+            },
+            e => e,
         })
     }
 
-    pub fn build(self) -> Result<Framebuffer, String> {
+    pub fn build(self) -> Result<Framebuffer, FramebufferError> {
         self.status()?;
         Ok(self.fb)
     }

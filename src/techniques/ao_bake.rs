@@ -200,7 +200,7 @@ impl Technique for AoBake {
     }
 
     /// Each mesh's AO texture, and per-object against scene baking side by side.
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
         // Exported files often name every mesh alike: one file per mesh all the same.
         let files = unique_file_names(self.layers.iter().map(|(name, _, _)| format!("ao_{name}")));
         let mut out: Vec<(String, image::RgbaImage)> = self
@@ -209,24 +209,18 @@ impl Technique for AoBake {
             .zip(files)
             .map(|((_, atlas, texels), file)| (format!("{file}.png"), gray_image(texels, atlas.size, atlas.size)))
             .collect();
-        let result = (|| -> anyhow::Result<image::RgbaImage> {
-            let pass = MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
-            let mut tiles = Vec::new();
-            for (label, mode) in [
-                ("--bake per-object: no occlusion between objects (A2)", BakeMode::PerObject),
-                ("--bake scene", BakeMode::Scene),
-            ] {
-                let mut v = self.with_mode(frame.gpu, frame.scene, mode)?;
-                pass.render(frame, &mut v);
-                tiles.push(Some(Tile { image: pass.lit(), label: label.to_string() }));
-            }
-            Ok(grid(tiles, 2, image::Rgba([0, 0, 0, 255])))
-        })();
-        match result {
-            Ok(img) => out.push(("bake_compare.png".into(), img)),
-            Err(e) => eprintln!("warning: bake_compare.png not written: {e}"),
+        let pass = MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height)?;
+        let mut tiles = Vec::new();
+        for (label, mode) in [
+            ("--bake per-object: no occlusion between objects (A2)", BakeMode::PerObject),
+            ("--bake scene", BakeMode::Scene),
+        ] {
+            let mut v = self.with_mode(frame.gpu, frame.scene, mode)?;
+            pass.render(frame, &mut v);
+            tiles.push(Some(Tile { image: pass.lit(), label: label.to_string() }));
         }
-        out
+        out.push(("bake_compare.png".into(), grid(tiles, 2, image::Rgba([0, 0, 0, 255]))));
+        Ok(out)
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {

@@ -370,21 +370,12 @@ impl Technique for CascadedShadows {
     // -----------------------------------------------------------------------------------------
     // Debug view: the cascades coloured
     // -----------------------------------------------------------------------------------------
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
-        let result = (|| -> anyhow::Result<image::RgbaImage> {
-            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
-            let mut v = self.variant(frame.gpu, frame.scene)?;
-            v.show_cascades = true;
-            pass.render(frame, &mut v);
-            Ok(pass.lit())
-        })();
-        match result {
-            Ok(img) => vec![("cascades.png".into(), img)],
-            Err(e) => {
-                eprintln!("warning: cascades.png not written: {e}");
-                Vec::new()
-            }
-        }
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
+        let mut v = self.variant(frame.gpu, frame.scene)?;
+        v.show_cascades = true;
+        pass.render(frame, &mut v);
+        Ok(vec![("cascades.png".into(), pass.lit())])
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
@@ -433,7 +424,7 @@ impl Technique for CascadedShadows {
     /// texel_density per cascade (the overall figure is the runner's).
     fn measurements(&self, frame: &Frame) -> serde_json::Value {
         let result = (|| -> anyhow::Result<serde_json::Value> {
-            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
             let mut v = self.variant(frame.gpu, frame.scene)?;
             pass.render(frame, &mut v);
             Ok(
@@ -495,7 +486,7 @@ impl CameraDepth {
         loop {
             (w, h) = ((w + 3) / 4, (h + 3) / 4);
             let t = Texture::new_2d(gl, glow::RG32F, w, h);
-            let fb = Framebuffer::builder(gl, w, h).color(&t).build().map_err(anyhow::Error::msg)?;
+            let fb = Framebuffer::builder(gl, w, h).color(&t).build()?;
             levels.push((t, fb));
             if w == 1 && h == 1 {
                 break;

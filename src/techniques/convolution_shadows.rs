@@ -262,18 +262,12 @@ impl Technique for ConvolutionShadows {
         p
     }
 
-    fn debug_images(&self, _frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+    fn debug_images(&self, _frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
         // ringing.png is a plot, drawn straight to a file by plotters.
         let path = std::env::temp_dir().join(format!("shadowlab-ringing-{}.png", std::process::id()));
-        let out = match self.ringing_plot(&path).and_then(|_| Ok(image::open(&path)?.to_rgba8())) {
-            Ok(img) => vec![("ringing.png".to_string(), img)],
-            Err(e) => {
-                eprintln!("warning: ringing.png not written: {e}");
-                Vec::new()
-            }
-        };
+        let image = self.ringing_plot(&path).and_then(|_| Ok(image::open(&path)?.to_rgba8()));
         let _ = std::fs::remove_file(path);
-        out
+        Ok(vec![("ringing.png".to_string(), image?)])
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {

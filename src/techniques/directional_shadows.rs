@@ -156,7 +156,7 @@ impl DepthMap {
         }
         let gl = &gpu.gl;
         let texture = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
-        let framebuffer = Framebuffer::builder(gl, size, size).depth(&texture).build().map_err(anyhow::Error::msg)?;
+        let framebuffer = Framebuffer::builder(gl, size, size).depth(&texture).build()?;
         let program = shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
         Ok(DepthMap { gl: gl.clone(), texture, framebuffer, program })
     }
@@ -331,13 +331,8 @@ impl Technique for DirectionalShadows {
     // -----------------------------------------------------------------------------------------
     // Debug views: the shadow map itself, and the three fits side by side (D4, D5, D7)
     // -----------------------------------------------------------------------------------------
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
-        let mut out = vec![("shadow_map.png".to_string(), self.map.image())];
-        match self.fits_image(frame) {
-            Ok(img) => out.push(("fits.png".into(), img)),
-            Err(e) => eprintln!("warning: fits.png not written: {e}"),
-        }
-        out
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        Ok(vec![("shadow_map.png".to_string(), self.map.image()), ("fits.png".into(), self.fits_image(frame)?)])
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
@@ -369,7 +364,7 @@ impl DirectionalShadows {
             ("visible+tight", Fit::Visible, Axes::Tight),
         ] {
             let mut variant = self.variant(frame.gpu, frame.scene, fit, axes)?;
-            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
             pass.render(frame, &mut variant);
             let density =
                 pass.texel_density().map(|(median, _, _)| format!("{median:.2} px/texel")).unwrap_or_default();

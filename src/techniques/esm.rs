@@ -229,17 +229,11 @@ impl Technique for Esm {
     // -----------------------------------------------------------------------------------------
     // Debug views: blurred ESM beside a blurred depth map (F4 vs F7); the overflow (E4)
     // -----------------------------------------------------------------------------------------
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
-        let mut out = Vec::new();
-        for (file, result) in
-            [("blur_compare.png", self.blur_compare(frame)), ("precision.png", self.precision_image(frame))]
-        {
-            match result {
-                Ok(img) => out.push((file.to_string(), img)),
-                Err(e) => eprintln!("warning: {file} not written: {e}"),
-            }
-        }
-        out
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        Ok(vec![
+            ("blur_compare.png".into(), self.blur_compare(frame)?),
+            ("precision.png".into(), self.precision_image(frame)?),
+        ])
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
@@ -276,7 +270,7 @@ impl Technique for Esm {
 
         // Leak (E4's other side): of the receivers the reference shadows, how lit ESM makes them.
         let leak = (|| -> anyhow::Result<Vec<serde_json::Value>> {
-            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
             let mut probe = self.variant(gpu, frame.scene, self.params.c, self.params.log_space, None)?;
             pass.render(frame, &mut probe);
             let receivers = pass.receivers(frame.view);
@@ -315,7 +309,7 @@ impl Esm {
     /// F4 vs F7 on one zoomed shadow edge: the blurred depth map compared (still a hard,
     /// displaced edge), then blurred ESM (a smooth edge).
     fn blur_compare(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
-        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
         let mut probe = self.variant(frame.gpu, frame.scene, self.params.c, self.params.log_space, None)?;
         pass.render(frame, &mut probe);
         let zoom = pass.zoomed_on_shadow_edge(frame.view, 10.0).unwrap_or(*frame.view);
@@ -336,7 +330,7 @@ impl Esm {
 
     /// E4's precision limit: C = 200 stored as exp(C·z0) overflows float32; in log space it holds.
     fn precision_image(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
-        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
         let mut tiles = Vec::new();
         for (label, log_space) in
             [("C = 200, exp(C z0) in float32 (E4)", false), ("C = 200, filtered in log space", true)]

@@ -6,7 +6,7 @@
 use glam::{Mat4, Vec3};
 use glow::HasContext;
 
-use crate::gl::{read_depth, read_rgba8, read_rgba_f32, Framebuffer, Gl, Program, Texture};
+use crate::gl::{read_depth, read_rgba8, read_rgba_f32, Framebuffer, FramebufferError, Gl, Program, Texture};
 use crate::reference::Receivers;
 use crate::scene::View;
 
@@ -28,7 +28,7 @@ pub struct MainPass {
 const BACKGROUND: [f32; 4] = [0.60, 0.70, 0.84, 1.0];
 
 impl MainPass {
-    pub fn new(gl: &Gl, width: i32, height: i32) -> Result<MainPass, String> {
+    pub fn new(gl: &Gl, width: i32, height: i32) -> Result<MainPass, FramebufferError> {
         let color = Texture::new_2d(gl, glow::RGBA8, width, height);
         // The shadow factor in full float: the score and the golden buffers read what the
         // shader computed, not an 8-bit rounding of it.
@@ -212,7 +212,7 @@ impl DepthFloor {
     /// A `width` x `height` depth-only target of `format`.
     pub fn sized(gl: &Gl, width: i32, height: i32, format: u32) -> anyhow::Result<DepthFloor> {
         let depth = Texture::new_2d(gl, format, width, height);
-        let framebuffer = Framebuffer::builder(gl, width, height).depth(&depth).build().map_err(anyhow::Error::msg)?;
+        let framebuffer = Framebuffer::builder(gl, width, height).depth(&depth).build()?;
         let program = crate::shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
         Ok(DepthFloor { gl: gl.clone(), framebuffer, depth, program })
     }

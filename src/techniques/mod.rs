@@ -109,7 +109,7 @@ pub trait Technique {
     /// main pass then sets the camera's uniforms and draws.
     fn bind_main(&self, frame: &Frame) -> &Program;
     /// The slide's debug pictures (file name, image).
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)>;
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>>;
     /// `params` and `light` (and what else the technique reports) for report.json.
     fn report(&self) -> serde_json::Value;
     /// The textures it keeps between frames: report.json's `shadow_maps`, the panel's memory.

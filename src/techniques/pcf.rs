@@ -195,15 +195,9 @@ impl Technique for Pcf {
     // -----------------------------------------------------------------------------------------
     // Debug view: the same zoomed shadow edge for every filter (the slide's "texels" picture)
     // -----------------------------------------------------------------------------------------
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
-        match self.filters_image(frame) {
-            Ok(Some(img)) => vec![("filters.png".into(), img)],
-            Ok(None) => Vec::new(),
-            Err(e) => {
-                eprintln!("warning: filters.png not written: {e}");
-                Vec::new()
-            }
-        }
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        // No shadow edge in view, no close-up of one.
+        Ok(self.filters_image(frame)?.map(|img| ("filters.png".into(), img)).into_iter().collect())
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
@@ -224,7 +218,7 @@ impl Technique for Pcf {
     fn measurements(&self, frame: &Frame) -> serde_json::Value {
         let pass = match MainPass::new(&self.gl, frame.view.width, frame.view.height) {
             Ok(p) => p,
-            Err(e) => return serde_json::json!({ "error": e }),
+            Err(e) => return serde_json::json!({ "error": e.to_string() }),
         };
         let time = |filter, kernel, taps| -> Option<f64> {
             let mut v = self.variant(frame.gpu, frame.scene, filter, kernel, taps).ok()?;
@@ -270,7 +264,7 @@ impl Pcf {
 
     /// A close-up of the shadow edge nearest the image centre, for each filter, side by side.
     fn filters_image(&self, frame: &Frame) -> anyhow::Result<Option<image::RgbaImage>> {
-        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
         let mut hard = self.variant(frame.gpu, frame.scene, Filter::Nearest, 1, Taps::Nearest)?;
         pass.render(frame, &mut hard);
         let Some(zoom) = pass.zoomed_on_shadow_edge(frame.view, 10.0) else { return Ok(None) };

@@ -118,10 +118,9 @@ impl TechniqueBuild for PointShadows {
         let mut builder = Framebuffer::builder(gl, size, size);
         for face in 1..6 {
             builder = builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X + face, &cube);
-            builder.status().map_err(anyhow::Error::msg)?;
+            builder.status()?;
         }
-        let framebuffer =
-            builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X, &cube).build().map_err(anyhow::Error::msg)?;
+        let framebuffer = builder.depth_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X, &cube).build()?;
 
         let (shadow_program, main_program) = if params.hardware_pcf {
             let defines = [("DISTANCE", "1".to_string())];
@@ -248,8 +247,8 @@ impl Technique for PointShadows {
     // -----------------------------------------------------------------------------------------
     // Debug view: the six faces unrolled in a cross, linearised depth
     // -----------------------------------------------------------------------------------------
-    fn debug_images(&self, _frame: &Frame) -> Vec<(String, image::RgbaImage)> {
-        vec![("cube_cross.png".into(), self.cube_cross())]
+    fn debug_images(&self, _frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        Ok(vec![("cube_cross.png".into(), self.cube_cross())])
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {

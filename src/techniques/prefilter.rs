@@ -38,10 +38,8 @@ impl Prefilter {
     pub fn new(gpu: &Gpu, map: &Texture, radius: u32, mipmaps: bool, log_space: bool) -> anyhow::Result<Prefilter> {
         let gl = &gpu.gl;
         let scratch = Texture::new_2d(gl, map.internal_format, map.width, map.height);
-        let into_scratch =
-            Framebuffer::builder(gl, map.width, map.height).color(&scratch).build().map_err(anyhow::Error::msg)?;
-        let into_map =
-            Framebuffer::builder(gl, map.width, map.height).color(map).build().map_err(anyhow::Error::msg)?;
+        let into_scratch = Framebuffer::builder(gl, map.width, map.height).color(&scratch).build()?;
+        let into_map = Framebuffer::builder(gl, map.width, map.height).color(map).build()?;
         let mut defines = vec![("RADIUS", radius.max(1).to_string())];
         if log_space {
             defines.push(("LOG_SPACE", "1".into()));
@@ -134,7 +132,7 @@ impl FilterableMap {
         for t in &targets {
             builder = builder.color(t);
         }
-        let framebuffer = builder.depth(&depth).build().map_err(anyhow::Error::msg)?;
+        let framebuffer = builder.depth(&depth).build()?;
         let prefilters = targets
             .iter()
             .map(|t| Prefilter::new(gpu, t, blur, mipmaps, log_space))

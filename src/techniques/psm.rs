@@ -170,14 +170,9 @@ impl Technique for Psm {
         p
     }
 
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
-        match self.grid(frame) {
-            Ok((img, _)) => vec![("psm_variants.png".into(), img), ("shadow_map.png".into(), self.map.image())],
-            Err(e) => {
-                eprintln!("warning: psm_variants.png not written: {e}");
-                Vec::new()
-            }
-        }
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        let (img, _) = self.grid(frame)?;
+        Ok(vec![("psm_variants.png".into(), img), ("shadow_map.png".into(), self.map.image())])
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
@@ -215,7 +210,7 @@ impl Psm {
     /// The three variants in both views, each tile labelled with its effective resolution;
     /// and the same numbers as a table.
     fn grid(&self, frame: &Frame) -> anyhow::Result<(image::RgbaImage, Vec<serde_json::Value>)> {
-        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
         let (mut tiles, mut table) = (Vec::new(), Vec::new());
         for (view, direction) in self.views(frame) {
             for variant in [Variant::Uniform, Variant::Psm, Variant::Lispsm] {

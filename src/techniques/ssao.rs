@@ -128,7 +128,7 @@ struct ScreenTargets {
 }
 
 impl ScreenTargets {
-    fn new(gl: &Gl, w: i32, h: i32) -> Result<ScreenTargets, String> {
+    fn new(gl: &Gl, w: i32, h: i32) -> Result<ScreenTargets, crate::gl::FramebufferError> {
         let position = Texture::new_2d(gl, glow::RGBA32F, w, h);
         let normal = Texture::new_2d(gl, glow::RGBA16F, w, h);
         let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT32F, w, h);
@@ -359,7 +359,7 @@ impl Technique for Ssao {
     }
 
     /// A10's three pictures of the AO term.
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
         let (w, h) = (frame.view.width as u32, frame.view.height as u32);
         let mut out = Vec::new();
         for (file, rotation, blur, samples) in [
@@ -368,19 +368,15 @@ impl Technique for Ssao {
             ("blurred.png", Rotation::Texture, Blur::Box, self.params.samples),
         ] {
             let p = SsaoParams { rotation, blur, samples, ..self.params.clone() };
-            match self.variant(frame.gpu, frame.scene, p) {
-                Ok(mut v) => {
-                    v.render_shadows(frame, &mut Timings::default());
-                    let ao = v.ao_buffer();
-                    // GL rows bottom-up: flip for the image.
-                    let flipped: Vec<f32> =
-                        (0..h).rev().flat_map(|y| ao[(y * w) as usize..((y + 1) * w) as usize].to_vec()).collect();
-                    out.push((file.to_string(), gray_image(&flipped, w, h)));
-                }
-                Err(e) => eprintln!("warning: {file} not written: {e}"),
-            }
+            let mut v = self.variant(frame.gpu, frame.scene, p)?;
+            v.render_shadows(frame, &mut Timings::default());
+            let ao = v.ao_buffer();
+            // GL rows bottom-up: flip for the image.
+            let flipped: Vec<f32> =
+                (0..h).rev().flat_map(|y| ao[(y * w) as usize..((y + 1) * w) as usize].to_vec()).collect();
+            out.push((file.to_string(), gray_image(&flipped, w, h)));
         }
-        out
+        Ok(out)
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {

@@ -175,18 +175,11 @@ impl Technique for Vsm {
     // -----------------------------------------------------------------------------------------
     // Debug views: moment bias off/on on a curved and a sloped receiver; bleeding off/on
     // -----------------------------------------------------------------------------------------
-    fn debug_images(&self, frame: &Frame) -> Vec<(String, image::RgbaImage)> {
-        let mut out = Vec::new();
-        for (file, result) in
-            [("moment_bias.png", self.moment_bias_image(frame)), ("bleeding.png", self.bleeding_image(frame))]
-        {
-            match result {
-                Ok(Some(img)) => out.push((file.to_string(), img)),
-                Ok(None) => {}
-                Err(e) => eprintln!("warning: {file} not written: {e}"),
-            }
-        }
-        out
+    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        // Each picture needs its region in view (a curved receiver, the stacked plates).
+        let pictures =
+            [("moment_bias.png", self.moment_bias_image(frame)?), ("bleeding.png", self.bleeding_image(frame)?)];
+        Ok(pictures.into_iter().filter_map(|(file, img)| Some((file.to_string(), img?))).collect())
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
@@ -205,7 +198,7 @@ impl Technique for Vsm {
     fn measurements(&self, frame: &Frame) -> serde_json::Value {
         let result = (|| -> anyhow::Result<serde_json::Value> {
             let gpu = frame.gpu;
-            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
             let mut probe = self.variant(gpu, frame.scene, self.params.moment_bias, self.params.bleed_reduction)?;
             pass.render(frame, &mut probe);
             let receivers = pass.receivers(frame.view);
@@ -313,7 +306,7 @@ impl Vsm {
         views: &[(String, View)],
         variants: &[(String, &dyn Fn() -> anyhow::Result<Vsm>)],
     ) -> anyhow::Result<image::RgbaImage> {
-        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height).map_err(anyhow::Error::msg)?;
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
         let mut tiles = Vec::new();
         for (where_, view) in views {
             let seen = Frame { view, ..*frame };
