@@ -61,3 +61,20 @@ fn readback_puts_the_top_row_first() {
     assert_eq!(img.get_pixel(0, 0).0, [0, 0, 255, 255], "top row of the image");
     common::assert_no_gl_errors(&gpu);
 }
+
+/// A uniform name the program's sources never declare (a typo GL would ignore silently) is a
+/// GL error in the debug log; a declared one, even if the compiler dropped it, is not.
+#[test]
+fn an_undeclared_uniform_name_is_an_error() {
+    let _lock = common::gl_lock();
+    let gpu = common::egl();
+    let program = shader::program(&gpu.gl, "common/fullscreen.vert", "common/present.frag", &[]).unwrap();
+    program.bind();
+    let declared = shader::declared_uniforms(&shader::preprocess("common/present.frag", &[]).unwrap().text);
+    let name = declared.iter().next().expect("present.frag declares a uniform").clone();
+    program.set_i32(&name, 0);
+    assert!(gpu.errors().is_empty(), "{name} is declared: {:?}", gpu.errors());
+    program.set_f32("uNoSuchUniform", 1.0);
+    let errors = gpu.errors();
+    assert!(errors.iter().any(|e| e.message.contains("declares no uniform uNoSuchUniform")), "{errors:?}");
+}

@@ -14,19 +14,46 @@ use super::Gl;
 pub struct Program {
     gl: Gl,
     pub raw: glow::Program,
+    /// Where the program came from ("glsl/a.vert + glsl/b.frag"), for messages.
+    label: String,
+    /// Every uniform its sources declare; empty: not known (no check).
+    declared: std::collections::HashSet<String>,
 }
 
 impl Program {
-    /// Wraps a linked program (see `shader::compile_program`, which makes one from glsl/).
-    pub fn from_raw(gl: &Gl, raw: glow::Program) -> Program {
-        Program { gl: gl.clone(), raw }
+    /// Wraps a linked program (see `shader::program`, which makes one from glsl/ and passes
+    /// the uniforms its sources declare).
+    pub fn from_raw(
+        gl: &Gl,
+        raw: glow::Program,
+        label: String,
+        declared: std::collections::HashSet<String>,
+    ) -> Program {
+        Program { gl: gl.clone(), raw, label, declared }
     }
 
     pub fn bind(&self) {
         unsafe { self.gl.use_program(Some(self.raw)) };
     }
 
+    /// The location of `name` (an array's element as `uName[0]`). A name the sources never
+    /// declare is a bug (a typo, a renamed uniform) that GL would ignore silently: it is
+    /// reported as an application error through KHR_debug, so the GL-error checks of every
+    /// test and example fail on it.
     fn loc(&self, name: &str) -> Option<glow::UniformLocation> {
+        let base = name.split('[').next().unwrap_or(name);
+        if !self.declared.is_empty() && !self.declared.contains(base) {
+            let message = format!("{} declares no uniform {base}", self.label);
+            unsafe {
+                self.gl.debug_message_insert(
+                    glow::DEBUG_SOURCE_APPLICATION,
+                    glow::DEBUG_TYPE_ERROR,
+                    1,
+                    glow::DEBUG_SEVERITY_HIGH,
+                    &message,
+                )
+            };
+        }
         unsafe { self.gl.get_uniform_location(self.raw, name) }
     }
 

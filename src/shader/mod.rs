@@ -117,7 +117,31 @@ fn name_lines(log: &str, files: &[String]) -> String {
         .join("\n")
 }
 
-fn compile(gl: &Gl, stage: u32, path: &str, defines: &[(&str, String)]) -> Result<glow::Shader, ShaderError> {
+/// The uniform names `text` declares (`uniform TYPE NAME;`, `uniform TYPE NAME[N];`, several
+/// names in one declaration), whether or not the compiler keeps them.
+pub fn declared_uniforms(text: &str) -> std::collections::HashSet<String> {
+    let mut names = std::collections::HashSet::new();
+    for line in text.lines() {
+        let Some(rest) = line.trim_start().strip_prefix("uniform ") else { continue };
+        let rest = rest.split(';').next().unwrap_or("");
+        // Past the type (and a precision qualifier): the comma-separated names.
+        let mut words = rest.split_whitespace();
+        let mut ty = words.next().unwrap_or("");
+        if matches!(ty, "highp" | "mediump" | "lowp") {
+            ty = words.next().unwrap_or("");
+        }
+        let names_part = rest.split_once(ty).map(|(_, names)| names).unwrap_or("");
+        for n in names_part.split(',') {
+            let n = n.trim().split(['[', ' ', '=']).next().unwrap_or("");
+            if !n.is_empty() {
+                names.insert(n.to_string());
+            }
+        }
+    }
+    names
+}
+
+fn compile(gl: &Gl, stage: u32, path: &str, defines: &[(&str, String)]) -> Result<(glow::Shader, String), ShaderError> {
     let source = preprocess(path, defines)?;
     unsafe {
         let shader = gl.create_shader(stage).map_err(ShaderError::Compile)?;
@@ -128,14 +152,14 @@ fn compile(gl: &Gl, stage: u32, path: &str, defines: &[(&str, String)]) -> Resul
             gl.delete_shader(shader);
             return Err(ShaderError::Compile(name_lines(log.trim_end(), &source.files)));
         }
-        Ok(shader)
+        Ok((shader, source.text))
     }
 }
 
 /// Compiles `glsl/<vert>` and `glsl/<frag>` with `defines` and links them.
 pub fn program(gl: &Gl, vert: &str, frag: &str, defines: &[(&str, String)]) -> Result<Program, ShaderError> {
-    let vs = compile(gl, glow::VERTEX_SHADER, vert, defines)?;
-    let fs = match compile(gl, glow::FRAGMENT_SHADER, frag, defines) {
+    let (vs, vs_text) = compile(gl, glow::VERTEX_SHADER, vert, defines)?;
+    let (fs, fs_text) = match compile(gl, glow::FRAGMENT_SHADER, frag, defines) {
         Ok(fs) => fs,
         Err(e) => {
             unsafe { gl.delete_shader(vs) };
@@ -151,7 +175,9 @@ pub fn program(gl: &Gl, vert: &str, frag: &str, defines: &[(&str, String)]) -> R
         gl.detach_shader(raw, fs);
         gl.delete_shader(vs);
         gl.delete_shader(fs);
-        let program = Program::from_raw(gl, raw);
+        let mut declared = declared_uniforms(&vs_text);
+        declared.extend(declared_uniforms(&fs_text));
+        let program = Program::from_raw(gl, raw, format!("glsl/{vert} + glsl/{frag}"), declared);
         if !gl.get_program_link_status(raw) {
             return Err(ShaderError::Link(format!("glsl/{vert} + glsl/{frag}"), gl.get_program_info_log(raw)));
         }
@@ -162,6 +188,16 @@ pub fn program(gl: &Gl, vert: &str, frag: &str, defines: &[(&str, String)]) -> R
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn declared_uniforms_are_read_from_the_source() {
+        let text = "uniform sampler2D uMap;\n  uniform vec3 uPoints[64];\nuniform float uA, uB;\nuniform highp mat4 uM;\nvoid f() {}\n";
+        let names = declared_uniforms(text);
+        for n in ["uMap", "uPoints", "uA", "uB", "uM"] {
+            assert!(names.contains(n), "{n} in {names:?}");
+        }
+        assert_eq!(names.len(), 5, "{names:?}");
+    }
 
     #[test]
     fn every_embedded_shader_preprocesses() {

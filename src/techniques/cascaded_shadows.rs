@@ -322,7 +322,10 @@ impl Technique for CascadedShadows {
                     for (m, f) in maps.iter().zip(fits) {
                         program.bind();
                         program.set_mat4("uViewProjection", &f.view_projection());
-                        program.set_f32("uC", c);
+                        // ESM's exponent; VSM's moments shader has none.
+                        if esm {
+                            program.set_f32("uC", c);
+                        }
                         let clear = if esm { [c.exp(); 4] } else { [1.0, 1.0, 0.0, 0.0] };
                         m.render(frame, program, clear);
                     }
