@@ -58,9 +58,10 @@ fn hits_any(o: Vec3, d: Vec3, t_max: f32) -> bool {
     BOXES.iter().any(|(lo, hi)| hits_box(o, d, t_max, *lo, *hi).is_some())
 }
 
-/// The exact answer for one pixel: the ground point its centre sees, and whether that point is
-/// lit, or `None` where the pixel sees an occluder, the sky or beyond the ground.
-fn exact_at(inverse: Mat4, eye: Vec3, light: Light, w: u32, h: u32, x: f32, y: f32) -> Option<bool> {
+/// What one pixel's centre sees of the ground: whether the camera ray reaches it (no
+/// occluder in front, within the ground's extent), and whether the ground point on that ray
+/// is lit (an occluder in front left out). `None` where the ray never meets y = 0.
+fn ground_at(inverse: Mat4, eye: Vec3, light: Light, w: u32, h: u32, x: f32, y: f32) -> Option<(bool, bool)> {
     let ndc = Vec4::new(2.0 * x / w as f32 - 1.0, 1.0 - 2.0 * y / h as f32, 1.0, 1.0);
     let far = inverse * ndc;
     let d = (far.truncate() / far.w - eye).normalize();
@@ -69,60 +70,35 @@ fn exact_at(inverse: Mat4, eye: Vec3, light: Light, w: u32, h: u32, x: f32, y: f
     }
     let t = -eye.y / d.y;
     let g = eye + d * t;
-    if g.x.abs() > GROUND || g.z.abs() > GROUND || hits_any(eye, d, t) {
-        return None;
-    }
+    let seen = g.x.abs() <= GROUND && g.z.abs() <= GROUND && !hits_any(eye, d, t);
     let (to_light, reach) = match light {
         Light::Directional { direction } => (-direction.normalize(), f32::INFINITY),
         Light::Point { position } => ((position - g).normalize(), (position - g).length()),
     };
-    Some(!hits_any(g, to_light, reach))
+    Some((seen, !hits_any(g, to_light, reach)))
 }
 
-/// Per pixel (top row first): `Some(lit)` where the exact answer is the same at the pixel's
-/// centre and at its eight neighbours' centres, `None` elsewhere.
+/// Per pixel (top row first): `Some(lit)` where the pixel sees the ground and the exact
+/// answer is the same at its centre and at its eight neighbours' centres, `None` elsewhere.
+/// A neighbour that sees an occluder is no edge of the shadow: it is judged by the ground
+/// point behind the occluder.
 fn exact_answer(r: &Renderer) -> Vec<Option<bool>> {
     let (w, h) = (r.view.width as u32, r.view.height as u32);
     let (inverse, eye, light) = (r.view.view_projection().inverse(), r.view.eye(), r.technique.light());
-    let at: Vec<Option<bool>> =
-        (0..w * h).map(|i| exact_at(inverse, eye, light, w, h, (i % w) as f32 + 0.5, (i / w) as f32 + 0.5)).collect();
+    let at: Vec<Option<(bool, bool)>> =
+        (0..w * h).map(|i| ground_at(inverse, eye, light, w, h, (i % w) as f32 + 0.5, (i / w) as f32 + 0.5)).collect();
+    let lit_behind = |x: i64, y: i64| {
+        let inside = x >= 0 && y >= 0 && x < w as i64 && y < h as i64;
+        inside.then(|| at[(y * w as i64 + x) as usize].map(|(_, lit)| lit)).flatten()
+    };
     (0..(w * h) as i64)
         .map(|i| {
             let (x, y) = (i % w as i64, i / w as i64);
-            let centre = at[i as usize]?;
-            for (dx, dy) in [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)] {
-                let (nx, ny) = (x + dx, y + dy);
-                if nx < 0 || ny < 0 || nx >= w as i64 || ny >= h as i64 {
-                    return None;
-                }
-                // A neighbour that sees an occluder is no edge of the shadow: judge it by the
-                // ground point behind the occluder.
-                let n = exact_at(inverse, eye, light, w, h, nx as f32 + 0.5, ny as f32 + 0.5)
-                    .or_else(|| behind_plate(inverse, eye, light, w, h, nx as f32 + 0.5, ny as f32 + 0.5));
-                if n != Some(centre) {
-                    return None;
-                }
-            }
-            Some(centre)
+            let (seen, lit) = at[i as usize]?;
+            let neighbours = [(-1, -1), (0, -1), (1, -1), (-1, 0), (1, 0), (-1, 1), (0, 1), (1, 1)];
+            (seen && neighbours.iter().all(|(dx, dy)| lit_behind(x + dx, y + dy) == Some(lit))).then_some(lit)
         })
         .collect()
-}
-
-/// Whether the ground point behind an occluder at this pixel is lit (the occluders left out
-/// of the camera ray, kept for the shadow ray).
-fn behind_plate(inverse: Mat4, eye: Vec3, light: Light, w: u32, h: u32, x: f32, y: f32) -> Option<bool> {
-    let ndc = Vec4::new(2.0 * x / w as f32 - 1.0, 1.0 - 2.0 * y / h as f32, 1.0, 1.0);
-    let far = inverse * ndc;
-    let d = (far.truncate() / far.w - eye).normalize();
-    if d.y >= 0.0 {
-        return None;
-    }
-    let g = eye + d * (-eye.y / d.y);
-    let (to_light, reach) = match light {
-        Light::Directional { direction } => (-direction.normalize(), f32::INFINITY),
-        Light::Point { position } => ((position - g).normalize(), (position - g).length()),
-    };
-    Some(!hits_any(g, to_light, reach))
 }
 
 /// A frame judged against the exact answer.
@@ -226,7 +202,7 @@ fn every_shadow_technique_matches_the_exact_shadow_of_a_square() {
             let r = common::render_entry(entry.name, plate_scene(), Some(light), SIZE, small_map);
             let answer = exact_answer(&r);
             if std::env::var("ANALYTIC_PICTURES").is_ok_and(|v| v == "1") {
-                let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("tests/actual/analytic");
+                let dir = common::actual_dir().join("analytic");
                 std::fs::create_dir_all(&dir).unwrap();
                 r.main_pass
                     .lit()

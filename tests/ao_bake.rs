@@ -6,29 +6,15 @@ mod common;
 
 use glam::Vec3;
 use shadowlab::reference::bake::{bake_scene, texel_points, wall_edge_fraction, BakeMode, BakeParams};
-use shadowlab::scene::{Camera, Mesh, MeshBuilder, Scene};
-
-fn scene(meshes: Vec<Mesh>) -> Scene {
-    let camera = Camera {
-        eye: Vec3::new(0.0, 5.0, 10.0),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 45.0,
-        near: 0.1,
-        far: 50.0,
-    };
-    Scene::new("bake test", meshes, camera, Vec3::Y * 5.0, -Vec3::Y)
-}
-
-fn ground(half: f32, n: u32) -> Mesh {
-    MeshBuilder::new("ground", Vec3::ONE)
-        .quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, n)
-        .finish()
-}
+use shadowlab::scene::MeshBuilder;
 
 #[test]
 fn the_open_ground_bakes_to_one() {
-    let (baked, _) = bake_scene(&scene(vec![ground(5.0, 4)]), BakeMode::Scene, BakeParams { radius: 1.0, samples: 16 });
+    let (baked, _) = bake_scene(
+        &common::scene_of("bake test", vec![common::ground(5.0, 4)]),
+        BakeMode::Scene,
+        BakeParams { radius: 1.0, samples: 16 },
+    );
     assert!(baked[0].1.iter().all(|v| *v == 1.0));
 }
 
@@ -42,7 +28,7 @@ fn a_floor_texel_beside_a_wall_bakes_to_the_analytic_fraction() {
     // The floor only on the wall's open side, so every floor texel has the wall at x = 0.
     let floor =
         MeshBuilder::new("floor", Vec3::ONE).quad(Vec3::new(0.0, 0.0, 2.0), Vec3::X * 2.0, -Vec3::Z * 4.0, 12).finish();
-    let s = scene(vec![floor, wall]);
+    let s = common::scene_of("bake test", vec![floor, wall]);
     let (radius, samples) = (1.0, 256);
     let (baked, _) = bake_scene(&s, BakeMode::Scene, BakeParams { radius, samples });
     let points = texel_points(&s.meshes[0], baked[0].0);
@@ -65,7 +51,7 @@ fn a_floor_texel_beside_a_wall_bakes_to_the_analytic_fraction() {
 #[test]
 fn per_object_baking_misses_the_box_on_the_ground() {
     let boxed = MeshBuilder::new("box", Vec3::ONE).block(0.0, 0.0, 0.0, Vec3::ONE).finish();
-    let s = scene(vec![ground(3.0, 24), boxed]);
+    let s = common::scene_of("bake test", vec![common::ground(3.0, 24), boxed]);
     let params = BakeParams { radius: 0.5, samples: 64 };
     let (alone, _) = bake_scene(&s, BakeMode::PerObject, params);
     let (together, _) = bake_scene(&s, BakeMode::Scene, params);

@@ -91,16 +91,22 @@ fn every_entry_matches_its_golden() {
     }
 }
 
-/// Pixels of golden A's shadow factor that B's would leave as outliers under A's bounds.
-fn outliers_between(a: &Golden, b: &Golden) -> usize {
-    let load = |g: &Golden| {
-        common::golden_visibility(&file_name(g.entry)).unwrap_or_else(|| panic!("{}: no golden buffer", g.entry))
-    };
-    let ((va, wa, ha), (vb, wb, hb)) = (load(a), load(b));
-    if (wa, ha) != (wb, hb) {
+/// Every entry's golden shadow factor (values, width, height), read once.
+fn golden_buffers() -> Vec<(Vec<f32>, u32, u32)> {
+    GOLDENS
+        .iter()
+        .map(|g| {
+            common::golden_visibility(&file_name(g.entry)).unwrap_or_else(|| panic!("{}: no golden buffer", g.entry))
+        })
+        .collect()
+}
+
+/// Pixels of a golden buffer that another would leave as outliers under `tolerance`.
+fn outliers_between(a: &(Vec<f32>, u32, u32), b: &(Vec<f32>, u32, u32), tolerance: f32) -> usize {
+    if (a.1, a.2) != (b.1, b.2) {
         return usize::MAX;
     }
-    common::outliers(&va, &vb, a.bounds.tolerance).0
+    common::outliers(&a.0, &b.0, tolerance).0
 }
 
 /// Entries that draw the same picture by design. F3: PCF's `nearest` filter is the single
@@ -113,10 +119,11 @@ const THE_SAME_BY_DESIGN: &[(&str, &str)] = &[("pcf:nearest", "directional_shado
 /// other's test in both directions). The pairs that are the same by design are identical.
 #[test]
 fn every_golden_fails_against_every_other_entrys() {
+    let buffers = golden_buffers();
     let mut closest = (usize::MAX, "", "");
-    for a in GOLDENS {
-        for b in GOLDENS.iter().filter(|b| b.entry != a.entry) {
-            let n = outliers_between(a, b);
+    for (a, va) in GOLDENS.iter().zip(&buffers) {
+        for (b, vb) in GOLDENS.iter().zip(&buffers).filter(|(b, _)| b.entry != a.entry) {
+            let n = outliers_between(va, vb, a.bounds.tolerance);
             if THE_SAME_BY_DESIGN.iter().any(|&(x, y)| (x, y) == (a.entry, b.entry) || (y, x) == (a.entry, b.entry)) {
                 assert_eq!(n, 0, "{} and {} should draw the same picture", a.entry, b.entry);
                 continue;

@@ -4,26 +4,8 @@ mod common;
 
 use glam::Vec3;
 use shadowlab::reference::{ambient_occlusion, visibility, CacheKey, LightModel, Receivers, Tracer};
-use shadowlab::scene::{Camera, Light, Mesh, MeshBuilder, Scene};
+use shadowlab::scene::{Light, MeshBuilder};
 use std::time::Instant;
-
-fn scene(meshes: Vec<Mesh>) -> Scene {
-    let camera = Camera {
-        eye: Vec3::new(0.0, 5.0, 10.0),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 45.0,
-        near: 0.1,
-        far: 50.0,
-    };
-    Scene::new("analytic", meshes, camera, Vec3::Y * 5.0, -Vec3::Y)
-}
-
-fn ground(half: f32) -> Mesh {
-    MeshBuilder::new("ground", Vec3::ONE)
-        .quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, 4)
-        .finish()
-}
 
 /// A grid of receivers on the ground (y = 0, normal up), spacing `step`: one "pixel" each.
 fn floor_receivers(half: f32, step: f32) -> (Receivers, Vec<Vec3>) {
@@ -41,7 +23,7 @@ fn square_occluder_shadows_its_projection() {
     let square = MeshBuilder::new("square", Vec3::ONE)
         .quad(Vec3::new(-1.0, 1.0, 1.0), Vec3::X * 2.0, -Vec3::Z * 2.0, 1)
         .finish();
-    let s = scene(vec![ground(5.0), square]);
+    let s = common::scene_of("analytic", vec![common::ground(5.0, 4), square]);
     let tracer = Tracer::new(&s);
     let step = 0.02;
     let (receivers, pts) = floor_receivers(3.0, step);
@@ -72,7 +54,7 @@ fn square_occluder_shadows_its_projection() {
 fn sphere_shadows_the_analytic_conic_region() {
     let (c, r) = (Vec3::new(0.0, 1.5, 0.0), 0.5);
     let sphere = MeshBuilder::new("sphere", Vec3::ONE).sphere(c, r, 256, 128).finish();
-    let s = scene(vec![ground(6.0), sphere]);
+    let s = common::scene_of("analytic", vec![common::ground(6.0, 4), sphere]);
     let tracer = Tracer::new(&s);
     let light = Vec3::new(0.5, 4.0, 0.3);
     let step = 0.02;
@@ -100,7 +82,7 @@ fn sphere_shadows_the_analytic_conic_region() {
 
 #[test]
 fn an_open_plane_has_no_occlusion() {
-    let s = scene(vec![ground(10.0)]);
+    let s = common::scene_of("analytic", vec![common::ground(10.0, 4)]);
     let tracer = Tracer::new(&s);
     let receivers =
         Receivers::from_points(vec![Some((Vec3::ZERO, Vec3::Y)), Some((Vec3::new(2.0, 0.0, -3.0), Vec3::Y))], 2, 1);
@@ -115,7 +97,7 @@ fn the_foot_of_a_wall_has_ao_one_half() {
     let wall = MeshBuilder::new("wall", Vec3::ONE)
         .quad(Vec3::new(0.0, 0.0, 100.0), -Vec3::Z * 200.0, Vec3::Y * 100.0, 1)
         .finish();
-    let s = scene(vec![ground(100.0), wall]);
+    let s = common::scene_of("analytic", vec![common::ground(100.0, 4), wall]);
     let tracer = Tracer::new(&s);
     let receivers = Receivers::from_points(vec![Some((Vec3::new(0.001, 0.0, 0.0), Vec3::Y))], 1, 1);
     let ao = ambient_occlusion(&tracer, &receivers, 1.0, 4096, None);
@@ -131,7 +113,10 @@ fn ao_is_cached_by_scene_view_and_parameters() {
     let _ = std::fs::remove_dir_all(&dir);
     // Only this test in this binary uses a cache.
     std::env::set_var(shadowlab::reference::CACHE_DIR_ENV, &dir);
-    let s = scene(vec![ground(10.0), MeshBuilder::new("box", Vec3::ONE).block(0.0, 0.0, 0.0, Vec3::ONE).finish()]);
+    let s = common::scene_of(
+        "analytic",
+        vec![common::ground(10.0, 4), MeshBuilder::new("box", Vec3::ONE).block(0.0, 0.0, 0.0, Vec3::ONE).finish()],
+    );
     let tracer = Tracer::new(&s);
     let receivers = Receivers::from_points(vec![Some((Vec3::new(0.55, 0.0, 0.0), Vec3::Y)); 64], 8, 8);
     let view = glam::Mat4::IDENTITY;
@@ -186,7 +171,7 @@ fn the_soft_reference_has_the_disk_lights_penumbra_across_a_straight_edge() {
     let plate = MeshBuilder::new("half-plane", Vec3::ONE)
         .quad(Vec3::new(-20.0, h, 20.0), Vec3::X * 20.0, -Vec3::Z * 40.0, 1)
         .finish();
-    let s = scene(vec![plate]);
+    let s = common::scene_of("analytic", vec![plate]);
     let tracer = Tracer::new(&s);
     let half_width = h * radius_deg.to_radians().tan();
     let n = 401;

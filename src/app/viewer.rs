@@ -424,7 +424,7 @@ impl<T: TechniqueBuild> App<T> {
             gl.disable(glow::SCISSOR_TEST);
             gl.disable(glow::BLEND);
         }
-        let shot = (self.frames_left == Some(1)).then(|| window_pixels(&gl, size.width, size.height));
+        let shot = (self.frames_left == Some(1)).then(|| crate::gl::read_window_rgba8(&gl, size.width, size.height));
         let _ = live.surface.swap_buffers(&live.context);
         if save {
             match write_outputs::<T>(&live.renderer, &self.common, &self.matches, &self.out) {
@@ -514,27 +514,6 @@ impl<T: TechniqueBuild> App<T> {
         }
         el.exit();
     }
-}
-
-/// The window's back buffer as an image, top row first.
-fn window_pixels(gl: &crate::gl::Gl, w: u32, h: u32) -> image::RgbaImage {
-    let mut data = vec![0u8; (w * h * 4) as usize];
-    unsafe {
-        gl.bind_framebuffer(glow::READ_FRAMEBUFFER, None);
-        gl.read_buffer(glow::BACK);
-        gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
-        gl.read_pixels(
-            0,
-            0,
-            w as i32,
-            h as i32,
-            glow::RGBA,
-            glow::UNSIGNED_BYTE,
-            glow::PixelPackData::Slice(Some(&mut data)),
-        );
-    }
-    let img = image::RgbaImage::from_raw(w, h, data).unwrap_or_else(|| image::RgbaImage::new(1, 1));
-    image::imageops::flip_vertical(&img)
 }
 
 impl<T: TechniqueBuild> ApplicationHandler for App<T> {
@@ -796,7 +775,7 @@ impl SplitApp {
             gl.disable(glow::SCISSOR_TEST);
             gl.disable(glow::BLEND);
         }
-        let shot = (self.frames_left == Some(1)).then(|| window_pixels(&gl, size.width, size.height));
+        let shot = (self.frames_left == Some(1)).then(|| crate::gl::read_window_rgba8(&gl, size.width, size.height));
         let _ = live.surface.swap_buffers(&live.context);
         let current = [live.sides[0].entry, live.sides[1].entry];
         let gpu = live.gpu.clone();

@@ -14,6 +14,7 @@ pub use objects::{
 };
 pub use readback::{
     read_depth, read_rgba8, read_rgba_f32, read_texture_channels, read_texture_depth, read_texture_red,
+    read_window_rgba8,
 };
 
 use std::sync::Arc;

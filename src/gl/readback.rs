@@ -16,11 +16,20 @@ fn flip_rows<T: Copy>(data: &mut [T], row_len: usize) {
 
 /// Colour attachment `index` of `fb` as an RGBA8 image, top row first.
 pub fn read_rgba8(gl: &Gl, fb: &Framebuffer, index: u32) -> RgbaImage {
-    let (w, h) = (fb.width as usize, fb.height as usize);
+    read_rgba8_from(gl, Some(fb.raw), glow::COLOR_ATTACHMENT0 + index, fb.width as usize, fb.height as usize)
+}
+
+/// The window's back buffer (`w`×`h`) as an RGBA8 image, top row first: the viewer's
+/// screenshot.
+pub fn read_window_rgba8(gl: &Gl, w: u32, h: u32) -> RgbaImage {
+    read_rgba8_from(gl, None, glow::BACK, w as usize, h as usize)
+}
+
+fn read_rgba8_from(gl: &Gl, fb: Option<glow::Framebuffer>, buffer: u32, w: usize, h: usize) -> RgbaImage {
     let mut data = vec![0u8; w * h * 4];
     unsafe {
-        gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(fb.raw));
-        gl.read_buffer(glow::COLOR_ATTACHMENT0 + index);
+        gl.bind_framebuffer(glow::READ_FRAMEBUFFER, fb);
+        gl.read_buffer(buffer);
         gl.pixel_store_i32(glow::PACK_ALIGNMENT, 1);
         gl.read_pixels(
             0,

@@ -5,12 +5,13 @@ use std::path::{Path, PathBuf};
 use std::process::Command;
 use std::sync::{Mutex, MutexGuard};
 
+use glam::Vec3;
 use image::RgbaImage;
 use shadowlab::app::Renderer;
 use shadowlab::context::Backend;
 use shadowlab::gl::{Gpu, MeshBuffers};
 use shadowlab::scene::View;
-use shadowlab::scene::{Light, LoadOptions, Scene};
+use shadowlab::scene::{Camera, Light, LoadOptions, Mesh, MeshBuilder, Scene};
 use shadowlab::techniques::{Frame, Technique, TechniqueBuild};
 
 static GL_LOCK: Mutex<()> = Mutex::new(());
@@ -120,6 +121,27 @@ pub fn flip(reference: &RgbaImage, test: &RgbaImage) -> (f32, f32, RgbaImage) {
 /// The default stage.
 pub fn default_scene() -> Scene {
     Scene::load("default", LoadOptions::default()).unwrap()
+}
+
+/// A scene of `meshes` for tests with a known answer, seen from (0, 5, 10) towards the
+/// origin, the point light 5 m up and the directional light straight down.
+pub fn scene_of(name: &str, meshes: Vec<Mesh>) -> Scene {
+    let camera = Camera {
+        eye: Vec3::new(0.0, 5.0, 10.0),
+        target: Vec3::ZERO,
+        up: Vec3::Y,
+        fov_y_deg: 45.0,
+        near: 0.1,
+        far: 50.0,
+    };
+    Scene::new(name, meshes, camera, Vec3::Y * 5.0, -Vec3::Y)
+}
+
+/// A ground plane y = 0, |x|, |z| ≤ `half`, subdivided `n`×`n`, facing up.
+pub fn ground(half: f32, n: u32) -> Mesh {
+    MeshBuilder::new("ground", Vec3::ONE)
+        .quad(Vec3::new(-half, 0.0, half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, n)
+        .finish()
 }
 
 /// The default stage uploaded, seen by its camera at `width`×`height`: for tests that run a
@@ -280,11 +302,8 @@ pub fn check_golden_frame(name: &str, r: &Renderer, bounds: GoldenBounds) {
     let (n, max) = outliers(&expected, &vis, bounds.tolerance);
     let (mean, p99, diff) = flip_against(&lit_path, &lit);
     if n > bounds.outliers || mean > bounds.lit_mean || p99 > bounds.lit_p99 {
-        let dir = golden_dir().parent().unwrap().join("actual");
-        std::fs::create_dir_all(&dir).unwrap();
-        lit.save(dir.join(format!("{name}.png"))).unwrap();
+        let dir = save_actual(name, &lit, &diff);
         save_f32_png(&dir.join(format!("{name}.visibility.png")), &vis, w, h);
-        diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
         panic!(
             "{name}: {n} pixels of the shadow factor off by more than {} (max {}), largest {max:.4}; lit FLIP mean {mean:.4} (max {}), p99 {p99:.4} (max {}); see tests/actual/",
             bounds.tolerance, bounds.outliers, bounds.lit_mean, bounds.lit_p99
@@ -304,12 +323,24 @@ pub fn check_golden(name: &str, actual: &RgbaImage, max_mean: f32, max_p99: f32)
     }
     let (mean, p99, diff) = flip_against(&golden, actual);
     if mean > max_mean || p99 > max_p99 {
-        let dir = golden_dir().parent().unwrap().join("actual");
-        std::fs::create_dir_all(&dir).unwrap();
-        actual.save(dir.join(format!("{name}.png"))).unwrap();
-        diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
+        save_actual(name, actual, &diff);
         panic!("{name}: FLIP mean {mean:.4} (max {max_mean}), p99 {p99:.4} (max {max_p99}); see tests/actual/");
     }
+}
+
+/// tests/actual/ (made if missing), where image tests leave what they saw.
+pub fn actual_dir() -> PathBuf {
+    let dir = golden_dir().parent().unwrap().join("actual");
+    std::fs::create_dir_all(&dir).unwrap();
+    dir
+}
+
+/// Leaves a failing image and its FLIP map in tests/actual/ (NAME.png, NAME.diff.png).
+fn save_actual(name: &str, image: &RgbaImage, diff: &RgbaImage) -> PathBuf {
+    let dir = actual_dir();
+    image.save(dir.join(format!("{name}.png"))).unwrap();
+    diff.save(dir.join(format!("{name}.diff.png"))).unwrap();
+    dir
 }
 
 /// FLIP of `actual` against the PNG at `golden` (1, 1 for a golden of another size).
