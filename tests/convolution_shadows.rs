@@ -5,7 +5,7 @@
 mod common;
 
 use glam::Vec3;
-use shadowlab::gl::{read_rgba_f32, read_texture_channels, Framebuffer, FullscreenTriangle, Texture};
+use shadowlab::gl::{read_rgba_f32, read_texture_channels, Framebuffer, FullscreenTriangle, RenderState, Texture};
 use shadowlab::report::Timings;
 use shadowlab::scene::{Camera, MeshBuilder, Scene};
 use shadowlab::shader;
@@ -55,7 +55,7 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
                 );
             }
             let depths: Vec<f32> = (0..64).map(|k| k as f32 / 63.0).collect();
-            fb.bind();
+            fb.begin(RenderState::FULLSCREEN);
             program.bind();
             csm.bind_coefficients(&program);
             program.set_vec2("uTexelCentre", glam::Vec2::new((i as f32 + 0.5) / n as f32, (j as f32 + 0.5) / n as f32));

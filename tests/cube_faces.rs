@@ -6,8 +6,7 @@
 mod common;
 
 use glam::Vec3;
-use glow::HasContext;
-use shadowlab::gl::{read_rgba_f32, Framebuffer, FullscreenTriangle, Texture};
+use shadowlab::gl::{read_rgba_f32, Framebuffer, FullscreenTriangle, RenderState, Texture};
 use shadowlab::projection::fit_point_faces;
 use shadowlab::shader;
 
@@ -31,9 +30,8 @@ fn cube_faces_store_the_directions_gl_samples() {
             .color_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X + f.face as u32, &cube)
             .build()
             .unwrap();
-        fb.bind();
+        fb.begin(RenderState::FULLSCREEN);
         write.set_mat4("uInverseViewProjection", &f.view_projection().inverse());
-        unsafe { gl.disable(glow::DEPTH_TEST) };
         triangle.draw();
     }
 
@@ -41,7 +39,6 @@ fn cube_faces_store_the_directions_gl_samples() {
     let target = Texture::new_2d(gl, glow::RGBA32F, 64, 1);
     let fb = Framebuffer::builder(gl, 64, 1).color(&target).build().unwrap();
     let read = shader::program(gl, "common/fullscreen.vert", "test/sample_cube.frag", &[]).unwrap();
-    unsafe { gl.enable(glow::TEXTURE_CUBE_MAP_SEAMLESS) };
     cube.bind(0);
     let mut lcg = shadowlab::scene::Lcg32(12345);
     let mut rand = || lcg.uniform() * 2.0 - 1.0;
@@ -57,7 +54,7 @@ fn cube_faces_store_the_directions_gl_samples() {
                 }
             })
             .collect();
-        fb.bind();
+        fb.begin(RenderState::FULLSCREEN.with_seamless_cube_map());
         read.bind();
         read.set_i32("uCube", 0);
         read.set_vec3_array("uDirections[0]", &dirs);

@@ -4,7 +4,7 @@
 mod common;
 
 use glow::HasContext;
-use shadowlab::gl::{read_rgba8, Framebuffer, Texture};
+use shadowlab::gl::{clear_rect, read_rgba8, Framebuffer, RenderState, Texture};
 use shadowlab::shader;
 
 #[test]
@@ -45,17 +45,13 @@ fn readback_puts_the_top_row_first() {
     let gl = &gpu.gl;
     let color = Texture::new_2d(gl, glow::RGBA8, 4, 4);
     let fb = Framebuffer::builder(gl, 4, 4).color(&color).build().unwrap();
-    fb.bind();
+    fb.begin(RenderState::FULLSCREEN);
     unsafe {
         gl.clear_color(0.0, 0.0, 1.0, 1.0);
         gl.clear(glow::COLOR_BUFFER_BIT);
-        // GL's row 0 is the bottom: paint it red.
-        gl.enable(glow::SCISSOR_TEST);
-        gl.scissor(0, 0, 4, 1);
-        gl.clear_color(1.0, 0.0, 0.0, 1.0);
-        gl.clear(glow::COLOR_BUFFER_BIT);
-        gl.disable(glow::SCISSOR_TEST);
     }
+    // GL's row 0 is the bottom: paint it red.
+    clear_rect(gl, [0, 0, 4, 1], [1.0, 0.0, 0.0, 1.0]);
     let img = read_rgba8(gl, &fb, 0);
     assert_eq!(img.get_pixel(0, 3).0, [255, 0, 0, 255], "bottom row of the image");
     assert_eq!(img.get_pixel(0, 0).0, [0, 0, 255, 255], "top row of the image");
@@ -77,4 +73,94 @@ fn an_undeclared_uniform_name_is_an_error() {
     program.set_f32("uNoSuchUniform", 1.0);
     let errors = gpu.errors();
     assert!(errors.iter().any(|e| e.message.contains("declares no uniform uNoSuchUniform")), "{errors:?}");
+}
+
+/// What glIsEnabled, glGetIntegerv and glGetFloatv say about the state `apply` manages.
+fn read_state(gl: &shadowlab::gl::Gl) -> Vec<(&'static str, f32)> {
+    let on = |cap| if unsafe { gl.is_enabled(cap) } { 1.0 } else { 0.0 };
+    let int = |name| unsafe { gl.get_parameter_i32(name) } as f32;
+    let float = |name| unsafe { gl.get_parameter_f32(name) };
+    vec![
+        ("depth test", on(glow::DEPTH_TEST)),
+        ("depth func", int(glow::DEPTH_FUNC)),
+        ("depth mask", int(glow::DEPTH_WRITEMASK)),
+        ("cull", on(glow::CULL_FACE)),
+        ("cull face", int(glow::CULL_FACE_MODE)),
+        ("polygon offset", on(glow::POLYGON_OFFSET_FILL)),
+        ("offset factor", float(glow::POLYGON_OFFSET_FACTOR)),
+        ("offset units", float(glow::POLYGON_OFFSET_UNITS)),
+        ("clip distance 0", on(glow::CLIP_DISTANCE0)),
+        ("seamless cube map", on(glow::TEXTURE_CUBE_MAP_SEAMLESS)),
+        ("blend", on(glow::BLEND)),
+        ("scissor", on(glow::SCISSOR_TEST)),
+        ("colour mask", unsafe {
+            let mut m = [0i32; 4];
+            gl.get_parameter_i32_slice(glow::COLOR_WRITEMASK, &mut m);
+            m.iter().sum::<i32>() as f32
+        }),
+    ]
+}
+
+/// What `read_state` must say after `state` is applied.
+fn expected(state: &RenderState) -> Vec<(&'static str, f32)> {
+    use shadowlab::gl::DepthTest;
+    let flag = |b: bool| if b { 1.0 } else { 0.0 };
+    let offset = state.polygon_offset.map(|o| (o.slope, o.constant)).unwrap_or((0.0, 0.0));
+    vec![
+        ("depth test", flag(state.depth != DepthTest::Off)),
+        ("depth func", (if state.depth == DepthTest::Greater { glow::GREATER } else { glow::LESS }) as f32),
+        ("depth mask", 1.0),
+        ("cull", flag(state.cull_back)),
+        ("cull face", glow::BACK as f32),
+        ("polygon offset", flag(state.polygon_offset.is_some())),
+        ("offset factor", offset.0),
+        ("offset units", offset.1),
+        ("clip distance 0", flag(state.clip_distance0)),
+        ("seamless cube map", flag(state.seamless_cube_map)),
+        ("blend", 0.0),
+        ("scissor", 0.0),
+        ("colour mask", 4.0),
+    ]
+}
+
+/// Every part of a render state is set by `apply`, whatever the pass before left: a state
+/// applied after an opposite one reads back the same as applied after a fresh context.
+#[test]
+fn a_render_state_sets_all_of_itself_whatever_came_before() {
+    use shadowlab::gl::DepthTest;
+    let _lock = common::gl_lock();
+    let gpu = common::egl();
+    let gl = &gpu.gl;
+    let everything = RenderState {
+        depth: DepthTest::Greater,
+        cull_back: true,
+        polygon_offset: Some(shadowlab::gl::PolygonOffset { slope: 2.0, constant: 3.0 }),
+        clip_distance0: true,
+        seamless_cube_map: true,
+    };
+    for state in [RenderState::SCENE, RenderState::FULLSCREEN, everything] {
+        state.apply(gl);
+        let clean = read_state(gl);
+        assert_eq!(clean, expected(&state), "{state:?} on a fresh context");
+        // What egui's painter and a careless pass leave behind.
+        unsafe {
+            gl.enable(glow::BLEND);
+            gl.enable(glow::SCISSOR_TEST);
+            gl.color_mask(false, true, false, true);
+            gl.depth_mask(false);
+            gl.cull_face(glow::FRONT);
+        }
+        for other in [RenderState::SCENE, RenderState::FULLSCREEN, everything] {
+            other.apply(gl);
+            unsafe { gl.depth_mask(false) };
+            state.apply(gl);
+            assert_eq!(read_state(gl), clean, "{state:?} after {other:?}");
+        }
+        // The states differ in what they set (or the comparison above proves nothing).
+        if state != everything {
+            everything.apply(gl);
+            assert_ne!(read_state(gl), clean, "{state:?} reads like {everything:?}");
+        }
+    }
+    common::assert_no_gl_errors(&gpu);
 }

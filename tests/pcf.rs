@@ -5,7 +5,7 @@
 mod common;
 
 use glam::Vec3;
-use shadowlab::gl::{read_rgba_f32, read_texture_depth, Framebuffer, FullscreenTriangle, Texture};
+use shadowlab::gl::{read_rgba_f32, read_texture_depth, Framebuffer, FullscreenTriangle, RenderState, Texture};
 use shadowlab::reference::LightModel;
 use shadowlab::report::Timings;
 use shadowlab::shader;
@@ -59,7 +59,7 @@ fn hardware_pcf_is_the_bilinear_blend_of_four_compares() {
                     Vec3::new(u, v, reference)
                 })
                 .collect();
-            fb.bind();
+            fb.begin(RenderState::FULLSCREEN);
             program.bind();
             map.bind(0);
             program.set_i32("uMap", 0);

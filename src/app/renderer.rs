@@ -126,8 +126,7 @@ impl Renderer {
         let shadow_cpu = start.elapsed().as_secs_f64() * 1e3;
         main_query.begin();
         self.timings.time(&self.gpu, "main", || {
-            let program = self.technique.bind_main(&frame);
-            self.main_pass.draw(&frame, program, self.technique.main_mesh());
+            self.main_pass.draw(&frame, self.technique.as_ref());
         });
         main_query.end();
         // The query ended after the main pass's own glFinish: finish again so its result is
@@ -143,8 +142,7 @@ impl Renderer {
         }
         if let Some(observer) = &mut self.observer {
             let frame = Frame { view: &observer.view, ..frame };
-            let program = self.technique.bind_main(&frame);
-            observer.pass.draw(&frame, program, self.technique.main_mesh());
+            observer.pass.draw(&frame, self.technique.as_ref());
             observer.measure();
         }
     }

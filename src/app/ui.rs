@@ -6,7 +6,7 @@
 use clap::ArgAction;
 use glow::HasContext;
 
-use crate::gl::{read_rgba8, Framebuffer, Gl, Texture};
+use crate::gl::{read_rgba8, Framebuffer, Gl, RenderState, Texture};
 
 /// What kind of widget a parameter gets.
 #[derive(Clone, Debug, PartialEq)]
@@ -209,7 +209,7 @@ pub fn paint_over(
         gl.pixel_store_i32(glow::UNPACK_ALIGNMENT, 4);
     }
     let framebuffer = Framebuffer::builder(gl, w as i32, h as i32).color(&texture).build()?;
-    framebuffer.bind();
+    framebuffer.begin(RenderState::FULLSCREEN);
     let ctx = egui::Context::default();
     // Two passes: the first lays out and measures, the second draws with the sizes known;
     // the font atlas arrives in the first pass's texture changes, so both are applied.
@@ -222,7 +222,7 @@ pub fn paint_over(
     let mut textures = first.textures_delta;
     textures.append(std::mem::take(&mut output.textures_delta));
     let primitives = ctx.tessellate(std::mem::take(&mut output.shapes), output.pixels_per_point);
-    framebuffer.bind();
+    framebuffer.begin(RenderState::FULLSCREEN);
     painter.paint_and_update_textures([w, h], output.pixels_per_point, &primitives, &mut textures);
     unsafe { gl.finish() };
     let _first_paint = start.elapsed();
@@ -236,10 +236,6 @@ pub fn paint_over(
     unsafe { gl.finish() };
     let millis = UiCost { layout_ms: layout, total_ms: start.elapsed().as_secs_f64() * 1e3 };
     painter.destroy();
-    unsafe {
-        gl.disable(glow::SCISSOR_TEST);
-        gl.disable(glow::BLEND);
-    }
     Ok((read_rgba8(gl, &framebuffer, 0), millis))
 }
 

@@ -27,7 +27,7 @@ use winit::keyboard::{KeyCode, PhysicalKey};
 use winit::window::{Window, WindowId};
 
 use crate::context::{Backend, NativeContext};
-use crate::gl::{FullscreenTriangle, Gpu, Program};
+use crate::gl::{FullscreenTriangle, Gpu, Program, RenderState};
 use crate::scene::{Camera, Light, Scene};
 use crate::shader;
 use crate::techniques::{Technique, TechniqueBuild};
@@ -301,11 +301,11 @@ impl<T: TechniqueBuild> App<T> {
         unsafe {
             gl.bind_framebuffer(glow::FRAMEBUFFER, None);
             gl.viewport(0, 0, size.width as i32, size.height as i32);
+            RenderState::FULLSCREEN.apply(&gl);
             gl.clear_color(0.1, 0.1, 0.12, 1.0);
             gl.clear(glow::COLOR_BUFFER_BIT | glow::DEPTH_BUFFER_BIT);
             let (w, h) = (live.renderer.view.width, live.renderer.view.height);
             if self.show_visibility {
-                gl.disable(glow::DEPTH_TEST);
                 live.present.bind();
                 live.renderer.main_pass.visibility_texture().bind(0);
                 live.present.set_i32("uImage", 0);
@@ -420,10 +420,6 @@ impl<T: TechniqueBuild> App<T> {
             &primitives,
             &mut textures,
         );
-        unsafe {
-            gl.disable(glow::SCISSOR_TEST);
-            gl.disable(glow::BLEND);
-        }
         let shot = (self.frames_left == Some(1)).then(|| crate::gl::read_window_rgba8(&gl, size.width, size.height));
         let _ = live.surface.swap_buffers(&live.context);
         if save {
@@ -697,6 +693,7 @@ impl SplitApp {
         unsafe {
             gl.bind_framebuffer(glow::FRAMEBUFFER, None);
             gl.viewport(0, 0, size.width as i32, size.height as i32);
+            RenderState::FULLSCREEN.apply(&gl);
             gl.clear_color(0.1, 0.1, 0.12, 1.0);
             gl.clear(glow::COLOR_BUFFER_BIT);
             for (i, side) in live.sides.iter().enumerate() {
@@ -722,11 +719,7 @@ impl SplitApp {
             }
             gl.bind_framebuffer(glow::FRAMEBUFFER, None);
             // The divider.
-            gl.enable(glow::SCISSOR_TEST);
-            gl.scissor(split - 1, 0, 3, size.height as i32);
-            gl.clear_color(1.0, 1.0, 1.0, 1.0);
-            gl.clear(glow::COLOR_BUFFER_BIT);
-            gl.disable(glow::SCISSOR_TEST);
+            crate::gl::clear_rect(&gl, [split - 1, 0, 3, size.height as i32], [1.0; 4]);
         }
         let input = live.egui.take_egui_input(&live.window);
         let ctx = live.egui.egui_ctx().clone();
@@ -771,10 +764,6 @@ impl SplitApp {
             &primitives,
             &mut textures,
         );
-        unsafe {
-            gl.disable(glow::SCISSOR_TEST);
-            gl.disable(glow::BLEND);
-        }
         let shot = (self.frames_left == Some(1)).then(|| crate::gl::read_window_rgba8(&gl, size.width, size.height));
         let _ = live.surface.swap_buffers(&live.context);
         let current = [live.sides[0].entry, live.sides[1].entry];

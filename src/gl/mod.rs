@@ -6,6 +6,7 @@
 mod debug;
 mod objects;
 mod readback;
+mod state;
 
 pub use debug::{DebugLog, DebugMessage};
 pub use objects::{
@@ -16,6 +17,7 @@ pub use readback::{
     read_depth, read_rgba8, read_rgba_f32, read_texture_channels, read_texture_depth, read_texture_red,
     read_window_rgba8,
 };
+pub use state::{clear_rect, DepthTest, PolygonOffset, RenderState};
 
 use std::sync::Arc;
 

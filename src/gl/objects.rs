@@ -5,7 +5,7 @@
 use glam::{Mat4, Vec2, Vec3};
 use glow::HasContext;
 
-use super::Gl;
+use super::{Gl, RenderState};
 
 // ---------------------------------------------------------------------------------------------
 // Program
@@ -352,12 +352,14 @@ impl Framebuffer {
         FramebufferBuilder { fb: Framebuffer { gl: gl.clone(), raw, width, height }, colors: Vec::new(), bytes: 0 }
     }
 
-    /// Binds for drawing and sets the viewport to the whole framebuffer.
-    pub fn bind(&self) {
+    /// Starts a pass: binds for drawing, sets the viewport to the whole framebuffer and
+    /// applies `state` (all of it, so nothing carries over from the pass before).
+    pub fn begin(&self, state: RenderState) {
         unsafe {
             self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.raw));
             self.gl.viewport(0, 0, self.width, self.height);
         }
+        state.apply(&self.gl);
     }
 
     /// Attaches one 2D image (a plain texture, or a cube face target such as

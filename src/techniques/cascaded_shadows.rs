@@ -27,11 +27,10 @@
 //! GLSL 3.30 cannot index an array of samplers with a variable.
 
 use glam::{Mat4, Vec3};
-use glow::HasContext;
 use serde::Serialize;
 
 use crate::gl::{
-    read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture,
+    read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture,
 };
 use crate::params::{non_negative, positive};
 use crate::projection::cascades::{
@@ -513,15 +512,11 @@ impl CameraDepth {
 
     /// The nearest and farthest window depth of anything drawn; None if nothing was.
     fn reduce(&self) -> Option<(f32, f32)> {
-        unsafe {
-            self.gl.disable(glow::DEPTH_TEST);
-            self.gl.disable(glow::BLEND);
-        }
         self.reduce_program.bind();
         self.reduce_program.set_i32("uSource", 0);
         let mut source = &self.prepass.depth;
         for (i, (target, fb)) in self.levels.iter().enumerate() {
-            fb.bind();
+            fb.begin(RenderState::FULLSCREEN);
             source.bind(0);
             self.reduce_program.set_i32("uFromDepth", (i == 0) as i32);
             self.triangle.draw();

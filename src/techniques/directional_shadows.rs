@@ -24,7 +24,7 @@ use glam::{Mat4, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
-use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
+use crate::gl::{read_texture_depth, DepthTest, Framebuffer, Gl, Gpu, Program, RenderState, Texture};
 use crate::params::{non_negative, positive};
 use crate::projection::ortho::{
     fit_ortho_snapped, fit_ortho_to_bounds, fit_ortho_to_visible, tight_axes, visible_receivers, LightAxes, OrthoFit,
@@ -185,24 +185,20 @@ impl DepthMap {
         let gl = &self.gl;
         let sign = if inverted { -1.0 } else { 1.0 };
         unsafe {
-            self.framebuffer.bind();
+            self.framebuffer.begin(
+                RenderState::SCENE
+                    .with_depth(if inverted { DepthTest::Greater } else { DepthTest::Less })
+                    .with_polygon_offset(sign * bias.bias_slope, sign * bias.bias_constant)
+                    .with_clip_distance0(),
+            );
             self.program.bind();
-            gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(if inverted { glow::GREATER } else { glow::LESS });
-            gl.disable(glow::CULL_FACE);
-            gl.enable(glow::POLYGON_OFFSET_FILL);
-            gl.polygon_offset(sign * bias.bias_slope, sign * bias.bias_constant);
             gl.clear_depth_f32(if inverted { 0.0 } else { 1.0 });
             gl.clear(glow::DEPTH_BUFFER_BIT);
             gl.clear_depth_f32(1.0);
             self.program.set_mat4("uViewProjection", view_projection);
             self.program.set_vec4("uClipPlane", clip_plane);
-            gl.enable(glow::CLIP_DISTANCE0);
-            frame.mesh.draw();
-            gl.disable(glow::CLIP_DISTANCE0);
-            gl.disable(glow::POLYGON_OFFSET_FILL);
-            gl.depth_func(glow::LESS);
         }
+        frame.mesh.draw();
     }
 
     /// The map as the light sees it, top row first, at most 1024² (debug view).

@@ -6,7 +6,9 @@
 use glam::{Mat4, Vec3};
 use glow::HasContext;
 
-use crate::gl::{read_depth, read_rgba8, read_rgba_f32, Framebuffer, FramebufferError, Gl, Program, Texture};
+use crate::gl::{
+    read_depth, read_rgba8, read_rgba_f32, Framebuffer, FramebufferError, Gl, Program, RenderState, Texture,
+};
 use crate::reference::Receivers;
 use crate::scene::View;
 
@@ -54,16 +56,14 @@ impl MainPass {
         })
     }
 
-    /// Draws the scene with `program` (already bound by the technique), through the
-    /// technique's own vertex stream if it has one (`mesh`), else the scene's.
-    pub fn draw(&self, frame: &Frame, program: &Program, mesh: Option<&crate::gl::MeshBuffers>) {
+    /// Draws the scene with `technique`'s main-pass program (bound with its textures and
+    /// uniforms) and render state, through the technique's own vertex stream if it has one,
+    /// else the scene's.
+    pub fn draw(&self, frame: &Frame, technique: &dyn Technique) {
         let gl = &self.gl;
-        self.framebuffer.bind();
+        self.framebuffer.begin(technique.main_state());
+        let program = technique.bind_main(frame);
         unsafe {
-            gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(glow::LESS);
-            gl.depth_mask(true);
-            gl.disable(glow::CULL_FACE);
             gl.clear_buffer_f32_slice(glow::COLOR, 0, &BACKGROUND);
             // Nothing there is nothing in shadow: the background counts as lit.
             gl.clear_buffer_f32_slice(glow::COLOR, 1, &[1.0, 1.0, 1.0, 1.0]);
@@ -73,7 +73,7 @@ impl MainPass {
         }
         program.set_mat4("uViewProjection", &frame.view.view_projection());
         program.set_vec3("uEyePos", frame.view.eye());
-        mesh.unwrap_or(frame.mesh).draw();
+        technique.main_mesh().unwrap_or(frame.mesh).draw();
     }
 
     /// The shadow-factor texture (the viewer shows it).
@@ -124,8 +124,7 @@ impl MainPass {
     /// close-up of the shadow map the main view gets.
     pub fn render_seen_from(&self, frame: &Frame, seen: &Frame, technique: &mut dyn Technique) {
         technique.render_shadows(frame, &mut crate::report::Timings::default());
-        let program = technique.bind_main(seen);
-        self.draw(seen, program, technique.main_mesh());
+        self.draw(seen, technique);
     }
 
     /// Median time of `frames` main passes of `technique` (its shadow passes run once first),
@@ -136,8 +135,7 @@ impl MainPass {
         let mut t = crate::report::Timings::default();
         for _ in 0..frames {
             t.time(frame.gpu, "main", || {
-                let program = technique.bind_main(frame);
-                self.draw(frame, program, technique.main_mesh());
+                self.draw(frame, technique);
             });
         }
         t.stats("main").map(|s| s.median).unwrap_or(0.0)
@@ -219,14 +217,8 @@ impl DepthFloor {
 
     /// One depth-only draw of the scene per matrix.
     pub fn draw(&self, frame: &Frame, view_projections: &[Mat4]) {
-        self.framebuffer.bind();
+        self.framebuffer.begin(RenderState::SCENE);
         self.program.bind();
-        unsafe {
-            self.gl.enable(glow::DEPTH_TEST);
-            self.gl.depth_func(glow::LESS);
-            self.gl.disable(glow::CULL_FACE);
-            self.gl.disable(glow::POLYGON_OFFSET_FILL);
-        }
         for vp in view_projections {
             unsafe { self.gl.clear(glow::DEPTH_BUFFER_BIT) };
             self.program.set_mat4("uViewProjection", vp);

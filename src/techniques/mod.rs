@@ -22,7 +22,7 @@ pub use main_pass::{DepthFloor, MainPass};
 
 use clap::{Args, FromArgMatches};
 
-use crate::gl::{Gpu, MeshBuffers, Program};
+use crate::gl::{Gpu, MeshBuffers, Program, RenderState};
 use crate::report::Timings;
 use crate::scene::{Light, Scene, View};
 
@@ -108,6 +108,10 @@ pub trait Technique {
     /// Binds the main-pass program with this technique's textures and uniforms; the shared
     /// main pass then sets the camera's uniforms and draws.
     fn bind_main(&self, frame: &Frame) -> &Program;
+    /// The fixed-function state of the main pass (a cube-map sampler wants seamless filtering).
+    fn main_state(&self) -> RenderState {
+        RenderState::SCENE
+    }
     /// The slide's debug pictures (file name, image).
     fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>>;
     /// `params` and `light` (and what else the technique reports) for report.json.

@@ -25,7 +25,7 @@ use glam::{Mat4, Vec2, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
-use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, Texture};
+use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, RenderState, Texture};
 use crate::params::{non_negative, positive};
 use crate::projection::cube::{distance_to_triangles, face_projection, near_from_distance, FACES};
 use crate::projection::{fit_point_faces, CubeFace, FitPoints};
@@ -185,13 +185,9 @@ impl Technique for PointShadows {
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
         let gl = &self.gl;
         let drawn = timings.time(frame.gpu, "shadow", || unsafe {
-            self.framebuffer.bind();
+            let bias = RenderState::SCENE.with_polygon_offset(self.params.bias_slope, self.params.bias_constant);
+            self.framebuffer.begin(bias);
             self.shadow_program.bind();
-            gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(glow::LESS);
-            gl.disable(glow::CULL_FACE);
-            gl.enable(glow::POLYGON_OFFSET_FILL);
-            gl.polygon_offset(self.params.bias_slope, self.params.bias_constant);
             if self.params.hardware_pcf {
                 self.shadow_program.set_vec3("uLightPos", self.light);
                 self.shadow_program.set_f32("uFar", self.shared_far());
@@ -220,7 +216,6 @@ impl Technique for PointShadows {
                     drawn += self.object_bounds.len();
                 }
             }
-            gl.disable(glow::POLYGON_OFFSET_FILL);
             drawn
         });
         self.drawn = drawn;
@@ -229,10 +224,14 @@ impl Technique for PointShadows {
     // -----------------------------------------------------------------------------------------
     // Main pass: samplerCubeShadow with each face's own near/far
     // -----------------------------------------------------------------------------------------
+    /// Filtering across the cube's faces, so a PCF tap near a face edge reads its neighbour.
+    fn main_state(&self) -> RenderState {
+        RenderState::SCENE.with_seamless_cube_map()
+    }
+
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         p.bind();
-        unsafe { self.gl.enable(glow::TEXTURE_CUBE_MAP_SEAMLESS) };
         self.cube.bind(0);
         p.set_i32("uShadowCube", 0);
         p.set_vec3("uLightPos", self.light);

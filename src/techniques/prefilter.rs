@@ -5,14 +5,13 @@
 
 use glow::HasContext;
 
-use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
+use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture};
 use crate::report::Timings;
 use crate::shader;
 
 use super::MapInfo;
 
 pub struct Prefilter {
-    gl: Gl,
     pub radius: u32,
     pub mipmaps: bool,
     /// The first pass's output (the map's own format and size).
@@ -53,7 +52,6 @@ impl Prefilter {
             map.allocate_mipmaps();
         }
         Ok(Prefilter {
-            gl: gl.clone(),
             radius,
             mipmaps,
             scratch,
@@ -68,15 +66,11 @@ impl Prefilter {
     /// Blurs `map` in place: across into the scratch texture, down back into `map`.
     pub fn blur(&self, map: &Texture) {
         let Some(program) = &self.program else { return };
-        unsafe {
-            self.gl.disable(glow::DEPTH_TEST);
-            self.gl.disable(glow::BLEND);
-        }
         program.bind();
         program.set_i32("uSource", 0);
         program.set_f32_array("uWeights[0]", &self.weights);
         for (source, target, dir) in [(map, &self.into_scratch, [1, 0]), (&self.scratch, &self.into_map, [0, 1])] {
-            target.bind();
+            target.begin(RenderState::FULLSCREEN);
             source.bind(0);
             program.set_ivec2("uDirection", dir);
             self.triangle.draw();
@@ -147,12 +141,9 @@ impl FilterableMap {
     /// after clearing each to `clear` (what an empty texel means) and depth to 1.
     pub fn render(&self, frame: &super::Frame, program: &Program, clear: [f32; 4]) {
         let gl = &self.gl;
-        self.framebuffer.bind();
+        self.framebuffer.begin(RenderState::SCENE);
         program.bind();
         unsafe {
-            gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(glow::LESS);
-            gl.disable(glow::CULL_FACE);
             for i in 0..self.targets.len() {
                 gl.clear_buffer_f32_slice(glow::COLOR, i as u32, &clear);
             }

@@ -20,7 +20,7 @@ use glam::{Vec2, Vec3};
 use glow::HasContext;
 use serde::Serialize;
 
-use crate::gl::{read_texture_red, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, Texture};
+use crate::gl::{read_texture_red, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture};
 use crate::params::positive;
 use crate::report::{gray_image, Timings};
 use crate::scene::{Light, Scene};
@@ -301,9 +301,7 @@ impl Technique for Ssao {
         }
         let Some(t) = &self.targets else { return };
         timings.time(frame.gpu, "gbuffer", || unsafe {
-            t.gbuffer.bind();
-            gl.enable(glow::DEPTH_TEST);
-            gl.depth_func(glow::LESS);
+            t.gbuffer.begin(RenderState::SCENE);
             gl.clear_buffer_f32_slice(glow::COLOR, 0, &[0.0; 4]);
             gl.clear_buffer_f32_slice(glow::COLOR, 1, &[0.0; 4]);
             gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
@@ -312,9 +310,8 @@ impl Technique for Ssao {
             self.gbuffer_program.set_mat4("uProjection", &frame.view.projection);
             frame.mesh.draw();
         });
-        timings.time(frame.gpu, "ssao", || unsafe {
-            t.ao_fb.bind();
-            gl.disable(glow::DEPTH_TEST);
+        timings.time(frame.gpu, "ssao", || {
+            t.ao_fb.begin(RenderState::FULLSCREEN);
             let p = &self.ssao_program;
             p.bind();
             t.position.bind(0);
@@ -331,7 +328,7 @@ impl Technique for Ssao {
         });
         if let Some(blur) = &self.blur_program {
             timings.time(frame.gpu, "blur", || {
-                t.blurred_fb.bind();
+                t.blurred_fb.begin(RenderState::FULLSCREEN);
                 blur.bind();
                 t.ao.bind(0);
                 t.position.bind(1);
