@@ -39,7 +39,6 @@ fn cube_faces_store_the_directions_gl_samples() {
     let target = Texture::new_2d(gl, glow::RGBA32F, 64, 1);
     let fb = Framebuffer::builder(gl, 64, 1).color(&target).build().unwrap();
     let read = shader::program(gl, "common/fullscreen.vert", "test/sample_cube.frag", &[]).unwrap();
-    cube.bind(0);
     let mut lcg = shadowlab::scene::Lcg32(12345);
     let mut rand = || lcg.uniform() * 2.0 - 1.0;
     let mut worst: f32 = 0.0;
@@ -56,7 +55,7 @@ fn cube_faces_store_the_directions_gl_samples() {
             .collect();
         fb.begin(RenderState::FULLSCREEN.with_seamless_cube_map());
         read.bind();
-        read.set_i32("uCube", 0);
+        read.set_texture("uCube", &cube);
         read.set_vec3_array("uDirections[0]", &dirs);
         triangle.draw();
         let got = read_rgba_f32(gl, &fb, 0);

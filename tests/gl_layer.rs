@@ -64,15 +64,53 @@ fn readback_puts_the_top_row_first() {
 fn an_undeclared_uniform_name_is_an_error() {
     let _lock = common::gl_lock();
     let gpu = common::egl();
-    let program = shader::program(&gpu.gl, "common/fullscreen.vert", "common/present.frag", &[]).unwrap();
+    let program = shader::program(&gpu.gl, "common/fullscreen.vert", "ssao/blur.frag", &[]).unwrap();
     program.bind();
-    let declared = shader::declared_uniforms(&shader::preprocess("common/present.frag", &[]).unwrap().text);
-    let name = declared.iter().next().expect("present.frag declares a uniform").clone();
-    program.set_i32(&name, 0);
-    assert!(gpu.errors().is_empty(), "{name} is declared: {:?}", gpu.errors());
+    let declared = shader::declared_uniforms(&shader::preprocess("ssao/blur.frag", &[]).unwrap().text);
+    assert!(declared.contains("uTile"), "{declared:?}");
+    program.set_i32("uTile", 4);
+    assert!(gpu.errors().is_empty(), "uTile is declared: {:?}", gpu.errors());
     program.set_f32("uNoSuchUniform", 1.0);
     let errors = gpu.errors();
     assert!(errors.iter().any(|e| e.message.contains("declares no uniform uNoSuchUniform")), "{errors:?}");
+}
+
+/// Samplers are bound by name: the program gives each active sampler its own texture unit
+/// when it is made, so two samplers never share one; a sampler name the sources never declare
+/// is an error, and so is setting a sampler's unit by hand.
+#[test]
+fn samplers_are_bound_by_name_on_units_the_program_assigns() {
+    let _lock = common::gl_lock();
+    let gpu = common::egl();
+    let gl = &gpu.gl;
+    let program =
+        shader::program(gl, "common/fullscreen.vert", "ssao/blur.frag", &[("BILATERAL", "1".into())]).unwrap();
+    let units: Vec<i32> = ["uAo", "uPosition"]
+        .iter()
+        .map(|name| unsafe {
+            let mut unit = [-1];
+            gl.get_uniform_i32(program.raw, &gl.get_uniform_location(program.raw, name).expect(name), &mut unit);
+            unit[0]
+        })
+        .collect();
+    assert_ne!(units[0], units[1], "two samplers on one unit");
+    program.bind();
+    let (ao, position) = (Texture::new_2d(gl, glow::R8, 4, 4), Texture::new_2d(gl, glow::RGBA16F, 4, 4));
+    program.set_texture("uAo", &ao);
+    program.set_texture("uPosition", &position);
+    for (unit, texture) in units.iter().zip([&ao, &position]) {
+        let bound = unsafe {
+            gl.active_texture(glow::TEXTURE0 + *unit as u32);
+            gl.get_parameter_i32(glow::TEXTURE_BINDING_2D)
+        };
+        assert_eq!(bound as u32, texture.raw.0.get(), "unit {unit}");
+    }
+    assert!(gpu.errors().is_empty(), "{:?}", gpu.errors());
+    program.set_texture("uNoSuchSampler", &ao);
+    program.set_i32("uAo", 0);
+    let errors: Vec<String> = gpu.errors().into_iter().map(|e| e.message).collect();
+    assert!(errors.iter().any(|e| e.contains("declares no sampler uNoSuchSampler")), "{errors:?}");
+    assert!(errors.iter().any(|e| e.contains("uAo in") && e.contains("is a sampler")), "{errors:?}");
 }
 
 /// What glIsEnabled, glGetIntegerv and glGetFloatv say about the state `apply` manages.

@@ -61,8 +61,7 @@ fn hardware_pcf_is_the_bilinear_blend_of_four_compares() {
                 .collect();
             fb.begin(RenderState::FULLSCREEN);
             program.bind();
-            map.bind(0);
-            program.set_i32("uMap", 0);
+            program.set_texture("uMap", map);
             program.set_vec3_array("uPoints[0]", &points);
             triangle.draw();
             let got = read_rgba_f32(gl, &fb, 0);

@@ -307,8 +307,7 @@ impl<T: TechniqueBuild> App<T> {
             let (w, h) = (live.renderer.view.width, live.renderer.view.height);
             if self.show_visibility {
                 live.present.bind();
-                live.renderer.main_pass.visibility_texture().bind(0);
-                live.present.set_i32("uImage", 0);
+                live.present.set_texture("uImage", live.renderer.main_pass.visibility_texture());
                 live.triangle.draw();
             } else {
                 gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(live.renderer.main_pass.framebuffer.raw));

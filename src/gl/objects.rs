@@ -18,7 +18,21 @@ pub struct Program {
     label: String,
     /// Every uniform its sources declare; empty: not known (no check).
     declared: std::collections::HashSet<String>,
+    /// The texture unit of each active sampler, assigned when the program is made (in GL's
+    /// order of active uniforms), so callers bind textures by name and never pick units.
+    samplers: Vec<(String, u32)>,
 }
+
+/// GLSL's sampler types (those this project's shaders can declare).
+const SAMPLER_TYPES: &[u32] = &[
+    glow::SAMPLER_2D,
+    glow::SAMPLER_2D_SHADOW,
+    glow::SAMPLER_2D_ARRAY,
+    glow::SAMPLER_2D_ARRAY_SHADOW,
+    glow::SAMPLER_CUBE,
+    glow::SAMPLER_CUBE_SHADOW,
+    glow::SAMPLER_3D,
+];
 
 impl Program {
     /// Wraps a linked program (see `shader::program`, which makes one from glsl/ and passes
@@ -29,7 +43,21 @@ impl Program {
         label: String,
         declared: std::collections::HashSet<String>,
     ) -> Program {
-        Program { gl: gl.clone(), raw, label, declared }
+        let samplers = unsafe {
+            gl.use_program(Some(raw));
+            let active = gl.get_program_parameter_i32(raw, glow::ACTIVE_UNIFORMS).max(0) as u32;
+            let mut samplers = Vec::new();
+            for u in (0..active).filter_map(|i| gl.get_active_uniform(raw, i)) {
+                if SAMPLER_TYPES.contains(&u.utype) {
+                    let unit = samplers.len() as u32;
+                    gl.uniform_1_i32(gl.get_uniform_location(raw, &u.name).as_ref(), unit as i32);
+                    samplers.push((u.name, unit));
+                }
+            }
+            gl.use_program(None);
+            samplers
+        };
+        Program { gl: gl.clone(), raw, label, declared, samplers }
     }
 
     pub fn bind(&self) {
@@ -43,18 +71,45 @@ impl Program {
     fn loc(&self, name: &str) -> Option<glow::UniformLocation> {
         let base = name.split('[').next().unwrap_or(name);
         if !self.declared.is_empty() && !self.declared.contains(base) {
-            let message = format!("{} declares no uniform {base}", self.label);
-            unsafe {
-                self.gl.debug_message_insert(
-                    glow::DEBUG_SOURCE_APPLICATION,
-                    glow::DEBUG_TYPE_ERROR,
-                    1,
-                    glow::DEBUG_SEVERITY_HIGH,
-                    &message,
-                )
-            };
+            self.error(&format!("{} declares no uniform {base}", self.label));
+        }
+        if self.unit(name).is_some() {
+            self.error(&format!("{name} in {} is a sampler: bind it with set_texture", self.label));
         }
         unsafe { self.gl.get_uniform_location(self.raw, name) }
+    }
+
+    /// Reports a misuse through KHR_debug as an application error.
+    fn error(&self, message: &str) {
+        unsafe {
+            self.gl.debug_message_insert(
+                glow::DEBUG_SOURCE_APPLICATION,
+                glow::DEBUG_TYPE_ERROR,
+                1,
+                glow::DEBUG_SEVERITY_HIGH,
+                message,
+            )
+        };
+    }
+
+    fn unit(&self, name: &str) -> Option<u32> {
+        self.samplers.iter().find(|(n, _)| n == name).map(|&(_, unit)| unit)
+    }
+
+    /// Binds `texture` to the sampler `name`, on the unit the program gave it. A name the
+    /// sources never declare is an error (as for uniforms); a declared sampler the compiler
+    /// optimised away binds nothing.
+    pub fn set_texture(&self, name: &str, texture: &Texture) {
+        match self.unit(name) {
+            Some(unit) => texture.bind(unit),
+            None if !self.declared.is_empty() && !self.declared.contains(name) => {
+                self.error(&format!("{} declares no sampler {name}", self.label))
+            }
+            None if unsafe { self.gl.get_uniform_location(self.raw, name) }.is_some() => {
+                self.error(&format!("{name} in {} is not a sampler", self.label))
+            }
+            None => {}
+        }
     }
 
     // Setters ignore uniforms the compiler optimised away, as GL itself does for location -1.
@@ -290,7 +345,8 @@ impl Texture {
         }
     }
 
-    pub fn bind(&self, unit: u32) {
+    /// Binds to texture unit `unit` (see [`Program::set_texture`], which picks the unit).
+    fn bind(&self, unit: u32) {
         unsafe {
             self.gl.active_texture(glow::TEXTURE0 + unit);
             self.gl.bind_texture(self.target, Some(self.raw));

@@ -193,8 +193,7 @@ impl Technique for AoBake {
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         p.bind();
-        self.ao.bind(0);
-        p.set_i32("uAo", 0);
+        p.set_texture("uAo", &self.ao);
         p.set_vec3("uLightDir", self.direction);
         p
     }

@@ -357,14 +357,14 @@ impl Technique for CascadedShadows {
         p.set_f32("uC", self.params.c);
         p.set_f32("uMinVariance", self.params.min_variance);
         p.set_f32("uBleedReduction", self.params.bleed_reduction);
-        match &self.maps {
-            Maps::Depth(maps) => maps.iter().enumerate().for_each(|(i, m)| m.texture.bind(i as u32)),
-            Maps::Filterable(maps, _) => maps.iter().enumerate().for_each(|(i, m)| m.bind(i as u32)),
-        }
-        let k = self.params.cascades as i32;
+        let maps: Vec<&Texture> = match &self.maps {
+            Maps::Depth(maps) => maps.iter().map(|m| &m.texture).collect(),
+            Maps::Filterable(maps, _) => maps.iter().map(|m| &m.targets[0]).collect(),
+        };
         for i in 0..8 {
-            // Unused samplers point at cascade 0's unit: every sampler uniform needs a valid unit.
-            p.set_i32(&format!("uMap{i}"), if i < k { i } else { 0 });
+            // Samplers past the K cascades read cascade 0: a shadow sampler on an empty unit
+            // is undefined, even in a branch never taken.
+            p.set_texture(&format!("uMap{i}"), maps.get(i).unwrap_or(&maps[0]));
         }
         p
     }
@@ -513,11 +513,10 @@ impl CameraDepth {
     /// The nearest and farthest window depth of anything drawn; None if nothing was.
     fn reduce(&self) -> Option<(f32, f32)> {
         self.reduce_program.bind();
-        self.reduce_program.set_i32("uSource", 0);
         let mut source = &self.prepass.depth;
         for (i, (target, fb)) in self.levels.iter().enumerate() {
             fb.begin(RenderState::FULLSCREEN);
-            source.bind(0);
+            self.reduce_program.set_texture("uSource", source);
             self.reduce_program.set_i32("uFromDepth", (i == 0) as i32);
             self.triangle.draw();
             source = target;

@@ -182,9 +182,10 @@ impl ConvolutionShadows {
 
     /// Binds the coefficient targets to `program`'s uCoefficients0..3 and the shape uniforms.
     pub fn bind_coefficients(&self, program: &Program) {
-        self.map.bind(0);
+        // Fewer targets than samplers (M = 4, one target): the rest read the last one.
+        let targets = &self.map.targets;
         for i in 0..4 {
-            program.set_i32(&format!("uCoefficients{i}"), i.min(self.map.targets.len() as i32 - 1));
+            program.set_texture(&format!("uCoefficients{i}"), &targets[i.min(targets.len() - 1)]);
         }
         let s = self.params.shape();
         program.set_f32("uAttenuation", s.attenuation);

@@ -319,8 +319,7 @@ impl Technique for DirectionalShadows {
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
-        self.map.texture.bind(0);
-        p.set_i32("uShadowMap", 0);
+        p.set_texture("uShadowMap", &self.map.texture);
         p
     }
 

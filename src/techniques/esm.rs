@@ -220,8 +220,7 @@ impl Technique for Esm {
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
-        self.map.bind(0);
-        p.set_i32("uMap", 0);
+        p.set_texture("uMap", &self.map.targets[0]);
         p.set_f32("uC", self.params.c);
         p
     }

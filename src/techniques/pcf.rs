@@ -186,9 +186,9 @@ impl Technique for Pcf {
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
-        self.map.texture.bind(0);
-        p.set_i32("uShadowMap", 0);
-        p.set_i32("uDepthMap", 0);
+        // One of the two is compiled in: the shadow sampler or the plain depth sampler (F4).
+        p.set_texture("uShadowMap", &self.map.texture);
+        p.set_texture("uDepthMap", &self.map.texture);
         p
     }
 

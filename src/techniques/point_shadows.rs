@@ -232,8 +232,7 @@ impl Technique for PointShadows {
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         p.bind();
-        self.cube.bind(0);
-        p.set_i32("uShadowCube", 0);
+        p.set_texture("uShadowCube", &self.cube);
         p.set_vec3("uLightPos", self.light);
         let near_far: Vec<Vec2> = self.faces.iter().map(|f| Vec2::new(f.near, f.far)).collect();
         p.set_vec2_array("uFaceNearFar[0]", &near_far);

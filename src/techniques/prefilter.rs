@@ -67,11 +67,10 @@ impl Prefilter {
     pub fn blur(&self, map: &Texture) {
         let Some(program) = &self.program else { return };
         program.bind();
-        program.set_i32("uSource", 0);
         program.set_f32_array("uWeights[0]", &self.weights);
         for (source, target, dir) in [(map, &self.into_scratch, [1, 0]), (&self.scratch, &self.into_map, [0, 1])] {
             target.begin(RenderState::FULLSCREEN);
-            source.bind(0);
+            program.set_texture("uSource", source);
             program.set_ivec2("uDirection", dir);
             self.triangle.draw();
         }
@@ -167,13 +166,6 @@ impl FilterableMap {
         }
         if self.blur_radius > 0 || self.mipmaps {
             timings.record("prefilter", total);
-        }
-    }
-
-    /// Binds target i to texture unit `first_unit + i`.
-    pub fn bind(&self, first_unit: u32) {
-        for (i, t) in self.targets.iter().enumerate() {
-            t.bind(first_unit + i as u32);
         }
     }
 

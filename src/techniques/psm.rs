@@ -165,8 +165,7 @@ impl Technique for Psm {
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         bind_directional_matrix(p, &self.fit.matrix, self.direction, self.params.shadow_size);
-        self.map.texture.bind(0);
-        p.set_i32("uShadowMap", 0);
+        p.set_texture("uShadowMap", &self.map.texture);
         p
     }
 

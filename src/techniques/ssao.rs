@@ -314,13 +314,10 @@ impl Technique for Ssao {
             t.ao_fb.begin(RenderState::FULLSCREEN);
             let p = &self.ssao_program;
             p.bind();
-            t.position.bind(0);
-            t.normal.bind(1);
-            self.kernel.bind(2);
-            self.noise.bind(3);
-            for (name, unit) in [("uPosition", 0), ("uNormal", 1), ("uKernel", 2), ("uNoise", 3)] {
-                p.set_i32(name, unit);
-            }
+            p.set_texture("uPosition", &t.position);
+            p.set_texture("uNormal", &t.normal);
+            p.set_texture("uKernel", &self.kernel);
+            p.set_texture("uNoise", &self.noise);
             p.set_mat4("uProjection", &frame.view.projection);
             p.set_f32("uRadius", self.params.radius);
             p.set_f32("uBias", self.params.bias);
@@ -330,10 +327,8 @@ impl Technique for Ssao {
             timings.time(frame.gpu, "blur", || {
                 t.blurred_fb.begin(RenderState::FULLSCREEN);
                 blur.bind();
-                t.ao.bind(0);
-                t.position.bind(1);
-                blur.set_i32("uAo", 0);
-                blur.set_i32("uPosition", 1);
+                blur.set_texture("uAo", &t.ao);
+                blur.set_texture("uPosition", &t.position);
                 blur.set_i32("uTile", NOISE_TILE);
                 self.triangle.draw();
             });
@@ -347,10 +342,9 @@ impl Technique for Ssao {
         let p = &self.main_program;
         p.bind();
         if let Some(ao) = self.final_ao() {
-            ao.bind(0);
+            p.set_texture("uAo", ao);
             p.set_vec2("uViewport", Vec2::new(ao.width as f32, ao.height as f32));
         }
-        p.set_i32("uAo", 0);
         p.set_vec3("uLightDir", self.direction);
         p
     }

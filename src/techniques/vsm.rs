@@ -165,8 +165,7 @@ impl Technique for Vsm {
     fn bind_main(&self, _frame: &Frame) -> &Program {
         let p = &self.main_program;
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
-        self.map.bind(0);
-        p.set_i32("uMoments", 0);
+        p.set_texture("uMoments", &self.map.targets[0]);
         p.set_f32("uMinVariance", self.params.min_variance);
         p.set_f32("uBleedReduction", self.params.bleed_reduction);
         p
