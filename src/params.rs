@@ -1,8 +1,211 @@
 //! Value parsers for flags: each checks its range and says, in one sentence, what a bad value
 //! should have been. A leaf: the flags of every layer (the examples' common flags, each
 //! technique's parameter struct) use them.
+//!
+//! A technique's number parameters are declared with a [`Ranged`] constant beside the field
+//! (`value_parser = BLUR, add = BLUR`): its limits, slider step and unit, once. The flag's
+//! parser checks them, the panel's slider spans them, `--help` prints them
+//! ([`with_ranges`]) and report.json lists them ([`ranges_json`]) — all read that constant.
+
+use std::marker::PhantomData;
 
 use glam::Vec3;
+
+/// A number parameter's limits, step and unit.
+#[derive(Clone, Copy, Debug, PartialEq, serde::Serialize)]
+pub struct Range {
+    pub min: f64,
+    pub max: f64,
+    /// `min` itself is not allowed (a length, a sharpness: greater than 0).
+    pub min_exclusive: bool,
+    /// `max` itself is not allowed (a fraction below 1).
+    pub max_exclusive: bool,
+    /// The slider's step (0: continuous). For whole numbers also the values allowed: min,
+    /// min + step, … (a PCF kernel's odd sides).
+    pub step: f64,
+    pub unit: &'static str,
+    /// The slider moves logarithmically (values that span decades: sizes, lengths, variances).
+    pub logarithmic: bool,
+    pub whole: bool,
+}
+
+/// A [`Range`] for values of type `T` (`f32` or `u32`): the flag's value parser, and the
+/// extension on the clap argument the panel and the report read the range from.
+#[derive(Clone, Copy, Debug)]
+pub struct Ranged<T> {
+    pub range: Range,
+    value: PhantomData<fn() -> T>,
+}
+
+const fn ranged<T>(range: Range) -> Ranged<T> {
+    Ranged { range, value: PhantomData }
+}
+
+const BASE: Range = Range {
+    min: 0.0,
+    max: 0.0,
+    min_exclusive: false,
+    max_exclusive: false,
+    step: 0.0,
+    unit: "",
+    logarithmic: false,
+    whole: false,
+};
+
+impl Ranged<u32> {
+    /// Whole numbers min, min + step, … up to max.
+    pub const fn whole(min: u32, max: u32, step: u32, unit: &'static str) -> Ranged<u32> {
+        ranged(Range { min: min as f64, max: max as f64, step: step as f64, unit, whole: true, ..BASE })
+    }
+}
+
+impl Ranged<f32> {
+    /// A number from `min` to `max`, both included; the slider moves in `step`s.
+    pub const fn real(min: f64, max: f64, step: f64, unit: &'static str) -> Ranged<f32> {
+        ranged(Range { min, max, step, unit, ..BASE })
+    }
+
+    /// A number greater than `min`, up to `max`.
+    pub const fn above(min: f64, max: f64, step: f64, unit: &'static str) -> Ranged<f32> {
+        let r = Ranged::real(min, max, step, unit).range;
+        ranged(Range { min_exclusive: true, ..r })
+    }
+
+    /// The same range without `max` itself.
+    pub const fn below_max(self) -> Ranged<f32> {
+        ranged(Range { max_exclusive: true, ..self.range })
+    }
+}
+
+impl<T> Ranged<T> {
+    /// A slider that moves logarithmically.
+    pub const fn logarithmic(self) -> Ranged<T> {
+        ranged(Range { logarithmic: true, ..self.range })
+    }
+}
+
+/// A length in scene units, greater than 0 (distances, radii, near and far planes): models
+/// come at any scale, so the slider is logarithmic over twelve decades.
+pub const LENGTH: Ranged<f32> = Ranged::above(0.0, 1e6, 0.0, "scene units").logarithmic();
+
+impl Range {
+    /// Why `v` is outside the range, in one sentence; None when it is inside.
+    pub fn check(&self, v: f64) -> Option<String> {
+        let n = |x: f64| number(x);
+        let unit = if self.unit.is_empty() { String::new() } else { format!(" {}", self.unit) };
+        if self.min_exclusive && v <= self.min {
+            return Some(format!("{} must be greater than {}{unit}", n(v), n(self.min)));
+        }
+        if v < self.min {
+            return Some(if self.min == 0.0 {
+                format!("{} must not be negative", n(v))
+            } else {
+                format!("{} must be at least {}{unit}", n(v), n(self.min))
+            });
+        }
+        if self.max_exclusive && v >= self.max {
+            return Some(format!("{} must be below {}{unit}", n(v), n(self.max)));
+        }
+        if v > self.max {
+            return Some(format!("{} must be at most {}{unit}", n(v), n(self.max)));
+        }
+        if self.whole && self.step > 1.0 && (v - self.min) % self.step != 0.0 {
+            let (a, b) = (self.min, self.min + self.step);
+            return Some(format!("{} is not one of {}, {}, … {}", n(v), n(a), n(b), n(self.max)));
+        }
+        None
+    }
+}
+
+/// `x` as a person writes it: 0.02, 16384, 1e-7 (at the f32 precision the parameters have).
+pub fn number(x: f64) -> String {
+    let x = x as f32;
+    if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e7) {
+        format!("{x:e}")
+    } else {
+        format!("{x}")
+    }
+}
+
+/// For `--help`: "0 ≤ x < 1, step 0.01", "0 < x ≤ 1000000, scene units".
+impl std::fmt::Display for Range {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        let low = if self.min_exclusive { "<" } else { "≤" };
+        let high = if self.max_exclusive { "<" } else { "≤" };
+        write!(f, "{} {low} x {high} {}", number(self.min), number(self.max))?;
+        // A whole number's step of 1 says nothing; a step of 2 (odd kernels) does.
+        if self.step > 0.0 && (!self.whole || self.step > 1.0) {
+            write!(f, ", step {}", number(self.step))?;
+        }
+        if !self.unit.is_empty() {
+            write!(f, ", {}", self.unit)?;
+        }
+        Ok(())
+    }
+}
+
+impl clap::builder::TypedValueParser for Ranged<f32> {
+    type Value = f32;
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<f32, clap::Error> {
+        let range = self.range;
+        // Through clap's own function parser, so the message reads like every other flag's.
+        let check = move |s: &str| -> Result<f32, String> {
+            let v = parse_f32(s)?;
+            range.check(v as f64).map_or(Ok(v), Err)
+        };
+        check.parse_ref(cmd, arg, value)
+    }
+}
+
+impl clap::builder::TypedValueParser for Ranged<u32> {
+    type Value = u32;
+    fn parse_ref(
+        &self,
+        cmd: &clap::Command,
+        arg: Option<&clap::Arg>,
+        value: &std::ffi::OsStr,
+    ) -> Result<u32, clap::Error> {
+        let range = self.range;
+        let check = move |s: &str| -> Result<u32, String> {
+            let v: u32 = s.trim().parse().map_err(|_| format!("'{s}' is not a whole number from 0"))?;
+            range.check(v as f64).map_or(Ok(v), Err)
+        };
+        check.parse_ref(cmd, arg, value)
+    }
+}
+
+impl clap::builder::ArgExt for Ranged<f32> {}
+impl clap::builder::ArgExt for Ranged<u32> {}
+
+/// The range an argument was declared with, if any.
+pub fn range_of(arg: &clap::Arg) -> Option<Range> {
+    arg.get::<Ranged<f32>>().map(|r| r.range).or_else(|| arg.get::<Ranged<u32>>().map(|r| r.range))
+}
+
+/// `command` with each ranged argument's range at the end of its help line.
+pub fn with_ranges(command: clap::Command) -> clap::Command {
+    command.mut_args(|arg| match range_of(&arg) {
+        Some(range) => {
+            let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
+            arg.help(format!("{help} [{range}]"))
+        }
+        None => arg,
+    })
+}
+
+/// Each ranged argument of `command` by its field name, for report.json.
+pub fn ranges_json(command: &clap::Command) -> serde_json::Value {
+    let ranges: serde_json::Map<String, serde_json::Value> = command
+        .get_arguments()
+        .filter_map(|arg| Some((arg.get_id().to_string(), serde_json::to_value(range_of(arg)?).ok()?)))
+        .collect();
+    serde_json::Value::Object(ranges)
+}
 
 /// WIDTHxHEIGHT, each side from 1 to 16384.
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {

@@ -5,12 +5,11 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use anyhow::Context as _;
-use clap::Args;
 use serde_json::json;
 
 use crate::reference::metrics::error_image;
 use crate::report::{density_legend_image, gray_image, mat4_json, save_png, write_atomic};
-use crate::techniques::{MapInfo, TechniqueBuild};
+use crate::techniques::{params_command, MapInfo, TechniqueBuild};
 
 use super::renderer::Renderer;
 use super::CommonArgs;
@@ -62,6 +61,8 @@ pub fn write_outputs<T: TechniqueBuild>(
 
     let errors = renderer.gpu.errors();
     let mut report = build_report(renderer, name, common, &outputs, &errors);
+    // Beside `params`: each number's range, step and unit, as the flag checks them.
+    report["param_ranges"] = crate::params::ranges_json(&params_command::<T>());
     if let Some((median, p95, _)) = density {
         report["texel_density"] =
             json!({ "unit": "screen pixels per shadow-map texel (lower is better)", "median": median, "p95": p95 });
@@ -96,8 +97,7 @@ pub fn with_panel<T: TechniqueBuild>(
     matches: &clap::ArgMatches,
     lit: image::RgbaImage,
 ) -> anyhow::Result<(image::RgbaImage, super::ui::UiCost)> {
-    let params = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
-    let mut panel = super::ui::ParamPanel::from_command(T::INFO.name, &params, matches);
+    let mut panel = super::ui::ParamPanel::from_command(T::INFO.name, &params_command::<T>(), matches);
     let timings = ["shadow", "prefilter", "gbuffer", "ssao", "blur", "main", "frame"]
         .iter()
         .filter_map(|p| r.timings.stats(p).map(|s| (p.to_string(), format!("{:.2} ms", s.median))))

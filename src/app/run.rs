@@ -23,7 +23,8 @@ pub fn main<T: TechniqueBuild>() -> ExitCode {
 /// The example's command line: the shared flags and the technique's own parameter struct.
 pub fn command<T: TechniqueBuild>() -> clap::Command {
     let info = &T::INFO;
-    let cmd = T::Params::augment_args(CommonArgs::augment_args(clap::Command::new(info.name)));
+    let cmd =
+        crate::params::with_ranges(T::Params::augment_args(CommonArgs::augment_args(clap::Command::new(info.name))));
     // After the flattened structs: each sets its own doc comment as the command's about.
     cmd.about(format!("{}: {} (slides {})", info.name, info.summary, info.slides.join(", ")))
         .after_help("Writes NAME.png, visibility.png (white = lit), debug images and report.json into --out.")

@@ -15,7 +15,10 @@ pub enum FieldKind {
     Flag,
     /// One of a list (`--fit scene|visible`, `--plane-bias true|false`).
     Choice(Vec<String>),
-    /// Free text checked by the flag's own parser (numbers with their ranges).
+    /// A number with its declared range: a slider over it (an optional one, such as a fixed
+    /// near plane, also gets a checkbox: unticked leaves it to the technique).
+    Number { range: crate::params::Range, optional: bool },
+    /// Free text checked by the flag's own parser (vectors, names).
     Value,
 }
 
@@ -62,7 +65,11 @@ impl ParamPanel {
                     _ => {
                         let choices: Vec<String> =
                             arg.get_possible_values().iter().map(|p| p.get_name().to_string()).collect();
-                        let kind = if choices.is_empty() { FieldKind::Value } else { FieldKind::Choice(choices) };
+                        let kind = match crate::params::range_of(arg) {
+                            Some(range) => FieldKind::Number { range, optional: arg.get_default_values().is_empty() },
+                            None if choices.is_empty() => FieldKind::Value,
+                            None => FieldKind::Choice(choices),
+                        };
                         (kind, raw().unwrap_or_default())
                     }
                 };
@@ -114,6 +121,12 @@ impl ParamPanel {
                         });
                     });
                 }
+                FieldKind::Number { range, optional } => {
+                    ui.horizontal(|ui| {
+                        ui.label(f.long.as_str()).on_hover_text(&f.help);
+                        changed |= number_slider(ui, &mut f.value, range, *optional);
+                    });
+                }
                 FieldKind::Value => {
                     ui.horizontal(|ui| {
                         ui.label(f.long.as_str()).on_hover_text(&f.help);
@@ -126,6 +139,52 @@ impl ParamPanel {
         }
         changed
     }
+}
+
+/// A slider over `range` editing `value` (the flag's text); an optional number also gets a
+/// checkbox, unticked leaving it to the technique (an empty value). True when it changed.
+fn number_slider(ui: &mut egui::Ui, value: &mut String, range: &crate::params::Range, optional: bool) -> bool {
+    ui.spacing_mut().slider_width = 90.0;
+    let mut set = !value.is_empty();
+    if optional && ui.checkbox(&mut set, "").changed() && !set {
+        value.clear();
+        return true;
+    }
+    if !set && optional {
+        return false;
+    }
+    let parsed = value.parse::<f64>().ok();
+    let mut x = parsed.unwrap_or(if range.logarithmic { (range.max * range.min.max(1e-6)).sqrt() } else { range.min });
+    let response = if range.whole {
+        // Slide over the allowed values' index: min, min + step, … (odd kernels stay odd).
+        let step = range.step.max(1.0);
+        let mut k = ((x - range.min) / step).round() as u64;
+        let last = ((range.max - range.min) / step) as u64;
+        let r = ui.add(egui::Slider::new(&mut k, 0..=last).logarithmic(range.logarithmic).show_value(false));
+        x = range.min + k as f64 * step;
+        ui.label(format!("{x}"));
+        r
+    } else {
+        // A log slider cannot reach 0, and an excluded minimum is never offered.
+        let smallest = if range.min > 0.0 { range.min } else { (range.max * 1e-12).max(1e-9) };
+        let mut slider = egui::Slider::new(&mut x, range.min..=range.max)
+            .logarithmic(range.logarithmic)
+            .smallest_positive(smallest)
+            .custom_formatter(|v, _| crate::params::number(v));
+        if range.step > 0.0 {
+            slider = slider.step_by(range.step);
+        }
+        let r = ui.add(slider);
+        if range.min_exclusive && x <= range.min {
+            x = range.min + smallest;
+        }
+        r
+    };
+    if response.changed() || parsed.is_none() {
+        *value = if range.whole { format!("{}", x as u64) } else { format!("{}", x as f32) };
+        return true;
+    }
+    false
 }
 
 /// Everything the panel shows besides the parameters.

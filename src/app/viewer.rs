@@ -11,7 +11,7 @@ use std::process::ExitCode;
 use std::rc::Rc;
 use std::time::{Instant, SystemTime};
 
-use clap::{Args, FromArgMatches};
+use clap::FromArgMatches;
 use glam::Vec3;
 use glow::HasContext;
 use glutin::config::{Api, ConfigTemplateBuilder, GlConfig};
@@ -49,7 +49,7 @@ pub fn run<T: TechniqueBuild>(
     let event_loop = EventLoop::new().map_err(|e| {
         anyhow::anyhow!("cannot open a window ({e}); is a display server running (DISPLAY set, e.g. under xvfb-run)?")
     })?;
-    let params_cmd = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
+    let params_cmd = crate::techniques::params_command::<T>();
     let panel = ParamPanel::from_command(T::INFO.name, &params_cmd, &matches);
     let frames =
         matches.value_source("frames").filter(|s| *s != clap::parser::ValueSource::DefaultValue).map(|_| common.frames);

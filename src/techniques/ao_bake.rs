@@ -19,7 +19,7 @@ use glow::HasContext;
 use serde::Serialize;
 
 use crate::gl::{Gpu, MeshBuffers, Program, Texture};
-use crate::params::{parse_vec3, positive};
+use crate::params::{parse_vec3, Ranged, LENGTH};
 use crate::reference::bake::{bake_scene, Atlas, BakeMode, BakeParams};
 use crate::report::{gray_image, grid, unique_file_names, Tile, Timings};
 use crate::scene::{Light, Scene};
@@ -28,13 +28,15 @@ use crate::shader;
 use super::directional_shadows::require_directional;
 use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
+const SAMPLES: Ranged<u32> = Ranged::whole(1, 4096, 1, "rays per texel").logarithmic();
+
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct AoBakeParams {
     /// Rays travel at most this far (scene units)
-    #[arg(long, default_value_t = 0.5, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.5, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub radius: f32,
     /// Rays per texel (stratified, rounded up to a square)
-    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    #[arg(long, default_value_t = 64, value_parser = SAMPLES, add = SAMPLES)]
     pub samples: u32,
     /// Bake every object with the others as occluders (scene) or each alone (per-object, A2)
     #[arg(long, value_enum, default_value_t = BakeMode::Scene)]

@@ -32,7 +32,7 @@ use serde::Serialize;
 use crate::gl::{
     read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture,
 };
-use crate::params::{non_negative, positive};
+use crate::params::{Ranged, LENGTH};
 use crate::projection::cascades::{
     clamp_range, fit_cascade, fit_to_samples, snap_range, split_distances, visible_depth_range, CascadeFit, Partition,
     SplitRange, SplitScheme,
@@ -43,7 +43,9 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::{require_directional, BiasParams, DepthMap};
-use super::prefilter::FilterableMap;
+use super::esm::C;
+use super::prefilter::{FilterableMap, FILTERABLE_MAP_SIZE};
+use super::vsm::{BLEED_REDUCTION, MIN_VARIANCE};
 use super::{DepthFloor, Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -59,29 +61,27 @@ pub enum CascadeFilter {
     Vsm,
 }
 
-fn band(s: &str) -> Result<f32, String> {
-    let v = non_negative(s)?;
-    (v <= 0.5).then_some(v).ok_or_else(|| format!("{v} must be at most 0.5 (a fraction of each cascade's depth range)"))
-}
-
-fn unit(s: &str) -> Result<f32, String> {
-    let v = non_negative(s)?;
-    (v <= 1.0).then_some(v).ok_or_else(|| format!("{v} must be from 0 to 1"))
-}
+/// L5's K: the main pass declares eight cascade samplers.
+const CASCADES: Ranged<u32> = Ranged::whole(1, 8, 1, "");
+/// PSSM's blend from uniform (0) to logarithmic (1) splits.
+const LAMBDA: Ranged<f32> = Ranged::real(0.0, 1.0, 0.01, "");
+/// L6's band: at most half a cascade, so a band never reaches past the next split.
+const BLEND_BAND: Ranged<f32> = Ranged::real(0.0, 0.5, 0.01, "of each cascade's depth range");
+const CASCADE_BLUR: Ranged<u32> = Ranged::whole(0, 16, 1, "texels");
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct CascadeParams {
     /// Side of each cascade's square map, in texels
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    #[arg(long, default_value_t = 1024, value_parser = FILTERABLE_MAP_SIZE, add = FILTERABLE_MAP_SIZE)]
     pub shadow_size: u32,
     /// Number of cascades K (L5)
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=8))]
+    #[arg(long, default_value_t = 4, value_parser = CASCADES, add = CASCADES)]
     pub cascades: u32,
     /// Where the view frustum is split: uniform, log, or practical (PSSM: lambda·log + (1 − lambda)·uniform)
     #[arg(long, value_enum, default_value_t = SplitScheme::Practical)]
     pub split: SplitScheme,
     /// The practical scheme's blend towards log (0.95: near log, as a kilometre of view depth wants)
-    #[arg(long, default_value_t = 0.95, value_parser = unit, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.95, value_parser = LAMBDA, add = LAMBDA, allow_negative_numbers = true)]
     pub lambda: f32,
     /// Which view depths are split: bounds (where the camera sees the scene), planes (near to the shadow distance) or depth (SDSM: the camera's depth buffer, min/max reduced on the GPU; B4)
     #[arg(long, value_enum, default_value_t = SplitRange::Bounds)]
@@ -93,25 +93,25 @@ pub struct CascadeParams {
     #[arg(long, value_enum, default_value_t = CascadeFit::Stable)]
     pub fit: CascadeFit,
     /// Fraction of each cascade's depth range over which it fades into the next (L6); 0 = hard switch
-    #[arg(long, default_value_t = 0.1, value_parser = band, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.1, value_parser = BLEND_BAND, add = BLEND_BAND, allow_negative_numbers = true)]
     pub blend_band: f32,
     /// How each cascade is read: nearest, pcf (hardware 2x2), esm or vsm
     #[arg(long, value_enum, default_value_t = CascadeFilter::Pcf)]
     pub filter: CascadeFilter,
     /// How far from the camera the cascades reach (default: the camera's far plane)
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub shadow_distance: Option<f32>,
     /// esm/vsm: blur radius of each cascade's map, in texels; 0 = off
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(0..=16))]
+    #[arg(long, default_value_t = 1, value_parser = CASCADE_BLUR, add = CASCADE_BLUR)]
     pub blur: u32,
     /// esm: the exponent's sharpness C
-    #[arg(long, default_value_t = 80.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 80.0, value_parser = C, add = C, allow_negative_numbers = true)]
     pub c: f32,
     /// vsm: smallest variance
-    #[arg(long, default_value_t = 1e-7, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-7, value_parser = MIN_VARIANCE, add = MIN_VARIANCE, allow_negative_numbers = true)]
     pub min_variance: f32,
     /// vsm: light-bleeding reduction A
-    #[arg(long, default_value_t = 0.0, value_parser = unit, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = BLEED_REDUCTION, add = BLEED_REDUCTION, allow_negative_numbers = true)]
     pub bleed_reduction: f32,
     #[command(flatten)]
     #[serde(flatten)]

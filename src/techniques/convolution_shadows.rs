@@ -19,7 +19,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 use crate::gl::{Gpu, Program};
-use crate::params::{non_negative, positive};
+use crate::params::Ranged;
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::report::plot::{lines_png, Series};
 use crate::report::Timings;
@@ -27,7 +27,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
-use super::prefilter::FilterableMap;
+use super::prefilter::{FilterableMap, BLUR};
 use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
@@ -92,25 +92,34 @@ pub fn auto_offset(terms: usize, shape: Shape) -> f32 {
 // Parameters
 // ---------------------------------------------------------------------------------------------
 
+/// Two RGBA32F targets at 8192² are 1 GiB already.
+const SHADOW_SIZE: Ranged<u32> = Ranged::whole(16, 8192, 1, "texels").logarithmic();
+/// C2's M: 2M components in ceil(2M/4) targets, at most the four the shader samples.
+const TERMS: Ranged<u32> = Ranged::whole(1, 8, 1, "");
+const ATTENUATION: Ranged<f32> = Ranged::real(0.0, 100.0, 0.1, "");
+/// Light-space depth is in [0, 1].
+const OFFSET: Ranged<f32> = Ranged::real(0.0, 1.0, 0.0, "light-space depth").logarithmic();
+const SCALE: Ranged<f32> = Ranged::above(0.0, 100.0, 0.1, "");
+
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct ConvolutionParams {
     /// Side of the square maps, in texels
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=8192))]
+    #[arg(long, default_value_t = 1024, value_parser = SHADOW_SIZE, add = SHADOW_SIZE)]
     pub shadow_size: u32,
     /// Fourier terms M (1-8): 2M components per texel in ceil(2M/4) RGBA32F targets (C2)
-    #[arg(long, default_value_t = 4, value_parser = clap::value_parser!(u32).range(1..=8))]
+    #[arg(long, default_value_t = 4, value_parser = TERMS, add = TERMS)]
     pub terms: u32,
     /// Damp term k by exp(-A·(k/M)²) against ringing; 0 = the bare series
-    #[arg(long, default_value_t = 1.0, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1.0, value_parser = ATTENUATION, add = ATTENUATION, allow_negative_numbers = true)]
     pub attenuation: f32,
     /// Evaluate the series at z − offset (light-space depth units, [0, 1]) so lit surfaces stop shadowing themselves; default: the smallest offset at which a lone texel reconstructs to 0.99
-    #[arg(long, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, value_parser = OFFSET, add = OFFSET, allow_negative_numbers = true)]
     pub offset: Option<f32>,
     /// Sharpen the reconstruction: clamp(scale·(f − ½) + ½)
-    #[arg(long, default_value_t = 3.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 3.0, value_parser = SCALE, add = SCALE, allow_negative_numbers = true)]
     pub scale: f32,
     /// Separable Gaussian blur of every target before use, radius in texels (F7); 0 = off
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=32))]
+    #[arg(long, default_value_t = 2, value_parser = BLUR, add = BLUR)]
     pub blur: u32,
     /// Build every target's mip chain and read them trilinearly (F7)
     #[arg(long)]

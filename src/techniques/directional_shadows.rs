@@ -25,7 +25,7 @@ use glow::HasContext;
 use serde::Serialize;
 
 use crate::gl::{read_texture_depth, DepthTest, Framebuffer, Gl, Gpu, Program, RenderState, Texture};
-use crate::params::{non_negative, positive};
+use crate::params::{Ranged, LENGTH};
 use crate::projection::ortho::{
     fit_ortho_snapped, fit_ortho_to_bounds, fit_ortho_to_visible, tight_axes, visible_receivers, LightAxes, OrthoFit,
 };
@@ -61,6 +61,14 @@ pub enum Axes {
 
 /// How the orthographic box is chosen (D1–D7, F2); shared by every technique that shadows a
 /// directional light with one map (PCF, ESM, VSM, ...).
+/// Side of a shadow map (or cube face) in texels; the driver's GL_MAX_TEXTURE_SIZE is checked
+/// when the map is made.
+pub const SHADOW_SIZE: Ranged<u32> = Ranged::whole(16, 65536, 1, "texels").logarithmic();
+/// glPolygonOffset's factor.
+pub const BIAS_SLOPE: Ranged<f32> = Ranged::real(0.0, 100.0, 0.1, "");
+/// glPolygonOffset's units: steps of the depth buffer (a 24-bit one has 16.7 million).
+pub const BIAS_CONSTANT: Ranged<f32> = Ranged::real(0.0, 1e6, 0.0, "depth steps").logarithmic();
+
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct FitParams {
     /// What the box is fitted to: the whole scene (D4) or what the camera sees and what shadows it (D5, D6)
@@ -73,7 +81,7 @@ pub struct FitParams {
     #[arg(long)]
     pub snap: bool,
     /// How far from the camera receivers get shadows (default: the camera's far plane)
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub shadow_distance: Option<f32>,
 }
 
@@ -115,7 +123,7 @@ impl FitParams {
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct DirectionalShadowParams {
     /// Side of the square shadow map, in texels
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=65536))]
+    #[arg(long, default_value_t = 1024, value_parser = SHADOW_SIZE, add = SHADOW_SIZE)]
     pub shadow_size: u32,
     #[command(flatten)]
     #[serde(flatten)]
@@ -129,10 +137,10 @@ pub struct DirectionalShadowParams {
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct BiasParams {
     /// Slope-scaled depth bias: glPolygonOffset's factor (against acne on sloped receivers)
-    #[arg(long, default_value_t = 2.0, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2.0, value_parser = BIAS_SLOPE, add = BIAS_SLOPE, allow_negative_numbers = true)]
     pub bias_slope: f32,
     /// Constant depth bias: glPolygonOffset's units, in steps of the depth buffer
-    #[arg(long, default_value_t = 4.0, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 4.0, value_parser = BIAS_CONSTANT, add = BIAS_CONSTANT, allow_negative_numbers = true)]
     pub bias_constant: f32,
 }
 

@@ -17,7 +17,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 use crate::gl::{read_texture_depth, read_texture_red, Gl, Gpu, Program};
-use crate::params::positive;
+use crate::params::Ranged;
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::reference::{self, LightModel, Tracer};
 use crate::report::{grid, Tile, Timings};
@@ -25,23 +25,26 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
-use super::prefilter::FilterableMap;
+use super::prefilter::{FilterableMap, BLUR, FILTERABLE_MAP_SIZE};
 use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
 // ---------------------------------------------------------------------------------------------
 
+/// E1's C: float32 overflows above ~88 (E4), log space allows any.
+pub const C: Ranged<f32> = Ranged::above(0.0, 1000.0, 0.5, "");
+
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct EsmParams {
     /// Side of the square shadow map, in texels
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    #[arg(long, default_value_t = 1024, value_parser = FILTERABLE_MAP_SIZE, add = FILTERABLE_MAP_SIZE)]
     pub shadow_size: u32,
     /// The exponent's sharpness C (E1): large is a sharper step and a float32 overflow above ~88 (E4); small leaks light at contacts
-    #[arg(long, default_value_t = 80.0, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 80.0, value_parser = C, add = C, allow_negative_numbers = true)]
     pub c: f32,
     /// Separable Gaussian blur of the map before use, radius in texels (F7); 0 = off
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=32))]
+    #[arg(long, default_value_t = 2, value_parser = BLUR, add = BLUR)]
     pub blur: u32,
     /// Build the map's mip chain after the blur and read it trilinearly (F7)
     #[arg(long)]

@@ -199,21 +199,22 @@ fn build_with<T: TechniqueBuild>(
     light: Option<Light>,
     args: &[String],
 ) -> anyhow::Result<Box<dyn Technique>> {
-    let cmd = T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true));
-    let matches = cmd
+    let matches = params_command::<T>()
         .try_get_matches_from(args)
         .map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad flags")))?;
     let params = T::Params::from_arg_matches(&matches)?;
     Ok(Box::new(T::new(gpu, scene, light.unwrap_or_else(|| T::default_light(scene)), params)?))
 }
 
-fn flags_of<T: TechniqueBuild>() -> clap::Command {
-    T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true))
+/// The command of `T`'s own flags (no binary name, no shared flags), each ranged one with its
+/// range in its help: what builds a variant from flags, and what the panel is made from.
+pub fn params_command<T: TechniqueBuild>() -> clap::Command {
+    crate::params::with_ranges(T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true)))
 }
 
 macro_rules! entry {
     ($name:literal, $t:ty, [$($arg:literal),*]) => {
-        Entry { name: $name, info: &<$t as TechniqueBuild>::INFO, args: &[$($arg),*], build: build_with::<$t>, flags: flags_of::<$t> }
+        Entry { name: $name, info: &<$t as TechniqueBuild>::INFO, args: &[$($arg),*], build: build_with::<$t>, flags: params_command::<$t> }
     };
 }
 

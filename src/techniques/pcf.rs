@@ -19,13 +19,14 @@ use glam::Vec3;
 use serde::Serialize;
 
 use crate::gl::{Gl, Gpu, Program};
+use crate::params::Ranged;
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::{
-    bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, FitParams,
+    bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, FitParams, SHADOW_SIZE,
 };
 use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
@@ -55,25 +56,19 @@ pub enum Taps {
     Nearest,
 }
 
-fn odd_kernel(s: &str) -> Result<u32, String> {
-    let n: u32 = s.trim().parse().map_err(|_| format!("'{s}' is not a whole number"))?;
-    if n % 2 == 1 && (1..=15).contains(&n) {
-        Ok(n)
-    } else {
-        Err(format!("{n} must be odd, from 1 to 15"))
-    }
-}
+/// Grid PCF's N: odd, so the grid has a centre tap.
+const KERNEL: Ranged<u32> = Ranged::whole(1, 15, 2, "taps per side");
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct PcfParams {
     /// Side of the square shadow map, in texels
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=65536))]
+    #[arg(long, default_value_t = 1024, value_parser = SHADOW_SIZE, add = SHADOW_SIZE)]
     pub shadow_size: u32,
     /// What is filtered: nearest (F1), linear-depth (F4), hardware (F5), grid (F6)
     #[arg(long, value_enum, default_value_t = Filter::Hardware)]
     pub filter: Filter,
     /// Grid PCF: N×N taps, N odd from 1 to 15 (F6)
-    #[arg(long, default_value_t = 5, value_parser = odd_kernel)]
+    #[arg(long, default_value_t = 5, value_parser = KERNEL, add = KERNEL)]
     pub kernel: u32,
     /// Grid PCF: each tap a hardware 2x2 compare or a nearest compare
     #[arg(long, value_enum, default_value_t = Taps::Hardware)]

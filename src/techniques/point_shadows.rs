@@ -26,13 +26,14 @@ use glow::HasContext;
 use serde::Serialize;
 
 use crate::gl::{read_texture_depth, Framebuffer, Gl, Gpu, Program, RenderState, Texture};
-use crate::params::{non_negative, positive};
+use crate::params::LENGTH;
 use crate::projection::cube::{distance_to_triangles, face_projection, near_from_distance, FACES};
 use crate::projection::{fit_point_faces, CubeFace, FitPoints};
 use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
+use super::directional_shadows::{BIAS_CONSTANT, BIAS_SLOPE, SHADOW_SIZE};
 use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
@@ -42,25 +43,25 @@ use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo}
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct PointShadowParams {
     /// Side of each of the six cube faces, in texels (P1)
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=65536))]
+    #[arg(long, default_value_t = 1024, value_parser = SHADOW_SIZE, add = SHADOW_SIZE)]
     pub shadow_size: u32,
     /// What far = max |(V - C)·D| is taken over: the 8 corners of the scene's bounding box (P7) or every vertex (P6)
     #[arg(long, value_enum, default_value_t = FitPoints::Bounds)]
     pub fit: FitPoints,
     /// Fix near for every face instead of fitting it (P6: "often just hard-coded")
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub near: Option<f32>,
     /// Fix far for every face instead of fitting it: too small clips casters, and their shadows vanish (P6)
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub far: Option<f32>,
     /// Smallest near a fit may choose, in scene units (depth precision falls as near shrinks)
-    #[arg(long, default_value_t = 0.05, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.05, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub near_floor: f32,
     /// Slope-scaled depth bias: glPolygonOffset's factor (against acne on sloped receivers)
-    #[arg(long, default_value_t = 2.0, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 2.0, value_parser = BIAS_SLOPE, add = BIAS_SLOPE, allow_negative_numbers = true)]
     pub bias_slope: f32,
     /// Constant depth bias: glPolygonOffset's units, in steps of the depth buffer
-    #[arg(long, default_value_t = 8.0, value_parser = non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 8.0, value_parser = BIAS_CONSTANT, add = BIAS_CONSTANT, allow_negative_numbers = true)]
     pub bias_constant: f32,
     /// Filter the shadow sampler with GL_LINEAR: hardware 2x2 PCF (F5) instead of one nearest texel
     #[arg(long)]

@@ -6,10 +6,17 @@
 use glow::HasContext;
 
 use crate::gl::{Framebuffer, FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture};
+use crate::params::Ranged;
 use crate::report::Timings;
 use crate::shader;
 
 use super::MapInfo;
+
+/// Side of a filterable map: float texels, a blur scratch copy and mipmaps (16384² RG32F is
+/// 2 GiB before them).
+pub const FILTERABLE_MAP_SIZE: Ranged<u32> = Ranged::whole(16, 16384, 1, "texels").logarithmic();
+/// The Gaussian's radius (F7): 2R + 1 taps per pass.
+pub const BLUR: Ranged<u32> = Ranged::whole(0, 32, 1, "texels");
 
 pub struct Prefilter {
     pub radius: u32,

@@ -19,13 +19,13 @@ use glam::{Mat4, Vec3};
 use serde::Serialize;
 
 use crate::gl::{Gl, Gpu, Program};
-use crate::params::positive;
+use crate::params::LENGTH;
 use crate::projection::psm::{body, fit_lispsm, fit_psm, fit_uniform, WarpFit};
 use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{bind_directional_matrix, require_directional, BiasParams, DepthMap};
+use super::directional_shadows::{bind_directional_matrix, require_directional, BiasParams, DepthMap, SHADOW_SIZE};
 use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
@@ -42,19 +42,19 @@ pub enum Variant {
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct PsmParams {
     /// Side of the square shadow map, in texels
-    #[arg(long, default_value_t = 2048, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    #[arg(long, default_value_t = 2048, value_parser = SHADOW_SIZE, add = SHADOW_SIZE)]
     pub shadow_size: u32,
     /// uniform (no warp), psm, or lispsm
     #[arg(long, value_enum, default_value_t = Variant::Lispsm)]
     pub variant: Variant,
     /// PSM: pull the virtual camera back by at least this distance (scene units; default 5% of the shadow distance), and always far enough that every caster of a visible receiver is in front of it
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub pullback: Option<f32>,
     /// LiSPSM: the warp's n instead of the paper's n_opt = (z_n + sqrt(z_n z_f)) / sin(gamma)
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub lispsm_n: Option<f32>,
     /// How far from the camera receivers get shadows (default: the camera's far plane)
-    #[arg(long, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub shadow_distance: Option<f32>,
     #[command(flatten)]
     #[serde(flatten)]

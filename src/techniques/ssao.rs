@@ -21,7 +21,7 @@ use glow::HasContext;
 use serde::Serialize;
 
 use crate::gl::{read_texture_red, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture};
-use crate::params::positive;
+use crate::params::{Ranged, LENGTH};
 use crate::report::{gray_image, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
@@ -62,19 +62,24 @@ pub enum Blur {
 /// The side of the rotation noise tile.
 pub const NOISE_TILE: i32 = 4;
 
+/// A6's N: the kernel texture holds at most 256 points.
+const SAMPLES: Ranged<u32> = Ranged::whole(1, 256, 1, "points per pixel").logarithmic();
+const BIAS: Ranged<f32> = Ranged::real(0.0, 1e6, 0.0, "scene units").logarithmic();
+const SEED: Ranged<u32> = Ranged::whole(0, u32::MAX, 1, "");
+
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct SsaoParams {
     /// hemisphere (normal-oriented, A5) or crytek (whole sphere, no normals, A4)
     #[arg(long, value_enum, default_value_t = Variant::Hemisphere)]
     pub variant: Variant,
     /// Points per pixel N (A6)
-    #[arg(long, default_value_t = 16, value_parser = clap::value_parser!(u32).range(1..=256))]
+    #[arg(long, default_value_t = 16, value_parser = SAMPLES, add = SAMPLES)]
     pub samples: u32,
     /// Radius of the sphere/hemisphere, scene units
-    #[arg(long, default_value_t = 0.5, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.5, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub radius: f32,
     /// Depth bias against self-occlusion, scene units
-    #[arg(long, default_value_t = 0.02, value_parser = crate::params::non_negative, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.02, value_parser = BIAS, add = BIAS, allow_negative_numbers = true)]
     pub bias: f32,
     /// Per-pixel rotation of the point set: off (banding, A8), texture or hash (noise, A9)
     #[arg(long, value_enum, default_value_t = Rotation::Texture)]
@@ -86,7 +91,7 @@ pub struct SsaoParams {
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
     pub range_check: bool,
     /// Seed of the fixed point set (A7)
-    #[arg(long, default_value_t = 7)]
+    #[arg(long, value_parser = SEED, add = SEED, default_value_t = 7)]
     pub seed: u32,
 }
 

@@ -21,7 +21,7 @@ use glam::Vec3;
 use serde::Serialize;
 
 use crate::gl::{read_texture_channels, Gl, Gpu, Program};
-use crate::params::{non_negative, positive};
+use crate::params::Ranged;
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::reference::{self, compare_visibility, LightModel, Receivers, Tracer};
 use crate::report::{grid, Tile, Timings};
@@ -29,7 +29,7 @@ use crate::scene::{Aabb, Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
-use super::prefilter::FilterableMap;
+use super::prefilter::{FilterableMap, BLUR, FILTERABLE_MAP_SIZE};
 use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
 use crate::scene::View;
 
@@ -44,30 +44,30 @@ pub fn chebyshev_upper_bound(mean: f32, mean_sq: f32, z: f32, min_variance: f32)
     variance / (variance + d * d)
 }
 
-fn fraction(s: &str) -> Result<f32, String> {
-    let v = non_negative(s)?;
-    (v < 1.0).then_some(v).ok_or_else(|| format!("{v} must be below 1"))
-}
+/// σ²'s floor: depth is in [0, 1], so a variance is at most ¼.
+pub const MIN_VARIANCE: Ranged<f32> = Ranged::above(0.0, 1.0, 0.0, "depth²").logarithmic();
+/// V9's A: below 1, or linstep(A, 1, p) divides by zero.
+pub const BLEED_REDUCTION: Ranged<f32> = Ranged::real(0.0, 1.0, 0.01, "").below_max();
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct VsmParams {
     /// Side of the square moments map, in texels
-    #[arg(long, default_value_t = 1024, value_parser = clap::value_parser!(u32).range(16..=16384))]
+    #[arg(long, default_value_t = 1024, value_parser = FILTERABLE_MAP_SIZE, add = FILTERABLE_MAP_SIZE)]
     pub shadow_size: u32,
     /// Add ¼((∂z/∂x)² + (∂z/∂y)²) to the second moment (V7, equation 4); off stores z² (V3)
     #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
     pub moment_bias: bool,
     /// Separable Gaussian blur of the moments before use, radius in texels (V6, F7); 0 = off
-    #[arg(long, default_value_t = 2, value_parser = clap::value_parser!(u32).range(0..=32))]
+    #[arg(long, default_value_t = 2, value_parser = BLUR, add = BLUR)]
     pub blur: u32,
     /// Build the moments' mip chain after the blur and read it trilinearly (F7)
     #[arg(long)]
     pub mipmaps: bool,
     /// Smallest variance σ² the bound uses (in light-space depth units², depth in [0, 1]): guards against E[z²] < μ² from rounding
-    #[arg(long, default_value_t = 1e-7, value_parser = positive, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 1e-7, value_parser = MIN_VARIANCE, add = MIN_VARIANCE, allow_negative_numbers = true)]
     pub min_variance: f32,
     /// Light-bleeding reduction A (V9): bounds below A count as shadow, the rest is stretched to [0, 1]; 0 = off
-    #[arg(long, default_value_t = 0.0, value_parser = fraction, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 0.0, value_parser = BLEED_REDUCTION, add = BLEED_REDUCTION, allow_negative_numbers = true)]
     pub bleed_reduction: f32,
     #[command(flatten)]
     #[serde(flatten)]
