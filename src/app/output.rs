@@ -57,7 +57,7 @@ pub fn write_outputs<T: TechniqueBuild>(
         save("texel_density.png", &density_legend_image(per_pixel, w, h))?;
     }
     outputs.push("report.json".into());
-    let measurements = renderer.technique.measurements(&renderer.frame());
+    let measurements = renderer.technique.measurements(&renderer.frame()).context("the measurements")?;
 
     let errors = renderer.gpu.errors();
     let mut report = build_report(renderer, name, common, &outputs, &errors);

@@ -66,3 +66,18 @@ impl DebugLog {
         self.messages.lock().unwrap().iter().filter(|m| m.is_error()).cloned().collect()
     }
 }
+
+/// Puts an application error into the KHR_debug log: for failures found where no `Result` can
+/// travel (inside a frame), so the example that reads the log fails with `message` as its
+/// sentence and a test's zero-GL-errors check fails on it, instead of a warning on stderr.
+pub fn report_error(gl: &glow::Context, message: &str) {
+    unsafe {
+        gl.debug_message_insert(
+            glow::DEBUG_SOURCE_APPLICATION,
+            glow::DEBUG_TYPE_ERROR,
+            1,
+            glow::DEBUG_SEVERITY_HIGH,
+            message,
+        )
+    };
+}

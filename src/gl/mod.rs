@@ -8,7 +8,7 @@ mod objects;
 mod readback;
 mod state;
 
-pub use debug::{DebugLog, DebugMessage};
+pub use debug::{report_error, DebugLog, DebugMessage};
 pub use objects::{
     bytes_per_texel, Framebuffer, FramebufferBuilder, FramebufferError, FullscreenTriangle, MeshBuffers, Program,
     Texture, TimerQuery,

@@ -81,15 +81,7 @@ impl Program {
 
     /// Reports a misuse through KHR_debug as an application error.
     fn error(&self, message: &str) {
-        unsafe {
-            self.gl.debug_message_insert(
-                glow::DEBUG_SOURCE_APPLICATION,
-                glow::DEBUG_TYPE_ERROR,
-                1,
-                glow::DEBUG_SEVERITY_HIGH,
-                message,
-            )
-        };
+        super::report_error(&self.gl, message);
     }
 
     fn unit(&self, name: &str) -> Option<u32> {

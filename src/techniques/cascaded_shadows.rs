@@ -291,7 +291,8 @@ impl Technique for CascadedShadows {
             if self.camera_depth.as_ref().is_none_or(|d| (d.width, d.height) != (w, h)) {
                 match CameraDepth::new(frame.gpu, w, h) {
                     Ok(d) => self.camera_depth = Some(d),
-                    Err(e) => eprintln!("warning: no SDSM depth pre-pass ({e}); splitting the planes' range"),
+                    // Inside a frame no Result can travel: the example fails on the debug log.
+                    Err(e) => crate::gl::report_error(&self.gl, &format!("no SDSM depth pre-pass: {e}")),
                 }
             }
             if let Some(depth) = &self.camera_depth {
@@ -424,16 +425,12 @@ impl Technique for CascadedShadows {
     }
 
     /// texel_density per cascade (the overall figure is the runner's).
-    fn measurements(&self, frame: &Frame) -> serde_json::Value {
-        let result = (|| -> anyhow::Result<serde_json::Value> {
-            let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
-            let mut v = self.variant(frame.gpu, frame.scene)?;
-            pass.render(frame, &mut v);
-            Ok(
-                serde_json::json!({ "texel_density_per_cascade": per_cascade_density(&pass, self.params.cascades as usize) }),
-            )
-        })();
-        result.unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }))
+    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
+        let mut v = self.variant(frame.gpu, frame.scene)?;
+        pass.render(frame, &mut v);
+        let per_cascade = per_cascade_density(&pass, self.params.cascades as usize);
+        Ok(serde_json::json!({ "texel_density_per_cascade": per_cascade }))
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {

@@ -251,7 +251,7 @@ impl Technique for Esm {
 
     /// E4 both ways: non-finite texels of the blurred map per C, plain and in log space; and
     /// the light leaking into shadow per C, against the ray-traced reference.
-    fn measurements(&self, frame: &Frame) -> serde_json::Value {
+    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
         let gpu = frame.gpu;
         // This map, before and after the prefilter.
         self.encode(frame);
@@ -262,7 +262,7 @@ impl Technique for Esm {
         let mut precision = Vec::new();
         for c in [40.0, 80.0, 88.0, 89.0, 100.0, 200.0] {
             for log_space in [false, true] {
-                let Ok(mut v) = self.variant(gpu, frame.scene, c, log_space, None) else { continue };
+                let mut v = self.variant(gpu, frame.scene, c, log_space, None)?;
                 v.render_shadows(frame, &mut Timings::default());
                 precision.push(
                     serde_json::json!({ "c": c, "log_space": log_space, "non_finite_texels": v.non_finite_texels() }),
@@ -271,7 +271,7 @@ impl Technique for Esm {
         }
 
         // Leak (E4's other side): of the receivers the reference shadows, how lit ESM makes them.
-        let leak = (|| -> anyhow::Result<Vec<serde_json::Value>> {
+        let leak = {
             let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
             let mut probe = self.variant(gpu, frame.scene, self.params.c, self.params.log_space, None)?;
             pass.render(frame, &mut probe);
@@ -289,17 +289,16 @@ impl Technique for Esm {
                     shadowed.iter().filter(|&&i| vis[i] > 0.5).count() as f64 / shadowed.len().max(1) as f64 * 100.0;
                 rows.push(serde_json::json!({ "c": c, "mean_visibility_in_shadow": mean, "lit_in_shadow_pct": lit }));
             }
-            Ok(rows)
-        })()
-        .unwrap_or_else(|e| vec![serde_json::json!({ "error": e.to_string() })]);
+            rows
+        };
 
-        serde_json::json!({
+        Ok(serde_json::json!({
             "c": self.params.c,
             "non_finite_texels": { "before_prefilter": raw, "after_prefilter": filtered },
             "overflow_by_c": precision,
             "leak_by_c": leak,
             "leak_note": "receivers the ray-traced reference shadows: mean ESM visibility there and the share ESM lights (> 0.5); log-space maps, so large C does not overflow",
-        })
+        }))
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {

@@ -129,9 +129,10 @@ pub trait Technique {
         None
     }
     /// What the example measures beyond one frame (per-mode costs, sweeps), for
-    /// report.json's `measurements`; run once by the example after its frames.
-    fn measurements(&self, _frame: &Frame) -> serde_json::Value {
-        serde_json::Value::Null
+    /// report.json's `measurements`; run once by the example after its frames. A measurement
+    /// that cannot be made fails the example (it is part of what the example promises).
+    fn measurements(&self, _frame: &Frame) -> anyhow::Result<serde_json::Value> {
+        Ok(serde_json::Value::Null)
     }
     /// A bare depth-only draw of the same geometry at the same size as the shadow pass: the
     /// floor that pass cannot beat, timed beside it.

@@ -210,14 +210,11 @@ impl Technique for Pcf {
     }
 
     /// The main-pass time of every filter, and of the grid for N = 1, 3, ..., 11 (F6's O(N²)).
-    fn measurements(&self, frame: &Frame) -> serde_json::Value {
-        let pass = match MainPass::new(&self.gl, frame.view.width, frame.view.height) {
-            Ok(p) => p,
-            Err(e) => return serde_json::json!({ "error": e.to_string() }),
-        };
-        let time = |filter, kernel, taps| -> Option<f64> {
-            let mut v = self.variant(frame.gpu, frame.scene, filter, kernel, taps).ok()?;
-            Some(pass.time_main(frame, &mut v, 7))
+    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
+        let time = |filter, kernel, taps| -> anyhow::Result<f64> {
+            let mut v = self.variant(frame.gpu, frame.scene, filter, kernel, taps)?;
+            Ok(pass.time_main(frame, &mut v, 7))
         };
         let per_filter: serde_json::Map<String, serde_json::Value> = [
             ("nearest", Filter::Nearest, 1),
@@ -226,18 +223,18 @@ impl Technique for Pcf {
             ("grid", Filter::Grid, self.params.kernel),
         ]
         .into_iter()
-        .map(|(name, f, n)| (name.to_string(), serde_json::json!(time(f, n, self.params.taps))))
-        .collect();
+        .map(|(name, f, n)| Ok((name.to_string(), serde_json::json!(time(f, n, self.params.taps)?))))
+        .collect::<anyhow::Result<_>>()?;
         let grid: Vec<_> = [1, 3, 5, 7, 9, 11]
             .into_iter()
-            .map(|n| serde_json::json!({ "kernel": n, "main_ms": time(Filter::Grid, n, self.params.taps) }))
-            .collect();
-        serde_json::json!({
+            .map(|n| Ok(serde_json::json!({ "kernel": n, "main_ms": time(Filter::Grid, n, self.params.taps)? })))
+            .collect::<anyhow::Result<_>>()?;
+        Ok(serde_json::json!({
             "main_pass_ms_per_filter": per_filter,
             "grid_main_pass_ms": grid,
             "grid_taps": self.params.taps,
             "note": "median of 7 main passes at the example's --size, CPU time with glFinish around each",
-        })
+        }))
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {

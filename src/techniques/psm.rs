@@ -193,11 +193,9 @@ impl Technique for Psm {
     }
 
     /// texel_density (median, p95) for every variant in both views (L4).
-    fn measurements(&self, frame: &Frame) -> serde_json::Value {
-        match self.grid(frame) {
-            Ok((_, table)) => serde_json::json!({ "texel_density_by_view": table }),
-            Err(e) => serde_json::json!({ "error": e.to_string() }),
-        }
+    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
+        let (_, table) = self.grid(frame)?;
+        Ok(serde_json::json!({ "texel_density_by_view": table }))
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {

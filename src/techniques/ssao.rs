@@ -299,7 +299,8 @@ impl Technique for Ssao {
             match ScreenTargets::new(gl, size.0, size.1) {
                 Ok(t) => self.targets = Some(t),
                 Err(e) => {
-                    eprintln!("warning: ssao buffers: {e}");
+                    // Inside a frame no Result can travel: the example fails on the debug log.
+                    crate::gl::report_error(gl, &format!("ssao cannot make its screen-size buffers: {e}"));
                     return;
                 }
             }
@@ -394,20 +395,19 @@ impl Technique for Ssao {
     }
 
     /// SSAO pass time for N = 8, 16, 32, 64 and the blur's.
-    fn measurements(&self, frame: &Frame) -> serde_json::Value {
+    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
         let mut rows = Vec::new();
         for n in [8, 16, 32, 64] {
-            let Ok(mut v) = self.variant(frame.gpu, frame.scene, SsaoParams { samples: n, ..self.params.clone() })
-            else {
-                continue;
-            };
+            let mut v = self.variant(frame.gpu, frame.scene, SsaoParams { samples: n, ..self.params.clone() })?;
             let mut t = Timings::default();
             for _ in 0..7 {
                 v.render_shadows(frame, &mut t);
             }
             rows.push(serde_json::json!({ "samples": n, "ssao_ms": t.stats("ssao").map(|s| s.median), "blur_ms": t.stats("blur").map(|s| s.median), "gbuffer_ms": t.stats("gbuffer").map(|s| s.median) }));
         }
-        serde_json::json!({ "passes_ms_by_samples": rows, "note": "median of 7, CPU time with glFinish around each pass" })
+        Ok(
+            serde_json::json!({ "passes_ms_by_samples": rows, "note": "median of 7, CPU time with glFinish around each pass" }),
+        )
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {

@@ -194,7 +194,7 @@ impl Technique for Vsm {
 
     /// V7 and V9 measured: false shadow with the moment bias off and on; the bleeding inside
     /// the stacked occluders' shadow with the reduction off and on; V8's memory.
-    fn measurements(&self, frame: &Frame) -> serde_json::Value {
+    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
         let result = (|| -> anyhow::Result<serde_json::Value> {
             let gpu = frame.gpu;
             let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
@@ -246,7 +246,7 @@ impl Technique for Vsm {
                 "memory": { "moments_bytes": self.map.targets[0].bytes(), "with_blur_scratch_and_mips": self.map.bytes(), "depth_map_bytes_same_size": depth_bytes },
             }))
         })();
-        result.unwrap_or_else(|e| serde_json::json!({ "error": e.to_string() }))
+        result
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
