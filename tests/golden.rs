@@ -136,3 +136,35 @@ fn every_golden_fails_against_every_other_entrys() {
     }
     eprintln!("closest pair: {} and {}, {} pixels apart", closest.1, closest.2, closest.0);
 }
+
+/// No technique leaks into the next: on one context, every entry rendered after all the
+/// others (in reverse registry order, so each follows a different technique than in
+/// `compare`) gives exactly the shadow factor and lit image it gives on a fresh context. A
+/// render state, texture binding or sampler unit left behind by one pass would show here
+/// (measured: with `RenderState::apply` leaving the last polygon offset on,
+/// cascaded_shadows:sdsm's depth pre-pass inherits it and 852 shadow-factor pixels move).
+#[test]
+fn an_entry_renders_the_same_after_the_others_on_one_context() {
+    let _lock = common::gl_lock();
+    let shared = std::rc::Rc::new(common::egl());
+    let mut differing = Vec::new();
+    for g in GOLDENS.iter().rev() {
+        let fresh = common::render_entry(g.entry, common::default_scene(), None, g.size, g.flags);
+        let entry = shadowlab::techniques::entry(g.entry).unwrap();
+        let extra: Vec<String> = g.flags.iter().map(|s| s.to_string()).collect();
+        let mut after =
+            shadowlab::app::renderer::Renderer::new(shared.clone(), common::default_scene(), g.size, |gpu, scene| {
+                entry.build(gpu, scene, None, &extra)
+            })
+            .unwrap_or_else(|e| panic!("{}: {e}", g.entry));
+        after.render_frame();
+        let (a, b) = (fresh.main_pass.visibility(), after.main_pass.visibility());
+        let moved = a.iter().zip(&b).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
+        let lit = fresh.main_pass.lit().pixels().zip(after.main_pass.lit().pixels()).filter(|(x, y)| x != y).count();
+        if moved + lit > 0 {
+            differing.push(format!("{}: {moved} shadow-factor and {lit} lit pixels", g.entry));
+        }
+    }
+    common::assert_no_gl_errors(&shared);
+    assert!(differing.is_empty(), "rendered after the others, these differ from a fresh context: {differing:#?}");
+}
