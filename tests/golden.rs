@@ -137,9 +137,8 @@ fn every_golden_fails_against_every_other_entrys() {
     eprintln!("closest pair: {} and {}, {} pixels apart", closest.1, closest.2, closest.0);
 }
 
-/// No technique leaks into the next: on one context, every entry rendered after all the
-/// others (in reverse registry order, so each follows a different technique than in
-/// `compare`) gives exactly the shadow factor and lit image it gives on a fresh context. A
+/// No technique leaks into the next: on one context, every entry rendered after the others
+/// (in registry order, as `compare` runs them, then in reverse) gives exactly the shadow factor and lit image it gives on a fresh context. A
 /// render state, texture binding or sampler unit left behind by one pass would show here
 /// (measured: with `RenderState::apply` leaving the last polygon offset on,
 /// cascaded_shadows:sdsm's depth pre-pass inherits it and 852 shadow-factor pixels move).
@@ -148,7 +147,8 @@ fn an_entry_renders_the_same_after_the_others_on_one_context() {
     let _lock = common::gl_lock();
     let shared = std::rc::Rc::new(common::egl());
     let mut differing = Vec::new();
-    for g in GOLDENS.iter().rev() {
+    // Forward (as compare runs them) and back, so each entry follows two others.
+    for g in GOLDENS.iter().chain(GOLDENS.iter().rev()) {
         let fresh = common::render_entry(g.entry, common::default_scene(), None, g.size, g.flags);
         let entry = shadowlab::techniques::entry(g.entry).unwrap();
         let extra: Vec<String> = g.flags.iter().map(|s| s.to_string()).collect();
