@@ -138,33 +138,51 @@ fn every_golden_fails_against_every_other_entrys() {
 }
 
 /// No technique leaks into the next: on one context, every entry rendered after the others
-/// (in registry order, as `compare` runs them, then in reverse) gives exactly the shadow factor and lit image it gives on a fresh context. A
-/// render state, texture binding or sampler unit left behind by one pass would show here
-/// (measured: with `RenderState::apply` leaving the last polygon offset on,
-/// cascaded_shadows:sdsm's depth pre-pass inherits it and 852 shadow-factor pixels move).
+/// (in registry order, as `compare` runs them, then in reverse) gives exactly the shadow
+/// factor and lit image it gives on a fresh context. A render state, texture binding or
+/// sampler unit left behind by one pass would show here (measured: with
+/// `RenderState::apply` leaving the last polygon offset on, the shadow passes without an
+/// offset inherit one — esm, vsm, convolution_shadows (27060 pixels), cascaded_shadows:vsm
+/// and :sdsm, ao_bake — and the test fails).
+///
+/// A context is current from when it is made until the next is made (`Gpu` never switches),
+/// so the shared sequence runs first, alone, and each fresh frame is read before the next
+/// context exists.
 #[test]
 fn an_entry_renders_the_same_after_the_others_on_one_context() {
     let _lock = common::gl_lock();
-    let shared = std::rc::Rc::new(common::egl());
-    let mut differing = Vec::new();
-    // Forward (as compare runs them) and back, so each entry follows two others.
-    for g in GOLDENS.iter().chain(GOLDENS.iter().rev()) {
-        let fresh = common::render_entry(g.entry, common::default_scene(), None, g.size, g.flags);
-        let entry = shadowlab::techniques::entry(g.entry).unwrap();
-        let extra: Vec<String> = g.flags.iter().map(|s| s.to_string()).collect();
-        let mut after =
-            shadowlab::app::renderer::Renderer::new(shared.clone(), common::default_scene(), g.size, |gpu, scene| {
-                entry.build(gpu, scene, None, &extra)
+    let order: Vec<&Golden> = GOLDENS.iter().chain(GOLDENS.iter().rev()).collect();
+    let read = |r: &shadowlab::app::renderer::Renderer| (r.main_pass.visibility(), r.main_pass.lit());
+    let after_the_others: Vec<_> = {
+        let shared = std::rc::Rc::new(common::egl());
+        let frames = order
+            .iter()
+            .map(|g| {
+                let entry = shadowlab::techniques::entry(g.entry).unwrap();
+                let extra: Vec<String> = g.flags.iter().map(|s| s.to_string()).collect();
+                let mut r = shadowlab::app::renderer::Renderer::new(
+                    shared.clone(),
+                    common::default_scene(),
+                    g.size,
+                    |gpu, scene| entry.build(gpu, scene, None, &extra),
+                )
+                .unwrap_or_else(|e| panic!("{}: {e}", g.entry));
+                r.render_frame();
+                read(&r)
             })
-            .unwrap_or_else(|e| panic!("{}: {e}", g.entry));
-        after.render_frame();
-        let (a, b) = (fresh.main_pass.visibility(), after.main_pass.visibility());
-        let moved = a.iter().zip(&b).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
-        let lit = fresh.main_pass.lit().pixels().zip(after.main_pass.lit().pixels()).filter(|(x, y)| x != y).count();
+            .collect();
+        common::assert_no_gl_errors(&shared);
+        frames
+    };
+    let mut differing = Vec::new();
+    for (g, (vis, lit)) in order.iter().zip(&after_the_others) {
+        let (fresh_vis, fresh_lit) =
+            read(&common::render_entry(g.entry, common::default_scene(), None, g.size, g.flags));
+        let moved = fresh_vis.iter().zip(vis).filter(|(x, y)| x.to_bits() != y.to_bits()).count();
+        let lit = fresh_lit.pixels().zip(lit.pixels()).filter(|(x, y)| x != y).count();
         if moved + lit > 0 {
             differing.push(format!("{}: {moved} shadow-factor and {lit} lit pixels", g.entry));
         }
     }
-    common::assert_no_gl_errors(&shared);
     assert!(differing.is_empty(), "rendered after the others, these differ from a fresh context: {differing:#?}");
 }

@@ -102,16 +102,32 @@ fn egl_and_osmesa_agree() {
     let _ = std::fs::remove_dir_all(dir);
 }
 
-/// Per-face culling draws fewer objects and changes no pixel: a face's frustum test is
-/// conservative.
+/// Per-face culling (on by default) draws fewer objects and changes no pixel: a face's
+/// frustum test is conservative. On the default stage, the Cornell box (its walls, boxes and
+/// light are separate objects) and the street. Each frame is read before the next context
+/// is made (a context is current from when it is made until the next one is).
 #[test]
 fn per_face_culling_changes_nothing_but_the_work() {
+    use shadowlab::scene::{LoadOptions, Scene};
     let _lock = common::gl_lock();
-    let plain = render(small());
-    let culled = render(PointShadowParams { cull_faces: true, ..small() });
-    assert_eq!(plain.main_pass.visibility(), culled.main_pass.visibility());
-    let drawn = |r: &Renderer| r.technique.report()["objects_drawn_in_six_faces"].as_u64().unwrap();
-    assert!(drawn(&culled) < drawn(&plain), "{} vs {}", drawn(&culled), drawn(&plain));
+    assert!(small().cull_faces, "per-face culling is the default");
+    let cornell = concat!(env!("CARGO_MANIFEST_DIR"), "/assets/models/CornellBox-Original.obj");
+    for name in ["default", cornell, "large"] {
+        let frame = |params: PointShadowParams| {
+            let scene = Scene::load(name, LoadOptions::default()).unwrap();
+            let r = common::render_in::<PointShadows>(scene, None, SIZE, params);
+            let drawn = r.technique.report()["objects_drawn_in_six_faces"].as_u64().unwrap();
+            (r.main_pass.visibility(), drawn)
+        };
+        let (plain, all) = frame(PointShadowParams { cull_faces: false, ..small() });
+        let (culled, drawn) = frame(small());
+        let moved = plain.iter().zip(&culled).filter(|(a, b)| a != b).count();
+        let dark = plain.iter().filter(|v| **v < 0.5).count();
+        eprintln!("{name}: {drawn} of {all} object draws, {moved} of {} pixels moved ({dark} in shadow)", plain.len());
+        assert!(dark > 0, "{name}: nothing in shadow, the comparison would prove nothing");
+        assert_eq!(moved, 0, "{name}: per-face culling moved {moved} pixels");
+        assert!(drawn < all, "{name}: {drawn} vs {all}");
+    }
 }
 
 /// GL_TIME_ELAPSED values in the report can be true: finite, not negative and no longer than

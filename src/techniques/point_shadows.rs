@@ -66,8 +66,8 @@ pub struct PointShadowParams {
     /// Filter the shadow sampler with GL_LINEAR: hardware 2x2 PCF (F5) instead of one nearest texel
     #[arg(long)]
     pub hardware_pcf: bool,
-    /// Per-face culling: draw in each face's pass only the objects whose bounds touch that face's frustum (P1 draws everything six times)
-    #[arg(long, default_value_t = false, action = clap::ArgAction::Set, value_name = "BOOL")]
+    /// Per-face culling: draw in each face's pass only the objects whose bounds touch that face's frustum (P1 draws everything six times; false shows that)
+    #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
     pub cull_faces: bool,
 }
 
