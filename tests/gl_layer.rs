@@ -202,3 +202,17 @@ fn a_render_state_sets_all_of_itself_whatever_came_before() {
     }
     common::assert_no_gl_errors(&gpu);
 }
+
+/// One headless context per thread at a time: a second one would take every GL call, the
+/// older one's readbacks too, so a test comparing two frames would compare one with itself.
+#[test]
+fn a_second_headless_context_is_refused_while_one_lives() {
+    use shadowlab::context::Backend;
+    use shadowlab::gl::Gpu;
+    let _lock = common::gl_lock();
+    let first = common::egl();
+    let second = Gpu::headless(Backend::Egl, None).err().expect("a second context was made");
+    assert!(second.to_string().contains("already alive"), "{second}");
+    drop(first);
+    assert!(Gpu::headless(Backend::Egl, None).is_ok(), "no context after the first was dropped");
+}

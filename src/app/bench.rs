@@ -244,9 +244,12 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     if let Some(list) = &args.techniques {
         compare_args.extend(["--techniques".into(), list.into()]);
     }
+    // compare makes its own context: this one goes first (one headless context per thread).
+    let software = gpu.info.software;
+    drop(gpu);
     super::compare::run(compare_args)?;
     std::fs::copy(compare_out.join("pareto.png"), out.join("pareto.png")).context("cannot copy pareto.png")?;
-    if gpu.info.software {
+    if software {
         println!(
             "bench: renderer is llvmpipe: GPU timer figures under-report, the CPU times (glFinish) are the measure"
         );

@@ -50,14 +50,40 @@ pub struct Gpu {
     pub info: GlInfo,
     pub backend: Backend,
     pub debug: DebugLog,
+    /// Made by [`Gpu::headless`] (counted in LIVE_HEADLESS until dropped).
+    headless: bool,
     _native: NativeContext,
 }
 
+thread_local! {
+    /// Whether this thread holds a headless context (see [`Gpu::headless`]).
+    static LIVE_HEADLESS: std::cell::Cell<bool> = const { std::cell::Cell::new(false) };
+}
+
+impl Drop for Gpu {
+    fn drop(&mut self) {
+        if self.headless {
+            LIVE_HEADLESS.set(false);
+        }
+    }
+}
+
 impl Gpu {
-    /// Makes a headless context on `backend` (EGL device `device`, if given).
+    /// Makes a headless context on `backend` (EGL device `device`, if given). One at a time
+    /// per thread: a context is current from when it is made and none is ever made current
+    /// again, so with two alive every GL call — a readback of the older one's frame too —
+    /// would go to the newer one, and comparing two frames would compare one with itself.
     pub fn headless(backend: Backend, device: Option<usize>) -> Result<Gpu, ContextError> {
+        if LIVE_HEADLESS.get() {
+            return Err(ContextError::Unsupported(
+                "a headless GL context is already alive on this thread: drop it before making another (GL calls go to the newest)".into(),
+            ));
+        }
         let (gl, native, device_name) = create_headless(backend, device)?;
-        Gpu::wrap(gl, native, backend, device_name)
+        let mut gpu = Gpu::wrap(gl, native, backend, device_name)?;
+        LIVE_HEADLESS.set(true);
+        gpu.headless = true;
+        Ok(gpu)
     }
 
     /// A context made elsewhere (the viewer's window), current on this thread.
@@ -91,7 +117,7 @@ impl Gpu {
                 max_cube_map_size: gl.get_parameter_i32(glow::MAX_CUBE_MAP_TEXTURE_SIZE),
             }
         };
-        Ok(Gpu { gl: Arc::new(gl), info, backend, debug, _native: native })
+        Ok(Gpu { gl: Arc::new(gl), info, backend, debug, headless: false, _native: native })
     }
 
     /// Waits for the GPU (the timing convention of this project: glFinish around passes).
