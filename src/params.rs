@@ -144,43 +144,49 @@ impl std::fmt::Display for Range {
     }
 }
 
-impl clap::builder::TypedValueParser for Ranged<f32> {
-    type Value = f32;
+/// The two kinds of number a [`Ranged`] parameter holds.
+pub trait RangedValue: Copy + std::fmt::Debug + Send + Sync + 'static {
+    fn parse(s: &str) -> Result<Self, String>;
+    fn to_f64(self) -> f64;
+}
+
+impl RangedValue for f32 {
+    fn parse(s: &str) -> Result<f32, String> {
+        parse_f32(s)
+    }
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+
+impl RangedValue for u32 {
+    fn parse(s: &str) -> Result<u32, String> {
+        s.trim().parse().map_err(|_| format!("'{s}' is not a whole number from 0"))
+    }
+    fn to_f64(self) -> f64 {
+        self as f64
+    }
+}
+
+impl<T: RangedValue> clap::builder::TypedValueParser for Ranged<T> {
+    type Value = T;
     fn parse_ref(
         &self,
         cmd: &clap::Command,
         arg: Option<&clap::Arg>,
         value: &std::ffi::OsStr,
-    ) -> Result<f32, clap::Error> {
+    ) -> Result<T, clap::Error> {
         let range = self.range;
         // Through clap's own function parser, so the message reads like every other flag's.
-        let check = move |s: &str| -> Result<f32, String> {
-            let v = parse_f32(s)?;
-            range.check(v as f64).map_or(Ok(v), Err)
+        let check = move |s: &str| -> Result<T, String> {
+            let v = T::parse(s)?;
+            range.check(v.to_f64()).map_or(Ok(v), Err)
         };
         check.parse_ref(cmd, arg, value)
     }
 }
 
-impl clap::builder::TypedValueParser for Ranged<u32> {
-    type Value = u32;
-    fn parse_ref(
-        &self,
-        cmd: &clap::Command,
-        arg: Option<&clap::Arg>,
-        value: &std::ffi::OsStr,
-    ) -> Result<u32, clap::Error> {
-        let range = self.range;
-        let check = move |s: &str| -> Result<u32, String> {
-            let v: u32 = s.trim().parse().map_err(|_| format!("'{s}' is not a whole number from 0"))?;
-            range.check(v as f64).map_or(Ok(v), Err)
-        };
-        check.parse_ref(cmd, arg, value)
-    }
-}
-
-impl clap::builder::ArgExt for Ranged<f32> {}
-impl clap::builder::ArgExt for Ranged<u32> {}
+impl<T: RangedValue> clap::builder::ArgExt for Ranged<T> {}
 
 /// The range an argument was declared with, if any.
 pub fn range_of(arg: &clap::Arg) -> Option<Range> {
@@ -258,12 +264,6 @@ pub fn parse_crease(s: &str) -> Result<f32, String> {
 pub fn positive(s: &str) -> Result<f32, String> {
     let v = parse_f32(s)?;
     (v > 0.0).then_some(v).ok_or_else(|| format!("{v} must be greater than 0"))
-}
-
-/// A number ≥ 0.
-pub fn non_negative(s: &str) -> Result<f32, String> {
-    let v = parse_f32(s)?;
-    (v >= 0.0).then_some(v).ok_or_else(|| format!("{v} must not be negative"))
 }
 
 #[cfg(test)]

@@ -178,6 +178,10 @@ fn number_slider(ui: &mut egui::Ui, value: &mut String, range: &crate::params::R
         if range.min_exclusive && x <= range.min {
             x = range.min + smallest;
         }
+        // An excluded maximum (a fraction below 1) stops one step short of it.
+        if range.max_exclusive && x >= range.max {
+            x = range.max - range.step.max(smallest);
+        }
         r
     };
     if response.changed() || parsed.is_none() {
