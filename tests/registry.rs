@@ -4,7 +4,7 @@
 mod common;
 
 use shadowlab::reference::LightModel;
-use shadowlab::techniques::REGISTRY;
+use shadowlab::techniques::{Outputs, REGISTRY};
 
 /// How far a shadow technique's mean visibility over the receivers may be from the ground
 /// truth's at 160x90. Measured: at most 0.0106 (convolution_shadows:mipmaps); one that drew
@@ -165,5 +165,34 @@ fn flags_that_must_change_the_picture() {
         let changed = a.iter().zip(&b).filter(|(x, y)| (*x - *y).abs() > 1.0 / 255.0).count();
         eprintln!("{name}: {flags:?} changes {changed} of {} pixels", a.len());
         assert!(changed >= min_changed, "{name}: {flags:?} changed only {changed} pixels");
+    }
+}
+
+/// The timed frame renders what an application renders: every entry's lean main pass writes
+/// the lit colour alone, and the very image the analysis pass (which also writes the shadow
+/// factor, normals and measures) draws over the same state.
+#[test]
+fn the_lean_main_pass_writes_the_lit_image_alone_and_the_same_one() {
+    let _lock = common::gl_lock();
+    for entry in REGISTRY {
+        let r = common::render_entry(entry.name, common::default_scene(), None, (160, 90), &[]);
+        let frame = r.frame();
+        let analysis = r.main_pass.lit();
+        r.main_pass.draw(&frame, r.technique.as_ref(), Outputs::Lean);
+        let lean = r.main_pass.lit();
+        let differ = lean.pixels().zip(analysis.pixels()).filter(|(a, b)| a != b).count();
+        assert_eq!(differ, 0, "{}: the lean pass's lit image differs from the analysis pass's", entry.name);
+        for name in ["outVisibility", "outNormal", "outAux"] {
+            let lean_program = r.technique.bind_main(&frame, Outputs::Lean);
+            assert_eq!(lean_program.output_location(name), None, "{}: the lean build writes {name}", entry.name);
+            let analysis_program = r.technique.bind_main(&frame, Outputs::Analysis);
+            assert!(
+                analysis_program.output_location(name).is_some(),
+                "{}: the analysis build lacks {name}",
+                entry.name
+            );
+        }
+        assert_eq!(r.technique.bind_main(&frame, Outputs::Lean).output_location("outColor"), Some(0));
+        common::assert_no_gl_errors(&r.gpu);
     }
 }

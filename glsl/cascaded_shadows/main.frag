@@ -92,5 +92,5 @@ void main() {
     if (uShowCascades != 0) {
         outColor.rgb *= CASCADE_TINT[c];
     }
-    outAux = vec4(pixelsPerTexel(p.xy * uShadowSize), covered ? 1.0 : 0.0, float(c), 0.0);
+    writeAux(vec4(pixelsPerTexel(p.xy * uShadowSize), covered ? 1.0 : 0.0, float(c), 0.0));
 }

@@ -1,6 +1,6 @@
 // A directional light's orthographic shadow map, as every single-map technique reads it:
 // the fragment in the map's coordinates, whether the fitted box covers it, and the shared
-// shading with the effective-resolution measure of D3 in outAux.
+// shading with the effective-resolution measure of D3 in outAux (the analysis build's).
 #include "common/lighting.glsl"
 
 uniform mat4 uLightViewProjection;
@@ -25,5 +25,5 @@ bool insideMap(vec3 p) {
 void writeDirectional(vec3 p, float visibility) {
     bool covered = insideMap(p);
     shadeAndWrite(viewFacingNormal(), -uLightDir, covered ? visibility : 1.0);
-    outAux = vec4(pixelsPerTexel(p.xy * uShadowSize), covered ? 1.0 : 0.0, 0.0, 0.0);
+    writeAux(vec4(pixelsPerTexel(p.xy * uShadowSize), covered ? 1.0 : 0.0, 0.0, 0.0));
 }

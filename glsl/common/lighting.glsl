@@ -1,9 +1,11 @@
 // The shared main pass: Blinn-Phong with an ambient term, the direct part multiplied by the
-// technique's shadow factor, and the outputs every technique writes: the lit colour, the
-// shadow factor itself, the world normal the ground truth reads back, and `outAux`, the
-// technique's per-pixel measures (r: screen pixels per shadow-map texel, the effective
-// resolution of D3, 0 where not measured; g: 1 where the receiver lies inside the shadow
-// map). shadeAndWrite sets outAux to "not measured, covered"; a technique overwrites it.
+// technique's shadow factor. Every main-pass shader is built twice (techniques::MainProgram):
+// lean, writing the lit colour only, as an application would — the timed frame — and with
+// ANALYSIS defined, also writing what the report and the ground truth read back: the shadow
+// factor itself, the world normal, and `outAux`, the technique's per-pixel measures (r:
+// screen pixels per shadow-map texel, the effective resolution of D3, 0 where not measured;
+// g: 1 where the receiver lies inside the shadow map). shadeAndWrite sets outAux to "not
+// measured, covered"; a technique overwrites it through writeAux.
 
 in vec3 vWorldPos;
 in vec3 vNormal;
@@ -12,9 +14,26 @@ in vec3 vAlbedo;
 uniform vec3 uEyePos;
 
 layout(location = 0) out vec4 outColor;
+#ifdef ANALYSIS
 layout(location = 1) out vec4 outVisibility;
 layout(location = 2) out vec4 outNormal;
 layout(location = 3) out vec4 outAux;
+#endif
+
+// The analysis outputs; in the lean build nothing, and the compiler drops what fed them.
+void writeAnalysis(float visibility, vec3 n) {
+#ifdef ANALYSIS
+    outVisibility = vec4(visibility, visibility, visibility, 1.0);
+    outNormal = vec4(n, 1.0);
+    outAux = vec4(0.0, 1.0, 0.0, 0.0);
+#endif
+}
+
+void writeAux(vec4 aux) {
+#ifdef ANALYSIS
+    outAux = aux;
+#endif
+}
 
 const vec3 LIGHT_COLOR = vec3(1.0, 0.96, 0.9);
 const float AMBIENT = 0.22;
@@ -37,22 +56,18 @@ void shadeAndWrite(vec3 n, vec3 toLight, float visibility) {
     vec3 direct = (vAlbedo * diffuse + vec3(specular)) * LIGHT_COLOR * visibility;
     vec3 color = vAlbedo * AMBIENT + direct;
     outColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
-    outVisibility = vec4(visibility, visibility, visibility, 1.0);
-    outNormal = vec4(n, 1.0);
-    outAux = vec4(0.0, 1.0, 0.0, 0.0);
+    writeAnalysis(visibility, n);
 }
 
 // Ambient occlusion's composite (A2): the ambient term, made stronger so AO shows, times
-// `ao`; direct light unshadowed. outVisibility holds the AO term.
+// `ao`; direct light unshadowed. The analysis build's outVisibility holds the AO term.
 const float AMBIENT_FOR_AO = 0.55;
 
 void shadeWithAmbientOcclusion(vec3 n, vec3 toLight, float ao) {
     float diffuse = max(dot(n, toLight), 0.0);
     vec3 color = vAlbedo * AMBIENT_FOR_AO * ao + vAlbedo * diffuse * LIGHT_COLOR * 0.6;
     outColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
-    outVisibility = vec4(ao, ao, ao, 1.0);
-    outNormal = vec4(n, 1.0);
-    outAux = vec4(0.0, 1.0, 0.0, 0.0);
+    writeAnalysis(ao, n);
 }
 
 // D3's effective resolution: screen pixels covered by one shadow-map texel, from the

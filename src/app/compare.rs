@@ -52,6 +52,7 @@ struct Measured {
     formats: String,
     bytes: u64,
     timing: serde_json::Value,
+    timed_passes: serde_json::Value,
     shadow_ms: f64,
     prefilter_ms: Option<f64>,
     main_ms: f64,
@@ -182,6 +183,7 @@ fn measure(
         formats,
         bytes,
         timing: r.timings.to_json(),
+        timed_passes: r.timed_passes(),
         shadow_ms: median("shadow").unwrap_or(0.0),
         prefilter_ms: median("prefilter"),
         main_ms: median("main").unwrap_or(0.0),
@@ -326,7 +328,7 @@ fn json_report(
         .map(|r| match &r.result {
             Ok(m) => json!({
                 "name": r.name, "slides": r.slides, "light": r.light, "shadow_maps": m.formats, "bytes": m.bytes,
-                "timing_ms": m.timing, "reference": m.metrics, "ao_reference": m.ao, "gl_errors": m.gl_errors,
+                "timing_ms": m.timing, "timed_passes": m.timed_passes, "reference": m.metrics, "ao_reference": m.ao, "gl_errors": m.gl_errors,
             }),
             Err(e) => json!({ "name": r.name, "slides": r.slides, "light": r.light, "error": e }),
         })

@@ -159,6 +159,7 @@ fn build_report(
         "frames": common.frames,
         "path": common.path,
         "timing_ms": timing,
+        "timed_passes": r.timed_passes(),
         "gpu_timer_ms": r.gpu_timer.to_json(),
         "gpu_timer_discarded": r.gpu_timer_discarded,
         "gpu_timer_note": if gl.software { "llvmpipe: GL_TIME_ELAPSED under-reports; use timing_ms (CPU, glFinish around each pass)" } else { "GL_TIME_ELAPSED per pass" },

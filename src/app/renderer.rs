@@ -12,7 +12,7 @@ use crate::reference::metrics::{compare_ao, compare_visibility};
 use crate::reference::{self, AoMetrics, CacheKey, LightModel, Tracer, VisibilityMetrics};
 use crate::report::Timings;
 use crate::scene::{Camera, CameraPath, Scene, View};
-use crate::techniques::{DepthFloor, Frame, LightKind, MainPass, Technique};
+use crate::techniques::{DepthFloor, Frame, LightKind, MainPass, Outputs, Technique};
 
 /// One technique drawing one scene: the frame loop and its readbacks. Fields drop in order,
 /// so every GL object goes before the context that owns it.
@@ -112,8 +112,10 @@ impl Renderer {
         self.observer.as_ref().map(|o| &o.compared[..])
     }
 
-    /// Shadow pass(es), then the main pass, each timed between glFinish calls; then, untimed
-    /// as part of the frame, the depth-only floor of the shadow pass and the observer's view.
+    /// Shadow pass(es), then the lean main pass (the lit image alone), each timed between
+    /// glFinish calls: the frame an application renders. Then, untimed, the analysis main
+    /// pass over the same state (the shadow factor, normals and measures every readback and
+    /// the ground truth use), the depth-only floor of the shadow pass and the observer's view.
     pub fn render_frame(&mut self) {
         self.view = View::new(self.path.at(&self.start, self.frame_index), self.view.width, self.view.height);
         self.frame_index += 1;
@@ -126,7 +128,7 @@ impl Renderer {
         let shadow_cpu = start.elapsed().as_secs_f64() * 1e3;
         main_query.begin();
         self.timings.time(&self.gpu, "main", || {
-            self.main_pass.draw(&frame, self.technique.as_ref());
+            self.main_pass.draw(&frame, self.technique.as_ref(), Outputs::Lean);
         });
         main_query.end();
         // The query ended after the main pass's own glFinish: finish again so its result is
@@ -137,12 +139,15 @@ impl Renderer {
         record_gpu_time(timer, discarded, "shadow", shadow_query.millis(), shadow_cpu);
         record_gpu_time(timer, discarded, "main", main_query.millis(), frame_cpu - shadow_cpu);
         self.timings.record("frame", frame_cpu);
+        self.timings.time(&self.gpu, "analysis", || {
+            self.main_pass.draw(&frame, self.technique.as_ref(), Outputs::Analysis);
+        });
         if let (Some(floor), Some((_, views))) = (&self.floor, self.technique.shadow_floor()) {
             self.timings.time(&self.gpu, "shadow_floor", || floor.draw(&frame, &views));
         }
         if let Some(observer) = &mut self.observer {
             let frame = Frame { view: &observer.view, ..frame };
-            observer.pass.draw(&frame, self.technique.as_ref());
+            observer.pass.draw(&frame, self.technique.as_ref(), Outputs::Analysis);
             observer.measure();
         }
     }
@@ -206,6 +211,27 @@ impl Renderer {
 
     pub fn frame(&self) -> Frame<'_> {
         Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// The passes [`Renderer::render_frame`] runs after the timed frame, for the readbacks and
+/// the report: not part of the frame's time.
+pub const OUTSIDE_FRAME: [&str; 2] = ["analysis", "shadow_floor"];
+
+impl Renderer {
+    /// report.json's `timed_passes`: which recorded passes make up the timed frame, and
+    /// which ran outside it.
+    pub fn timed_passes(&self) -> serde_json::Value {
+        let passes: Vec<&str> = self.timings.passes().collect();
+        let inside: Vec<&str> =
+            passes.iter().copied().filter(|p| *p != "frame" && !OUTSIDE_FRAME.contains(p)).collect();
+        let outside: Vec<&str> = passes.iter().copied().filter(|p| OUTSIDE_FRAME.contains(p)).collect();
+        json!({
+            "frame": inside,
+            "outside_frame": outside,
+            "main": "the lean main pass: the lit colour and depth only, as an application renders it",
+            "analysis": "the same main pass again, untimed, also writing the shadow factor, normals and measures the readbacks use",
+        })
     }
 }
 

@@ -64,6 +64,11 @@ impl Program {
         unsafe { self.gl.use_program(Some(self.raw)) };
     }
 
+    /// The colour attachment the fragment output `name` writes, if the linked program has it.
+    pub fn output_location(&self, name: &str) -> Option<u32> {
+        u32::try_from(unsafe { self.gl.get_frag_data_location(self.raw, name) }).ok()
+    }
+
     /// The location of `name` (an array's element as `uName[0]`). A name the sources never
     /// declare is a bug (a typo, a renamed uniform) that GL would ignore silently: it is
     /// reported as an application error through KHR_debug, so the GL-error checks of every

@@ -117,6 +117,11 @@ impl Timings {
         Some(Stats { median, min: v[0], max: v[n - 1], samples: n })
     }
 
+    /// The names of the passes recorded, in name order.
+    pub fn passes(&self) -> impl Iterator<Item = &str> {
+        self.samples.keys().map(String::as_str)
+    }
+
     pub fn to_json(&self) -> serde_json::Value {
         let map: serde_json::Map<String, serde_json::Value> =
             self.samples.keys().filter_map(|k| Some((k.clone(), serde_json::to_value(self.stats(k)?).ok()?))).collect();

@@ -23,10 +23,9 @@ use crate::params::{parse_vec3, Ranged, LENGTH};
 use crate::reference::bake::{bake_scene, Atlas, BakeMode, BakeParams};
 use crate::report::{gray_image, grid, unique_file_names, Tile, Timings};
 use crate::scene::{Light, Scene};
-use crate::shader;
 
 use super::directional_shadows::require_directional;
-use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 const SAMPLES: Ranged<u32> = Ranged::whole(1, 4096, 1, "rays per texel").logarithmic();
 
@@ -60,7 +59,7 @@ pub struct AoBake {
     mesh: MeshBuffers,
     ao: Texture,
     layers: Vec<(String, Atlas, Vec<f32>)>,
-    main_program: Program,
+    main_program: MainProgram,
     bake_seconds: f64,
     rays: u64,
 }
@@ -149,7 +148,7 @@ impl TechniqueBuild for AoBake {
         let mesh = MeshBuffers::new(gl, &vertices, &indices, &[3, 3, 3, 3]);
         let layers = scene.meshes.iter().zip(baked).map(|(m, (a, t))| (m.name.clone(), a, t)).collect();
         Ok(AoBake {
-            main_program: shader::program(gl, "ao_bake/main.vert", "ao_bake/main.frag", &[])?,
+            main_program: MainProgram::new(gl, "ao_bake/main.vert", "ao_bake/main.frag", &[])?,
             params,
             direction,
             mesh,
@@ -192,9 +191,8 @@ impl Technique for AoBake {
         Some(&self.mesh)
     }
 
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
-        p.bind();
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         p.set_texture("uAo", &self.ao);
         p.set_vec3("uLightDir", self.direction);
         p

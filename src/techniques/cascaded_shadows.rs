@@ -46,7 +46,9 @@ use super::directional_shadows::{require_directional, BiasParams, DepthMap};
 use super::esm::C;
 use super::prefilter::{FilterableMap, FILTERABLE_MAP_SIZE};
 use super::vsm::{BLEED_REDUCTION, MIN_VARIANCE};
-use super::{DepthFloor, Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{
+    DepthFloor, Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
+};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -130,7 +132,7 @@ pub struct CascadedShadows {
     splits: Vec<f32>,
     fits: Vec<OrthoFit>,
     maps: Maps,
-    main_program: Program,
+    main_program: MainProgram,
     show_cascades: bool,
     /// SDSM's depth pre-pass and reduction (made at the first frame, at the view's size).
     camera_depth: Option<CameraDepth>,
@@ -188,7 +190,7 @@ impl TechniqueBuild for CascadedShadows {
         let defines = [(filter, "1".to_string()), ("CASCADES", k.to_string())];
         Ok(CascadedShadows {
             gl: gl.clone(),
-            main_program: shader::program(gl, "common/scene.vert", "cascaded_shadows/main.frag", &defines)?,
+            main_program: MainProgram::new(gl, "common/scene.vert", "cascaded_shadows/main.frag", &defines)?,
             direction: direction.normalize(),
             splits: vec![0.0; k + 1],
             fits: Vec::new(),
@@ -344,9 +346,8 @@ impl Technique for CascadedShadows {
     // -----------------------------------------------------------------------------------------
     // Main pass: choose the cascade by view depth, blend across the band
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, frame: &Frame) -> &Program {
-        let p = &self.main_program;
-        p.bind();
+    fn bind_main(&self, frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         p.set_mat4("uView", &frame.view.view);
         let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
         p.set_mat4_array("uCascadeViewProjection[0]", &vps);

@@ -28,7 +28,7 @@ use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::{FilterableMap, BLUR};
-use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // The series on the CPU (glsl/convolution_shadows/series.glsl is the same on the GPU)
@@ -146,7 +146,7 @@ pub struct ConvolutionShadows {
     fit: OrthoFit,
     map: FilterableMap,
     shadow_program: Program,
-    main_program: Program,
+    main_program: MainProgram,
 }
 
 impl TechniqueBuild for ConvolutionShadows {
@@ -174,7 +174,7 @@ impl TechniqueBuild for ConvolutionShadows {
         let defines = [("TERMS", params.terms.to_string()), ("TARGETS", params.targets().to_string())];
         Ok(ConvolutionShadows {
             shadow_program: shader::program(gl, "common/depth.vert", "convolution_shadows/shadow.frag", &defines)?,
-            main_program: shader::program(gl, "common/scene.vert", "convolution_shadows/main.frag", &defines)?,
+            main_program: MainProgram::new(gl, "common/scene.vert", "convolution_shadows/main.frag", &defines)?,
             fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
             direction: direction.normalize(),
             params,
@@ -265,8 +265,8 @@ impl Technique for ConvolutionShadows {
     // -----------------------------------------------------------------------------------------
     // Main pass: the truncated series at the receiver's depth
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
         self.bind_coefficients(p);
         p

@@ -33,7 +33,7 @@ use crate::report::{gray_image, grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -266,7 +266,7 @@ pub struct DirectionalShadows {
     direction: Vec3,
     fit: OrthoFit,
     map: DepthMap,
-    main_program: Program,
+    main_program: MainProgram,
 }
 
 impl TechniqueBuild for DirectionalShadows {
@@ -286,7 +286,7 @@ impl TechniqueBuild for DirectionalShadows {
         map.texture.set_compare(true);
         Ok(DirectionalShadows {
             gl: gpu.gl.clone(),
-            main_program: shader::program(&gpu.gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
+            main_program: MainProgram::new(&gpu.gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
             fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
             direction: direction.normalize(),
             params,
@@ -324,8 +324,8 @@ impl Technique for DirectionalShadows {
     // -----------------------------------------------------------------------------------------
     // Main pass: one hardware-compared, nearest-filtered lookup
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
         p.set_texture("uShadowMap", &self.map.texture);
         p

@@ -26,7 +26,7 @@ use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::{FilterableMap, BLUR, FILTERABLE_MAP_SIZE};
-use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -76,7 +76,7 @@ pub struct Esm {
     fit: OrthoFit,
     map: FilterableMap,
     shadow_program: Program,
-    main_program: Program,
+    main_program: MainProgram,
 }
 
 impl TechniqueBuild for Esm {
@@ -143,7 +143,7 @@ impl Esm {
         Ok(Esm {
             gl: gl.clone(),
             shadow_program: shader::program(gl, "common/depth.vert", "esm/shadow.frag", &defines)?,
-            main_program: shader::program(gl, "common/scene.vert", "esm/main.frag", &defines)?,
+            main_program: MainProgram::new(gl, "common/scene.vert", "esm/main.frag", &defines)?,
             fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
             direction: direction.normalize(),
             params,
@@ -220,8 +220,8 @@ impl Technique for Esm {
     // -----------------------------------------------------------------------------------------
     // Main pass: min(1, exp(−C·z) · stored) (E1, E3)
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
         p.set_texture("uMap", &self.map.targets[0]);
         p.set_f32("uC", self.params.c);

@@ -1,7 +1,9 @@
 //! The main pass every technique shares: the scene seen from the camera, lit by Blinn-Phong
 //! with an ambient term, the direct light multiplied by the technique's shadow factor
-//! (glsl/common/lighting.glsl). It keeps what the ground truth needs: the shadow factor, the
-//! world normal and the depth buffer of the very pixels that were shaded.
+//! (glsl/common/lighting.glsl). It runs twice a frame: lean, the lit image alone, as an
+//! application renders it (the pass `timing_ms` times), then, untimed, the analysis build of
+//! the same shader over the same state, which also keeps what the ground truth needs: the
+//! shadow factor, the world normal and the depth buffer of the very pixels that were shaded.
 
 use glam::{Mat4, Vec3};
 use glow::HasContext;
@@ -11,14 +13,55 @@ use crate::gl::{
 };
 use crate::reference::Receivers;
 use crate::scene::View;
+use crate::shader::ShaderError;
 
 use crate::report::percentile;
 
 use super::{Frame, Technique};
 
+/// Which outputs a main pass writes.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Outputs {
+    /// The lit colour (and depth) only: what a frame of an application writes, and what is timed.
+    Lean,
+    /// Also the shadow factor, the world normal and the technique's measures (ANALYSIS).
+    Analysis,
+}
+
+/// A technique's main-pass shader built for both [`Outputs`]: the same source, with
+/// `ANALYSIS` defined for the second.
+pub struct MainProgram {
+    lean: Program,
+    analysis: Program,
+}
+
+impl MainProgram {
+    pub fn new(gl: &Gl, vert: &str, frag: &str, defines: &[(&str, String)]) -> Result<MainProgram, ShaderError> {
+        let mut with_analysis = defines.to_vec();
+        with_analysis.push(("ANALYSIS", "1".into()));
+        Ok(MainProgram {
+            lean: crate::shader::program(gl, vert, frag, defines)?,
+            analysis: crate::shader::program(gl, vert, frag, &with_analysis)?,
+        })
+    }
+
+    /// The build writing `outputs`, bound.
+    pub fn bind(&self, outputs: Outputs) -> &Program {
+        let p = match outputs {
+            Outputs::Lean => &self.lean,
+            Outputs::Analysis => &self.analysis,
+        };
+        p.bind();
+        p
+    }
+}
+
 pub struct MainPass {
     gl: Gl,
+    /// Every output attached: the analysis pass draws here.
     pub framebuffer: Framebuffer,
+    /// The lit colour and the depth buffer alone (the same textures): the lean pass.
+    lean: Framebuffer,
     _color: Texture,
     _visibility: Texture,
     _normal: Texture,
@@ -45,9 +88,11 @@ impl MainPass {
             .color(&aux)
             .depth(&depth)
             .build()?;
+        let lean = Framebuffer::builder(gl, width, height).color(&color).depth(&depth).build()?;
         Ok(MainPass {
             gl: gl.clone(),
             framebuffer,
+            lean,
             _color: color,
             _visibility: visibility,
             _normal: normal,
@@ -56,19 +101,25 @@ impl MainPass {
         })
     }
 
-    /// Draws the scene with `technique`'s main-pass program (bound with its textures and
-    /// uniforms) and render state, through the technique's own vertex stream if it has one,
-    /// else the scene's.
-    pub fn draw(&self, frame: &Frame, technique: &dyn Technique) {
+    /// Draws the scene with `technique`'s main-pass program built for `outputs` (bound with
+    /// its textures and uniforms) and render state, through the technique's own vertex
+    /// stream if it has one, else the scene's.
+    pub fn draw(&self, frame: &Frame, technique: &dyn Technique, outputs: Outputs) {
         let gl = &self.gl;
-        self.framebuffer.begin(technique.main_state());
-        let program = technique.bind_main(frame);
+        let target = match outputs {
+            Outputs::Lean => &self.lean,
+            Outputs::Analysis => &self.framebuffer,
+        };
+        target.begin(technique.main_state());
+        let program = technique.bind_main(frame, outputs);
         unsafe {
             gl.clear_buffer_f32_slice(glow::COLOR, 0, &BACKGROUND);
-            // Nothing there is nothing in shadow: the background counts as lit.
-            gl.clear_buffer_f32_slice(glow::COLOR, 1, &[1.0, 1.0, 1.0, 1.0]);
-            gl.clear_buffer_f32_slice(glow::COLOR, 2, &[0.0; 4]);
-            gl.clear_buffer_f32_slice(glow::COLOR, 3, &[0.0; 4]);
+            if outputs == Outputs::Analysis {
+                // Nothing there is nothing in shadow: the background counts as lit.
+                gl.clear_buffer_f32_slice(glow::COLOR, 1, &[1.0, 1.0, 1.0, 1.0]);
+                gl.clear_buffer_f32_slice(glow::COLOR, 2, &[0.0; 4]);
+                gl.clear_buffer_f32_slice(glow::COLOR, 3, &[0.0; 4]);
+            }
             gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
         }
         program.set_mat4("uViewProjection", &frame.view.view_projection());
@@ -124,18 +175,18 @@ impl MainPass {
     /// close-up of the shadow map the main view gets.
     pub fn render_seen_from(&self, frame: &Frame, seen: &Frame, technique: &mut dyn Technique) {
         technique.render_shadows(frame, &mut crate::report::Timings::default());
-        self.draw(seen, technique);
+        self.draw(seen, technique, Outputs::Analysis);
     }
 
-    /// Median time of `frames` main passes of `technique` (its shadow passes run once first),
-    /// each between glFinish calls: for per-mode cost tables.
+    /// Median time of `frames` lean main passes of `technique` (its shadow passes run once
+    /// first), each between glFinish calls: for per-mode cost tables.
     pub fn time_main(&self, frame: &Frame, technique: &mut dyn Technique, frames: usize) -> f64 {
         let mut timings = crate::report::Timings::default();
         technique.render_shadows(frame, &mut timings);
         let mut t = crate::report::Timings::default();
         for _ in 0..frames {
             t.time(frame.gpu, "main", || {
-                self.draw(frame, technique);
+                self.draw(frame, technique, Outputs::Lean);
             });
         }
         t.stats("main").map(|s| s.median).unwrap_or(0.0)

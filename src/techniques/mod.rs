@@ -18,7 +18,7 @@ pub mod psm;
 pub mod ssao;
 pub mod vsm;
 
-pub use main_pass::{DepthFloor, MainPass};
+pub use main_pass::{DepthFloor, MainPass, MainProgram, Outputs};
 
 use clap::{Args, FromArgMatches};
 
@@ -105,9 +105,9 @@ pub trait Technique {
     fn light(&self) -> Light;
     /// Renders the shadow (or AO) passes, recording each pass's time in `timings`.
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings);
-    /// Binds the main-pass program with this technique's textures and uniforms; the shared
-    /// main pass then sets the camera's uniforms and draws.
-    fn bind_main(&self, frame: &Frame) -> &Program;
+    /// Binds the main-pass program built for `outputs` with this technique's textures and
+    /// uniforms; the shared main pass then sets the camera's uniforms and draws.
+    fn bind_main(&self, frame: &Frame, outputs: Outputs) -> &Program;
     /// The fixed-function state of the main pass (a cube-map sampler wants seamless filtering).
     fn main_state(&self) -> RenderState {
         RenderState::SCENE

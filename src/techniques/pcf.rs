@@ -23,12 +23,11 @@ use crate::params::Ranged;
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
-use crate::shader;
 
 use super::directional_shadows::{
     bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, FitParams, SHADOW_SIZE,
 };
-use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -93,7 +92,7 @@ pub struct Pcf {
     direction: Vec3,
     fit: OrthoFit,
     map: DepthMap,
-    main_program: Program,
+    main_program: MainProgram,
 }
 
 impl TechniqueBuild for Pcf {
@@ -146,7 +145,7 @@ impl TechniqueBuild for Pcf {
         ];
         Ok(Pcf {
             gl: gpu.gl.clone(),
-            main_program: shader::program(&gpu.gl, "common/scene.vert", "pcf/main.frag", &defines)?,
+            main_program: MainProgram::new(&gpu.gl, "common/scene.vert", "pcf/main.frag", &defines)?,
             fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
             direction: direction.normalize(),
             params,
@@ -178,8 +177,8 @@ impl Technique for Pcf {
     // -----------------------------------------------------------------------------------------
     // Main pass: the filter of glsl/pcf/main.frag
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
         // One of the two is compiled in: the shadow sampler or the plain depth sampler (F4).
         p.set_texture("uShadowMap", &self.map.texture);

@@ -34,7 +34,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::{BIAS_CONSTANT, BIAS_SLOPE, SHADOW_SIZE};
-use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters
@@ -79,7 +79,7 @@ pub struct PointShadows {
     cube: Texture,
     framebuffer: Framebuffer,
     shadow_program: Program,
-    main_program: Program,
+    main_program: MainProgram,
     /// Each object's bounds, for per-face culling.
     object_bounds: Vec<crate::scene::Aabb>,
     /// Objects drawn per face in the last frame (with culling on).
@@ -127,12 +127,12 @@ impl TechniqueBuild for PointShadows {
             let defines = [("DISTANCE", "1".to_string())];
             (
                 shader::program(gl, "point_shadows/distance.vert", "point_shadows/distance.frag", &[])?,
-                shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &defines)?,
+                MainProgram::new(gl, "common/scene.vert", "point_shadows/main.frag", &defines)?,
             )
         } else {
             (
                 shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?,
-                shader::program(gl, "common/scene.vert", "point_shadows/main.frag", &[])?,
+                MainProgram::new(gl, "common/scene.vert", "point_shadows/main.frag", &[])?,
             )
         };
         Ok(PointShadows {
@@ -230,9 +230,8 @@ impl Technique for PointShadows {
         RenderState::SCENE.with_seamless_cube_map()
     }
 
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
-        p.bind();
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         p.set_texture("uShadowCube", &self.cube);
         p.set_vec3("uLightPos", self.light);
         let near_far: Vec<Vec2> = self.faces.iter().map(|f| Vec2::new(f.near, f.far)).collect();

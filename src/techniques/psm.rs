@@ -23,10 +23,9 @@ use crate::params::LENGTH;
 use crate::projection::psm::{body, fit_lispsm, fit_psm, fit_uniform, WarpFit};
 use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
-use crate::shader;
 
 use super::directional_shadows::{bind_directional_matrix, require_directional, BiasParams, DepthMap, SHADOW_SIZE};
-use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -67,7 +66,7 @@ pub struct Psm {
     direction: Vec3,
     fit: WarpFit,
     map: DepthMap,
-    main_program: Program,
+    main_program: MainProgram,
 }
 
 impl TechniqueBuild for Psm {
@@ -86,7 +85,7 @@ impl TechniqueBuild for Psm {
         map.texture.set_filter(glow::LINEAR, glow::LINEAR);
         Ok(Psm {
             gl: gpu.gl.clone(),
-            main_program: shader::program(&gpu.gl, "common/scene.vert", "psm/main.frag", &[])?,
+            main_program: MainProgram::new(&gpu.gl, "common/scene.vert", "psm/main.frag", &[])?,
             direction: direction.normalize(),
             fit: WarpFit {
                 matrix: Mat4::IDENTITY,
@@ -162,8 +161,8 @@ impl Technique for Psm {
     // -----------------------------------------------------------------------------------------
     // Main pass: the directional shader with the warped matrix (it divides by w)
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         bind_directional_matrix(p, &self.fit.matrix, self.direction, self.params.shadow_size);
         p.set_texture("uShadowMap", &self.map.texture);
         p

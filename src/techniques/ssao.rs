@@ -27,7 +27,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::directional_shadows::require_directional;
-use super::{Frame, LightKind, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -156,7 +156,7 @@ pub struct Ssao {
     gbuffer_program: Program,
     ssao_program: Program,
     blur_program: Option<Program>,
-    main_program: Program,
+    main_program: MainProgram,
     triangle: FullscreenTriangle,
 }
 
@@ -224,7 +224,7 @@ impl TechniqueBuild for Ssao {
             gl: gl.clone(),
             gbuffer_program: shader::program(gl, "ssao/gbuffer.vert", "ssao/gbuffer.frag", &[])?,
             ssao_program: shader::program(gl, "common/fullscreen.vert", "ssao/ssao.frag", &defines)?,
-            main_program: shader::program(gl, "common/scene.vert", "ssao/main.frag", &[])?,
+            main_program: MainProgram::new(gl, "common/scene.vert", "ssao/main.frag", &[])?,
             blur_program,
             triangle: FullscreenTriangle::new(gl),
             params,
@@ -344,9 +344,8 @@ impl Technique for Ssao {
     // -----------------------------------------------------------------------------------------
     // Composite: ambient × AO (A2)
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
-        p.bind();
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         if let Some(ao) = self.final_ao() {
             p.set_texture("uAo", ao);
             p.set_vec2("uViewport", Vec2::new(ao.width as f32, ao.height as f32));

@@ -30,7 +30,7 @@ use crate::shader;
 
 use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
 use super::prefilter::{FilterableMap, BLUR, FILTERABLE_MAP_SIZE};
-use super::{Frame, LightKind, MainPass, MapInfo, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 use crate::scene::View;
 
 /// V5, equation 3, on the CPU (the shader's chebyshevUpperBound): the upper bound of the lit
@@ -81,7 +81,7 @@ pub struct Vsm {
     fit: OrthoFit,
     map: FilterableMap,
     shadow_program: Program,
-    main_program: Program,
+    main_program: MainProgram,
 }
 
 impl TechniqueBuild for Vsm {
@@ -103,7 +103,7 @@ impl TechniqueBuild for Vsm {
         Ok(Vsm {
             gl: gl.clone(),
             shadow_program: shader::program(gl, "common/depth.vert", "vsm/shadow.frag", &bias)?,
-            main_program: shader::program(gl, "common/scene.vert", "vsm/main.frag", &[])?,
+            main_program: MainProgram::new(gl, "common/scene.vert", "vsm/main.frag", &[])?,
             fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
             direction: direction.normalize(),
             params,
@@ -162,8 +162,8 @@ impl Technique for Vsm {
     // -----------------------------------------------------------------------------------------
     // Main pass: μ, σ², Chebyshev's bound, the bleeding remap (V4–V6, V9)
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame) -> &Program {
-        let p = &self.main_program;
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
+        let p = self.main_program.bind(outputs);
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
         p.set_texture("uMoments", &self.map.targets[0]);
         p.set_f32("uMinVariance", self.params.min_variance);
