@@ -232,3 +232,34 @@ fn stable_cascades_hold_still_along_a_dolly() {
     assert!(stable.iter().filter(|s| **s > 0.0).count() <= 2, "stable cascades shimmer: {stable:?}");
     assert!(tight.iter().filter(|s| **s > 0.0).count() >= 8, "tight partitions held still: {tight:?}");
 }
+
+/// `--layered` (one pass, a geometry shader writing gl_Layer) fills the same array texture as
+/// the K passes: every filter's shadow factor is the same, on the wall scene through all
+/// four cascades, and no GL error.
+#[test]
+fn layered_pass_draws_the_same_cascades_as_k_passes() {
+    use shadowlab::techniques::cascaded_shadows::CascadeFilter;
+    let _lock = common::gl_lock();
+    for filter in [CascadeFilter::Nearest, CascadeFilter::Pcf, CascadeFilter::Esm, CascadeFilter::Vsm] {
+        let vis = |layered: bool| {
+            let p = CascadeParams {
+                cascades: 4,
+                shadow_size: 256,
+                shadow_distance: Some(300.0),
+                filter,
+                layered,
+                ..default_params()
+            };
+            let r = common::render_in::<CascadedShadows>(wall_scene(), None, (240, 180), p);
+            common::assert_no_gl_errors(&r.gpu);
+            r.main_pass.visibility()
+        };
+        let (passes, layered) = (vis(false), vis(true));
+        let shadowed = passes.iter().filter(|v| **v < 0.5).count();
+        let differ = passes.iter().zip(&layered).filter(|(a, b)| a != b).count();
+        eprintln!("{filter:?}: {differ} pixels differ, {shadowed} shadowed");
+        // Measured: 532 shadowed pixels of 43200 (nearest).
+        assert!(shadowed > 200, "{filter:?}: only {shadowed} shadowed pixels: the scene shows no shadow to compare");
+        assert_eq!(differ, 0, "{filter:?}: --layered differs from K passes on {differ} pixels");
+    }
+}

@@ -21,41 +21,22 @@ uniform float uC;
 uniform float uMinVariance;
 uniform float uBleedReduction;
 
+// Every cascade is a layer of one 2D array texture, read through one sampler: the layer is
+// the texture coordinate's third component, so picking cascade c is arithmetic, not a branch.
 #if defined(FILTER_ESM) || defined(FILTER_VSM)
-#define MAP sampler2D
+uniform sampler2DArray uCascades;
 #else
-#define MAP sampler2DShadow
+uniform sampler2DArrayShadow uCascades;
 #endif
-// One texture per cascade: GLSL 3.30 cannot index an array of samplers with a variable, so
-// cascadeMap() branches once per cascade.
-uniform MAP uMap0;
-uniform MAP uMap1;
-uniform MAP uMap2;
-uniform MAP uMap3;
-uniform MAP uMap4;
-uniform MAP uMap5;
-uniform MAP uMap6;
-uniform MAP uMap7;
-
-float filtered(MAP map, vec3 p) {
-#if defined(FILTER_ESM)
-    return esmVisibility(texture(map, p.xy).r, p.z, uC);
-#elif defined(FILTER_VSM)
-    return chebyshevUpperBound(texture(map, p.xy).xy, p.z, uMinVariance, uBleedReduction);
-#else
-    return texture(map, p);
-#endif
-}
 
 float cascadeMap(int c, vec3 p) {
-    if (c == 0) return filtered(uMap0, p);
-    if (c == 1) return filtered(uMap1, p);
-    if (c == 2) return filtered(uMap2, p);
-    if (c == 3) return filtered(uMap3, p);
-    if (c == 4) return filtered(uMap4, p);
-    if (c == 5) return filtered(uMap5, p);
-    if (c == 6) return filtered(uMap6, p);
-    return filtered(uMap7, p);
+#if defined(FILTER_ESM)
+    return esmVisibility(texture(uCascades, vec3(p.xy, float(c))).r, p.z, uC);
+#elif defined(FILTER_VSM)
+    return chebyshevUpperBound(texture(uCascades, vec3(p.xy, float(c))).xy, p.z, uMinVariance, uBleedReduction);
+#else
+    return texture(uCascades, vec4(p.xy, float(c), p.z));
+#endif
 }
 
 vec3 inCascade(int c) {

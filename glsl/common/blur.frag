@@ -5,15 +5,27 @@
 // exp(v) is formed relative to the largest tap, m + log(Σ w·exp(v − m)): every exp() is at
 // most 1 and the sum at least the largest tap's weight, so nothing overflows or vanishes
 // however large the exponents are.
-uniform sampler2D uSource;
+// With ARRAY_SOURCE the source is layer uLayer of a 2D array (a cascade's map).
 uniform ivec2 uDirection;
 uniform float uWeights[RADIUS + 1];
 out vec4 outValue;
+
+#ifdef ARRAY_SOURCE
+uniform sampler2DArray uSource;
+uniform int uLayer;
+
+vec4 tap(ivec2 p) {
+    ivec2 size = textureSize(uSource, 0).xy;
+    return texelFetch(uSource, ivec3(clamp(p, ivec2(0), size - 1), uLayer), 0);
+}
+#else
+uniform sampler2D uSource;
 
 vec4 tap(ivec2 p) {
     ivec2 size = textureSize(uSource, 0);
     return texelFetch(uSource, clamp(p, ivec2(0), size - 1), 0);
 }
+#endif
 
 void main() {
     ivec2 p = ivec2(gl_FragCoord.xy);

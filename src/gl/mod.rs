@@ -44,6 +44,13 @@ pub struct GlInfo {
     pub software: bool,
 }
 
+impl GlInfo {
+    /// Whether the context's version is at least `major.minor`.
+    pub fn at_least(&self, major: u32, minor: u32) -> bool {
+        crate::context::parse_gl_version(&self.version).is_some_and(|v| v >= (major, minor))
+    }
+}
+
 /// A current GL context with its debug log. Dropped last, after every object made from it.
 pub struct Gpu {
     pub gl: Gl,

@@ -424,6 +424,24 @@ impl Framebuffer {
         }
     }
 
+    /// Attaches layer `layer` of a 2D array texture with glFramebufferTextureLayer: one
+    /// cascade of an array, drawn as if it were a 2D texture.
+    pub fn attach_layer(&self, attachment: u32, texture: &Texture, layer: i32) {
+        unsafe {
+            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.raw));
+            self.gl.framebuffer_texture_layer(glow::FRAMEBUFFER, attachment, Some(texture.raw), 0, layer);
+        }
+    }
+
+    /// Attaches every layer of an array texture at once (glFramebufferTexture): a layered
+    /// framebuffer, whose layer each primitive picks with gl_Layer in a geometry shader.
+    pub fn attach_layered(&self, attachment: u32, texture: &Texture) {
+        unsafe {
+            self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.raw));
+            self.gl.framebuffer_texture(glow::FRAMEBUFFER, attachment, Some(texture.raw), 0);
+        }
+    }
+
     /// The completeness status, `Ok` when complete.
     pub fn status(&self) -> Result<(), FramebufferError> {
         let status = unsafe {
@@ -477,6 +495,38 @@ impl FramebufferBuilder {
     pub fn depth_target(mut self, target: u32, texture: &Texture) -> Self {
         self.fb.attach_2d(glow::DEPTH_ATTACHMENT, target, texture);
         self.bytes += texture.bytes() / texture.layers.max(1) as u64;
+        self
+    }
+
+    /// Layer `layer` of an array texture as the next colour attachment.
+    pub fn color_layer(mut self, texture: &Texture, layer: i32) -> Self {
+        let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
+        self.fb.attach_layer(attachment, texture, layer);
+        self.colors.push(attachment);
+        self.bytes += texture.bytes() / texture.layers.max(1) as u64;
+        self
+    }
+
+    /// Layer `layer` of a depth array texture as the depth attachment.
+    pub fn depth_layer(mut self, texture: &Texture, layer: i32) -> Self {
+        self.fb.attach_layer(glow::DEPTH_ATTACHMENT, texture, layer);
+        self.bytes += texture.bytes() / texture.layers.max(1) as u64;
+        self
+    }
+
+    /// Every layer of an array texture as the next colour attachment (layered rendering).
+    pub fn color_layered(mut self, texture: &Texture) -> Self {
+        let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
+        self.fb.attach_layered(attachment, texture);
+        self.colors.push(attachment);
+        self.bytes += texture.bytes();
+        self
+    }
+
+    /// Every layer of a depth array texture as the depth attachment (layered rendering).
+    pub fn depth_layered(mut self, texture: &Texture) -> Self {
+        self.fb.attach_layered(glow::DEPTH_ATTACHMENT, texture);
+        self.bytes += texture.bytes();
         self
     }
 

@@ -158,28 +158,47 @@ fn compile(gl: &Gl, stage: u32, path: &str, defines: &[(&str, String)]) -> Resul
 
 /// Compiles `glsl/<vert>` and `glsl/<frag>` with `defines` and links them.
 pub fn program(gl: &Gl, vert: &str, frag: &str, defines: &[(&str, String)]) -> Result<Program, ShaderError> {
-    let (vs, vs_text) = compile(gl, glow::VERTEX_SHADER, vert, defines)?;
-    let (fs, fs_text) = match compile(gl, glow::FRAGMENT_SHADER, frag, defines) {
-        Ok(fs) => fs,
-        Err(e) => {
-            unsafe { gl.delete_shader(vs) };
-            return Err(e);
+    link(gl, &[(glow::VERTEX_SHADER, vert), (glow::FRAGMENT_SHADER, frag)], defines)
+}
+
+/// As [`program`], with a geometry shader `glsl/<geom>` between the two (layered rendering).
+pub fn program_with_geometry(
+    gl: &Gl,
+    vert: &str,
+    geom: &str,
+    frag: &str,
+    defines: &[(&str, String)],
+) -> Result<Program, ShaderError> {
+    link(gl, &[(glow::VERTEX_SHADER, vert), (glow::GEOMETRY_SHADER, geom), (glow::FRAGMENT_SHADER, frag)], defines)
+}
+
+fn link(gl: &Gl, stages: &[(u32, &str)], defines: &[(&str, String)]) -> Result<Program, ShaderError> {
+    let mut shaders = Vec::new();
+    for (stage, path) in stages {
+        match compile(gl, *stage, path, defines) {
+            Ok(s) => shaders.push(s),
+            Err(e) => {
+                shaders.iter().for_each(|(s, _)| unsafe { gl.delete_shader(*s) });
+                return Err(e);
+            }
         }
-    };
+    }
+    let label = stages.iter().map(|(_, p)| format!("glsl/{p}")).collect::<Vec<_>>().join(" + ");
     unsafe {
-        let raw = gl.create_program().map_err(|e| ShaderError::Link(format!("{vert} + {frag}"), e))?;
-        gl.attach_shader(raw, vs);
-        gl.attach_shader(raw, fs);
+        let raw = gl.create_program().map_err(|e| ShaderError::Link(label.clone(), e))?;
+        let mut declared = std::collections::HashSet::new();
+        for (shader, text) in &shaders {
+            gl.attach_shader(raw, *shader);
+            declared.extend(declared_uniforms(text));
+        }
         gl.link_program(raw);
-        gl.detach_shader(raw, vs);
-        gl.detach_shader(raw, fs);
-        gl.delete_shader(vs);
-        gl.delete_shader(fs);
-        let mut declared = declared_uniforms(&vs_text);
-        declared.extend(declared_uniforms(&fs_text));
-        let program = Program::from_raw(gl, raw, format!("glsl/{vert} + glsl/{frag}"), declared);
+        for (shader, _) in &shaders {
+            gl.detach_shader(raw, *shader);
+            gl.delete_shader(*shader);
+        }
+        let program = Program::from_raw(gl, raw, label.clone(), declared);
         if !gl.get_program_link_status(raw) {
-            return Err(ShaderError::Link(format!("glsl/{vert} + glsl/{frag}"), gl.get_program_info_log(raw)));
+            return Err(ShaderError::Link(label, gl.get_program_info_log(raw)));
         }
         Ok(program)
     }

@@ -21,10 +21,12 @@
 //! `--partition tight` each cascade's box is fitted to the light-space bounds of the depth
 //! samples that fall into it (read back and reduced on the CPU) instead of to its slice.
 //!
-//! **Separate textures, not a 2D array.** Each cascade is its own 2D texture: the filterable
-//! maps' prefilter (blur, mipmaps) works on 2D textures, so every cascade reuses the
-//! single-map implementation unchanged; the price is one shader branch per cascade, since
-//! GLSL 3.30 cannot index an array of samplers with a variable.
+//! **One texture array.** The K maps are the layers of one `GL_TEXTURE_2D_ARRAY` (depth for
+//! nearest/pcf, R32F/RG32F for esm/vsm), each layer attached for its pass with
+//! `glFramebufferTextureLayer` and blurred on its own; the main pass reads them all through
+//! one `sampler2DArrayShadow` (or `sampler2DArray`), the cascade index the layer coordinate:
+//! no branch per cascade. The lecture's K shadow passes are the default; `--layered` draws
+//! all K in one pass instead, a geometry shader with `invocations = K` picking `gl_Layer`.
 
 use glam::{Mat4, Vec3};
 use serde::Serialize;
@@ -115,14 +117,20 @@ pub struct CascadeParams {
     /// vsm: light-bleeding reduction A
     #[arg(long, default_value_t = 0.0, value_parser = BLEED_REDUCTION, add = BLEED_REDUCTION, allow_negative_numbers = true)]
     pub bleed_reduction: f32,
+    /// Draw every cascade in one pass (a geometry shader with invocations = K writes gl_Layer) instead of K passes; needs GL 4.0
+    #[arg(long)]
+    pub layered: bool,
     #[command(flatten)]
     #[serde(flatten)]
     pub bias: BiasParams,
 }
 
+/// The K cascades' maps, one array texture: a depth array compared in hardware, or a
+/// filterable colour array with the program that draws into it. `layered` is the one-pass
+/// program (common/depth.vert → cascaded_shadows/layered.geom → the same fragment shader).
 enum Maps {
-    Depth(Vec<DepthMap>),
-    Filterable(Vec<FilterableMap>, Program),
+    Depth(DepthMap),
+    Filterable(FilterableMap, Program),
 }
 
 pub struct CascadedShadows {
@@ -132,6 +140,7 @@ pub struct CascadedShadows {
     splits: Vec<f32>,
     fits: Vec<OrthoFit>,
     maps: Maps,
+    layered: Option<Program>,
     main_program: MainProgram,
     show_cascades: bool,
     /// SDSM's depth pre-pass and reduction (made at the first frame, at the view's size).
@@ -158,17 +167,20 @@ impl TechniqueBuild for CascadedShadows {
         }
         let gl = &gpu.gl;
         let k = params.cascades as usize;
-        let maps = match params.filter {
+        if params.layered && !gpu.info.at_least(4, 0) {
+            anyhow::bail!(
+                "--layered needs GL 4.0 (geometry shader invocations); this context is GL {}",
+                gpu.info.version
+            );
+        }
+        let (maps, shadow_frag, shadow_defines) = match params.filter {
             CascadeFilter::Nearest | CascadeFilter::Pcf => {
-                let maps =
-                    (0..k).map(|_| DepthMap::new(gpu, params.shadow_size)).collect::<anyhow::Result<Vec<_>>>()?;
-                for m in &maps {
-                    m.texture.set_compare(true);
-                    if params.filter == CascadeFilter::Pcf {
-                        m.texture.set_filter(glow::LINEAR, glow::LINEAR);
-                    }
+                let map = DepthMap::new_array(gpu, params.shadow_size, params.cascades, params.layered)?;
+                map.texture.set_compare(true);
+                if params.filter == CascadeFilter::Pcf {
+                    map.texture.set_filter(glow::LINEAR, glow::LINEAR);
                 }
-                Maps::Depth(maps)
+                (Maps::Depth(map), "common/depth.frag", vec![])
             }
             CascadeFilter::Esm | CascadeFilter::Vsm => {
                 let (format, frag, defines) = if params.filter == CascadeFilter::Esm {
@@ -176,11 +188,31 @@ impl TechniqueBuild for CascadedShadows {
                 } else {
                     (glow::RG32F, "vsm/shadow.frag", vec![("MOMENT_BIAS", "1".to_string())])
                 };
-                let maps = (0..k)
-                    .map(|_| FilterableMap::new(gpu, format, params.shadow_size, 1, params.blur, false, false))
-                    .collect::<anyhow::Result<Vec<_>>>()?;
-                Maps::Filterable(maps, shader::program(gl, "common/depth.vert", frag, &defines)?)
+                let map = FilterableMap::new_array(
+                    gpu,
+                    format,
+                    params.shadow_size,
+                    params.cascades,
+                    params.layered,
+                    params.blur,
+                    false,
+                )?;
+                let program = shader::program(gl, "common/depth.vert", frag, &defines)?;
+                (Maps::Filterable(map, program), frag, defines)
             }
+        };
+        let layered = if params.layered {
+            let mut defines = shadow_defines;
+            defines.push(("CASCADES", k.to_string()));
+            Some(shader::program_with_geometry(
+                gl,
+                "common/depth.vert",
+                "cascaded_shadows/layered.geom",
+                shadow_frag,
+                &defines,
+            )?)
+        } else {
+            None
         };
         let filter = match params.filter {
             CascadeFilter::Nearest | CascadeFilter::Pcf => "FILTER_COMPARE",
@@ -196,6 +228,7 @@ impl TechniqueBuild for CascadedShadows {
             fits: Vec::new(),
             params,
             maps,
+            layered,
             show_cascades: false,
             camera_depth: None,
             range: (0.0, 0.0),
@@ -265,8 +298,8 @@ impl CascadedShadows {
 
     fn texel_bytes(&self) -> u64 {
         match &self.maps {
-            Maps::Depth(m) => m.iter().map(|d| d.texture.bytes()).sum(),
-            Maps::Filterable(m, _) => m.iter().map(FilterableMap::bytes).sum(),
+            Maps::Depth(m) => m.texture.bytes(),
+            Maps::Filterable(m, _) => m.bytes(),
         }
     }
 }
@@ -311,34 +344,46 @@ impl Technique for CascadedShadows {
             }
         }
         timings.time_cpu("fit", || self.fit(frame, measured, &samples));
-        let fits = &self.fits;
-        match &self.maps {
-            Maps::Depth(maps) => timings.time(frame.gpu, "shadow", || {
-                for (m, f) in maps.iter().zip(fits) {
-                    m.draw(frame, &f.view_projection(), &self.params.bias);
+        let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
+        // --layered: one pass, the geometry shader sends each triangle to every layer.
+        if let Some(layered) = &self.layered {
+            layered.bind();
+            layered.set_mat4("uViewProjection", &Mat4::IDENTITY);
+            layered.set_vec4("uClipPlane", glam::Vec4::W);
+            layered.set_mat4_array("uCascadeViewProjection[0]", &vps);
+        }
+        let (c, esm) = (self.params.c, self.params.filter == CascadeFilter::Esm);
+        match (&self.maps, &self.layered) {
+            (Maps::Depth(map), None) => timings.time(frame.gpu, "shadow", || {
+                for (layer, vp) in vps.iter().enumerate() {
+                    map.draw_layer(frame, layer, vp, &self.params.bias);
                 }
             }),
-            Maps::Filterable(maps, program) => {
-                let (c, esm) = (self.params.c, self.params.filter == CascadeFilter::Esm);
-                timings.time(frame.gpu, "shadow", || {
-                    for (m, f) in maps.iter().zip(fits) {
-                        program.bind();
-                        program.set_mat4("uViewProjection", &f.view_projection());
-                        // ESM's exponent; VSM's moments shader has none.
+            (Maps::Depth(map), Some(layered)) => {
+                timings.time(frame.gpu, "shadow", || map.draw_layered(frame, layered, &self.params.bias))
+            }
+            (Maps::Filterable(map, program), layered) => {
+                // ESM's exponent; VSM's moments shader has none.
+                let clear = if esm { [c.exp(); 4] } else { [1.0, 1.0, 0.0, 0.0] };
+                timings.time(frame.gpu, "shadow", || match layered {
+                    Some(layered) => {
                         if esm {
-                            program.set_f32("uC", c);
+                            layered.set_f32("uC", c);
                         }
-                        let clear = if esm { [c.exp(); 4] } else { [1.0, 1.0, 0.0, 0.0] };
-                        m.render(frame, program, clear);
+                        map.render_layered(frame, layered, clear);
+                    }
+                    None => {
+                        for (layer, vp) in vps.iter().enumerate() {
+                            program.bind();
+                            program.set_mat4("uViewProjection", vp);
+                            if esm {
+                                program.set_f32("uC", c);
+                            }
+                            map.render_layer(frame, layer, program, clear);
+                        }
                     }
                 });
-                let mut total = 0.0;
-                for m in maps {
-                    let mut t = Timings::default();
-                    m.prefilter(frame.gpu, &mut t);
-                    total += t.last("prefilter").unwrap_or(0.0);
-                }
-                timings.record("prefilter", total);
+                map.prefilter(frame.gpu, timings);
             }
         }
     }
@@ -359,15 +404,13 @@ impl Technique for CascadedShadows {
         p.set_f32("uC", self.params.c);
         p.set_f32("uMinVariance", self.params.min_variance);
         p.set_f32("uBleedReduction", self.params.bleed_reduction);
-        let maps: Vec<&Texture> = match &self.maps {
-            Maps::Depth(maps) => maps.iter().map(|m| &m.texture).collect(),
-            Maps::Filterable(maps, _) => maps.iter().map(|m| &m.targets[0]).collect(),
-        };
-        for i in 0..8 {
-            // Samplers past the K cascades read cascade 0: a shadow sampler on an empty unit
-            // is undefined, even in a branch never taken.
-            p.set_texture(&format!("uMap{i}"), maps.get(i).unwrap_or(&maps[0]));
-        }
+        p.set_texture(
+            "uCascades",
+            match &self.maps {
+                Maps::Depth(map) => &map.texture,
+                Maps::Filterable(map, _) => &map.targets[0],
+            },
+        );
         p
     }
 
@@ -390,7 +433,7 @@ impl Technique for CascadedShadows {
         };
         let size = self.params.shadow_size as i32;
         vec![MapInfo {
-            kind: "2d, one per cascade",
+            kind: "2d array, one layer per cascade",
             format,
             size: [size, size],
             layers: self.params.cascades as i32,

@@ -146,10 +146,14 @@ pub struct BiasParams {
 
 /// The orthographic depth pass: a GL_DEPTH_COMPONENT24 map attached with
 /// glFramebufferTexture2D, the whole scene drawn through the fitted box.
+/// A depth map: one 2D texture, or a 2D array with one framebuffer per layer
+/// (glFramebufferTextureLayer), each layer drawn like a 2D map (cascades).
 pub struct DepthMap {
     gl: Gl,
     pub texture: Texture,
-    framebuffer: Framebuffer,
+    framebuffers: Vec<Framebuffer>,
+    /// Every layer attached at once (glFramebufferTexture), for one layered pass.
+    layered: Option<Framebuffer>,
     program: Program,
 }
 
@@ -166,7 +170,47 @@ impl DepthMap {
         let texture = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
         let framebuffer = Framebuffer::builder(gl, size, size).depth(&texture).build()?;
         let program = shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
-        Ok(DepthMap { gl: gl.clone(), texture, framebuffer, program })
+        Ok(DepthMap { gl: gl.clone(), texture, framebuffers: vec![framebuffer], layered: None, program })
+    }
+
+    /// `layers` maps of `size`² in one GL_TEXTURE_2D_ARRAY (one sampler2DArrayShadow reads
+    /// them all), each layer its own framebuffer; with `layered`, also one framebuffer
+    /// holding every layer, for [`DepthMap::draw_layered`].
+    pub fn new_array(gpu: &Gpu, size: u32, layers: u32, layered: bool) -> anyhow::Result<DepthMap> {
+        let size = size as i32;
+        if size > gpu.info.max_texture_size {
+            anyhow::bail!(
+                "--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})",
+                gpu.info.max_texture_size
+            );
+        }
+        let gl = &gpu.gl;
+        let texture = Texture::new_2d_array(gl, glow::DEPTH_COMPONENT24, size, size, layers as i32);
+        let framebuffers = (0..layers as i32)
+            .map(|layer| Framebuffer::builder(gl, size, size).depth_layer(&texture, layer).build())
+            .collect::<Result<Vec<_>, _>>()?;
+        let layered =
+            if layered { Some(Framebuffer::builder(gl, size, size).depth_layered(&texture).build()?) } else { None };
+        let program = shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
+        Ok(DepthMap { gl: gl.clone(), texture, framebuffers, layered, program })
+    }
+
+    /// Every layer of an array map in one pass: `program` (bound, its uniforms set) has a
+    /// geometry shader that sends each triangle to the layers through gl_Layer.
+    pub fn draw_layered(&self, frame: &Frame, program: &Program, bias: &BiasParams) {
+        let Some(framebuffer) = &self.layered else {
+            return crate::gl::report_error(&self.gl, "draw_layered on a depth map made without a layered framebuffer");
+        };
+        framebuffer
+            .begin(RenderState::SCENE.with_polygon_offset(bias.bias_slope, bias.bias_constant).with_clip_distance0());
+        program.bind();
+        unsafe { self.gl.clear(glow::DEPTH_BUFFER_BIT) };
+        frame.mesh.draw();
+    }
+
+    /// Layer `layer` of an array map, drawn as [`DepthMap::draw`] draws a 2D one.
+    pub fn draw_layer(&self, frame: &Frame, layer: usize, view_projection: &Mat4, bias: &BiasParams) {
+        self.draw_on(&self.framebuffers[layer], frame, view_projection, bias, false, glam::Vec4::W);
     }
 
     /// The scene's depth through `view_projection`, pushed back by the polygon offset.
@@ -190,10 +234,22 @@ impl DepthMap {
         inverted: bool,
         clip_plane: glam::Vec4,
     ) {
+        self.draw_on(&self.framebuffers[0], frame, view_projection, bias, inverted, clip_plane);
+    }
+
+    fn draw_on(
+        &self,
+        framebuffer: &Framebuffer,
+        frame: &Frame,
+        view_projection: &Mat4,
+        bias: &BiasParams,
+        inverted: bool,
+        clip_plane: glam::Vec4,
+    ) {
         let gl = &self.gl;
         let sign = if inverted { -1.0 } else { 1.0 };
         unsafe {
-            self.framebuffer.begin(
+            framebuffer.begin(
                 RenderState::SCENE
                     .with_depth(if inverted { DepthTest::Greater } else { DepthTest::Less })
                     .with_polygon_offset(sign * bias.bias_slope, sign * bias.bias_constant)

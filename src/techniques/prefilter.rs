@@ -21,11 +21,15 @@ pub const BLUR: Ranged<u32> = Ranged::whole(0, 32, 1, "texels");
 pub struct Prefilter {
     pub radius: u32,
     pub mipmaps: bool,
-    /// The first pass's output (the map's own format and size).
+    /// The first pass's output (the map's own format and size, one layer).
     scratch: Texture,
     into_scratch: Framebuffer,
-    into_map: Framebuffer,
+    /// The second pass's target: the map, or each layer of an array map.
+    into_map: Vec<Framebuffer>,
+    /// The blur reading a 2D texture (the scratch, or a 2D map), and, for an array map, the
+    /// first pass reading one of its layers.
     program: Option<Program>,
+    array_program: Option<Program>,
     weights: Vec<f32>,
     triangle: FullscreenTriangle,
 }
@@ -41,20 +45,37 @@ pub fn gaussian_weights(radius: u32) -> Vec<f32> {
 
 impl Prefilter {
     /// A prefilter for `map` (a float colour texture); radius 0 = no blur.
+    /// A prefilter for `map` (a float colour texture, 2D or a 2D array blurred layer by
+    /// layer); radius 0 = no blur.
     pub fn new(gpu: &Gpu, map: &Texture, radius: u32, mipmaps: bool, log_space: bool) -> anyhow::Result<Prefilter> {
         let gl = &gpu.gl;
+        let array = map.target == glow::TEXTURE_2D_ARRAY;
+        if array && mipmaps {
+            anyhow::bail!("mipmaps of an array shadow map are not supported");
+        }
         let scratch = Texture::new_2d(gl, map.internal_format, map.width, map.height);
         let into_scratch = Framebuffer::builder(gl, map.width, map.height).color(&scratch).build()?;
-        let into_map = Framebuffer::builder(gl, map.width, map.height).color(map).build()?;
+        let into_map = if array {
+            (0..map.layers)
+                .map(|layer| Framebuffer::builder(gl, map.width, map.height).color_layer(map, layer).build())
+                .collect::<Result<Vec<_>, _>>()?
+        } else {
+            vec![Framebuffer::builder(gl, map.width, map.height).color(map).build()?]
+        };
         let mut defines = vec![("RADIUS", radius.max(1).to_string())];
         if log_space {
             defines.push(("LOG_SPACE", "1".into()));
         }
-        let program = if radius > 0 {
-            Some(shader::program(gl, "common/fullscreen.vert", "common/blur.frag", &defines)?)
-        } else {
-            None
+        let blur = |extra: Option<(&'static str, String)>| -> anyhow::Result<Option<Program>> {
+            if radius == 0 {
+                return Ok(None);
+            }
+            let mut defines = defines.clone();
+            defines.extend(extra);
+            Ok(Some(shader::program(gl, "common/fullscreen.vert", "common/blur.frag", &defines)?))
         };
+        let program = blur(None)?;
+        let array_program = if array { blur(Some(("ARRAY_SOURCE", "1".into())))? } else { None };
         if mipmaps {
             map.allocate_mipmaps();
         }
@@ -65,22 +86,36 @@ impl Prefilter {
             into_scratch,
             into_map,
             program,
+            array_program,
             weights: gaussian_weights(radius.max(1)),
             triangle: FullscreenTriangle::new(gl),
         })
     }
 
-    /// Blurs `map` in place: across into the scratch texture, down back into `map`.
+    /// Blurs `map` in place: across into the scratch texture, down back into `map` (each
+    /// layer of an array map in turn).
     pub fn blur(&self, map: &Texture) {
         let Some(program) = &self.program else { return };
+        for (layer, into_map) in self.into_map.iter().enumerate() {
+            match &self.array_program {
+                Some(across) => self.pass(across, map, Some(layer), &self.into_scratch, [1, 0]),
+                None => self.pass(program, map, None, &self.into_scratch, [1, 0]),
+            }
+            self.pass(program, &self.scratch, None, into_map, [0, 1]);
+        }
+    }
+
+    /// One direction of the blur: `source` (its layer `layer`, for an array) into `target`.
+    fn pass(&self, program: &Program, source: &Texture, layer: Option<usize>, target: &Framebuffer, dir: [i32; 2]) {
+        target.begin(RenderState::FULLSCREEN);
         program.bind();
         program.set_f32_array("uWeights[0]", &self.weights);
-        for (source, target, dir) in [(map, &self.into_scratch, [1, 0]), (&self.scratch, &self.into_map, [0, 1])] {
-            target.begin(RenderState::FULLSCREEN);
-            program.set_texture("uSource", source);
-            program.set_ivec2("uDirection", dir);
-            self.triangle.draw();
+        program.set_texture("uSource", source);
+        if let Some(layer) = layer {
+            program.set_i32("uLayer", layer as i32);
         }
+        program.set_ivec2("uDirection", dir);
+        self.triangle.draw();
     }
 
     pub fn bytes(&self) -> u64 {
@@ -97,10 +132,14 @@ impl Prefilter {
 /// (ESM's exp(C·z0), VSM's moments, the convolution map's Fourier coefficients).
 pub struct FilterableMap {
     gl: Gl,
+    /// The colour targets; one 2D array for an array map.
     pub targets: Vec<Texture>,
     /// The depth buffer the targets were drawn with.
     pub depth: Texture,
-    framebuffer: Framebuffer,
+    /// One framebuffer, or one per layer of an array map.
+    framebuffers: Vec<Framebuffer>,
+    /// Every layer of an array map attached at once (its depth then an array too).
+    layered: Option<Framebuffer>,
     prefilters: Vec<Prefilter>,
     pub blur_radius: u32,
     pub mipmaps: bool,
@@ -133,6 +172,59 @@ impl FilterableMap {
             builder = builder.color(t);
         }
         let framebuffer = builder.depth(&depth).build()?;
+        FilterableMap::finish(gpu, targets, depth, (vec![framebuffer], None), blur, mipmaps, log_space)
+    }
+
+    /// One target of `format`: a 2D array of `layers` maps of `size`² (cascades), each layer
+    /// drawn and blurred on its own and all read through one sampler2DArray; with
+    /// `layered`, also one framebuffer holding every layer (and a depth array to match) for
+    /// [`FilterableMap::render_layered`].
+    pub fn new_array(
+        gpu: &Gpu,
+        format: u32,
+        size: u32,
+        layers: u32,
+        layered: bool,
+        blur: u32,
+        log_space: bool,
+    ) -> anyhow::Result<FilterableMap> {
+        let size = size as i32;
+        if size > gpu.info.max_texture_size {
+            anyhow::bail!(
+                "--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})",
+                gpu.info.max_texture_size
+            );
+        }
+        let gl = &gpu.gl;
+        let target = Texture::new_2d_array(gl, format, size, size, layers as i32);
+        let (framebuffers, depth, layered) = if layered {
+            // A layered framebuffer's attachments are all layered: the depth is an array too.
+            let depth = Texture::new_2d_array(gl, glow::DEPTH_COMPONENT24, size, size, layers as i32);
+            let per_layer = (0..layers as i32)
+                .map(|l| Framebuffer::builder(gl, size, size).color_layer(&target, l).depth_layer(&depth, l).build())
+                .collect::<Result<Vec<_>, _>>()?;
+            let all = Framebuffer::builder(gl, size, size).color_layered(&target).depth_layered(&depth).build()?;
+            (per_layer, depth, Some(all))
+        } else {
+            let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
+            let per_layer = (0..layers as i32)
+                .map(|l| Framebuffer::builder(gl, size, size).color_layer(&target, l).depth(&depth).build())
+                .collect::<Result<Vec<_>, _>>()?;
+            (per_layer, depth, None)
+        };
+        FilterableMap::finish(gpu, vec![target], depth, (framebuffers, layered), blur, false, log_space)
+    }
+
+    fn finish(
+        gpu: &Gpu,
+        targets: Vec<Texture>,
+        depth: Texture,
+        (framebuffers, layered): (Vec<Framebuffer>, Option<Framebuffer>),
+        blur: u32,
+        mipmaps: bool,
+        log_space: bool,
+    ) -> anyhow::Result<FilterableMap> {
+        let gl = &gpu.gl;
         let prefilters = targets
             .iter()
             .map(|t| Prefilter::new(gpu, t, blur, mipmaps, log_space))
@@ -140,14 +232,41 @@ impl FilterableMap {
         for t in &targets {
             t.set_filter(if mipmaps { glow::LINEAR_MIPMAP_LINEAR } else { glow::LINEAR }, glow::LINEAR);
         }
-        Ok(FilterableMap { gl: gl.clone(), targets, depth, framebuffer, prefilters, blur_radius: blur, mipmaps })
+        Ok(FilterableMap {
+            gl: gl.clone(),
+            targets,
+            depth,
+            framebuffers,
+            layered,
+            prefilters,
+            blur_radius: blur,
+            mipmaps,
+        })
+    }
+
+    /// Every layer of an array map in one pass: `program` (bound, its uniforms set) has a
+    /// geometry shader that sends each triangle to the layers through gl_Layer.
+    pub fn render_layered(&self, frame: &super::Frame, program: &Program, clear: [f32; 4]) {
+        let Some(framebuffer) = &self.layered else {
+            return crate::gl::report_error(&self.gl, "render_layered on a map made without a layered framebuffer");
+        };
+        self.draw_into(framebuffer, frame, program, clear);
     }
 
     /// Draws the scene with `program` (bound, its uniforms set) into every target at once,
     /// after clearing each to `clear` (what an empty texel means) and depth to 1.
     pub fn render(&self, frame: &super::Frame, program: &Program, clear: [f32; 4]) {
+        self.render_layer(frame, 0, program, clear);
+    }
+
+    /// [`FilterableMap::render`] into layer `layer` of an array map.
+    pub fn render_layer(&self, frame: &super::Frame, layer: usize, program: &Program, clear: [f32; 4]) {
+        self.draw_into(&self.framebuffers[layer], frame, program, clear);
+    }
+
+    fn draw_into(&self, framebuffer: &Framebuffer, frame: &super::Frame, program: &Program, clear: [f32; 4]) {
         let gl = &self.gl;
-        self.framebuffer.begin(RenderState::SCENE);
+        framebuffer.begin(RenderState::SCENE);
         program.bind();
         unsafe {
             for i in 0..self.targets.len() {
