@@ -97,6 +97,16 @@ fn far_below_near() {
 }
 
 #[test]
+fn camera_far_below_camera_near() {
+    fails_with(
+        &["--camera-near", "5", "--camera-far", "1"],
+        "--camera-far 1 must be larger than the camera's near plane (5)",
+    );
+    fails_with(&["--camera-near", "0"], "must be greater than 0");
+    example_fails_with("cascaded_shadows", &["--camera-far", "-3"], "must be greater than 0");
+}
+
+#[test]
 fn directional_light_for_a_point_light_technique() {
     fails_with(&["--light-dir", "0,-1,0"], "needs a point light");
 }

@@ -117,9 +117,9 @@ fn pixels_per_cascade(r: &Renderer, k: u32) -> Vec<u64> {
 
 /// B4: splitting where the camera sees the scene (the default, from the objects' bounds) or
 /// SDSM's measured depth range gives every cascade pixels, on the default stage and on
-/// `large`, at K = 2, 4 and 8. Splitting [near, far] as before left the default stage's every
-/// pixel in the last of four cascades (the stage starts ~6.6 m away, the splits at 0.48, 1.5
-/// and 5.3 m).
+/// `large`, at K = 2, 4 and 8. Splitting the scene-bounds [near, far] left the default stage's
+/// every pixel in the last of four cascades (the stage starts ~6.6 m away, the splits at 0.48,
+/// 1.5 and 5.3 m); the fitted camera planes give each cascade its part.
 #[test]
 fn every_cascade_covers_pixels_on_every_view() {
     let _lock = common::gl_lock();
@@ -141,17 +141,19 @@ fn every_cascade_covers_pixels_on_every_view() {
             }
         }
     }
-    let p = CascadeParams { cascades: 4, shadow_size: 512, split_range: SplitRange::Planes, ..default_params() };
-    let planes = pixels_per_cascade(
-        &common::render_in::<CascadedShadows>(
-            Scene::load("default", LoadOptions::default()).unwrap(),
-            None,
-            (640, 360),
-            p,
-        ),
-        4,
-    );
-    assert_eq!(planes[..3], [0, 0, 0], "[near, far] on the default stage: {planes:?}");
+    // Splitting [near, far] itself: with the camera's planes fitted to what it sees (5.9 to
+    // 22 m on the default stage) every cascade gets pixels (measured 37742, 54196, 22108,
+    // 4364); with the scene-bounds planes (0.044 to 22.3 m) all but the last get none.
+    let planes = |camera_range| {
+        let p = CascadeParams { cascades: 4, shadow_size: 512, split_range: SplitRange::Planes, ..default_params() };
+        let mut scene = Scene::load("default", LoadOptions::default()).unwrap();
+        scene.camera_range = camera_range;
+        pixels_per_cascade(&common::render_in::<CascadedShadows>(scene, None, (640, 360), p), 4)
+    };
+    let fitted = planes(shadowlab::scene::CameraRange::Visible);
+    assert!(fitted.iter().all(|&n| n > 1000), "[near, far] fitted on the default stage: {fitted:?}");
+    let bounds = planes(shadowlab::scene::CameraRange::Pinned);
+    assert_eq!(bounds[..3], [0, 0, 0], "[near, far] of the scene's bounds on the default stage: {bounds:?}");
 }
 
 /// K = 4 cascades of 1024² at 1280x720: (mismatch %, median and p95 px per texel).
@@ -219,7 +221,7 @@ fn stable_cascades_hold_still_along_a_dolly() {
             ..default_params()
         };
         let mut r = common::renderer::<CascadedShadows>(common::default_scene(), None, (320, 180), p);
-        r.set_path(shadowlab::scene::CameraPath::Dolly).unwrap();
+        r.set_path(shadowlab::scene::CameraPath::Dolly, 12).unwrap();
         for _ in 0..12 {
             r.render_frame();
         }

@@ -44,7 +44,7 @@ fn snapping_stops_the_shimmer_of_an_orbiting_camera() {
             (320, 180),
             params(Fit::Visible, Axes::Any, snap, 512),
         );
-        r.set_path(CameraPath::Orbit).unwrap();
+        r.set_path(CameraPath::Orbit, 8).unwrap();
         for _ in 0..8 {
             r.render_frame();
         }

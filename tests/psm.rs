@@ -9,8 +9,13 @@ use shadowlab::scene::{Light, LoadOptions, Scene};
 use shadowlab::techniques::default_params;
 use shadowlab::techniques::psm::{Psm, PsmParams, Variant};
 
-/// LiSPSM's least gain over the uniform map in L4's worst view (measured 9.94x; PSM's is 1.27x).
+/// LiSPSM's least gain over the uniform map in L4's worst view with the street's camera near
+/// plane at 0.1 m (measured 9.94x; PSM's is 1.27x).
 const LISPSM_MIN_GAIN: f32 = 7.5;
+/// The same with the camera's near and far fitted to what it sees (2.66 m to 1260 m here):
+/// measured 4.33x (PSM 1.17x). LiSPSM's n_opt = near + sqrt(near·far) grows with near, so a
+/// tighter camera range leaves it less warp to give.
+const LISPSM_MIN_GAIN_FITTED: f32 = 3.3;
 
 fn render(scene: &str, size: (u32, u32), variant: Variant, shadow_size: u32) -> Renderer {
     common::render_in::<Psm>(
@@ -104,7 +109,16 @@ fn receivers_edge_on_to_the_light_are_not_scored() {
 #[test]
 fn psm_barely_helps_when_the_camera_looks_at_the_light_and_lispsm_does() {
     let _lock = common::gl_lock();
-    let scene = Scene::load("large", LoadOptions::default()).unwrap();
+    let fitted = Scene::load("large", LoadOptions::default()).unwrap();
+    // The stage's own near plane, 0.1 m, as a game on a street would have it.
+    let mut pinned = fitted.clone();
+    pinned.camera_range = shadowlab::scene::CameraRange::Pinned;
+    for (scene, min_gain) in [(pinned, LISPSM_MIN_GAIN), (fitted, LISPSM_MIN_GAIN_FITTED)] {
+        worst_view_gains(scene, min_gain);
+    }
+}
+
+fn worst_view_gains(scene: Scene, min_gain: f32) {
     let cam = scene.camera;
     let f = cam.target - cam.eye;
     let ahead = glam::Vec3::new(f.x, 0.0, f.z).normalize();
@@ -118,9 +132,9 @@ fn psm_barely_helps_when_the_camera_looks_at_the_light_and_lispsm_does() {
         .collect();
     let (psm, lispsm) = (density[0] / density[1], density[0] / density[2]);
     eprintln!(
-        "worst view: px per texel uniform {:.2}, psm {:.2}, lispsm {:.2}: gains {psm:.2}x and {lispsm:.2}x",
-        density[0], density[1], density[2]
+        "worst view ({:?}): px per texel uniform {:.2}, psm {:.2}, lispsm {:.2}: gains {psm:.2}x and {lispsm:.2}x",
+        scene.camera_range, density[0], density[1], density[2]
     );
     assert!(psm < 2.0, "PSM gains {psm:.2}x in L4's worst case: the lecture says it barely helps there");
-    assert!(lispsm > LISPSM_MIN_GAIN, "LiSPSM gains only {lispsm:.2}x in L4's worst case");
+    assert!(lispsm > min_gain, "LiSPSM gains only {lispsm:.2}x in L4's worst case ({:?})", scene.camera_range);
 }

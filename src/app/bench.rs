@@ -35,7 +35,20 @@ pub struct BenchArgs {
     /// Only these registry entries, comma-separated
     #[arg(long)]
     pub techniques: Option<String>,
+    /// Instead of the sweeps: the six configurations of the tutorial programs students know best (LearnOpenGL's shadow mapping at 1024² and 2048² with 3x3 PCF, point shadows at 1024² and 2048² cubes, cascaded shadow mapping with 5 cascades of 4096² and 1024²) on stages built from their descriptions (--scene peer-*), 200 frames each unless --frames says otherwise
+    #[arg(long)]
+    pub peer: bool,
 }
+
+/// `bench --peer`'s configurations: (label, registry entry, scene, flags).
+pub const PEER_CONFIGURATIONS: [(&str, &str, &str, &[&str]); 6] = [
+    ("directional 1024", "pcf:grid", "peer-directional", &["--kernel", "3", "--shadow-size", "1024"]),
+    ("directional 2048", "pcf:grid", "peer-directional", &["--kernel", "3", "--shadow-size", "2048"]),
+    ("point 1024", "point_shadows", "peer-point", &["--shadow-size", "1024"]),
+    ("point 2048", "point_shadows", "peer-point", &["--shadow-size", "2048"]),
+    ("cascades 5x4096", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--shadow-size", "4096"]),
+    ("cascades 5x1024", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--shadow-size", "1024"]),
+];
 
 /// One measured pass of one run.
 #[derive(Clone, Debug, Serialize)]
@@ -84,10 +97,10 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let common = CommonArgs::from_arg_matches(&matches)?;
     let args = BenchArgs::from_arg_matches(&matches)?;
     let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) {
-        if args.quick {
-            2
-        } else {
-            5
+        match (args.quick, args.peer) {
+            (true, _) => 2,
+            (false, true) => 200,
+            (false, false) => 5,
         }
     } else {
         common.frames
@@ -114,7 +127,23 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     };
 
     let mut plan: Vec<(&'static Entry, Point)> = Vec::new();
-    for e in &entries {
+    if args.peer {
+        for (label, name, scene, flags) in PEER_CONFIGURATIONS {
+            let e = crate::techniques::entry(name).context("a peer configuration names no registry entry")?;
+            // --quick: the same configurations at tiny sizes, to check they run.
+            let flags: Vec<String> = flags
+                .iter()
+                .map(|f| match (quick, f.parse::<u32>()) {
+                    (true, Ok(n)) if n >= 1024 => (n / 16).to_string(),
+                    _ => f.to_string(),
+                })
+                .collect();
+            let point =
+                Point { sweep: "peer", parameter: "peer", value: label.into(), flags, scene: scene.into(), size };
+            plan.push((e, point));
+        }
+    }
+    for e in entries.iter().filter(|_| !args.peer) {
         let point = |sweep, parameter, value: String, flags: Vec<String>, scene: String, size| Point {
             sweep,
             parameter,
@@ -224,9 +253,23 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         "quick": quick,
         "rows": rows,
         "failures": failures,
-        "outputs": ["bench.csv", "bench.json", "shadow_size.png", "filter_size.png", "pareto.png"],
+        "peer": args.peer,
+        "timed_passes": "frame = the technique's passes + main (the lean main pass: lit colour and depth only); analysis (the main pass again with every readback output) and shadow_floor run after the frame, untimed in it",
+        "outputs": if args.peer { &["bench.csv", "bench.json", "peer.md"][..] } else { &["bench.csv", "bench.json", "shadow_size.png", "filter_size.png", "pareto.png"][..] },
     });
     write_json(&out.join("bench.json"), &json)?;
+    if args.peer {
+        write_atomic(&out.join("peer.md"), peer_table(&rows, frames, size, quick).as_bytes())?;
+        for f in &failures {
+            println!("bench: failed: {f}");
+        }
+        println!(
+            "bench --peer: {} configurations, wrote bench.csv, bench.json and peer.md to {}",
+            plan.len(),
+            out.display()
+        );
+        return Ok(if failures.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE });
+    }
     plots(&out, &rows)?;
     // The error-vs-time Pareto comes from the comparison program, on the same scene.
     let compare_out = out.join("compare");
@@ -266,6 +309,33 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     Ok(ExitCode::SUCCESS)
 }
 
+/// `bench --peer`'s table: each configuration's frame and passes (medians), the shadow pass
+/// beside its floor.
+fn peer_table(rows: &[Row], frames: u32, size: (u32, u32), quick: bool) -> String {
+    let mut text = format!(
+        "# bench --peer: {}x{}, {frames} frames, medians in ms (CPU, glFinish around each pass){}\n\n\
+         | configuration | entry | frame | shadow | shadow floor | shadow / floor | main (lean) | analysis (untimed) |\n\
+         |---|---|---|---|---|---|---|---|\n",
+        size.0,
+        size.1,
+        if quick { "; --quick: every map size / 16" } else { "" }
+    );
+    for (label, entry, _, _) in PEER_CONFIGURATIONS {
+        let get = |pass: &str| rows.iter().find(|r| r.sweep == "peer" && r.value == label && r.pass == pass);
+        let ms = |pass: &str| get(pass).map(|r| format!("{:.2}", r.median_ms)).unwrap_or_else(|| "-".into());
+        let ratio = get("shadow").and_then(|r| r.floor_ratio).map(|f| format!("{f:.2}")).unwrap_or_else(|| "-".into());
+        text += &format!(
+            "| {label} | {entry} | {} | {} | {} | {ratio} | {} | {} |\n",
+            ms("frame"),
+            ms("shadow"),
+            ms("shadow_floor"),
+            ms("main"),
+            ms("analysis")
+        );
+    }
+    text
+}
+
 fn scene_label(s: &str) -> String {
     std::path::Path::new(s).file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| s.to_string())
 }
@@ -299,8 +369,11 @@ fn measure(gpu: &Rc<Gpu>, entry: &Entry, p: &Point, scene: Scene, frames: u32) -
         "gbuffer",
         "ssao",
         "blur",
+        "depth_prepass",
+        "depth_reduce",
         "main",
         "frame",
+        "analysis",
     ] {
         let Some(s) = r.timings.stats(pass) else { continue };
         rows.push(Row {

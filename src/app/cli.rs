@@ -7,7 +7,7 @@ use std::process::ExitCode;
 use glam::Vec3;
 
 use crate::context::Backend;
-use crate::params::{parse_crease, parse_direction, parse_fov, parse_size, parse_vec3, positive};
+use crate::params::{parse_crease, parse_direction, parse_fov, parse_size, parse_vec3, positive, LENGTH};
 use crate::scene::{CameraPath, Light, Scene};
 use crate::techniques::{LightKind, TechniqueBuild};
 
@@ -19,7 +19,7 @@ pub struct CommonArgs {
     /// Size of the rendered image, WIDTHxHEIGHT
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// The scene: default (the lecture's stage), large (a 1.2 km street) or a path to an .obj file
+    /// The scene: default (the lecture's stage), large (a 1.2 km street), peer-directional, peer-point, peer-cascades (the tutorials' stages, for bench --peer) or a path to an .obj file
     #[arg(long, default_value = "default")]
     pub scene: String,
     /// Frames to render; with more than one, each pass's time is the median over them
@@ -43,6 +43,12 @@ pub struct CommonArgs {
     /// Vertical field of view of the camera, degrees
     #[arg(long, value_parser = parse_fov, allow_negative_numbers = true)]
     pub fov: Option<f32>,
+    /// The camera's near plane (default: fitted each frame to the nearest geometry the camera sees)
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
+    pub camera_near: Option<f32>,
+    /// The camera's far plane (default: fitted each frame to the farthest geometry the camera sees)
+    #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
+    pub camera_far: Option<f32>,
     /// Place the point light at X,Y,Z
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub light_pos: Option<Vec3>,
@@ -121,6 +127,19 @@ pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
     }
     let bounds = scene.bounds;
     scene.camera.fit_depth_range(&bounds);
+    // Either plane pinned pins both: the other keeps the scene-bounds value.
+    if common.camera_near.is_some() || common.camera_far.is_some() {
+        scene.camera.near = common.camera_near.unwrap_or(scene.camera.near);
+        scene.camera.far = common.camera_far.unwrap_or(scene.camera.far);
+        scene.camera_range = crate::scene::CameraRange::Pinned;
+        if scene.camera.far <= scene.camera.near {
+            anyhow::bail!(
+                "--camera-far {} must be larger than the camera's near plane ({})",
+                scene.camera.far,
+                scene.camera.near
+            );
+        }
+    }
     check_setup(&scene, common)?;
     Ok(scene)
 }

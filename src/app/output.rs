@@ -153,7 +153,7 @@ fn build_report(
         },
         "camera": {
             "eye": cam.eye.to_array(), "target": cam.target.to_array(), "up": cam.up.to_array(),
-            "fov_y_deg": cam.fov_y_deg, "near": cam.near, "far": cam.far,
+            "fov_y_deg": cam.fov_y_deg, "near": cam.near, "far": cam.far, "range": r.range.source,
             "view": mat4_json(&r.view.view), "projection": mat4_json(&r.view.projection),
         },
         "frames": common.frames,

@@ -11,7 +11,7 @@ use crate::gl::{Gpu, MeshBuffers, TimerQuery};
 use crate::reference::metrics::{compare_ao, compare_visibility};
 use crate::reference::{self, AoMetrics, CacheKey, LightModel, Tracer, VisibilityMetrics};
 use crate::report::Timings;
-use crate::scene::{Camera, CameraPath, Scene, View};
+use crate::scene::{Camera, CameraPath, CameraRange, Scene, View};
 use crate::techniques::{DepthFloor, Frame, LightKind, MainPass, Outputs, Technique};
 
 /// One technique drawing one scene: the frame loop and its readbacks. Fields drop in order,
@@ -27,6 +27,8 @@ pub struct Renderer {
     /// The camera of frame 0; `--path` moves the camera from there.
     pub start: Camera,
     pub path: CameraPath,
+    /// The camera's near and far planes.
+    pub range: DepthRange,
     pub frame_index: u32,
     pub timings: Timings,
     /// GL_TIME_ELAPSED per pass, shown beside the CPU times (llvmpipe under-reports them).
@@ -65,7 +67,9 @@ impl Renderer {
             None => None,
         };
         let mesh = scene.upload(&gpu.gl);
-        let view = View::new(scene.camera, w, h);
+        let mut range = DepthRange::of(&scene);
+        range.hold(&scene, [scene.camera], w as f32 / h as f32);
+        let view = View::new(range.apply(scene.camera), w, h);
         Ok(Renderer {
             technique,
             main_pass,
@@ -76,6 +80,7 @@ impl Renderer {
             scene,
             view,
             path: CameraPath::None,
+            range,
             frame_index: 0,
             timings: Timings::default(),
             gpu_timer: Timings::default(),
@@ -85,15 +90,25 @@ impl Renderer {
         })
     }
 
-    /// Moves the camera along `path` over the frames and watches the shadows from a fixed
-    /// observer (the starting camera) to measure shimmer.
-    pub fn set_path(&mut self, path: CameraPath) -> anyhow::Result<()> {
+    /// Moves the camera along `path` over `frames` frames and watches the shadows from a
+    /// fixed observer (the starting camera) to measure shimmer. The camera's near and far
+    /// are fitted once to hold what every frame of the path sees.
+    pub fn set_path(&mut self, path: CameraPath, frames: u32) -> anyhow::Result<()> {
         self.path = path;
+        let (w, h) = (self.view.width, self.view.height);
+        // Up to 64 of the frames, evenly, the last one included.
+        let step = (frames / 64).max(1);
+        let cameras: Vec<Camera> = (0..frames)
+            .step_by(step as usize)
+            .chain([frames.saturating_sub(1)])
+            .map(|i| path.at(&self.start, i))
+            .collect();
+        self.range.hold(&self.scene, cameras, w as f32 / h as f32);
         if path != CameraPath::None && self.observer.is_none() {
-            let pass = MainPass::new(&self.gpu.gl, self.view.width, self.view.height)?;
+            let pass = MainPass::new(&self.gpu.gl, w, h)?;
             self.observer = Some(Observer {
                 pass,
-                view: View::new(self.start, self.view.width, self.view.height),
+                view: View::new(self.range.apply(self.start), w, h),
                 previous: None,
                 shimmer: Vec::new(),
                 compared: Vec::new(),
@@ -117,7 +132,13 @@ impl Renderer {
     /// pass over the same state (the shadow factor, normals and measures every readback and
     /// the ground truth use), the depth-only floor of the shadow pass and the observer's view.
     pub fn render_frame(&mut self) {
-        self.view = View::new(self.path.at(&self.start, self.frame_index), self.view.width, self.view.height);
+        let (w, h) = (self.view.width, self.view.height);
+        let camera = self.path.at(&self.start, self.frame_index);
+        // A camera moved by hand (the viewer) keeps its planes while they still fit.
+        if self.path == CameraPath::None {
+            self.range.hold(&self.scene, [camera], w as f32 / h as f32);
+        }
+        self.view = View::new(self.range.apply(camera), w, h);
         self.frame_index += 1;
         let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
         let [shadow_query, main_query] = &self.queries;
@@ -211,6 +232,44 @@ impl Renderer {
 
     pub fn frame(&self) -> Frame<'_> {
         Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// The main camera's near and far planes: fitted to the triangles it sees
+/// (projection::camera) and kept while they still fit, pinned by the flags, or the scene
+/// bounds' where it sees nothing.
+#[derive(Clone, Copy, Debug)]
+pub struct DepthRange {
+    pub source: CameraRange,
+    pub near: f32,
+    pub far: f32,
+}
+
+impl DepthRange {
+    /// The scene's planes as loaded (pinned by the flags, or from its bounds until fitted).
+    fn of(scene: &Scene) -> DepthRange {
+        let source =
+            if scene.camera_range == CameraRange::Pinned { CameraRange::Pinned } else { CameraRange::SceneBounds };
+        DepthRange { source, near: scene.camera.near, far: scene.camera.far }
+    }
+
+    /// Refits, unless pinned or the planes still fit, to hold what `cameras` see of `scene`.
+    fn hold(&mut self, scene: &Scene, cameras: impl IntoIterator<Item = Camera>, aspect: f32) {
+        use crate::projection::camera::{near_far, still_fits, visible_range};
+        if self.source == CameraRange::Pinned {
+            return;
+        }
+        let seen = cameras.into_iter().filter_map(|c| visible_range(&c, aspect, scene.triangles()));
+        let Some((lo, hi)) = seen.reduce(|a, b| (a.0.min(b.0), a.1.max(b.1))) else { return };
+        if self.source == CameraRange::Visible && still_fits(self.near, self.far, lo, hi) {
+            return;
+        }
+        (self.near, self.far) = near_far(lo, hi);
+        self.source = CameraRange::Visible;
+    }
+
+    fn apply(&self, camera: Camera) -> Camera {
+        Camera { near: self.near, far: self.far, ..camera }
     }
 }
 

@@ -53,7 +53,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let mut renderer = Renderer::new(gpu, scene, common.size, move |gpu, scene| {
         Ok(Box::new(T::new(gpu, scene, light, params_for_build)?) as Box<dyn Technique>)
     })?;
-    renderer.set_path(common.path)?;
+    renderer.set_path(common.path, common.frames)?;
     for _ in 0..common.frames {
         renderer.render_frame();
     }

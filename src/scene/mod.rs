@@ -166,6 +166,20 @@ pub struct Scene {
     pub transform: SceneTransform,
     /// For a loaded model: what the importer repaired and where its normals came from.
     pub import: Option<ImportReport>,
+    /// Where the camera's near and far came from.
+    pub camera_range: CameraRange,
+}
+
+/// Where the camera's near and far planes come from (report.json's `camera.range`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, serde::Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum CameraRange {
+    /// Fitted each frame to the triangles the camera sees (projection::camera::fit).
+    Visible,
+    /// From the scene's bounds ([`Camera::fit_depth_range`]), where the camera sees nothing.
+    SceneBounds,
+    /// As given (--camera-near, --camera-far).
+    Pinned,
 }
 
 /// How to read `--scene PATH.obj`.
@@ -207,16 +221,19 @@ pub enum SceneError {
     Degenerate(String, String),
     #[error("{0} has a face that refers to vertex {1}, but the file has only {2} vertices")]
     IndexOutOfRange(String, usize, usize),
-    #[error("unknown scene '{0}': use default, large or a path to an .obj file")]
+    #[error("unknown scene '{0}': use default, large, peer-directional, peer-point, peer-cascades or a path to an .obj file")]
     Unknown(String),
 }
 
 impl Scene {
-    /// `default`, `large` or a path to an OBJ file.
+    /// `default`, `large`, `peer-directional`, `peer-point`, `peer-cascades` or a path to an OBJ file.
     pub fn load(spec: &str, options: LoadOptions) -> Result<Scene, SceneError> {
         match spec {
             "default" => Ok(stages::default_stage()),
             "large" => Ok(stages::large_town()),
+            "peer-directional" => Ok(stages::peer_directional()),
+            "peer-point" => Ok(stages::peer_point()),
+            "peer-cascades" => Ok(stages::peer_cascades()),
             p if p.to_ascii_lowercase().ends_with(".obj") => obj::load(p, options),
             other => Err(SceneError::Unknown(other.to_string())),
         }
@@ -235,6 +252,7 @@ impl Scene {
             light_dir: light_dir.normalize(),
             transform: SceneTransform::IDENTITY,
             import: None,
+            camera_range: CameraRange::Visible,
         }
     }
 

@@ -59,6 +59,17 @@ impl MeshBuilder {
             .quad(Vec3::new(hi.x, lo.y, lo.z), y, z, 1) // +X
     }
 
+    /// A box with centre `c` and half extents `h`, turned by `rotation` about its centre.
+    pub fn turned_cuboid(mut self, c: Vec3, h: Vec3, rotation: glam::Quat) -> Self {
+        let part = MeshBuilder::new("", self.mesh.albedo).cuboid(Vec3::ZERO, h).finish();
+        let base = self.mesh.positions.len() as u32;
+        for (p, n) in part.positions.iter().zip(&part.normals) {
+            self.vertex(c + rotation * *p, rotation * *n);
+        }
+        self.mesh.indices.extend(part.indices.iter().map(|i| base + i));
+        self
+    }
+
     /// A box resting on y = `floor` with footprint centre (x, z).
     pub fn block(self, x: f32, z: f32, floor: f32, size: Vec3) -> Self {
         self.cuboid(Vec3::new(x, floor + size.y * 0.5, z), size * 0.5)

@@ -1,5 +1,8 @@
-//! The two procedural stages. `default` is built to exercise every point of the lecture;
-//! `large` is a town street over a kilometre long for PSM and cascades (L1-L6).
+//! The procedural stages. `default` is built to exercise every point of the lecture; `large`
+//! is a town street over a kilometre long for PSM and cascades (L1-L6); the three `peer-*`
+//! stages are built from the public descriptions of the tutorial programs students know
+//! best (LearnOpenGL's shadow mapping, point shadows and cascaded shadow mapping), for
+//! `bench --peer`.
 
 use glam::Vec3;
 
@@ -153,4 +156,74 @@ pub fn large_town() -> Scene {
     );
     scene.camera.near = 0.1;
     scene
+}
+
+// ---------------------------------------------------------------------------------------------
+// The peers' stages (bench --peer), from the tutorials' published descriptions: sizes in
+// their units, cubes of side 2 scaled as they scale them.
+// ---------------------------------------------------------------------------------------------
+
+/// The camera the tutorials start with: at (0, 0, 3) looking down -z, 45°.
+fn tutorial_camera(far: f32) -> Camera {
+    Camera { eye: Vec3::new(0.0, 0.0, 3.0), target: Vec3::ZERO, up: Vec3::Y, fov_y_deg: 45.0, near: 0.1, far }
+}
+
+/// Shadow mapping (directional): a 25 × 25 plane at y = −0.5 and three cubes, one of them
+/// turned 60° about (1, 0, 1); the light at (−2, 4, −1) looks at the origin.
+pub fn peer_directional() -> Scene {
+    let turned = glam::Quat::from_axis_angle(Vec3::new(1.0, 0.0, 1.0).normalize(), 60f32.to_radians());
+    let meshes = vec![
+        MeshBuilder::new("plane", GROUND)
+            .quad(Vec3::new(-25.0, -0.5, 25.0), Vec3::X * 50.0, -Vec3::Z * 50.0, 1)
+            .finish(),
+        MeshBuilder::new("cubes", CLAY)
+            .cuboid(Vec3::new(0.0, 1.5, 0.0), Vec3::splat(0.5))
+            .cuboid(Vec3::new(2.0, 0.0, 1.0), Vec3::splat(0.5))
+            .turned_cuboid(Vec3::new(-1.0, 0.0, 2.0), Vec3::splat(0.25), turned)
+            .finish(),
+    ];
+    let light = Vec3::new(-2.0, 4.0, -1.0);
+    Scene::new("peer-directional", meshes, tutorial_camera(100.0), light, -light)
+}
+
+/// Point shadows: a room (a cube of half side 5 seen from inside) with five cubes, one turned
+/// 60°, and the light at the origin.
+pub fn peer_point() -> Scene {
+    let turned = glam::Quat::from_axis_angle(Vec3::new(1.0, 0.0, 1.0).normalize(), 60f32.to_radians());
+    let h = 5.0;
+    let room = MeshBuilder::new("room", GROUND)
+        .quad(Vec3::new(-h, -h, -h), Vec3::Z * 2.0 * h, Vec3::X * 2.0 * h, 1) // floor, facing +y
+        .quad(Vec3::new(-h, h, -h), Vec3::X * 2.0 * h, Vec3::Z * 2.0 * h, 1) // ceiling, facing -y
+        .quad(Vec3::new(-h, -h, -h), Vec3::X * 2.0 * h, Vec3::Y * 2.0 * h, 1) // back, facing +z
+        .quad(Vec3::new(-h, -h, h), Vec3::Y * 2.0 * h, Vec3::X * 2.0 * h, 1) // front, facing -z
+        .quad(Vec3::new(-h, -h, -h), Vec3::Y * 2.0 * h, Vec3::Z * 2.0 * h, 1) // left, facing +x
+        .quad(Vec3::new(h, -h, -h), Vec3::Z * 2.0 * h, Vec3::Y * 2.0 * h, 1) // right, facing -x
+        .finish();
+    let cubes = MeshBuilder::new("cubes", CLAY)
+        .cuboid(Vec3::new(4.0, -3.5, 0.0), Vec3::splat(0.5))
+        .cuboid(Vec3::new(2.0, 3.0, 1.0), Vec3::splat(0.75))
+        .cuboid(Vec3::new(-3.0, -1.0, 0.0), Vec3::splat(0.5))
+        .cuboid(Vec3::new(-1.5, 1.0, 1.5), Vec3::splat(0.5))
+        .turned_cuboid(Vec3::new(-1.5, 2.0, -3.0), Vec3::splat(0.75), turned)
+        .finish();
+    Scene::new("peer-point", vec![room, cubes], tutorial_camera(100.0), Vec3::ZERO, Vec3::new(-0.4, -1.0, -0.3))
+}
+
+/// Cascaded shadow mapping: a large plane with cubes spread over it, the light's direction
+/// (20, 50, 20) normalised (pointing at the light), a far plane of 500.
+pub fn peer_cascades() -> Scene {
+    let mut cubes = MeshBuilder::new("cubes", CLAY);
+    // The demo scatters ten cubes; here on a fixed grid so every run draws the same.
+    for i in 0..10 {
+        let (x, z) = ((i % 5) as f32 * 6.0 - 12.0, -((i / 5) as f32) * 12.0 - 4.0);
+        cubes = cubes.cuboid(Vec3::new(x, 0.5, z), Vec3::splat(1.0));
+    }
+    let meshes = vec![
+        MeshBuilder::new("plane", GROUND)
+            .quad(Vec3::new(-100.0, -0.5, 100.0), Vec3::X * 200.0, -Vec3::Z * 200.0, 1)
+            .finish(),
+        cubes.finish(),
+    ];
+    let to_light = Vec3::new(20.0, 50.0, 20.0);
+    Scene::new("peer-cascades", meshes, tutorial_camera(500.0), to_light, -to_light)
 }
