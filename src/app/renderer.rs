@@ -63,7 +63,7 @@ impl Renderer {
         }
         let main_pass = MainPass::new(&gpu.gl, w, h)?;
         let floor = match technique.shadow_floor() {
-            Some((size, _)) => Some(DepthFloor::new(&gpu.gl, size)?),
+            Some((size, views)) => Some(DepthFloor::new(&gpu.gl, size, views.len())?),
             None => None,
         };
         let mesh = scene.upload(&gpu.gl);

@@ -522,7 +522,7 @@ struct CameraDepth {
 impl CameraDepth {
     fn new(gpu: &Gpu, width: i32, height: i32) -> anyhow::Result<CameraDepth> {
         let gl = &gpu.gl;
-        let prepass = DepthFloor::sized(gl, width, height, glow::DEPTH_COMPONENT32F)?;
+        let prepass = DepthFloor::sized(gl, width, height, glow::DEPTH_COMPONENT32F, 1)?;
         // At least one level, so even a 1x1 view is read back as (min, max).
         let mut levels = Vec::new();
         let (mut w, mut h) = (width, height);
@@ -554,7 +554,7 @@ impl CameraDepth {
     /// The nearest and farthest window depth of anything drawn; None if nothing was.
     fn reduce(&self) -> Option<(f32, f32)> {
         self.reduce_program.bind();
-        let mut source = &self.prepass.depth;
+        let mut source = self.prepass.depth();
         for (i, (target, fb)) in self.levels.iter().enumerate() {
             fb.begin(RenderState::FULLSCREEN);
             self.reduce_program.set_texture("uSource", source);
@@ -568,7 +568,7 @@ impl CameraDepth {
 
     /// World positions of every pixel the pre-pass drew (for the tight partition).
     fn samples(&self, view: &super::View) -> Vec<Vec3> {
-        let depth = read_texture_depth(&self.gl, &self.prepass.depth, glow::TEXTURE_2D);
+        let depth = read_texture_depth(&self.gl, self.prepass.depth(), glow::TEXTURE_2D);
         let inverse = view.view_projection().inverse();
         let (w, h) = (self.width as usize, self.height as usize);
         depth

@@ -242,35 +242,47 @@ impl MainPass {
     }
 }
 
-/// The floor a shadow pass is measured against: one 2D depth texture of the same size,
-/// built once, and plain depth-only draws of the scene into it (no face re-attachment, no
-/// polygon offset, no colour).
+/// The floor a shadow pass is measured against: plain depth-only draws of the scene (no
+/// face re-attachment, no polygon offset, no colour) into 2D depth textures of the same
+/// size, one per view, built once. One per view, not one reused: on llvmpipe six draws into
+/// one 4096² image cost 82 ms and into six 108–117 ms, the point light's own 106–114 ms (the
+/// cost is the memory written, not the attachment change).
 pub struct DepthFloor {
     gl: Gl,
-    framebuffer: Framebuffer,
-    /// What the last draw left (SDSM's camera depth pre-pass reads it).
-    pub depth: Texture,
+    /// One depth image per view drawn, each with its framebuffer.
+    targets: Vec<(Texture, Framebuffer)>,
     program: Program,
 }
 
 impl DepthFloor {
-    pub fn new(gl: &Gl, size: i32) -> anyhow::Result<DepthFloor> {
-        DepthFloor::sized(gl, size, size, glow::DEPTH_COMPONENT24)
+    /// `images` depth textures of `size`², drawn one after another.
+    pub fn new(gl: &Gl, size: i32, images: usize) -> anyhow::Result<DepthFloor> {
+        DepthFloor::sized(gl, size, size, glow::DEPTH_COMPONENT24, images)
     }
 
-    /// A `width` x `height` depth-only target of `format`.
-    pub fn sized(gl: &Gl, width: i32, height: i32, format: u32) -> anyhow::Result<DepthFloor> {
-        let depth = Texture::new_2d(gl, format, width, height);
-        let framebuffer = Framebuffer::builder(gl, width, height).depth(&depth).build()?;
+    /// `images` targets of `width` x `height` and `format`.
+    pub fn sized(gl: &Gl, width: i32, height: i32, format: u32, images: usize) -> anyhow::Result<DepthFloor> {
+        let targets = (0..images.max(1))
+            .map(|_| {
+                let depth = Texture::new_2d(gl, format, width, height);
+                let framebuffer = Framebuffer::builder(gl, width, height).depth(&depth).build()?;
+                Ok((depth, framebuffer))
+            })
+            .collect::<anyhow::Result<Vec<_>>>()?;
         let program = crate::shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
-        Ok(DepthFloor { gl: gl.clone(), framebuffer, depth, program })
+        Ok(DepthFloor { gl: gl.clone(), targets, program })
     }
 
-    /// One depth-only draw of the scene per matrix.
+    /// What the last draw into the first image left (SDSM's camera depth pre-pass reads it).
+    pub fn depth(&self) -> &Texture {
+        &self.targets[0].0
+    }
+
+    /// One depth-only draw of the scene per matrix, the i-th into image i (modulo their count).
     pub fn draw(&self, frame: &Frame, view_projections: &[Mat4]) {
-        self.framebuffer.begin(RenderState::SCENE);
         self.program.bind();
-        for vp in view_projections {
+        for (i, vp) in view_projections.iter().enumerate() {
+            self.targets[i % self.targets.len()].1.begin(RenderState::SCENE);
             unsafe { self.gl.clear(glow::DEPTH_BUFFER_BIT) };
             self.program.set_mat4("uViewProjection", vp);
             frame.mesh.draw();
