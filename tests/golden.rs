@@ -54,6 +54,8 @@ const GOLDENS: &[Golden] = &[
     golden!("vsm"),
     golden!("vsm:bleed-reduction"),
     golden!("vsm:mipmaps"),
+    golden!("evsm"),
+    golden!("evsm:2"),
     golden!("convolution_shadows"),
     golden!("convolution_shadows:m8"),
     golden!("convolution_shadows:mipmaps"),

@@ -54,6 +54,11 @@ const BOUNDS: &[(&str, f64)] = &[
     ("vsm:bleed-reduction", 0.120),
     // 0.045% (all receivers 0.165%) on the first frame: as vsm, the coarser levels soften distant edges.
     ("vsm:mipmaps", 0.060),
+    // 0.043% (false 0.024%, missing 0.018%): as vsm, the blurred bound on the rim of small shadows; the
+    // warps leave less missing shadow under the stacked occluders and a little more false shadow.
+    ("evsm", 0.060),
+    // 0.045% (false 0.020%, missing 0.024%): the positive warp alone.
+    ("evsm:2", 0.060),
     // 0.358% (all receivers 0.50%), almost all missing shadow: four terms resolve the step only to ~1/(4M·scale) of
     // the light-space depth range (~0.3 m here), so casters closer than that to their
     // receiver (the boxes' contact shadows, the floating plate) leak light (C2).

@@ -10,6 +10,7 @@ pub mod cascaded_shadows;
 pub mod convolution_shadows;
 pub mod directional_shadows;
 pub mod esm;
+pub mod evsm;
 mod main_pass;
 pub mod pcf;
 pub mod point_shadows;
@@ -248,6 +249,8 @@ pub static REGISTRY: &[Entry] = &[
     entry!("vsm", vsm::Vsm, []),
     entry!("vsm:bleed-reduction", vsm::Vsm, ["--bleed-reduction", "0.3"]),
     entry!("vsm:mipmaps", vsm::Vsm, ["--mipmaps"]),
+    entry!("evsm", evsm::Evsm, []),
+    entry!("evsm:2", evsm::Evsm, ["--components", "2"]),
     entry!("convolution_shadows", convolution_shadows::ConvolutionShadows, []),
     entry!("convolution_shadows:m8", convolution_shadows::ConvolutionShadows, ["--terms", "8"]),
     entry!("convolution_shadows:mipmaps", convolution_shadows::ConvolutionShadows, ["--mipmaps"]),

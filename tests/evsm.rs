@@ -1,0 +1,81 @@
+//! evsm (BEYOND.md B1) on real GL: less light bleeding than VSM under the stacked occluders,
+//! EVSM2's memory equal to VSM's and EVSM4's twice it, and the float32 limit of the exponent
+//! counted (overflow above it, none below).
+
+mod common;
+
+use shadowlab::app::Renderer;
+use shadowlab::reference::LightModel;
+use shadowlab::report::Timings;
+use shadowlab::techniques::evsm::{Evsm, EvsmParams, C_FLOAT32_LIMIT, OVERFLOWING_C};
+use shadowlab::techniques::vsm::{region_error, stacked_region, RegionError, Vsm, VsmParams};
+use shadowlab::techniques::{default_params, MapInfo, Technique, TechniqueBuild};
+
+/// The error inside the stacked occluders' shadow (V9's region) against the ray-traced truth.
+fn bleeding(r: &Renderer) -> RegionError {
+    let truth = r.reference(LightModel::Hard).unwrap();
+    let receivers = r.main_pass.receivers(&r.view);
+    let region = stacked_region(&r.scene, &receivers, r.scene.light_dir).unwrap();
+    region_error(&r.main_pass.visibility(), &truth.reference, &region)
+}
+
+/// B1's claim, measured at 1280x720 with the same map size, blur and bleeding reduction for
+/// both, with and without VSM's reduction A = 0.3.
+#[test]
+fn evsm4_bleeds_less_than_vsm_under_the_stacked_occluders() {
+    let _lock = common::gl_lock();
+    for reduction in [0.0, 0.3] {
+        let vsm =
+            bleeding(&common::render::<Vsm>((1280, 720), VsmParams { bleed_reduction: reduction, ..default_params() }));
+        let evsm = bleeding(&common::render::<Evsm>(
+            (1280, 720),
+            EvsmParams { bleed_reduction: reduction, ..default_params() },
+        ));
+        eprintln!(
+            "A = {reduction}: stacked region ({} px) excess light VSM {:.4}, EVSM4 {:.4}; MAE {:.4}, {:.4}",
+            vsm.pixels, vsm.excess_light, evsm.excess_light, vsm.mae, evsm.mae
+        );
+        assert!(vsm.pixels > 1000, "the region is in view: {} pixels", vsm.pixels);
+        assert!(
+            evsm.excess_light < vsm.excess_light,
+            "A = {reduction}: EVSM4 bleeds {} against VSM's {}",
+            evsm.excess_light,
+            vsm.excess_light
+        );
+    }
+}
+
+/// EVSM2 stores VSM's two floats per texel; EVSM4 four.
+#[test]
+fn evsm2_takes_vsm_memory_and_evsm4_twice() {
+    let _lock = common::gl_lock();
+    let bytes = |t: &dyn Technique| MapInfo::total_bytes(&t.shadow_maps());
+    let vsm = bytes(common::render::<Vsm>((160, 90), default_params()).technique.as_ref());
+    let evsm2 =
+        bytes(common::render::<Evsm>((160, 90), EvsmParams { components: 2, ..default_params() }).technique.as_ref());
+    let evsm4 =
+        bytes(common::render::<Evsm>((160, 90), EvsmParams { components: 4, ..default_params() }).technique.as_ref());
+    assert_eq!(evsm2, vsm);
+    assert_eq!(evsm4, 2 * vsm);
+}
+
+/// The exponent's float32 limit: at the limit no texel of the blurred map overflows; past it
+/// the far texels do. Counted on the default stage's 1024² map.
+#[test]
+fn overflow_is_counted_above_the_float32_limit_and_none_below() {
+    let _lock = common::gl_lock();
+    let stage = common::Stage::new(320, 180);
+    let frame = stage.frame();
+    let non_finite = |c_pos: f32| {
+        let light = Evsm::default_light(&stage.scene);
+        let mut e =
+            Evsm::overflowing(&stage.gpu, &stage.scene, light, EvsmParams { c_pos, ..default_params() }).unwrap();
+        e.render_shadows(&frame, &mut Timings::default());
+        e.non_finite_texels()
+    };
+    let (below, at, above) = (non_finite(40.0), non_finite(C_FLOAT32_LIMIT), non_finite(OVERFLOWING_C));
+    eprintln!("non-finite texels: c+ = 40: {below}, {C_FLOAT32_LIMIT}: {at}, {OVERFLOWING_C}: {above}");
+    assert_eq!((below, at), (0, 0));
+    assert!(above > 10_000, "past the limit only {above} texels overflow");
+    common::assert_no_gl_errors(&stage.gpu);
+}
