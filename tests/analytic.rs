@@ -169,6 +169,7 @@ const MEASURED: &[(&str, Measured, Measured)] = &[
     ("vsm:mipmaps", (0, 0.00066), (0, 0.00107)),
     ("evsm", (0, 0.00055), (0, 0.00086)),
     ("evsm:2", (0, 0.00048), (0, 0.00067)),
+    ("msm", (0, 0.00050), (0, 0.00079)),
     ("convolution_shadows", (6, 0.00894), (33, 0.00977)),
     ("convolution_shadows:m8", (6, 0.00986), (3, 0.01059)),
     ("convolution_shadows:mipmaps", (9, 0.00919), (34, 0.01027)),

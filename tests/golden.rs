@@ -56,6 +56,7 @@ const GOLDENS: &[Golden] = &[
     golden!("vsm:mipmaps"),
     golden!("evsm"),
     golden!("evsm:2"),
+    golden!("msm"),
     golden!("convolution_shadows"),
     golden!("convolution_shadows:m8"),
     golden!("convolution_shadows:mipmaps"),

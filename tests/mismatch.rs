@@ -59,6 +59,9 @@ const BOUNDS: &[(&str, f64)] = &[
     ("evsm", 0.060),
     // 0.045% (false 0.020%, missing 0.024%): the positive warp alone.
     ("evsm:2", 0.060),
+    // 0.045% (false 0.014%, missing 0.031%): as vsm, the blurred bound lights the rim of small shadows; the
+    // four moments bleed less under the stacked occluders.
+    ("msm", 0.060),
     // 0.358% (all receivers 0.50%), almost all missing shadow: four terms resolve the step only to ~1/(4M·scale) of
     // the light-space depth range (~0.3 m here), so casters closer than that to their
     // receiver (the boxes' contact shadows, the floating plate) leak light (C2).

@@ -12,6 +12,7 @@ pub mod directional_shadows;
 pub mod esm;
 pub mod evsm;
 mod main_pass;
+pub mod msm;
 pub mod pcf;
 pub mod point_shadows;
 pub mod prefilter;
@@ -251,6 +252,7 @@ pub static REGISTRY: &[Entry] = &[
     entry!("vsm:mipmaps", vsm::Vsm, ["--mipmaps"]),
     entry!("evsm", evsm::Evsm, []),
     entry!("evsm:2", evsm::Evsm, ["--components", "2"]),
+    entry!("msm", msm::Msm, []),
     entry!("convolution_shadows", convolution_shadows::ConvolutionShadows, []),
     entry!("convolution_shadows:m8", convolution_shadows::ConvolutionShadows, ["--terms", "8"]),
     entry!("convolution_shadows:mipmaps", convolution_shadows::ConvolutionShadows, ["--mipmaps"]),

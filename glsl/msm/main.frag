@@ -1,0 +1,12 @@
+// MSM main pass (B2): the Hamburger 4MSM reconstruction of the filtered moments at the
+// receiver's light-space depth; lit = 1 − the shadow intensity.
+#include "common/directional.glsl"
+#include "msm/hamburger.glsl"
+
+uniform sampler2D uMoments;
+uniform float uAlpha;
+
+void main() {
+    vec3 p = lightSpace(vWorldPos);
+    writeDirectional(p, 1.0 - msmShadowIntensity(texture(uMoments, p.xy), p.z, uAlpha));
+}
