@@ -154,8 +154,10 @@ impl RangedValue for f32 {
     fn parse(s: &str) -> Result<f32, String> {
         parse_f32(s)
     }
+    /// The decimal the f32 prints as, not its binary value widened: 0.1f32 is
+    /// 0.100000001490116 as an f64, which a declared maximum of 0.1 would refuse.
     fn to_f64(self) -> f64 {
-        self as f64
+        self.to_string().parse().unwrap_or(self as f64)
     }
 }
 
@@ -269,6 +271,13 @@ pub fn positive(s: &str) -> Result<f32, String> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_maximum_f32_cannot_hold_exactly_is_still_allowed() {
+        const TENTH: Ranged<f32> = Ranged::real(0.0, 0.1, 0.01, "");
+        assert!(TENTH.range.check(f32::parse("0.1").unwrap().to_f64()).is_none());
+        assert!(TENTH.range.check(f32::parse("0.10001").unwrap().to_f64()).is_some());
+    }
 
     #[test]
     fn sizes() {
