@@ -68,7 +68,7 @@ impl Renderer {
         };
         let mesh = scene.upload(&gpu.gl);
         let mut range = DepthRange::of(&scene);
-        range.hold(&scene, [scene.camera], w as f32 / h as f32);
+        range.follow(&scene, scene.camera, w as f32 / h as f32);
         let view = View::new(range.apply(scene.camera), w, h);
         Ok(Renderer {
             technique,
@@ -136,7 +136,7 @@ impl Renderer {
         let camera = self.path.at(&self.start, self.frame_index);
         // A camera moved by hand (the viewer) keeps its planes while they still fit.
         if self.path == CameraPath::None {
-            self.range.hold(&self.scene, [camera], w as f32 / h as f32);
+            self.range.follow(&self.scene, camera, w as f32 / h as f32);
         }
         self.view = View::new(self.range.apply(camera), w, h);
         self.frame_index += 1;
@@ -243,6 +243,9 @@ pub struct DepthRange {
     pub source: CameraRange,
     pub near: f32,
     pub far: f32,
+    /// The camera [`DepthRange::follow`] last checked: a camera that has not moved is not
+    /// clipped against the scene again.
+    followed: Option<Camera>,
 }
 
 impl DepthRange {
@@ -250,7 +253,7 @@ impl DepthRange {
     fn of(scene: &Scene) -> DepthRange {
         let source =
             if scene.camera_range == CameraRange::Pinned { CameraRange::Pinned } else { CameraRange::SceneBounds };
-        DepthRange { source, near: scene.camera.near, far: scene.camera.far }
+        DepthRange { source, near: scene.camera.near, far: scene.camera.far, followed: None }
     }
 
     /// Refits, unless pinned or the planes still fit, to hold what `cameras` see of `scene`.
@@ -266,6 +269,14 @@ impl DepthRange {
         }
         (self.near, self.far) = near_far(lo, hi);
         self.source = CameraRange::Visible;
+    }
+
+    /// [`DepthRange::hold`] for a camera moved by hand, each time it has moved.
+    fn follow(&mut self, scene: &Scene, camera: Camera, aspect: f32) {
+        if self.followed != Some(camera) {
+            self.hold(scene, [camera], aspect);
+            self.followed = Some(camera);
+        }
     }
 
     fn apply(&self, camera: Camera) -> Camera {

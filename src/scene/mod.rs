@@ -83,7 +83,7 @@ impl Aabb {
 }
 
 /// The main camera: a right-handed look-at with a GL perspective projection.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Camera {
     pub eye: Vec3,
     pub target: Vec3,

@@ -159,13 +159,7 @@ pub struct DepthMap {
 
 impl DepthMap {
     pub fn new(gpu: &Gpu, size: u32) -> anyhow::Result<DepthMap> {
-        let size = size as i32;
-        if size > gpu.info.max_texture_size {
-            anyhow::bail!(
-                "--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})",
-                gpu.info.max_texture_size
-            );
-        }
+        let size = super::shadow_map_side(gpu, size)?;
         let gl = &gpu.gl;
         let texture = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
         let framebuffer = Framebuffer::builder(gl, size, size).depth(&texture).build()?;
@@ -177,13 +171,7 @@ impl DepthMap {
     /// them all), each layer its own framebuffer; with `layered`, also one framebuffer
     /// holding every layer, for [`DepthMap::draw_layered`].
     pub fn new_array(gpu: &Gpu, size: u32, layers: u32, layered: bool) -> anyhow::Result<DepthMap> {
-        let size = size as i32;
-        if size > gpu.info.max_texture_size {
-            anyhow::bail!(
-                "--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})",
-                gpu.info.max_texture_size
-            );
-        }
+        let size = super::shadow_map_side(gpu, size)?;
         let gl = &gpu.gl;
         let texture = Texture::new_2d_array(gl, glow::DEPTH_COMPONENT24, size, size, layers as i32);
         let framebuffers = (0..layers as i32)

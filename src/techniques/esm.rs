@@ -338,12 +338,7 @@ impl Esm {
         {
             let mut v = self.variant(frame.gpu, frame.scene, 200.0, log_space, None)?;
             pass.render(frame, &mut v);
-            let img = image::imageops::resize(
-                &pass.lit(),
-                frame.view.width as u32 / 2,
-                frame.view.height as u32 / 2,
-                image::imageops::FilterType::Triangle,
-            );
+            let img = pass.half_size_lit();
             tiles.push(Some(Tile {
                 image: img,
                 label: format!("{label}\n{} non-finite texels", v.non_finite_texels()),

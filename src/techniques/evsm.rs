@@ -188,12 +188,7 @@ impl Technique for Evsm {
         for c in [C_FLOAT32_LIMIT, OVERFLOWING_C] {
             let mut v = self.with_exponent(frame.gpu, frame.scene, c)?;
             pass.render(frame, &mut v);
-            let img = image::imageops::resize(
-                &pass.lit(),
-                frame.view.width as u32 / 2,
-                frame.view.height as u32 / 2,
-                image::imageops::FilterType::Triangle,
-            );
+            let img = pass.half_size_lit();
             let label = format!("c+ = {c}: {} non-finite texels", v.non_finite_texels());
             tiles.push(Some(Tile { image: img, label }));
         }

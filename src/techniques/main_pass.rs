@@ -136,6 +136,12 @@ impl MainPass {
     pub fn lit(&self) -> image::RgbaImage {
         read_rgba8(&self.gl, &self.framebuffer, 0)
     }
+    /// The lit image at half its size in each direction: a tile of a side-by-side picture.
+    pub fn half_size_lit(&self) -> image::RgbaImage {
+        let (w, h) = (self.framebuffer.width as u32 / 2, self.framebuffer.height as u32 / 2);
+        image::imageops::resize(&self.lit(), w, h, image::imageops::FilterType::Triangle)
+    }
+
     /// The shadow factor per pixel, 1 = lit (top row first).
     pub fn visibility(&self) -> Vec<f32> {
         read_rgba_f32(&self.gl, &self.framebuffer, 1).chunks_exact(4).map(|p| p[0]).collect()

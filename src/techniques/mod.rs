@@ -92,6 +92,15 @@ pub enum LightKind {
     Ambient,
 }
 
+/// `--shadow-size` as a texture side, or the sentence saying the driver cannot make it.
+pub fn shadow_map_side(gpu: &Gpu, size: u32) -> anyhow::Result<i32> {
+    let side = size as i32;
+    if side > gpu.info.max_texture_size {
+        anyhow::bail!("--shadow-size {side} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
+    }
+    Ok(side)
+}
+
 /// Everything a pass needs to draw this frame.
 pub struct Frame<'a> {
     pub gpu: &'a Gpu,

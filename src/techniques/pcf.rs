@@ -273,12 +273,7 @@ impl Pcf {
             let params = PcfParams { filter, kernel, taps, mipmaps, ..self.params.clone() };
             let mut v = Pcf::new(frame.gpu, frame.scene, self.light(), params)?;
             pass.render_seen_from(frame, &seen, &mut v);
-            let img = image::imageops::resize(
-                &pass.lit(),
-                frame.view.width as u32 / 2,
-                frame.view.height as u32 / 2,
-                image::imageops::FilterType::Triangle,
-            );
+            let img = pass.half_size_lit();
             tiles.push(Some(Tile { image: img, label: label.to_string() }));
         }
         Ok(Some(grid(tiles, 5, image::Rgba([0, 0, 0, 255]))))

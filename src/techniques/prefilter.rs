@@ -157,13 +157,7 @@ impl FilterableMap {
         mipmaps: bool,
         log_space: bool,
     ) -> anyhow::Result<FilterableMap> {
-        let size = size as i32;
-        if size > gpu.info.max_texture_size {
-            anyhow::bail!(
-                "--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})",
-                gpu.info.max_texture_size
-            );
-        }
+        let size = super::shadow_map_side(gpu, size)?;
         let gl = &gpu.gl;
         let targets: Vec<Texture> = (0..count).map(|_| Texture::new_2d(gl, format, size, size)).collect();
         let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
@@ -188,13 +182,7 @@ impl FilterableMap {
         blur: u32,
         log_space: bool,
     ) -> anyhow::Result<FilterableMap> {
-        let size = size as i32;
-        if size > gpu.info.max_texture_size {
-            anyhow::bail!(
-                "--shadow-size {size} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})",
-                gpu.info.max_texture_size
-            );
-        }
+        let size = super::shadow_map_side(gpu, size)?;
         let gl = &gpu.gl;
         let target = Texture::new_2d_array(gl, format, size, size, layers as i32);
         let (framebuffers, depth, layered) = if layered {

@@ -223,12 +223,7 @@ impl Psm {
                     "view": view, "variant": variant, "light_direction": direction.to_array(), "warp": v.fit.kind,
                     "median": density.as_ref().map(|d| d.0), "p95": density.as_ref().map(|d| d.1),
                 }));
-                let img = image::imageops::resize(
-                    &pass.lit(),
-                    frame.view.width as u32 / 2,
-                    frame.view.height as u32 / 2,
-                    image::imageops::FilterType::Triangle,
-                );
+                let img = pass.half_size_lit();
                 tiles.push(Some(Tile { image: img, label }));
             }
         }

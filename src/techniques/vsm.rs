@@ -312,12 +312,7 @@ impl Vsm {
             for (label, build) in variants {
                 let mut v = build()?;
                 pass.render_seen_from(frame, &seen, &mut v);
-                let img = image::imageops::resize(
-                    &pass.lit(),
-                    frame.view.width as u32 / 2,
-                    frame.view.height as u32 / 2,
-                    image::imageops::FilterType::Triangle,
-                );
+                let img = pass.half_size_lit();
                 tiles.push(Some(Tile { image: img, label: format!("{where_}\n{label}") }));
             }
         }
