@@ -11,8 +11,10 @@
 //! - [`bench`], which runs `compare` among its sweeps.
 
 pub mod bench;
+pub mod claims;
 pub mod cli;
 pub mod compare;
+pub mod lecture;
 pub mod output;
 pub mod renderer;
 pub mod run;

@@ -300,7 +300,7 @@ fn ray_hits_box(origin: Vec3, dir: Vec3, b: &Aabb) -> bool {
 }
 
 /// Error inside a region: MAE, and the light that bleeds in (mean of max(0, v − v_ref)).
-#[derive(Serialize)]
+#[derive(Clone, Copy, Debug, Serialize)]
 pub struct RegionError {
     pub pixels: usize,
     pub mae: f64,

@@ -1,0 +1,237 @@
+//! The `lecture` page: written by `lecture --quick`, opened in a real browser (headless
+//! Chromium, Debian's `chromium`), every picture loaded, every slide id of docs/LECTURE.md and
+//! docs/BEYOND.md a section, no link out of the folder; the claims no other test file calls.
+
+mod common;
+
+use std::collections::BTreeSet;
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+use shadowlab::app::claims::{self, Lab};
+use shadowlab::app::lecture::SECTIONS;
+use shadowlab::context::Backend;
+
+/// The ids of a slide document: every `**ID**` that opens a point (`- **P1**`) or heading
+/// (`## B1.`).
+fn ids_in(doc: &str) -> Vec<String> {
+    let text = std::fs::read_to_string(Path::new(env!("CARGO_MANIFEST_DIR")).join("docs").join(doc)).unwrap();
+    let mut ids = Vec::new();
+    for line in text.lines() {
+        let rest = line.strip_prefix("- **").or_else(|| line.strip_prefix("## "));
+        let Some(rest) = rest else { continue };
+        let id: String = rest.chars().take_while(|c| c.is_ascii_alphanumeric()).collect();
+        let letter = id.chars().next().is_some_and(|c| c.is_ascii_uppercase());
+        if letter && id.len() >= 2 && id[1..].chars().all(|c| c.is_ascii_digit()) {
+            ids.push(id);
+        }
+    }
+    ids
+}
+
+#[test]
+fn every_slide_id_has_a_section_in_the_lectures_order() {
+    let lecture = ids_in("LECTURE.md");
+    let beyond = ids_in("BEYOND.md");
+    assert_eq!(lecture.len(), 53, "{lecture:?}");
+    assert_eq!(beyond, ["B1", "B2", "B3", "B4", "B5"]);
+    let ours: Vec<&str> = SECTIONS.iter().map(|s| s.id).collect();
+    let theirs: Vec<String> = lecture.into_iter().chain(beyond).collect();
+    assert_eq!(ours, theirs, "the page's sections are not the documents' ids in order");
+}
+
+/// Every `href="…"` and `src="…"` of `html`.
+fn links(html: &str) -> Vec<String> {
+    let mut out = Vec::new();
+    for attr in ["href=\"", "src=\""] {
+        for (i, _) in html.match_indices(attr) {
+            let rest = &html[i + attr.len()..];
+            out.push(rest[..rest.find('"').unwrap()].to_string());
+        }
+    }
+    out
+}
+
+/// Chromium, headless, with nothing of its own to fetch or remember: an empty profile, no
+/// GPU, no network services.
+fn chromium(profile: &Path) -> Option<Command> {
+    let found = Command::new("chromium").arg("--version").output().is_ok_and(|o| o.status.success());
+    if !found {
+        assert!(
+            !std::env::var("CI").is_ok_and(|v| v == "true"),
+            "CI installs Debian's chromium, but `chromium --version` fails"
+        );
+        eprintln!("skipped: no chromium (apt-get install chromium)");
+        return None;
+    }
+    let mut c = Command::new("chromium");
+    c.args([
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        "--hide-scrollbars",
+        "--virtual-time-budget=15000",
+    ])
+    .arg(format!("--user-data-dir={}", profile.display()));
+    Some(c)
+}
+
+#[test]
+fn the_quick_page_opens_in_chromium_with_every_picture_loaded() {
+    let _lock = common::gl_lock();
+    let out = std::env::temp_dir().join(format!("shadowlab-lecture-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&out);
+    let (code, log) = common::run_example("lecture", &["--quick", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "lecture --quick failed: {log}");
+    assert!(log.contains("(0 GL errors)"), "{log}");
+    let html = std::fs::read_to_string(out.join("index.html")).unwrap();
+
+    for s in SECTIONS {
+        assert!(html.contains(&format!("<section id=\"{}\">", s.id)), "no section {}", s.id);
+    }
+    let quick: Vec<&str> = SECTIONS.iter().filter(|s| s.quick && !s.claims.is_empty()).map(|s| s.id).collect();
+    // 19 at the time of writing.
+    assert!(quick.len() >= 15, "{} sections run with --quick", quick.len());
+    for id in &quick {
+        let section = &html[html.find(&format!("<section id=\"{id}\">")).unwrap()..];
+        let section = &section[..section.find("</section>").unwrap()];
+        assert!(section.contains("<p class=\"verdict"), "{id} ran but shows no verdict");
+    }
+
+    let links = links(&html);
+    let images: BTreeSet<&String> = links.iter().filter(|l| l.ends_with(".png")).collect();
+    assert!(images.len() >= 15, "{} pictures", images.len());
+    for l in &links {
+        assert!(
+            !l.contains(':') && !l.starts_with('/') && !l.contains("..") && !l.contains('\\'),
+            "a link points outside the folder: {l}"
+        );
+        let file = l.split('#').next().unwrap();
+        assert!(file.is_empty() || out.join(file).is_file(), "{l} is not in the folder");
+    }
+
+    let profile = out.with_extension("chromium");
+    let _ = std::fs::remove_dir_all(&profile);
+    std::fs::create_dir_all(&profile).unwrap();
+    let Some(mut dump) = chromium(&profile) else { return };
+    let url = format!("file://{}", out.join("index.html").display());
+    let (code, dom) = common::run_command_within(dump.arg("--dump-dom").arg(&url), Duration::from_secs(180));
+    assert_eq!(code, 0, "chromium --dump-dom failed: {dom}");
+    let total = html.matches("<img ").count();
+    let expected = format!("data-images=\"{total}/{total}\"");
+    assert!(
+        dom.contains(&expected),
+        "the browser did not load every picture: expected {expected}, body {:?}",
+        dom.lines().find(|l| l.contains("<body")).unwrap_or("no <body>")
+    );
+
+    let shot = common::actual_dir().join("lecture.png");
+    let _ = std::fs::remove_file(&shot);
+    let mut screenshot = chromium(&profile).unwrap();
+    screenshot.arg(format!("--screenshot={}", shot.display())).arg("--window-size=1280,2000").arg(&url);
+    let (code, log) = common::run_command_within(&mut screenshot, Duration::from_secs(180));
+    assert_eq!(code, 0, "chromium --screenshot failed: {log}");
+    let img = image::open(&shot).expect("the screenshot is a PNG").to_rgba8();
+    assert_eq!(img.dimensions(), (1280, 2000));
+    let first = img.get_pixel(0, 0);
+    assert!(img.pixels().any(|p| p != first), "the screenshot is blank");
+    eprintln!("{} sections, {total} pictures loaded in Chromium; screenshot {}", SECTIONS.len(), shot.display());
+    let _ = std::fs::remove_dir_all(&profile);
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+#[test]
+fn an_unknown_section_is_named() {
+    let (code, log) = common::run_example("lecture", &["--only", "Q9", "--out", "/nonexistent/never"]);
+    assert_eq!(code, 1, "{log}");
+    assert!(log.contains("there is no section Q9"), "{log}");
+    assert!(!log.contains("panicked"), "{log}");
+}
+
+/// The flags each section's command gives its example are flags that example has.
+#[test]
+fn every_sections_command_uses_real_flags() {
+    for s in SECTIONS.iter().filter(|s| !s.see.is_empty()) {
+        let words: Vec<&str> = s.see.split_whitespace().collect();
+        let name = words[words.iter().position(|w| *w == "--example").unwrap() + 1];
+        let (_, help) = common::run_example(name, &["--help"]);
+        for flag in words.iter().skip_while(|w| **w != "--").skip(1).filter(|w| w.starts_with("--")) {
+            assert!(
+                help.contains(&format!("{flag} ")) || help.contains(&format!("{flag}\n")),
+                "{}: {name} has no {flag}",
+                s.id
+            );
+        }
+    }
+}
+
+fn lab() -> Lab {
+    Lab::new(Backend::Egl).expect("headless EGL")
+}
+
+/// P5, P6, P7: the cube's projections on the CPU.
+#[test]
+fn the_cube_faces_tile_the_sphere_and_far_clips_nothing() {
+    let _lock = common::gl_lock();
+    let lab = lab();
+    for (id, claim) in [
+        ("P5", claims::p5_faces_tile_the_sphere as fn(&Lab) -> anyhow::Result<claims::Finding>),
+        ("P6", claims::p6_far_from_the_vertices),
+        ("P7", claims::p7_far_from_the_box),
+    ] {
+        let f = claims::run(&lab, claim).unwrap();
+        eprintln!("{id}: {}", f.judged_by);
+        assert!(f.holds(), "{id}: {}", f.judged_by);
+    }
+}
+
+/// F1 and L1: texels grow with the scene; even 8192² is not enough on the street.
+#[test]
+fn texels_grow_with_the_scene_and_8k_is_not_enough_on_the_street() {
+    let _lock = common::gl_lock();
+    let lab = lab();
+    for (id, claim) in [
+        ("F1", claims::f1_texels_grow_with_the_scene as fn(&Lab) -> anyhow::Result<claims::Finding>),
+        ("L1", claims::l1_8k_is_not_enough),
+    ] {
+        let f = claims::run(&lab, claim).unwrap();
+        eprintln!("{id}: {}", f.judged_by);
+        assert!(f.holds(), "{id}: {}", f.judged_by);
+        assert_eq!(f.gl_errors, 0, "{id}");
+    }
+}
+
+/// F6 and F8 are shown, not judged: their numbers and pictures are made, with no GL error.
+#[test]
+fn the_grid_cost_and_the_distributions_are_drawn() {
+    let _lock = common::gl_lock();
+    let lab = lab();
+    let f6 = claims::run(&lab, claims::f6_grid_cost).unwrap();
+    assert_eq!(f6.numbers.len(), 4);
+    assert!(f6.numbers.iter().all(|(_, ms)| ms.is_finite() && *ms > 0.0), "{:?}", f6.numbers);
+    let f8 = claims::run(&lab, claims::f8_distributions).unwrap();
+    assert_eq!(f8.pictures.len(), 1);
+    assert_eq!(f6.gl_errors + f8.gl_errors, 0);
+}
+
+/// A5 and A7: SSAO's hemisphere estimate follows ray-traced AO; the kernel texture holds the set.
+#[test]
+fn the_hemisphere_estimate_follows_the_truth_and_the_kernel_is_a_texture() {
+    let _lock = common::gl_lock();
+    let lab = lab();
+    for (id, claim) in [
+        ("A5", claims::a5_hemisphere_estimate as fn(&Lab) -> anyhow::Result<claims::Finding>),
+        ("A7", claims::a7_kernel_texture),
+    ] {
+        let f = claims::run(&lab, claim).unwrap();
+        eprintln!("{id}: {}", f.judged_by);
+        assert!(f.holds(), "{id}: {}", f.judged_by);
+        assert_eq!(f.gl_errors, 0, "{id}");
+    }
+}
