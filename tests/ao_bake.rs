@@ -4,6 +4,8 @@
 
 mod common;
 
+use shadowlab::app::claims;
+
 use glam::Vec3;
 use shadowlab::reference::bake::{bake_scene, texel_points, wall_edge_fraction, BakeMode, BakeParams};
 use shadowlab::scene::MeshBuilder;
@@ -50,27 +52,8 @@ fn a_floor_texel_beside_a_wall_bakes_to_the_analytic_fraction() {
 /// box, it darkens.
 #[test]
 fn per_object_baking_misses_the_box_on_the_ground() {
-    let boxed = MeshBuilder::new("box", Vec3::ONE).block(0.0, 0.0, 0.0, Vec3::ONE).finish();
-    let s = common::scene_of("bake test", vec![common::ground(3.0, 24), boxed]);
-    let params = BakeParams { radius: 0.5, samples: 64 };
-    let (alone, _) = bake_scene(&s, BakeMode::PerObject, params);
-    let (together, _) = bake_scene(&s, BakeMode::Scene, params);
-    let points = texel_points(&s.meshes[0], alone[0].0);
-    // Ground texels just outside the box's footprint (within 5 cm of its sides).
-    let near: Vec<usize> = (0..points.len())
-        .filter(|&i| {
-            points[i].is_some_and(|p| {
-                let m = p.x.abs().max(p.z.abs());
-                m > 0.5 && m < 0.55
-            })
-        })
-        .collect();
-    assert!(near.len() > 50, "{} texels near the box", near.len());
-    let mean = |v: &[f32]| near.iter().map(|&i| v[i]).sum::<f32>() / near.len() as f32;
-    let (a, t) = (mean(&alone[0].1), mean(&together[0].1));
-    eprintln!("ground beside the box: per-object {a:.3}, scene {t:.3}");
-    assert!(near.iter().all(|&i| alone[0].1[i] == 1.0), "per-object baking saw the box");
-    assert!(t < 0.8, "scene baking should darken the ground beside the box: {t}");
+    let _lock = common::gl_lock();
+    common::claim_holds(&common::lab(), "A2", claims::a2_baking_misses_other_objects);
 }
 
 /// Exported files often name every mesh alike; each still gets its own AO file, listed once.

@@ -3,65 +3,13 @@
 
 mod common;
 
-use glam::Vec3;
+use shadowlab::app::claims;
+
 use shadowlab::app::Renderer;
 use shadowlab::reference::LightModel;
-use shadowlab::scene::{Camera, LoadOptions, MeshBuilder, Scene};
+use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::cascaded_shadows::{CascadeParams, CascadedShadows};
 use shadowlab::techniques::default_params;
-
-/// A wall 1 km long beside a road: its shadow edge on the ground runs straight away from the
-/// camera through every cascade.
-fn wall_scene() -> Scene {
-    let meshes = vec![
-        MeshBuilder::new("ground", Vec3::splat(0.7))
-            .quad(Vec3::new(-100.0, 0.0, 50.0), Vec3::X * 200.0, -Vec3::Z * 1150.0, 8)
-            .finish(),
-        MeshBuilder::new("wall", Vec3::splat(0.6))
-            .cuboid(Vec3::new(0.15, 2.5, -500.0), Vec3::new(0.15, 2.5, 500.0))
-            .finish(),
-    ];
-    let camera = Camera {
-        eye: Vec3::new(-3.0, 2.0, 20.0),
-        target: Vec3::new(-6.0, 0.0, -150.0),
-        up: Vec3::Y,
-        fov_y_deg: 50.0,
-        near: 0.1,
-        far: 1200.0,
-    };
-    Scene::new("wall", meshes, camera, Vec3::Y * 10.0, Vec3::new(-1.0, -1.0, 0.0))
-}
-
-/// L6: walking up the image along the true (ray-traced) shadow edge, the shadow factor may
-/// change from row to row as the texel grid passes; with the blend band, crossing into the
-/// next cascade changes it no more than that.
-/// Steps of the shadow factor from row to row along the true (ray-traced) shadow edge:
-/// (largest step inside a cascade, steps where the cascade changes, rows on the edge).
-fn steps_along_the_edge(blend_band: f32) -> (f32, Vec<f32>, usize) {
-    let (w, h) = (480usize, 360usize);
-    let p =
-        CascadeParams { cascades: 4, shadow_size: 512, shadow_distance: Some(300.0), blend_band, ..default_params() };
-    let r = common::render_in::<CascadedShadows>(wall_scene(), None, (w as u32, h as u32), p);
-    let truth = r.reference(LightModel::Hard).unwrap();
-    let (vis, aux) = (r.main_pass.visibility(), r.main_pass.aux());
-    // Per row: the first shadowed pixel of the reference, from the left (the edge at x = -5).
-    let mut line = Vec::new();
-    for y in 0..h {
-        let row = |x: usize| y * w + x;
-        if let Some(x) = (1..w).find(|&x| {
-            truth.mask[row(x)]
-                && truth.mask[row(x - 1)]
-                && truth.reference[row(x - 1)] == 1.0
-                && truth.reference[row(x)] == 0.0
-        }) {
-            line.push((vis[row(x)], aux[row(x)][2].round() as i32, aux[row(x)][1] > 0.5));
-        }
-    }
-    let steps: Vec<(f32, bool)> =
-        line.windows(2).filter(|p| p[0].2 && p[1].2).map(|p| ((p[1].0 - p[0].0).abs(), p[0].1 != p[1].1)).collect();
-    let inside = steps.iter().filter(|s| !s.1).map(|s| s.0).fold(0.0f32, f32::max);
-    (inside, steps.iter().filter(|s| s.1).map(|s| s.0).collect(), line.len())
-}
 
 /// L6: walking up the image along the true shadow edge, the shadow factor changes from row
 /// to row as the texel grid passes; with the blend band, crossing into the next cascade
@@ -69,19 +17,7 @@ fn steps_along_the_edge(blend_band: f32) -> (f32, Vec<f32>, usize) {
 #[test]
 fn no_seam_at_cascade_transitions_with_the_blend_band() {
     let _lock = common::gl_lock();
-    let (inside, across, rows) = steps_along_the_edge(0.2);
-    let (_, hard, _) = steps_along_the_edge(0.0);
-    eprintln!("{rows} rows on the edge; largest step inside a cascade {inside:.3}; across transitions {across:?} with the band, {hard:?} without");
-    assert!(
-        rows > 60 && across.len() >= 2,
-        "the edge must cross at least two transitions: {rows} rows, {} transitions",
-        across.len()
-    );
-    for a in &across {
-        assert!(*a <= inside + 1.0 / 255.0, "seam: a step of {a} across a transition, {inside} at most inside");
-    }
-    let max = |v: &[f32]| v.iter().copied().fold(0.0f32, f32::max);
-    assert!(max(&across) < max(&hard), "the band does not soften the switch: {across:?} vs {hard:?}");
+    common::claim_holds(&common::lab(), "L6", claims::l6_cascade_transitions);
 }
 
 /// L1, L5: on the large scene 4 cascades of 1024² (4 Mi texels) give each texel fewer screen
@@ -89,22 +25,7 @@ fn no_seam_at_cascade_transitions_with_the_blend_band() {
 #[test]
 fn four_cascades_beat_one_map_of_the_same_memory() {
     let _lock = common::gl_lock();
-    let density = |cascades, shadow_size| {
-        let p = CascadeParams { cascades, shadow_size, ..default_params() };
-        let r = common::render_in::<CascadedShadows>(
-            Scene::load("large", LoadOptions::default()).unwrap(),
-            None,
-            (640, 360),
-            p,
-        );
-        r.main_pass.texel_density().unwrap()
-    };
-    let (one, four) = (density(1, 2048), density(4, 1024));
-    eprintln!(
-        "px per texel, median / p95: one 2048² {:.2} / {:.1}; four 1024² {:.2} / {:.1}",
-        one.0, one.1, four.0, four.1
-    );
-    assert!(four.0 < one.0 && four.1 < one.1);
+    common::claim_holds(&common::lab(), "L5", claims::l5_cascades_beat_one_map);
 }
 
 use shadowlab::projection::cascades::{Partition, SplitRange};
@@ -156,15 +77,6 @@ fn every_cascade_covers_pixels_on_every_view() {
     assert_eq!(bounds[..3], [0, 0, 0], "[near, far] of the scene's bounds on the default stage: {bounds:?}");
 }
 
-/// K = 4 cascades of 1024² at 1280x720: (mismatch %, median and p95 px per texel).
-fn cascade_score(scene: &str, split_range: SplitRange, partition: Partition) -> (f64, f32, f32) {
-    let p = CascadeParams { cascades: 4, shadow_size: 1024, split_range, partition, ..default_params() };
-    let r =
-        common::render_in::<CascadedShadows>(Scene::load(scene, LoadOptions::default()).unwrap(), None, (1280, 720), p);
-    let density = r.main_pass.texel_density().unwrap();
-    (r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct, density.0, density.1)
-}
-
 /// B4's claims, measured at 1280x720 with 4 x 1024² (mismatch over receivers facing the light):
 /// - default stage: SDSM (the depth buffer's range, tight partitions) 0.067% against 0.142%
 ///   for L5's practical split of [near, far]; the objects' bounds (the default, its range snapped
@@ -180,29 +92,31 @@ fn cascade_score(scene: &str, split_range: SplitRange, partition: Partition) -> 
 #[test]
 fn sdsm_beats_the_practical_split_at_the_same_memory() {
     let _lock = common::gl_lock();
-    let (planes, ..) = cascade_score("default", SplitRange::Planes, Partition::Slice);
-    let (bounds, ..) = cascade_score("default", SplitRange::Bounds, Partition::Slice);
-    let (sdsm, ..) = cascade_score("default", SplitRange::Depth, Partition::Tight);
-    eprintln!("default: mismatch practical split of [near, far] {planes:.3}%, of the visible bounds {bounds:.3}%, SDSM tight {sdsm:.3}%");
-    assert!(sdsm < planes && bounds < planes, "default: SDSM {sdsm:.3}%, bounds {bounds:.3}%, planes {planes:.3}%");
+    let lab = common::lab();
+    let b4 = common::claim_holds(&lab, "B4", claims::b4_sdsm_beats_the_practical_split);
+    let planes = b4.value("mismatch %, practical split, default");
+    let (bounds, ..) = claims::cascade_score(&lab, "default", "bounds", "slice").unwrap();
+    eprintln!("default: mismatch of the visible bounds' split {bounds:.3}%");
+    assert!(bounds < planes, "default: bounds {bounds:.3}%, planes {planes:.3}%");
 
-    let (planes, planes_median, planes_p95) = cascade_score("large", SplitRange::Planes, Partition::Slice);
-    let (sdsm, sdsm_median, sdsm_p95) = cascade_score("large", SplitRange::Depth, Partition::Tight);
-    eprintln!("large: practical split {planes:.3}% at {planes_median:.2} / {planes_p95:.1} px per texel, SDSM tight {sdsm:.3}% at {sdsm_median:.2} / {sdsm_p95:.1}");
-    assert!(sdsm_median < planes_median && sdsm_p95 < planes_p95);
-    let r = common::render_entry(
-        "directional_shadows:visible+tight",
-        Scene::load("large", LoadOptions::default()).unwrap(),
-        None,
-        (1280, 720),
-        &["--shadow-size", "2048"],
-    );
+    let (planes, ..) = claims::cascade_score(&lab, "large", "planes", "slice").unwrap();
+    let (sdsm, ..) = claims::cascade_score(&lab, "large", "depth", "tight").unwrap();
+    let r = lab
+        .entry(
+            "directional_shadows:visible+tight",
+            claims::stage("large").unwrap(),
+            None,
+            (1280, 720),
+            &["--shadow-size", "2048"],
+        )
+        .unwrap();
     let single = r.reference(LightModel::Hard).unwrap().metrics.mismatch_pct;
-    eprintln!("large: one 2048² visible+tight map {single:.3}%");
+    eprintln!("large: mismatch practical {planes:.3}%, SDSM {sdsm:.3}%, one 2048² visible+tight map {single:.3}%");
     assert!(
         sdsm < single && planes < single,
         "one map of the same memory scores {single:.3}%, cascades {planes:.3}% / SDSM {sdsm:.3}%"
     );
+    assert_eq!(lab.errors(), 0);
 }
 
 /// F2 per cascade along `--path dolly`: stable cascades keep their slices still, so with the
@@ -252,7 +166,7 @@ fn layered_pass_draws_the_same_cascades_as_k_passes() {
                 layered,
                 ..default_params()
             };
-            let r = common::render_in::<CascadedShadows>(wall_scene(), None, (240, 180), p);
+            let r = common::render_in::<CascadedShadows>(claims::long_wall_scene(), None, (240, 180), p);
             common::assert_no_gl_errors(&r.gpu);
             r.main_pass.visibility()
         };

@@ -4,10 +4,10 @@
 
 mod common;
 
-use glam::Vec3;
+use shadowlab::app::claims;
+
 use shadowlab::gl::{read_rgba_f32, read_texture_channels, Framebuffer, FullscreenTriangle, RenderState, Texture};
 use shadowlab::report::Timings;
-use shadowlab::scene::{Camera, MeshBuilder, Scene};
 use shadowlab::shader;
 use shadowlab::techniques::convolution_shadows::{
     coefficients, frequency, shadow_factor, ConvolutionParams, ConvolutionShadows,
@@ -77,62 +77,15 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
     common::assert_no_gl_errors(gpu);
 }
 
-/// A wall 3 m high and 6 m long on a ground plane, a light 26.6° over the horizon shining
-/// across it, and a camera looking straight down: along the image's middle row the ground
-/// behind the wall lies ever deeper behind it (z − z0 grows linearly with the distance from
-/// the foot), so the series' rings in depth become bands across the shadow.
-fn wall_scene() -> Scene {
-    let meshes = vec![
-        MeshBuilder::new("ground", Vec3::splat(0.7))
-            .quad(Vec3::new(-10.0, 0.0, 10.0), Vec3::X * 20.0, -Vec3::Z * 20.0, 8)
-            .finish(),
-        MeshBuilder::new("wall", Vec3::splat(0.6)).cuboid(Vec3::new(0.0, 1.5, 0.0), Vec3::new(0.05, 1.5, 3.0)).finish(),
-    ];
-    let camera = Camera {
-        eye: Vec3::new(3.0, 9.0, 0.0),
-        target: Vec3::new(3.0, 0.0, 0.0),
-        up: -Vec3::Z,
-        fov_y_deg: 50.0,
-        near: 0.1,
-        far: 30.0,
-    };
-    Scene::new("wall", meshes, camera, Vec3::Y * 10.0, Vec3::new(1.0, -0.5, 0.0))
-}
-
-/// C2 in a rendered image. Across the wall's shadow (the middle row, inside the ray-traced
-/// umbra, 4 px in from its ends) the exact shadow factor is 0 throughout; a filter that only
-/// blurs would change it monotonically. The bare truncated series (no damping, no rescaling,
-/// no offset, no blur) rings instead: its total variation along the row exceeds its net
-/// change, faint bands across the shadow. Damping the higher terms (exp(−A·(k/M)²), A = 2)
-/// removes that excess, at the price of a softer step (more light in the umbra). Measured at
-/// 960x540, M = 4: excess variation 0.1083 bare (bound: half), 0.0000 damped (bound 0.01);
-/// mean shadow factor 0.131 bare, 0.200 damped.
+/// C2 in a rendered image (`claims::c2_ringing`, the page's C2): a wall 3 m high lit across
+/// from 26.6° over the horizon and seen from straight above, so that along the image's middle
+/// row the ground lies ever deeper behind the wall and the series' rings in depth become bands
+/// across the shadow. Inside the ray-traced umbra the exact shadow factor is 0 throughout; a
+/// filter that only blurs would change it monotonically. The bare truncated series (no
+/// damping, rescaling, offset or blur) rings instead: its total variation along the row
+/// exceeds its net change (measured 0.108); damping takes that under 0.01 (measured 0).
 #[test]
 fn the_bare_series_rings_across_a_shadow_and_damping_removes_it() {
     let _lock = common::gl_lock();
-    let (w, h) = (960usize, 540usize);
-    let excess = |attenuation: &str| {
-        let r = common::render_entry(
-            "convolution_shadows",
-            wall_scene(),
-            None,
-            (w as u32, h as u32),
-            &["--attenuation", attenuation, "--scale", "1", "--offset", "0", "--blur", "0"],
-        );
-        let truth = r.reference(shadowlab::reference::LightModel::Hard).unwrap();
-        let vis = r.main_pass.visibility();
-        let row = h / 2 * w;
-        let umbra: Vec<usize> = (0..w).filter(|&x| truth.mask[row + x] && truth.reference[row + x] == 0.0).collect();
-        let profile: Vec<f32> = umbra[4..umbra.len() - 4].iter().map(|&x| vis[row + x]).collect();
-        let variation: f32 = profile.windows(2).map(|p| (p[1] - p[0]).abs()).sum();
-        let mean = profile.iter().sum::<f32>() / profile.len() as f32;
-        (variation - (profile[profile.len() - 1] - profile[0]).abs(), mean, profile.len())
-    };
-    let (bare, bare_mean, n) = excess("0");
-    let (damped, damped_mean, _) = excess("2");
-    eprintln!("across the wall's umbra ({n} px): excess variation {bare:.4} bare, {damped:.4} damped; mean shadow factor {bare_mean:.4} bare, {damped_mean:.4} damped");
-    assert!(n > 200, "{n} umbra pixels on the row");
-    assert!(bare > 0.054, "the bare series should ring: excess variation {bare}");
-    assert!(damped < 0.01, "damping should remove the rings: excess variation {damped}");
-    assert!(damped_mean > bare_mean, "damping softens the step: mean {damped_mean} against {bare_mean}");
+    common::claim_holds(&common::lab(), "C2", claims::c2_ringing);
 }

@@ -4,39 +4,18 @@
 
 mod common;
 
-use shadowlab::app::Renderer;
+use shadowlab::app::claims;
+
 use shadowlab::report::Timings;
-use shadowlab::techniques::esm::{Esm, EsmParams};
 use shadowlab::techniques::evsm::{Evsm, EvsmParams, C_FLOAT32_LIMIT, OVERFLOWING_C};
-use shadowlab::techniques::vsm::{contact_region, Vsm, VsmParams};
-use shadowlab::techniques::{default_params, MapInfo, Technique, TechniqueBuild};
+use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 /// B1's claim, measured at 1280x720 with the same map size, blur and bleeding reduction for
 /// both, with and without VSM's reduction A = 0.3.
 #[test]
 fn evsm4_bleeds_less_than_vsm_under_the_stacked_occluders() {
     let _lock = common::gl_lock();
-    for reduction in [0.0, 0.3] {
-        let vsm = common::stacked_bleeding(&common::render::<Vsm>(
-            (1280, 720),
-            VsmParams { bleed_reduction: reduction, ..default_params() },
-        ));
-        let evsm = common::stacked_bleeding(&common::render::<Evsm>(
-            (1280, 720),
-            EvsmParams { bleed_reduction: reduction, ..default_params() },
-        ));
-        eprintln!(
-            "A = {reduction}: stacked region ({} px) excess light VSM {:.4}, EVSM4 {:.4}; MAE {:.4}, {:.4}",
-            vsm.pixels, vsm.excess_light, evsm.excess_light, vsm.mae, evsm.mae
-        );
-        assert!(vsm.pixels > 1000, "the region is in view: {} pixels", vsm.pixels);
-        assert!(
-            evsm.excess_light < vsm.excess_light,
-            "A = {reduction}: EVSM4 bleeds {} against VSM's {}",
-            evsm.excess_light,
-            vsm.excess_light
-        );
-    }
+    common::claim_holds(&common::lab(), "B1", claims::b1_evsm_bleeds_less);
 }
 
 /// B1's other claim: at the same blur (2 texels) EVSM4 leaks less light into contact shadows
@@ -45,39 +24,14 @@ fn evsm4_bleeds_less_than_vsm_under_the_stacked_occluders() {
 #[test]
 fn evsm4_leaks_less_at_contacts_than_esm_at_the_same_blur() {
     let _lock = common::gl_lock();
-    let leak = |r: &Renderer| {
-        common::region_error_in(r, |scene, receivers| contact_region(scene, receivers, scene.light_dir, 0.15))
-    };
-    let esm = leak(&common::render::<Esm>((1280, 720), EsmParams { blur: 2, ..default_params() }));
-    let evsm = leak(&common::render::<Evsm>((1280, 720), EvsmParams { blur: 2, ..default_params() }));
-    let vsm = leak(&common::render::<Vsm>((1280, 720), VsmParams { blur: 2, ..default_params() }));
-    let msm = leak(&common::render::<shadowlab::techniques::msm::Msm>((1280, 720), default_params()));
-    eprintln!("contacts: excess light VSM {:.4}, MSM {:.4}", vsm.excess_light, msm.excess_light);
-    eprintln!(
-        "contacts ({} px): excess light ESM {:.4}, EVSM4 {:.4}; MAE {:.4}, {:.4}",
-        esm.pixels, esm.excess_light, evsm.excess_light, esm.mae, evsm.mae
-    );
-    assert!(esm.pixels > 1000, "the contacts are in view: {} pixels", esm.pixels);
-    assert!(
-        evsm.excess_light < esm.excess_light,
-        "EVSM4 leaks {} at contacts against ESM's {}",
-        evsm.excess_light,
-        esm.excess_light
-    );
+    common::claim_holds(&common::lab(), "B1", claims::b1_evsm_leaks_less_at_contacts);
 }
 
 /// EVSM2 stores VSM's two floats per texel; EVSM4 four.
 #[test]
 fn evsm2_takes_vsm_memory_and_evsm4_twice() {
     let _lock = common::gl_lock();
-    let bytes = |t: &dyn Technique| MapInfo::total_bytes(&t.shadow_maps());
-    let vsm = bytes(common::render::<Vsm>((160, 90), default_params()).technique.as_ref());
-    let evsm2 =
-        bytes(common::render::<Evsm>((160, 90), EvsmParams { components: 2, ..default_params() }).technique.as_ref());
-    let evsm4 =
-        bytes(common::render::<Evsm>((160, 90), EvsmParams { components: 4, ..default_params() }).technique.as_ref());
-    assert_eq!(evsm2, vsm);
-    assert_eq!(evsm4, 2 * vsm);
+    common::claim_holds(&common::lab(), "B1", claims::b1_evsm_memory);
 }
 
 /// The exponent's float32 limit: at the limit no texel of the blurred map overflows; past it

@@ -4,11 +4,12 @@
 
 mod common;
 
-use shadowlab::reference::LightModel;
+use shadowlab::app::claims;
+
 use shadowlab::report::Timings;
 use shadowlab::scene::View;
 use shadowlab::techniques::gtao::{Gtao, GtaoParams};
-use shadowlab::techniques::ssao::{Blur, Ssao, SsaoParams, Variant};
+use shadowlab::techniques::ssao::Blur;
 use shadowlab::techniques::{default_params, Frame, Technique, TechniqueBuild};
 
 const W: usize = 320;
@@ -54,22 +55,5 @@ fn an_open_plane_reads_unoccluded() {
 #[test]
 fn gtao_beats_both_ssao_variants_at_the_same_samples_per_pixel() {
     let _lock = common::gl_lock();
-    let size = (640, 360);
-    let gtao: GtaoParams = default_params();
-    let samples = gtao.samples_per_pixel();
-    let score = |r: shadowlab::app::Renderer| r.reference(LightModel::Hard).unwrap().ao.expect("an AO reference");
-    let g = score(common::render::<Gtao>(size, gtao.clone()));
-    eprintln!("gtao ({samples} samples per pixel): MAE {:.4}, correlation {:.3}", g.mae, g.correlation);
-    for variant in [Variant::Hemisphere, Variant::Crytek] {
-        let p = SsaoParams { variant, samples, radius: gtao.radius, ..default_params() };
-        let s = score(common::render::<Ssao>(size, p));
-        eprintln!("ssao {variant:?}: MAE {:.4}, correlation {:.3}", s.mae, s.correlation);
-        assert!(g.mae < s.mae, "GTAO's MAE {} is not below ssao {variant:?}'s {}", g.mae, s.mae);
-        assert!(
-            g.correlation > s.correlation,
-            "GTAO's correlation {} is not above ssao {variant:?}'s {}",
-            g.correlation,
-            s.correlation
-        );
-    }
+    common::claim_holds(&common::lab(), "B5", claims::b5_gtao_beats_ssao);
 }

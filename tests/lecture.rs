@@ -9,9 +9,8 @@ use std::path::Path;
 use std::process::Command;
 use std::time::Duration;
 
-use shadowlab::app::claims::{self, Lab};
+use shadowlab::app::claims;
 use shadowlab::app::lecture::SECTIONS;
-use shadowlab::context::Backend;
 
 /// The ids of a slide document: every `**ID**` that opens a point (`- **P1**`) or heading
 /// (`## B1.`).
@@ -171,47 +170,30 @@ fn every_sections_command_uses_real_flags() {
     }
 }
 
-fn lab() -> Lab {
-    Lab::new(Backend::Egl).expect("headless EGL")
-}
-
 /// P5, P6, P7: the cube's projections on the CPU.
 #[test]
 fn the_cube_faces_tile_the_sphere_and_far_clips_nothing() {
     let _lock = common::gl_lock();
-    let lab = lab();
-    for (id, claim) in [
-        ("P5", claims::p5_faces_tile_the_sphere as fn(&Lab) -> anyhow::Result<claims::Finding>),
-        ("P6", claims::p6_far_from_the_vertices),
-        ("P7", claims::p7_far_from_the_box),
-    ] {
-        let f = claims::run(&lab, claim).unwrap();
-        eprintln!("{id}: {}", f.judged_by);
-        assert!(f.holds(), "{id}: {}", f.judged_by);
-    }
+    let lab = common::lab();
+    common::claim_holds(&lab, "P5", claims::p5_faces_tile_the_sphere);
+    common::claim_holds(&lab, "P6", claims::p6_far_from_the_vertices);
+    common::claim_holds(&lab, "P7", claims::p7_far_from_the_box);
 }
 
 /// F1 and L1: texels grow with the scene; even 8192² is not enough on the street.
 #[test]
 fn texels_grow_with_the_scene_and_8k_is_not_enough_on_the_street() {
     let _lock = common::gl_lock();
-    let lab = lab();
-    for (id, claim) in [
-        ("F1", claims::f1_texels_grow_with_the_scene as fn(&Lab) -> anyhow::Result<claims::Finding>),
-        ("L1", claims::l1_8k_is_not_enough),
-    ] {
-        let f = claims::run(&lab, claim).unwrap();
-        eprintln!("{id}: {}", f.judged_by);
-        assert!(f.holds(), "{id}: {}", f.judged_by);
-        assert_eq!(f.gl_errors, 0, "{id}");
-    }
+    let lab = common::lab();
+    common::claim_holds(&lab, "F1", claims::f1_texels_grow_with_the_scene);
+    common::claim_holds(&lab, "L1", claims::l1_8k_is_not_enough);
 }
 
 /// F6 and F8 are shown, not judged: their numbers and pictures are made, with no GL error.
 #[test]
 fn the_grid_cost_and_the_distributions_are_drawn() {
     let _lock = common::gl_lock();
-    let lab = lab();
+    let lab = common::lab();
     let f6 = claims::run(&lab, claims::f6_grid_cost).unwrap();
     assert_eq!(f6.numbers.len(), 4);
     assert!(f6.numbers.iter().all(|(_, ms)| ms.is_finite() && *ms > 0.0), "{:?}", f6.numbers);
@@ -224,14 +206,7 @@ fn the_grid_cost_and_the_distributions_are_drawn() {
 #[test]
 fn the_hemisphere_estimate_follows_the_truth_and_the_kernel_is_a_texture() {
     let _lock = common::gl_lock();
-    let lab = lab();
-    for (id, claim) in [
-        ("A5", claims::a5_hemisphere_estimate as fn(&Lab) -> anyhow::Result<claims::Finding>),
-        ("A7", claims::a7_kernel_texture),
-    ] {
-        let f = claims::run(&lab, claim).unwrap();
-        eprintln!("{id}: {}", f.judged_by);
-        assert!(f.holds(), "{id}: {}", f.judged_by);
-        assert_eq!(f.gl_errors, 0, "{id}");
-    }
+    let lab = common::lab();
+    common::claim_holds(&lab, "A5", claims::a5_hemisphere_estimate);
+    common::claim_holds(&lab, "A7", claims::a7_kernel_texture);
 }

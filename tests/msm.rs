@@ -4,12 +4,14 @@
 
 mod common;
 
+use shadowlab::app::claims;
+
 use shadowlab::gl::{read_rgba_f32, Framebuffer, FullscreenTriangle, RenderState, Texture};
 use shadowlab::reference::LightModel;
 use shadowlab::report::Timings;
 use shadowlab::shader;
 use shadowlab::techniques::msm::{hamburger, Msm, MsmParams};
-use shadowlab::techniques::vsm::{Vsm, VsmParams};
+use shadowlab::techniques::vsm::Vsm;
 use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 /// The shader's reconstruction (glsl/msm/hamburger.glsl, through a test shader) against
@@ -59,13 +61,15 @@ fn the_gpu_reconstruction_is_the_cpu_twin_on_read_back_texels() {
 #[test]
 fn msm_bleeds_less_than_vsm_under_the_stacked_occluders() {
     let _lock = common::gl_lock();
-    let vsm = common::stacked_bleeding(&common::render::<Vsm>((1280, 720), VsmParams { ..default_params() }));
-    let msm = common::stacked_bleeding(&common::render::<Msm>((1280, 720), MsmParams { ..default_params() }));
-    eprintln!(
-        "stacked region ({} px): excess light VSM {:.4}, MSM {:.4}; MAE {:.4}, {:.4}",
-        vsm.pixels, vsm.excess_light, msm.excess_light, vsm.mae, msm.mae
-    );
-    assert!(msm.excess_light < vsm.excess_light, "MSM bleeds {} against VSM's {}", msm.excess_light, vsm.excess_light);
+    let lab = common::lab();
+    common::claim_holds(&lab, "B2", claims::b2_msm_bleeds_less_than_vsm);
+    // B2's "less than EVSM2" does not hold here (MSM 0.0112, EVSM2 0.0111): the page says so;
+    // the measurement is held to it.
+    let f = claims::run(&lab, claims::b2_msm_against_evsm2).unwrap();
+    eprintln!("B2: {}", f.judged_by);
+    assert_eq!(f.gl_errors, 0);
+    let (msm, evsm2) = (f.value("excess light MSM"), f.value("excess light EVSM2"));
+    assert!((msm - evsm2).abs() < 0.1 * evsm2, "MSM {msm} and EVSM2 {evsm2} no longer bleed alike");
 }
 
 /// `--quantize` (B2's 64-bit storage): through the paper's optimized basis, 16-bit moments

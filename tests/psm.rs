@@ -4,6 +4,8 @@
 
 mod common;
 
+use shadowlab::app::claims;
+
 use shadowlab::app::Renderer;
 use shadowlab::scene::{Light, LoadOptions, Scene};
 use shadowlab::techniques::default_params;
@@ -17,28 +19,13 @@ const LISPSM_MIN_GAIN: f32 = 7.5;
 /// tighter camera range leaves it less warp to give.
 const LISPSM_MIN_GAIN_FITTED: f32 = 3.3;
 
-fn render(scene: &str, size: (u32, u32), variant: Variant, shadow_size: u32) -> Renderer {
-    common::render_in::<Psm>(
-        Scene::load(scene, LoadOptions::default()).unwrap(),
-        None,
-        size,
-        PsmParams { variant, shadow_size, ..default_params() },
-    )
-}
-
 /// L3: on the large scene, with the light from the side of the view (its default light),
-/// both warps beat the uniform map's effective resolution.
+/// both warps beat the uniform map's effective resolution (`claims::l3_*`, the page's L3;
+/// measured median px per texel 263 uniform, 9.1 PSM, 3.1 LiSPSM).
 #[test]
 fn warps_beat_the_uniform_map_in_the_good_view() {
     let _lock = common::gl_lock();
-    let median = |v| render("large", (640, 360), v, 1024).main_pass.texel_density().unwrap();
-    let (uniform, psm, lispsm) = (median(Variant::Uniform), median(Variant::Psm), median(Variant::Lispsm));
-    eprintln!(
-        "px per texel (median / p95): uniform {:.1} / {:.0}, psm {:.2} / {:.1}, lispsm {:.2} / {:.1}",
-        uniform.0, uniform.1, psm.0, psm.1, lispsm.0, lispsm.1
-    );
-    assert!(psm.0 < uniform.0 && psm.1 < uniform.1);
-    assert!(lispsm.0 < uniform.0 && lispsm.1 < uniform.1);
+    common::claim_holds(&common::lab(), "L3", claims::l3_psm_puts_texels_near_the_camera);
 }
 
 fn render_view(variant: Variant, eye: glam::Vec3, target: glam::Vec3, light: glam::Vec3, size: (u32, u32)) -> Renderer {
@@ -119,22 +106,12 @@ fn psm_barely_helps_when_the_camera_looks_at_the_light_and_lispsm_does() {
 }
 
 fn worst_view_gains(scene: Scene, min_gain: f32) {
-    let cam = scene.camera;
-    let f = cam.target - cam.eye;
-    let ahead = glam::Vec3::new(f.x, 0.0, f.z).normalize();
-    let worst = Light::Directional { direction: (-ahead * 0.89 - glam::Vec3::Y * 0.45).normalize() };
-    let density: Vec<f32> = [Variant::Uniform, Variant::Psm, Variant::Lispsm]
-        .into_iter()
-        .map(|variant| {
-            let p = PsmParams { variant, shadow_size: 1024, ..default_params() };
-            common::render_in::<Psm>(scene.clone(), Some(worst), (640, 360), p).main_pass.texel_density().unwrap().0
-        })
-        .collect();
-    let (psm, lispsm) = (density[0] / density[1], density[0] / density[2]);
-    eprintln!(
-        "worst view ({:?}): px per texel uniform {:.2}, psm {:.2}, lispsm {:.2}: gains {psm:.2}x and {lispsm:.2}x",
-        scene.camera_range, density[0], density[1], density[2]
-    );
+    let lab = common::lab();
+    let camera_range = scene.camera_range;
+    let [uniform, psm, lispsm] = claims::worst_view_density(&lab, scene).unwrap();
+    let (psm, lispsm) = (uniform / psm, uniform / lispsm);
+    eprintln!("worst view ({camera_range:?}): gains {psm:.2}x (PSM) and {lispsm:.2}x (LiSPSM)");
     assert!(psm < 2.0, "PSM gains {psm:.2}x in L4's worst case: the lecture says it barely helps there");
-    assert!(lispsm > min_gain, "LiSPSM gains only {lispsm:.2}x in L4's worst case ({:?})", scene.camera_range);
+    assert!(lispsm > min_gain, "LiSPSM gains only {lispsm:.2}x in L4's worst case ({camera_range:?})");
+    assert_eq!(lab.errors(), 0);
 }

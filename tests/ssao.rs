@@ -4,11 +4,13 @@
 
 mod common;
 
+use shadowlab::app::claims;
+
 use glam::Vec3;
 use shadowlab::report::Timings;
 use shadowlab::scene::View;
-use shadowlab::scene::{Camera, LoadOptions, MeshBuilder, Scene};
-use shadowlab::techniques::ssao::{Blur, Rotation, Ssao, SsaoParams, Variant};
+use shadowlab::scene::{LoadOptions, Scene};
+use shadowlab::techniques::ssao::{Ssao, SsaoParams, Variant};
 use shadowlab::techniques::{default_params, Frame, Technique, TechniqueBuild};
 
 const W: usize = 320;
@@ -26,29 +28,6 @@ fn ao(scene: &Scene, p: SsaoParams) -> (Vec<f32>, View) {
     (s.ao_buffer(), view)
 }
 
-fn params(rotation: Rotation, blur: Blur, samples: u32) -> SsaoParams {
-    SsaoParams { rotation, blur, samples, ..default_params() }
-}
-
-/// A floor meeting a wall: occlusion grows smoothly towards the crease.
-fn floor_and_wall() -> Scene {
-    let ground = MeshBuilder::new("ground", Vec3::splat(0.7))
-        .quad(Vec3::new(-20.0, 0.0, 20.0), Vec3::X * 40.0, -Vec3::Z * 22.0, 8)
-        .finish();
-    let wall = MeshBuilder::new("wall", Vec3::splat(0.6))
-        .quad(Vec3::new(-20.0, 0.0, -2.0), Vec3::X * 40.0, Vec3::Y * 10.0, 4)
-        .finish();
-    let camera = Camera {
-        eye: Vec3::new(0.5, 2.5, 3.0),
-        target: Vec3::new(0.0, 0.3, -2.0),
-        up: Vec3::Y,
-        fov_y_deg: 50.0,
-        near: 0.1,
-        far: 100.0,
-    };
-    Scene::new("floor and wall", vec![ground, wall], camera, Vec3::Y * 5.0, Vec3::new(-0.3, -1.0, -0.2))
-}
-
 /// A8, A9, A10 where a floor meets a wall (the range check off: its fading weights are not
 /// part of A8's count). Without rotation K of N visible points takes at most N + 1 values,
 /// in wide bands: neighbouring pixels rarely differ. Rotated, each pixel still takes one of
@@ -57,56 +36,12 @@ fn floor_and_wall() -> Scene {
 #[test]
 fn banding_then_noise_then_blur() {
     let _lock = common::gl_lock();
-    let scene = floor_and_wall();
-    let region: Vec<usize> = (0..W * H).collect();
-    let n = 8;
-    let distinct = |v: &[f32]| {
-        let mut q: Vec<i64> = region.iter().map(|&i| (v[i] as f64 * 1e5).round() as i64).collect();
-        q.sort();
-        q.dedup();
-        q.len()
-    };
-    let p = |rotation, blur| SsaoParams { range_check: false, radius: 1.0, ..params(rotation, blur, n) };
-    let (banded, _) = ao(&scene, p(Rotation::Off, Blur::Off));
-    let (noisy, _) = ao(&scene, p(Rotation::Texture, Blur::Off));
-    let (blurred, _) = ao(&scene, p(Rotation::Texture, Blur::Box));
-    let local_variance = |v: &[f32]| {
-        let mut total = 0.0;
-        let mut count = 0;
-        for y in 2..H - 2 {
-            for x in 2..W - 2 {
-                let vals: Vec<f32> = (0..25).map(|k| v[(y + k / 5 - 2) * W + x + k % 5 - 2]).collect();
-                let mean = vals.iter().sum::<f32>() / 25.0;
-                total += vals.iter().map(|a| (a - mean).powi(2)).sum::<f32>() / 25.0;
-                count += 1;
-            }
-        }
-        total / count as f32
-    };
-    // How often a pixel differs from its right or upper neighbour.
-    let differs = |v: &[f32]| {
-        let (mut d, mut n) = (0, 0);
-        for y in 0..H - 1 {
-            for x in 0..W - 1 {
-                let i = y * W + x;
-                for j in [i + 1, i + W] {
-                    n += 1;
-                    if (v[i] - v[j]).abs() > 1e-5 {
-                        d += 1;
-                    }
-                }
-            }
-        }
-        d as f32 / n as f32
-    };
-    let (db, dn) = (distinct(&banded), distinct(&noisy));
-    let (fb, fnoise) = (differs(&banded), differs(&noisy));
-    let (vn, vb) = (local_variance(&noisy), local_variance(&blurred));
-    eprintln!("N = {n}: {db} distinct values without rotation, {dn} with; neighbours differ {:.1}% banded, {:.1}% rotated; local variance {vn:.5} rotated, {vb:.5} blurred", fb * 100.0, fnoise * 100.0);
-    assert!(db <= n as usize + 1, "banding: {db} values for N = {n}");
-    assert!(dn <= n as usize + 1, "rotated, K/N still takes at most N + 1 values: {dn}");
-    assert!(fnoise > 4.0 * fb, "rotation should break the bands into noise: neighbours differ {fnoise} vs {fb}");
-    assert!(vb < vn * 0.5, "the blur should remove most of the noise: {vb} vs {vn}");
+    let lab = common::lab();
+    let b = claims::banding(&lab).unwrap();
+    eprintln!("{b:?}");
+    common::claim_holds(&lab, "A8", claims::a8_banding);
+    common::claim_holds(&lab, "A9", claims::a9_rotation_gives_noise);
+    common::claim_holds(&lab, "A10", claims::a10_blur);
 }
 
 /// A flat, unoccluded plane gets AO ≈ 1 for both variants with the default bias.

@@ -902,7 +902,7 @@ pub fn v7_gradient_term(lab: &Lab) -> anyhow::Result<(usize, f32)> {
 
 /// False shadow (% of receivers facing the light, 1280x720) of VSM with the moment bias off
 /// and on, at blur 2 and without blur.
-fn moment_bias_scores(lab: &Lab) -> anyhow::Result<[(f64, f64); 2]> {
+pub fn moment_bias_scores(lab: &Lab) -> anyhow::Result<[(f64, f64); 2]> {
     use crate::techniques::vsm::{Vsm, VsmParams};
     let fs = |moment_bias, blur| -> anyhow::Result<f64> {
         let p = VsmParams { moment_bias, blur, bleed_reduction: 0.0, ..default_params() };
@@ -915,26 +915,65 @@ fn moment_bias_scores(lab: &Lab) -> anyhow::Result<[(f64, f64); 2]> {
     Ok([(fs(false, 2)?, fs(true, 2)?), (fs(false, 0)?, fs(true, 0)?)])
 }
 
-/// V7: the dFdx/dFdy moment bias "removes almost all shadow acne": judged as removing at
-/// least 90% of the false shadow, blurred and unblurred; the stored term checked too.
+/// Acne: receivers darkened (shadow factor below 0.99) although the ray-traced truth lights
+/// them and everything within 6 pixels, on smooth surfaces (normals within 11° over the 13×13
+/// window) facing the light by N·L ≥ `facing`: away from every shadow edge and crease, where
+/// only self-shadowing can darken them. Returns (such receivers, how many are darkened).
+pub fn acne_pixels(r: &Renderer, facing: f32) -> anyhow::Result<(usize, usize)> {
+    let truth = r.reference(LightModel::Hard)?;
+    let (w, h) = (r.view.width as usize, r.view.height as usize);
+    let (vis, normals) = (r.main_pass.visibility(), r.main_pass.normals());
+    let receivers = r.main_pass.receivers(&r.view);
+    let light = r.technique.light();
+    const R: usize = 6;
+    let (mut checked, mut acne) = (0, 0);
+    for y in R..h - R {
+        for x in R..w - R {
+            let i = y * w + x;
+            let Some((p, _)) = receivers.points[i] else { continue };
+            let window = |f: &dyn Fn(usize) -> bool| (y - R..=y + R).all(|yy| (x - R..=x + R).all(|xx| f(yy * w + xx)));
+            if normals[i].dot(light.to_light(p)) < facing
+                || !window(&|j| truth.mask[j] && truth.reference[j] == 1.0)
+                || !window(&|j| normals[j].dot(normals[i]) > 0.98)
+            {
+                continue;
+            }
+            checked += 1;
+            acne += usize::from(vis[i] < 0.99);
+        }
+    }
+    Ok((checked, acne))
+}
+
+/// V7: the dFdx/dFdy moment bias "removes almost all shadow acne", judged where acne is
+/// what goes wrong: the acne scenario's grazing light on the sphere and torus (640x360,
+/// unblurred, VSM's variance floor at 1e-12 so that the floor does not hide the acne the
+/// bias must remove), the acne pixels ([`acne_pixels`], N·L ≥ 0.05) without and with the
+/// bias: at least 90% of them removed. The stored term is checked beside it.
 pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
+    use crate::techniques::vsm::{Vsm, VsmParams};
     let (checked, worst) = v7_gradient_term(lab)?;
-    let [(off2, on2), (off0, on0)] = moment_bias_scores(lab)?;
-    let removed = |off: f64, on: f64| if off > 0.0 { 100.0 * (1.0 - on / off) } else { 0.0 };
-    let (r2, r0) = (removed(off2, on2), removed(off0, on0));
+    let acne = scenarios::scenario("acne")?;
+    let count = |moment_bias, min_variance| -> anyhow::Result<(usize, usize)> {
+        let p = VsmParams { moment_bias, blur: 0, min_variance, bleed_reduction: 0.0, ..default_params() };
+        acne_pixels(&lab.build::<Vsm>(acne.scene()?, None, (640, 360), p)?, 0.05)
+    };
+    let ((n, off), (_, on)) = (count(false, 1e-12)?, count(true, 1e-12)?);
+    let (_, floor) = count(false, 1e-7)?;
+    let removed = if off > 0 { 100.0 * (1.0 - on as f64 / off as f64) } else { 0.0 };
+    let grid = acne.run(&lab.gpu, (640, 360), 1)?.grid;
     let r = lab.entry("vsm", stage("default")?, None, (640, 360), &[])?;
     Ok(Finding::judged(
-        r2 >= 90.0 && r0 >= 90.0 && checked > 500 && worst < 0.05,
-        format!("false shadow on receivers facing the light: {off2:.4}% -> {on2:.4}% with the bias at blur 2 ({r2:.0}% removed), {off0:.4}% -> {on0:.4}% unblurred ({r0:.0}% removed); the stored term matches ¼|∇z|² within {:.1}% on {checked} sloped texels (holds if at least 90% is removed in both)", worst * 100.0),
+        off > 0 && removed >= 90.0 && checked > 500 && worst < 0.05,
+        format!("under a grazing light, of {n} lit receivers away from every edge: {off} darkened (acne) without the bias, {on} with it, {removed:.0}% removed (the default variance floor 1e-7 alone leaves {floor}); the stored term matches ¼|∇z|² within {:.1}% on {checked} sloped texels (holds if there is acne and at least 90% of it is removed)", worst * 100.0),
     )
-    .number("false shadow %, bias off, blur 2", off2)
-    .number("false shadow %, bias on, blur 2", on2)
-    .number("false shadow %, bias off, no blur", off0)
-    .number("false shadow %, bias on, no blur", on0)
-    .number("% removed, blur 2", r2)
-    .number("% removed, no blur", r0)
+    .number("lit receivers checked", n as f64)
+    .number("acne pixels, bias off, floor 1e-12", off as f64)
+    .number("acne pixels, bias on, floor 1e-12", on as f64)
+    .number("acne pixels, bias off, floor 1e-7", floor as f64)
+    .number("% removed by the bias", removed)
     .picture("moment_bias.png", "a curved receiver without and with the moment bias", debug_image(&r, "moment_bias.png")?)
-    .picture("acne.png", "compare --scenario acne: a grazing light; the crops magnified (red: false shadow)", lab.scenario_grid("acne")?))
+    .picture("acne.png", "compare --scenario acne: a grazing light; the crops magnified (red: false shadow, blue: missing)", grid))
 }
 
 /// Under the stacked occluders, 1280x720: excess light (mean of how much brighter than the
@@ -1089,15 +1128,20 @@ pub fn l3_psm_puts_texels_near_the_camera(lab: &Lab) -> anyhow::Result<Finding> 
     .picture("psm_variants.png", "the street: uniform, PSM and LiSPSM maps and what they give", debug_image(&r, "psm_variants.png")?))
 }
 
-/// L4: the camera looking towards the light, PSM barely helps: its gain over the uniform map
-/// (median pixels per texel) stays under 2x (LiSPSM's shown beside it).
-pub fn l4_psm_worst_case(lab: &Lab) -> anyhow::Result<Finding> {
-    let scene = stage("large")?;
+/// L4's worst view on `scene` (the street): the light in front of the camera, 27° over the
+/// horizon. Median screen pixels per texel of the uniform map, PSM and LiSPSM (1024²).
+pub fn worst_view_density(lab: &Lab, scene: Scene) -> anyhow::Result<[f32; 3]> {
     let f = scene.camera.target - scene.camera.eye;
     let ahead = Vec3::new(f.x, 0.0, f.z).normalize();
     let worst = Light::Directional { direction: (-ahead * 0.89 - Vec3::Y * 0.45).normalize() };
     let d = |v| psm_density(lab, scene.clone(), Some(worst), v, 1024).map(|d| d.0);
-    let (uniform, psm, lispsm) = (d("uniform")?, d("psm")?, d("lispsm")?);
+    Ok([d("uniform")?, d("psm")?, d("lispsm")?])
+}
+
+/// L4: the camera looking towards the light, PSM barely helps: its gain over the uniform map
+/// (median pixels per texel) stays under 2x (LiSPSM's shown beside it).
+pub fn l4_psm_worst_case(lab: &Lab) -> anyhow::Result<Finding> {
+    let [uniform, psm, lispsm] = worst_view_density(lab, stage("large")?)?;
     let (gain, lgain) = (uniform / psm, uniform / lispsm);
     Ok(Finding::judged(
         gain < 2.0,
@@ -1569,7 +1613,10 @@ pub fn b2_msm_against_evsm2(lab: &Lab) -> anyhow::Result<Finding> {
     .number("excess light EVSM2", evsm2.excess_light))
 }
 
-/// How much wider than the soft reference PCSS's penumbra may be (measured 1.1–1.44x).
+/// PCSS's penumbra may be this many times wider or narrower than the soft reference's.
+/// Measured (1024² map, defaults, the `gaps` stage): directional 2°: 1.25× at the 0.25 m gap,
+/// 1.11× at 1 m; point light of radius 0.3: 1.44×, 1.21× (the averaged blocker depth
+/// over-estimates the gap where the search also finds the plate's far side).
 pub const PCSS_WIDTH_FACTOR: f32 = 1.6;
 
 /// B3: contact hardening: the penumbra's 10–90% width at gaps 0.25 m and 1 m, PCSS beside
@@ -1650,7 +1697,7 @@ pub fn b3_pcss_beats_fixed_pcf(lab: &Lab) -> anyhow::Result<Finding> {
 
 /// Mismatch (% of receivers) and median / p95 pixels per texel of 4 cascades of 1024² on
 /// `scene` at 1280x720 with the split range and partition given.
-fn cascade_score(lab: &Lab, scene: &str, split: &str, partition: &str) -> anyhow::Result<(f64, f32, f32)> {
+pub fn cascade_score(lab: &Lab, scene: &str, split: &str, partition: &str) -> anyhow::Result<(f64, f32, f32)> {
     let r = lab.entry(
         "cascaded_shadows",
         stage(scene)?,

@@ -251,18 +251,18 @@ fn page(out: &Path, outcomes: &[Outcome], seconds: f64, args: &LectureArgs, lab:
             n => format!(", {n} not run"),
         }
     );
-    h += "<nav>\n<h2>Contents</h2>\n<table class=\"toc\">\n<tr><th>id</th><th>point</th><th>verdict</th></tr>\n";
+    h += "<nav>\n<h2>Contents</h2>\n<ul class=\"toc\">\n";
     for (s, v) in SECTIONS.iter().zip(&verdicts) {
         let label = v.map_or("not run", Verdict::label);
         let _ = writeln!(
             h,
-            "<tr><td><a href=\"#{id}\">{id}</a></td><td><a href=\"#{id}\">{}</a></td><td class=\"{}\">{label}</td></tr>",
+            "<li><a href=\"#{id}\"><b>{id}</b> {}</a> <span class=\"badge {}\">{label}</span></li>",
             escape(s.title),
             verdict_class(*v),
             id = s.id
         );
     }
-    h += "</table>\n</nav>\n<main>\n";
+    h += "</ul>\n</nav>\n<main>\n";
     for ((s, outcome), v) in SECTIONS.iter().zip(outcomes).zip(&verdicts) {
         let _ = writeln!(
             h,
@@ -334,11 +334,14 @@ fn write_finding(h: &mut String, out: &Path, id: &str, f: &Finding) -> anyhow::R
 const STYLE: &str = "body { font-family: sans-serif; max-width: 70em; margin: 0 auto; padding: 1em; color: #222; line-height: 1.45; }
 h1 { font-size: 1.6em; } h2 { font-size: 1.25em; margin-top: 1.8em; border-bottom: 1px solid #ccc; }
 nav h2 { border: none; }
+ul.toc { columns: 3 18em; list-style: none; padding: 0; font-size: 0.92em; }
+ul.toc li { break-inside: avoid; padding: 0.12em 0; }
+ul.toc a { text-decoration: none; color: #1a3d8f; }
 table { border-collapse: collapse; margin: 0.6em 0; }
 td, th { border: 1px solid #ddd; padding: 0.2em 0.6em; text-align: left; vertical-align: top; }
 table.numbers td:last-child { font-family: monospace; text-align: right; }
 pre { background: #f4f4f4; padding: 0.6em; overflow-x: auto; }
-figure { margin: 0.8em 0; } img { max-width: 100%; height: auto; border: 1px solid #ccc; }
+figure { margin: 0.8em 0; } img { max-width: min(100%, 48em); height: auto; border: 1px solid #ccc; }
 figcaption { font-size: 0.9em; color: #555; }
 .label { font-weight: bold; margin-bottom: 0.2em; }
 .badge { font-size: 0.75em; padding: 0.1em 0.5em; border-radius: 0.3em; vertical-align: middle; }

@@ -80,6 +80,7 @@ pub static SCENARIOS: &[Scenario] = &[
             ("glPolygonOffset 2, 4", "directional_shadows:visible", &[]),
             ("pcf 5x5 without plane bias", "pcf:grid", &["--plane-bias", "false"]),
             ("pcf 5x5 plane bias", "pcf:grid", &[]),
+            ("vsm without the moment bias", "vsm", &["--moment-bias", "false"]),
             ("vsm", "vsm", &[]),
         ],
         // Measured at 640x360, spread of region MAE 0.332: no bias 0.338 against polygon offset 0.006.

@@ -403,3 +403,22 @@ pub fn open_plane() -> Scene {
     };
     Scene::new("open plane", vec![ground], camera, Vec3::Y * 5.0, Vec3::new(-0.3, -1.0, -0.2))
 }
+
+/// Runs the lecture's claim `id` (`claims::…`) in `lab` and asserts it holds with no GL error;
+/// the finding, for any further check.
+pub fn claim_holds(
+    lab: &shadowlab::app::claims::Lab,
+    id: &str,
+    claim: fn(&shadowlab::app::claims::Lab) -> anyhow::Result<shadowlab::app::claims::Finding>,
+) -> shadowlab::app::claims::Finding {
+    let f = shadowlab::app::claims::run(lab, claim).unwrap_or_else(|e| panic!("{id}: {e:#}"));
+    eprintln!("{id}: {}", f.judged_by);
+    assert!(f.holds(), "{id}: {}", f.judged_by);
+    assert_eq!(f.gl_errors, 0, "{id}: GL errors");
+    f
+}
+
+/// A lab on headless EGL for the lecture's claims.
+pub fn lab() -> shadowlab::app::claims::Lab {
+    shadowlab::app::claims::Lab::new(Backend::Egl).expect("headless EGL is required for the GL tests")
+}
