@@ -920,13 +920,19 @@ pub fn moment_bias_scores(lab: &Lab) -> anyhow::Result<[(f64, f64); 2]> {
 /// window) facing the light by N·L ≥ `facing`: away from every shadow edge and crease, where
 /// only self-shadowing can darken them. Returns (such receivers, how many are darkened).
 pub fn acne_pixels(r: &Renderer, facing: f32) -> anyhow::Result<(usize, usize)> {
+    let (checked, mask) = acne_mask(r, facing)?;
+    Ok((checked, mask.iter().filter(|a| **a).count()))
+}
+
+/// [`acne_pixels`]' receivers checked, and per pixel whether it is acne.
+pub fn acne_mask(r: &Renderer, facing: f32) -> anyhow::Result<(usize, Vec<bool>)> {
     let truth = r.reference(LightModel::Hard)?;
     let (w, h) = (r.view.width as usize, r.view.height as usize);
     let (vis, normals) = (r.main_pass.visibility(), r.main_pass.normals());
     let receivers = r.main_pass.receivers(&r.view);
     let light = r.technique.light();
     const R: usize = 6;
-    let (mut checked, mut acne) = (0, 0);
+    let (mut checked, mut acne) = (0, vec![false; w * h]);
     for y in R..h - R {
         for x in R..w - R {
             let i = y * w + x;
@@ -939,10 +945,22 @@ pub fn acne_pixels(r: &Renderer, facing: f32) -> anyhow::Result<(usize, usize)> 
                 continue;
             }
             checked += 1;
-            acne += usize::from(vis[i] < 0.99);
+            acne[i] = vis[i] < 0.99;
         }
     }
     Ok((checked, acne))
+}
+
+/// The lit frame with `mask`'s pixels red, cropped to `crop` (x, y, w, h) and magnified 2×,
+/// nearest neighbour.
+fn marked_crop(r: &Renderer, mask: &[bool], [x, y, cw, ch]: [u32; 4]) -> RgbaImage {
+    let mut lit = r.main_pass.lit();
+    let w = lit.width();
+    for (i, _) in mask.iter().enumerate().filter(|(_, a)| **a) {
+        lit.put_pixel(i as u32 % w, i as u32 / w, image::Rgba([230, 40, 40, 255]));
+    }
+    let crop = image::imageops::crop_imm(&lit, x, y, cw, ch).to_image();
+    image::imageops::resize(&crop, cw * 2, ch * 2, image::imageops::FilterType::Nearest)
 }
 
 /// V7: the dFdx/dFdy moment bias "removes almost all shadow acne", judged where acne is
@@ -954,12 +972,20 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
     use crate::techniques::vsm::{Vsm, VsmParams};
     let (checked, worst) = v7_gradient_term(lab)?;
     let acne = scenarios::scenario("acne")?;
-    let count = |moment_bias, min_variance| -> anyhow::Result<(usize, usize)> {
+    let mut tiles = Vec::new();
+    let mut count = |moment_bias, min_variance: f32| -> anyhow::Result<(usize, usize)> {
         let p = VsmParams { moment_bias, blur: 0, min_variance, bleed_reduction: 0.0, ..default_params() };
-        acne_pixels(&lab.build::<Vsm>(acne.scene()?, None, (640, 360), p)?, 0.05)
+        let r = lab.build::<Vsm>(acne.scene()?, None, (640, 360), p)?;
+        let (checked, mask) = acne_mask(&r, 0.05)?;
+        let n = mask.iter().filter(|a| **a).count();
+        let bias = if moment_bias { "with" } else { "without" };
+        let label = format!("VSM {bias} the moment bias, floor {min_variance:e}\n{n} acne pixels (red)");
+        tiles.push(Some(crate::report::Tile { image: marked_crop(&r, &mask, acne.crop(&r.view)), label }));
+        Ok((checked, n))
     };
     let ((n, off), (_, on)) = (count(false, 1e-12)?, count(true, 1e-12)?);
     let (_, floor) = count(false, 1e-7)?;
+    let marked = crate::report::grid(tiles, 3, image::Rgba([20, 20, 24, 255]));
     let removed = if off > 0 { 100.0 * (1.0 - on as f64 / off as f64) } else { 0.0 };
     let grid = acne.run(&lab.gpu, (640, 360), 1)?.grid;
     let r = lab.entry("vsm", stage("default")?, None, (640, 360), &[])?;
@@ -972,6 +998,7 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
     .number("acne pixels, bias on, floor 1e-12", on as f64)
     .number("acne pixels, bias off, floor 1e-7", floor as f64)
     .number("% removed by the bias", removed)
+    .picture("acne_marked.png", "the acne scenario's region, unblurred VSM: the receivers counted as acne in red", marked)
     .picture("moment_bias.png", "a curved receiver without and with the moment bias", debug_image(&r, "moment_bias.png")?)
     .picture("acne.png", "compare --scenario acne: a grazing light; the crops magnified (red: false shadow, blue: missing)", grid))
 }
@@ -1388,6 +1415,25 @@ pub fn banding(lab: &Lab) -> anyhow::Result<Banding> {
     })
 }
 
+/// `img` cropped to what differs from its top-left pixel (the sky, or unoccluded white) by
+/// more than 12 of 255 in a channel, with a margin of 6 pixels: AO pictures of a whole stage
+/// are mostly white.
+pub fn crop_to_content(img: &RgbaImage) -> RgbaImage {
+    let bg = *img.get_pixel(0, 0);
+    let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
+    for (x, y, p) in img.enumerate_pixels() {
+        if p.0.iter().zip(bg.0).take(3).any(|(a, b)| a.abs_diff(b) > 12) {
+            (x0, y0, x1, y1) = (x0.min(x), y0.min(y), x1.max(x), y1.max(y));
+        }
+    }
+    if x0 > x1 {
+        return img.clone();
+    }
+    let (x0, y0) = (x0.saturating_sub(6), y0.saturating_sub(6));
+    let (x1, y1) = ((x1 + 6).min(img.width() - 1), (y1 + 6).min(img.height() - 1));
+    image::imageops::crop_imm(img, x0, y0, x1 - x0 + 1, y1 - y0 + 1).to_image()
+}
+
 /// SSAO's three pictures of the slide (A10): banding, noise, blurred.
 fn ssao_pictures(lab: &Lab, f: Finding, which: &[&str]) -> anyhow::Result<Finding> {
     let r = lab.entry("ssao:hemisphere", stage("default")?, None, (640, 360), &[])?;
@@ -1398,7 +1444,7 @@ fn ssao_pictures(lab: &Lab, f: Finding, which: &[&str]) -> anyhow::Result<Findin
             "noise.png" => "the set rotated per pixel: noise",
             _ => "rotated and blurred: acceptable",
         };
-        f = f.picture(file, caption, debug_image(&r, file)?);
+        f = f.picture(file, caption, crop_to_content(&debug_image(&r, file)?));
     }
     Ok(f)
 }
@@ -1740,5 +1786,5 @@ pub fn b5_gtao_beats_ssao(lab: &Lab) -> anyhow::Result<Finding> {
     .number("correlation GTAO", g.1)
     .number("MAE SSAO hemisphere", h.0)
     .number("MAE SSAO crytek", c.0)
-    .picture("gtao_blurred.png", "GTAO on the default stage, blurred", debug_image(&r, "blurred.png")?))
+    .picture("gtao_blurred.png", "GTAO on the default stage, blurred", crop_to_content(&debug_image(&r, "blurred.png")?)))
 }

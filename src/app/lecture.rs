@@ -206,6 +206,19 @@ fn escape(s: &str) -> String {
     s.replace('&', "&amp;").replace('<', "&lt;").replace('>', "&gt;").replace('"', "&quot;")
 }
 
+/// "V3's picture", "E4's and V9's pictures", "C2's experiment": the id becomes a link to
+/// its section, for the definitions that another section shows.
+fn link_pictures(words: &str) -> String {
+    let mut out = words.to_string();
+    for s in SECTIONS {
+        let mention = format!("{}'s", s.id);
+        if out.contains(&mention) {
+            out = out.replace(&mention, &format!("<a href=\"#{0}\">{0}</a>'s", s.id));
+        }
+    }
+    out
+}
+
 fn verdict_class(v: Option<Verdict>) -> &'static str {
     match v {
         Some(Verdict::Holds) => "holds",
@@ -270,7 +283,7 @@ fn page(out: &Path, outcomes: &[Outcome], seconds: f64, args: &LectureArgs, lab:
             escape(s.title),
             verdict_class(*v),
             v.map_or("not run", Verdict::label),
-            escape(s.words),
+            link_pictures(&escape(s.words)),
             id = s.id
         );
         let mut commands = String::new();
@@ -303,16 +316,24 @@ fn page(out: &Path, outcomes: &[Outcome], seconds: f64, args: &LectureArgs, lab:
 }
 
 fn write_finding(h: &mut String, out: &Path, id: &str, f: &Finding) -> anyhow::Result<()> {
+    if !f.pictures.is_empty() {
+        *h += "<div class=\"figures\">\n";
+    }
     for p in &f.pictures {
         let file = format!("{}-{}", id.to_lowercase(), p.file);
         save_png(&out.join(&file), &p.image)?;
         let _ = writeln!(
             h,
-            "<figure><a href=\"{file}\"><img src=\"{file}\" alt=\"{cap}\" width=\"{}\" height=\"{}\"></a><figcaption>{cap}</figcaption></figure>",
+            "<figure{}><a href=\"{file}\"><img src=\"{file}\" alt=\"{cap}\" width=\"{}\" height=\"{}\"></a><figcaption>{cap}</figcaption></figure>",
+            // A strip much wider than tall takes the whole row.
+            if p.image.width() > 5 * p.image.height() / 2 { " class=\"wide\"" } else { "" },
             p.image.width(),
             p.image.height(),
             cap = escape(&p.caption)
         );
+    }
+    if !f.pictures.is_empty() {
+        *h += "</div>\n";
     }
     if !f.numbers.is_empty() {
         *h += "<table class=\"numbers\">\n";
@@ -339,9 +360,10 @@ ul.toc li { break-inside: avoid; padding: 0.12em 0; }
 ul.toc a { text-decoration: none; color: #1a3d8f; }
 table { border-collapse: collapse; margin: 0.6em 0; }
 td, th { border: 1px solid #ddd; padding: 0.2em 0.6em; text-align: left; vertical-align: top; }
-table.numbers td:last-child { font-family: monospace; text-align: right; }
+table.numbers td { vertical-align: baseline; } table.numbers td:last-child { font-family: monospace; text-align: right; }
 pre { background: #f4f4f4; padding: 0.6em; overflow-x: auto; }
-figure { margin: 0.8em 0; } img { max-width: min(100%, 48em); height: auto; border: 1px solid #ccc; }
+div.figures { display: flex; flex-wrap: wrap; gap: 0.8em; align-items: flex-start; }
+figure { margin: 0.4em 0; flex: 1 1 20em; max-width: 100%; } figure.wide { flex-basis: 100%; } img { width: 100%; height: auto; border: 1px solid #ccc; }
 figcaption { font-size: 0.9em; color: #555; }
 .label { font-weight: bold; margin-bottom: 0.2em; }
 .badge { font-size: 0.75em; padding: 0.1em 0.5em; border-radius: 0.3em; vertical-align: middle; }

@@ -8,7 +8,9 @@
 //! - [`viewer`]: the interactive window, over the four above;
 //! - [`run`] (every example's `main`) and [`compare`] (every registered technique side by
 //!   side, or the staged [`scenarios`]), which open the viewer with `--window`;
-//! - [`bench`], which runs `compare` among its sweeps.
+//! - [`bench`], which runs `compare` among its sweeps;
+//! - [`claims`], the lecture's claims as experiments (the tests call them too), and
+//!   [`lecture`], which writes them as one page.
 
 pub mod bench;
 pub mod claims;
