@@ -77,16 +77,17 @@ fn every_cascade_covers_pixels_on_every_view() {
     assert_eq!(bounds[..3], [0, 0, 0], "[near, far] of the scene's bounds on the default stage: {bounds:?}");
 }
 
-/// B4's claims, measured at 1280x720 with 4 x 1024² (mismatch over receivers facing the light):
-/// - default stage: SDSM (the depth buffer's range, tight partitions) 0.067% against 0.142%
+/// B4's claims, measured at 1280x720 with 4 x 1024² (mismatch over receivers facing the light;
+/// `claims::b4_*`, the lecture page's B4):
+/// - default stage: SDSM (the depth buffer's range, tight partitions) 0.065% against 0.098%
 ///   for L5's practical split of [near, far]; the objects' bounds (the default, its range snapped
-///   to 1/8-octave steps so stable cascades hold still) 0.092%.
-/// - large: SDSM's texels are finer (median 2.1 px per texel against 7.6, p95 23 against
-///   50), but its mismatch is not lower: 0.441% against 0.418% (0.432% against 0.520% over
-///   all receivers). A finding, not asserted: what remains there is the long street's far
-///   cascade and thin casters, which the finer near texels do not reach.
+///   to 1/8-octave steps so stable cascades hold still) 0.089%.
+/// - large: SDSM's texels are finer (median 2.10 px per texel against 12.56, p95 22.9 against
+///   107.2), but its mismatch is not lower: 0.439% against 0.405%. A finding, not asserted:
+///   what remains there is the long street's far cascade and thin casters, which the finer
+///   near texels do not reach.
 /// - large: every cascade variant beats one visible+tight map of the same memory (2048²,
-///   0.929%). On the default stage it does not: one 2048² map scores below the cascades,
+///   0.914%). On the default stage it does not: one 2048² map scores below the cascades,
 ///   since the stage spans only 6.6–21 m of view depth and every near slice is still nearly
 ///   the whole stage wide, in a map of half the side.
 #[test]
