@@ -90,7 +90,7 @@ fn quantized_moments_through_the_optimized_basis_hold_up() {
         .unwrap();
         r.render_frame();
         common::assert_no_gl_errors(&r.gpu);
-        (r.reference(LightModel::Hard).unwrap().metrics, common::stacked_bleeding(&r))
+        (r.reference(LightModel::Hard).unwrap().metrics, claims::stacked_bleeding(&r).unwrap())
     };
     let (f32_all, f32_stacked) = run(Storage::Float32);
     let (opt_all, opt_stacked) = run(Storage::Optimized16);
@@ -105,7 +105,7 @@ fn quantized_moments_through_the_optimized_basis_hold_up() {
             all.mae, all.mismatch_pct, stacked.excess_light
         );
     }
-    let vsm = common::stacked_bleeding(&common::render::<Vsm>(size, default_params()));
+    let vsm = claims::stacked_bleeding(&common::render::<Vsm>(size, default_params())).unwrap();
     // Measured: mismatch 0.045% (RGBA32F), 0.053% (optimized), 0.059% (plain); MAE 0.00260,
     // 0.00250, 0.00256; stacked excess light 0.0112, 0.0114, 0.0115, VSM 0.0121.
     assert!(

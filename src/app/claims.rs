@@ -182,9 +182,34 @@ fn region_error_in(r: &Renderer, region: impl FnOnce(&Scene, &Receivers) -> Vec<
     Ok(region_error(&r.main_pass.visibility(), &truth.reference, &region))
 }
 
-/// V9's region: the receivers under the default stage's stacked occluders.
-fn stacked_bleeding(r: &Renderer) -> anyhow::Result<RegionError> {
-    region_error_in(r, |scene, receivers| stacked_region(scene, receivers, scene.light_dir).unwrap_or_default())
+/// V9's region: the frame's error under the default stage's stacked occluders (refused when
+/// they are not in the scene).
+pub fn stacked_bleeding(r: &Renderer) -> anyhow::Result<RegionError> {
+    let receivers = r.main_pass.receivers(&r.view);
+    let region =
+        stacked_region(&r.scene, &receivers, r.scene.light_dir).context("the scene has no stacked occluders")?;
+    region_error_in(r, |_, _| region)
+}
+
+/// `technique`'s shadow passes alone, on `scene` seen by its camera at 320x180.
+fn shadow_passes_alone(lab: &Lab, scene: &Scene, technique: &mut impl Technique) -> anyhow::Result<()> {
+    on_stage(lab, scene, (320, 180), |frame| {
+        technique.render_shadows(frame, &mut crate::report::Timings::default());
+        Ok(())
+    })
+}
+
+/// A technique's own passes, outside a [`Renderer`]: `scene` uploaded and seen by its camera
+/// at `width`×`height`, for experiments that run the shadow passes alone and read the maps.
+fn on_stage<R>(
+    lab: &Lab,
+    scene: &Scene,
+    (width, height): (i32, i32),
+    f: impl FnOnce(&crate::techniques::Frame) -> anyhow::Result<R>,
+) -> anyhow::Result<R> {
+    let view = crate::scene::View::new(scene.camera, width, height);
+    let mesh = scene.upload(&lab.gpu.gl);
+    f(&crate::techniques::Frame { gpu: &lab.gpu, scene, mesh: &mesh, view: &view })
 }
 
 /// Runs claim `f` in `lab` and counts the GL errors it raised.
@@ -658,13 +683,10 @@ pub fn sample_shadow_sampler(
 pub fn f5_hardware_pcf_is_four_texels(lab: &Lab) -> anyhow::Result<Finding> {
     use crate::techniques::pcf::{Filter, Pcf, PcfParams, Taps};
     let scene = stage("default")?;
-    let view = crate::scene::View::new(scene.camera, 320, 180);
-    let mesh = scene.upload(&lab.gpu.gl);
-    let frame = crate::techniques::Frame { gpu: &lab.gpu, scene: &scene, mesh: &mesh, view: &view };
     let p =
         PcfParams { filter: Filter::Hardware, kernel: 1, taps: Taps::Hardware, shadow_size: 256, ..default_params() };
     let mut pcf = Pcf::new(&lab.gpu, &scene, Pcf::default_light(&scene), p)?;
-    pcf.render_shadows(&frame, &mut crate::report::Timings::default());
+    shadow_passes_alone(lab, &scene, &mut pcf)?;
     let (map, _) = pcf.shadow_map();
     let n = map.width as i64;
     let depth = crate::gl::read_texture_depth(&lab.gpu.gl, map, glow::TEXTURE_2D);
@@ -782,13 +804,10 @@ pub fn f8_distributions(_lab: &Lab) -> anyhow::Result<Finding> {
 pub fn e2_stored_exponential(lab: &Lab) -> anyhow::Result<Finding> {
     use crate::techniques::esm::{Esm, EsmParams};
     let scene = stage("default")?;
-    let view = crate::scene::View::new(scene.camera, 320, 180);
-    let mesh = scene.upload(&lab.gpu.gl);
-    let frame = crate::techniques::Frame { gpu: &lab.gpu, scene: &scene, mesh: &mesh, view: &view };
     let c = 40.0f32;
     let p = EsmParams { c, log_space: false, shadow_size: 512, blur: 0, ..default_params() };
     let mut esm = Esm::new(&lab.gpu, &scene, Esm::default_light(&scene), p)?;
-    esm.render_shadows(&frame, &mut crate::report::Timings::default());
+    shadow_passes_alone(lab, &scene, &mut esm)?;
     let (map, depth) = esm.map_and_depth();
     let (mut written, mut worst) = (0, 0.0f32);
     for (m, d) in map.iter().zip(&depth) {
@@ -806,25 +825,24 @@ pub fn e2_stored_exponential(lab: &Lab) -> anyhow::Result<Finding> {
     .picture("esm.png", "the default stage with ESM (C = 80, blurred)", r.main_pass.lit()))
 }
 
-/// Texels of a blurred ESM map (512²) that are not finite numbers at exponent `c`.
-fn esm_non_finite(lab: &Lab, c: f32, log_space: bool) -> anyhow::Result<usize> {
+/// Texels of a blurred ESM map (512²) of `frame`'s stage that are not finite numbers at
+/// exponent `c`.
+fn esm_non_finite(lab: &Lab, frame: &crate::techniques::Frame, c: f32, log_space: bool) -> anyhow::Result<usize> {
     use crate::techniques::esm::{Esm, EsmParams};
-    let scene = stage("default")?;
-    let view = crate::scene::View::new(scene.camera, 320, 180);
-    let mesh = scene.upload(&lab.gpu.gl);
-    let frame = crate::techniques::Frame { gpu: &lab.gpu, scene: &scene, mesh: &mesh, view: &view };
     let p = EsmParams { c, log_space, shadow_size: 512, ..default_params() };
-    let mut esm = Esm::overflowing(&lab.gpu, &scene, Esm::default_light(&scene), p)?;
-    esm.render_shadows(&frame, &mut crate::report::Timings::default());
+    let mut esm = Esm::overflowing(&lab.gpu, frame.scene, Esm::default_light(frame.scene), p)?;
+    esm.render_shadows(frame, &mut crate::report::Timings::default());
     Ok(esm.non_finite_texels())
 }
 
 /// E4: filterable, but C is bounded by float32: the blurred map stays finite up to C = 80
 /// and overflows at C = 200, where storing C·z0 (log space) holds.
 pub fn e4_precision_limit(lab: &Lab) -> anyhow::Result<Finding> {
-    let finite: Vec<usize> =
-        [10.0, 40.0, 80.0].iter().map(|&c| esm_non_finite(lab, c, false)).collect::<anyhow::Result<_>>()?;
-    let (plain, log) = (esm_non_finite(lab, 200.0, false)?, esm_non_finite(lab, 200.0, true)?);
+    let (finite, plain, log) = on_stage(lab, &stage("default")?, (320, 180), |frame| {
+        let finite: Vec<usize> =
+            [10.0, 40.0, 80.0].iter().map(|&c| esm_non_finite(lab, frame, c, false)).collect::<anyhow::Result<_>>()?;
+        Ok((finite, esm_non_finite(lab, frame, 200.0, false)?, esm_non_finite(lab, frame, 200.0, true)?))
+    })?;
     let r = lab.entry("esm", stage("default")?, None, (640, 360), &[])?;
     Ok(Finding::judged(
         finite.iter().all(|n| *n == 0) && plain > 0 && log == 0,
@@ -845,12 +863,9 @@ pub fn e4_precision_limit(lab: &Lab) -> anyhow::Result<Finding> {
 fn vsm_moments(lab: &Lab, moment_bias: bool) -> anyhow::Result<(Vec<[f32; 2]>, usize)> {
     use crate::techniques::vsm::{Vsm, VsmParams};
     let scene = stage("default")?;
-    let view = crate::scene::View::new(scene.camera, 320, 180);
-    let mesh = scene.upload(&lab.gpu.gl);
-    let frame = crate::techniques::Frame { gpu: &lab.gpu, scene: &scene, mesh: &mesh, view: &view };
     let p = VsmParams { moment_bias, blur: 0, bleed_reduction: 0.0, shadow_size: 128, ..default_params() };
     let mut vsm = Vsm::new(&lab.gpu, &scene, Vsm::default_light(&scene), p)?;
-    vsm.render_shadows(&frame, &mut crate::report::Timings::default());
+    shadow_passes_alone(lab, &scene, &mut vsm)?;
     Ok((vsm.moments(), vsm.map_size() as usize))
 }
 
@@ -1356,18 +1371,16 @@ pub fn banding(lab: &Lab) -> anyhow::Result<Banding> {
     const H: usize = 180;
     lab.memo("banding", || {
         let scene = floor_and_wall();
-        let mesh = scene.upload(&lab.gpu.gl);
-        let view = crate::scene::View::new(scene.camera, W as i32, H as i32);
-        let frame = crate::techniques::Frame { gpu: &lab.gpu, scene: &scene, mesh: &mesh, view: &view };
         let n = 8;
-        let ao = |rotation, blur| -> anyhow::Result<Vec<f32>> {
-            let p = SsaoParams { rotation, blur, samples: n, range_check: false, radius: 1.0, ..default_params() };
-            let mut s = Ssao::new(&lab.gpu, &scene, Ssao::default_light(&scene), p)?;
-            s.render_shadows(&frame, &mut crate::report::Timings::default());
-            Ok(s.ao_buffer())
-        };
-        let (fixed, noisy, blurred) =
-            (ao(Rotation::Off, Blur::Off)?, ao(Rotation::Texture, Blur::Off)?, ao(Rotation::Texture, Blur::Box)?);
+        let (fixed, noisy, blurred) = on_stage(lab, &scene, (W as i32, H as i32), |frame| {
+            let ao = |rotation, blur| -> anyhow::Result<Vec<f32>> {
+                let p = SsaoParams { rotation, blur, samples: n, range_check: false, radius: 1.0, ..default_params() };
+                let mut s = Ssao::new(&lab.gpu, &scene, Ssao::default_light(&scene), p)?;
+                s.render_shadows(frame, &mut crate::report::Timings::default());
+                Ok(s.ao_buffer())
+            };
+            Ok((ao(Rotation::Off, Blur::Off)?, ao(Rotation::Texture, Blur::Off)?, ao(Rotation::Texture, Blur::Box)?))
+        })?;
         let distinct = |v: &[f32]| {
             let mut q: Vec<i64> = v.iter().map(|a| (*a as f64 * 1e5).round() as i64).collect();
             q.sort();

@@ -192,14 +192,17 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     Ok(if errors == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
-/// A section's verdict over its findings: definition when it has none judged, else holds
-/// only if every judged one holds.
-fn section_verdict(findings: &[Finding]) -> Option<Verdict> {
+/// A section's verdict over its findings: definition when none is judged, else holds only
+/// if every judged one holds.
+fn section_verdict(findings: &[Finding]) -> Verdict {
     let judged: Vec<_> = findings.iter().filter(|f| f.verdict != Verdict::Definition).collect();
     if judged.is_empty() {
-        return Some(Verdict::Definition);
+        Verdict::Definition
+    } else if judged.iter().all(|f| f.holds()) {
+        Verdict::Holds
+    } else {
+        Verdict::DoesNotHold
     }
-    Some(if judged.iter().all(|f| f.holds()) { Verdict::Holds } else { Verdict::DoesNotHold })
 }
 
 fn escape(s: &str) -> String {
@@ -244,7 +247,7 @@ fn page(out: &Path, outcomes: &[Outcome], seconds: f64, args: &LectureArgs, lab:
     let verdicts: Vec<Option<Verdict>> = outcomes
         .iter()
         .map(|o| match o {
-            Outcome::Found(f) => section_verdict(f),
+            Outcome::Found(f) => Some(section_verdict(f)),
             Outcome::Skipped(_) => None,
         })
         .collect();

@@ -369,25 +369,6 @@ fn report_lit_update(name: &str, path: &Path, new: &RgbaImage) {
     eprintln!("wrote {}", path.display());
 }
 
-/// The frame's error against the hard ray-traced truth inside the region `region` picks from
-/// the frame's receivers (V9's stacked occluders, contacts, ...).
-pub fn region_error_in(
-    r: &Renderer,
-    region: impl FnOnce(&Scene, &shadowlab::reference::Receivers) -> Vec<bool>,
-) -> shadowlab::techniques::vsm::RegionError {
-    let truth = r.reference(shadowlab::reference::LightModel::Hard).unwrap();
-    let receivers = r.main_pass.receivers(&r.view);
-    let region = region(&r.scene, &receivers);
-    shadowlab::techniques::vsm::region_error(&r.main_pass.visibility(), &truth.reference, &region)
-}
-
-/// [`region_error_in`] under the default stage's stacked occluders (V9's bleeding).
-pub fn stacked_bleeding(r: &Renderer) -> shadowlab::techniques::vsm::RegionError {
-    region_error_in(r, |scene, receivers| {
-        shadowlab::techniques::vsm::stacked_region(scene, receivers, scene.light_dir).expect("the stacked occluders")
-    })
-}
-
 /// A large open plane seen from above at a slant: nothing within an AO radius but the plane.
 pub fn open_plane() -> Scene {
     let ground = MeshBuilder::new("ground", Vec3::splat(0.7))
