@@ -4,20 +4,25 @@
 //! read to assert zero GL errors.
 
 mod debug;
-mod objects;
+mod framebuffer;
+mod program;
 mod readback;
 mod state;
+mod texture;
+mod timer;
+mod vertex_array;
 
 pub use debug::{report_error, DebugLog, DebugMessage};
-pub use objects::{
-    bytes_per_texel, Framebuffer, FramebufferBuilder, FramebufferError, FullscreenTriangle, MeshBuffers, Program,
-    Texture, TimerQuery,
-};
+pub use framebuffer::{Framebuffer, FramebufferBuilder, FramebufferError};
+pub use program::Program;
 pub use readback::{
     read_depth, read_rgba8, read_rgba_f32, read_texture_channels, read_texture_depth, read_texture_red,
     read_window_rgba8,
 };
 pub use state::{clear_rect, DepthTest, PolygonOffset, RenderState};
+pub use texture::{bytes_per_texel, Texture};
+pub use timer::TimerQuery;
+pub use vertex_array::{FullscreenTriangle, MeshBuffers};
 
 use std::sync::Arc;
 
