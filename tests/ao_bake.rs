@@ -53,7 +53,7 @@ fn a_floor_texel_beside_a_wall_bakes_to_the_analytic_fraction() {
 #[test]
 fn per_object_baking_misses_the_box_on_the_ground() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "A2", claims::a2_baking_misses_other_objects);
+    common::claim_holds(&common::lab(), "A2", claims::ambient_occlusion::a2_baking_misses_other_objects);
 }
 
 /// Exported files often name every mesh alike; each still gets its own AO file, listed once.

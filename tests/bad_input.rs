@@ -203,6 +203,8 @@ fn absurd_numbers_are_refused_centrally() {
     fails_with(&["--eye", "1e30,0,0"], "--eye at 1e30,0.0,0.0 is");
     // A 16384² cube face is 1 GiB, more than llvmpipe allocates: the sentence says so.
     fails_with(&["--shadow-size", "16384"], "could not allocate a 16384x16384 render target (1024 MiB");
+    // The family's map size goes to 16384; the convolution map's 2M/4 RGBA32F targets stop at 8192.
+    example_fails_with("convolution_shadows", &["--shadow-size", "16384"], "too large for convolution shadow maps");
 }
 
 /// Numbers that look odd but mean something render: a huge light direction is a direction,

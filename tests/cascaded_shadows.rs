@@ -17,7 +17,7 @@ use shadowlab::techniques::default_params;
 #[test]
 fn no_seam_at_cascade_transitions_with_the_blend_band() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "L6", claims::l6_cascade_transitions);
+    common::claim_holds(&common::lab(), "L6", claims::large_scenes::l6_cascade_transitions);
 }
 
 /// L1, L5: on the large scene 4 cascades of 1024² (4 Mi texels) give each texel fewer screen
@@ -25,7 +25,7 @@ fn no_seam_at_cascade_transitions_with_the_blend_band() {
 #[test]
 fn four_cascades_beat_one_map_of_the_same_memory() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "L5", claims::l5_cascades_beat_one_map);
+    common::claim_holds(&common::lab(), "L5", claims::large_scenes::l5_cascades_beat_one_map);
 }
 
 use shadowlab::projection::cascades::{Partition, SplitRange};
@@ -94,14 +94,14 @@ fn every_cascade_covers_pixels_on_every_view() {
 fn sdsm_beats_the_practical_split_at_the_same_memory() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    let b4 = common::claim_holds(&lab, "B4", claims::b4_sdsm_beats_the_practical_split);
+    let b4 = common::claim_holds(&lab, "B4", claims::beyond::b4_sdsm_beats_the_practical_split);
     let planes = b4.value("mismatch %, practical split, default");
-    let (bounds, ..) = claims::cascade_score(&lab, "default", "bounds", "slice").unwrap();
+    let (bounds, ..) = claims::beyond::cascade_score(&lab, "default", "bounds", "slice").unwrap();
     eprintln!("default: mismatch of the visible bounds' split {bounds:.3}%");
     assert!(bounds < planes, "default: bounds {bounds:.3}%, planes {planes:.3}%");
 
-    let (planes, ..) = claims::cascade_score(&lab, "large", "planes", "slice").unwrap();
-    let (sdsm, ..) = claims::cascade_score(&lab, "large", "depth", "tight").unwrap();
+    let (planes, ..) = claims::beyond::cascade_score(&lab, "large", "planes", "slice").unwrap();
+    let (sdsm, ..) = claims::beyond::cascade_score(&lab, "large", "depth", "tight").unwrap();
     let r = lab
         .entry(
             "directional_shadows:visible+tight",
@@ -167,7 +167,7 @@ fn layered_pass_draws_the_same_cascades_as_k_passes() {
                 layered,
                 ..default_params()
             };
-            let r = common::render_in::<CascadedShadows>(claims::long_wall_scene(), None, (240, 180), p);
+            let r = common::render_in::<CascadedShadows>(claims::large_scenes::long_wall_scene(), None, (240, 180), p);
             common::assert_no_gl_errors(&r.gpu);
             r.main_pass.visibility()
         };

@@ -12,6 +12,7 @@ use shadowlab::shader;
 use shadowlab::techniques::convolution_shadows::{
     coefficients, frequency, shadow_factor, ConvolutionParams, ConvolutionShadows,
 };
+use shadowlab::techniques::moments::MomentParams;
 use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
 #[test]
@@ -20,7 +21,11 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
     let stage = common::Stage::new(320, 180);
     let (gpu, gl, scene, frame) = (&stage.gpu, &stage.gpu.gl, &stage.scene, stage.frame());
     for terms in [3u32, 8] {
-        let p = ConvolutionParams { terms, blur: 0, shadow_size: 128, ..default_params() };
+        let p = ConvolutionParams {
+            terms,
+            map: MomentParams { blur: 0, shadow_size: 128, ..default_params() },
+            ..default_params()
+        };
         let shape = p.shape();
         let mut csm = ConvolutionShadows::new(gpu, scene, ConvolutionShadows::default_light(scene), p.clone()).unwrap();
         csm.render_shadows(&frame, &mut Timings::default());
@@ -77,7 +82,7 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
     common::assert_no_gl_errors(gpu);
 }
 
-/// C2 in a rendered image (`claims::c2_ringing`, the page's C2): a wall 3 m high lit across
+/// C2 in a rendered image (`claims::convolution::c2_ringing`, the page's C2): a wall 3 m high lit across
 /// from 26.6° over the horizon and seen from straight above, so that along the image's middle
 /// row the ground lies ever deeper behind the wall and the series' rings in depth become bands
 /// across the shadow. Inside the ray-traced umbra the exact shadow factor is 0 throughout; a
@@ -87,5 +92,5 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
 #[test]
 fn the_bare_series_rings_across_a_shadow_and_damping_removes_it() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "C2", claims::c2_ringing);
+    common::claim_holds(&common::lab(), "C2", claims::convolution::c2_ringing);
 }

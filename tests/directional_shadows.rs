@@ -1,7 +1,7 @@
 //! directional_shadows (D1–D7, F1–F2) on real GL (golden frames: tests/golden.rs): zero GL
 //! errors, the effective-resolution ordering of D3/D5/D7 on the default view, the visible fit
 //! keeping its casters (D6), and the shimmer of a moving camera seen by a fixed observer, with
-//! and without texel snapping (F2). The experiments are `claims::{d5, d6, d7, f2}_*`, the
+//! and without texel snapping (F2). The experiments are `claims::directional_light::{d5, d6, d7}_*` and `claims::filtering::f2_*`, the
 //! lecture page's.
 
 mod common;
@@ -18,9 +18,9 @@ use shadowlab::context::Backend;
 fn visible_beats_scene_and_tight_beats_any() {
     let _lock = common::gl_lock();
     let lab = Lab::new(Backend::Egl).unwrap();
-    holds(&lab, "D5", claims::d5_scene_fit_is_conservative);
-    holds(&lab, "D6", claims::d6_visible_fit_keeps_the_casters);
-    holds(&lab, "D7", claims::d7_tight_axes);
+    holds(&lab, "D5", claims::directional_light::d5_scene_fit_is_conservative);
+    holds(&lab, "D6", claims::directional_light::d6_visible_fit_keeps_the_casters);
+    holds(&lab, "D7", claims::directional_light::d7_tight_axes);
 }
 
 /// F1/F2: the camera orbits while a fixed observer watches. Without snapping the box
@@ -30,5 +30,5 @@ fn visible_beats_scene_and_tight_beats_any() {
 fn snapping_stops_the_shimmer_of_an_orbiting_camera() {
     let _lock = common::gl_lock();
     let lab = Lab::new(Backend::Egl).unwrap();
-    holds(&lab, "F2", claims::f2_snapping);
+    holds(&lab, "F2", claims::filtering::f2_snapping);
 }

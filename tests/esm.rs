@@ -9,12 +9,12 @@ use shadowlab::techniques::default_params;
 use shadowlab::techniques::esm::Esm;
 
 /// E4: the blurred map stays finite up to C = 80 and overflows float32 at C = 200, where log
-/// space holds (`claims::e4_precision_limit`, the page's E4; measured 240,088 non-finite
+/// space holds (`claims::esm::e4_precision_limit`, the page's E4; measured 240,088 non-finite
 /// texels of 512² at C = 200).
 #[test]
 fn the_blurred_map_stays_finite_up_to_c_80_and_log_space_holds_at_200() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "E4", claims::e4_precision_limit);
+    common::claim_holds(&common::lab(), "E4", claims::esm::e4_precision_limit);
 }
 
 /// E1: where the reference is lit, away from shadow edges, on surfaces facing the light, the
@@ -23,7 +23,7 @@ fn the_blurred_map_stays_finite_up_to_c_80_and_log_space_holds_at_200() {
 fn no_acne_on_lit_surfaces_facing_the_light() {
     let _lock = common::gl_lock();
     let r = common::render::<Esm>((640, 360), default_params());
-    let (checked, acne) = claims::acne_pixels(&r, 0.3).unwrap();
+    let (checked, acne) = claims::vsm::acne_pixels(&r, 0.3).unwrap();
     eprintln!("{checked} lit, light-facing pixels; {acne} below 0.99");
     assert!(checked > 50_000);
     assert_eq!(acne, 0, "{acne} lit pixels darkened");
@@ -33,9 +33,9 @@ fn no_acne_on_lit_surfaces_facing_the_light() {
 /// E2, read back: without blur or mipmaps each texel holds exp(C·z0), z0 the depth the same
 /// pass wrote into its depth buffer (to the depth buffer's 24-bit step: C·2⁻²⁴ relative), and
 /// empty texels the clear value exp(C). Measured: worst 3.5e-6 relative at C = 40
-/// (`claims::e2_stored_exponential`, the page's E2).
+/// (`claims::esm::e2_stored_exponential`, the page's E2).
 #[test]
 fn the_stored_map_is_exp_c_times_depth() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "E2", claims::e2_stored_exponential);
+    common::claim_holds(&common::lab(), "E2", claims::esm::e2_stored_exponential);
 }

@@ -15,7 +15,7 @@ use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 #[test]
 fn evsm4_bleeds_less_than_vsm_under_the_stacked_occluders() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B1", claims::b1_evsm_bleeds_less);
+    common::claim_holds(&common::lab(), "B1", claims::beyond::b1_evsm_bleeds_less);
 }
 
 /// B1's other claim: at the same blur (2 texels) EVSM4 leaks less light into contact shadows
@@ -24,14 +24,14 @@ fn evsm4_bleeds_less_than_vsm_under_the_stacked_occluders() {
 #[test]
 fn evsm4_leaks_less_at_contacts_than_esm_at_the_same_blur() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B1", claims::b1_evsm_leaks_less_at_contacts);
+    common::claim_holds(&common::lab(), "B1", claims::beyond::b1_evsm_leaks_less_at_contacts);
 }
 
 /// EVSM2 stores VSM's two floats per texel; EVSM4 four.
 #[test]
 fn evsm2_takes_vsm_memory_and_evsm4_twice() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B1", claims::b1_evsm_memory);
+    common::claim_holds(&common::lab(), "B1", claims::beyond::b1_evsm_memory);
 }
 
 /// The exponent's float32 limit: at the limit no texel of the blurred map overflows; past it

@@ -55,5 +55,5 @@ fn an_open_plane_reads_unoccluded() {
 #[test]
 fn gtao_beats_both_ssao_variants_at_the_same_samples_per_pixel() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B5", claims::b5_gtao_beats_ssao);
+    common::claim_holds(&common::lab(), "B5", claims::beyond::b5_gtao_beats_ssao);
 }

@@ -10,7 +10,7 @@ use std::process::Command;
 use std::time::Duration;
 
 use shadowlab::app::claims;
-use shadowlab::app::lecture::SECTIONS;
+use shadowlab::app::claims::sections;
 
 /// The ids of a slide document: every `**ID**` that opens a point (`- **P1**`) or heading
 /// (`## B1.`).
@@ -35,7 +35,7 @@ fn every_slide_id_has_a_section_in_the_lectures_order() {
     let beyond = ids_in("BEYOND.md");
     assert_eq!(lecture.len(), 53, "{lecture:?}");
     assert_eq!(beyond, ["B1", "B2", "B3", "B4", "B5"]);
-    let ours: Vec<&str> = SECTIONS.iter().map(|s| s.id).collect();
+    let ours: Vec<&str> = sections().map(|s| s.id).collect();
     let theirs: Vec<String> = lecture.into_iter().chain(beyond).collect();
     assert_eq!(ours, theirs, "the page's sections are not the documents' ids in order");
 }
@@ -91,10 +91,10 @@ fn the_quick_page_opens_in_chromium_with_every_picture_loaded() {
     assert!(log.contains("(0 GL errors)"), "{log}");
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
 
-    for s in SECTIONS {
+    for s in sections() {
         assert!(html.contains(&format!("<section id=\"{}\">", s.id)), "no section {}", s.id);
     }
-    let quick: Vec<&str> = SECTIONS.iter().filter(|s| s.quick && !s.claims.is_empty()).map(|s| s.id).collect();
+    let quick: Vec<&str> = sections().filter(|s| s.quick && !s.claims.is_empty()).map(|s| s.id).collect();
     // 19 at the time of writing.
     assert!(quick.len() >= 15, "{} sections run with --quick", quick.len());
     for id in &quick {
@@ -140,7 +140,7 @@ fn the_quick_page_opens_in_chromium_with_every_picture_loaded() {
     assert_eq!(img.dimensions(), (1280, 2000));
     let first = img.get_pixel(0, 0);
     assert!(img.pixels().any(|p| p != first), "the screenshot is blank");
-    eprintln!("{} sections, {total} pictures loaded in Chromium; screenshot {}", SECTIONS.len(), shot.display());
+    eprintln!("{} sections, {total} pictures loaded in Chromium; screenshot {}", sections().count(), shot.display());
     let _ = std::fs::remove_dir_all(&profile);
     let _ = std::fs::remove_dir_all(&out);
 }
@@ -156,7 +156,7 @@ fn an_unknown_section_is_named() {
 /// The flags each section's command gives its example are flags that example has.
 #[test]
 fn every_sections_command_uses_real_flags() {
-    for s in SECTIONS.iter().filter(|s| !s.see.is_empty()) {
+    for s in sections().filter(|s| !s.see.is_empty()) {
         let words: Vec<&str> = s.see.split_whitespace().collect();
         let name = words[words.iter().position(|w| *w == "--example").unwrap() + 1];
         let (_, help) = common::run_example(name, &["--help"]);
@@ -175,9 +175,9 @@ fn every_sections_command_uses_real_flags() {
 fn the_cube_faces_tile_the_sphere_and_far_clips_nothing() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    common::claim_holds(&lab, "P5", claims::p5_faces_tile_the_sphere);
-    common::claim_holds(&lab, "P6", claims::p6_far_from_the_vertices);
-    common::claim_holds(&lab, "P7", claims::p7_far_from_the_box);
+    common::claim_holds(&lab, "P5", claims::point_light::p5_faces_tile_the_sphere);
+    common::claim_holds(&lab, "P6", claims::point_light::p6_far_from_the_vertices);
+    common::claim_holds(&lab, "P7", claims::point_light::p7_far_from_the_box);
 }
 
 /// F1 and L1: texels grow with the scene; even 8192² is not enough on the street.
@@ -185,8 +185,8 @@ fn the_cube_faces_tile_the_sphere_and_far_clips_nothing() {
 fn texels_grow_with_the_scene_and_8k_is_not_enough_on_the_street() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    common::claim_holds(&lab, "F1", claims::f1_texels_grow_with_the_scene);
-    common::claim_holds(&lab, "L1", claims::l1_8k_is_not_enough);
+    common::claim_holds(&lab, "F1", claims::filtering::f1_texels_grow_with_the_scene);
+    common::claim_holds(&lab, "L1", claims::large_scenes::l1_8k_is_not_enough);
 }
 
 /// F6 and F8 are shown, not judged: their numbers and pictures are made, with no GL error.
@@ -194,10 +194,10 @@ fn texels_grow_with_the_scene_and_8k_is_not_enough_on_the_street() {
 fn the_grid_cost_and_the_distributions_are_drawn() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    let f6 = claims::run(&lab, claims::f6_grid_cost).unwrap();
+    let f6 = claims::run(&lab, claims::filtering::f6_grid_cost).unwrap();
     assert_eq!(f6.numbers.len(), 4);
     assert!(f6.numbers.iter().all(|(_, ms)| ms.is_finite() && *ms > 0.0), "{:?}", f6.numbers);
-    let f8 = claims::run(&lab, claims::f8_distributions).unwrap();
+    let f8 = claims::run(&lab, claims::filtering::f8_distributions).unwrap();
     assert_eq!(f8.pictures.len(), 1);
     assert_eq!(f6.gl_errors + f8.gl_errors, 0);
 }
@@ -207,6 +207,6 @@ fn the_grid_cost_and_the_distributions_are_drawn() {
 fn the_hemisphere_estimate_follows_the_truth_and_the_kernel_is_a_texture() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    common::claim_holds(&lab, "A5", claims::a5_hemisphere_estimate);
-    common::claim_holds(&lab, "A7", claims::a7_kernel_texture);
+    common::claim_holds(&lab, "A5", claims::ambient_occlusion::a5_hemisphere_estimate);
+    common::claim_holds(&lab, "A7", claims::ambient_occlusion::a7_kernel_texture);
 }

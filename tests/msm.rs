@@ -10,6 +10,7 @@ use shadowlab::gl::{read_rgba_f32, Framebuffer, FullscreenTriangle, RenderState,
 use shadowlab::reference::LightModel;
 use shadowlab::report::Timings;
 use shadowlab::shader;
+use shadowlab::techniques::moments::MomentParams;
 use shadowlab::techniques::msm::{hamburger, Msm, MsmParams};
 use shadowlab::techniques::vsm::Vsm;
 use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
@@ -22,7 +23,7 @@ fn the_gpu_reconstruction_is_the_cpu_twin_on_read_back_texels() {
     let _lock = common::gl_lock();
     let stage = common::Stage::new(320, 180);
     let (gpu, gl, scene, frame) = (&stage.gpu, &stage.gpu.gl, &stage.scene, stage.frame());
-    let p = MsmParams { shadow_size: 256, ..default_params() };
+    let p = MsmParams { map: MomentParams { shadow_size: 256, ..default_params() }, ..default_params() };
     let mut msm = Msm::new(gpu, scene, Msm::default_light(scene), p).unwrap();
     msm.render_shadows(&frame, &mut Timings::default());
     let mut texels = msm.moments();
@@ -62,10 +63,10 @@ fn the_gpu_reconstruction_is_the_cpu_twin_on_read_back_texels() {
 fn msm_bleeds_less_than_vsm_under_the_stacked_occluders() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    common::claim_holds(&lab, "B2", claims::b2_msm_bleeds_less_than_vsm);
+    common::claim_holds(&lab, "B2", claims::beyond::b2_msm_bleeds_less_than_vsm);
     // B2's "less than EVSM2" does not hold here (MSM 0.0112, EVSM2 0.0111): the page says so;
     // the measurement is held to it.
-    let f = claims::run(&lab, claims::b2_msm_against_evsm2).unwrap();
+    let f = claims::run(&lab, claims::beyond::b2_msm_against_evsm2).unwrap();
     eprintln!("B2: {}", f.judged_by);
     assert_eq!(f.gl_errors, 0);
     let (msm, evsm2) = (f.value("excess light MSM"), f.value("excess light EVSM2"));

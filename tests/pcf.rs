@@ -18,7 +18,7 @@ fn params(filter: Filter, kernel: u32, taps: Taps) -> PcfParams {
 #[test]
 fn hardware_pcf_is_the_bilinear_blend_of_four_compares() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "F5", claims::f5_hardware_pcf_is_four_texels);
+    common::claim_holds(&common::lab(), "F5", claims::filtering::f5_hardware_pcf_is_four_texels);
 }
 
 #[test]
@@ -37,7 +37,7 @@ fn grid_of_one_is_the_single_tap() {
 #[test]
 fn wider_grids_widen_the_penumbra() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "F3", claims::f3_smoothing_widens_the_penumbra);
+    common::claim_holds(&common::lab(), "F3", claims::filtering::f3_smoothing_widens_the_penumbra);
 }
 
 /// F4: comparing against the filtered depth does not help: it has more pixels on the wrong
@@ -46,5 +46,5 @@ fn wider_grids_widen_the_penumbra() {
 #[test]
 fn filtering_the_depth_is_worse_than_filtering_the_compare() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "F4", claims::f4_filtering_depth_is_pointless);
+    common::claim_holds(&common::lab(), "F4", claims::filtering::f4_filtering_depth_is_pointless);
 }

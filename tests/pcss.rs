@@ -9,7 +9,7 @@ use shadowlab::app::claims;
 #[test]
 fn the_penumbra_widens_with_the_gap_and_stays_near_the_soft_references() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B3", claims::b3_contact_hardening);
+    common::claim_holds(&common::lab(), "B3", claims::beyond::b3_contact_hardening);
 }
 
 /// B3's other claim, on the default stage under a 2° sun: PCSS against the soft reference
@@ -18,5 +18,5 @@ fn the_penumbra_widens_with_the_gap_and_stays_near_the_soft_references() {
 #[test]
 fn pcss_beats_the_best_fixed_pcf_width_against_the_soft_reference() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B3", claims::b3_pcss_beats_fixed_pcf);
+    common::claim_holds(&common::lab(), "B3", claims::beyond::b3_pcss_beats_fixed_pcf);
 }

@@ -25,7 +25,7 @@ const LISPSM_MIN_GAIN_FITTED: f32 = 3.3;
 #[test]
 fn warps_beat_the_uniform_map_in_the_good_view() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "L3", claims::l3_psm_puts_texels_near_the_camera);
+    common::claim_holds(&common::lab(), "L3", claims::large_scenes::l3_psm_puts_texels_near_the_camera);
 }
 
 fn render_view(variant: Variant, eye: glam::Vec3, target: glam::Vec3, light: glam::Vec3, size: (u32, u32)) -> Renderer {
@@ -108,7 +108,7 @@ fn psm_barely_helps_when_the_camera_looks_at_the_light_and_lispsm_does() {
 fn worst_view_gains(scene: Scene, min_gain: f32) {
     let lab = common::lab();
     let camera_range = scene.camera_range;
-    let [uniform, psm, lispsm] = claims::worst_view_density(&lab, scene).unwrap();
+    let [uniform, psm, lispsm] = claims::large_scenes::worst_view_density(&lab, scene).unwrap();
     let (psm, lispsm) = (uniform / psm, uniform / lispsm);
     eprintln!("worst view ({camera_range:?}): gains {psm:.2}x (PSM) and {lispsm:.2}x (LiSPSM)");
     assert!(psm < 2.0, "PSM gains {psm:.2}x in L4's worst case: the lecture says it barely helps there");

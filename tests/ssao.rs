@@ -37,11 +37,11 @@ fn ao(scene: &Scene, p: SsaoParams) -> (Vec<f32>, View) {
 fn banding_then_noise_then_blur() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    let b = claims::banding(&lab).unwrap();
+    let b = claims::ambient_occlusion::banding(&lab).unwrap();
     eprintln!("{b:?}");
-    common::claim_holds(&lab, "A8", claims::a8_banding);
-    common::claim_holds(&lab, "A9", claims::a9_rotation_gives_noise);
-    common::claim_holds(&lab, "A10", claims::a10_blur);
+    common::claim_holds(&lab, "A8", claims::ambient_occlusion::a8_banding);
+    common::claim_holds(&lab, "A9", claims::ambient_occlusion::a9_rotation_gives_noise);
+    common::claim_holds(&lab, "A10", claims::ambient_occlusion::a10_blur);
 }
 
 /// A flat, unoccluded plane gets AO ≈ 1 for both variants with the default bias.

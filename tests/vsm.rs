@@ -1,5 +1,5 @@
 //! vsm (V1–V9) on real GL: the stored moments, V7's moment bias against acne, V8's memory,
-//! V9's bleeding reduction. The experiments are `claims::{v3, v7, v8, v9}_*`, the lecture
+//! V9's bleeding reduction. The experiments are `claims::vsm::{v3, v7, v8, v9}_*`, the lecture
 //! page's.
 
 mod common;
@@ -14,8 +14,8 @@ use shadowlab::app::claims;
 fn stored_moments_are_z_and_z_squared_plus_the_gradient_term() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    common::claim_holds(&lab, "V3", claims::v3_one_texel_one_depth);
-    let (checked, worst) = claims::v7_gradient_term(&lab).unwrap();
+    common::claim_holds(&lab, "V3", claims::vsm::v3_one_texel_one_depth);
+    let (checked, worst) = claims::vsm::v7_gradient_term(&lab).unwrap();
     eprintln!("{checked} sloped texels: gradient term within {:.1}%", worst * 100.0);
     assert!(checked > 500, "{checked} texels checked");
     assert!(worst < 0.05, "E[z²] - z² differs from ¼|∇z|² by {:.1}%", worst * 100.0);
@@ -27,7 +27,7 @@ fn stored_moments_are_z_and_z_squared_plus_the_gradient_term() {
 fn the_moment_bias_lowers_false_shadow() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    let [(off2, on2), (off0, on0)] = claims::moment_bias_scores(&lab).unwrap();
+    let [(off2, on2), (off0, on0)] = claims::vsm::moment_bias_scores(&lab).unwrap();
     eprintln!("false shadow, bias off -> on: blur 2 {off2:.4}% -> {on2:.4}%, no blur {off0:.4}% -> {on0:.4}%");
     assert!(on2 < off2 && on0 < off0);
     assert_eq!(lab.errors(), 0);
@@ -41,7 +41,7 @@ fn the_moment_bias_lowers_false_shadow() {
 fn the_moment_bias_removes_some_acne_and_the_variance_floor_the_rest() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    let v7 = claims::run(&lab, claims::v7_moment_bias).unwrap();
+    let v7 = claims::run(&lab, claims::vsm::v7_moment_bias).unwrap();
     eprintln!("V7: {}", v7.judged_by);
     assert_eq!(v7.gl_errors, 0);
     let (off, on) = (v7.value("acne pixels, bias off, floor 1e-12"), v7.value("acne pixels, bias on, floor 1e-12"));
@@ -55,6 +55,6 @@ fn the_moment_bias_removes_some_acne_and_the_variance_floor_the_rest() {
 fn more_memory_bleeding_and_its_reduction_under_the_stacked_occluders() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    common::claim_holds(&lab, "V8", claims::v8_memory_and_bleeding);
-    common::claim_holds(&lab, "V9", claims::v9_bleeding_reduction);
+    common::claim_holds(&lab, "V8", claims::vsm::v8_memory_and_bleeding);
+    common::claim_holds(&lab, "V9", claims::vsm::v9_bleeding_reduction);
 }

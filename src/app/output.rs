@@ -15,13 +15,14 @@ use super::renderer::Renderer;
 use super::CommonArgs;
 
 /// Writes NAME.png, visibility.png, the debug images, the reference's images and
-/// report.json for the frame `renderer` last drew; returns how many files. Fails (after
-/// writing) when the driver reported GL errors.
+/// report.json (with `measurements`, the example's experiments) for the frame `renderer` last
+/// drew; returns how many files. Fails (after writing) when the driver reported GL errors.
 pub fn write_outputs<T: TechniqueBuild>(
     renderer: &Renderer,
     common: &CommonArgs,
     matches: &clap::ArgMatches,
     out: &Path,
+    measurements: serde_json::Value,
 ) -> anyhow::Result<usize> {
     let name = T::INFO.name;
     std::fs::create_dir_all(out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
@@ -57,7 +58,6 @@ pub fn write_outputs<T: TechniqueBuild>(
         save("texel_density.png", &density_legend_image(per_pixel, w, h))?;
     }
     outputs.push("report.json".into());
-    let measurements = renderer.technique.measurements(&renderer.frame()).context("the measurements")?;
 
     let errors = renderer.gpu.errors();
     let mut report = build_report(renderer, name, common, &outputs, &errors);

@@ -1,5 +1,6 @@
 //! The headless runner every example shares. `main::<T>()` is an example's whole `main`.
 
+use anyhow::Context as _;
 use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -9,6 +10,7 @@ use clap::{Args, FromArgMatches};
 use crate::gl::Gpu;
 use crate::techniques::{Technique, TechniqueBuild};
 
+use super::claims::example_measurements;
 use super::cli::{choose_light, exit_with, load_scene, parse};
 use super::output::write_outputs;
 use super::renderer::Renderer;
@@ -57,7 +59,8 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     for _ in 0..common.frames {
         renderer.render_frame();
     }
-    let count = write_outputs::<T>(&renderer, &common, &matches, &out)?;
+    let measurements = example_measurements::<T>(&renderer, &params).context("the measurements")?;
+    let count = write_outputs::<T>(&renderer, &common, &matches, &out, measurements)?;
     println!("{name}: wrote {count} files to {}", out.display());
     Ok(ExitCode::SUCCESS)
 }

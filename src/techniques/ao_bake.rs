@@ -27,6 +27,14 @@ use crate::scene::{Light, Scene};
 use super::directional_shadows::require_directional;
 use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "ao_bake",
+    slides: &["A1", "A2"],
+    light: LightKind::Ambient,
+    summary: "baked ambient occlusion: cosine rays from every texel of a per-mesh atlas, stored in R8",
+};
+
 const SAMPLES: Ranged<u32> = Ranged::whole(1, 4096, 1, "rays per texel").logarithmic();
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
@@ -66,12 +74,7 @@ pub struct AoBake {
 
 impl TechniqueBuild for AoBake {
     type Params = AoBakeParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "ao_bake",
-        slides: &["A1", "A2"],
-        light: LightKind::Ambient,
-        summary: "baked ambient occlusion: cosine rays from every texel of a per-mesh atlas, stored in R8",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: AoBakeParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "ao_bake")?;

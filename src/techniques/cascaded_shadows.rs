@@ -52,6 +52,14 @@ use super::{
     DepthFloor, Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
 };
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "cascaded_shadows",
+    slides: &["L1", "L2", "L5", "L6"],
+    light: LightKind::Directional,
+    summary: "cascaded shadow maps: the view frustum split by depth, one map per slice",
+};
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum CascadeFilter {
@@ -153,12 +161,7 @@ pub struct CascadedShadows {
 
 impl TechniqueBuild for CascadedShadows {
     type Params = CascadeParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "cascaded_shadows",
-        slides: &["L1", "L2", "L5", "L6"],
-        light: LightKind::Directional,
-        summary: "cascaded shadow maps: the view frustum split by depth, one map per slice",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: CascadeParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "cascaded_shadows")?;
@@ -468,12 +471,9 @@ impl Technique for CascadedShadows {
         })
     }
 
-    /// texel_density per cascade (the overall figure is the runner's).
-    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
-        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
-        let mut v = self.variant(frame.gpu, frame.scene)?;
-        pass.render(frame, &mut v);
-        let per_cascade = per_cascade_density(&pass, self.params.cascades as usize);
+    /// texel_density per cascade of the frame drawn (the overall figure is the runner's).
+    fn measurements(&self, _frame: &Frame, drawn: &MainPass) -> anyhow::Result<serde_json::Value> {
+        let per_cascade = per_cascade_density(drawn, self.params.cascades as usize);
         Ok(serde_json::json!({ "texel_density_per_cascade": per_cascade }))
     }
 

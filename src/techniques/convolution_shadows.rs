@@ -15,20 +15,23 @@
 
 use std::f32::consts::PI;
 
-use glam::Vec3;
 use serde::Serialize;
 
 use crate::gl::{Gpu, Program};
 use crate::params::Ranged;
-use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::report::plot::{lines_png, Series};
-use crate::report::Timings;
 use crate::scene::{Light, Scene};
-use crate::shader;
 
-use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
-use super::prefilter::{FilterableMap, BLUR};
-use super::{Frame, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
+use super::moments::{MomentFilter, MomentParams, MomentShadow, Moments, Storage};
+use super::{Frame, LightKind, TechniqueBuild, TechniqueInfo};
+
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "convolution_shadows",
+    slides: &["C1", "C2"],
+    light: LightKind::Directional,
+    summary: "convolution shadow maps: the shadow test's Fourier coefficients, filtered like any texture",
+};
 
 // ---------------------------------------------------------------------------------------------
 // The series on the CPU (glsl/convolution_shadows/series.glsl is the same on the GPU)
@@ -93,7 +96,7 @@ pub fn auto_offset(terms: usize, shape: Shape) -> f32 {
 // ---------------------------------------------------------------------------------------------
 
 /// Two RGBA32F targets at 8192² are 1 GiB already.
-const SHADOW_SIZE: Ranged<u32> = Ranged::whole(16, 8192, 1, "texels").logarithmic();
+const SHADOW_SIZE_MAX: u32 = 8192;
 /// C2's M: 2M components in ceil(2M/4) targets, at most the four the shader samples.
 const TERMS: Ranged<u32> = Ranged::whole(1, 8, 1, "");
 const ATTENUATION: Ranged<f32> = Ranged::real(0.0, 100.0, 0.1, "");
@@ -103,9 +106,9 @@ const SCALE: Ranged<f32> = Ranged::above(0.0, 100.0, 0.1, "");
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct ConvolutionParams {
-    /// Side of the square maps, in texels
-    #[arg(long, default_value_t = 1024, value_parser = SHADOW_SIZE, add = SHADOW_SIZE)]
-    pub shadow_size: u32,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub map: MomentParams,
     /// Fourier terms M (1-8): 2M components per texel in ceil(2M/4) RGBA32F targets (C2)
     #[arg(long, default_value_t = 4, value_parser = TERMS, add = TERMS)]
     pub terms: u32,
@@ -118,15 +121,6 @@ pub struct ConvolutionParams {
     /// Sharpen the reconstruction: clamp(scale·(f − ½) + ½)
     #[arg(long, default_value_t = 3.0, value_parser = SCALE, add = SCALE, allow_negative_numbers = true)]
     pub scale: f32,
-    /// Separable Gaussian blur of every target before use, radius in texels (F7); 0 = off
-    #[arg(long, default_value_t = 2, value_parser = BLUR, add = BLUR)]
-    pub blur: u32,
-    /// Build every target's mip chain and read them trilinearly (F7)
-    #[arg(long)]
-    pub mipmaps: bool,
-    #[command(flatten)]
-    #[serde(flatten)]
-    pub fit: FitParams,
 }
 
 impl ConvolutionParams {
@@ -140,59 +134,35 @@ impl ConvolutionParams {
     }
 }
 
-pub struct ConvolutionShadows {
-    params: ConvolutionParams,
-    direction: Vec3,
-    fit: OrthoFit,
-    map: FilterableMap,
-    shadow_program: Program,
-    main_program: MainProgram,
-}
+/// The technique: its parameters on the family's plumbing ([`Moments`]).
+pub type ConvolutionShadows = Moments<ConvolutionParams>;
 
 impl TechniqueBuild for ConvolutionShadows {
     type Params = ConvolutionParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "convolution_shadows",
-        slides: &["C1", "C2"],
-        light: LightKind::Directional,
-        summary: "convolution shadow maps: the shadow test's Fourier coefficients, filtered like any texture",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: ConvolutionParams) -> anyhow::Result<Self> {
-        let direction = require_directional(light, "convolution_shadows")?;
-        params.fit.check()?;
-        let gl = &gpu.gl;
-        let map = FilterableMap::new(
-            gpu,
-            glow::RGBA32F,
-            params.shadow_size,
-            params.targets(),
-            params.blur,
-            params.mipmaps,
-            false,
-        )?;
+        let size = params.map.shadow_size;
+        if size > SHADOW_SIZE_MAX {
+            anyhow::bail!("--shadow-size {size} is too large for convolution shadow maps: their {} RGBA32F targets would take {} MiB; use --shadow-size {SHADOW_SIZE_MAX} or less", params.targets(), (params.targets() as u64 * 16 * (size as u64).pow(2)) >> 20);
+        }
+        let storage = Storage { format: glow::RGBA32F, targets: params.targets(), log_space: false };
         let defines = [("TERMS", params.terms.to_string()), ("TARGETS", params.targets().to_string())];
-        Ok(ConvolutionShadows {
-            shadow_program: shader::program(gl, "common/depth.vert", "convolution_shadows/shadow.frag", &defines)?,
-            main_program: MainProgram::new(gl, "common/scene.vert", "convolution_shadows/main.frag", &defines)?,
-            fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
-            direction: direction.normalize(),
-            params,
-            map,
-        })
+        let shadow = MomentShadow::new(gpu, scene, light, "convolution_shadows", &params.map, storage, &defines)?;
+        Ok(Moments { params, stores: (), shadow })
     }
 }
 
 impl ConvolutionShadows {
     /// The coefficient targets (for tests that read them back).
     pub fn targets(&self) -> &[crate::gl::Texture] {
-        &self.map.targets
+        &self.shadow.map.targets
     }
 
     /// Binds the coefficient targets to `program`'s uCoefficients0..3 and the shape uniforms.
     pub fn bind_coefficients(&self, program: &Program) {
         // Fewer targets than samplers (M = 4, one target): the rest read the last one.
-        let targets = &self.map.targets;
+        let targets = &self.shadow.map.targets;
         for i in 0..4 {
             program.set_texture(&format!("uCoefficients{i}"), &targets[i.min(targets.len() - 1)]);
         }
@@ -239,40 +209,24 @@ impl ConvolutionShadows {
     }
 }
 
-impl Technique for ConvolutionShadows {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
-    fn light(&self) -> Light {
-        Light::Directional { direction: self.direction }
-    }
-
+impl MomentFilter for ConvolutionShadows {
     // -----------------------------------------------------------------------------------------
-    // Shadow pass: the coefficients into every target at once (C1, C2), then the prefilter
+    // Shadow pass: the coefficients into every target at once (C1, C2); the family's
+    // prefilter follows
     // -----------------------------------------------------------------------------------------
-    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
-        timings.time(frame.gpu, "shadow", || {
-            self.shadow_program.bind();
-            self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());
-            // An empty texel is an occluder at z0 = 1: sin(c_k) = 0, cos(c_k) = −1.
-            self.map.render(frame, &self.shadow_program, [0.0, -1.0, 0.0, -1.0]);
-        });
-        self.map.prefilter(frame.gpu, timings);
+    fn store(&self, frame: &Frame) {
+        // An empty texel is an occluder at z0 = 1: sin(c_k) = 0, cos(c_k) = −1.
+        self.shadow.store(frame, [0.0, -1.0, 0.0, -1.0], |_| {});
     }
 
     // -----------------------------------------------------------------------------------------
     // Main pass: the truncated series at the receiver's depth
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
-        let p = self.main_program.bind(outputs);
-        bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
+    fn bind_reconstruction(&self, p: &Program) {
         self.bind_coefficients(p);
-        p
     }
 
-    fn debug_images(&self, _frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+    fn pictures(&self, _frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
         // ringing.png is a plot, drawn straight to a file by plotters.
         let path = std::env::temp_dir().join(format!("shadowlab-ringing-{}.png", std::process::id()));
         let image = self.ringing_plot(&path).and_then(|_| Ok(image::open(&path)?.to_rgba8()));
@@ -280,21 +234,8 @@ impl Technique for ConvolutionShadows {
         Ok(vec![("ringing.png".to_string(), image?)])
     }
 
-    fn shadow_maps(&self) -> Vec<MapInfo> {
-        self.map.shadow_maps()
-    }
-
-    fn report(&self) -> serde_json::Value {
-        serde_json::json!({
-            "params": self.params,
-            "shape_used": self.params.shape(),
-            "components_per_texel": 2 * self.params.terms,
-            "light": directional_light_report(self.direction, &self.fit),
-        })
-    }
-
-    fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
-        Some((self.map.targets[0].width, vec![self.fit.view_projection()]))
+    fn report_extra(&self) -> serde_json::Value {
+        serde_json::json!({ "shape_used": self.params.shape(), "components_per_texel": 2 * self.params.terms })
     }
 }
 

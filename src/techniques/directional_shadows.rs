@@ -35,6 +35,14 @@ use crate::shader;
 
 use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "directional_shadows",
+    slides: &["D1", "D2", "D3", "D4", "D5", "D6", "D7", "F1", "F2"],
+    light: LightKind::Directional,
+    summary: "directional light: one orthographic shadow map fitted to the scene or to what the camera sees",
+};
+
 // ---------------------------------------------------------------------------------------------
 // Parameters
 // ---------------------------------------------------------------------------------------------
@@ -315,12 +323,7 @@ pub struct DirectionalShadows {
 
 impl TechniqueBuild for DirectionalShadows {
     type Params = DirectionalShadowParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "directional_shadows",
-        slides: &["D1", "D2", "D3", "D4", "D5", "D6", "D7", "F1", "F2"],
-        light: LightKind::Directional,
-        summary: "directional light: one orthographic shadow map fitted to the scene or to what the camera sees",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: DirectionalShadowParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "directional_shadows")?;

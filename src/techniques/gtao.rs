@@ -26,6 +26,14 @@ use super::directional_shadows::require_directional;
 use super::ssao::{Blur, ScreenPasses};
 use super::{Frame, LightKind, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "gtao",
+    slides: &["B5", "A1", "A3"],
+    light: LightKind::Ambient,
+    summary: "ground-truth ambient occlusion: horizons per slice, the cosine-weighted visible arc in closed form",
+};
+
 const SLICES: Ranged<u32> = Ranged::whole(1, 16, 1, "slices per pixel");
 const STEPS: Ranged<u32> = Ranged::whole(1, 32, 1, "steps per side");
 
@@ -61,12 +69,7 @@ pub struct Gtao {
 
 impl TechniqueBuild for Gtao {
     type Params = GtaoParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "gtao",
-        slides: &["B5", "A1", "A3"],
-        light: LightKind::Ambient,
-        summary: "ground-truth ambient occlusion: horizons per slice, the cosine-weighted visible arc in closed form",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: GtaoParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "gtao")?;
@@ -137,24 +140,6 @@ impl Technique for Gtao {
             "samples_per_pixel": self.params.samples_per_pixel(),
             "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
         })
-    }
-
-    /// The horizon pass's time per slices × steps (samples per pixel 8, 16, 32, 64).
-    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
-        let mut rows = Vec::new();
-        for (slices, steps) in [(1, 4), (2, 4), (4, 4), (4, 8)] {
-            let p = GtaoParams { slices, steps, ..self.params.clone() };
-            let mut v = Gtao::new(frame.gpu, frame.scene, self.light(), p.clone())?;
-            let mut t = Timings::default();
-            for _ in 0..7 {
-                v.render_shadows(frame, &mut t);
-            }
-            let median = |k: &str| t.stats(k).map(|s| s.median);
-            rows.push(serde_json::json!({ "slices": slices, "steps": steps, "samples_per_pixel": p.samples_per_pixel(), "gtao_ms": median("gtao"), "blur_ms": median("blur"), "gbuffer_ms": median("gbuffer") }));
-        }
-        Ok(
-            serde_json::json!({ "passes_ms_by_samples": rows, "note": "median of 7, CPU time with glFinish around each pass" }),
-        )
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {

@@ -13,6 +13,7 @@ pub mod esm;
 pub mod evsm;
 pub mod gtao;
 mod main_pass;
+pub mod moments;
 pub mod msm;
 pub mod pcf;
 pub mod pcss;
@@ -147,10 +148,12 @@ pub trait Technique {
     fn light_extent(&self) -> Option<f32> {
         None
     }
-    /// What the example measures beyond one frame (per-mode costs, sweeps), for
-    /// report.json's `measurements`; run once by the example after its frames. A measurement
-    /// that cannot be made fails the example (it is part of what the example promises).
-    fn measurements(&self, _frame: &Frame) -> anyhow::Result<serde_json::Value> {
+    /// What the example measures of the frame it drew (`drawn`: the main pass's analysis
+    /// outputs) beyond the runner's figures, for report.json's `measurements`; run once by
+    /// the example after its frames. A measurement that cannot be made fails the example (it
+    /// is part of what the example promises). Experiments across variants of a technique
+    /// live with the claims of its lecture section (`app::claims`).
+    fn measurements(&self, _frame: &Frame, _drawn: &MainPass) -> anyhow::Result<serde_json::Value> {
         Ok(serde_json::Value::Null)
     }
     /// A bare depth-only draw of the same geometry at the same size as the shadow pass: the
@@ -161,7 +164,7 @@ pub trait Technique {
 /// The constructor side of a technique: its parameter struct feeds the CLI, the panel and
 /// the report.
 pub trait TechniqueBuild: Technique + Sized + 'static {
-    type Params: clap::Args + clap::FromArgMatches + serde::Serialize + Clone;
+    type Params: clap::Args + clap::FromArgMatches + serde::Serialize + Clone + 'static;
     const INFO: TechniqueInfo;
     /// The light this technique shadows by default in `scene`: the scene's own light of the
     /// technique's kind (AO techniques light their composite with the directional one).

@@ -17,19 +17,22 @@
 //! memory, VSM's) and are mapped back after filtering; the coarser storage needs a larger
 //! bias, 6·10⁻⁵ by default. `quantization.png` puts 128 and 64 bits side by side.
 
-use glam::Vec3;
 use serde::Serialize;
 
-use crate::gl::{read_texture_channels, Gl, Gpu, Program, Texture};
+use crate::gl::{read_texture_channels, Gpu, Program, Texture};
 use crate::params::Ranged;
-use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
-use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
-use crate::shader;
 
-use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
-use super::prefilter::{FilterableMap, BLUR, FILTERABLE_MAP_SIZE};
-use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
+use super::moments::{self, side_by_side, MomentFilter, MomentParams, MomentShadow, Moments};
+use super::{Frame, LightKind, TechniqueBuild, TechniqueInfo};
+
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "msm",
+    slides: &["B2", "V5", "V9"],
+    light: LightKind::Directional,
+    summary: "moment shadow maps: four depth moments and the Hamburger 4MSM reconstruction, little light bleeding",
+};
 
 /// The moment bias α: a fraction of the way towards (½, ½, ½, ½); at 1 the Hankel matrix is singular.
 pub const ALPHA: Ranged<f32> = Ranged::above(0.0, 1.0, 0.0, "").below_max().logarithmic();
@@ -105,44 +108,23 @@ pub fn hamburger(moments: [f32; 4], z: f32, alpha: f32) -> f32 {
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct MsmParams {
-    /// Side of the square moments map, in texels
-    #[arg(long, default_value_t = 1024, value_parser = FILTERABLE_MAP_SIZE, add = FILTERABLE_MAP_SIZE)]
-    pub shadow_size: u32,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub map: MomentParams,
     /// Moment bias α: the moments are pulled this fraction of the way towards (½, ½, ½, ½) before the reconstruction (default 3e-5 for 32-bit moments, 6e-5 with --quantize)
     #[arg(long, value_parser = ALPHA, add = ALPHA, allow_negative_numbers = true)]
     pub alpha: Option<f32>,
     /// Store the moments in RGBA16 through the paper's optimized basis (64 bits per texel, VSM's memory) instead of RGBA32F
     #[arg(long)]
     pub quantize: bool,
-    /// Separable Gaussian blur of the moments before use, radius in texels (F7); 0 = off
-    #[arg(long, default_value_t = 2, value_parser = BLUR, add = BLUR)]
-    pub blur: u32,
-    /// Build the moments' mip chain after the blur and read it trilinearly (F7)
-    #[arg(long)]
-    pub mipmaps: bool,
-    #[command(flatten)]
-    #[serde(flatten)]
-    pub fit: FitParams,
 }
 
-pub struct Msm {
-    gl: Gl,
-    params: MsmParams,
-    direction: Vec3,
-    fit: OrthoFit,
-    map: FilterableMap,
-    shadow_program: Program,
-    main_program: MainProgram,
-}
+/// The technique: its parameters on the family's plumbing ([`Moments`]).
+pub type Msm = Moments<MsmParams>;
 
 impl TechniqueBuild for Msm {
     type Params = MsmParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "msm",
-        slides: &["B2", "V5", "V9"],
-        light: LightKind::Directional,
-        summary: "moment shadow maps: four depth moments and the Hamburger 4MSM reconstruction, little light bleeding",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: MsmParams) -> anyhow::Result<Self> {
         let storage = if params.quantize { Storage::Optimized16 } else { Storage::Float32 };
@@ -161,34 +143,23 @@ pub enum Storage {
 
 impl Msm {
     pub fn stored(gpu: &Gpu, scene: &Scene, light: Light, params: MsmParams, storage: Storage) -> anyhow::Result<Msm> {
-        let direction = require_directional(light, "msm")?;
-        params.fit.check()?;
-        let gl = &gpu.gl;
         let format = if storage == Storage::Float32 { glow::RGBA32F } else { glow::RGBA16 };
-        let map = FilterableMap::new(gpu, format, params.shadow_size, 1, params.blur, params.mipmaps, false)?;
         let defines: Vec<(&str, String)> =
             if storage == Storage::Optimized16 { vec![("QUANTIZE", "1".to_string())] } else { Vec::new() };
-        Ok(Msm {
-            gl: gl.clone(),
-            shadow_program: shader::program(gl, "common/depth.vert", "msm/shadow.frag", &defines)?,
-            main_program: MainProgram::new(gl, "common/scene.vert", "msm/main.frag", &defines)?,
-            fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
-            direction: direction.normalize(),
-            params,
-            map,
-        })
+        let shadow = MomentShadow::new(gpu, scene, light, "msm", &params.map, moments::Storage::one(format), &defines)?;
+        Ok(Moments { params, stores: (), shadow })
     }
 
     /// The filtered moments, four floats per texel, GL row order (for tests).
     pub fn moments(&self) -> Vec<[f32; 4]> {
-        read_texture_channels(&self.gl, &self.map.targets[0], glow::RGBA, 4)
+        read_texture_channels(&self.shadow.gl, self.moments_texture(), glow::RGBA, 4)
             .chunks_exact(4)
             .map(|c| [c[0], c[1], c[2], c[3]])
             .collect()
     }
 
     pub fn moments_texture(&self) -> &Texture {
-        &self.map.targets[0]
+        &self.shadow.map.targets[0]
     }
 
     /// The moment bias in use: `--alpha`, or the default for the storage.
@@ -197,74 +168,47 @@ impl Msm {
     }
 }
 
-impl Technique for Msm {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
-    fn light(&self) -> Light {
-        Light::Directional { direction: self.direction }
-    }
-
+impl MomentFilter for Msm {
     // -----------------------------------------------------------------------------------------
-    // Shadow pass: four moments, then the prefilter (VSM's)
+    // Shadow pass: four moments; the family's prefilter follows (VSM's)
     // -----------------------------------------------------------------------------------------
-    fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
-        timings.time(frame.gpu, "shadow", || {
-            self.shadow_program.bind();
-            self.shadow_program.set_mat4("uViewProjection", &self.fit.view_projection());
-            // An empty texel: one occluder at the far side of the box, z = 1.
-            let empty = if self.params.quantize { quantize([1.0; 4]) } else { [1.0; 4] };
-            self.map.render(frame, &self.shadow_program, empty);
-        });
-        self.map.prefilter(frame.gpu, timings);
+    fn store(&self, frame: &Frame) {
+        // An empty texel: one occluder at the far side of the box, z = 1.
+        let empty = if self.params.quantize { quantize([1.0; 4]) } else { [1.0; 4] };
+        self.shadow.store(frame, empty, |_| {});
     }
 
     // -----------------------------------------------------------------------------------------
     // Main pass: the Hamburger 4MSM reconstruction
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
-        let p = self.main_program.bind(outputs);
-        bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
-        p.set_texture("uMoments", &self.map.targets[0]);
+    fn bind_reconstruction(&self, p: &Program) {
+        p.set_texture("uMoments", self.moments_texture());
         p.set_f32("uAlpha", self.alpha());
-        p
     }
 
     // -----------------------------------------------------------------------------------------
     // Debug view: 128 bits (RGBA32F) beside 64 (the optimized RGBA16 basis)
     // -----------------------------------------------------------------------------------------
-    fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
-        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
-        let mut tiles = Vec::new();
-        for (storage, label) in [
-            (Storage::Float32, "RGBA32F, a = 3e-5"),
-            (Storage::Optimized16, "RGBA16, optimized basis, a = 6e-5"),
-            (Storage::Plain16, "RGBA16, plain moments, a = 6e-5"),
-        ] {
+    fn pictures(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        let stored = |storage: Storage| {
             let params = MsmParams { quantize: storage != Storage::Float32, alpha: None, ..self.params.clone() };
-            let mut v = Msm::stored(frame.gpu, frame.scene, self.light(), params, storage)?;
-            pass.render(frame, &mut v);
-            tiles.push(Some(Tile { image: pass.half_size_lit(), label: label.to_string() }));
-        }
-        Ok(vec![("quantization.png".into(), grid(tiles, 3, image::Rgba([0, 0, 0, 255])))])
+            move || Msm::stored(frame.gpu, frame.scene, self.shadow.light(), params.clone(), storage)
+        };
+        let quantization = side_by_side(
+            frame,
+            &[],
+            &[
+                (&stored(Storage::Float32), &|_| "RGBA32F, a = 3e-5".into()),
+                (&stored(Storage::Optimized16), &|_| "RGBA16, optimized basis, a = 6e-5".into()),
+                (&stored(Storage::Plain16), &|_| "RGBA16, plain moments, a = 6e-5".into()),
+            ],
+            true,
+        )?;
+        Ok(vec![("quantization.png".into(), quantization)])
     }
 
-    fn shadow_maps(&self) -> Vec<MapInfo> {
-        self.map.shadow_maps()
-    }
-
-    fn report(&self) -> serde_json::Value {
-        serde_json::json!({
-            "params": self.params,
-            "alpha": self.alpha(),
-            "light": directional_light_report(self.direction, &self.fit),
-        })
-    }
-
-    fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
-        Some((self.map.targets[0].width, vec![self.fit.view_projection()]))
+    fn report_extra(&self) -> serde_json::Value {
+        serde_json::json!({ "alpha": self.alpha() })
     }
 }
 

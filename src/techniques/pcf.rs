@@ -29,6 +29,14 @@ use super::directional_shadows::{
 };
 use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "pcf",
+    slides: &["F3", "F4", "F5", "F6"],
+    light: LightKind::Directional,
+    summary: "filtering the shadow test: linear depth (pointless), hardware 2x2 PCF, N×N PCF",
+};
+
 // ---------------------------------------------------------------------------------------------
 // Parameters
 // ---------------------------------------------------------------------------------------------
@@ -97,12 +105,7 @@ pub struct Pcf {
 
 impl TechniqueBuild for Pcf {
     type Params = PcfParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "pcf",
-        slides: &["F3", "F4", "F5", "F6"],
-        light: LightKind::Directional,
-        summary: "filtering the shadow test: linear depth (pointless), hardware 2x2 PCF, N×N PCF",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PcfParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "pcf")?;
@@ -208,34 +211,6 @@ impl Technique for Pcf {
         })
     }
 
-    /// The main-pass time of every filter, and of the grid for N = 1, 3, ..., 11 (F6's O(N²)).
-    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
-        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
-        let time = |filter, kernel, taps| -> anyhow::Result<f64> {
-            let mut v = self.variant(frame.gpu, frame.scene, filter, kernel, taps)?;
-            Ok(pass.time_main(frame, &mut v, 7))
-        };
-        let per_filter: serde_json::Map<String, serde_json::Value> = [
-            ("nearest", Filter::Nearest, 1),
-            ("linear-depth", Filter::LinearDepth, 1),
-            ("hardware", Filter::Hardware, 1),
-            ("grid", Filter::Grid, self.params.kernel),
-        ]
-        .into_iter()
-        .map(|(name, f, n)| Ok((name.to_string(), serde_json::json!(time(f, n, self.params.taps)?))))
-        .collect::<anyhow::Result<_>>()?;
-        let grid: Vec<_> = [1, 3, 5, 7, 9, 11]
-            .into_iter()
-            .map(|n| Ok(serde_json::json!({ "kernel": n, "main_ms": time(Filter::Grid, n, self.params.taps)? })))
-            .collect::<anyhow::Result<_>>()?;
-        Ok(serde_json::json!({
-            "main_pass_ms_per_filter": per_filter,
-            "grid_main_pass_ms": grid,
-            "grid_taps": self.params.taps,
-            "note": "median of 7 main passes at the example's --size, CPU time with glFinish around each",
-        }))
-    }
-
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
         Some((self.map.texture.width, vec![self.fit.view_projection()]))
     }
@@ -247,7 +222,7 @@ impl Pcf {
         (&self.map.texture, &self.fit)
     }
 
-    fn variant(&self, gpu: &Gpu, scene: &Scene, filter: Filter, kernel: u32, taps: Taps) -> anyhow::Result<Pcf> {
+    pub fn variant(&self, gpu: &Gpu, scene: &Scene, filter: Filter, kernel: u32, taps: Taps) -> anyhow::Result<Pcf> {
         let mipmaps = self.params.mipmaps && filter == Filter::LinearDepth;
         let params = PcfParams { filter, kernel, taps, mipmaps, ..self.params.clone() };
         Pcf::new(gpu, scene, self.light(), params)

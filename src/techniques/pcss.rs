@@ -36,6 +36,14 @@ use super::{
     default_params, Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
 };
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "pcss",
+    slides: &["B3", "F6"],
+    light: LightKind::Directional,
+    summary: "percentage-closer soft shadows: blocker search, penumbra from similar triangles, variable-width PCF",
+};
+
 // ---------------------------------------------------------------------------------------------
 // Parameters
 // ---------------------------------------------------------------------------------------------
@@ -95,12 +103,7 @@ pub struct Pcss {
 
 impl TechniqueBuild for Pcss {
     type Params = PcssParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "pcss",
-        slides: &["B3", "F6"],
-        light: LightKind::Directional,
-        summary: "percentage-closer soft shadows: blocker search, penumbra from similar triangles, variable-width PCF",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PcssParams) -> anyhow::Result<Self> {
         params.fit.check()?;
@@ -242,23 +245,19 @@ impl Technique for Pcss {
         })
     }
 
-    /// Contact hardening on the `gaps` stage (the penumbra's width at its two gaps, PCSS and
-    /// the soft reference of the same light), and the cost of the blocker search.
-    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
+    /// The cost of each step of the frame drawn (its shadow map as the frame left it): the
+    /// whole main pass, the blocker search alone, the PCF alone and the shading alone.
+    fn measurements(&self, frame: &Frame, _drawn: &MainPass) -> anyhow::Result<serde_json::Value> {
         let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
-        let mut timings = Timings::default();
-        let mut me = Pcss::new(frame.gpu, frame.scene, self.light(), self.params.clone())?;
-        me.render_shadows(frame, &mut timings);
         let mut t = Timings::default();
         let steps = ["blocker_search_only", "filter_only", "shading_only"];
         for _ in 0..7 {
-            t.time(frame.gpu, "full", || pass.draw(frame, &me, Outputs::Lean));
+            t.time(frame.gpu, "full", || pass.draw(frame, self, Outputs::Lean));
             for (i, step) in steps.iter().enumerate() {
-                t.time(frame.gpu, step, || pass.draw(frame, &Step(&me, i), Outputs::Lean));
+                t.time(frame.gpu, step, || pass.draw(frame, &Step(self, i), Outputs::Lean));
             }
         }
         let median = |k: &str| t.stats(k).map(|s| s.median).unwrap_or(0.0);
-        let widths = contact_hardening(frame.gpu, &self.params, self.light_kind())?;
         Ok(serde_json::json!({
             "main_pass_ms": median("full"),
             "blocker_search_only_ms": median("blocker_search_only"),
@@ -266,8 +265,6 @@ impl Technique for Pcss {
             "shading_only_ms": median("shading_only"),
             "blocker_search_ms": median("blocker_search_only") - median("shading_only"),
             "cost_note": "median of 7 lean main passes at the example's --size, CPU time with glFinish around each: the whole pass, the blocker search alone (no PCF), the PCF alone over a fixed footprint on every pixel, and the shading alone; blocker_search_ms = search alone - shading alone. In the whole pass a pixel that finds no blocker skips the PCF",
-            "penumbra": widths,
-            "penumbra_note": "10%-90% width of the shadow edge on the ground of the `gaps` stage, seen from straight above at 1024x512, for each plate's gap; the reference traces the same light with 256 rays per pixel (contact.png shows it at 512x256, 64 rays)",
         }))
     }
 
@@ -280,7 +277,7 @@ impl Technique for Pcss {
 }
 
 impl Pcss {
-    fn light_kind(&self) -> LightKind {
+    pub fn light_kind(&self) -> LightKind {
         match self.map {
             LightMap::Directional { .. } => LightKind::Directional,
             LightMap::Point { .. } => LightKind::Point,

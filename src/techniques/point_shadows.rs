@@ -36,6 +36,14 @@ use crate::shader;
 use super::directional_shadows::{BIAS_CONSTANT, BIAS_SLOPE, SHADOW_SIZE};
 use super::{Frame, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "point_shadows",
+    slides: &["P1", "P2", "P3", "P4", "P5", "P6", "P7"],
+    light: LightKind::Point,
+    summary: "point light: six perspective faces of a depth cube map",
+};
+
 // ---------------------------------------------------------------------------------------------
 // Parameters
 // ---------------------------------------------------------------------------------------------
@@ -88,12 +96,7 @@ pub struct PointShadows {
 
 impl TechniqueBuild for PointShadows {
     type Params = PointShadowParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "point_shadows",
-        slides: &["P1", "P2", "P3", "P4", "P5", "P6", "P7"],
-        light: LightKind::Point,
-        summary: "point light: six perspective faces of a depth cube map",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PointShadowParams) -> anyhow::Result<Self> {
         let Light::Point { position: light } = light else {

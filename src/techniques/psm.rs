@@ -27,6 +27,14 @@ use crate::scene::{Light, Scene};
 use super::directional_shadows::{bind_directional_matrix, require_directional, BiasParams, DepthMap, SHADOW_SIZE};
 use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "psm",
+    slides: &["L1", "L2", "L3", "L4"],
+    light: LightKind::Directional,
+    summary: "perspective shadow maps: PSM and LiSPSM warp the light's map towards the camera",
+};
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Variant {
@@ -71,12 +79,7 @@ pub struct Psm {
 
 impl TechniqueBuild for Psm {
     type Params = PsmParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "psm",
-        slides: &["L1", "L2", "L3", "L4"],
-        light: LightKind::Directional,
-        summary: "perspective shadow maps: PSM and LiSPSM warp the light's map towards the camera",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: PsmParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "psm")?;
@@ -191,12 +194,6 @@ impl Technique for Psm {
         })
     }
 
-    /// texel_density (median, p95) for every variant in both views (L4).
-    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
-        let (_, table) = self.grid(frame)?;
-        Ok(serde_json::json!({ "texel_density_by_view": table }))
-    }
-
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
         Some((self.map.texture.width, vec![self.fit.matrix]))
     }
@@ -205,7 +202,7 @@ impl Technique for Psm {
 impl Psm {
     /// The three variants in both views, each tile labelled with its effective resolution;
     /// and the same numbers as a table.
-    fn grid(&self, frame: &Frame) -> anyhow::Result<(image::RgbaImage, Vec<serde_json::Value>)> {
+    pub fn grid(&self, frame: &Frame) -> anyhow::Result<(image::RgbaImage, Vec<serde_json::Value>)> {
         let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
         let (mut tiles, mut table) = (Vec::new(), Vec::new());
         for (view, direction) in self.views(frame) {

@@ -29,6 +29,14 @@ use crate::shader;
 use super::directional_shadows::require_directional;
 use super::{Frame, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
+/// What the technique is, in the lecture's words: its registry entry's name, slides and light.
+pub const INFO: TechniqueInfo = TechniqueInfo {
+    name: "ssao",
+    slides: &["A3", "A4", "A5", "A6", "A7", "A8", "A9", "A10"],
+    light: LightKind::Ambient,
+    summary: "screen-space ambient occlusion: a fixed point set tested against the depth buffer, rotated and blurred",
+};
+
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "lowercase")]
 pub enum Variant {
@@ -286,13 +294,7 @@ pub struct Ssao {
 
 impl TechniqueBuild for Ssao {
     type Params = SsaoParams;
-    const INFO: TechniqueInfo = TechniqueInfo {
-        name: "ssao",
-        slides: &["A3", "A4", "A5", "A6", "A7", "A8", "A9", "A10"],
-        light: LightKind::Ambient,
-        summary:
-            "screen-space ambient occlusion: a fixed point set tested against the depth buffer, rotated and blurred",
-    };
+    const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: SsaoParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "ssao")?;
@@ -442,22 +444,6 @@ impl Technique for Ssao {
             "params": self.params,
             "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
         })
-    }
-
-    /// SSAO pass time for N = 8, 16, 32, 64 and the blur's.
-    fn measurements(&self, frame: &Frame) -> anyhow::Result<serde_json::Value> {
-        let mut rows = Vec::new();
-        for n in [8, 16, 32, 64] {
-            let mut v = self.variant(frame.gpu, frame.scene, SsaoParams { samples: n, ..self.params.clone() })?;
-            let mut t = Timings::default();
-            for _ in 0..7 {
-                v.render_shadows(frame, &mut t);
-            }
-            rows.push(serde_json::json!({ "samples": n, "ssao_ms": t.stats("ssao").map(|s| s.median), "blur_ms": t.stats("blur").map(|s| s.median), "gbuffer_ms": t.stats("gbuffer").map(|s| s.median) }));
-        }
-        Ok(
-            serde_json::json!({ "passes_ms_by_samples": rows, "note": "median of 7, CPU time with glFinish around each pass" }),
-        )
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {

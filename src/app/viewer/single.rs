@@ -3,6 +3,7 @@
 //! under the mouse: drag to orbit, wheel to zoom, WASD to move, R to reset. Shaders reload
 //! when a file under glsl/ changes; a compile error keeps the old programs and shows file:line.
 
+use anyhow::Context as _;
 use std::path::PathBuf;
 use std::process::ExitCode;
 use std::rc::Rc;
@@ -21,6 +22,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 use crate::techniques::{Technique, TechniqueBuild};
 
+use super::super::claims::example_measurements;
 use super::super::cli::sentence;
 use super::super::output::write_outputs;
 use super::super::renderer::Renderer;
@@ -143,14 +145,19 @@ impl<T: TechniqueBuild> App<T> {
         })
     }
 
-    /// A renderer for the panel's current parameters.
-    fn build_renderer(&self, gpu: &Rc<Gpu>) -> anyhow::Result<Renderer> {
+    /// The panel's current parameters.
+    fn panel_params(&self) -> anyhow::Result<T::Params> {
         let m = self
             .params_cmd
             .clone()
             .try_get_matches_from(self.panel.args())
             .map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad value")))?;
-        let params = T::Params::from_arg_matches(&m)?;
+        Ok(T::Params::from_arg_matches(&m)?)
+    }
+
+    /// A renderer for the panel's current parameters.
+    fn build_renderer(&self, gpu: &Rc<Gpu>) -> anyhow::Result<Renderer> {
+        let params = self.panel_params()?;
         let light = self.current_light();
         Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, move |gpu, scene| {
             Ok(Box::new(T::new(gpu, scene, light, params)?) as Box<dyn Technique>)
@@ -318,7 +325,12 @@ impl<T: TechniqueBuild> App<T> {
     fn act(&mut self, a: Actions) {
         if a.save {
             if let Some(live) = &self.live {
-                self.error = Some(match write_outputs::<T>(&live.renderer, &self.common, &self.matches, &self.out) {
+                let measurements = self
+                    .panel_params()
+                    .and_then(|p| example_measurements::<T>(&live.renderer, &p).context("the measurements"));
+                let written = measurements
+                    .and_then(|m| write_outputs::<T>(&live.renderer, &self.common, &self.matches, &self.out, m));
+                self.error = Some(match written {
                     Ok(n) => format!("saved {n} files to {}", self.out.display()),
                     Err(e) => sentence(&e),
                 });

@@ -1,0 +1,320 @@
+//! B. Beyond the lecture: the section's rows of the lecture page and the experiments that judge them.
+
+use crate::reference::LightModel;
+use crate::report::Timings;
+use crate::scene::Light;
+use crate::techniques::evsm::{Evsm, EvsmParams, C_FLOAT32_LIMIT, OVERFLOWING_C};
+use crate::techniques::vsm::ChebyshevParams;
+use crate::techniques::{default_params, Frame, Technique, TechniqueBuild};
+use anyhow::Context as _;
+
+use super::ambient_occlusion::{ao_scores, crop_to_content};
+use super::vsm::vsm_bleeding;
+use super::{
+    contact_region, debug_image, region_error_in, stacked_bleeding, stage, Finding, Lab, RegionError, Section, Verdict,
+};
+
+use crate::app::renderer::Renderer;
+use crate::techniques::pcss::{contact_hardening, Pcss, PcssParams};
+
+/// The section's points, in the lecture's order.
+pub static SECTIONS: &[Section] = &[
+    section!("B1", "Exponential variance shadow maps", "Warp depth with exp(c⁺z) and -exp(-c⁻z), store both warps' two moments, filter like VSM, take the smaller Chebyshev bound (BEYOND.md B1).", "cargo run --release --example evsm", "evsm", [b1_evsm_bleeds_less, b1_evsm_leaks_less_at_contacts, b1_evsm_memory], false),
+    section!("B2", "Moment shadow maps", "Four moments (z, z², z³, z⁴), filtered like VSM, reconstructed by the Hamburger 4MSM algorithm (BEYOND.md B2).", "cargo run --release --example msm", "msm", [b2_msm_bleeds_less_than_vsm, b2_msm_against_evsm2], false),
+    section!("B3", "Percentage-closer soft shadows", "A blocker search, the penumbra's width by similar triangles, then PCF that wide: shadows that harden at contact (BEYOND.md B3).", "cargo run --release --example pcss -- --reference-soft 2", "pcss", [b3_contact_hardening, b3_pcss_beats_fixed_pcf], false),
+    section!("B4", "Sample distribution shadow maps", "Split the cascades between the nearest and farthest depth the camera actually sees, reduced on the GPU, and fit each cascade to its samples (BEYOND.md B4).", "cargo run --release --example cascaded_shadows -- --split-range depth --partition tight", "cascaded_shadows", [b4_sdsm_beats_the_practical_split], false),
+    section!("B5", "Ground-truth AO", "Per pixel, a few slices; in each the highest horizon both ways, clamped to the normal's hemisphere, and the cosine-weighted visible arc in closed form (BEYOND.md B5).", "cargo run --release --example gtao -- --reference", "gtao", [b5_gtao_beats_ssao], false),
+];
+
+/// Under the stacked occluders at 1280x720: EVSM4's region error at VSM's bleeding
+/// reduction A = 0 and 0.3.
+fn evsm_bleeding(lab: &Lab) -> anyhow::Result<(RegionError, RegionError)> {
+    use crate::techniques::evsm::{Evsm, EvsmParams};
+    let at = |a| -> anyhow::Result<RegionError> {
+        let p = EvsmParams { bound: ChebyshevParams { bleed_reduction: a, ..default_params() }, ..default_params() };
+        stacked_bleeding(&lab.build::<Evsm>(stage("default")?, None, (1280, 720), p)?)
+    };
+    Ok((at(0.0)?, at(0.3)?))
+}
+
+/// B1: EVSM4 bleeds less than VSM under the stacked occluders, without and with the
+/// reduction A = 0.3.
+pub fn b1_evsm_bleeds_less(lab: &Lab) -> anyhow::Result<Finding> {
+    let ((v0, v3), (e0, e3)) = (vsm_bleeding(lab)?, evsm_bleeding(lab)?);
+    let r = lab.entry("evsm", stage("default")?, None, (640, 360), &[])?;
+    Ok(Finding::judged(
+        v0.pixels > 1000 && e0.excess_light < v0.excess_light && e3.excess_light < v3.excess_light,
+        format!("excess light under the stacked occluders ({} px): VSM {:.4}, EVSM4 {:.4} at A = 0; {:.4} and {:.4} at A = 0.3 (holds if EVSM4 is lower at both)", v0.pixels, v0.excess_light, e0.excess_light, v3.excess_light, e3.excess_light),
+    )
+    .number("excess light VSM, A = 0", v0.excess_light)
+    .number("excess light EVSM4, A = 0", e0.excess_light)
+    .number("excess light VSM, A = 0.3", v3.excess_light)
+    .number("excess light EVSM4, A = 0.3", e3.excess_light)
+    .picture("overflow.png", "EVSM's exponent against float32: at the limit and past it", debug_image(&r, "overflow.png")?))
+}
+
+/// Mean excess light on receivers whose shadow ray meets its occluder within 15 cm (the
+/// contacts), 1280x720, of registry entry `name` with `extra`.
+fn contact_leak(lab: &Lab, name: &str, extra: &[&str]) -> anyhow::Result<RegionError> {
+    let r = lab.entry(name, stage("default")?, None, (1280, 720), extra)?;
+    region_error_in(&r, |scene, receivers| contact_region(scene, receivers, scene.light_dir, 0.15))
+}
+
+/// B1: EVSM4 leaks less light at contacts than ESM at the same blur (2 texels).
+pub fn b1_evsm_leaks_less_at_contacts(lab: &Lab) -> anyhow::Result<Finding> {
+    let esm = contact_leak(lab, "esm", &["--blur", "2"])?;
+    let evsm = contact_leak(lab, "evsm", &["--blur", "2"])?;
+    Ok(Finding::judged(
+        esm.pixels > 1000 && evsm.excess_light < esm.excess_light,
+        format!(
+            "excess light at the contacts ({} px): ESM {:.4}, EVSM4 {:.4} at blur 2 (holds if EVSM4 is lower)",
+            esm.pixels, esm.excess_light, evsm.excess_light
+        ),
+    )
+    .number("contact excess light, ESM", esm.excess_light)
+    .number("contact excess light, EVSM4", evsm.excess_light)
+    .picture(
+        "contact.png",
+        "compare --scenario contact: the floating plate and the boxes' feet from a low camera",
+        lab.scenario_grid("contact")?,
+    ))
+}
+
+/// B1: EVSM2 takes VSM's memory, EVSM4 twice.
+pub fn b1_evsm_memory(lab: &Lab) -> anyhow::Result<Finding> {
+    let bytes = |name: &str| -> anyhow::Result<u64> {
+        let r = lab.entry(name, stage("default")?, None, (160, 90), &[])?;
+        Ok(crate::techniques::MapInfo::total_bytes(&r.technique.shadow_maps()))
+    };
+    let (vsm, evsm2, evsm4) = (bytes("vsm")?, bytes("evsm:2")?, bytes("evsm")?);
+    Ok(Finding::judged(
+        evsm2 == vsm && evsm4 == 2 * vsm,
+        format!(
+            "shadow maps with the blur's scratch: VSM {} MiB, EVSM2 {} MiB, EVSM4 {} MiB (holds if exactly 1x and 2x)",
+            vsm >> 20,
+            evsm2 >> 20,
+            evsm4 >> 20
+        ),
+    )
+    .number("VSM bytes", vsm as f64)
+    .number("EVSM2 bytes", evsm2 as f64)
+    .number("EVSM4 bytes", evsm4 as f64))
+}
+
+/// Excess light under the stacked occluders (1280x720) of MSM and of EVSM2.
+fn msm_and_evsm2_bleeding(lab: &Lab) -> anyhow::Result<(RegionError, RegionError)> {
+    lab.memo("msm bleeding", || {
+        let at = |name: &str| stacked_bleeding(&lab.entry(name, stage("default")?, None, (1280, 720), &[])?);
+        Ok((at("msm")?, at("evsm:2")?))
+    })
+}
+
+/// B2: MSM bleeds less than VSM under the stacked occluders.
+pub fn b2_msm_bleeds_less_than_vsm(lab: &Lab) -> anyhow::Result<Finding> {
+    let ((vsm, _), (msm, _)) = (vsm_bleeding(lab)?, msm_and_evsm2_bleeding(lab)?);
+    let cut = 100.0 * (1.0 - msm.excess_light / vsm.excess_light);
+    let r = lab.entry("msm", stage("default")?, None, (640, 360), &[])?;
+    Ok(Finding::judged(
+        msm.excess_light < vsm.excess_light,
+        format!("excess light under the stacked occluders: VSM {:.4}, MSM {:.4}, {cut:.0}% less (holds if lower; BEYOND says \"far less\": judge the size yourself)", vsm.excess_light, msm.excess_light),
+    )
+    .number("excess light VSM", vsm.excess_light)
+    .number("excess light MSM", msm.excess_light)
+    .picture("quantization.png", "MSM's moments at 32 bits, through the optimized 16-bit basis, and plain 16-bit", debug_image(&r, "quantization.png")?))
+}
+
+/// B2: MSM bleeds less than EVSM2 (at EVSM4's memory).
+pub fn b2_msm_against_evsm2(lab: &Lab) -> anyhow::Result<Finding> {
+    let (msm, evsm2) = msm_and_evsm2_bleeding(lab)?;
+    Ok(Finding::judged(
+        msm.excess_light < evsm2.excess_light,
+        format!(
+            "excess light under the stacked occluders: MSM {:.4}, EVSM2 {:.4} (holds if MSM is lower)",
+            msm.excess_light, evsm2.excess_light
+        ),
+    )
+    .number("excess light MSM", msm.excess_light)
+    .number("excess light EVSM2", evsm2.excess_light))
+}
+
+/// PCSS's penumbra may be this many times wider or narrower than the soft reference's.
+/// Measured (1024² map, defaults, the `gaps` stage): directional 2°: 1.25× at the 0.25 m gap,
+/// 1.11× at 1 m; point light of radius 0.3: 1.44×, 1.21× (the averaged blocker depth
+/// over-estimates the gap where the search also finds the plate's far side).
+pub const PCSS_WIDTH_FACTOR: f32 = 1.6;
+
+/// B3: contact hardening: the penumbra's 10–90% width at gaps 0.25 m and 1 m, PCSS beside
+/// the soft reference, directional (2°) and point (R = 0.3).
+pub fn b3_contact_hardening(lab: &Lab) -> anyhow::Result<Finding> {
+    use crate::techniques::pcss::{contact_hardening, PcssParams};
+    use crate::techniques::LightKind;
+    let mut f = Finding::judged(true, String::new());
+    let mut holds = true;
+    let mut said = Vec::new();
+    for (kind, params) in [
+        (LightKind::Directional, default_params::<PcssParams>()),
+        (LightKind::Point, PcssParams { light_size: 0.3, ..default_params() }),
+    ] {
+        let w = contact_hardening(&lab.gpu, &params, kind)?;
+        let (pn, pf, rn, rf) = (
+            w[0].pcss.unwrap_or(0.0),
+            w[1].pcss.unwrap_or(0.0),
+            w[0].reference.unwrap_or(0.0),
+            w[1].reference.unwrap_or(0.0),
+        );
+        let near_truth = |p: f32, r: f32| p < r * PCSS_WIDTH_FACTOR && r < p * PCSS_WIDTH_FACTOR;
+        holds &= rf > 2.0 * rn && pf > 2.0 * pn && near_truth(pn, rn) && near_truth(pf, rf);
+        said.push(format!(
+            "{kind:?}: {:.1} / {:.1} mm at {} m, {:.1} / {:.1} mm at {} m",
+            pn * 1e3,
+            rn * 1e3,
+            w[0].gap,
+            pf * 1e3,
+            rf * 1e3,
+            w[1].gap
+        ));
+        let k = format!("{kind:?}").to_lowercase();
+        f = f
+            .number(&format!("{k} PCSS width near (m)"), pn as f64)
+            .number(&format!("{k} reference width near (m)"), rn as f64);
+        f = f
+            .number(&format!("{k} PCSS width far (m)"), pf as f64)
+            .number(&format!("{k} reference width far (m)"), rf as f64);
+    }
+    let r = lab.entry("pcss", crate::scene::stages::gaps(), None, (640, 360), &[])?;
+    f.verdict = if holds { Verdict::Holds } else { Verdict::DoesNotHold };
+    f.judged_by = format!("10-90% penumbra width, PCSS / soft reference: {} (holds if both widen over 2x from the near gap to the far one and PCSS stays within {PCSS_WIDTH_FACTOR}x of the truth)", said.join("; "));
+    Ok(f.picture(
+        "pcss_contact.png",
+        "the gaps stage: PCSS against the soft reference at the two gaps",
+        debug_image(&r, "contact.png")?,
+    ))
+}
+
+/// B3: PCSS's MAE against the 2° soft reference (640x360) below fixed-width PCF's at its best
+/// width (N = 1, 3, …, 15).
+pub fn b3_pcss_beats_fixed_pcf(lab: &Lab) -> anyhow::Result<Finding> {
+    let model = LightModel::Soft { radius: 2.0, samples: 64 };
+    let pcss =
+        lab.entry("pcss", stage("default")?, None, (640, 360), &["--light-angle", "2"])?.reference(model)?.metrics.mae;
+    let mut best = (f64::INFINITY, 0);
+    let mut f = Finding::judged(true, String::new());
+    for kernel in (1..=15).step_by(2) {
+        let mae = lab
+            .entry("pcf:grid", stage("default")?, None, (640, 360), &["--kernel", &kernel.to_string()])?
+            .reference(model)?
+            .metrics
+            .mae;
+        f = f.number(&format!("MAE, PCF {kernel}x{kernel}"), mae);
+        if mae < best.0 {
+            best = (mae, kernel);
+        }
+    }
+    f.verdict = if pcss < best.0 { Verdict::Holds } else { Verdict::DoesNotHold };
+    f.judged_by = format!("MAE against the 2 deg soft reference: PCSS {pcss:.5}, the best fixed PCF ({0}x{0}) {1:.5} (holds if PCSS is lower)", best.1, best.0);
+    Ok(f.number("MAE, PCSS", pcss).picture(
+        "soft.png",
+        "compare --scenario soft: a 2 deg sun; PCSS, PCF, VSM, ESM and MSM against the soft reference",
+        lab.scenario_grid("soft")?,
+    ))
+}
+
+/// Mismatch (% of receivers) and median / p95 pixels per texel of 4 cascades of 1024² on
+/// `scene` at 1280x720 with the split range and partition given.
+pub fn cascade_score(lab: &Lab, scene: &str, split: &str, partition: &str) -> anyhow::Result<(f64, f32, f32)> {
+    let r = lab.entry(
+        "cascaded_shadows",
+        stage(scene)?,
+        None,
+        (1280, 720),
+        &["--cascades", "4", "--shadow-size", "1024", "--split-range", split, "--partition", partition],
+    )?;
+    let d = r.main_pass.texel_density().context("texel density")?;
+    Ok((r.reference(LightModel::Hard)?.metrics.mismatch_pct, d.0, d.1))
+}
+
+/// B4: SDSM (cascades split between the nearest and farthest visible depth, tight
+/// partitions) scores better than the practical split of [near, far] at the same memory: on
+/// the default stage by mismatch, on the street by texel density.
+pub fn b4_sdsm_beats_the_practical_split(lab: &Lab) -> anyhow::Result<Finding> {
+    let (planes, ..) = cascade_score(lab, "default", "planes", "slice")?;
+    let (sdsm, ..) = cascade_score(lab, "default", "depth", "tight")?;
+    let (_, lp_median, lp_p95) = cascade_score(lab, "large", "planes", "slice")?;
+    let (_, ls_median, ls_p95) = cascade_score(lab, "large", "depth", "tight")?;
+    Ok(Finding::judged(
+        sdsm < planes && ls_median < lp_median && ls_p95 < lp_p95,
+        format!("default stage mismatch: practical split {planes:.3}%, SDSM {sdsm:.3}%; street px per texel (median / p95): practical {lp_median:.2} / {lp_p95:.1}, SDSM {ls_median:.2} / {ls_p95:.1} (holds if SDSM wins all three)"),
+    )
+    .number("mismatch %, practical split, default", planes)
+    .number("mismatch %, SDSM, default", sdsm)
+    .number("px per texel median, practical, street", lp_median as f64)
+    .number("px per texel median, SDSM, street", ls_median as f64))
+}
+
+/// B5: GTAO's MAE below and correlation above both SSAO variants at equal samples per pixel
+/// and radius, against ray-traced AO on the default view.
+pub fn b5_gtao_beats_ssao(lab: &Lab) -> anyhow::Result<Finding> {
+    let [g, h, c] = ao_scores(lab)?;
+    let r = lab.entry("gtao", stage("default")?, None, (640, 360), &[])?;
+    Ok(Finding::judged(
+        g.0 < h.0 && g.0 < c.0 && g.1 > h.1 && g.1 > c.1,
+        format!("against ray-traced AO: GTAO MAE {:.4}, correlation {:.3}; SSAO hemisphere {:.4}, {:.3}; SSAO crytek {:.4}, {:.3} (holds if GTAO is best on both)", g.0, g.1, h.0, h.1, c.0, c.1),
+    )
+    .number("MAE GTAO", g.0)
+    .number("correlation GTAO", g.1)
+    .number("MAE SSAO hemisphere", h.0)
+    .number("MAE SSAO crytek", c.0)
+    .picture("gtao_blurred.png", "GTAO on the default stage, blurred", crop_to_content(&debug_image(&r, "blurred.png")?)))
+}
+
+// ---------------------------------------------------------------------------------------------
+// The evsm example's measurements: the float32 limit on the frame it drew
+// ---------------------------------------------------------------------------------------------
+
+/// The float32 limit measured on the example's map: non-finite texels at the configured
+/// exponent, at the limit and past it, and the largest finite exponent by bisection.
+pub fn evsm_example_measurements(
+    frame: &Frame,
+    light: Light,
+    params: &EvsmParams,
+) -> anyhow::Result<serde_json::Value> {
+    let (gpu, scene) = (frame.gpu, frame.scene);
+    let configured = Evsm::new(gpu, scene, light, params.clone())?;
+    let non_finite_at = |c: f32| -> anyhow::Result<usize> {
+        let mut v = configured.with_exponent(gpu, scene, c)?;
+        v.render_shadows(frame, &mut Timings::default());
+        Ok(v.non_finite_texels())
+    };
+    let mut overflow = serde_json::Map::new();
+    for c in [params.c_pos, C_FLOAT32_LIMIT, OVERFLOWING_C] {
+        overflow.insert(format!("c_pos_{c}"), serde_json::json!(non_finite_at(c)?));
+    }
+    // The largest exponent whose map stays finite here, by bisection (a GPU's exp and the
+    // blur's sums round, so the bound is not exactly the theoretical one).
+    let (mut lo, mut hi) = (0.0f32, OVERFLOWING_C);
+    for _ in 0..12 {
+        let mid = 0.5 * (lo + hi);
+        if non_finite_at(mid)? == 0 {
+            lo = mid;
+        } else {
+            hi = mid;
+        }
+    }
+    Ok(serde_json::json!({
+        "float32_limit_c": C_FLOAT32_LIMIT,
+        "largest_finite_c_pos_measured": lo,
+        "non_finite_texels": overflow,
+        "memory": { "moments_bytes": configured.moments_bytes(), "with_blur_scratch_and_mips": configured.map_bytes() },
+    }))
+}
+
+/// The pcss example's measurements: its technique's step costs on the frame drawn, and B3's
+/// contact hardening on the `gaps` stage with the example's light size.
+pub fn pcss_example_measurements(r: &Renderer, params: &PcssParams) -> anyhow::Result<serde_json::Value> {
+    let frame = r.frame();
+    let mut measurements = r.technique.measurements(&frame, &r.main_pass)?;
+    let kind = Pcss::new(frame.gpu, frame.scene, r.technique.light(), params.clone())?.light_kind();
+    measurements["penumbra"] = serde_json::json!(contact_hardening(frame.gpu, params, kind)?);
+    measurements["penumbra_note"] = "10%-90% width of the shadow edge on the ground of the `gaps` stage, seen from straight above at 1024x512, for each plate's gap; the reference traces the same light with 256 rays per pixel (contact.png shows it at 512x256, 64 rays)".into();
+    Ok(measurements)
+}

@@ -1,0 +1,224 @@
+//! P. Point light: the cubemap's six projections: the section's rows of the lecture page and the experiments that judge them.
+
+use super::{debug_image, stage, Finding, Lab, Section};
+use crate::gl::Gpu;
+use crate::projection::{cube, fit_point_faces};
+use glam::Vec3;
+
+/// The section's points, in the lecture's order.
+pub static SECTIONS: &[Section] = &[
+    section!("P1", "Six projections for a point light", "A point light sees in every direction, so its shadow map is a cubemap: six perspective cameras, one per face, and the scene is drawn six times, once into each face (six passes, not one layered pass).", "cargo run --release --example point_shadows", "cube_faces", [point_faces], true),
+    section!("P2", "One axis per face", "Each face's camera looks along one axis: +X, -X, +Y, -Y, +Z, -Z (the faces of P1's picture).", "cargo run --release --example point_shadows", "cube_faces", [], true),
+    section!("P3", "The GL face targets", "The faces are the targets GL_TEXTURE_CUBE_MAP_POSITIVE_X + i, i = 0…5, used by glTexImage2D to allocate each face and by glFramebufferTexture2D to attach the face being drawn (src/techniques/point_shadows.rs; P1's picture is the six faces so filled).", "cargo run --release --example point_shadows", "cube_faces", [], true),
+    section!("P4", "Each face's camera is turned to GL's table", "GL defines each face's (s, t) axes in a table (for +X: s = -z, t = -y); the face camera must be rotated about its axis to match, or the shadow lands on the wrong side of the face.", "cargo run --release --example point_shadows", "cube_faces", [p4_face_rotation], true),
+    section!("P5", "90 degrees, aspect 1", "Each face's projection has a 90-degree field of view on both axes and a square image, so the six frusta tile the sphere of directions exactly.", "cargo run --release --example point_shadows", "lecture", [p5_faces_tile_the_sphere], true),
+    section!("P6", "near and far from the scene", "near: the smallest distance from the light to the scene (often hard-coded); far for a face: the largest |(V - C)·D| over the scene's vertices V, C the light, D the face's direction. Nothing that matters is clipped.", "cargo run --release --example point_shadows", "lecture", [p6_far_from_the_vertices], true),
+    section!("P7", "far from the bounding box", "The maximum may be taken over the 8 corners of the scene's bounding box instead of every vertex: cheaper, and never smaller.", "cargo run --release --example point_shadows -- --fit box", "lecture", [p7_far_from_the_box], true),
+];
+
+/// P1–P3: the six faces, drawn into the GL targets in turn (definitions, shown).
+pub fn point_faces(lab: &Lab) -> anyhow::Result<Finding> {
+    let r = lab.entry("point_shadows", stage("default")?, None, (640, 360), &["--shadow-size", "256"])?;
+    Ok(Finding::definition(
+        "six perspective projections, one per face, drawn in six passes into GL_TEXTURE_CUBE_MAP_POSITIVE_X + i",
+    )
+    .number("faces", cube::FACES.len() as f64)
+    .picture(
+        "cube_cross.png",
+        "the six faces of the cube shadow map, unfolded (+X, -X, +Y, -Y, +Z, -Z)",
+        debug_image(&r, "cube_cross.png")?,
+    )
+    .picture("point_shadows.png", "the default stage lit by the point light", r.main_pass.lit()))
+}
+
+/// A direction's (face, s, t) through a face's view-projection: where that face's camera
+/// puts it, in [0, 1]².
+fn through_face(vp: glam::Mat4, d: Vec3) -> (f32, f32) {
+    let c = vp.project_point3(d);
+    (c.x * 0.5 + 0.5, c.y * 0.5 + 0.5)
+}
+
+/// P4: each face's camera must be turned to GL's table. Measured on the CPU for random
+/// directions: the face camera's (s, t) against GL's cube lookup, for the project's face
+/// cameras and for the unrotated ones (a look-at with up = +Y, +Z for the ±Y faces); and on
+/// the GPU, the directions a cube map written through the project's cameras returns.
+pub fn p4_face_rotation(lab: &Lab) -> anyhow::Result<Finding> {
+    let proj = cube::face_projection(0.1, 10.0);
+    let mut lcg = crate::scene::Lcg32(777);
+    let mut rand = || lcg.uniform() * 2.0 - 1.0;
+    let (mut worst_ours, mut wrong_naive, mut n) = (0.0f32, 0usize, 0usize);
+    for _ in 0..6000 {
+        let d = Vec3::new(rand(), rand(), rand()).normalize_or(Vec3::X);
+        let (face, s, t) = cube::gl_cube_lookup(d);
+        let ours = through_face(proj * cube::face_view(Vec3::ZERO, face), d);
+        worst_ours = worst_ours.max((ours.0 - s).abs().max((ours.1 - t).abs()));
+        let axis = cube::FACES[face].forward;
+        let up = if axis.y.abs() > 0.5 { Vec3::Z } else { Vec3::Y };
+        let naive = through_face(proj * glam::camera::rh::view::look_at_mat4(Vec3::ZERO, axis, up), d);
+        if (naive.0 - s).abs().max((naive.1 - t).abs()) > 0.01 {
+            wrong_naive += 1;
+        }
+        n += 1;
+    }
+    let gpu_worst = cube_directions_worst_error(&lab.gpu)?;
+    let naive_pct = 100.0 * wrong_naive as f64 / n as f64;
+    Ok(Finding::judged(
+        worst_ours < 1e-4 && gpu_worst < 2.0 && naive_pct > 50.0,
+        format!("with GL's rotations the face cameras put every direction where GL samples it (worst {worst_ours:.1e} in s, t on the CPU; {gpu_worst:.2} deg on the GPU, under a texel's 1.8 deg); unrotated, {naive_pct:.0}% of directions land elsewhere (holds if under 1e-4 and 2 deg, and over half wrong unrotated)"),
+    )
+    .number("worst (s, t) error, rotated", worst_ours as f64)
+    .number("worst direction error on the GPU (deg)", gpu_worst as f64)
+    .number("% of directions misplaced, unrotated", naive_pct))
+}
+
+/// Writes each texel's direction into a cube map through the face cameras and reads 1024
+/// random directions back through GL's sampler: the worst angle between asked and stored.
+pub fn cube_directions_worst_error(gpu: &Gpu) -> anyhow::Result<f32> {
+    use crate::gl::{read_rgba_f32, Framebuffer, FullscreenTriangle, RenderState, Texture};
+    let gl = &gpu.gl;
+    const SIZE: i32 = 64;
+    let light = Vec3::new(0.7, 2.0, -1.3);
+    let faces = fit_point_faces(light, &[light + Vec3::splat(5.0)], 0.1);
+    let cube = Texture::new_cube(gl, glow::RGBA32F, SIZE);
+    let write = crate::shader::program(gl, "common/fullscreen.vert", "test/cube_direction.frag", &[])?;
+    let triangle = FullscreenTriangle::new(gl);
+    write.bind();
+    write.set_vec3("uLightPos", light);
+    for f in &faces {
+        let fb = Framebuffer::builder(gl, SIZE, SIZE)
+            .color_target(glow::TEXTURE_CUBE_MAP_POSITIVE_X + f.face as u32, &cube)
+            .build()?;
+        fb.begin(RenderState::FULLSCREEN);
+        write.set_mat4("uInverseViewProjection", &f.view_projection().inverse());
+        triangle.draw();
+    }
+    let target = Texture::new_2d(gl, glow::RGBA32F, 64, 1);
+    let fb = Framebuffer::builder(gl, 64, 1).color(&target).build()?;
+    let read = crate::shader::program(gl, "common/fullscreen.vert", "test/sample_cube.frag", &[])?;
+    let mut lcg = crate::scene::Lcg32(12345);
+    let mut rand = || lcg.uniform() * 2.0 - 1.0;
+    let mut worst: f32 = 0.0;
+    for batch in 0..16 {
+        let dirs: Vec<Vec3> = (0..64)
+            .map(|i| {
+                if batch == 0 && i < 6 {
+                    // Near each axis, where a wrong rotation shows first.
+                    [Vec3::X, -Vec3::X, Vec3::Y, -Vec3::Y, Vec3::Z, -Vec3::Z][i] * 0.9 + Vec3::new(0.05, 0.08, 0.11)
+                } else {
+                    Vec3::new(rand(), rand(), rand()).normalize_or(Vec3::X)
+                }
+            })
+            .collect();
+        fb.begin(RenderState::FULLSCREEN.with_seamless_cube_map());
+        read.bind();
+        read.set_texture("uCube", &cube);
+        read.set_vec3_array("uDirections[0]", &dirs);
+        triangle.draw();
+        let got = read_rgba_f32(gl, &fb, 0);
+        for (i, d) in dirs.iter().enumerate() {
+            let g = Vec3::new(got[i * 4], got[i * 4 + 1], got[i * 4 + 2]);
+            worst = worst.max(d.normalize().dot(g.normalize()).clamp(-1.0, 1.0).acos().to_degrees());
+        }
+    }
+    Ok(worst)
+}
+
+/// P5: with a 90° field of view and aspect 1, the six frusta tile the sphere of directions:
+/// every direction falls inside exactly one face (away from the shared edges).
+pub fn p5_faces_tile_the_sphere(_lab: &Lab) -> anyhow::Result<Finding> {
+    let proj = cube::face_projection(0.1, 10.0);
+    let vps: Vec<glam::Mat4> = (0..6).map(|f| proj * cube::face_view(Vec3::ZERO, f)).collect();
+    let mut lcg = crate::scene::Lcg32(99);
+    let mut rand = || lcg.uniform() * 2.0 - 1.0;
+    let (mut once, mut n) = (0, 0);
+    for _ in 0..20000 {
+        let d = Vec3::new(rand(), rand(), rand()).normalize_or(Vec3::X);
+        // Off the edges by 0.1°: there two faces share the direction.
+        let sorted = {
+            let mut a = d.abs().to_array();
+            a.sort_by(f32::total_cmp);
+            a
+        };
+        if sorted[2] - sorted[1] < 0.002 {
+            continue;
+        }
+        let inside = vps
+            .iter()
+            .filter(|vp| {
+                let c = **vp * d.extend(1.0);
+                c.w > 0.0 && c.x.abs() <= c.w && c.y.abs() <= c.w
+            })
+            .count();
+        once += usize::from(inside == 1);
+        n += 1;
+    }
+    let pct = 100.0 * once as f64 / n as f64;
+    Ok(Finding::judged(
+        pct == 100.0,
+        format!("{pct:.2}% of {n} random directions fall in exactly one face's frustum (holds at 100%)"),
+    )
+    .number("% of directions in exactly one face", pct))
+}
+
+/// The default stage's vertices, and the point light's position.
+fn point_stage() -> anyhow::Result<(Vec<Vec3>, Vec3, crate::scene::Aabb)> {
+    let scene = stage("default")?;
+    let points: Vec<Vec3> = scene.meshes.iter().flat_map(|m| m.positions.iter().copied()).collect();
+    Ok((points, scene.point_light, scene.bounds))
+}
+
+/// P6: far = max over the vertices of |(V − C)·D| clips nothing, and nothing looser is
+/// needed: no vertex lies beyond a face's far plane, and some vertex lies within 1% of it.
+pub fn p6_far_from_the_vertices(_lab: &Lab) -> anyhow::Result<Finding> {
+    let (points, light, _) = point_stage()?;
+    let faces = fit_point_faces(light, &points, 0.05);
+    let (mut beyond, mut tight_faces) = (0, 0);
+    for f in &faces {
+        let d = cube::FACES[f.face].forward;
+        let depths: Vec<f32> = points
+            .iter()
+            .filter(|p| {
+                // Only what the face sees: inside its 90° frustum.
+                let v = **p - light;
+                let along = v.dot(d);
+                along > 0.0 && (v - d * along).abs().max_element() <= along
+            })
+            .map(|p| (*p - light).dot(d))
+            .collect();
+        beyond += depths.iter().filter(|z| **z > f.far).count();
+        if depths.iter().any(|z| *z > f.far * 0.99 / (1.0 + cube::FAR_MARGIN)) {
+            tight_faces += 1;
+        }
+    }
+    Ok(Finding::judged(
+        beyond == 0 && tight_faces > 0,
+        format!("{beyond} of {} vertices beyond their face's far plane; on {tight_faces} of 6 faces a vertex lies within 1% of it (holds with none beyond and at least one face tight)", points.len()),
+    )
+    .number("vertices beyond far", beyond as f64)
+    .number("faces with a vertex within 1% of far", tight_faces as f64))
+}
+
+/// P7: the 8 corners of the bounding box bound the same maximum from above: far from the
+/// corners is never below far from the vertices (and how much looser it is).
+pub fn p7_far_from_the_box(_lab: &Lab) -> anyhow::Result<Finding> {
+    let (points, light, bounds) = point_stage()?;
+    let corners: Vec<Vec3> = (0..8)
+        .map(|i| {
+            Vec3::new(
+                if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
+                if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
+                if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
+            )
+        })
+        .collect();
+    let (from_vertices, from_box) = (fit_point_faces(light, &points, 0.05), fit_point_faces(light, &corners, 0.05));
+    let ratios: Vec<f32> = from_vertices.iter().zip(&from_box).map(|(v, b)| b.far / v.far).collect();
+    let lowest = ratios.iter().copied().fold(f32::INFINITY, f32::min);
+    let highest = ratios.iter().copied().fold(0.0f32, f32::max);
+    Ok(Finding::judged(
+        lowest >= 1.0,
+        format!("far from the 8 corners / far from the {} vertices, per face: {lowest:.2}x to {highest:.2}x (holds if never below 1: the box clips nothing, it only wastes depth range)", points.len()),
+    )
+    .number("smallest far ratio (box / vertices)", lowest as f64)
+    .number("largest far ratio (box / vertices)", highest as f64))
+}
