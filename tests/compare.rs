@@ -54,6 +54,26 @@ fn compare(scene: &str, tag: &str) -> serde_json::Value {
         assert!(soft_table.contains(&format!("| {name} |")), "the soft section lacks {name}");
     }
     assert_eq!(report["soft_reference_model"]["radius"].as_f64(), Some(2.0));
+    // Every shadow table says what its percentages are of.
+    for table in md.split("\n## ").skip(1).filter(|t| !t.starts_with("Ambient")) {
+        assert!(table.contains("Each percentage is of the receivers scored ("), "undefined percentages in ## {table}");
+    }
+    // A result that looks backwards is explained, exactly when it is backwards.
+    let mismatch = |name: &str| {
+        let t = report["techniques"].as_array().unwrap().iter().find(|t| t["name"] == name).unwrap();
+        t["reference"]["mismatch_pct"].as_f64().unwrap()
+    };
+    for (entry, against, note) in [
+        (
+            "directional_shadows:snap",
+            "directional_shadows:visible",
+            "*directional_shadows:snap is more wrong than :visible",
+        ),
+        ("vsm:bleed-reduction", "vsm", "*vsm:bleed-reduction has more pixels wrong than vsm"),
+    ] {
+        let backwards = mismatch(entry) > mismatch(against);
+        assert_eq!(md.contains(note), backwards, "{entry} against {against}: note shown = {}", !backwards);
+    }
     let _ = std::fs::remove_dir_all(out);
     report
 }

@@ -61,7 +61,7 @@ fn chromium(profile: &Path) -> Option<Command> {
             !std::env::var("CI").is_ok_and(|v| v == "true"),
             "CI installs Debian's chromium, but `chromium --version` fails"
         );
-        eprintln!("skipped: no chromium (apt-get install chromium)");
+        common::skipped("no chromium (apt-get install chromium)");
         return None;
     }
     let mut c = Command::new("chromium");
@@ -153,20 +153,50 @@ fn an_unknown_section_is_named() {
     assert!(!log.contains("panicked"), "{log}");
 }
 
-/// The flags each section's command gives its example are flags that example has.
+/// Every example command the page prints runs and exits 0, at a small size: `--size` and
+/// `--shadow-size` set small (replacing the command's own values), the output in a scratch
+/// folder. (The page's other command per section, `lecture -- --only ID`, is the page itself:
+/// the quick page test runs it.)
 #[test]
-fn every_sections_command_uses_real_flags() {
+fn every_command_the_page_prints_runs() {
+    let out = std::env::temp_dir().join(format!("shadowlab-lecture-commands-{}", std::process::id()));
+    let mut seen = std::collections::BTreeSet::new();
     for s in sections().filter(|s| !s.see.is_empty()) {
+        if !seen.insert(s.see) {
+            continue;
+        }
         let words: Vec<&str> = s.see.split_whitespace().collect();
         let name = words[words.iter().position(|w| *w == "--example").unwrap() + 1];
+        let own: Vec<&str> = words.iter().skip_while(|w| **w != "--").skip(1).copied().collect();
         let (_, help) = common::run_example(name, &["--help"]);
-        for flag in words.iter().skip_while(|w| **w != "--").skip(1).filter(|w| w.starts_with("--")) {
-            assert!(
-                help.contains(&format!("{flag} ")) || help.contains(&format!("{flag}\n")),
-                "{}: {name} has no {flag}",
-                s.id
-            );
+        let mut args: Vec<String> = Vec::new();
+        let mut i = 0;
+        while i < own.len() {
+            args.push(own[i].to_string());
+            if matches!(own[i], "--size" | "--shadow-size") {
+                i += 1;
+                args.push(small(own[i - 1]).to_string());
+            }
+            i += 1;
         }
+        for flag in ["--size", "--shadow-size"] {
+            if !own.contains(&flag) && help.contains(&format!("{flag} ")) {
+                args.extend([flag.to_string(), small(flag).to_string()]);
+            }
+        }
+        args.extend(["--out".to_string(), out.join(s.id).to_string_lossy().into_owned()]);
+        let args: Vec<&str> = args.iter().map(String::as_str).collect();
+        let (code, log) = common::run_example(name, &args);
+        assert_eq!(code, 0, "{}: `{}` (run as {name} {}) failed: {log}", s.id, s.see, args.join(" "));
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+fn small(flag: &str) -> &'static str {
+    if flag == "--size" {
+        "160x90"
+    } else {
+        "256"
     }
 }
 

@@ -77,7 +77,7 @@ fn visibility_agrees_with_cpu_rays_away_from_shadow_edges() {
 #[test]
 fn egl_and_osmesa_agree() {
     if !common::osmesa_available() {
-        eprintln!("skipped: libOSMesa.so.8 is not installed (apt-get install libosmesa6)");
+        common::skipped("libOSMesa.so.8 is not installed (apt-get install libosmesa6)");
         return;
     }
     let _lock = common::gl_lock();

@@ -104,7 +104,7 @@ fn mipmapped_maps_are_right_on_the_first_frame() {
 #[test]
 fn every_example_agrees_on_egl_and_osmesa() {
     if !common::osmesa_available() {
-        eprintln!("skipped: libOSMesa.so.8 is not installed (apt-get install libosmesa6)");
+        common::skipped("libOSMesa.so.8 is not installed (apt-get install libosmesa6)");
         return;
     }
     let _lock = common::gl_lock();

@@ -8,7 +8,7 @@ mod common;
 #[test]
 fn the_viewer_opens_renders_and_closes() {
     if std::env::var("SHADOWLAB_WINDOW_TEST").map(|v| v != "1").unwrap_or(true) {
-        eprintln!("skipped: set SHADOWLAB_WINDOW_TEST=1 and run under xvfb-run (.ci/run does)");
+        common::skipped("set SHADOWLAB_WINDOW_TEST=1 and run under xvfb-run (.ci/run does)");
         return;
     }
     let out = std::env::temp_dir().join(format!("shadowlab-window-{}", std::process::id()));
@@ -32,7 +32,7 @@ fn the_viewer_opens_renders_and_closes() {
 #[test]
 fn the_compare_split_view_opens_and_closes() {
     if std::env::var("SHADOWLAB_WINDOW_TEST").map(|v| v != "1").unwrap_or(true) {
-        eprintln!("skipped: set SHADOWLAB_WINDOW_TEST=1 and run under xvfb-run (.ci/run does)");
+        common::skipped("set SHADOWLAB_WINDOW_TEST=1 and run under xvfb-run (.ci/run does)");
         return;
     }
     let out = std::env::temp_dir().join(format!("shadowlab-split-{}", std::process::id()));

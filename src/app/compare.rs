@@ -392,7 +392,7 @@ fn markdown(
             }
             continue;
         }
-        md += &format!("\n## {kind:?} light\n\n| technique | slides | shadow map | memory | shadow ms | prefilter ms | main ms | frame ms | mismatch % | false shadow % | missing shadow % | MAE |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n");
+        md += &format!("\n## {kind:?} light\n\n{}\n\n| technique | slides | shadow map | memory | shadow ms | prefilter ms | main ms | frame ms | mismatch % | false shadow % | missing shadow % | MAE |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", percentages_defined(&sorted(rows, kind)));
         for r in sorted(rows, kind) {
             md += &match &r.result {
                 Ok(m) => format!(
@@ -416,8 +416,11 @@ fn markdown(
             };
         }
     }
+    for note in backwards_results(rows) {
+        md += &format!("\n{note}\n");
+    }
     if let Some(LightModel::Soft { radius, samples }) = soft {
-        md += &format!("\n## Soft shadows (directional light, a cone of {radius}°)\n\nThe same frames as the directional table, scored against the ray-traced shadow of an area light: a cone of angular radius {radius}° around the light's direction, {samples} stratified rays per pixel. PCSS shadows that very light; the others filter a penumbra of fixed width. Sorted by MAE.\n\n| technique | slides | frame ms | MAE | mismatch % | false shadow % | missing shadow % |\n|---|---|---|---|---|---|---|\n");
+        md += &format!("\n## Soft shadows (directional light, a cone of {radius}°)\n\nThe same frames as the directional table, scored against the ray-traced shadow of an area light: a cone of angular radius {radius}° around the light's direction, {samples} stratified rays per pixel. PCSS shadows that very light; the others filter a penumbra of fixed width. Sorted by MAE.\n\n{}\n\n| technique | slides | frame ms | MAE | mismatch % | false shadow % | missing shadow % |\n|---|---|---|---|---|---|---|\n", percentages_defined(&sorted(rows, LightKind::Directional)).replace("ray-traced truth", "ray-traced soft truth"));
         let mut soft = soft_rows(rows);
         soft.sort_by(|a, b| a.2.metrics.mae.total_cmp(&b.2.metrics.mae));
         for (r, m, s) in soft {
@@ -434,6 +437,32 @@ fn markdown(
         }
     }
     md
+}
+
+/// What the three percentages of a shadow table are percentages of, and how they differ.
+fn percentages_defined(rows: &[&Row]) -> String {
+    let n: Vec<usize> = rows.iter().filter_map(|r| r.result.as_ref().ok()).map(|m| m.metrics.receivers).collect();
+    let (lo, hi) = (n.iter().min().copied().unwrap_or(0), n.iter().max().copied().unwrap_or(0));
+    let receivers = if lo == hi { format!("{lo}") } else { format!("{lo}–{hi}") };
+    format!("Each percentage is of the receivers scored ({receivers} pixels a row): *mismatch* counts those whose shadow factor is off by more than 0.5 from the ray-traced truth; *false shadow* those below 0.5 where the truth is at or above it; *missing shadow* those at or above 0.5 where the truth is below it. A soft edge crosses 0.5 with a small error, so false + missing can exceed mismatch. MAE is the mean absolute error of the shadow factor over the same receivers.")
+}
+
+/// One line for each result that looks backwards beside the entry it refines, saying why.
+fn backwards_results(rows: &[Row]) -> Vec<String> {
+    let metrics =
+        |name: &str| rows.iter().find(|r| r.name == name).and_then(|r| r.result.as_ref().ok()).map(|m| m.metrics);
+    let mut notes = Vec::new();
+    if let (Some(snap), Some(free)) = (metrics("directional_shadows:snap"), metrics("directional_shadows:visible")) {
+        if snap.mismatch_pct > free.mismatch_pct {
+            notes.push(format!("*directional_shadows:snap is more wrong than :visible ({:.3}% against {:.3}%) on purpose:* snapping (F2) gives the box an extent no camera rotation can change, so it is larger and its texels coarser; it buys an edge that stays still while the camera moves (see the shimmer in `directional_shadows --path orbit`'s report), not accuracy in one frame.", snap.mismatch_pct, free.mismatch_pct));
+        }
+    }
+    if let (Some(reduced), Some(vsm)) = (metrics("vsm:bleed-reduction"), metrics("vsm")) {
+        if reduced.mismatch_pct > vsm.mismatch_pct {
+            notes.push(format!("*vsm:bleed-reduction has more pixels wrong than vsm ({:.3}% against {:.3}%) at an MAE of {:.4} against {:.4}:* linstep(A, 1, p) sends every bound below A to full shadow, so blurred penumbra pixels the truth lights fall under 0.5 (false shadow {:.3}% against {:.3}%), while the light that bleeds under stacked occluders (V9) goes; the scenario `compare --scenario bleeding` scores that region.", reduced.mismatch_pct, vsm.mismatch_pct, reduced.mae, vsm.mae, reduced.false_shadow_pct, vsm.false_shadow_pct));
+        }
+    }
+    notes
 }
 
 fn json_report(

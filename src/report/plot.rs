@@ -24,13 +24,21 @@ fn to_png(
     path: &Path,
     draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
-    let mut rgb = vec![0u8; (SIZE.0 * SIZE.1 * 3) as usize];
+    to_png_sized(path, SIZE, draw)
+}
+
+fn to_png_sized(
+    path: &Path,
+    size: (u32, u32),
+    draw: impl FnOnce(&DrawingArea<BitMapBackend<'_>, plotters::coord::Shift>) -> anyhow::Result<()>,
+) -> anyhow::Result<()> {
+    let mut rgb = vec![0u8; (size.0 * size.1 * 3) as usize];
     {
-        let root = BitMapBackend::with_buffer(&mut rgb, SIZE).into_drawing_area();
+        let root = BitMapBackend::with_buffer(&mut rgb, size).into_drawing_area();
         draw(&root)?;
         root.present()?;
     }
-    let rgb = image::RgbImage::from_raw(SIZE.0, SIZE.1, rgb).expect("the buffer is SIZE");
+    let rgb = image::RgbImage::from_raw(size.0, size.1, rgb).expect("the buffer is the plot's size");
     super::save_png(path, &image::DynamicImage::ImageRgb8(rgb).to_rgba8())
 }
 
@@ -41,42 +49,158 @@ pub struct Point {
     pub y: f64,
 }
 
-/// A labelled scatter plot written as PNG: `points` with `x_label`/`y_label` axes, the
-/// Pareto front (points no other point beats on both axes) joined by a line.
-pub fn scatter_png(path: &Path, title: &str, x_label: &str, y_label: &str, points: &[Point]) -> anyhow::Result<()> {
+/// A rectangle in the picture's pixels: left, top, right, bottom (right and bottom excluded).
+pub type Rect = [i32; 4];
+
+fn overlaps(a: &Rect, b: &Rect) -> bool {
+    a[0] < b[2] && b[0] < a[2] && a[1] < b[3] && b[1] < a[3]
+}
+
+/// Where a scatter plot put its number labels, for the test that they are readable.
+pub struct ScatterLayout {
+    /// The plotting area (inside the axes).
+    pub plot: Rect,
+    /// Each point's number label, in `points`' order.
+    pub labels: Vec<Rect>,
+    /// Each point's marker.
+    pub markers: Vec<Rect>,
+}
+
+/// The picture's size: the plot on the left, the key of numbered names on the right.
+const SCATTER_SIZE: (u32, u32) = (1400, 860);
+const SCATTER_PLOT_WIDTH: u32 = 1000;
+const MARKER_RADIUS: i32 = 6;
+
+/// An axis over `values`: logarithmic when they span more than a decade (and are positive),
+/// as (log, low, high) in the axis' own units (log10 of the value when logarithmic).
+fn axis(values: impl Iterator<Item = f64> + Clone) -> (bool, f64, f64) {
+    let lo = values.clone().fold(f64::INFINITY, f64::min);
+    let hi = values.fold(0.0f64, f64::max).max(1e-3);
+    if lo > 0.0 && hi / lo > 10.0 {
+        let (a, b) = (lo.log10(), hi.log10());
+        let pad = (b - a) * 0.06;
+        (true, a - pad, b + pad)
+    } else {
+        (false, 0.0, hi * 1.12)
+    }
+}
+
+/// A tick's text: the value itself on a log axis (two significant digits), the plain number
+/// otherwise.
+fn tick(log: bool, v: f64) -> String {
+    let value = if log { 10f64.powf(v) } else { v };
+    let digits = (1 - value.abs().max(1e-12).log10().floor() as i32).max(0) as usize;
+    format!("{value:.digits$}")
+}
+
+/// A labelled scatter plot written as PNG: `points` with `x_label`/`y_label` axes (each
+/// logarithmic where its values span more than a decade), each point a numbered marker whose
+/// name is in the key beside the plot, and the Pareto front (points no other point beats on
+/// both axes) joined by a line and named in the legend. A number is placed where it overlaps
+/// no other number, no marker and not the plot's edge, with a leader line when it had to move
+/// away from its point. Returns where the labels went.
+pub fn scatter_png(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    points: &[Point],
+) -> anyhow::Result<ScatterLayout> {
     register_font();
-    to_png(path, |root| {
+    let mut layout = ScatterLayout { plot: [0; 4], labels: Vec::new(), markers: Vec::new() };
+    to_png_sized(path, SCATTER_SIZE, |root| {
         root.fill(&WHITE)?;
-        let max_x = points.iter().map(|p| p.x).fold(1e-3, f64::max) * 1.15;
-        let max_y = points.iter().map(|p| p.y).fold(1e-3, f64::max) * 1.2;
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 24))
+        let (plot_area, key_area) = root.split_horizontally(SCATTER_PLOT_WIDTH);
+        let (x_log, x0, x1) = axis(points.iter().map(|p| p.x));
+        let (y_log, y0, y1) = axis(points.iter().map(|p| p.y));
+        let at = |p: &Point| (if x_log { p.x.log10() } else { p.x }, if y_log { p.y.max(1e-12).log10() } else { p.y });
+        let mut chart = ChartBuilder::on(&plot_area)
+            .caption(title, (FONT, 26))
             .margin(20)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d(0.0..max_x, 0.0..max_y)?;
+            .x_label_area_size(56)
+            .y_label_area_size(80)
+            .build_cartesian_2d(x0..x1, y0..y1)?;
+        let scale = |log: bool| if log { " (log scale)" } else { "" };
         chart
             .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 17))
+            .x_desc(format!("{x_label}{}", scale(x_log)))
+            .y_desc(format!("{y_label}{}", scale(y_log)))
+            .x_label_formatter(&|v| tick(x_log, *v))
+            .y_label_formatter(&|v| tick(y_log, *v))
+            .label_style((FONT, 17))
+            .axis_desc_style((FONT, 19))
             .draw()?;
+        let (xr, yr) = chart.plotting_area().get_pixel_range();
+        layout.plot = [xr.start, yr.start, xr.end, yr.end];
 
-        let mut front: Vec<&Point> = points
-            .iter()
-            .filter(|p| !points.iter().any(|q| q.x <= p.x && q.y <= p.y && (q.x < p.x || q.y < p.y)))
-            .collect();
+        let on_front = |p: &Point| !points.iter().any(|q| q.x <= p.x && q.y <= p.y && (q.x < p.x || q.y < p.y));
+        let mut front: Vec<&Point> = points.iter().filter(|p| on_front(p)).collect();
         front.sort_by(|a, b| a.x.total_cmp(&b.x));
-        chart
-            .draw_series(LineSeries::new(front.iter().map(|p| (p.x, p.y)), RGBColor(120, 160, 220).stroke_width(2)))?;
-        chart.draw_series(points.iter().map(|p| {
-            EmptyElement::at((p.x, p.y))
-                + Circle::new((0, 0), 6, RGBColor(200, 60, 40).filled())
-                + Text::new(p.label.clone(), (9, -7), (FONT, 15).into_font().color(&BLACK))
-        }))?;
+        let front_color = RGBColor(60, 110, 200);
+        chart.draw_series(LineSeries::new(front.iter().map(|p| at(p)), front_color.stroke_width(3)))?;
+        let marker_color = RGBColor(200, 60, 40);
+        chart.draw_series(points.iter().map(|p| Circle::new(at(p), MARKER_RADIUS, marker_color.filled())))?;
+
+        // Each point's pixel, then its number placed clear of every number, marker and edge.
+        let pixel: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(&at(p))).collect();
+        layout.markers = pixel
+            .iter()
+            .map(|&(x, y)| [x - MARKER_RADIUS, y - MARKER_RADIUS, x + MARKER_RADIUS + 1, y + MARKER_RADIUS + 1])
+            .collect();
+        let font = (FONT, 17).into_font();
+        let inside = [layout.plot[0] + 2, layout.plot[1] + 2, layout.plot[2] - 2, layout.plot[3] - 2];
+        for (i, &(px, py)) in pixel.iter().enumerate() {
+            let text = format!("{}", i + 1);
+            let (w, h) = plot_area.estimate_text_size(&text, &font.clone().color(&BLACK))?;
+            let (w, h) = (w as i32 + 4, h as i32 + 2);
+            let free = |r: &Rect| {
+                r[0] >= inside[0]
+                    && r[1] >= inside[1]
+                    && r[2] <= inside[2]
+                    && r[3] <= inside[3]
+                    && !layout.labels.iter().any(|l| overlaps(l, r))
+                    && !layout.markers.iter().any(|m| overlaps(m, r))
+            };
+            // Candidates on rings of growing radius around the point, eight directions each.
+            let candidate = (0..40).flat_map(|ring| {
+                let radius = 10.0 + 9.0 * ring as f64;
+                (0..8).map(move |k| {
+                    let a = std::f64::consts::FRAC_PI_4 * k as f64 - std::f64::consts::FRAC_PI_4;
+                    let (cx, cy) = (px as f64 + radius * a.cos(), py as f64 - radius * a.sin());
+                    let r: Rect = [cx as i32 - w / 2, cy as i32 - h / 2, cx as i32 - w / 2 + w, cy as i32 - h / 2 + h];
+                    (radius, r)
+                })
+            });
+            let (radius, rect) = candidate
+                .into_iter()
+                .find(|(_, r)| free(r))
+                .ok_or_else(|| anyhow::anyhow!("no free place for label {} of {}", i + 1, points.len()))?;
+            if radius > 20.0 {
+                let centre = ((rect[0] + rect[2]) / 2, (rect[1] + rect[3]) / 2);
+                plot_area.draw(&PathElement::new(vec![(px, py), centre], RGBColor(150, 150, 150).stroke_width(1)))?;
+            }
+            plot_area.draw(&Rectangle::new([(rect[0], rect[1]), (rect[2], rect[3])], WHITE.mix(0.9).filled()))?;
+            plot_area.draw(&Text::new(text, (rect[0] + 2, rect[1] + 1), font.clone().color(&BLACK)))?;
+            layout.labels.push(rect);
+        }
+        // The key beside the plot, so that it hides no point: the legend, then each number's
+        // name and its two values.
+        let black = |size: i32| (FONT, size).into_font().color(&BLACK);
+        key_area.draw(&Circle::new((22, 30), MARKER_RADIUS, marker_color.filled()))?;
+        key_area.draw(&Text::new("a technique, numbered as in the key", (40, 20), black(17)))?;
+        key_area.draw(&PathElement::new(vec![(10, 58), (34, 58)], front_color.stroke_width(3)))?;
+        key_area.draw(&Text::new("Pareto front (*): none is both faster", (40, 48), black(17)))?;
+        key_area.draw(&Text::new("and less wrong", (40, 68), black(17)))?;
+        let top = 104;
+        let line = ((SCATTER_SIZE.1 as i32 - top - 10) / points.len().max(1) as i32).clamp(12, 24);
+        for (i, p) in points.iter().enumerate() {
+            let mark = if on_front(p) { "*" } else { " " };
+            let text = format!("{:>2}{mark} {}  {}, {}", i + 1, p.label, tick(false, p.x), tick(false, p.y));
+            key_area.draw(&Text::new(text, (10, top + i as i32 * line), black((line - 4).max(11))))?;
+        }
         Ok(())
-    })
+    })?;
+    Ok(layout)
 }
 
 /// One curve of a line plot.
@@ -183,4 +307,46 @@ pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, series
             .draw()?;
         Ok(())
     })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{overlaps, scatter_png, Point};
+
+    /// The numbers of a crowded scatter plot (31 techniques, most of them in one cluster, as
+    /// compare's default stage gives) overlap no other number, no marker and not the plot's
+    /// edge; the axes go logarithmic where the values span more than a decade.
+    #[test]
+    fn scatter_labels_never_overlap_each_other_the_markers_or_the_edge() {
+        let mut lcg = crate::scene::Lcg32(5);
+        let mut rand = || lcg.uniform() as f64;
+        let mut points: Vec<Point> = (0..24)
+            .map(|i| Point { label: format!("cluster:{i}"), x: 50.0 + 150.0 * rand(), y: 0.03 + 0.09 * rand() })
+            .collect();
+        points.extend((0..7).map(|i| Point {
+            label: format!("spread:{i}"),
+            x: 12.0 + 250.0 * rand(),
+            y: 0.02 + 0.4 * rand(),
+        }));
+        // Two points on top of each other: their numbers must still both be readable.
+        points.push(Point { label: "twin".into(), x: points[0].x, y: points[0].y });
+        let path = std::env::temp_dir().join(format!("shadowlab-scatter-{}.png", std::process::id()));
+        let layout = scatter_png(&path, "t", "x", "y", &points).unwrap();
+        let _ = std::fs::remove_file(&path);
+        assert_eq!(layout.labels.len(), points.len());
+        let plot = layout.plot;
+        for (i, l) in layout.labels.iter().enumerate() {
+            assert!(
+                l[0] >= plot[0] && l[1] >= plot[1] && l[2] <= plot[2] && l[3] <= plot[3],
+                "label {} leaves the plot",
+                i + 1
+            );
+            for (j, m) in layout.labels.iter().enumerate().filter(|(j, _)| *j != i) {
+                assert!(!overlaps(l, m), "labels {} and {} overlap", i + 1, j + 1);
+            }
+            for (j, m) in layout.markers.iter().enumerate() {
+                assert!(!overlaps(l, m), "label {} covers marker {}", i + 1, j + 1);
+            }
+        }
+    }
 }

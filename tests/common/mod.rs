@@ -88,6 +88,15 @@ pub fn run_command_within(command: &mut Command, timeout: std::time::Duration) -
     (status.code().unwrap_or(-1), text)
 }
 
+/// Says that the running test skipped, and why, where `cargo test` shows it: libtest captures
+/// what `eprintln!` prints for a test that passes, so a skip would read as a pass; a direct
+/// write to the process's stderr is not captured, and the run's output lists every skip.
+pub fn skipped(why: &str) {
+    use std::io::Write as _;
+    let test = std::thread::current().name().unwrap_or("a test").to_string();
+    let _ = writeln!(std::io::stderr().lock(), "SKIPPED {test}: {why}");
+}
+
 /// Whether Debian's libosmesa6 is installed. On CI (CI=true) it must be: there the OSMesa
 /// tests run, never skip.
 pub fn osmesa_available() -> bool {
