@@ -17,7 +17,7 @@ use serde_json::json;
 
 use crate::gl::Gpu;
 use crate::reference::LightModel;
-use crate::report::{gray_image, grid, save_png, write_atomic, Tile};
+use crate::report::{gray_image, grid, save_png, write_atomic, ErrorOverlay, Tile};
 use crate::scene::{LoadOptions, Scene, View};
 use crate::techniques::entry;
 
@@ -341,7 +341,7 @@ impl Scenario {
                 };
                 tiles.push(Some(Tile { image: with_crop(&reference, None, crop), label }));
             }
-            let overlay = Overlay {
+            let overlay = ErrorOverlay {
                 visibility: &visibility,
                 reference: &truth.reference,
                 mask: &truth.mask,
@@ -369,19 +369,10 @@ impl Scenario {
     }
 }
 
-/// Where a technique's shadow disagrees with the truth, for the crop: a shadow on the other
-/// side of 0.5, or (AO) darker or lighter by more than the threshold.
-struct Overlay<'a> {
-    visibility: &'a [f32],
-    reference: &'a [f32],
-    mask: &'a [bool],
-    threshold: f32,
-}
-
 /// `image` (w×h) and beside it the crop `[x, y, cw, ch]` magnified by the largest whole
 /// factor (at least 4) that fits the image's height and width, nearest neighbour; with an
 /// overlay, false shadow red and missing shadow blue. The crop is outlined on the full view.
-fn with_crop(image: &RgbaImage, overlay: Option<Overlay>, [x, y, cw, ch]: [u32; 4]) -> RgbaImage {
+fn with_crop(image: &RgbaImage, overlay: Option<ErrorOverlay>, [x, y, cw, ch]: [u32; 4]) -> RgbaImage {
     let (w, h) = image.dimensions();
     // At least 4×: a crop too large for that is shrunk about its centre.
     let k = (h / ch).min(w / cw).max(4);
@@ -402,23 +393,8 @@ fn with_crop(image: &RgbaImage, overlay: Option<Overlay>, [x, y, cw, ch]: [u32; 
     for cy in 0..ch2 * k {
         for cx in 0..cw2 * k {
             let (sx, sy) = (x + cx / k, y + cy / k);
-            let mut p = *image.get_pixel(sx, sy);
-            if let Some(o) = &overlay {
-                let idx = (sy * w + sx) as usize;
-                if o.mask[idx] {
-                    let (v, t) = (o.visibility[idx], o.reference[idx]);
-                    let (too_dark, too_light) = if o.threshold >= 0.5 {
-                        (v < 0.5 && t >= 0.5, v >= 0.5 && t < 0.5)
-                    } else {
-                        (v < t - o.threshold, v > t + o.threshold)
-                    };
-                    if too_dark {
-                        p = Rgba([230, 40, 40, 255]);
-                    } else if too_light {
-                        p = Rgba([40, 90, 240, 255]);
-                    }
-                }
-            }
+            let idx = (sy * w + sx) as usize;
+            let p = overlay.as_ref().and_then(|o| o.color(idx)).unwrap_or(*image.get_pixel(sx, sy));
             out.put_pixel(w + cx, cy, p);
         }
     }

@@ -146,9 +146,163 @@ pub fn density_legend_image(pixels_per_texel: &[f32], w: u32, h: u32) -> RgbaIma
     img
 }
 
+// ---------------------------------------------------------------------------------------------
+// Errors painted, and where the techniques disagree, magnified
+// ---------------------------------------------------------------------------------------------
+
+/// False shadow (darker than the truth) and missing shadow (lighter), as every error picture
+/// paints them.
+pub const FALSE_SHADOW: Rgba<u8> = Rgba([230, 40, 40, 255]);
+pub const MISSING_SHADOW: Rgba<u8> = Rgba([40, 90, 240, 255]);
+
+/// Where a frame's shadow factor (or AO) disagrees with the truth: on the other side of 0.5,
+/// or, for a threshold below 0.5 (AO), darker or lighter by more than the threshold.
+pub struct ErrorOverlay<'a> {
+    pub visibility: &'a [f32],
+    pub reference: &'a [f32],
+    pub mask: &'a [bool],
+    pub threshold: f32,
+}
+
+impl ErrorOverlay<'_> {
+    /// The error colour of pixel `i`, if it is wrong.
+    pub fn color(&self, i: usize) -> Option<Rgba<u8>> {
+        if !self.mask[i] {
+            return None;
+        }
+        let (v, t) = (self.visibility[i], self.reference[i]);
+        let (too_dark, too_light) = if self.threshold >= 0.5 {
+            (v < 0.5 && t >= 0.5, v >= 0.5 && t < 0.5)
+        } else {
+            (v < t - self.threshold, v > t + self.threshold)
+        };
+        if too_dark {
+            Some(FALSE_SHADOW)
+        } else if too_light {
+            Some(MISSING_SHADOW)
+        } else {
+            None
+        }
+    }
+}
+
+/// The `cw`×`ch` window of a `w`×`h` image where `weight` sums highest (a summed-area table;
+/// the first such window in reading order on ties), as [x, y, cw, ch].
+pub fn heaviest_window(weight: &[f32], w: u32, h: u32, (cw, ch): (u32, u32)) -> [u32; 4] {
+    let (cw, ch) = (cw.clamp(1, w), ch.clamp(1, h));
+    let (wu, hu) = (w as usize, h as usize);
+    let mut sat = vec![0f64; (wu + 1) * (hu + 1)];
+    for y in 0..hu {
+        let mut row = 0.0;
+        for x in 0..wu {
+            row += weight[y * wu + x] as f64;
+            sat[(y + 1) * (wu + 1) + x + 1] = sat[y * (wu + 1) + x + 1] + row;
+        }
+    }
+    let at = |x: usize, y: usize| sat[y * (wu + 1) + x];
+    let (mut best, mut pos) = (f64::NEG_INFINITY, (0, 0));
+    for y in 0..=(hu - ch as usize) {
+        for x in 0..=(wu - cw as usize) {
+            let (x1, y1) = (x + cw as usize, y + ch as usize);
+            let sum = at(x1, y1) - at(x, y1) - at(x1, y) + at(x, y);
+            if sum > best + 1e-9 {
+                (best, pos) = (sum, (x, y));
+            }
+        }
+    }
+    [pos.0 as u32, pos.1 as u32, cw, ch]
+}
+
+/// A tile of two panels of `panel` size: the whole view shrunk into the first, the errors of
+/// `overlay` painted over it (a panel pixel is painted when any pixel it covers is wrong) and
+/// the crop outlined in yellow; the crop `[x, y, cw, ch]` of the full-resolution `image`
+/// magnified into the second by a whole factor, nearest neighbour, its errors painted pixel
+/// for pixel.
+pub fn view_with_inset(
+    image: &RgbaImage,
+    overlay: Option<&ErrorOverlay>,
+    [x, y, cw, ch]: [u32; 4],
+    (pw, ph): (u32, u32),
+) -> RgbaImage {
+    let (w, h) = image.dimensions();
+    let mut out = RgbaImage::from_pixel(pw * 2, ph, Rgba([20, 20, 24, 255]));
+    let view = image::imageops::resize(image, pw, ph, image::imageops::FilterType::Triangle);
+    image::imageops::overlay(&mut out, &view, 0, 0);
+    if let Some(o) = overlay {
+        for py in 0..ph {
+            for px in 0..pw {
+                let (x0, x1) = (px * w / pw, ((px + 1) * w / pw).max(px * w / pw + 1).min(w));
+                let (y0, y1) = (py * h / ph, ((py + 1) * h / ph).max(py * h / ph + 1).min(h));
+                let colors = (y0..y1).flat_map(|sy| (x0..x1).map(move |sx| (sy * w + sx) as usize));
+                // False shadow wins a tie: it is what a student looks for first (acne).
+                let mut found = None;
+                for c in colors.filter_map(|i| o.color(i)) {
+                    found = Some(c);
+                    if c == FALSE_SHADOW {
+                        break;
+                    }
+                }
+                if let Some(c) = found {
+                    out.put_pixel(px, py, c);
+                }
+            }
+        }
+    }
+    // The crop, outlined on the view.
+    let (ox0, oy0) = (x * pw / w, y * ph / h);
+    let (ox1, oy1) = (((x + cw) * pw / w).min(pw - 1), ((y + ch) * ph / h).min(ph - 1));
+    for px in ox0..=ox1 {
+        for py in [oy0, oy1] {
+            out.put_pixel(px, py, Rgba([255, 210, 0, 255]));
+        }
+    }
+    for py in oy0..=oy1 {
+        for px in [ox0, ox1] {
+            out.put_pixel(px, py, Rgba([255, 210, 0, 255]));
+        }
+    }
+    let k = (pw / cw).min(ph / ch).max(1);
+    let (ix, iy) = (pw + (pw - cw * k) / 2, (ph - ch * k) / 2);
+    for cy in 0..ch * k {
+        for cx in 0..cw * k {
+            let (sx, sy) = (x + cx / k, y + cy / k);
+            let i = (sy * w + sx) as usize;
+            let p = overlay.and_then(|o| o.color(i)).unwrap_or(*image.get_pixel(sx, sy));
+            out.put_pixel(ix + cx, iy + cy, p);
+        }
+    }
+    out
+}
+
+/// A band `width` wide with `text` in it, large, wrapped at spaces to the width: the header
+/// of a group of tiles.
+pub fn header_band(width: u32, text: &str, scale: u32) -> RgbaImage {
+    let fits = ((width / scale).saturating_sub(8) / 8).max(1) as usize;
+    let lines = wrap_label(text, fits);
+    let mut band = RgbaImage::from_pixel(width, (12 * lines.len() as u32 + 2) * scale, Rgba([52, 56, 70, 255]));
+    for (i, line) in lines.iter().enumerate() {
+        draw_label(&mut band, 4, scale + i as u32 * 12 * scale, line, scale);
+    }
+    band
+}
+
+/// `images` one under another, left-aligned, on `background`.
+pub fn stack(images: &[RgbaImage], background: Rgba<u8>) -> RgbaImage {
+    let w = images.iter().map(|i| i.width()).max().unwrap_or(1);
+    let h = images.iter().map(|i| i.height()).sum::<u32>().max(1);
+    let mut out = RgbaImage::from_pixel(w, h, background);
+    let mut y = 0;
+    for i in images {
+        image::imageops::overlay(&mut out, i, 0, y as i64);
+        y += i.height();
+    }
+    out
+}
+
 #[cfg(test)]
 mod tests {
-    use super::wrap_label;
+    use super::{heaviest_window, view_with_inset, wrap_label, ErrorOverlay, FALSE_SHADOW, MISSING_SHADOW};
+    use image::{Rgba, RgbaImage};
 
     #[test]
     fn labels_wrap_at_spaces_and_never_exceed_the_width() {
@@ -162,5 +316,51 @@ mod tests {
             let words: Vec<&str> = text.split(' ').collect();
             assert_eq!(lines.concat().replace(' ', ""), words.concat(), "nothing is lost at width {width}");
         }
+    }
+
+    /// The window found covers the heaviest patch, wherever it is (broke: the summed-area
+    /// table's corner terms swapped -> the window lands elsewhere).
+    #[test]
+    fn the_heaviest_window_covers_the_peak() {
+        let (w, h) = (64u32, 40u32);
+        for (px, py) in [(3u32, 2u32), (50, 30), (20, 17)] {
+            let weight: Vec<f32> = (0..w * h)
+                .map(|i| {
+                    let (x, y) = (i % w, i / w);
+                    let near = x.abs_diff(px + 4) <= 4 && y.abs_diff(py + 3) <= 3;
+                    if near {
+                        1.0
+                    } else {
+                        0.01
+                    }
+                })
+                .collect();
+            let [x, y, cw, ch] = heaviest_window(&weight, w, h, (10, 8));
+            assert_eq!((cw, ch), (10, 8));
+            assert!(x <= px && px + 9 <= x + cw && y <= py && py + 7 <= y + ch, "peak at {px},{py}: window {x},{y}");
+        }
+    }
+
+    /// One wrong pixel shows on the shrunk view and as a k×k block in the magnified crop.
+    #[test]
+    fn a_single_wrong_pixel_shows_in_both_panels() {
+        let (w, h) = (80u32, 40u32);
+        let image = RgbaImage::from_pixel(w, h, Rgba([200, 200, 200, 255]));
+        let mut visibility = vec![1.0f32; (w * h) as usize];
+        let reference = vec![1.0f32; (w * h) as usize];
+        let mask = vec![true; (w * h) as usize];
+        let wrong = (13 * w + 21) as usize;
+        visibility[wrong] = 0.0;
+        let o = ErrorOverlay { visibility: &visibility, reference: &reference, mask: &mask, threshold: 0.5 };
+        let tile = view_with_inset(&image, Some(&o), [16, 10, 10, 5], (40, 20));
+        let red = |x0: u32, x1: u32| {
+            (x0..x1)
+                .flat_map(|x| (0..20).map(move |y| (x, y)))
+                .filter(|&(x, y)| *tile.get_pixel(x, y) == FALSE_SHADOW)
+                .count()
+        };
+        assert_eq!(red(0, 40), 1, "the view panel paints the wrong pixel");
+        assert_eq!(red(40, 80), 16, "the crop (4x) paints it as a 4x4 block");
+        assert!(!tile.pixels().any(|p| *p == MISSING_SHADOW));
     }
 }

@@ -4,7 +4,10 @@
 mod image_grid;
 pub mod plot;
 
-pub use image_grid::{density_legend_image, draw_label, gray_image, grid, heat_color, Tile};
+pub use image_grid::{
+    density_legend_image, draw_label, gray_image, grid, header_band, heat_color, heaviest_window, stack,
+    view_with_inset, ErrorOverlay, Tile, FALSE_SHADOW, MISSING_SHADOW,
+};
 
 use std::collections::BTreeMap;
 use std::path::Path;

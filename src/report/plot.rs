@@ -89,6 +89,9 @@ fn axis(values: impl Iterator<Item = f64> + Clone) -> (bool, f64, f64) {
 /// otherwise.
 fn tick(log: bool, v: f64) -> String {
     let value = if log { 10f64.powf(v) } else { v };
+    if value.abs() < 1e-12 {
+        return "0".into();
+    }
     let digits = (1 - value.abs().max(1e-12).log10().floor() as i32).max(0) as usize;
     format!("{value:.digits$}")
 }
@@ -191,7 +194,9 @@ pub fn scatter_png(
         key_area.draw(&PathElement::new(vec![(10, 58), (34, 58)], front_color.stroke_width(3)))?;
         key_area.draw(&Text::new("Pareto front (*): none is both faster", (40, 48), black(17)))?;
         key_area.draw(&Text::new("and less wrong", (40, 68), black(17)))?;
-        let top = 104;
+        key_area.draw(&Text::new(format!("the values: {x_label},"), (10, 94), black(14)))?;
+        key_area.draw(&Text::new(y_label.to_string(), (10, 112), black(14)))?;
+        let top = 140;
         let line = ((SCATTER_SIZE.1 as i32 - top - 10) / points.len().max(1) as i32).clamp(12, 24);
         for (i, p) in points.iter().enumerate() {
             let mark = if on_front(p) { "*" } else { " " };

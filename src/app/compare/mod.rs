@@ -9,6 +9,8 @@
 //! around the directional light): soft edges a hard reference counts as error are what this
 //! reference asks for. `soft_grid.png` shows them beside that reference.
 
+mod pictures;
+
 use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -23,7 +25,7 @@ use serde_json::json;
 use crate::gl::Gpu;
 use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
 use crate::report::plot::{scatter_png, Point};
-use crate::report::{gray_image, grid, save_png, write_atomic, Tile};
+use crate::report::{save_png, write_atomic};
 use crate::scene::Scene;
 use crate::techniques::{entries_named, LightKind, MapInfo};
 
@@ -65,6 +67,9 @@ const DEFAULT_FRAMES: u32 = 5;
 /// What one technique measured.
 struct Measured {
     lit: RgbaImage,
+    /// The frame's shadow factor (AO for AO techniques) per pixel, and the receivers.
+    visibility: Vec<f32>,
+    mask: Vec<bool>,
     reference: Vec<f32>,
     metrics: VisibilityMetrics,
     ao: Option<AoMetrics>,
@@ -166,8 +171,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
     remove_stale_report(&out)?;
     let (w, h) = common.size;
-    save_png(&out.join("grid.png"), &grid_image(&rows, w, h))?;
-    let soft_grid = soft_grid_image(&rows, soft_model, w, h);
+    save_png(&out.join("grid.png"), &pictures::grid_image(&rows, w, h))?;
+    let soft_grid = pictures::soft_grid_image(&rows, soft_model, w, h);
     if let Some(img) = &soft_grid {
         save_png(&out.join("soft_grid.png"), img)?;
     }
@@ -247,6 +252,8 @@ fn measure(
     let gl_errors = r.gpu.errors().iter().skip(errors_before).map(|e| e.message.clone()).collect();
     Ok(Measured {
         lit: r.main_pass.lit(),
+        visibility: r.main_pass.visibility(),
+        mask: reference.mask,
         metrics: reference.metrics,
         ao: reference.ao,
         reference: reference.reference,
@@ -277,73 +284,9 @@ fn light_kinds(rows: &[Row]) -> Vec<LightKind> {
     kinds
 }
 
-/// The ground truth of each light kind first, then every technique, each tile labelled with
-/// its name, frame time, mismatch and memory.
-fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
-    let (tw, th) = if w > 640 { (640, (640 * h / w).max(1)) } else { (w, h) };
-    let shrink = |img: &RgbaImage| image::imageops::resize(img, tw, th, image::imageops::FilterType::Triangle);
-    let mut tiles = Vec::new();
-    for kind in light_kinds(rows) {
-        if let Some(m) = rows.iter().filter(|r| r.light == kind).find_map(|r| r.result.as_ref().ok()) {
-            let label = if kind == LightKind::Ambient {
-                "reference: ambient occlusion\nray traced, white = open".to_string()
-            } else {
-                format!("reference: {kind:?} light\nray traced, white = lit")
-            };
-            tiles.push(Some(Tile { image: shrink(&gray_image(&m.reference, w, h)), label }));
-        }
-    }
-    for r in rows {
-        let tile = match &r.result {
-            Ok(m) => Tile {
-                image: shrink(&m.lit),
-                label: match m.ao {
-                    Some(ao) => {
-                        format!("{}\n{:.1} ms  AO MAE {:.3}  {}", r.name, m.frame_ms, ao.mae, megabytes(m.bytes))
-                    }
-                    None => format!(
-                        "{}\n{:.1} ms  {:.2}% wrong  {}",
-                        r.name,
-                        m.frame_ms,
-                        m.metrics.mismatch_pct,
-                        megabytes(m.bytes)
-                    ),
-                },
-            },
-            Err(e) => Tile {
-                image: RgbaImage::from_pixel(tw, th, image::Rgba([90, 30, 30, 255])),
-                label: format!("{}\nfailed: {}", r.name, e.chars().take(60).collect::<String>()),
-            },
-        };
-        tiles.push(Some(tile));
-    }
-    grid(tiles, 3, image::Rgba([20, 20, 24, 255]))
-}
-
 /// The rows scored against the soft reference, with what they measured.
 fn soft_rows(rows: &[Row]) -> Vec<(&Row, &Measured, &Soft)> {
     rows.iter().filter_map(|r| r.result.as_ref().ok().and_then(|m| m.soft.as_ref().map(|s| (r, m, s)))).collect()
-}
-
-/// The soft reference, then the soft section's techniques, each labelled with its MAE and
-/// mismatch against it; None without a soft section.
-fn soft_grid_image(rows: &[Row], model: LightModel, w: u32, h: u32) -> Option<RgbaImage> {
-    let (tw, th) = if w > 640 { (640, (640 * h / w).max(1)) } else { (w, h) };
-    let shrink = |img: &RgbaImage| image::imageops::resize(img, tw, th, image::imageops::FilterType::Triangle);
-    let soft = soft_rows(rows);
-    let (_, _, first) = soft.first()?;
-    let LightModel::Soft { radius, .. } = model else { return None };
-    let mut tiles = vec![Some(Tile {
-        image: shrink(&gray_image(&first.reference, w, h)),
-        label: format!("reference: a {radius} deg cone\nray traced, white = lit"),
-    })];
-    for (r, m, s) in soft {
-        tiles.push(Some(Tile {
-            image: shrink(&m.lit),
-            label: format!("{}\nMAE {:.4}  {:.2}% wrong", r.name, s.metrics.mae, s.metrics.mismatch_pct),
-        }));
-    }
-    Some(grid(tiles, 3, image::Rgba([20, 20, 24, 255])))
 }
 
 impl Measured {
