@@ -5,16 +5,26 @@
 mod common;
 
 use shadowlab::app::claims;
-use shadowlab::techniques::default_params;
 use shadowlab::techniques::esm::Esm;
+use shadowlab::techniques::{default_params, TechniqueBuild};
 
 /// E4: the blurred map stays finite up to C = 80 and overflows float32 at C = 200, where log
-/// space holds (`claims::esm::e4_precision_limit`, the page's E4; measured 240,088 non-finite
-/// texels of 512² at C = 200).
+/// space holds (`claims::esm::e4_precision_limit`, the page's E4; measured 957,925 non-finite
+/// texels of the esm example's 1024² map at C = 200, 640x360). The number the page's table
+/// gives is the one its picture prints: the same map, counted once (it was 240,088 of a 512²
+/// map in the table against 957,925 in the picture).
 #[test]
 fn the_blurred_map_stays_finite_up_to_c_80_and_log_space_holds_at_200() {
     let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "E4", claims::esm::e4_precision_limit);
+    let lab = common::lab();
+    let f = common::claim_holds(&lab, "E4", claims::esm::e4_precision_limit);
+    let number = |name: &str| f.numbers.iter().find(|(n, _)| n == name).map(|(_, v)| *v as usize).unwrap();
+    let r = lab.entry("esm", claims::stage("default").unwrap(), None, (640, 360), &[]).unwrap();
+    let frame = r.frame();
+    let esm = Esm::new(frame.gpu, frame.scene, r.technique.light(), default_params()).unwrap();
+    let (_, [plain, log]) = esm.precision_image(&frame).unwrap();
+    assert_eq!(number("non-finite texels, C = 200"), plain, "the table and precision.png count different maps");
+    assert_eq!(number("non-finite texels, C = 200, log space"), log);
 }
 
 /// E1: where the reference is lit, away from shadow edges, on surfaces facing the light, the

@@ -216,8 +216,8 @@ pub fn heaviest_window(weight: &[f32], w: u32, h: u32, (cw, ch): (u32, u32)) -> 
 /// A tile of two panels of `panel` size: the whole view shrunk into the first, the errors of
 /// `overlay` painted over it (a panel pixel is painted when any pixel it covers is wrong) and
 /// the crop outlined in yellow; the crop `[x, y, cw, ch]` of the full-resolution `image`
-/// magnified into the second by a whole factor, nearest neighbour, its errors painted pixel
-/// for pixel.
+/// magnified into the second by a whole factor of at least 4 (a crop too large for that is
+/// shrunk about its centre), nearest neighbour, its errors painted pixel for pixel.
 pub fn view_with_inset(
     image: &RgbaImage,
     overlay: Option<&ErrorOverlay>,
@@ -225,6 +225,10 @@ pub fn view_with_inset(
     (pw, ph): (u32, u32),
 ) -> RgbaImage {
     let (w, h) = image.dimensions();
+    // At least 4×: a crop too large for that is shrunk about its centre.
+    let k = (pw / cw).min(ph / ch).max(4);
+    let (cw2, ch2) = (cw.min(pw / k).max(1), ch.min(ph / k).max(1));
+    let (x, y, cw, ch) = (x + (cw - cw2) / 2, y + (ch - ch2) / 2, cw2, ch2);
     let mut out = RgbaImage::from_pixel(pw * 2, ph, Rgba([20, 20, 24, 255]));
     let view = image::imageops::resize(image, pw, ph, image::imageops::FilterType::Triangle);
     image::imageops::overlay(&mut out, &view, 0, 0);
@@ -261,7 +265,6 @@ pub fn view_with_inset(
             out.put_pixel(px, py, Rgba([255, 210, 0, 255]));
         }
     }
-    let k = (pw / cw).min(ph / ch).max(1);
     let (ix, iy) = (pw + (pw - cw * k) / 2, (ph - ch * k) / 2);
     for cy in 0..ch * k {
         for cx in 0..cw * k {

@@ -166,7 +166,7 @@ impl MomentFilter for Esm {
     fn pictures(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
         Ok(vec![
             ("blur_compare.png".into(), self.blur_compare(frame)?),
-            ("precision.png".into(), self.precision_image(frame)?),
+            ("precision.png".into(), self.precision_image(frame)?.0),
         ])
     }
 }
@@ -197,22 +197,28 @@ impl Esm {
         )
     }
 
-    /// E4's precision limit: C = 200 stored as exp(C·z0) overflows float32; in log space it holds.
-    fn precision_image(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
+    /// E4's precision limit: C = 200 stored as exp(C·z0) overflows float32; in log space it
+    /// holds. The picture, and the non-finite texels its labels print (plain, log space), so
+    /// that whoever quotes the number quotes this very experiment.
+    pub fn precision_image(&self, frame: &Frame) -> anyhow::Result<(image::RgbaImage, [usize; 2])> {
         let (g, s) = (frame.gpu, frame.scene);
+        let counts = std::cell::RefCell::new([0usize; 2]);
         let label = |v: &Esm| {
-            let how = if v.params.log_space {
-                "C = 200, filtered in log space"
+            let (how, slot) = if v.params.log_space {
+                ("C = 200, filtered in log space", 1)
             } else {
-                "C = 200, exp(C z0) in float32 (E4)"
+                ("C = 200, exp(C z0) in float32 (E4)", 0)
             };
-            format!("{how}\n{} non-finite texels", v.non_finite_texels())
+            let n = v.non_finite_texels();
+            counts.borrow_mut()[slot] = n;
+            format!("{how}\n{n} non-finite texels")
         };
-        side_by_side(
+        let image = side_by_side(
             frame,
             &[],
             &[(&|| self.variant(g, s, 200.0, false), &label), (&|| self.variant(g, s, 200.0, true), &label)],
             true,
-        )
+        )?;
+        Ok((image, counts.into_inner()))
     }
 }

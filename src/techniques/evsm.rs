@@ -16,11 +16,12 @@ use serde::Serialize;
 
 use crate::gl::{read_texture_channels, Gpu, Program};
 use crate::params::Ranged;
+use crate::report::{grid, Tile};
 use crate::scene::{Light, Scene};
 
-use super::moments::{side_by_side, MomentFilter, MomentParams, MomentShadow, Moments, Storage};
+use super::moments::{MomentFilter, MomentParams, MomentShadow, Moments, Storage};
 use super::vsm::ChebyshevParams;
-use super::{Frame, LightKind, TechniqueBuild, TechniqueInfo};
+use super::{Frame, LightKind, MainPass, TechniqueBuild, TechniqueInfo};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
 pub const INFO: TechniqueInfo = TechniqueInfo {
@@ -99,6 +100,42 @@ impl Evsm {
             .count()
     }
 
+    /// The map as a `w`×`h` picture (the square map centred, north up): each pixel grey with
+    /// the depth its first warped moment stands for, red where any texel it covers holds a
+    /// non-finite component.
+    pub fn overflow_map(&self, w: u32, h: u32) -> image::RgbaImage {
+        let channels = self.params.components as usize;
+        let format = if channels == 4 { glow::RGBA } else { glow::RG };
+        let texture = &self.shadow.map.targets[0];
+        let texels = read_texture_channels(&self.shadow.gl, texture, format, channels);
+        let size = texture.width as u32;
+        let side = w.min(h).max(1);
+        let mut out = image::RgbaImage::from_pixel(w, h, image::Rgba([20, 20, 24, 255]));
+        for py in 0..side {
+            for px in 0..side {
+                let (x0, x1) = (px * size / side, ((px + 1) * size / side).max(px * size / side + 1));
+                // GL's rows run bottom to top.
+                let (y0, y1) = (py * size / side, ((py + 1) * size / side).max(py * size / side + 1));
+                let block = (y0..y1).flat_map(|ty| (x0..x1).map(move |tx| ((size - 1 - ty) * size + tx) as usize));
+                let (mut bad, mut z) = (false, 0.0f32);
+                for t in block {
+                    let texel = &texels[t * channels..(t + 1) * channels];
+                    bad |= texel.iter().any(|v| !v.is_finite());
+                    // p = exp(c⁺·z), z in [-1, 1].
+                    z = (texel[0].max(1e-30).ln() / self.params.c_pos).clamp(-1.0, 1.0);
+                }
+                let p = if bad {
+                    image::Rgba([230, 40, 40, 255])
+                } else {
+                    let grey = ((z + 1.0) * 0.5 * 230.0) as u8;
+                    image::Rgba([grey, grey, grey, 255])
+                };
+                out.put_pixel((w - side) / 2 + px, (h - side) / 2 + py, p);
+            }
+        }
+        out
+    }
+
     /// The moments map's bytes (without the blur's scratch or mips): EVSM2 = VSM's.
     pub fn moments_bytes(&self) -> u64 {
         self.shadow.map.targets[0].bytes()
@@ -142,17 +179,26 @@ impl MomentFilter for Evsm {
     // Debug view: the exponent at and past the float32 limit
     // -----------------------------------------------------------------------------------------
     fn pictures(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
+        // The frames at and past the limit look alike (the overflowed texels are where nothing
+        // casts, at the far side of the box), so the maps themselves are shown under them,
+        // each overflowed texel red.
         let (g, s) = (frame.gpu, frame.scene);
-        let label = |v: &Evsm| format!("c+ = {}: {} non-finite texels", v.params.c_pos, v.non_finite_texels());
-        let overflow = side_by_side(
-            frame,
-            &[],
-            &[
-                (&|| self.with_exponent(g, s, C_FLOAT32_LIMIT), &label),
-                (&|| self.with_exponent(g, s, OVERFLOWING_C), &label),
-            ],
-            true,
-        )?;
-        Ok(vec![("overflow.png".into(), overflow)])
+        let mut tiles = Vec::new();
+        let mut maps = Vec::new();
+        let pass = MainPass::new(&g.gl, frame.view.width, frame.view.height)?;
+        for c in [C_FLOAT32_LIMIT, OVERFLOWING_C] {
+            let mut v = self.with_exponent(g, s, c)?;
+            pass.render(frame, &mut v);
+            let lit = pass.half_size_lit();
+            let (w, h) = lit.dimensions();
+            let n = v.non_finite_texels();
+            tiles.push(Some(Tile { image: lit, label: format!("c+ = {c}: the frame") }));
+            maps.push(Some(Tile {
+                image: v.overflow_map(w, h),
+                label: format!("c+ = {c}: the map, {n} non-finite\ntexels red (grey: warped depth)"),
+            }));
+        }
+        tiles.extend(maps);
+        Ok(vec![("overflow.png".into(), grid(tiles, 2, image::Rgba([20, 20, 24, 255])))])
     }
 }

@@ -120,6 +120,7 @@ pub fn b2_msm_bleeds_less_than_vsm(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("excess light VSM", vsm.excess_light)
     .number("excess light MSM", msm.excess_light)
+    .picture("excess_light.png", "under the stacked occluders (compare --scenario bleeding's view): the light each technique lets into the shadow (3 px or more inside its edge, so the blur's penumbra is left out), amplified 50x (dark: none; heat from blue up to red at 0.02), the region magnified", lab.excess_light(&["vsm", "evsm:2", "evsm", "msm"], 50.0)?)
     .picture("quantization.png", "MSM's moments at 32 bits, through the optimized 16-bit basis, and plain 16-bit", debug_image(&r, "quantization.png")?))
 }
 
@@ -264,6 +265,7 @@ pub fn b5_gtao_beats_ssao(lab: &Lab) -> anyhow::Result<Finding> {
     .number("correlation GTAO", g.1)
     .number("MAE SSAO hemisphere", h.0)
     .number("MAE SSAO crytek", c.0)
+    .picture("ao.png", "compare --scenario ao: ray-traced AO first, then SSAO (hemisphere, crytek), GTAO and baked AO, each beside the same crop magnified (red: darker than the truth by 0.15, blue: lighter)", lab.scenario_grid("ao")?)
     .picture("gtao_blurred.png", "GTAO on the default stage, blurred", crop_to_content(&debug_image(&r, "blurred.png")?)))
 }
 

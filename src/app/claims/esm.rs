@@ -1,6 +1,6 @@
 //! E. Exponential shadow maps: the section's rows of the lecture page and the experiments that judge them.
 
-use super::{debug_image, on_stage, shadow_passes_alone, stage, Finding, Lab, Section};
+use super::{debug_image, shadow_passes_alone, stage, Finding, Lab, Section};
 use crate::reference::{self, LightModel, Tracer};
 use crate::report::Timings;
 use crate::scene::Light;
@@ -44,23 +44,28 @@ pub fn e2_stored_exponential(lab: &Lab) -> anyhow::Result<Finding> {
 
 /// Texels of a blurred ESM map (512²) of `frame`'s stage that are not finite numbers at
 /// exponent `c`.
-fn esm_non_finite(lab: &Lab, frame: &crate::techniques::Frame, c: f32, log_space: bool) -> anyhow::Result<usize> {
+/// Non-finite texels of ESM's blurred map with exponent `c` (plain or in log space), the map
+/// as the esm example makes it (its default size), fitted to `frame`.
+fn esm_non_finite(frame: &crate::techniques::Frame, c: f32, log_space: bool) -> anyhow::Result<usize> {
     use crate::techniques::esm::{Esm, EsmParams};
-    let p = EsmParams { c, log_space, map: MomentParams { shadow_size: 512, ..default_params() } };
-    let mut esm = Esm::overflowing(&lab.gpu, frame.scene, Esm::default_light(frame.scene), p)?;
+    let p = EsmParams { c, log_space, ..default_params() };
+    let mut esm = Esm::overflowing(frame.gpu, frame.scene, Esm::default_light(frame.scene), p)?;
     esm.render_shadows(frame, &mut crate::report::Timings::default());
     Ok(esm.non_finite_texels())
 }
 
 /// E4: filterable, but C is bounded by float32: the blurred map stays finite up to C = 80
-/// and overflows at C = 200, where storing C·z0 (log space) holds.
+/// and overflows at C = 200, where storing C·z0 (log space) holds. The counts are of the very
+/// maps `precision.png` shows (the esm example's frame at 640x360, its 1024² map), so the
+/// picture's label and the numbers are one experiment.
 pub fn e4_precision_limit(lab: &Lab) -> anyhow::Result<Finding> {
-    let (finite, plain, log) = on_stage(lab, &stage("default")?, (320, 180), |frame| {
-        let finite: Vec<usize> =
-            [10.0, 40.0, 80.0].iter().map(|&c| esm_non_finite(lab, frame, c, false)).collect::<anyhow::Result<_>>()?;
-        Ok((finite, esm_non_finite(lab, frame, 200.0, false)?, esm_non_finite(lab, frame, 200.0, true)?))
-    })?;
     let r = lab.entry("esm", stage("default")?, None, (640, 360), &[])?;
+    let frame = r.frame();
+    let finite: Vec<usize> =
+        [10.0, 40.0, 80.0].iter().map(|&c| esm_non_finite(&frame, c, false)).collect::<anyhow::Result<_>>()?;
+    // C = 200 both ways: the counts precision.png prints, from the same call that draws it.
+    let esm = crate::techniques::esm::Esm::new(frame.gpu, frame.scene, r.technique.light(), default_params())?;
+    let (precision, [plain, log]) = esm.precision_image(&frame)?;
     Ok(Finding::judged(
         finite.iter().all(|n| *n == 0) && plain > 0 && log == 0,
         format!("non-finite texels of the blurred map: {:?} at C = 10, 40, 80; {plain} at C = 200 in float32, {log} in log space (holds if finite to 80 and overflowing at 200)", finite),
@@ -69,7 +74,7 @@ pub fn e4_precision_limit(lab: &Lab) -> anyhow::Result<Finding> {
     .number("non-finite texels, C = 200", plain as f64)
     .number("non-finite texels, C = 200, log space", log as f64)
     .picture("blur_compare.png", "filtering works: the blurred exponential map against the blurred depth compared (F4)", debug_image(&r, "blur_compare.png")?)
-    .picture("precision.png", "the precision limit: C = 200 stored as exp(C z0) overflows float32; stored in log space it holds", debug_image(&r, "precision.png")?))
+    .picture("precision.png", "the precision limit: C = 200 stored as exp(C z0) overflows float32; stored in log space it holds", precision))
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -212,6 +212,64 @@ impl Lab {
     fn scenario_grid(&self, name: &str) -> anyhow::Result<RgbaImage> {
         Ok(scenarios::scenario(name)?.run(&self.gpu, (640, 360), 1)?.grid)
     }
+
+    /// The light that bleeds under the stacked occluders, made visible: for each registry
+    /// entry, its view of the `bleeding` scenario (640x360) beside the scenario's region
+    /// magnified, both painted with max(0, v − v_ref) × `gain` (dark none, heat up to red at
+    /// 1 / gain) inside the ray-traced shadow, 3 pixels or more from its edge; the label gives
+    /// the mean excess there in the region.
+    fn excess_light(&self, entries: &[&str], gain: f32) -> anyhow::Result<RgbaImage> {
+        let scenario = scenarios::scenario("bleeding")?;
+        let mut tiles = Vec::new();
+        for name in entries {
+            let r = self.entry(name, scenario.scene()?, None, (640, 360), &[])?;
+            let truth = r.reference(LightModel::Hard)?;
+            let v = r.main_pass.visibility();
+            let (w, h) = (r.view.width as u32, r.view.height as u32);
+            // Inside the shadow only, 3 pixels or more from its edge: light there bled through
+            // the occluders, where at the edge it is the blur's penumbra.
+            let t = &truth.reference;
+            let interior = |i: usize| {
+                let (x, y) = ((i as u32 % w) as i32, (i as u32 / w) as i32);
+                t[i] < 0.5
+                    && (-3..=3).all(|dy| {
+                        (-3..=3).all(|dx| {
+                            let (nx, ny) = (x + dx, y + dy);
+                            nx < 0
+                                || ny < 0
+                                || nx >= w as i32
+                                || ny >= h as i32
+                                || t[(ny as u32 * w + nx as u32) as usize] < 0.5
+                        })
+                    })
+            };
+            let excess: Vec<f32> =
+                (0..v.len()).map(|i| if truth.mask[i] && interior(i) { (v[i] - t[i]).max(0.0) } else { 0.0 }).collect();
+            let crop = scenario.crop(&r.view);
+            let in_crop = |i: usize| {
+                let (x, y) = ((i as u32) % w, (i as u32) / w);
+                truth.mask[i] && x >= crop[0] && x < crop[0] + crop[2] && y >= crop[1] && y < crop[1] + crop[3]
+            };
+            let region: Vec<f32> = (0..excess.len()).filter(|&i| in_crop(i)).map(|i| excess[i]).collect();
+            let mean = region.iter().sum::<f32>() / region.len().max(1) as f32;
+            let lit = r.main_pass.lit();
+            let picture = RgbaImage::from_fn(w, h, |x, y| {
+                let e = excess[(y * w + x) as usize];
+                // Below 1e-4 is rounding, not light: left dark.
+                if e > 1e-4 {
+                    crate::report::heat_color(e * gain)
+                } else {
+                    let p = lit.get_pixel(x, y).0;
+                    image::Rgba([p[0] / 3, p[1] / 3, p[2] / 3, 255])
+                }
+            });
+            tiles.push(Some(crate::report::Tile {
+                image: crate::report::view_with_inset(&picture, None, crop, (w, h)),
+                label: format!("{name}: light inside the shadow, x{gain}\nmean excess in the region {mean:.4}"),
+            }));
+        }
+        Ok(crate::report::grid(tiles, 2, image::Rgba([20, 20, 24, 255])))
+    }
 }
 
 /// The stage called `name`.

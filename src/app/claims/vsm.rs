@@ -242,6 +242,7 @@ pub fn v9_bleeding_reduction(lab: &Lab) -> anyhow::Result<Finding> {
     .number("MAE, A = 0", off.mae)
     .number("MAE, A = 0.3", on.mae)
     .picture("bleeding.png", "the stacked occluders: bleeding, and the reduction", debug_image(&r, "bleeding.png")?)
+    .picture("excess_light.png", "the bleeding made visible: the light VSM lets into the shadow (3 px or more inside its edge, so the blur's penumbra is left out), amplified 50x (dark: none; heat from blue up to red at 0.02), without and with the reduction A = 0.3, the region magnified", lab.excess_light(&["vsm", "vsm:bleed-reduction"], 50.0)?)
     .picture("bleeding_scenario.png", "compare --scenario bleeding: the crop magnified (blue: light where the truth is shadowed)", lab.scenario_grid("bleeding")?))
 }
 
