@@ -41,7 +41,26 @@ fn banding_then_noise_then_blur() {
     eprintln!("{b:?}");
     common::claim_holds(&lab, "A8", claims::ambient_occlusion::a8_banding);
     common::claim_holds(&lab, "A9", claims::ambient_occlusion::a9_rotation_gives_noise);
-    common::claim_holds(&lab, "A10", claims::ambient_occlusion::a10_blur);
+    let a10 = common::claim_holds(&lab, "A10", claims::ambient_occlusion::a10_blur);
+    // A10's three pictures: one crop, magnified by a whole factor, nearest neighbour (each
+    // k×k block one colour), so they compare pixel for pixel.
+    let sizes: Vec<(u32, u32)> = a10.pictures.iter().map(|p| p.image.dimensions()).collect();
+    assert_eq!(sizes.len(), 3);
+    assert!(sizes.iter().all(|s| *s == sizes[0]), "A10's pictures are cropped differently: {sizes:?}");
+    for p in &a10.pictures {
+        let k: u32 = p
+            .caption
+            .split("magnified ")
+            .nth(1)
+            .and_then(|t| t.split('x').next())
+            .and_then(|k| k.parse().ok())
+            .unwrap();
+        let img = &p.image;
+        assert_eq!((img.width() % k, img.height() % k), (0, 0), "{}", p.file);
+        let blocky = (0..img.height())
+            .all(|y| (0..img.width()).all(|x| img.get_pixel(x, y) == img.get_pixel(x - x % k, y - y % k)));
+        assert!(blocky, "{} is not a nearest-neighbour {k}x magnification", p.file);
+    }
 }
 
 /// A flat, unoccluded plane gets AO ≈ 1 for both variants with the default bias.

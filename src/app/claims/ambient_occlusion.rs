@@ -171,6 +171,13 @@ pub fn banding(lab: &Lab) -> anyhow::Result<Banding> {
 /// more than 12 of 255 in a channel, with a margin of 6 pixels: AO pictures of a whole stage
 /// are mostly white.
 pub fn crop_to_content(img: &RgbaImage) -> RgbaImage {
+    let [x, y, w, h] = content_box(img);
+    image::imageops::crop_imm(img, x, y, w, h).to_image()
+}
+
+/// The box [x, y, w, h] around what differs from the image's corner pixel (the background),
+/// 6 pixels of margin; the whole image when nothing does.
+fn content_box(img: &RgbaImage) -> [u32; 4] {
     let bg = *img.get_pixel(0, 0);
     let (mut x0, mut y0, mut x1, mut y1) = (u32::MAX, u32::MAX, 0, 0);
     for (x, y, p) in img.enumerate_pixels() {
@@ -179,24 +186,41 @@ pub fn crop_to_content(img: &RgbaImage) -> RgbaImage {
         }
     }
     if x0 > x1 {
-        return img.clone();
+        return [0, 0, img.width(), img.height()];
     }
     let (x0, y0) = (x0.saturating_sub(6), y0.saturating_sub(6));
     let (x1, y1) = ((x1 + 6).min(img.width() - 1), (y1 + 6).min(img.height() - 1));
-    image::imageops::crop_imm(img, x0, y0, x1 - x0 + 1, y1 - y0 + 1).to_image()
+    [x0, y0, x1 - x0 + 1, y1 - y0 + 1]
 }
 
-/// SSAO's three pictures of the slide (A10): banding, noise, blurred.
+/// SSAO's three pictures of the slide (A10): banding, noise, blurred. Each section shows
+/// them on one crop (the box around what any of the three shows), magnified by a whole factor
+/// to about 1280 pixels wide, nearest neighbour, so the three compare pixel for pixel.
 fn ssao_pictures(lab: &Lab, f: Finding, which: &[&str]) -> anyhow::Result<Finding> {
     let r = lab.entry("ssao:hemisphere", stage("default")?, None, (640, 360), &[])?;
+    let all = ["banding.png", "noise.png", "blurred.png"].map(|file| debug_image(&r, file));
+    let boxes: Vec<[u32; 4]> = all.iter().flatten().map(content_box).collect();
+    let [x0, y0] = [0, 1].map(|k| boxes.iter().map(|b| b[k]).min().unwrap_or(0));
+    let [x1, y1] = [0, 1].map(|k| boxes.iter().map(|b| b[k] + b[k + 2]).max().unwrap_or(1));
+    let (w, h) = (x1 - x0, y1 - y0);
+    let k = (1280 / w.max(1)).max(1);
     let mut f = f;
-    for file in which {
+    for (file, image) in ["banding.png", "noise.png", "blurred.png"].iter().zip(all) {
+        if !which.contains(file) {
+            continue;
+        }
         let caption = match *file {
             "banding.png" => "8 samples, one fixed set: banding",
             "noise.png" => "the set rotated per pixel: noise",
             _ => "rotated and blurred: acceptable",
         };
-        f = f.picture(file, caption, crop_to_content(&debug_image(&r, file)?));
+        let crop = image::imageops::crop_imm(&image?, x0, y0, w, h).to_image();
+        let magnified = image::imageops::resize(&crop, w * k, h * k, image::imageops::FilterType::Nearest);
+        f = f.picture(
+            file,
+            &format!("{caption} (magnified {k}x, nearest neighbour; the same crop in A8-A10)"),
+            magnified,
+        );
     }
     Ok(f)
 }
