@@ -84,7 +84,7 @@ pub fn e4_precision_limit(lab: &Lab) -> anyhow::Result<Finding> {
 /// E4 both ways: non-finite texels of the example's map before and after the prefilter, and
 /// of the blurred map per C, plain and in log space; and the light leaking into shadow per C,
 /// against the ray-traced reference.
-pub fn example_measurements(frame: &Frame, light: Light, params: &EsmParams) -> anyhow::Result<serde_json::Value> {
+pub fn esm_example_measurements(frame: &Frame, light: Light, params: &EsmParams) -> anyhow::Result<serde_json::Value> {
     let (gpu, scene) = (frame.gpu, frame.scene);
     // The example's map, before and after the prefilter.
     let mut configured = Esm::new(gpu, scene, light, params.clone())?;

@@ -345,9 +345,9 @@ pub fn example_measurements<T: TechniqueBuild>(r: &Renderer, params: &T::Params)
     if let Some(p) = params.downcast_ref::<PcfParams>() {
         filtering::pcf_example_measurements(&frame, light, p)
     } else if let Some(p) = params.downcast_ref::<EsmParams>() {
-        esm::example_measurements(&frame, light, p)
+        esm::esm_example_measurements(&frame, light, p)
     } else if let Some(p) = params.downcast_ref::<VsmParams>() {
-        vsm::example_measurements(&frame, light, p)
+        vsm::vsm_example_measurements(&frame, light, p)
     } else if let Some(p) = params.downcast_ref::<PsmParams>() {
         large_scenes::psm_example_measurements(&frame, light, p)
     } else if let Some(p) = params.downcast_ref::<SsaoParams>() {

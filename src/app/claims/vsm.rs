@@ -253,7 +253,7 @@ pub fn v9_bleeding_reduction(lab: &Lab) -> anyhow::Result<Finding> {
 /// V7 and V9 measured on the example's frame, against the ray-traced reference: false shadow
 /// with the moment bias off and on (as configured, and unblurred); the bleeding inside the
 /// stacked occluders' shadow with the reduction off and on; V8's memory.
-pub fn example_measurements(frame: &Frame, light: Light, params: &VsmParams) -> anyhow::Result<serde_json::Value> {
+pub fn vsm_example_measurements(frame: &Frame, light: Light, params: &VsmParams) -> anyhow::Result<serde_json::Value> {
     let (gpu, scene) = (frame.gpu, frame.scene);
     let configured = Vsm::new(gpu, scene, light, params.clone())?;
     let pass = MainPass::new(&gpu.gl, frame.view.width, frame.view.height)?;

@@ -1,6 +1,7 @@
 //! The comparison program: every registered technique on the same scene, view and light,
 //! each with its entry's defaults, scored against the ray-traced ground truth. Writes
-//! `grid.png` (the reference first, then one labelled tile per technique), `report.md` (one
+//! `grid.png` (see `pictures`: each tile's error painted, beside the region where the
+//! techniques disagree most, magnified), `report.md` (one
 //! table per light kind, sorted by error), `report.json` and `pareto.png` (error against
 //! frame time). A technique that fails is reported with its error; the others go on.
 //!

@@ -4,7 +4,7 @@
 
 use image::RgbaImage;
 
-use crate::reference::{LightModel, VisibilityMetrics};
+use crate::reference::LightModel;
 use crate::report::{
     gray_image, grid, header_band, heat_color, heaviest_window, stack, view_with_inset, ErrorOverlay, Tile,
 };
@@ -27,7 +27,7 @@ struct Scored<'a> {
     mask: &'a [bool],
     /// 0.5: a shadow on the wrong side of 0.5; AO: darker or lighter by more than this.
     threshold: f32,
-    frames: Vec<(&'a Row, &'a Measured, &'a [f32])>,
+    frames: Vec<(&'a Row, &'a Measured)>,
     /// Where the frames disagree most: [x, y, cw, ch] in the view's pixels.
     region: [u32; 4],
     /// Per pixel, the largest difference between two frames' shadow factors.
@@ -41,13 +41,13 @@ impl<'a> Scored<'a> {
         truth: &'a [f32],
         mask: &'a [bool],
         threshold: f32,
-        frames: Vec<(&'a Row, &'a Measured, &'a [f32])>,
+        frames: Vec<(&'a Row, &'a Measured)>,
         w: u32,
         h: u32,
     ) -> Self {
         let spread: Vec<f32> = (0..truth.len())
             .map(|i| {
-                let values = frames.iter().map(|(_, _, v)| v[i]);
+                let values = frames.iter().map(|(_, m)| m.visibility[i]);
                 let (lo, hi) = values.fold((f32::INFINITY, f32::NEG_INFINITY), |(a, b), v| (a.min(v), b.max(v)));
                 if mask[i] && hi >= lo {
                     hi - lo
@@ -72,17 +72,17 @@ impl<'a> Scored<'a> {
         Tile { image: view_with_inset(image, overlay.as_ref(), self.region, panel_size(w, h)), label }
     }
 
+    /// The truth beside the region magnified.
+    fn truth_tile(&self, what: &str, w: u32, h: u32) -> Tile {
+        let label = format!("ray-traced truth: {what}\nthe yellow region, magnified on the right");
+        self.tile(&gray_image(self.truth, w, h), None, label, w, h)
+    }
+
     /// The truth, and the spread the region was chosen from (heat: 0 blue, 1 red).
     fn truth_and_spread(&self, what: &str, w: u32, h: u32) -> [Tile; 2] {
         let spread = RgbaImage::from_fn(w, h, |x, y| heat_color(self.spread[(y * w + x) as usize]));
         [
-            self.tile(
-                &gray_image(self.truth, w, h),
-                None,
-                format!("ray-traced truth: {what}\nthe yellow region, magnified on the right"),
-                w,
-                h,
-            ),
+            self.truth_tile(what, w, h),
             self.tile(
                 &spread,
                 None,
@@ -99,10 +99,12 @@ impl<'a> Scored<'a> {
 
 /// A technique's tile: its view with the error painted, beside the region, labelled with its
 /// name, time, error and memory.
-fn technique_label(r: &Row, m: &Measured, metrics: &VisibilityMetrics) -> String {
+fn technique_label(r: &Row, m: &Measured) -> String {
     match m.ao {
         Some(ao) => format!("{}\n{:.1} ms  AO MAE {:.3}  {}", r.name, m.frame_ms, ao.mae, megabytes(m.bytes)),
-        None => format!("{}\n{:.1} ms  {:.2}% wrong  {}", r.name, m.frame_ms, metrics.mismatch_pct, megabytes(m.bytes)),
+        None => {
+            format!("{}\n{:.1} ms  {:.2}% wrong  {}", r.name, m.frame_ms, m.metrics.mismatch_pct, megabytes(m.bytes))
+        }
     }
 }
 
@@ -123,12 +125,9 @@ fn group(header: &str, mut tiles: Vec<Tile>, filler: impl FnOnce() -> Tile) -> [
 pub(super) fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
     let mut bands = Vec::new();
     for kind in light_kinds(rows) {
-        let frames: Vec<_> = rows
-            .iter()
-            .filter(|r| r.light == kind)
-            .filter_map(|r| r.result.as_ref().ok().map(|m| (r, m, &m.visibility[..])))
-            .collect();
-        let Some(&(_, first, _)) = frames.first() else { continue };
+        let frames: Vec<_> =
+            rows.iter().filter(|r| r.light == kind).filter_map(|r| r.result.as_ref().ok().map(|m| (r, m))).collect();
+        let Some(&(_, first)) = frames.first() else { continue };
         let threshold = if kind == LightKind::Ambient { 0.15 } else { 0.5 };
         let legend = if kind == LightKind::Ambient {
             "Red: darker than the truth by > 0.15, blue: lighter"
@@ -147,9 +146,9 @@ pub(super) fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
             || unreachable!("two tiles"),
         ));
         let mut families: Vec<(&str, Vec<Tile>)> = Vec::new();
-        for (r, m, v) in &scored.frames {
+        for &(r, m) in &scored.frames {
             let family = r.name.split(':').next().unwrap_or(r.name);
-            let tile = scored.tile(&m.lit, Some(v), technique_label(r, m, &m.metrics), w, h);
+            let tile = scored.tile(&m.lit, Some(&m.visibility), technique_label(r, m), w, h);
             match families.iter_mut().find(|(f, _)| *f == family) {
                 Some((_, tiles)) => tiles.push(tile),
                 None => families.push((family, vec![tile])),
@@ -158,8 +157,7 @@ pub(super) fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
         for (family, tiles) in families {
             let summary = REGISTRY.iter().find(|e| e.info.name == family).map_or("", |e| e.info.summary);
             let header = format!("{family}: {}. {legend}", summary.split(':').next().unwrap_or(""));
-            let truth = || scored.truth_and_spread(&what, w, h).into_iter().next().expect("two tiles");
-            bands.extend(group(&header, tiles, truth));
+            bands.extend(group(&header, tiles, || scored.truth_tile(&what, w, h)));
         }
     }
     for r in rows.iter().filter(|r| r.result.is_err()) {
@@ -181,9 +179,10 @@ pub(super) fn soft_grid_image(rows: &[Row], model: LightModel, w: u32, h: u32) -
     let soft = soft_rows(rows);
     let (_, first_m, first) = soft.first()?;
     let LightModel::Soft { radius, .. } = model else { return None };
-    let frames: Vec<_> = soft.iter().map(|&(r, m, _)| (r, m, &m.visibility[..])).collect();
+    let frames: Vec<_> = soft.iter().map(|&(r, m, _)| (r, m)).collect();
     let scored = Scored::new(&first.reference, &first_m.mask, 0.5, frames, w, h);
-    let mut tiles: Vec<Tile> = scored.truth_and_spread(&format!("a {radius} deg cone, white = lit"), w, h).into();
+    let what = format!("a {radius} deg cone, white = lit");
+    let mut tiles: Vec<Tile> = scored.truth_and_spread(&what, w, h).into();
     for &(r, m, s) in &soft {
         tiles.push(scored.tile(
             &m.lit,
@@ -193,12 +192,11 @@ pub(super) fn soft_grid_image(rows: &[Row], model: LightModel, w: u32, h: u32) -
             h,
         ));
     }
-    let truth = || scored.truth_and_spread("", w, h).into_iter().next().expect("two tiles");
     Some(stack(
         &group(
             &format!("soft shadows against a {radius} deg cone. Red: false shadow, blue: missing shadow"),
             tiles,
-            truth,
+            || scored.truth_tile(&what, w, h),
         ),
         image::Rgba([20, 20, 24, 255]),
     ))
