@@ -81,31 +81,94 @@ fn chromium(profile: &Path) -> Option<Command> {
     Some(c)
 }
 
+/// What the test asks of the page as the browser lays it out in a 1400-pixel window, run
+/// in the page once everything has loaded; the problems found go into `data-problems` on
+/// the body as JSON (the test's own script, loaded by a copy of the page, not the page's).
+const CHECK_JS: &str = r#"
+window.addEventListener('load', function () {
+  var problems = [];
+  var main = document.querySelector('main').getBoundingClientRect();
+  var outside = function (el, what) {
+    var r = el.getBoundingClientRect();
+    if (r.right > main.right + 0.5 || r.left < main.left - 0.5) {
+      problems.push(what + ' overflows the column (' + Math.round(r.left) + '..' + Math.round(r.right) + ' against ' + Math.round(main.left) + '..' + Math.round(main.right) + ')');
+    }
+  };
+  var images = document.querySelectorAll('main img');
+  for (var i = 0; i < images.length; i++) {
+    var img = images[i], name = img.getAttribute('src');
+    if (!(img.complete && img.naturalWidth > 0)) { problems.push(name + ' did not load'); continue; }
+    var k = img.clientWidth / img.naturalWidth, kh = img.clientHeight / img.naturalHeight;
+    if (k < 1 || Math.abs(k - Math.round(k)) > 1e-6 || Math.abs(kh - k) > 1e-6) {
+      problems.push(name + ' is shown at ' + k.toFixed(3) + ' x ' + kh.toFixed(3) + ' of its size, not a whole factor');
+    }
+    if (getComputedStyle(img).imageRendering !== 'pixelated') {
+      problems.push(name + ' is smoothed (image-rendering ' + getComputedStyle(img).imageRendering + ')');
+    }
+    var text = parseFloat(img.getAttribute('data-text-px'));
+    if (text && text * k < 11) {
+      problems.push(name + ': its smallest text is ' + (text * k).toFixed(1) + ' CSS px tall as shown');
+    }
+    outside(img, name);
+  }
+  var boxes = document.querySelectorAll('main table, main pre, main figure, main p');
+  for (var i = 0; i < boxes.length; i++) {
+    var b = boxes[i], what = b.tagName.toLowerCase() + ' in ' + b.closest('section').id;
+    outside(b, what);
+    if (b.scrollWidth > b.clientWidth + 1 && getComputedStyle(b).overflowX !== 'visible') {
+      problems.push(what + ' scrolls sideways (' + b.scrollWidth + ' > ' + b.clientWidth + ')');
+    }
+  }
+  if (document.documentElement.scrollWidth > window.innerWidth) {
+    problems.push('the page is ' + document.documentElement.scrollWidth + ' px wide in a ' + window.innerWidth + ' px window');
+  }
+  var badges = document.querySelectorAll('nav .badge');
+  for (var i = 0; i < badges.length; i++) {
+    var rects = badges[i].getClientRects(), line = parseFloat(getComputedStyle(badges[i]).lineHeight) || 20;
+    if (rects.length !== 1 || rects[0].height > 1.5 * line) {
+      problems.push('the badge of ' + badges[i].parentNode.textContent.trim() + ' wraps');
+    }
+  }
+  var sections = document.querySelectorAll('main section');
+  for (var i = 0; i < sections.length; i++) {
+    var badge = sections[i].querySelector('h2 .badge');
+    var judged = badge.classList.contains('holds') || badge.classList.contains('fails');
+    if (judged && sections[i].querySelectorAll('img').length === 0) {
+      problems.push(sections[i].id + ' is judged and has no picture of its own');
+    }
+  }
+  document.body.setAttribute('data-problems', JSON.stringify(problems));
+});
+"#;
+
+/// The whole page, as a student reads it: written by `lecture`, opened in headless Chromium
+/// (Debian's `chromium`) in a 1400-pixel window: every picture loads and is shown at a whole
+/// factor of its size, nearest neighbour, with its smallest text 11 CSS px tall or more;
+/// nothing overflows the column; the contents' badges do not wrap; every judged section has a
+/// picture of its own; every slide id is a section; no link leaves the folder.
 #[test]
-fn the_quick_page_opens_in_chromium_with_every_picture_loaded() {
+fn the_page_reads_at_1400_px_in_chromium() {
     let _lock = common::gl_lock();
     let out = std::env::temp_dir().join(format!("shadowlab-lecture-{}", std::process::id()));
     let _ = std::fs::remove_dir_all(&out);
-    let (code, log) = common::run_example("lecture", &["--quick", "--out", out.to_str().unwrap()]);
-    assert_eq!(code, 0, "lecture --quick failed: {log}");
+    let (code, log) = common::run_example("lecture", &["--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "lecture failed: {log}");
     assert!(log.contains("(0 GL errors)"), "{log}");
     let html = std::fs::read_to_string(out.join("index.html")).unwrap();
 
     for s in sections() {
-        assert!(html.contains(&format!("<section id=\"{}\">", s.id)), "no section {}", s.id);
-    }
-    let quick: Vec<&str> = sections().filter(|s| s.quick && !s.claims.is_empty()).map(|s| s.id).collect();
-    // 19 at the time of writing.
-    assert!(quick.len() >= 15, "{} sections run with --quick", quick.len());
-    for id in &quick {
-        let section = &html[html.find(&format!("<section id=\"{id}\">")).unwrap()..];
+        let at = html.find(&format!("<section id=\"{}\">", s.id)).unwrap_or_else(|| panic!("no section {}", s.id));
+        let section = &html[at..];
         let section = &section[..section.find("</section>").unwrap()];
-        assert!(section.contains("<p class=\"verdict"), "{id} ran but shows no verdict");
+        if !s.claims.is_empty() {
+            assert!(section.contains("<p class=\"verdict"), "{} ran but shows no verdict", s.id);
+        }
     }
 
     let links = links(&html);
     let images: BTreeSet<&String> = links.iter().filter(|l| l.ends_with(".png")).collect();
-    assert!(images.len() >= 15, "{} pictures", images.len());
+    // 60 at the time of writing (every judged section has one; F2, L6 and A9 an animation and its still).
+    assert!(images.len() >= 55, "{} pictures", images.len());
     for l in &links {
         assert!(
             !l.contains(':') && !l.starts_with('/') && !l.contains("..") && !l.contains('\\'),
@@ -119,30 +182,50 @@ fn the_quick_page_opens_in_chromium_with_every_picture_loaded() {
     let _ = std::fs::remove_dir_all(&profile);
     std::fs::create_dir_all(&profile).unwrap();
     let Some(mut dump) = chromium(&profile) else { return };
-    let url = format!("file://{}", out.join("index.html").display());
-    let (code, dom) = common::run_command_within(dump.arg("--dump-dom").arg(&url), Duration::from_secs(180));
-    assert_eq!(code, 0, "chromium --dump-dom failed: {dom}");
-    let total = html.matches("<img ").count();
-    let expected = format!("data-images=\"{total}/{total}\"");
-    assert!(
-        dom.contains(&expected),
-        "the browser did not load every picture: expected {expected}, body {:?}",
-        dom.lines().find(|l| l.contains("<body")).unwrap_or("no <body>")
-    );
+    let problems = read_in_chromium(&mut dump, &out, &html);
+    assert!(problems.is_empty(), "as Chromium shows the page at 1400 px:\n{}", problems.join("\n"));
 
     let shot = common::actual_dir().join("lecture.png");
     let _ = std::fs::remove_file(&shot);
     let mut screenshot = chromium(&profile).unwrap();
-    screenshot.arg(format!("--screenshot={}", shot.display())).arg("--window-size=1280,2000").arg(&url);
+    let url = format!("file://{}", out.join("index.html").display());
+    screenshot.arg(format!("--screenshot={}", shot.display())).arg("--window-size=1400,2000").arg(&url);
     let (code, log) = common::run_command_within(&mut screenshot, Duration::from_secs(180));
     assert_eq!(code, 0, "chromium --screenshot failed: {log}");
     let img = image::open(&shot).expect("the screenshot is a PNG").to_rgba8();
-    assert_eq!(img.dimensions(), (1280, 2000));
+    assert_eq!(img.dimensions(), (1400, 2000));
     let first = img.get_pixel(0, 0);
     assert!(img.pixels().any(|p| p != first), "the screenshot is blank");
-    eprintln!("{} sections, {total} pictures loaded in Chromium; screenshot {}", sections().count(), shot.display());
+    eprintln!(
+        "{} sections, {} pictures read in Chromium; screenshot {}",
+        sections().count(),
+        images.len(),
+        shot.display()
+    );
     let _ = std::fs::remove_dir_all(&profile);
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The problems [`CHECK_JS`] finds in `html` (the page in `out`), in Chromium at 1400 px.
+fn read_in_chromium(dump: &mut Command, out: &Path, html: &str) -> Vec<String> {
+    std::fs::write(out.join("check.js"), CHECK_JS).unwrap();
+    let checked = html.replace("</body>", "<script src=\"check.js\"></script>\n</body>");
+    std::fs::write(out.join("check.html"), checked).unwrap();
+    let url = format!("file://{}", out.join("check.html").display());
+    let (code, dom) = common::run_command_within(
+        dump.arg("--window-size=1400,1000").arg("--dump-dom").arg(&url),
+        Duration::from_secs(180),
+    );
+    assert_eq!(code, 0, "chromium --dump-dom failed: {dom}");
+    let body = dom.lines().find(|l| l.contains("<body")).unwrap_or("no <body>");
+    let at = body.find("data-problems=\"").unwrap_or_else(|| panic!("the check did not run: {body}"));
+    let json = &body[at + "data-problems=\"".len()..];
+    let json = json[..json.find('"').unwrap()]
+        .replace("&quot;", "\"")
+        .replace("&amp;", "&")
+        .replace("&lt;", "<")
+        .replace("&gt;", ">");
+    serde_json::from_str(&json).unwrap_or_else(|e| panic!("{e}: {json}"))
 }
 
 #[test]

@@ -16,7 +16,7 @@ fn every_scenario_shows_a_difference_in_its_region() {
     let (w, h) = (640, 360);
     let mut failures = Vec::new();
     for s in SCENARIOS {
-        let r = s.run(&gpu, (w, h), 1).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+        let r = s.run(&gpu, (w, h), 1, 2).unwrap_or_else(|e| panic!("{}: {e}", s.name));
         let [x, y, cw, ch] = r.crop;
         assert!(x + cw <= w && y + ch <= h && cw >= 8 && ch >= 8, "{}: crop {:?} outside {w}x{h}", s.name, r.crop);
         assert!(r.region_pixels > 500, "{}: only {} receivers in the region", s.name, r.region_pixels);

@@ -14,10 +14,10 @@ use anyhow::Context as _;
 use clap::{Args, FromArgMatches};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use super::claims::{sections, Finding, Lab, Verdict};
+use super::claims::{sections, Finding, Lab, Picture, Verdict};
 use super::cli::{exit_with, parse};
 use crate::context::Backend;
-use crate::report::{save_png, write_atomic};
+use crate::report::{save_apng, save_png, write_atomic};
 
 #[derive(clap::Args, Clone, Debug)]
 pub struct LectureArgs {
@@ -232,20 +232,41 @@ fn page(out: &Path, outcomes: &[Outcome], seconds: f64, args: &LectureArgs, lab:
     Ok(h)
 }
 
+/// The page's column, CSS pixels: a 1400-pixel window shows it whole, and every picture is
+/// made at most this wide, so none is shrunk by the browser.
+pub const COLUMN_PX: u32 = 1300;
+
+/// The smallest text a picture may show, CSS pixels.
+pub const SMALLEST_TEXT_PX: u32 = 11;
+
+/// The whole factor a picture is shown magnified by: the least that makes its smallest text
+/// 11 CSS pixels or more (nearest neighbour, `image-rendering: pixelated`).
+fn magnification(p: &Picture) -> u32 {
+    p.text_px.map_or(1, |t| SMALLEST_TEXT_PX.div_ceil(t.max(1)))
+}
+
 fn write_finding(h: &mut String, out: &Path, id: &str, f: &Finding) -> anyhow::Result<()> {
     if !f.pictures.is_empty() {
         *h += "<div class=\"figures\">\n";
     }
     for p in &f.pictures {
         let file = format!("{}-{}", id.to_lowercase(), p.file);
-        save_png(&out.join(&file), &p.image)?;
+        if p.frames.is_empty() {
+            save_png(&out.join(&file), &p.image)?;
+        } else {
+            let frames: Vec<_> = std::iter::once(p.image.clone()).chain(p.frames.iter().cloned()).collect();
+            save_apng(&out.join(&file), &frames, p.frame_ms)?;
+        }
+        let k = magnification(p);
+        let (w, ht) = (p.image.width() * k, p.image.height() * k);
         let _ = writeln!(
             h,
-            "<figure{}><a href=\"{file}\"><img src=\"{file}\" alt=\"{cap}\" width=\"{}\" height=\"{}\"></a><figcaption>{cap}</figcaption></figure>",
-            // A strip much wider than tall takes the whole row.
-            if p.image.width() > 5 * p.image.height() / 2 { " class=\"wide\"" } else { "" },
-            p.image.width(),
-            p.image.height(),
+            "<figure style=\"width: {w}px\"><a href=\"{file}\"><img src=\"{file}\" alt=\"{cap}\" width=\"{w}\" height=\"{ht}\"{}></a><figcaption>{cap}{}</figcaption></figure>",
+            p.text_px.map_or(String::new(), |t| format!(" data-text-px=\"{t}\"")),
+            match k {
+                1 => String::new(),
+                k => format!(" (shown {k}x, nearest neighbour)"),
+            },
             cap = escape(&p.caption)
         );
     }
@@ -269,7 +290,7 @@ fn write_finding(h: &mut String, out: &Path, id: &str, f: &Finding) -> anyhow::R
     Ok(())
 }
 
-const STYLE: &str = "body { font-family: sans-serif; max-width: 70em; margin: 0 auto; padding: 1em; color: #222; line-height: 1.45; }
+const STYLE: &str = "body { font-family: sans-serif; max-width: 1300px; margin: 0 auto; padding: 1em; color: #222; line-height: 1.45; }
 h1 { font-size: 1.6em; } h2 { font-size: 1.25em; margin-top: 1.8em; border-bottom: 1px solid #ccc; }
 nav h2 { border: none; }
 ul.toc { columns: 3 18em; list-style: none; padding: 0; font-size: 0.92em; }
@@ -278,12 +299,13 @@ ul.toc a { text-decoration: none; color: #1a3d8f; }
 table { border-collapse: collapse; margin: 0.6em 0; }
 td, th { border: 1px solid #ddd; padding: 0.2em 0.6em; text-align: left; vertical-align: top; }
 table.numbers td { vertical-align: baseline; } table.numbers td:last-child { font-family: monospace; text-align: right; }
-pre { background: #f4f4f4; padding: 0.6em; overflow-x: auto; }
-div.figures { display: flex; flex-wrap: wrap; gap: 0.8em; align-items: flex-start; }
-figure { margin: 0.4em 0; flex: 1 1 20em; max-width: 100%; } figure.wide { flex-basis: 100%; } img { width: 100%; height: auto; border: 1px solid #ccc; }
+pre { background: #f4f4f4; padding: 0.6em; white-space: pre-wrap; overflow-wrap: anywhere; }
+div.figures { display: flex; flex-wrap: wrap; gap: 0.8em; align-items: flex-start; overflow-x: auto; }
+figure { margin: 0.4em 0; flex: 0 0 auto; }
+img { display: block; image-rendering: pixelated; outline: 1px solid #ccc; }
 figcaption { font-size: 0.9em; color: #555; }
 .label { font-weight: bold; margin-bottom: 0.2em; }
-.badge { font-size: 0.75em; padding: 0.1em 0.5em; border-radius: 0.3em; vertical-align: middle; }
+.badge { font-size: 0.75em; padding: 0.1em 0.5em; border-radius: 0.3em; vertical-align: middle; white-space: nowrap; }
 .holds { background: #dff3df; } .fails { background: #f8dcdc; } .definition { background: #e4e9f5; } .skipped { background: #eee; color: #666; }
 p.verdict { padding: 0.4em 0.6em; }
 ";

@@ -122,6 +122,11 @@ impl Renderer {
         self.observer.as_ref().map(|o| &o.shimmer[..])
     }
 
+    /// What the fixed observer saw this frame (lit), when the camera follows a path.
+    pub fn observer_lit(&self) -> Option<image::RgbaImage> {
+        self.observer.as_ref().map(|o| o.pass.lit())
+    }
+
     /// How many pixels each shimmer figure compared.
     pub fn shimmer_pixels(&self) -> Option<&[usize]> {
         self.observer.as_ref().map(|o| &o.compared[..])

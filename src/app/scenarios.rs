@@ -17,7 +17,7 @@ use serde_json::json;
 
 use crate::gl::Gpu;
 use crate::reference::LightModel;
-use crate::report::{gray_image, grid, save_png, write_atomic, ErrorOverlay, Tile};
+use crate::report::{gray_image, grid, save_png, view_with_inset, write_atomic, ErrorOverlay, Tile};
 use crate::scene::{LoadOptions, Scene, View};
 use crate::techniques::entry;
 
@@ -302,8 +302,8 @@ impl Scenario {
     }
 
     /// Renders every technique of the scenario at `size` (`frames` frames each), scores it
-    /// against the truth on the region and lays out the grid.
-    pub fn run(&self, gpu: &Rc<Gpu>, size: (u32, u32), frames: u32) -> anyhow::Result<ScenarioResult> {
+    /// against the truth on the region and lays out the grid, `columns` tiles a row.
+    pub fn run(&self, gpu: &Rc<Gpu>, size: (u32, u32), frames: u32, columns: usize) -> anyhow::Result<ScenarioResult> {
         let scene = self.scene()?;
         let (w, h) = size;
         let mut rows = Vec::new();
@@ -339,7 +339,7 @@ impl Scenario {
                     Truth::Soft(r) => format!("ray-traced reference, a {r} deg sun"),
                     Truth::Ao => "ray-traced AO".to_string(),
                 };
-                tiles.push(Some(Tile { image: with_crop(&reference, None, crop), label }));
+                tiles.push(Some(Tile { image: view_with_inset(&reference, None, crop, (w, h)), label }));
             }
             let overlay = ErrorOverlay {
                 visibility: &visibility,
@@ -353,7 +353,7 @@ impl Scenario {
                 format!("region MAE {region_mae:.3}, {region_mismatch_pct:.1}% wrong")
             };
             tiles.push(Some(Tile {
-                image: with_crop(&r.main_pass.lit(), Some(overlay), crop),
+                image: view_with_inset(&r.main_pass.lit(), Some(&overlay), crop, (w, h)),
                 label: format!("{label} ({name})\n{metric}"),
             }));
             rows.push(ScenarioRow {
@@ -365,47 +365,15 @@ impl Scenario {
                 gl_errors: gpu.errors().len() - errors_before,
             });
         }
-        Ok(ScenarioResult { rows, crop, region_pixels, grid: grid(tiles, 2, Rgba([20, 20, 24, 255])) })
+        Ok(ScenarioResult { rows, crop, region_pixels, grid: grid(tiles, columns, Rgba([20, 20, 24, 255])) })
     }
-}
-
-/// `image` (w×h) and beside it the crop `[x, y, cw, ch]` magnified by the largest whole
-/// factor (at least 4) that fits the image's height and width, nearest neighbour; with an
-/// overlay, false shadow red and missing shadow blue. The crop is outlined on the full view.
-fn with_crop(image: &RgbaImage, overlay: Option<ErrorOverlay>, [x, y, cw, ch]: [u32; 4]) -> RgbaImage {
-    let (w, h) = image.dimensions();
-    // At least 4×: a crop too large for that is shrunk about its centre.
-    let k = (h / ch).min(w / cw).max(4);
-    let (cw2, ch2) = (cw.min(w / k), ch.min(h / k));
-    let (x, y) = (x + (cw - cw2) / 2, y + (ch - ch2) / 2);
-    let mut out = RgbaImage::from_pixel(w * 2, h, Rgba([20, 20, 24, 255]));
-    image::imageops::overlay(&mut out, image, 0, 0);
-    for i in 0..cw2 {
-        for j in [y, y + ch2 - 1] {
-            out.put_pixel(x + i, j, Rgba([255, 210, 0, 255]));
-        }
-    }
-    for j in 0..ch2 {
-        for i in [x, x + cw2 - 1] {
-            out.put_pixel(i, y + j, Rgba([255, 210, 0, 255]));
-        }
-    }
-    for cy in 0..ch2 * k {
-        for cx in 0..cw2 * k {
-            let (sx, sy) = (x + cx / k, y + cy / k);
-            let idx = (sy * w + sx) as usize;
-            let p = overlay.as_ref().and_then(|o| o.color(idx)).unwrap_or(*image.get_pixel(sx, sy));
-            out.put_pixel(w + cx, cy, p);
-        }
-    }
-    out
 }
 
 /// Runs `names` (a scenario or "all") into `out/NAME/`.
 pub fn run_named(gpu: &Rc<Gpu>, name: &str, size: (u32, u32), frames: u32, out: &Path) -> anyhow::Result<()> {
     let list: Vec<&Scenario> = if name == "all" { SCENARIOS.iter().collect() } else { vec![scenario(name)?] };
     for s in list {
-        let result = s.run(gpu, size, frames)?;
+        let result = s.run(gpu, size, frames, 2)?;
         let dir = out.join(s.name);
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
         save_png(&dir.join("grid.png"), &result.grid)?;

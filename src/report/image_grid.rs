@@ -1,8 +1,48 @@
 //! Labelled image grids for side-by-side pictures (the cube cross, later the comparisons).
 //! Labels use the public-domain 8×8 bitmap font of the `font8x8` crate.
 
+use std::cell::Cell;
+
 use font8x8::UnicodeFonts;
 use image::{Rgba, RgbaImage};
+
+thread_local! {
+    /// The smallest text drawn into pictures since the last [`take_smallest_text`], in pixels.
+    static SMALLEST_TEXT: Cell<Option<u32>> = const { Cell::new(None) };
+}
+
+/// Notes that text `px` pixels tall (a bitmap label's 8·scale cell, a font's size) went into
+/// the picture being built, so that the page can show it large enough to read.
+pub fn note_text(px: u32) {
+    SMALLEST_TEXT.with(|s| s.set(Some(s.get().map_or(px, |m| m.min(px)))));
+}
+
+/// The smallest text noted since the last call, and forgets it: a picture's text size when
+/// the picture is built just before it is taken (the lecture page's pictures are).
+pub fn take_smallest_text() -> Option<u32> {
+    SMALLEST_TEXT.with(|s| s.take())
+}
+
+/// `img` shrunk by the whole factor `k`, each pixel the mean of a k×k block (a picture made
+/// for a wider page, halved for the lecture's column); the text noted for it shrinks too.
+pub fn shrink(img: &RgbaImage, k: u32) -> RgbaImage {
+    if let Some(px) = take_smallest_text() {
+        note_text(px / k);
+    }
+    let (w, h) = (img.width() / k, img.height() / k);
+    RgbaImage::from_fn(w, h, |x, y| {
+        let mut sum = [0u32; 4];
+        for dy in 0..k {
+            for dx in 0..k {
+                let p = img.get_pixel(x * k + dx, y * k + dy).0;
+                for c in 0..4 {
+                    sum[c] += p[c] as u32;
+                }
+            }
+        }
+        Rgba(sum.map(|v| ((v + k * k / 2) / (k * k)) as u8))
+    })
+}
 
 /// One cell of a grid: an image and the label drawn in its top-left corner.
 pub struct Tile {
@@ -12,6 +52,7 @@ pub struct Tile {
 
 /// Draws `text` at (x, y) with each font pixel `scale`×`scale`, white on a dark box.
 pub fn draw_label(img: &mut RgbaImage, x: u32, y: u32, text: &str, scale: u32) {
+    note_text(8 * scale);
     let w = (text.chars().count() as u32 * 8 + 4) * scale;
     let h = 12 * scale;
     for py in y..(y + h).min(img.height()) {
@@ -48,7 +89,9 @@ pub fn grid(tiles: Vec<Option<Tile>>, columns: usize, background: Rgba<u8>) -> R
     let (cw, ch) = tiles.iter().flatten().fold((1, 1), |(w, h), t| (w.max(t.image.width()), h.max(t.image.height())));
     let rows = tiles.len().div_ceil(columns);
     let mut out = RgbaImage::from_pixel(cw * columns as u32, ch * rows as u32, background);
-    let scale = (cw / 320).clamp(1, 3);
+    // Labels 16 pixels tall from cells of 201 pixels up, 24 from 401: readable at the size
+    // the page shows them (11 CSS px or more).
+    let scale = cw.div_ceil(200).clamp(1, 3);
     // A label of n characters is (8n + 4)·scale pixels wide, drawn 2 pixels in.
     let fits = ((cw.saturating_sub(2) / scale).saturating_sub(4) / 8).max(1) as usize;
     for (i, tile) in tiles.into_iter().enumerate() {
@@ -125,7 +168,7 @@ pub fn density_legend_image(pixels_per_texel: &[f32], w: u32, h: u32) -> RgbaIma
             Rgba([70, 70, 70, 255])
         }
     });
-    let scale = (w / 400).clamp(1, 2);
+    let scale = (w / 320).clamp(1, 2);
     let (bar_h, margin) = (10 * scale, 4 * scale);
     let bar_y = h.saturating_sub(bar_h + 16 * scale + margin);
     let (bar_x, bar_w) = (margin, w.saturating_sub(2 * margin));
@@ -215,9 +258,13 @@ pub fn heaviest_window(weight: &[f32], w: u32, h: u32, (cw, ch): (u32, u32)) -> 
 
 /// A tile of two panels of `panel` size: the whole view shrunk into the first, the errors of
 /// `overlay` painted over it (a panel pixel is painted when any pixel it covers is wrong) and
-/// the crop outlined in yellow; the crop `[x, y, cw, ch]` of the full-resolution `image`
-/// magnified into the second by a whole factor of at least 4 (a crop too large for that is
-/// shrunk about its centre), nearest neighbour, its errors painted pixel for pixel.
+/// the magnified area outlined in yellow; in the second, the full-resolution `image` around
+/// the crop `[x, y, cw, ch]` magnified by the largest whole factor that fits the whole crop
+/// (even from 2 up, so that the picture halved by [`shrink`] stays nearest-neighbour; compare's
+/// regions are a quarter of the panel, so 4×), nearest neighbour, its errors painted pixel for
+/// pixel. The area shown is the crop widened about its centre to the panel's shape, so that
+/// the panel is filled (no black band under a thin crop), with the crop itself outlined in it;
+/// a crop larger than the panel is shown about its centre.
 pub fn view_with_inset(
     image: &RgbaImage,
     overlay: Option<&ErrorOverlay>,
@@ -225,10 +272,13 @@ pub fn view_with_inset(
     (pw, ph): (u32, u32),
 ) -> RgbaImage {
     let (w, h) = image.dimensions();
-    // At least 4×: a crop too large for that is shrunk about its centre.
-    let k = (pw / cw).min(ph / ch).max(4);
-    let (cw2, ch2) = (cw.min(pw / k).max(1), ch.min(ph / k).max(1));
-    let (x, y, cw, ch) = (x + (cw - cw2) / 2, y + (ch - ch2) / 2, cw2, ch2);
+    let k = (pw / cw.max(1)).min(ph / ch.max(1)).max(1);
+    let k = if k >= 2 { k & !1 } else { 1 };
+    // The area shown: the panel's size over k, centred on the crop, inside the image.
+    let (sw, sh) = ((pw / k).min(w).max(1), (ph / k).min(h).max(1));
+    let centre =
+        |at: u32, size: u32, shown: u32, whole: u32| (at + size / 2).saturating_sub(shown / 2).min(whole - shown);
+    let (sx0, sy0) = (centre(x, cw, sw, w), centre(y, ch, sh, h));
     let mut out = RgbaImage::from_pixel(pw * 2, ph, Rgba([20, 20, 24, 255]));
     let view = image::imageops::resize(image, pw, ph, image::imageops::FilterType::Triangle);
     image::imageops::overlay(&mut out, &view, 0, 0);
@@ -252,29 +302,42 @@ pub fn view_with_inset(
             }
         }
     }
-    // The crop, outlined on the view.
-    let (ox0, oy0) = (x * pw / w, y * ph / h);
-    let (ox1, oy1) = (((x + cw) * pw / w).min(pw - 1), ((y + ch) * ph / h).min(ph - 1));
-    for px in ox0..=ox1 {
-        for py in [oy0, oy1] {
-            out.put_pixel(px, py, Rgba([255, 210, 0, 255]));
-        }
-    }
-    for py in oy0..=oy1 {
-        for px in [ox0, ox1] {
-            out.put_pixel(px, py, Rgba([255, 210, 0, 255]));
-        }
-    }
-    let (ix, iy) = (pw + (pw - cw * k) / 2, (ph - ch * k) / 2);
-    for cy in 0..ch * k {
-        for cx in 0..cw * k {
-            let (sx, sy) = (x + cx / k, y + cy / k);
+    // The area magnified, outlined on the view.
+    let (ox0, oy0) = (sx0 * pw / w, sy0 * ph / h);
+    let (ox1, oy1) = (((sx0 + sw) * pw / w).min(pw - 1), ((sy0 + sh) * ph / h).min(ph - 1));
+    outline(&mut out, [ox0, oy0, ox1, oy1]);
+    let (ix, iy) = (pw + (pw - sw * k) / 2, (ph - sh * k) / 2);
+    for cy in 0..sh * k {
+        for cx in 0..sw * k {
+            let (sx, sy) = (sx0 + cx / k, sy0 + cy / k);
             let i = (sy * w + sx) as usize;
             let p = overlay.and_then(|o| o.color(i)).unwrap_or(*image.get_pixel(sx, sy));
             out.put_pixel(ix + cx, iy + cy, p);
         }
     }
+    // The crop itself, outlined in the magnified area where it is smaller than the area.
+    if cw < sw || ch < sh {
+        let to = |v: u32, o: u32, shown: u32| (v.saturating_sub(o)).min(shown) * k;
+        let (cx0, cy0) = (ix + to(x, sx0, sw), iy + to(y, sy0, sh));
+        let (cx1, cy1) = (ix + to(x + cw, sx0, sw).max(1) - 1, iy + to(y + ch, sy0, sh).max(1) - 1);
+        outline(&mut out, [cx0, cy0, cx1, cy1]);
+    }
     out
+}
+
+/// A one-pixel yellow rectangle with corners (x0, y0) and (x1, y1), inclusive.
+fn outline(img: &mut RgbaImage, [x0, y0, x1, y1]: [u32; 4]) {
+    let yellow = Rgba([255, 210, 0, 255]);
+    for px in x0..=x1 {
+        for py in [y0, y1] {
+            img.put_pixel(px, py, yellow);
+        }
+    }
+    for py in y0..=y1 {
+        for px in [x0, x1] {
+            img.put_pixel(px, py, yellow);
+        }
+    }
 }
 
 /// A band `width` wide with `text` in it, large, wrapped at spaces to the width: the header

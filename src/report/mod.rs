@@ -5,14 +5,15 @@ mod image_grid;
 pub mod plot;
 
 pub use image_grid::{
-    density_legend_image, draw_label, gray_image, grid, header_band, heat_color, heaviest_window, stack,
-    view_with_inset, ErrorOverlay, Tile, FALSE_SHADOW, MISSING_SHADOW,
+    density_legend_image, draw_label, gray_image, grid, header_band, heat_color, heaviest_window, note_text, shrink,
+    stack, take_smallest_text, view_with_inset, ErrorOverlay, Tile, FALSE_SHADOW, MISSING_SHADOW,
 };
 
 use std::collections::BTreeMap;
 use std::path::Path;
 use std::time::Instant;
 
+use anyhow::Context as _;
 use glam::Mat4;
 
 use crate::gl::Gpu;
@@ -40,6 +41,27 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
 pub fn save_png(path: &Path, img: &image::RgbaImage) -> anyhow::Result<()> {
     let mut bytes = Vec::new();
     img.write_to(&mut std::io::Cursor::new(&mut bytes), image::ImageFormat::Png)?;
+    write_atomic(path, &bytes)
+}
+
+/// `frames` as an animated PNG looping forever, `frame_ms` each (frames of one size; the
+/// first is what a viewer without APNG shows).
+pub fn save_apng(path: &Path, frames: &[image::RgbaImage], frame_ms: u16) -> anyhow::Result<()> {
+    let first = frames.first().context("an animation needs a frame")?;
+    let mut bytes = Vec::new();
+    {
+        let mut encoder = png::Encoder::new(&mut bytes, first.width(), first.height());
+        encoder.set_color(png::ColorType::Rgba);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_animated(frames.len() as u32, 0)?;
+        encoder.set_frame_delay(frame_ms, 1000)?;
+        let mut writer = encoder.write_header()?;
+        for f in frames {
+            anyhow::ensure!(f.dimensions() == first.dimensions(), "an animation's frames differ in size");
+            writer.write_image_data(f.as_raw())?;
+        }
+        writer.finish()?;
+    }
     write_atomic(path, &bytes)
 }
 

@@ -198,6 +198,7 @@ pub fn scatter_png(
         key_area.draw(&Text::new(y_label.to_string(), (10, 112), black(14)))?;
         let top = 140;
         let line = ((SCATTER_SIZE.1 as i32 - top - 10) / points.len().max(1) as i32).clamp(12, 24);
+        super::note_text(((line - 4).max(11) as u32).min(14));
         for (i, p) in points.iter().enumerate() {
             let mark = if on_front(p) { "*" } else { " " };
             let text = format!("{:>2}{mark} {}  {}, {}", i + 1, p.label, tick(false, p.x), tick(false, p.y));
@@ -219,6 +220,8 @@ pub struct Series {
 /// A line plot with a legend, written as PNG.
 pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
     register_font();
+    // The legend's, the smallest text drawn.
+    super::note_text(14);
     to_png(path, |root| {
         root.fill(&WHITE)?;
         let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
@@ -273,6 +276,8 @@ pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series:
 /// A log-log line plot with a legend (scaling laws: a slope of 1 is linear in x).
 pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
     register_font();
+    // The legend's, the smallest text drawn.
+    super::note_text(13);
     to_png(path, |root| {
         root.fill(&WHITE)?;
         let all = series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| *x > 0.0 && *y > 0.0);

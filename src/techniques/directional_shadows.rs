@@ -29,7 +29,7 @@ use crate::params::{Ranged, LENGTH};
 use crate::projection::ortho::{
     fit_ortho_snapped, fit_ortho_to_bounds, fit_ortho_to_visible, tight_axes, visible_receivers, LightAxes, OrthoFit,
 };
-use crate::report::{gray_image, grid, mat4_json, Tile, Timings};
+use crate::report::{draw_label, gray_image, mat4_json, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
@@ -275,6 +275,18 @@ impl DepthMap {
     }
 }
 
+/// A one-pixel line from `a` to `b` (pixels), clipped to the image.
+fn draw_line(img: &mut image::RgbaImage, a: (f32, f32), b: (f32, f32), color: image::Rgba<u8>) {
+    let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil().max(1.0) as u32;
+    for i in 0..=steps {
+        let t = i as f32 / steps as f32;
+        let (x, y) = (a.0 + (b.0 - a.0) * t, a.1 + (b.1 - a.1) * t);
+        if x >= 0.0 && y >= 0.0 && (x as u32) < img.width() && (y as u32) < img.height() {
+            img.put_pixel(x as u32, y as u32, color);
+        }
+    }
+}
+
 /// The direction of the directional light a technique needs, or the sentence saying so.
 pub fn require_directional(light: Light, technique: &str) -> anyhow::Result<Vec3> {
     match light {
@@ -404,22 +416,69 @@ impl Technique for DirectionalShadows {
 }
 
 impl DirectionalShadows {
-    /// `scene`, `visible` and `visible+tight` from this frame's camera, each labelled with its
-    /// median effective resolution.
+    /// The fits seen from the light (D1, D4, D5, D7): the depth map of the scene's box fit,
+    /// 640x640, with the three fits' rectangles outlined on it — the scene's box (D4, white),
+    /// the visible receivers and their casters with the fixed axes (D6, cyan) and with the
+    /// tight axes (D7, magenta) — each labelled with its median screen pixels per texel from
+    /// this frame's camera. All three share the light's Z, so each rectangle projects exactly.
     fn fits_image(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
-        let mut tiles = Vec::new();
-        for (label, fit, axes) in [
-            ("scene", Fit::Scene, Axes::Any),
-            ("visible", Fit::Visible, Axes::Any),
-            ("visible+tight", Fit::Visible, Axes::Tight),
-        ] {
+        const SIDE: u32 = 640;
+        let fits = [
+            ("box (D4)", Fit::Scene, Axes::Any, image::Rgba([255, 255, 255, 255])),
+            ("visible (D6)", Fit::Visible, Axes::Any, image::Rgba([40, 220, 240, 255])),
+            ("tight (D7)", Fit::Visible, Axes::Tight, image::Rgba([240, 60, 220, 255])),
+        ];
+        let mut image: Option<image::RgbaImage> = None;
+        let mut box_frame = Mat4::IDENTITY;
+        let mut labels = Vec::new();
+        for (label, fit, axes, color) in fits {
             let mut variant = self.variant(frame.gpu, frame.scene, fit, axes)?;
             let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
             pass.render(frame, &mut variant);
             let density =
-                pass.texel_density().map(|(median, _, _)| format!("{median:.2} px/texel")).unwrap_or_default();
-            tiles.push(Some(Tile { image: pass.lit(), label: format!("{label}: {density}") }));
+                pass.texel_density().map(|(median, _, _)| format!(": {median:.2} px/texel")).unwrap_or_default();
+            let img = match image.as_mut() {
+                Some(img) => img,
+                None => {
+                    box_frame = variant.fit.view_projection();
+                    // Texels nothing was drawn into (the clear depth) in blue-grey, so that
+                    // the white box outline shows on the map's edge.
+                    let mut map = variant.map.image();
+                    for p in map.pixels_mut().filter(|p| p.0[0] == 255) {
+                        *p = image::Rgba([70, 90, 140, 255]);
+                    }
+                    image.insert(image::imageops::resize(&map, SIDE, SIDE, image::imageops::FilterType::Triangle))
+                }
+            };
+            // The rectangle's corners: light space -> world -> the box fit's map.
+            let to_world = variant.fit.view_projection().inverse();
+            let corners: Vec<(f32, f32)> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
+                .iter()
+                .map(|&(x, y)| {
+                    let p = box_frame.project_point3(to_world.project_point3(Vec3::new(x, y, 0.0)));
+                    ((p.x * 0.5 + 0.5) * (SIDE - 2) as f32, (0.5 - p.y * 0.5) * (SIDE - 2) as f32)
+                })
+                .collect();
+            for k in 0..4 {
+                // Two pixels wide, so that a rectangle on the map's edge still shows.
+                for d in [0.0, 1.0] {
+                    let (a, b) = (corners[k], corners[(k + 1) % 4]);
+                    draw_line(img, (a.0 + d, a.1 + d), (b.0 + d, b.1 + d), color);
+                }
+            }
+            labels.push((format!("{label}{density}"), color));
         }
-        Ok(grid(tiles, 3, image::Rgba([0, 0, 0, 255])))
+        let mut img = anyhow::Context::context(image, "no fit drawn")?;
+        draw_label(&mut img, 4, 4, "seen from the light", 2);
+        for (i, (text, color)) in labels.iter().enumerate() {
+            let y = SIDE - (labels.len() - i) as u32 * 26 - 4;
+            draw_label(&mut img, 4, y, &format!("   {text}"), 2);
+            for dy in 6..18 {
+                for dx in 10..34 {
+                    img.put_pixel(4 + dx, y + dy, *color);
+                }
+            }
+        }
+        Ok(img)
     }
 }

@@ -69,7 +69,30 @@ pub fn a2_baking_misses_other_objects(_lab: &Lab) -> anyhow::Result<Finding> {
         format!("the ground within 5 cm of a box ({} texels): AO {a:.3} baked per object (every texel 1: the box unseen), {t:.3} baked with the scene (holds if per object sees nothing and the scene's bake darkens it below 0.8)", near.len()),
     )
     .number("ground AO beside the box, per object", a as f64)
-    .number("ground AO beside the box, scene", t as f64))
+    .number("ground AO beside the box, scene", t as f64)
+    .picture("ground.png", "the ground's baked AO seen from above, each texel where it lies (the box stands in the middle; dark red: no texel): baked alone it is white, the box unseen; baked with the scene it darkens around the box's foot", {
+        // Each ground texel's AO splatted where it lies, the ground [-3, 3]² seen from above.
+        let tile = |values: &[f32], label: &str| {
+            let mut image = RgbaImage::from_pixel(320, 320, image::Rgba([90, 60, 60, 255]));
+            for (p, v) in points.iter().zip(values) {
+                let Some(p) = p else { continue };
+                let (px, py) = (((p.x + 3.0) / 6.0 * 320.0) as i32, ((p.z + 3.0) / 6.0 * 320.0) as i32);
+                let g = (v.clamp(0.0, 1.0) * 255.0) as u8;
+                for (dx, dy) in (-4..=4).flat_map(|dx| (-4..=4).map(move |dy| (dx, dy))) {
+                    let (x, y) = (px + dx, py + dy);
+                    if (0..320).contains(&x) && (0..320).contains(&y) {
+                        image.put_pixel(x as u32, y as u32, image::Rgba([g, g, g, 255]));
+                    }
+                }
+            }
+            Some(crate::report::Tile { image, label: label.to_string() })
+        };
+        crate::report::grid(
+            vec![tile(&alone[0].1, "baked per object"), tile(&together[0].1, "baked with the scene")],
+            2,
+            image::Rgba([20, 20, 24, 255]),
+        )
+    }))
 }
 
 /// The banding experiment of A8–A10 on a floor and a wall (320x180, N = 8, radius 1, no
@@ -252,7 +275,19 @@ pub fn a9_rotation_gives_noise(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("% of neighbours differing, fixed", 100.0 * b.neighbours_differ_fixed as f64)
     .number("% of neighbours differing, rotated", 100.0 * b.neighbours_differ_rotated as f64);
-    ssao_pictures(lab, f, &["noise.png"])
+    let f = ssao_pictures(lab, f, &["noise.png"])?;
+    Ok(f.animation(
+        "orbit.png",
+        "animated, 12 frames looping: the camera orbits; SSAO's AO (8 samples, unblurred, 320x180, magnified 2x): the fixed set's bands move with the surfaces, the rotated set's noise with the screen",
+        lab.along_path(&stage("default")?, (320, 180), crate::scene::CameraPath::Orbit, 12, &[
+            ("fixed set (banding)", "ssao:hemisphere", &["--samples", "8", "--rotation", "off", "--blur", "off"]),
+            ("rotated (noise)", "ssao:hemisphere", &["--samples", "8", "--rotation", "texture", "--blur", "off"]),
+        ], |r| {
+            let (w, h) = (r.view.width as u32, r.view.height as u32);
+            super::magnified(&crate::report::gray_image(&r.main_pass.visibility(), w, h), 2)
+        })?,
+        150,
+    ))
 }
 
 /// A10: the blur removes most of the noise: local variance at least halved.
@@ -300,7 +335,19 @@ pub fn a5_hemisphere_estimate(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("SSAO hemisphere MAE", hemisphere.0)
     .number("SSAO hemisphere correlation", hemisphere.1)
-    .number("SSAO crytek correlation", crytek.1))
+    .number("SSAO crytek correlation", crytek.1)
+    .picture("estimate.png", "the default view's AO: SSAO's hemisphere estimate against the depth buffer beside the ray-traced AO it follows (white: open, black: occluded)", {
+        let g: GtaoParams = default_params();
+        let p = SsaoParams { samples: g.samples_per_pixel(), radius: g.radius, ..default_params() };
+        let r = lab.build::<Ssao>(stage("default")?, None, (640, 360), p)?;
+        let truth = r.reference(LightModel::Hard)?;
+        let (w, h) = (r.view.width as u32, r.view.height as u32);
+        let tiles = vec![
+            Some(crate::report::Tile { image: crate::report::gray_image(&r.main_pass.visibility(), w, h), label: format!("SSAO hemisphere, {} samples", g.samples_per_pixel()) }),
+            Some(crate::report::Tile { image: crate::report::gray_image(&truth.reference, w, h), label: "ray-traced AO".into() }),
+        ];
+        crate::report::grid(tiles, 2, image::Rgba([20, 20, 24, 255]))
+    }))
 }
 
 /// A7: the point set is a small texture whose texels hold the points: read back, it is the
@@ -318,7 +365,36 @@ pub fn a7_kernel_texture(lab: &Lab) -> anyhow::Result<Finding> {
         same && inside,
         format!("the kernel texture read back holds the {} seeded points exactly, all in the unit hemisphere (holds if both)", points.len()),
     )
-    .number("points in the texture", points.len() as f64))
+    .number("points in the texture", points.len() as f64)
+    .picture("kernel.png", "the points read back from the kernel texture, seen from above (x, y) and from the side (x, z): inside the unit hemisphere, denser near the centre", kernel_picture(&points)))
+}
+
+/// The kernel's points as dots in two 320x320 panels: from above (x, y) and from the side
+/// (x, z), the unit circle's outline in grey.
+fn kernel_picture(points: &[Vec3]) -> RgbaImage {
+    let panel = |axis: fn(Vec3) -> (f32, f32), label: &str| {
+        let mut img = RgbaImage::from_pixel(320, 320, image::Rgba([250, 250, 250, 255]));
+        let to_px = |v: f32| ((v * 0.45 + 0.5) * 320.0) as i32;
+        for a in 0..720 {
+            let t = a as f32 / 720.0 * std::f32::consts::TAU;
+            img.put_pixel(to_px(t.cos()) as u32, to_px(t.sin()) as u32, image::Rgba([160, 160, 160, 255]));
+        }
+        for p in points {
+            let (x, y) = axis(*p);
+            let (px, py) = (to_px(x), to_px(-y));
+            for dy in -2..=2 {
+                for dx in -2..=2 {
+                    let (qx, qy) = (px + dx, py + dy);
+                    if (0..320).contains(&qx) && (0..320).contains(&qy) {
+                        img.put_pixel(qx as u32, qy as u32, image::Rgba([200, 50, 40, 255]));
+                    }
+                }
+            }
+        }
+        Some(crate::report::Tile { image: img, label: label.to_string() })
+    };
+    let tiles = vec![panel(|p| (p.x, p.y), "from above: x, y"), panel(|p| (p.x, p.z), "from the side: x, z (z up)")];
+    crate::report::grid(tiles, 2, image::Rgba([20, 20, 24, 255]))
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -213,11 +213,40 @@ pub fn b3_pcss_beats_fixed_pcf(lab: &Lab) -> anyhow::Result<Finding> {
     }
     f.verdict = if pcss < best.0 { Verdict::Holds } else { Verdict::DoesNotHold };
     f.judged_by = format!("MAE against the 2 deg soft reference: PCSS {pcss:.5}, the best fixed PCF ({0}x{0}) {1:.5} (holds if PCSS is lower)", best.1, best.0);
+    let gaps = penumbra_crops(lab, best.1, model)?;
     Ok(f.number("MAE, PCSS", pcss).picture(
+        "gaps.png",
+        &format!("the gaps stage (plates at different heights over the ground), where the penumbras differ most, magnified 4x: the shadow factor of the 2 deg soft reference, of PCSS and of the best fixed PCF ({0}x{0}) on the default stage: PCSS's penumbra widens with the gap, the fixed kernel's does not", best.1),
+        gaps,
+    )
+    .picture(
         "soft.png",
         "compare --scenario soft: a 2 deg sun; PCSS, PCF, VSM, ESM and MSM against the soft reference",
         lab.scenario_grid("soft")?,
     ))
+}
+
+/// B3's crops: on the `gaps` stage (640x360), the window where PCSS and the fixed PCF
+/// (`kernel`) differ most, magnified 4x: the soft reference's, PCSS's and the PCF's shadow
+/// factor side by side.
+fn penumbra_crops(lab: &Lab, kernel: u32, model: LightModel) -> anyhow::Result<image::RgbaImage> {
+    let pcss = lab.entry("pcss", stage("gaps")?, None, (640, 360), &["--light-angle", "2"])?;
+    let pcf = lab.entry("pcf:grid", stage("gaps")?, None, (640, 360), &["--kernel", &kernel.to_string()])?;
+    let truth = pcss.reference(model)?;
+    let (a, b) = (pcss.main_pass.visibility(), pcf.main_pass.visibility());
+    let differ: Vec<f32> = a.iter().zip(&b).map(|(x, y)| (x - y).abs()).collect();
+    let [x, y, cw, ch] = crate::report::heaviest_window(&differ, 640, 360, (106, 60));
+    let crop = |v: &[f32], label: String| {
+        let img = crate::report::gray_image(v, 640, 360);
+        let img = image::imageops::crop_imm(&img, x, y, cw, ch).to_image();
+        Some(crate::report::Tile { image: super::magnified(&img, 4), label })
+    };
+    let tiles = vec![
+        crop(&truth.reference, "soft reference, 2 deg".into()),
+        crop(&a, "PCSS".into()),
+        crop(&b, format!("PCF {kernel}x{kernel}")),
+    ];
+    Ok(crate::report::grid(tiles, 3, image::Rgba([20, 20, 24, 255])))
 }
 
 /// Mismatch (% of receivers) and median / p95 pixels per texel of 4 cascades of 1024² on
@@ -249,7 +278,15 @@ pub fn b4_sdsm_beats_the_practical_split(lab: &Lab) -> anyhow::Result<Finding> {
     .number("mismatch %, practical split, default", planes)
     .number("mismatch %, SDSM, default", sdsm)
     .number("px per texel median, practical, street", lp_median as f64)
-    .number("px per texel median, SDSM, street", ls_median as f64))
+    .number("px per texel median, SDSM, street", ls_median as f64)
+    .picture(
+        "street_texels.png",
+        "screen pixels per texel on the street (blue: sharp, red: blocky), four 1024² cascades split over [near, far] against SDSM's split over the visible depths, 640x360 (the numbers: 1280x720)",
+        lab.density_views(&stage("large")?, None, (640, 360), &[
+            ("practical split", "cascaded_shadows", &["--cascades", "4", "--shadow-size", "1024", "--split-range", "planes", "--partition", "slice"]),
+            ("SDSM", "cascaded_shadows", &["--cascades", "4", "--shadow-size", "1024", "--split-range", "depth", "--partition", "tight"]),
+        ], 2)?,
+    ))
 }
 
 /// B5: GTAO's MAE below and correlation above both SSAO variants at equal samples per pixel

@@ -72,7 +72,16 @@ pub fn f2_snapping(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("largest shimmer, snapped", max(&snapped))
     .number("largest shimmer, free", max(&free))
-    .number("frames compared", snapped.len() as f64))
+    .number("frames compared", snapped.len() as f64)
+    .animation(
+        "crawl.png",
+        "animated, 8 frames looping: the camera orbits, a fixed observer watches the shadows (320x180, magnified 2x): snapped, the staircase stays put; free, it crawls along every edge",
+        lab.along_path(&stage("default")?, (320, 180), crate::scene::CameraPath::Orbit, 8, &[
+            ("snapped to whole texels", "directional_shadows:visible", &["--snap", "--shadow-size", "512"]),
+            ("free", "directional_shadows:visible", &["--shadow-size", "512"]),
+        ], |r| super::magnified(&r.observer_lit().unwrap_or_else(|| r.main_pass.lit()), 2))?,
+        250,
+    ))
 }
 
 /// F3: smoothing the shadow test hides the texels: a wider PCF grid widens the penumbra
@@ -89,7 +98,6 @@ pub fn f3_smoothing_widens_the_penumbra(lab: &Lab) -> anyhow::Result<Finding> {
         )?;
         penumbra.push(r.main_pass.visibility().iter().filter(|v| **v > 0.02 && **v < 0.98).count());
     }
-    let r = lab.entry("pcf:hardware", stage("default")?, None, (640, 360), &[])?;
     let mut f = Finding::judged(
         penumbra.windows(2).all(|w| w[1] > w[0]),
         format!("penumbra pixels for N = 1, 3, 5, 7, 9: {penumbra:?} (holds if it widens at every step)"),
@@ -97,10 +105,18 @@ pub fn f3_smoothing_widens_the_penumbra(lab: &Lab) -> anyhow::Result<Finding> {
     for (n, p) in [1, 3, 5, 7, 9].iter().zip(&penumbra) {
         f = f.number(&format!("penumbra pixels, {n}x{n}"), *p as f64);
     }
+    let sweep: Vec<(String, &str, Vec<String>)> = [1, 3, 5, 7, 9]
+        .iter()
+        .zip(&penumbra)
+        .map(|(n, p)| {
+            let flags = vec!["--kernel".to_string(), n.to_string(), "--shadow-size".into(), "256".into()];
+            (format!("{n}x{n}: {p} px\nin penumbra"), "pcf:grid", flags)
+        })
+        .collect();
     Ok(f.picture(
-        "filters.png",
-        "one shadow edge zoomed: nearest (the staircase), the filtered depth, 2x2 hardware PCF and N x N grids",
-        debug_image(&r, "filters.png")?,
+        "penumbra.png",
+        "one shadow edge of the default stage zoomed 8x, the 256² map, the grid N x N = 1, 3, 5, 7, 9: the wider the grid, the wider the penumbra (pixels in penumbra: the whole 320x180 view)",
+        lab.edge_close_ups(&stage("default")?, (256, 144), 8.0, &sweep)?,
     ))
 }
 
@@ -118,7 +134,20 @@ pub fn f4_filtering_depth_is_pointless(lab: &Lab) -> anyhow::Result<Finding> {
     .number("mismatch %, linear depth", linear.mismatch_pct)
     .number("false shadow %, linear depth", linear.false_shadow_pct)
     .number("mismatch %, hardware PCF", hardware.mismatch_pct)
-    .number("false shadow %, hardware PCF", hardware.false_shadow_pct))
+    .number("false shadow %, hardware PCF", hardware.false_shadow_pct)
+    .picture(
+        "linear_depth.png",
+        "the error against the ray-traced truth: the linearly filtered depth compared once against hardware PCF (the compares filtered), 640x360 (the numbers: 1280x720)",
+        lab.error_views(&stage("default")?, None, (640, 360), &[
+            ("linear-depth (F4)", "pcf:linear-depth", &[]),
+            ("hardware PCF (F5)", "pcf:hardware", &[]),
+        ], 2)?,
+    )
+    .picture(
+        "filters.png",
+        "one shadow edge zoomed: nearest (the staircase), the filtered depth with and without mipmaps, 2x2 hardware PCF and a grid",
+        debug_image(&lab.entry("pcf:hardware", stage("default")?, None, (512, 288), &[])?, "filters.png")?,
+    ))
 }
 
 /// What sampling the shadow sampler at points across depth edges gave: samples checked,
@@ -220,7 +249,15 @@ pub fn f5_hardware_pcf_is_four_texels(lab: &Lab) -> anyhow::Result<Finding> {
     .number("samples", linear.checked as f64)
     .number("worst difference from the 4-texel blend", linear.worst as f64)
     .number("fractional samples, GL_LINEAR", linear.fractional as f64)
-    .number("fractional samples, GL_NEAREST", nearest.fractional as f64))
+    .number("fractional samples, GL_NEAREST", nearest.fractional as f64)
+    .picture(
+        "two_by_two.png",
+        "one shadow edge zoomed 16x, the 256² map: one nearest compare a texel (the staircase), and GL_LINEAR on the shadow sampler (4 compares blended: a ramp one texel wide, no wider)",
+        lab.edge_close_ups(&stage("default")?, (640, 360), 16.0, &[
+            ("GL_NEAREST: one compare".to_string(), "pcf:nearest", vec!["--shadow-size".into(), "256".into()]),
+            ("GL_LINEAR: 4 compares blended".to_string(), "pcf:hardware", vec!["--shadow-size".into(), "256".into()]),
+        ])?,
+    ))
 }
 
 /// F6: a blur in the final shader reads N² texels per pixel. Measured: the main pass's

@@ -44,7 +44,15 @@ pub fn l1_8k_is_not_enough(lab: &Lab) -> anyhow::Result<Finding> {
         format!("an 8192² uniform map fitted to the street's visible region: median {median:.2}, 95th percentile {p95:.1} screen pixels per texel (holds if the 95th percentile is above 1: there a texel covers several pixels and the staircase shows)"),
     )
     .number("px per texel, median, 8192²", median as f64)
-    .number("px per texel, p95, 8192²", p95 as f64))
+    .number("px per texel, p95, 8192²", p95 as f64)
+    .picture(
+        "texels.png",
+        "screen pixels per texel on the street (blue: sharp, red: blocky; 1 = a texel a pixel), the uniform map fitted to the visible region at 1024² and at 8192²: the near street stays red",
+        lab.density_views(&stage("large")?, None, (640, 360), &[
+            ("uniform, 1024²", "psm:uniform", &["--shadow-size", "1024"]),
+            ("uniform, 8192²", "psm:uniform", &["--shadow-size", "8192"]),
+        ], 2)?,
+    ))
 }
 
 /// L3: a perspective warp gives the texels to what is near the camera: on the street, in the
@@ -85,7 +93,7 @@ pub fn l4_psm_worst_case(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("PSM gain over uniform", gain as f64)
     .number("LiSPSM gain over uniform", lgain as f64)
-    .picture("large.png", "compare --scenario large: L4's worst view (PSM's and LiSPSM's acne stripes on the walls)", lab.scenario_grid("large")?))
+    .picture("large.png", "compare --scenario large: L4's worst view (PSM's and LiSPSM's acne stripes on the walls). Why the cascades read about 9% wrong in the region against the uniform map's 0.4%: the region (yellow) takes in, at its left edge, the wall behind the tree trunk, which the light grazes; the truth has it lit, both cascade tiles shade it whole (red, also on the other walls): false shadow at a grazing angle, not the tree's shadow, which they draw as well as the others", lab.scenario_grid("large")?))
 }
 
 /// L5: several maps, the nearest objects in the first: four 1024² cascades against one 2048²
@@ -178,7 +186,32 @@ pub fn l6_cascade_transitions(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("largest step across a transition, band 0.2", max(&across) as f64)
     .number("largest step across a transition, no band", max(&hard) as f64)
-    .number("largest step inside a cascade", inside as f64))
+    .number("largest step inside a cascade", inside as f64)
+    .animation(
+        "transition.png",
+        "animated, 16 frames looping: the camera moves towards the long wall; the shadow factor, tinted by the cascade that drew it (red, green, blue, yellow: nearest first): the boundaries slide along the wall's shadow edge; without a blend band the edge jumps at each boundary, with a band of 0.2 it stays smooth",
+        lab.along_path(&long_wall_scene(), (480, 360), crate::scene::CameraPath::Dolly, 16, &[
+            ("no blend band", "cascaded_shadows", &["--cascades", "4", "--shadow-size", "512", "--shadow-distance", "300", "--blend-band", "0"]),
+            ("blend band 0.2", "cascaded_shadows", &["--cascades", "4", "--shadow-size", "512", "--shadow-distance", "300", "--blend-band", "0.2"]),
+        ], |r| {
+            // The shadow factor tinted by the cascade that drew it, so that the boundaries
+            // show sliding along the edge.
+            let (vis, aux) = (r.main_pass.visibility(), r.main_pass.aux());
+            let tints = [[1.0, 0.55, 0.5], [0.55, 1.0, 0.55], [0.55, 0.65, 1.0], [1.0, 0.95, 0.5]];
+            let (w, h) = (r.view.width as u32, r.view.height as u32);
+            image::RgbaImage::from_fn(w, h, |x, y| {
+                let i = (y * w + x) as usize;
+                if aux[i][1] < 0.5 {
+                    // Sky, or beyond the shadow distance.
+                    return image::Rgba([30, 30, 36, 255]);
+                }
+                let t = tints[(aux[i][2].round().max(0.0) as usize).min(3)];
+                let v = 40.0 + 215.0 * vis[i].clamp(0.0, 1.0);
+                image::Rgba([(v * t[0]) as u8, (v * t[1]) as u8, (v * t[2]) as u8, 255])
+            })
+        })?,
+        200,
+    ))
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -97,11 +97,16 @@ impl Verdict {
     }
 }
 
-/// One picture of a finding: its file name in the page's folder and its caption.
+/// One picture of a finding: its file name in the page's folder, its caption, and the
+/// height of the smallest text drawn into it (pixels), which the page shows at 11 CSS pixels
+/// or more. An animation's frames follow the first in `frames`, `frame_ms` apart.
 pub struct Picture {
     pub file: String,
     pub caption: String,
     pub image: RgbaImage,
+    pub text_px: Option<u32>,
+    pub frames: Vec<RgbaImage>,
+    pub frame_ms: u16,
 }
 
 /// What one experiment found.
@@ -132,8 +137,33 @@ impl Finding {
         self
     }
 
+    /// Adds `image` as a picture. Its text size is the smallest text noted since the last
+    /// picture was added ([`crate::report::note_text`]), so a picture's image is built just
+    /// before it is added.
     pub fn picture(mut self, file: &str, caption: &str, image: RgbaImage) -> Finding {
-        self.pictures.push(Picture { file: file.to_string(), caption: caption.to_string(), image });
+        let text_px = crate::report::take_smallest_text();
+        let (file, caption) = (file.to_string(), caption.to_string());
+        self.pictures.push(Picture { file, caption, image, text_px, frames: Vec::new(), frame_ms: 0 });
+        self
+    }
+
+    /// Adds an animation (an animated PNG looping over `frames`, `frame_ms` each; browsers
+    /// without APNG show the first frame), its text size as for [`Finding::picture`].
+    /// The animation comes after its first frame as a still (`NAME-still.png`), for print.
+    pub fn animation(mut self, file: &str, caption: &str, mut frames: Vec<RgbaImage>, frame_ms: u16) -> Finding {
+        let text_px = crate::report::take_smallest_text();
+        let image = frames.remove(0);
+        let still = file.replace(".png", "-still.png");
+        self.pictures.push(Picture {
+            file: still,
+            caption: "the animation's first frame, still".to_string(),
+            image: image.clone(),
+            text_px,
+            frames: Vec::new(),
+            frame_ms: 0,
+        });
+        let (file, caption) = (file.to_string(), caption.to_string());
+        self.pictures.push(Picture { file, caption, image, text_px, frames, frame_ms });
         self
     }
 
@@ -208,9 +238,12 @@ impl Lab {
         Ok(r)
     }
 
-    /// A scenario's grid (compare --scenario) at 640x360.
+    /// A scenario's grid (compare --scenario) at 640x360, halved to the page's column (1280
+    /// pixels: each view 320 wide beside its crop, the crops magnified by an even factor so
+    /// that they stay nearest-neighbour; labels 12 pixels tall).
     fn scenario_grid(&self, name: &str) -> anyhow::Result<RgbaImage> {
-        Ok(scenarios::scenario(name)?.run(&self.gpu, (640, 360), 1)?.grid)
+        let grid = scenarios::scenario(name)?.run(&self.gpu, (640, 360), 1, 2)?.grid;
+        Ok(crate::report::shrink(&grid, 2))
     }
 
     /// The light that bleeds under the stacked occluders, made visible: for each registry
@@ -268,8 +301,142 @@ impl Lab {
                 label: format!("{name}: light inside the shadow, x{gain}\nmean excess in the region {mean:.4}"),
             }));
         }
-        Ok(crate::report::grid(tiles, 2, image::Rgba([20, 20, 24, 255])))
+        Ok(crate::report::grid(tiles, 1, image::Rgba([20, 20, 24, 255])))
     }
+}
+
+/// One variant of a picture's row: its label, the registry entry and its flags.
+pub type Variant<'a> = (&'a str, &'a str, &'a [&'a str]);
+
+impl Lab {
+    /// Each variant on `scene` (its default light unless `light`) at `size`: its lit view with
+    /// the error against the hard truth painted (false shadow red, missing blue), halved, beside
+    /// the window where its errors are densest magnified 4x, labelled with the whole view's
+    /// false and missing shadow; `columns` a row.
+    pub fn error_views(
+        &self,
+        scene: &Scene,
+        light: Option<Light>,
+        size: (u32, u32),
+        variants: &[Variant],
+        columns: usize,
+    ) -> anyhow::Result<RgbaImage> {
+        let mut tiles = Vec::new();
+        for (label, name, flags) in variants {
+            let r = self.entry(name, scene.clone(), light, size, flags)?;
+            let truth = r.reference(LightModel::Hard)?;
+            let v = r.main_pass.visibility();
+            let o = crate::report::ErrorOverlay {
+                visibility: &v,
+                reference: &truth.reference,
+                mask: &truth.mask,
+                threshold: 0.5,
+            };
+            // Beside the view, where its errors are densest, magnified 4x.
+            let (w, h) = (size.0, size.1);
+            let wrong: Vec<f32> = (0..v.len()).map(|i| if o.color(i).is_some() { 1.0 } else { 0.0 }).collect();
+            let window = crate::report::heaviest_window(&wrong, w, h, (w / 8, h / 8));
+            let image = crate::report::view_with_inset(&r.main_pass.lit(), Some(&o), window, (w / 2, h / 2));
+            let m = truth.metrics;
+            let label = format!(
+                "{label}\nfalse shadow {:.2}% (red), missing {:.2}% (blue)",
+                m.false_shadow_pct, m.missing_shadow_pct
+            );
+            tiles.push(Some(crate::report::Tile { image, label }));
+        }
+        Ok(crate::report::grid(tiles, columns, image::Rgba([20, 20, 24, 255])))
+    }
+
+    /// Each variant on `scene` at `size`: screen pixels per shadow-map texel as a heat map
+    /// (D3's effective resolution; blue sharp, red blocky), labelled with the median and the
+    /// 95th percentile; `columns` a row.
+    pub fn density_views(
+        &self,
+        scene: &Scene,
+        light: Option<Light>,
+        size: (u32, u32),
+        variants: &[Variant],
+        columns: usize,
+    ) -> anyhow::Result<RgbaImage> {
+        let mut tiles = Vec::new();
+        for (label, name, flags) in variants {
+            let r = self.entry(name, scene.clone(), light, size, flags)?;
+            let (median, p95, per_pixel) = r.main_pass.texel_density().context("the technique measures no density")?;
+            let image = crate::report::density_legend_image(&per_pixel, size.0, size.1);
+            let label = format!("{label}\nscreen px per texel: median {median:.2}, p95 {p95:.2}");
+            tiles.push(Some(crate::report::Tile { image, label }));
+        }
+        Ok(crate::report::grid(tiles, columns, image::Rgba([20, 20, 24, 255])))
+    }
+
+    /// Close-ups of one shadow edge of `scene` (the one nearest the view's centre, zoomed
+    /// `zoom` times, found on the first variant's frame), the same edge for every variant,
+    /// each drawn at `size` and labelled; in one row.
+    pub fn edge_close_ups(
+        &self,
+        scene: &Scene,
+        size: (u32, u32),
+        zoom: f32,
+        variants: &[(String, &str, Vec<String>)],
+    ) -> anyhow::Result<RgbaImage> {
+        let mut seen_view = None;
+        let mut tiles = Vec::new();
+        for (label, name, flags) in variants {
+            let flags: Vec<&str> = flags.iter().map(String::as_str).collect();
+            let mut r = self.entry(name, scene.clone(), None, size, &flags)?;
+            let zoomed = match seen_view {
+                Some(v) => v,
+                None => *seen_view.insert(r.main_pass.zoomed_on_shadow_edge(&r.view, zoom).context("no shadow edge")?),
+            };
+            let frame = crate::techniques::Frame { gpu: &r.gpu, scene: &r.scene, mesh: &r.mesh, view: &r.view };
+            let seen = crate::techniques::Frame { view: &zoomed, ..frame };
+            r.main_pass.render_seen_from(&frame, &seen, r.technique.as_mut());
+            tiles.push(Some(crate::report::Tile { image: r.main_pass.lit(), label: label.clone() }));
+        }
+        Ok(crate::report::grid(tiles, variants.len(), image::Rgba([20, 20, 24, 255])))
+    }
+}
+
+impl Lab {
+    /// An animation's frames: every variant on `scene` at `size` with the camera on `path`
+    /// for `frames` frames, each frame the variants' `shot`s side by side, labelled.
+    pub fn along_path(
+        &self,
+        scene: &Scene,
+        size: (u32, u32),
+        path: crate::scene::CameraPath,
+        frames: u32,
+        variants: &[Variant],
+        shot: impl Fn(&Renderer) -> RgbaImage,
+    ) -> anyhow::Result<Vec<RgbaImage>> {
+        let mut renderers = Vec::new();
+        for (_, name, flags) in variants {
+            let e = entry(name).with_context(|| format!("no registry entry {name}"))?;
+            let flags: Vec<String> = flags.iter().map(|s| s.to_string()).collect();
+            let mut r =
+                Renderer::new(self.gpu.clone(), scene.clone(), size, |gpu, scene| e.build(gpu, scene, None, &flags))?;
+            r.set_path(path, frames)?;
+            renderers.push(r);
+        }
+        let mut out = Vec::new();
+        for i in 0..frames {
+            let mut tiles = Vec::new();
+            for (r, (label, ..)) in renderers.iter_mut().zip(variants) {
+                r.render_frame();
+                tiles.push(Some(crate::report::Tile {
+                    image: shot(r),
+                    label: format!("{label}\nframe {}/{frames}", i + 1),
+                }));
+            }
+            out.push(crate::report::grid(tiles, variants.len(), image::Rgba([20, 20, 24, 255])));
+        }
+        Ok(out)
+    }
+}
+
+/// `img` magnified `k` times, nearest neighbour.
+pub fn magnified(img: &RgbaImage, k: u32) -> RgbaImage {
+    image::imageops::resize(img, img.width() * k, img.height() * k, image::imageops::FilterType::Nearest)
 }
 
 /// The stage called `name`.
@@ -324,6 +491,8 @@ fn on_stage<R>(
 /// Runs claim `f` in `lab` and counts the GL errors it raised.
 pub fn run(lab: &Lab, f: fn(&Lab) -> anyhow::Result<Finding>) -> anyhow::Result<Finding> {
     let before = lab.errors();
+    // Text drawn before this claim belongs to none of its pictures.
+    let _ = crate::report::take_smallest_text();
     let mut finding = f(lab)?;
     finding.gl_errors = lab.errors() - before;
     Ok(finding)

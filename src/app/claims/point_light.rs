@@ -5,6 +5,8 @@ use crate::gl::Gpu;
 use crate::projection::{cube, fit_point_faces};
 use glam::Vec3;
 
+use crate::report::{grid, Tile};
+
 /// The section's points, in the lecture's order.
 pub static SECTIONS: &[Section] = &[
     section!("P1", "Six projections for a point light", "A point light sees in every direction, so its shadow map is a cubemap: six perspective cameras, one per face, and the scene is drawn six times, once into each face (six passes, not one layered pass).", "cargo run --release --example point_shadows", "cube_faces", [point_faces], true),
@@ -68,7 +70,42 @@ pub fn p4_face_rotation(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("worst (s, t) error, rotated", worst_ours as f64)
     .number("worst direction error on the GPU (deg)", gpu_worst as f64)
-    .number("% of directions misplaced, unrotated", naive_pct))
+    .number("% of directions misplaced, unrotated", naive_pct)
+    .picture("rotation.png", "each face's texels (s, t) sent through its camera and looked up as GL does: dark where GL finds the same texel, heat up to red where it finds another (a wrong face is red); with GL's rotations (top row) and with plain look-at cameras (bottom row)", rotation_picture()))
+}
+
+/// P4's picture: for each face (columns) and each camera (rows: the project's, the plain
+/// look-at), the error of GL's lookup of the direction a texel's camera ray takes.
+fn rotation_picture() -> image::RgbaImage {
+    const SIDE: u32 = 210;
+    let proj = cube::face_projection(0.1, 10.0);
+    let mut tiles = Vec::new();
+    for ours in [true, false] {
+        for face in 0..6 {
+            let axis = cube::FACES[face].forward;
+            let up = if axis.y.abs() > 0.5 { Vec3::Z } else { Vec3::Y };
+            let view = if ours {
+                cube::face_view(Vec3::ZERO, face)
+            } else {
+                glam::camera::rh::view::look_at_mat4(Vec3::ZERO, axis, up)
+            };
+            let to_world = (proj * view).inverse();
+            let image = image::RgbaImage::from_fn(SIDE, SIDE, |x, y| {
+                let (s, t) = ((x as f32 + 0.5) / SIDE as f32, 1.0 - (y as f32 + 0.5) / SIDE as f32);
+                let d = to_world.project_point3(Vec3::new(s * 2.0 - 1.0, t * 2.0 - 1.0, 0.5)).normalize();
+                let (f, gs, gt) = cube::gl_cube_lookup(d);
+                let error = if f == face { (gs - s).abs().max((gt - t).abs()) } else { 1.0 };
+                if error < 1e-3 {
+                    image::Rgba([30, 34, 48, 255])
+                } else {
+                    crate::report::heat_color(0.4 + 0.6 * error.min(1.0))
+                }
+            });
+            let camera = if ours { "ours" } else { "look-at" };
+            tiles.push(Some(Tile { image, label: format!("{} {camera}", cube::FACES[face].name) }));
+        }
+    }
+    grid(tiles, 6, image::Rgba([20, 20, 24, 255]))
 }
 
 /// Writes each texel's direction into a cube map through the face cameras and reads 1024
@@ -157,7 +194,84 @@ pub fn p5_faces_tile_the_sphere(_lab: &Lab) -> anyhow::Result<Finding> {
         pct == 100.0,
         format!("{pct:.2}% of {n} random directions fall in exactly one face's frustum (holds at 100%)"),
     )
-    .number("% of directions in exactly one face", pct))
+    .number("% of directions in exactly one face", pct)
+    .picture("sphere.png", "every direction of the sphere (longitude across, latitude up), coloured by the one face whose frustum holds it; red would be a direction in none or in two", {
+        let colors = [[220, 80, 70], [120, 40, 35], [80, 200, 90], [30, 100, 40], [80, 120, 230], [35, 50, 120]];
+        let mut img = image::RgbaImage::from_fn(1024, 512, |x, y| {
+            let lon = (x as f32 + 0.5) / 1024.0 * std::f32::consts::TAU - std::f32::consts::PI;
+            let lat = std::f32::consts::FRAC_PI_2 - (y as f32 + 0.5) / 512.0 * std::f32::consts::PI;
+            let d = Vec3::new(lat.cos() * lon.sin(), lat.sin(), lat.cos() * lon.cos());
+            let inside: Vec<usize> = (0..6)
+                .filter(|&f| {
+                    let c = vps[f] * d.extend(1.0);
+                    c.w > 0.0 && c.x.abs() <= c.w && c.y.abs() <= c.w
+                })
+                .collect();
+            match inside[..] {
+                [f] => image::Rgba([colors[f][0], colors[f][1], colors[f][2], 255]),
+                // On a shared edge (to float precision) two frusta hold it: drawn as its first.
+                [f, _] => image::Rgba([colors[f][0], colors[f][1], colors[f][2], 255]),
+                _ => image::Rgba([255, 0, 0, 255]),
+            }
+        });
+        for (f, at) in [(0usize, (0.75, 0.5)), (1, (0.25, 0.5)), (2, (0.5, 0.08)), (3, (0.5, 0.92)), (4, (0.5, 0.5)), (5, (0.02, 0.5))] {
+            crate::report::draw_label(&mut img, (at.0 * 1024.0) as u32, (at.1 * 512.0) as u32 - 12, cube::FACES[f].name, 2);
+        }
+        img
+    }))
+}
+
+/// P6's and P7's plot: per face (0-5: +X, -X, +Y, -Y, +Z, -Z), the farthest vertex the face
+/// sees, far from the vertices and far from the box's corners.
+fn far_plot() -> anyhow::Result<image::RgbaImage> {
+    use crate::report::plot::{lines_png, Series};
+    let (points, light, bounds) = point_stage()?;
+    let corners: Vec<Vec3> = (0..8)
+        .map(|i| Vec3::select(glam::BVec3::new(i & 1 == 0, i & 2 == 0, i & 4 == 0), bounds.min, bounds.max))
+        .collect();
+    let (from_vertices, from_box) = (fit_point_faces(light, &points, 0.05), fit_point_faces(light, &corners, 0.05));
+    let farthest: Vec<(f64, f64)> = from_vertices
+        .iter()
+        .map(|f| {
+            let d = cube::FACES[f.face].forward;
+            let seen = points.iter().map(|p| *p - light).filter(|v| {
+                let along = v.dot(d);
+                along > 0.0 && (*v - d * along).abs().max_element() <= along
+            });
+            (f.face as f64, seen.map(|v| v.dot(d)).fold(0.0f32, f32::max) as f64)
+        })
+        .collect();
+    let per_face = |faces: &[cube::CubeFace]| faces.iter().map(|f| (f.face as f64, f.far as f64)).collect();
+    let path = std::env::temp_dir().join(format!("shadowlab-far-{}.png", std::process::id()));
+    lines_png(
+        &path,
+        "the point light's far plane per face (0-5: +X, -X, +Y, -Y, +Z, -Z)",
+        "face",
+        "distance along the face's axis",
+        &[
+            Series {
+                label: "far from the box's corners (P7)".into(),
+                points: per_face(&from_box),
+                color: (220, 90, 40),
+                dashed: false,
+            },
+            Series {
+                label: "far from the vertices (P6)".into(),
+                points: per_face(&from_vertices),
+                color: (40, 90, 240),
+                dashed: false,
+            },
+            Series {
+                label: "the farthest vertex the face sees".into(),
+                points: farthest,
+                color: (40, 160, 70),
+                dashed: true,
+            },
+        ],
+    )?;
+    let plot = image::open(&path)?.to_rgba8();
+    let _ = std::fs::remove_file(&path);
+    Ok(plot)
 }
 
 /// The default stage's vertices, and the point light's position.
@@ -195,7 +309,8 @@ pub fn p6_far_from_the_vertices(_lab: &Lab) -> anyhow::Result<Finding> {
         format!("{beyond} of {} vertices beyond their face's far plane; on {tight_faces} of 6 faces a vertex lies within 1% of it (holds with none beyond and at least one face tight)", points.len()),
     )
     .number("vertices beyond far", beyond as f64)
-    .number("faces with a vertex within 1% of far", tight_faces as f64))
+    .number("faces with a vertex within 1% of far", tight_faces as f64)
+    .picture("far.png", "far per face: from the vertices (P6) just past the farthest vertex each face sees; from the box's 8 corners (P7) never below it", far_plot()?))
 }
 
 /// P7: the 8 corners of the bounding box bound the same maximum from above: far from the
@@ -220,5 +335,6 @@ pub fn p7_far_from_the_box(_lab: &Lab) -> anyhow::Result<Finding> {
         format!("far from the 8 corners / far from the {} vertices, per face: {lowest:.2}x to {highest:.2}x (holds if never below 1: the box clips nothing, it only wastes depth range)", points.len()),
     )
     .number("smallest far ratio (box / vertices)", lowest as f64)
-    .number("largest far ratio (box / vertices)", highest as f64))
+    .number("largest far ratio (box / vertices)", highest as f64)
+    .picture("far.png", "far per face: from the vertices (P6) just past the farthest vertex each face sees; from the box's 8 corners (P7) never below it", far_plot()?))
 }

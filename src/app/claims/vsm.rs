@@ -143,16 +143,17 @@ pub fn acne_mask(r: &Renderer, facing: f32) -> anyhow::Result<(usize, Vec<bool>)
     Ok((checked, acne))
 }
 
-/// The lit frame with `mask`'s pixels red, cropped to `crop` (x, y, w, h) and magnified 2×,
-/// nearest neighbour.
-fn marked_crop(r: &Renderer, mask: &[bool], [x, y, cw, ch]: [u32; 4]) -> RgbaImage {
-    let mut lit = r.main_pass.lit();
+/// The lit frame with `mask`'s pixels red, cropped to `crop` (x, y, w, h) and magnified by
+/// the largest whole factor that keeps it within 640x360, nearest neighbour.
+fn marked_crop(lit: &RgbaImage, mask: &[bool], [x, y, cw, ch]: [u32; 4]) -> RgbaImage {
+    let mut lit = lit.clone();
     let w = lit.width();
     for (i, _) in mask.iter().enumerate().filter(|(_, a)| **a) {
         lit.put_pixel(i as u32 % w, i as u32 / w, image::Rgba([230, 40, 40, 255]));
     }
+    let k = (640 / cw).min(360 / ch).max(1);
     let crop = image::imageops::crop_imm(&lit, x, y, cw, ch).to_image();
-    image::imageops::resize(&crop, cw * 2, ch * 2, image::imageops::FilterType::Nearest)
+    image::imageops::resize(&crop, cw * k, ch * k, image::imageops::FilterType::Nearest)
 }
 
 /// V7: the dFdx/dFdy moment bias "removes almost all shadow acne", judged where acne is
@@ -165,6 +166,7 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
     let (checked, worst) = v7_gradient_term(lab)?;
     let acne = scenarios::scenario("acne")?;
     let mut tiles = Vec::new();
+    let mut unbiased = None;
     let mut count = |moment_bias, min_variance: f32| -> anyhow::Result<(usize, usize)> {
         let p = VsmParams {
             moment_bias,
@@ -176,14 +178,24 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
         let n = mask.iter().filter(|a| **a).count();
         let bias = if moment_bias { "with" } else { "without" };
         let label = format!("VSM {bias} the moment bias, floor {min_variance:e}\n{n} acne pixels (red)");
-        tiles.push(Some(crate::report::Tile { image: marked_crop(&r, &mask, acne.crop(&r.view)), label }));
+        let (lit, crop) = (r.main_pass.lit(), acne.crop(&r.view));
+        tiles.push(crate::report::Tile { image: marked_crop(&lit, &mask, crop), label });
+        if !moment_bias && unbiased.is_none() {
+            unbiased = Some((lit, mask));
+        }
         Ok((checked, n))
     };
     let ((n, off), (_, on)) = (count(false, 1e-12)?, count(true, 1e-12)?);
     let (_, floor) = count(false, 1e-7)?;
-    let marked = crate::report::grid(tiles, 3, image::Rgba([20, 20, 24, 255]));
+    // The fourth cell: where the unbiased acne is densest, magnified 4x, so that its pattern
+    // (stripes along the sphere's and torus's slopes) can be seen.
+    if let Some((lit, mask)) = unbiased {
+        let weight: Vec<f32> = mask.iter().map(|&a| if a { 1.0 } else { 0.0 }).collect();
+        let window = crate::report::heaviest_window(&weight, lit.width(), lit.height(), (160, 90));
+        let label = "without the bias, floor 1e-12: where the acne\nis densest, magnified 4x".to_string();
+        tiles.push(crate::report::Tile { image: marked_crop(&lit, &mask, window), label });
+    }
     let removed = if off > 0 { 100.0 * (1.0 - on as f64 / off as f64) } else { 0.0 };
-    let grid = acne.run(&lab.gpu, (640, 360), 1)?.grid;
     let r = lab.entry("vsm", stage("default")?, None, (640, 360), &[])?;
     Ok(Finding::judged(
         off > 0 && removed >= 90.0 && checked > 500 && worst < 0.05,
@@ -194,9 +206,13 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
     .number("acne pixels, bias on, floor 1e-12", on as f64)
     .number("acne pixels, bias off, floor 1e-7", floor as f64)
     .number("% removed by the bias", removed)
-    .picture("acne_marked.png", "the acne scenario's region, unblurred VSM: the receivers counted as acne in red", marked)
+    .picture(
+        "acne_marked.png",
+        "the acne scenario's region, unblurred VSM: the receivers counted as acne in red",
+        crate::report::grid(tiles.into_iter().map(Some).collect(), 2, image::Rgba([20, 20, 24, 255])),
+    )
     .picture("moment_bias.png", "a curved receiver without and with the moment bias", debug_image(&r, "moment_bias.png")?)
-    .picture("acne.png", "compare --scenario acne: a grazing light; the crops magnified (red: false shadow, blue: missing)", grid))
+    .picture("acne.png", "compare --scenario acne: a grazing light; the crops magnified (red: false shadow, blue: missing)", lab.scenario_grid("acne")?))
 }
 
 /// Under the stacked occluders, 1280x720: excess light (mean of how much brighter than the
@@ -226,7 +242,12 @@ pub fn v8_memory_and_bleeding(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("VSM map bytes", vsm)
     .number("depth map bytes", pcf)
-    .number("excess light under the stacked occluders", off.excess_light))
+    .number("excess light under the stacked occluders", off.excess_light)
+    .picture(
+        "bleeding.png",
+        "what VSM pays for filtering: under the stacked occluders the depth map (hard compares) lets no light in, VSM does; the light inside the shadow (3 px or more from its edge) amplified 50x (dark: none; heat from blue up to red at 0.02), the region magnified",
+        lab.excess_light(&["pcf:nearest", "vsm"], 50.0)?,
+    ))
 }
 
 /// V9: light bleeding where σ² is large, and the reduction (A = 0.3) lowers it.
