@@ -310,7 +310,7 @@ pub fn p6_far_from_the_vertices(_lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("vertices beyond far", beyond as f64)
     .number("faces with a vertex within 1% of far", tight_faces as f64)
-    .picture("far.png", "far per face: from the vertices (P6) just past the farthest vertex each face sees; from the box's 8 corners (P7) never below it", far_plot()?))
+    .picture("far.png", "far per face: from the box's 8 corners (P7) never below far from the vertices; on the default stage the two are equal on every face (the ground's corners are the box's), so the orange line lies under the blue one", far_plot()?))
 }
 
 /// P7: the 8 corners of the bounding box bound the same maximum from above: far from the
@@ -336,5 +336,5 @@ pub fn p7_far_from_the_box(_lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("smallest far ratio (box / vertices)", lowest as f64)
     .number("largest far ratio (box / vertices)", highest as f64)
-    .picture("far.png", "far per face: from the vertices (P6) just past the farthest vertex each face sees; from the box's 8 corners (P7) never below it", far_plot()?))
+    .picture("far.png", "far per face: from the box's 8 corners (P7) never below far from the vertices; on the default stage the two are equal on every face (the ground's corners are the box's), so the orange line lies under the blue one", far_plot()?))
 }
