@@ -13,7 +13,6 @@ use std::rc::Rc;
 
 use anyhow::Context as _;
 use clap::{parser::ValueSource, Args, FromArgMatches};
-use indicatif::{ProgressBar, ProgressStyle};
 use serde::Serialize;
 
 use crate::gl::Gpu;
@@ -217,11 +216,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         }
     }
 
-    let bar = ProgressBar::new(plan.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("bench [{bar:30}] {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = crate::report::progress(plan.len() as u64, "bench", "bench [{bar:30}] {pos}/{len} {msg}");
     let mut rows: Vec<Row> = Vec::new();
     let mut failures = Vec::new();
     let mut scene_cache: Vec<(String, Scene)> = vec![(common.scene.clone(), base)];

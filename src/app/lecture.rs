@@ -12,7 +12,6 @@ use std::time::Instant;
 
 use anyhow::Context as _;
 use clap::{Args, FromArgMatches};
-use indicatif::{ProgressBar, ProgressStyle};
 
 use super::claims::{sections, Finding, Lab, Picture, Verdict};
 use super::cli::{exit_with, parse};
@@ -68,11 +67,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     let start = Instant::now();
     let lab = Lab::new(args.backend)?;
-    let bar = ProgressBar::new(sections().count() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("lecture [{bar:40}] {pos}/{len} {msg} {elapsed}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar =
+        crate::report::progress(sections().count() as u64, "lecture", "lecture [{bar:40}] {pos}/{len} {msg} {elapsed}");
     let mut outcomes = Vec::new();
     for s in sections() {
         bar.set_message(s.id);

@@ -184,6 +184,17 @@ impl Renderer {
     /// samples, 64 for a hard model), scored by MAE and correlation.
     /// Refused when the technique's own values are not finite numbers: no score is computed
     /// from NaN.
+    /// Refuses a soft reference of another light than the one the technique assumes (checked
+    /// before any work, so that a refused run has written and traced nothing).
+    pub fn check_reference_model(&self, model: LightModel) -> anyhow::Result<()> {
+        if let (LightModel::Soft { radius, .. }, Some(extent)) = (model, self.technique.light_extent()) {
+            if (radius - extent).abs() > 1e-4 * extent {
+                anyhow::bail!("{} assumes a light of radius {extent} but --reference-soft traces one of {radius}: score it against the same light (--light-size for a point light, --light-angle for a directional one)", self.technique.info().name);
+            }
+        }
+        Ok(())
+    }
+
     pub fn reference(&self, model: LightModel) -> anyhow::Result<ReferenceResult> {
         let start = Instant::now();
         let receivers = self.main_pass.receivers(&self.view);
@@ -193,11 +204,7 @@ impl Renderer {
         if non_finite > 0 {
             anyhow::bail!("the technique's shadow factor is not a finite number on {non_finite} pixels, so it is not scored against the ground truth");
         }
-        if let (LightModel::Soft { radius, .. }, Some(extent)) = (model, self.technique.light_extent()) {
-            if (radius - extent).abs() > 1e-4 * extent {
-                anyhow::bail!("{} assumes a light of radius {extent} but --reference-soft traces one of {radius}: score it against the same light (--light-size for a point light, --light-angle for a directional one)", self.technique.info().name);
-            }
-        }
+        self.check_reference_model(model)?;
         let tracer = Tracer::new(&self.scene);
         let (reference, ao) = match (self.technique.info().light, self.technique.ao_radius()) {
             (LightKind::Ambient, Some(radius)) => {

@@ -55,6 +55,9 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let mut renderer = Renderer::new(gpu, scene, common.size, move |gpu, scene| {
         Ok(Box::new(T::new(gpu, scene, light, params_for_build)?) as Box<dyn Technique>)
     })?;
+    if let Some(model) = common.reference_model() {
+        renderer.check_reference_model(model)?;
+    }
     renderer.set_path(common.path, common.frames)?;
     for _ in 0..common.frames {
         renderer.render_frame();

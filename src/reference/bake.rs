@@ -11,7 +11,7 @@
 use std::hash::{Hash, Hasher};
 
 use glam::{Vec2, Vec3};
-use indicatif::{ProgressBar, ProgressStyle};
+use indicatif::ProgressBar;
 use rayon::prelude::*;
 
 use crate::scene::{Mesh, Scene};
@@ -128,8 +128,9 @@ pub fn bake_mesh(mesh: &Mesh, tracer: &Tracer, atlas: Atlas, params: BakeParams,
                 }
             }
             dilate(&mut cell);
+            // One step per triangle, counted in chunks of 256 (the last chunk as long as it is).
             if ti % 256 == 0 {
-                bar.inc(256);
+                bar.inc(256.min(mesh.triangle_count() - ti) as u64);
             }
             (cell, rays)
         })
@@ -176,11 +177,7 @@ pub enum BakeMode {
 /// atlas and texels; with the rays cast this time (0 when everything came from the cache).
 pub fn bake_scene(scene: &Scene, mode: BakeMode, params: BakeParams) -> (Vec<(Atlas, Vec<f32>)>, u64) {
     let total: u64 = scene.meshes.iter().map(|m| m.triangle_count() as u64).sum();
-    let bar = ProgressBar::new(total).with_message("baking AO");
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} triangles {elapsed}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = crate::report::progress(total, "baking AO", "{msg} [{bar:40}] {pos}/{len} triangles {elapsed}");
     let scene_tracer = (mode == BakeMode::Scene).then(|| Tracer::new(scene));
     let scene_hash = super::geometry_hash(scene.meshes.iter());
     let mut rays = 0;

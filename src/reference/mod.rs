@@ -24,7 +24,6 @@ use std::path::PathBuf;
 use std::time::Duration;
 
 use glam::{Mat4, Vec2, Vec3, Vec3A, Vec4};
-use indicatif::{ProgressBar, ProgressStyle};
 use obvhs::bvh2::builder::build_bvh2_from_tris;
 use obvhs::bvh2::Bvh2;
 use obvhs::ray::Ray;
@@ -187,11 +186,7 @@ fn per_receiver(
     background: f32,
     per_pixel: impl Fn(usize, Vec3, Vec3) -> f32 + Sync,
 ) -> Vec<f32> {
-    let bar = ProgressBar::new(receivers.height as u64).with_message(what.to_string());
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} rows {elapsed}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = crate::report::progress(receivers.height as u64, what, "{msg} [{bar:40}] {pos}/{len} rows {elapsed}");
     let mut out = vec![background; receivers.points.len()];
     out.par_chunks_mut(receivers.width).enumerate().for_each(|(y, row)| {
         for (x, v) in row.iter_mut().enumerate() {
@@ -269,7 +264,7 @@ pub fn ambient_occlusion(
     cache: Option<&CacheKey>,
 ) -> Vec<f32> {
     let path = cache.map(|key| key.path("ao", &(radius.to_bits(), samples)));
-    if let Some(cached) = path.as_ref().and_then(|p| read_cache(p, receivers.points.len())) {
+    if let Some(cached) = path.as_deref().and_then(|p| read_cache(p, receivers.points.len())) {
         return cached;
     }
     let k = (samples as f32).sqrt().ceil().max(1.0) as u32;
@@ -329,24 +324,68 @@ pub(crate) fn geometry_hash<'a>(meshes: impl Iterator<Item = &'a crate::scene::M
     h.finish()
 }
 
+/// The cache folder: `SHADOWLAB_CACHE_DIR` when set and not empty (an empty value means
+/// unset, not the current folder), else `shadowlab-cache` in the system's temp folder.
 pub(crate) fn cache_dir() -> PathBuf {
-    std::env::var_os(CACHE_DIR_ENV).map(PathBuf::from).unwrap_or_else(|| std::env::temp_dir().join("shadowlab-cache"))
+    std::env::var_os(CACHE_DIR_ENV)
+        .filter(|v| !v.is_empty())
+        .map(PathBuf::from)
+        .unwrap_or_else(|| std::env::temp_dir().join("shadowlab-cache"))
 }
 
-/// A cached array of `len` fractions (visibility, AO), or None when the file is missing, of
-/// another length, or holds anything but numbers in 0..1 (a poisoned or corrupt cache is
-/// recomputed, never trusted).
-pub(crate) fn read_cache(path: &PathBuf, len: usize) -> Option<Vec<f32>> {
-    let bytes = std::fs::read(path).ok()?;
-    if bytes.len() != len * 4 {
-        return None;
+/// A cache file: this magic, the key (the hash in the file's name), the number of values and
+/// a checksum of them, then the values (little-endian f32).
+const CACHE_MAGIC: &[u8; 8] = b"SLCACHE1";
+const CACHE_HEADER: usize = 8 + 8 + 8 + 8;
+
+/// The key a cache file's header must carry: a hash of its file name (which is itself the
+/// hash of what was computed).
+fn cache_file_key(path: &std::path::Path) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    path.file_name().map(|n| n.to_string_lossy().into_owned()).hash(&mut h);
+    h.finish()
+}
+
+fn checksum(payload: &[u8]) -> u64 {
+    let mut h = std::collections::hash_map::DefaultHasher::new();
+    payload.hash(&mut h);
+    h.finish()
+}
+
+/// A cached array of `len` fractions (visibility, AO), or None when the file is missing, not
+/// a regular file (a pipe would block, a link to a device never end), of another size, or
+/// when its header's key, count or checksum do not match, or it holds anything but numbers
+/// in 0..1: a forged, poisoned or corrupt cache is recomputed, never trusted. The size is
+/// checked before anything is read.
+pub(crate) fn read_cache(path: &std::path::Path, len: usize) -> Option<Vec<f32>> {
+    use std::io::Read;
+    let meta = std::fs::metadata(path).ok()?;
+    let size = CACHE_HEADER + len * 4;
+    let ignore = |why: &str| {
+        eprintln!("warning: ignoring the cache file {}: {why}; recomputing", path.display());
+        None
+    };
+    if !meta.is_file() {
+        return ignore("it is not a regular file");
     }
-    let values: Vec<f32> = bytes.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
+    if meta.len() != size as u64 {
+        return ignore("it has the wrong size");
+    }
+    let mut bytes = Vec::with_capacity(size);
+    std::fs::File::open(path).and_then(|f| f.take(size as u64).read_to_end(&mut bytes)).ok()?;
+    let word = |i: usize| u64::from_le_bytes(bytes[8 + 8 * i..16 + 8 * i].try_into().unwrap_or_default());
+    if bytes.len() != size || &bytes[..8] != CACHE_MAGIC {
+        return ignore("it is not a shadowlab cache file");
+    }
+    let payload = &bytes[CACHE_HEADER..];
+    if word(0) != cache_file_key(path) || word(1) != len as u64 || word(2) != checksum(payload) {
+        return ignore("its header does not match its name or its contents");
+    }
+    let values: Vec<f32> = payload.chunks_exact(4).map(|b| f32::from_le_bytes([b[0], b[1], b[2], b[3]])).collect();
     if values.iter().all(|v| (0.0..=1.0).contains(v)) {
         Some(values)
     } else {
-        eprintln!("warning: ignoring the cache file {}: it holds values outside 0..1", path.display());
-        None
+        ignore("it holds values outside 0..1")
     }
 }
 
@@ -355,13 +394,57 @@ pub(crate) fn write_cache(path: &std::path::Path, values: &[f32]) {
     if let Some(dir) = path.parent() {
         let _ = std::fs::create_dir_all(dir);
     }
-    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let payload: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    let mut bytes = Vec::with_capacity(CACHE_HEADER + payload.len());
+    bytes.extend_from_slice(CACHE_MAGIC);
+    for word in [cache_file_key(path), values.len() as u64, checksum(&payload)] {
+        bytes.extend_from_slice(&word.to_le_bytes());
+    }
+    bytes.extend_from_slice(&payload);
     let _ = crate::report::write_atomic(path, &bytes);
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A cache file is used only when its header matches its name and its contents: in-range
+    /// values forged over a real file, a file copied under another name, a pipe and a link to
+    /// a device are all recomputed, not trusted or read forever (broke: the checksum left out
+    /// of the comparison -> the forged values are returned).
+    #[test]
+    fn forged_copied_and_special_cache_files_are_not_trusted() {
+        let dir = std::env::temp_dir().join(format!("shadowlab-cache-test-{}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        let real = dir.join("ao-0000000000000001.f32");
+        let values: Vec<f32> = (0..64).map(|i| i as f32 / 64.0).collect();
+        write_cache(&real, &values);
+        assert_eq!(read_cache(&real, 64), Some(values.clone()));
+        assert_eq!(read_cache(&real, 63), None, "another length");
+        // The values forged in range, the header left as it was.
+        let mut bytes = std::fs::read(&real).unwrap();
+        for b in &mut bytes[CACHE_HEADER..] {
+            *b = 0;
+        }
+        std::fs::write(&real, &bytes).unwrap();
+        assert_eq!(read_cache(&real, 64), None, "forged values");
+        // A good file under another key's name.
+        write_cache(&real, &values);
+        let copy = dir.join("ao-0000000000000002.f32");
+        std::fs::copy(&real, &copy).unwrap();
+        assert_eq!(read_cache(&copy, 64), None, "a copy under another name");
+        // The old headerless format (bare floats) is not read as values.
+        std::fs::write(&copy, values.iter().flat_map(|v| v.to_le_bytes()).collect::<Vec<u8>>()).unwrap();
+        assert_eq!(read_cache(&copy, 64), None);
+        let fifo = dir.join("ao-0000000000000003.f32");
+        assert!(std::process::Command::new("mkfifo").arg(&fifo).status().unwrap().success());
+        assert_eq!(read_cache(&fifo, 64), None, "a named pipe (read, it blocks forever)");
+        let link = dir.join("ao-0000000000000004.f32");
+        std::os::unix::fs::symlink("/dev/zero", &link).unwrap();
+        assert_eq!(read_cache(&link, 64), None, "a link to /dev/zero");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 
     #[test]
     fn concentric_map_stays_in_the_disk_and_fills_it() {

@@ -33,8 +33,54 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
     let result = written.and_then(|()| std::fs::rename(&temp, path));
     if result.is_err() {
         let _ = std::fs::remove_file(&temp);
+    } else if let Some(dir) = path.parent() {
+        sweep_stale_partials(dir);
     }
     result.with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Removes the temporary files of [`write_atomic`] (`.NAME.PID.partial`) that a killed run
+/// left in `dir`: those whose process is gone. A live run's are left alone.
+fn sweep_stale_partials(dir: &Path) {
+    let Ok(entries) = std::fs::read_dir(dir) else { return };
+    for e in entries.flatten() {
+        let name = e.file_name().to_string_lossy().into_owned();
+        let Some(rest) = name.strip_prefix('.').and_then(|n| n.strip_suffix(".partial")) else { continue };
+        let Some(pid) = rest.rsplit('.').next().and_then(|p| p.parse::<u32>().ok()) else { continue };
+        if pid != std::process::id() && !Path::new("/proc").join(pid.to_string()).exists() {
+            let _ = std::fs::remove_file(e.path());
+        }
+    }
+}
+
+/// How often a run without a terminal says how far it is.
+const PROGRESS_LINE_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
+
+/// A progress bar of `total` steps drawn with `template` (indicatif's), named `what`. Where
+/// stderr is not a terminal indicatif draws nothing, so a line `what: pos/len (p%), s` is
+/// printed every 5 seconds instead until the bar finishes: a long bake or trace in CI or
+/// under a pipe shows it is alive.
+pub fn progress(total: u64, what: &str, template: &str) -> indicatif::ProgressBar {
+    let bar = indicatif::ProgressBar::new(total).with_message(what.to_string());
+    bar.set_style(
+        indicatif::ProgressStyle::with_template(template).unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    if bar.is_hidden() {
+        let watched = bar.downgrade();
+        let what = what.to_string();
+        std::thread::spawn(move || {
+            let start = Instant::now();
+            loop {
+                std::thread::sleep(PROGRESS_LINE_EVERY);
+                // Gone (dropped) or finished: nothing more to say.
+                let Some(bar) = watched.upgrade().filter(|b| !b.is_finished()) else { break };
+                let (pos, len) = (bar.position(), bar.length().unwrap_or(0).max(1));
+                let pct = 100.0 * pos as f64 / len as f64;
+                eprintln!("{what}: {pos}/{len} ({pct:.0}%), {:.0} s", start.elapsed().as_secs_f64());
+            }
+        });
+    }
+    bar
 }
 
 /// A PNG through [`write_atomic`].

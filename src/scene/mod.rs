@@ -213,6 +213,8 @@ pub enum SceneError {
     Io(String, String),
     #[error("{0} is not a valid OBJ file: {1}")]
     Parse(String, String),
+    #[error("{0} is not a valid material library (.mtl): {1}")]
+    Material(String, String),
     #[error("{0} has no triangles to draw")]
     Empty(String),
     #[error("{0} has a vertex with a non-finite coordinate ({1})")]

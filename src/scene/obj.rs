@@ -9,7 +9,7 @@ use std::path::Path;
 
 use glam::Vec3;
 
-use super::polygons::{newell_normal, triangulate, PolygonRepairs};
+use super::polygons::{clean_outline, newell_normal, triangulate, PolygonRepairs};
 use super::{Aabb, Camera, LoadOptions, Mesh, MeshBuilder, Scene, SceneError, SceneTransform};
 
 /// The stage a model is scaled to: its largest extent becomes this many metres.
@@ -18,10 +18,7 @@ const DEFAULT_ALBEDO: Vec3 = Vec3::new(0.78, 0.76, 0.72);
 
 pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let p = Path::new(path);
-    let bytes = std::fs::read(p).map_err(|e| {
-        let why = if e.kind() == std::io::ErrorKind::NotFound { "no such file".to_string() } else { e.to_string() };
-        SceneError::Io(path.into(), why)
-    })?;
+    let bytes = read_obj(p).map_err(|why| SceneError::Io(path.into(), why))?;
     let (faces, any_group) = prescan(&bytes);
     let mut reader = std::io::BufReader::new(&bytes[..]);
     let dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -29,17 +26,29 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     // their own indices, so corners can share a position but not a normal.
     let load_options =
         tobj::LoadOptions { triangulate: false, single_index: false, ignore_points: true, ignore_lines: true };
-    // A missing or broken .mtl only costs the colours, so it is not an error.
-    let (models, materials) =
-        tobj::load_obj_buf(&mut reader, &load_options, |mtl| load_mtl(&dir.join(mtl))).map_err(|e| match e {
-            tobj::LoadError::FaceVertexOutOfBounds
-            | tobj::LoadError::FaceNormalOutOfBounds
-            | tobj::LoadError::FaceTexCoordOutOfBounds => SceneError::Parse(
-                path.into(),
-                "a face refers to a vertex, normal or texture coordinate the file does not have".into(),
-            ),
-            e => SceneError::Parse(path.into(), e.to_string()),
-        })?;
+    // A missing .mtl only costs the colours, so it is not an error; a broken one is named.
+    let broken_mtl = std::cell::RefCell::new(None);
+    let loaded = tobj::load_obj_buf(&mut reader, &load_options, |mtl| {
+        let path = dir.join(mtl);
+        load_mtl(&path).unwrap_or_else(|e| {
+            if let MtlError::Broken(why) = e {
+                broken_mtl.borrow_mut().get_or_insert(SceneError::Material(path.display().to_string(), why));
+            }
+            Err(tobj::LoadError::OpenFileFailed)
+        })
+    });
+    if let Some(e) = broken_mtl.into_inner() {
+        return Err(e);
+    }
+    let (models, materials) = loaded.map_err(|e| match e {
+        tobj::LoadError::FaceVertexOutOfBounds
+        | tobj::LoadError::FaceNormalOutOfBounds
+        | tobj::LoadError::FaceTexCoordOutOfBounds => SceneError::Parse(
+            path.into(),
+            "a face refers to a vertex, normal or texture coordinate the file does not have".into(),
+        ),
+        e => SceneError::Parse(path.into(), e.to_string()),
+    })?;
     let materials = materials.unwrap_or_default();
     for mat in &materials {
         if let Some(kd) = mat.diffuse {
@@ -202,28 +211,96 @@ pub struct ImportReport {
     pub clamped_colours: usize,
 }
 
+/// The .obj file's size limit: 1 GiB of text is some 20 million triangles, more than the
+/// stage is for, and a device or a sparse file must not be read whole.
+const OBJ_LIMIT: u64 = 1 << 30;
+
+/// The file's bytes, if it is a regular file of at most [`OBJ_LIMIT`] bytes (a named pipe
+/// would block forever, `/dev/zero` never end), the sentence saying why not otherwise.
+fn read_obj(p: &Path) -> Result<Vec<u8>, String> {
+    use std::io::Read;
+    let meta = std::fs::metadata(p).map_err(|e| {
+        if e.kind() == std::io::ErrorKind::NotFound {
+            "no such file".to_string()
+        } else {
+            e.to_string()
+        }
+    })?;
+    if !meta.is_file() {
+        return Err("it is not a regular file (a folder, a pipe or a device); give an .obj file".into());
+    }
+    if meta.len() > OBJ_LIMIT {
+        return Err(format!("it is {} MiB, more than the 1024 MiB an .obj may be here", meta.len() >> 20));
+    }
+    let mut bytes = Vec::new();
+    std::fs::File::open(p).and_then(|f| f.take(OBJ_LIMIT + 1).read_to_end(&mut bytes)).map_err(|e| e.to_string())?;
+    if bytes.len() as u64 > OBJ_LIMIT {
+        return Err("it grew past the 1024 MiB an .obj may be here while it was read".into());
+    }
+    Ok(bytes)
+}
+
 /// The .mtl file's size limit: a material library is a few kilobytes, and `mtllib /dev/zero`
 /// must not read forever.
 const MTL_LIMIT: u64 = 16 << 20;
 
-fn load_mtl(path: &Path) -> tobj::MTLLoadResult {
+/// Why a material library gave no materials: missing or unreadable (the colours are lost,
+/// with a warning), or broken (the import stops, naming the file and the line).
+enum MtlError {
+    Unread,
+    Broken(String),
+}
+
+fn load_mtl(path: &Path) -> Result<tobj::MTLLoadResult, MtlError> {
     use std::io::Read;
     let warn = |why: &str| {
         eprintln!("warning: material library {} {why}; using the default colour", path.display());
-        Err(tobj::LoadError::OpenFileFailed)
+        Err(MtlError::Unread)
     };
     match std::fs::metadata(path) {
         Ok(m) if !m.is_file() => return warn("is not a regular file"),
         Ok(m) if m.len() > MTL_LIMIT => return warn("is larger than 16 MiB"),
         Ok(_) => {}
-        Err(_) => return Err(tobj::LoadError::OpenFileFailed),
+        Err(_) => return Err(MtlError::Unread),
     }
     let mut bytes = Vec::new();
     let read = std::fs::File::open(path).and_then(|f| f.take(MTL_LIMIT + 1).read_to_end(&mut bytes));
     if read.is_err() || bytes.len() as u64 > MTL_LIMIT {
         return warn("cannot be read within 16 MiB");
     }
-    tobj::load_mtl_buf(&mut &bytes[..])
+    check_mtl(&bytes).map_err(MtlError::Broken)?;
+    // tobj panics on some malformed lines (its lib.rs unwraps a colour of fewer than three
+    // numbers); check_mtl refuses the known ones, and any other panic stops here, quietly.
+    let hook = std::panic::take_hook();
+    std::panic::set_hook(Box::new(|_| {}));
+    let parsed = std::panic::catch_unwind(|| tobj::load_mtl_buf(&mut &bytes[..]));
+    std::panic::set_hook(hook);
+    match parsed {
+        Ok(Ok(m)) => Ok(Ok(m)),
+        Ok(Err(e)) => Err(MtlError::Broken(format!("is not a material library tobj can read ({e})"))),
+        Err(_) => Err(MtlError::Broken("is not a material library tobj can read (its parser gave up)".into())),
+    }
+}
+
+/// The material library's lines that tobj would misread: a colour (Ka, Kd, Ks, Ke, Tf) with
+/// fewer than three numbers. The sentence names the line.
+fn check_mtl(bytes: &[u8]) -> Result<(), String> {
+    let text = String::from_utf8_lossy(bytes);
+    for (i, line) in text.lines().enumerate() {
+        let mut words = line.split_whitespace();
+        let Some(key) = words.next() else { continue };
+        if matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Tf") {
+            let numbers = words.take(3).filter(|w| w.parse::<f32>().is_ok()).count();
+            if numbers < 3 {
+                return Err(format!(
+                    "line {}: the colour {key} needs three numbers (r g b), it has {numbers}: '{}'",
+                    i + 1,
+                    line.trim()
+                ));
+            }
+        }
+    }
+    Ok(())
 }
 
 /// One face as the file wrote it: its smoothing group (0 = `s off`) and whether every corner
@@ -290,13 +367,22 @@ fn build_mesh(
     let file_normals: Vec<Vec3> = mesh.normals.chunks_exact(3).map(|c| Vec3::new(c[0], c[1], c[2])).collect();
     let has_file_normals = !file_normals.is_empty() && mesh.normal_indices.len() == mesh.indices.len();
 
-    // The faces: a range of corners each, with its Newell normal (length = twice its area).
-    let mut faces = Vec::new();
+    // The faces: their corners (indices into the mesh's corner list, repeats dropped) with
+    // the Newell normal (length = twice the area).
+    let mut faces: Vec<(Vec<usize>, Vec3)> = Vec::new();
     let mut start = 0;
     for f in 0..face_count(mesh) {
         let arity = mesh.face_arities.get(f).map_or(3, |&a| a as usize);
-        let corners: Vec<Vec3> = mesh.indices[start..start + arity].iter().map(|&i| positions[i as usize]).collect();
-        faces.push((start..start + arity, newell_normal(&corners)));
+        let all: Vec<Vec3> = mesh.indices[start..start + arity].iter().map(|&i| positions[i as usize]).collect();
+        // Triangles stay as written (a degenerate one is named below); polygons lose their
+        // repeated corners.
+        let kept: Vec<usize> = if arity > 3 {
+            clean_outline(&all, &mut import.polygons).into_iter().map(|k| start + k).collect()
+        } else {
+            (start..start + arity).collect()
+        };
+        let corners: Vec<Vec3> = kept.iter().map(|&c| positions[mesh.indices[c] as usize]).collect();
+        faces.push((kept, newell_normal(&corners)));
         start += arity;
     }
     let group = |f: usize| info.map_or(0, |i| i[f].group);
@@ -307,8 +393,8 @@ fn build_mesh(
     // do not depend on how a face happens to be split, area weights do.
     let weld = |p: Vec3| p.to_array().map(f32::to_bits);
     let mut around: HashMap<[u32; 3], Vec<(usize, f32)>> = HashMap::new();
-    for (f, (range, _)) in faces.iter().enumerate() {
-        let corners = &mesh.indices[range.clone()];
+    for (f, (kept, _)) in faces.iter().enumerate() {
+        let corners: Vec<u32> = kept.iter().map(|&c| mesh.indices[c]).collect();
         for k in 0..corners.len() {
             let at = |j: usize| positions[corners[j % corners.len()] as usize];
             let (prev, here, next) = (at(k + corners.len() - 1), at(k), at(k + 1));
@@ -334,11 +420,11 @@ fn build_mesh(
     // Triangles, with corners deduplicated by (position, normal).
     let mut out = Mesh { name, positions: Vec::new(), normals: Vec::new(), indices: Vec::new(), albedo };
     let mut vertex_of: HashMap<(u32, [u32; 3]), u32> = HashMap::new();
-    for (f, (range, _)) in faces.iter().enumerate() {
-        let corner_positions: Vec<Vec3> = mesh.indices[range.clone()].iter().map(|&i| positions[i as usize]).collect();
+    for (f, (kept, _)) in faces.iter().enumerate() {
+        let corner_positions: Vec<Vec3> = kept.iter().map(|&c| positions[mesh.indices[c] as usize]).collect();
         for tri in triangulate(&corner_positions, &mut import.polygons) {
             for k in tri {
-                let corner = range.start + k;
+                let corner = kept[k];
                 let pi = mesh.indices[corner];
                 let p = positions[pi as usize];
                 let from_file = face_has_normals(f)

@@ -17,6 +17,43 @@ pub struct PolygonRepairs {
     pub non_planar: usize,
     /// No area, or an outline earcut could not clip completely (self-intersecting): kept as a fan.
     pub degenerate: usize,
+    /// Corners dropped: repeats of the corner before, and in a large outline that comes back
+    /// to positions it has visited (`f 1 2 3 1 2 3 …`), the returns.
+    pub dropped_corners: usize,
+}
+
+/// Past this many corners an outline that revisits its positions keeps each position once
+/// (first visit), and a concave one is ear-clipped only up to [`EARCUT_LIMIT`].
+const REVISIT_LIMIT: usize = 64;
+/// Ear clipping is O(n²) at worst (and worse on degenerate outlines); past this many corners
+/// a concave polygon is fanned and counted as degenerate (earcut took 1.4 s on a concave
+/// 100,000-corner star here).
+pub const EARCUT_LIMIT: usize = 200_000;
+
+/// The corners of an outline worth triangulating, as indices into `corners`: a corner at the
+/// same position as the one before it is dropped, and an outline of more than 64 corners
+/// that returns to positions it visited keeps each position at its first visit. Linear in
+/// the corners; the drops are counted in `repairs`.
+pub fn clean_outline(corners: &[Vec3], repairs: &mut PolygonRepairs) -> Vec<usize> {
+    let key = |p: Vec3| p.to_array().map(f32::to_bits);
+    let mut kept: Vec<usize> = Vec::with_capacity(corners.len());
+    for (i, p) in corners.iter().enumerate() {
+        if kept.last().is_none_or(|&j| key(corners[j]) != key(*p)) {
+            kept.push(i);
+        }
+    }
+    while kept.len() > 1 && key(corners[kept[0]]) == key(corners[kept[kept.len() - 1]]) {
+        kept.pop();
+    }
+    if kept.len() > REVISIT_LIMIT {
+        let mut seen = std::collections::HashSet::with_capacity(kept.len());
+        let first: Vec<usize> = kept.iter().copied().filter(|&i| seen.insert(key(corners[i]))).collect();
+        if first.len() < kept.len() {
+            kept = first;
+        }
+    }
+    repairs.dropped_corners += corners.len() - kept.len();
+    kept
 }
 
 /// Newell's normal of a closed outline: the sum of its edges' cross terms. Its length is twice
@@ -57,8 +94,14 @@ pub fn triangulate(corners: &[Vec3], repairs: &mut PolygonRepairs) -> Vec<[usize
     if corners.iter().map(offset).fold(0.0, f32::max) > 1e-3 * size {
         repairs.non_planar += 1;
     }
-    if is_concave(&flat) {
-        repairs.concave += 1;
+    if !is_concave(&flat, size as f64) {
+        // Convex: the fan is exact, and linear in the corners.
+        return fan();
+    }
+    repairs.concave += 1;
+    if n > EARCUT_LIMIT {
+        repairs.degenerate += 1;
+        return fan();
     }
     let mut indices: Vec<u32> = Vec::new();
     earcut::Earcut::new().earcut(flat.iter().copied(), &[] as &[u32], &mut indices);
@@ -85,10 +128,18 @@ fn cross2(a: [f64; 2], b: [f64; 2], c: [f64; 2]) -> f64 {
     (b[0] - a[0]) * (c[1] - a[1]) - (b[1] - a[1]) * (c[0] - a[0])
 }
 
-/// A polygon (counter-clockwise, as projected) is concave if any corner turns clockwise.
-fn is_concave(flat: &[[f64; 2]]) -> bool {
+/// A polygon (counter-clockwise, as projected) is concave if a corner turns clockwise and
+/// lies further than 1e-5 of the polygon's `size` inside the line through its neighbours: a
+/// notch, not the wobble of rounded coordinates (a 10,000-corner disk written with 6 decimals
+/// bulges 5e-8 of its radius a corner, and its coordinates are 1e-6 off), whatever the angle
+/// (the spikes of a many-pointed star turn by a hair and are deep).
+fn is_concave(flat: &[[f64; 2]], size: f64) -> bool {
     let n = flat.len();
-    (0..n).any(|i| cross2(flat[i], flat[(i + 1) % n], flat[(i + 2) % n]) < -1e-12)
+    (0..n).any(|i| {
+        let (a, b, c) = (flat[i], flat[(i + 1) % n], flat[(i + 2) % n]);
+        let ac = ((c[0] - a[0]).powi(2) + (c[1] - a[1]).powi(2)).sqrt();
+        cross2(a, b, c) < -1e-5 * size * ac.max(1e-12 * size)
+    })
 }
 
 /// Signed area of a 2D outline (shoelace), counter-clockwise positive.
@@ -116,6 +167,48 @@ mod tests {
         }
         assert_eq!(r, PolygonRepairs { polygons: 1, ..Default::default() });
         assert!((newell_normal(&square) - Vec3::Z * 2.0).length() < 1e-6);
+    }
+
+    /// A many-sided disk written with 6 decimals is convex (it was counted concave and ear
+    /// clipped into slivers); a many-pointed star is concave however thin its spikes (broke:
+    /// the angle tolerance of 1e-3 rad first tried called the 100k star convex).
+    #[test]
+    fn disks_are_convex_and_stars_concave_at_any_corner_count() {
+        let round = |v: f32| (v * 1e6).round() / 1e6;
+        for n in [8usize, 1000, 10_000, 100_000] {
+            let ring = |r: &dyn Fn(usize) -> f32| -> Vec<Vec3> {
+                (0..n)
+                    .map(|i| {
+                        let t = std::f32::consts::TAU * i as f32 / n as f32;
+                        Vec3::new(round(r(i) * t.cos()), round(r(i) * t.sin()), 0.0)
+                    })
+                    .collect()
+            };
+            let mut r = PolygonRepairs::default();
+            assert_eq!(triangulate(&ring(&|_| 1.0), &mut r).len(), n - 2);
+            assert_eq!(r.concave, 0, "the {n}-corner disk");
+            let mut r = PolygonRepairs::default();
+            triangulate(&ring(&|i| if i % 2 == 0 { 0.6 } else { 1.0 }), &mut r);
+            assert_eq!(r.concave, 1, "the {n}-corner star");
+        }
+    }
+
+    /// `f 1 2 3 1 2 3 …` keeps one triangle's corners, in linear time (it took 235 s for
+    /// 10,000 corners in ear clipping); a repeated corner is dropped from any outline.
+    #[test]
+    fn revisited_and_repeated_corners_are_dropped() {
+        let tri = [Vec3::ZERO, Vec3::X, Vec3::Y];
+        let revisit: Vec<Vec3> = tri.iter().cycle().take(600_000).copied().collect();
+        let mut r = PolygonRepairs::default();
+        let start = std::time::Instant::now();
+        assert_eq!(clean_outline(&revisit, &mut r), vec![0, 1, 2]);
+        assert_eq!(r.dropped_corners, 599_997);
+        // A hang guard, not a timing: linear work is milliseconds.
+        assert!(start.elapsed().as_secs() < 10);
+        let square = [Vec3::ZERO, Vec3::X, Vec3::X, Vec3::ONE, Vec3::Y, Vec3::ZERO];
+        let mut r = PolygonRepairs::default();
+        assert_eq!(clean_outline(&square, &mut r), vec![0, 1, 3, 4]);
+        assert_eq!(r.dropped_corners, 2);
     }
 
     #[test]

@@ -159,12 +159,23 @@ pub struct CascadedShadows {
     object_bounds: Vec<crate::scene::Aabb>,
 }
 
+/// Whether the note that `--shadow-distance` falls inside the near plane was printed (once a
+/// run, though the examples build more than one instance).
+static DISTANCE_NOTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
+
 impl TechniqueBuild for CascadedShadows {
     type Params = CascadeParams;
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: CascadeParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "cascaded_shadows")?;
+        if let Some(d) = params.shadow_distance {
+            let near = scene.camera.near;
+            anyhow::ensure!(
+                d > near * 1.01,
+                "--shadow-distance {d} is not beyond the camera's near plane ({near} m): the cascades would cover nothing; give more than {near}"
+            );
+        }
         if params.filter == CascadeFilter::Esm {
             super::esm::check_c_fits_float32(params.c, "")?;
         }
@@ -251,7 +262,12 @@ impl CascadedShadows {
     fn fit(&mut self, frame: &Frame, measured: Option<(f32, f32)>, samples: &[Vec3]) {
         let cam = &frame.view.camera;
         let aspect = frame.view.width as f32 / frame.view.height as f32;
-        let distance = self.params.shadow_distance.unwrap_or(cam.far).min(cam.far);
+        let distance = shadow_distance(self.params.shadow_distance, cam);
+        let noted = || DISTANCE_NOTED.swap(true, std::sync::atomic::Ordering::Relaxed);
+        if let Some(d) = self.params.shadow_distance.filter(|d| *d < distance && !noted()) {
+            // The camera's planes are fitted to the scene per frame, so this is known only now.
+            eprintln!("note: --shadow-distance {d} is inside the camera's near plane ({} m) here: the cascades reach {distance:.3} m, the near plane and a hair, and shadow almost nothing; give more than {}", cam.near, cam.near);
+        }
         let k = self.params.cascades as usize;
         let bounds = &frame.scene.bounds;
         let range = match self.params.split_range {
@@ -336,7 +352,7 @@ impl Technique for CascadedShadows {
             if let Some(depth) = &self.camera_depth {
                 timings.time(frame.gpu, "depth_prepass", || depth.draw(frame));
                 let cam = &frame.view.camera;
-                let distance = self.params.shadow_distance.unwrap_or(cam.far).min(cam.far);
+                let distance = shadow_distance(self.params.shadow_distance, cam);
                 measured = timings.time(frame.gpu, "depth_reduce", || depth.reduce()).and_then(|(lo, hi)| {
                     let (lo, hi) = (frame.view.view_depth(lo), frame.view.view_depth(hi));
                     clamp_range(lo, hi, cam.near, distance)
@@ -480,6 +496,13 @@ impl Technique for CascadedShadows {
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
         Some((self.params.shadow_size as i32, self.fits.iter().map(OrthoFit::view_projection).collect()))
     }
+}
+
+/// How far the cascades reach this frame: `--shadow-distance` (else the far plane), within
+/// the far plane and past the near plane (a camera moved by hand can bring its near plane
+/// beyond a distance that was valid at the start).
+fn shadow_distance(asked: Option<f32>, cam: &crate::scene::Camera) -> f32 {
+    asked.unwrap_or(cam.far).min(cam.far).max(cam.near * 1.01)
 }
 
 /// Median and 95th percentile of screen pixels per texel, per cascade (from outAux: r the

@@ -20,7 +20,6 @@ use std::rc::Rc;
 use anyhow::Context as _;
 use clap::{parser::ValueSource, Args, FromArgMatches};
 use image::RgbaImage;
-use indicatif::{ProgressBar, ProgressStyle};
 use serde_json::json;
 
 use crate::gl::Gpu;
@@ -149,11 +148,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         samples: common.reference_samples,
     };
 
-    let bar = ProgressBar::new(entries.len() as u64);
-    bar.set_style(
-        ProgressStyle::with_template("compare [{bar:30}] {pos}/{len} {msg}")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
+    let bar = crate::report::progress(entries.len() as u64, "compare", "compare [{bar:30}] {pos}/{len} {msg}");
     let mut rows = Vec::new();
     for entry in entries {
         bar.set_message(entry.name);

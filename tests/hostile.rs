@@ -1,0 +1,262 @@
+//! Hostile input, round two (issue 28): one row per case, so the next one is a line to add.
+//! Each row names the example, its flags (`{dir}` is the row's own scratch folder), the files
+//! it plants there, and what must happen: refused with one sentence containing a phrase
+//! (exit ≠ 0), or a run that finishes (exit 0, within the hang guard) and says a phrase.
+//! Never a panic, never a hang.
+
+mod common;
+
+use std::path::Path;
+use std::process::Command;
+use std::time::Duration;
+
+/// A file a row plants in its folder before the run.
+enum Plant {
+    Text(&'static str, &'static str),
+    /// A named pipe: reading it blocks forever.
+    Fifo(&'static str),
+    /// A symbolic link to `target`.
+    Link(&'static str, &'static str),
+    /// A sparse file of `size` bytes: reading it whole takes all memory.
+    Sparse(&'static str, u64),
+    /// A face that comes back to the same three corners, `corners` long.
+    Revisiting(&'static str, usize),
+    Folder(&'static str),
+}
+
+enum Expect {
+    /// Exit ≠ 0, one "error:" sentence containing the phrase.
+    Refused(&'static str),
+    /// Exit 0 (within the hang guard); the output contains the phrase ("" for none).
+    Runs(&'static str),
+}
+
+struct Case {
+    name: &'static str,
+    example: &'static str,
+    args: &'static [&'static str],
+    plant: &'static [Plant],
+    env: &'static [(&'static str, &'static str)],
+    expect: Expect,
+}
+
+use Expect::{Refused, Runs};
+use Plant::{Fifo, Folder, Link, Revisiting, Sparse, Text};
+
+const ONE_TRIANGLE_WITH: &str = "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+
+const CASES: &[Case] = &[
+    // 1. Material lines tobj panicked on (its lib.rs:783): the file and the line are named.
+    Case {
+        name: "mtl Kd 1",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/t.obj"],
+        plant: &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd 1\n")],
+        env: &[],
+        expect: Refused("line 2: the colour Kd needs three numbers (r g b), it has 1"),
+    },
+    Case {
+        name: "mtl Kd 0.5 0.5",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/t.obj"],
+        plant: &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd 0.5 0.5\n")],
+        env: &[],
+        expect: Refused("the colour Kd needs three numbers"),
+    },
+    Case {
+        name: "mtl Ka 1",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/t.obj"],
+        plant: &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKa 1\n")],
+        env: &[],
+        expect: Refused("the colour Ka needs three numbers"),
+    },
+    Case {
+        name: "mtl Ks 0.1 0.2",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/t.obj"],
+        plant: &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKs 0.1 0.2\n")],
+        env: &[],
+        expect: Refused("the colour Ks needs three numbers"),
+    },
+    Case {
+        name: "mtl empty Kd",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/t.obj"],
+        plant: &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd\n")],
+        env: &[],
+        expect: Refused("m.mtl is not a valid material library (.mtl): line 2"),
+    },
+    // 2. A shadow distance at or inside the camera's near plane panicked "min > max".
+    Case {
+        name: "cascades distance 1",
+        example: "cascaded_shadows",
+        args: &["--shadow-distance", "1"],
+        plant: &[],
+        env: &[],
+        expect: Runs("is inside the camera's near plane"),
+    },
+    Case {
+        name: "cascades distance 5.9, stable",
+        example: "cascaded_shadows",
+        args: &["--shadow-distance", "5.9", "--fit", "stable"],
+        plant: &[],
+        env: &[],
+        expect: Runs("is inside the camera's near plane"),
+    },
+    Case {
+        name: "cascades distance 3, tight",
+        example: "cascaded_shadows",
+        args: &["--shadow-distance", "3", "--partition", "tight"],
+        plant: &[],
+        env: &[],
+        expect: Runs("is inside the camera's near plane"),
+    },
+    Case {
+        name: "cascades distance 3, depth",
+        example: "cascaded_shadows",
+        args: &["--shadow-distance", "3", "--split-range", "depth"],
+        plant: &[],
+        env: &[],
+        expect: Runs("is inside the camera's near plane"),
+    },
+    // 3. A face revisiting three corners took 235 s at 10,000 corners; 600k never finished.
+    Case {
+        name: "revisiting face, 10k corners",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/r.obj"],
+        plant: &[Revisiting("r.obj", 10_000)],
+        env: &[],
+        expect: Runs(""),
+    },
+    Case {
+        name: "revisiting face, 600k corners",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/r.obj"],
+        plant: &[Revisiting("r.obj", 600_000)],
+        env: &[],
+        expect: Runs(""),
+    },
+    // 4. What is not a regular file blocked forever or grew past 4.9 GB.
+    Case {
+        name: "scene is a named pipe",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/pipe.obj"],
+        plant: &[Fifo("pipe.obj")],
+        env: &[],
+        expect: Refused("is not a regular file (a folder, a pipe or a device)"),
+    },
+    Case {
+        name: "scene links to /dev/zero",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/zero.obj"],
+        plant: &[Link("zero.obj", "/dev/zero")],
+        env: &[],
+        expect: Refused("is not a regular file"),
+    },
+    Case {
+        name: "scene links to /dev/urandom",
+        example: "esm",
+        args: &["--scene", "{dir}/random.obj"],
+        plant: &[Link("random.obj", "/dev/urandom")],
+        env: &[],
+        expect: Refused("is not a regular file"),
+    },
+    Case {
+        name: "scene is an 8 GB sparse file",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/sparse.obj"],
+        plant: &[Sparse("sparse.obj", 8 << 30)],
+        env: &[],
+        expect: Refused("it is 8192 MiB, more than the 1024 MiB an .obj may be here"),
+    },
+    Case {
+        name: "scene is a folder",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/folder.obj"],
+        plant: &[Folder("folder.obj")],
+        env: &[],
+        expect: Refused("is not a regular file"),
+    },
+];
+
+fn plant(dir: &Path, p: &Plant) {
+    match p {
+        Text(name, text) => std::fs::write(dir.join(name), text).unwrap(),
+        Fifo(name) => assert!(Command::new("mkfifo").arg(dir.join(name)).status().unwrap().success()),
+        Link(name, target) => std::os::unix::fs::symlink(target, dir.join(name)).unwrap(),
+        Sparse(name, size) => std::fs::File::create(dir.join(name)).unwrap().set_len(*size).unwrap(),
+        Revisiting(name, corners) => {
+            let face: Vec<String> = (0..*corners).map(|i| (i % 3 + 1).to_string()).collect();
+            std::fs::write(dir.join(name), format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nf {}\n", face.join(" "))).unwrap();
+        }
+        Folder(name) => std::fs::create_dir_all(dir.join(name)).unwrap(),
+    }
+}
+
+#[test]
+fn every_hostile_case_gets_a_sentence_or_a_right_result() {
+    let root = std::env::temp_dir().join(format!("shadowlab-hostile-{}", std::process::id()));
+    let mut failures = Vec::new();
+    for (i, case) in CASES.iter().enumerate() {
+        let dir = root.join(i.to_string());
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        for p in case.plant {
+            plant(&dir, p);
+        }
+        let d = dir.to_string_lossy().into_owned();
+        let mut args: Vec<String> = case.args.iter().map(|a| a.replace("{dir}", &d)).collect();
+        for (flag, small) in [("--size", "64x64"), ("--shadow-size", "64")] {
+            if !case.args.contains(&flag) {
+                args.extend([flag.to_string(), small.to_string()]);
+            }
+        }
+        args.extend(["--out".to_string(), format!("{d}/out")]);
+        let mut command = Command::new(common::example(case.example));
+        command.args(&args).current_dir(&dir).envs(case.env.iter().copied());
+        // The hang guard: every case here finishes in seconds.
+        let (code, log) = common::run_command_within(&mut command, Duration::from_secs(120));
+        let first = log.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
+        let wrong = if log.contains("panicked") || log.contains("RUST_BACKTRACE") {
+            Some("panicked".to_string())
+        } else {
+            match case.expect {
+                Refused(phrase) if code == 0 => Some(format!("exited 0, expected a refusal with '{phrase}'")),
+                Refused(phrase) if !first.starts_with("error:") || !log.contains(phrase) => {
+                    Some(format!("expected one error sentence with '{phrase}'"))
+                }
+                Runs(_) if code != 0 => Some(format!("exited {code}, expected to run")),
+                Runs(phrase) if !log.contains(phrase) => Some(format!("expected '{phrase}' in the output")),
+                _ => None,
+            }
+        };
+        if let Some(why) = wrong {
+            failures.push(format!("{}: {why}\n  {} {}\n  {}", case.name, case.example, args.join(" "), log.trim()));
+        }
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    assert!(failures.is_empty(), "{} of {} cases:\n{}", failures.len(), CASES.len(), failures.join("\n"));
+}
+
+/// An empty `SHADOWLAB_CACHE_DIR` means unset: nothing is cached into the current folder (it
+/// wrote 13 MB of cache files there).
+#[test]
+fn an_empty_cache_folder_variable_writes_nothing_here() {
+    let dir = std::env::temp_dir().join(format!("shadowlab-hostile-cache-{}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&dir);
+    std::fs::create_dir_all(&dir).unwrap();
+    // ssao's reference is ray-traced AO, which is cached.
+    let (code, log) = common::run_command(
+        Command::new(common::example("ssao"))
+            .args(["--reference", "--size", "64x64", "--out", "out"])
+            .current_dir(&dir)
+            .env("SHADOWLAB_CACHE_DIR", ""),
+    );
+    assert_eq!(code, 0, "{log}");
+    let here: Vec<String> =
+        std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
+    assert_eq!(here, ["out"], "files written beside the output: {here:?}");
+    let _ = std::fs::remove_dir_all(&dir);
+}
