@@ -178,6 +178,23 @@ const CASES: &[Case] = &[
         env: &[],
         expect: Refused("is not a regular file"),
     },
+    // 7 (part). A flag that changes nothing in this run is refused.
+    Case {
+        name: "reference samples, hard reference",
+        example: "point_shadows",
+        args: &["--reference", "--reference-samples", "256"],
+        plant: &[],
+        env: &[],
+        expect: Refused("--reference-samples sets the rays per pixel of a soft reference"),
+    },
+    Case {
+        name: "reference samples, no reference",
+        example: "ssao",
+        args: &["--reference-samples", "16"],
+        plant: &[],
+        env: &[],
+        expect: Refused("this run traces neither"),
+    },
 ];
 
 fn plant(dir: &Path, p: &Plant) {
@@ -198,6 +215,7 @@ fn plant(dir: &Path, p: &Plant) {
 fn every_hostile_case_gets_a_sentence_or_a_right_result() {
     let root = std::env::temp_dir().join(format!("shadowlab-hostile-{}", std::process::id()));
     let mut failures = Vec::new();
+    let mut helps = std::collections::HashMap::new();
     for (i, case) in CASES.iter().enumerate() {
         let dir = root.join(i.to_string());
         let _ = std::fs::remove_dir_all(&dir);
@@ -207,8 +225,9 @@ fn every_hostile_case_gets_a_sentence_or_a_right_result() {
         }
         let d = dir.to_string_lossy().into_owned();
         let mut args: Vec<String> = case.args.iter().map(|a| a.replace("{dir}", &d)).collect();
+        let help = helps.entry(case.example).or_insert_with(|| common::run_example(case.example, &["--help"]).1);
         for (flag, small) in [("--size", "64x64"), ("--shadow-size", "64")] {
-            if !case.args.contains(&flag) {
+            if !case.args.contains(&flag) && help.contains(&format!("{flag} ")) {
                 args.extend([flag.to_string(), small.to_string()]);
             }
         }
@@ -259,4 +278,22 @@ fn an_empty_cache_folder_variable_writes_nothing_here() {
         std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().file_name().to_string_lossy().into_owned()).collect();
     assert_eq!(here, ["out"], "files written beside the output: {here:?}");
     let _ = std::fs::remove_dir_all(&dir);
+}
+
+/// `--reference-samples` sets an AO technique's hard reference (9: it always traced 64 rays,
+/// and the 4-sample reference was byte-identical to the 4096-sample one).
+#[test]
+fn reference_samples_set_the_ao_reference() {
+    let out = std::env::temp_dir().join(format!("shadowlab-hostile-ao-{}", std::process::id()));
+    let reference = |samples: &str| {
+        let dir = out.join(samples);
+        let (code, log) = common::run_example(
+            "ssao",
+            &["--reference", "--reference-samples", samples, "--size", "64x64", "--out", dir.to_str().unwrap()],
+        );
+        assert_eq!(code, 0, "{log}");
+        std::fs::read(dir.join("reference.png")).unwrap()
+    };
+    assert_ne!(reference("4"), reference("256"), "4 and 256 rays traced the same reference");
+    let _ = std::fs::remove_dir_all(&out);
 }

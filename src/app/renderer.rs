@@ -35,6 +35,8 @@ pub struct Renderer {
     pub gpu_timer: Timings,
     /// Timer results left out of `gpu_timer` as impossible (see [`record_gpu_time`]).
     pub gpu_timer_discarded: usize,
+    /// Rays per pixel of a hard model's AO reference (`--reference-samples`; 64 unless set).
+    pub ao_samples: u32,
     /// The two timer queries (shadow passes, main pass), made once.
     queries: [TimerQuery; 2],
     pub gpu: Rc<Gpu>,
@@ -85,6 +87,7 @@ impl Renderer {
             timings: Timings::default(),
             gpu_timer: Timings::default(),
             gpu_timer_discarded: 0,
+            ao_samples: 64,
             queries: [TimerQuery::new(&gpu.gl), TimerQuery::new(&gpu.gl)],
             gpu,
         })
@@ -210,7 +213,7 @@ impl Renderer {
             (LightKind::Ambient, Some(radius)) => {
                 let samples = match model {
                     LightModel::Soft { samples, .. } => samples,
-                    LightModel::Hard => 64,
+                    LightModel::Hard => self.ao_samples,
                 };
                 let key = CacheKey::new(
                     &self.scene,

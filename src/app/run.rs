@@ -44,6 +44,13 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let name = T::INFO.name;
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join(name));
 
+    // A flag that would do nothing in this run is refused (issue 28, item 7).
+    let given = |id: &str| matches.value_source(id) == Some(clap::parser::ValueSource::CommandLine);
+    let ambient = T::INFO.light == crate::techniques::LightKind::Ambient;
+    if given("reference_samples") && common.reference_soft.is_none() && !(ambient && common.reference) {
+        anyhow::bail!("--reference-samples sets the rays per pixel of a soft reference (--reference-soft) or of an AO technique's --reference; this run traces neither, so it would change nothing");
+    }
+
     // The scene first: a bad model is reported before any GL is touched.
     let scene = load_scene(&common)?;
     let light = choose_light::<T>(&common, &scene);
@@ -58,6 +65,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     if let Some(model) = common.reference_model() {
         renderer.check_reference_model(model)?;
     }
+    renderer.ao_samples = common.reference_samples;
     renderer.set_path(common.path, common.frames)?;
     for _ in 0..common.frames {
         renderer.render_frame();
