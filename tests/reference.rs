@@ -105,7 +105,8 @@ fn the_foot_of_a_wall_has_ao_one_half() {
 }
 
 /// The AO cache: a second call with the same key reads the first's result — proved by a
-/// sentinel written into the cache file, which the second call returns — and a scene that
+/// sentinel written into the cache file (through the cache's writer), which the second call
+/// returns — and a scene that
 /// differs in one vertex does not read it.
 #[test]
 fn ao_is_cached_by_scene_view_and_parameters() {
@@ -124,7 +125,9 @@ fn ao_is_cached_by_scene_view_and_parameters() {
     assert!(first[0] < 0.9, "a box beside the point occludes it: {}", first[0]);
     let files: Vec<_> = std::fs::read_dir(&dir).unwrap().map(|e| e.unwrap().path()).collect();
     assert_eq!(files.len(), 1, "{files:?}");
-    std::fs::write(&files[0], 0.25f32.to_le_bytes().repeat(64)).unwrap();
+    // The sentinel goes in through the cache's own writer (a file forged beside it is not
+    // trusted: its header would not match).
+    shadowlab::reference::write_cache(&files[0], &[0.25; 64]);
     let start = Instant::now();
     let second = ambient_occlusion(&tracer, &receivers, 1.0, 64, Some(&CacheKey::new(&s, view, 8, 8)));
     eprintln!("cached read in {:?}", start.elapsed());

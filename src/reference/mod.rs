@@ -389,7 +389,9 @@ pub(crate) fn read_cache(path: &std::path::Path, len: usize) -> Option<Vec<f32>>
     }
 }
 
-pub(crate) fn write_cache(path: &std::path::Path, values: &[f32]) {
+/// Writes `values` as the cache file `path` (header, then the values): what a later run
+/// reads back with `read_cache`.
+pub fn write_cache(path: &std::path::Path, values: &[f32]) {
     // A cache that cannot be written only costs time next run.
     if let Some(dir) = path.parent() {
         let _ = std::fs::create_dir_all(dir);
