@@ -156,8 +156,25 @@ pub fn sub_frustum(camera: &Camera, aspect: f32, d0: f32, d1: f32) -> [Vec3; 8] 
     frustum_corners(&Camera { near: d0, ..*camera }, aspect, d1)
 }
 
+/// How far the cascades reach this frame: the distance asked for (else the far plane),
+/// within the camera's far plane and past its near plane (the planes are fitted to the scene
+/// per frame, so a distance valid for the scene's camera can fall inside the fitted near).
+pub fn shadow_distance(asked: Option<f32>, near: f32, far: f32) -> f32 {
+    asked.unwrap_or(far).min(far).max(near * 1.01)
+}
+
 #[cfg(test)]
 mod tests {
+
+    /// The reach stays between the planes: a distance inside the near plane (which panicked
+    /// "min > max" in the fit) is moved just past it, one past the far plane down to it.
+    #[test]
+    fn the_shadow_distance_stays_between_the_planes() {
+        assert_eq!(shadow_distance(Some(3.0), 5.9, 100.0), 5.9 * 1.01);
+        assert_eq!(shadow_distance(Some(30.0), 5.9, 100.0), 30.0);
+        assert_eq!(shadow_distance(Some(300.0), 5.9, 100.0), 100.0);
+        assert_eq!(shadow_distance(None, 5.9, 100.0), 100.0);
+    }
     use super::*;
 
     #[test]

@@ -28,6 +28,8 @@
 //! no branch per cascade. The lecture's K shadow passes are the default; `--layered` draws
 //! all K in one pass instead, a geometry shader with `invocations = K` picking `gl_Layer`.
 
+use std::sync::atomic::Ordering::Relaxed;
+
 use glam::{Mat4, Vec3};
 use serde::Serialize;
 
@@ -36,8 +38,8 @@ use crate::gl::{
 };
 use crate::params::{Ranged, LENGTH};
 use crate::projection::cascades::{
-    clamp_range, fit_cascade, fit_to_samples, snap_range, split_distances, visible_depth_range, CascadeFit, Partition,
-    SplitRange, SplitScheme,
+    clamp_range, fit_cascade, fit_to_samples, shadow_distance, snap_range, split_distances, visible_depth_range,
+    CascadeFit, Partition, SplitRange, SplitScheme,
 };
 use crate::projection::ortho::{LightAxes, OrthoFit};
 use crate::report::{mat4_json, percentile, Timings};
@@ -159,8 +161,8 @@ pub struct CascadedShadows {
     object_bounds: Vec<crate::scene::Aabb>,
 }
 
-/// Whether the note that `--shadow-distance` falls inside the near plane was printed (once a
-/// run, though the examples build more than one instance).
+/// Whether the note that `--shadow-distance` falls inside the near plane (fitted per frame, so
+/// known only in the frame) was printed: once a run, though an example builds several.
 static DISTANCE_NOTED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 
 impl TechniqueBuild for CascadedShadows {
@@ -262,10 +264,8 @@ impl CascadedShadows {
     fn fit(&mut self, frame: &Frame, measured: Option<(f32, f32)>, samples: &[Vec3]) {
         let cam = &frame.view.camera;
         let aspect = frame.view.width as f32 / frame.view.height as f32;
-        let distance = shadow_distance(self.params.shadow_distance, cam);
-        let noted = || DISTANCE_NOTED.swap(true, std::sync::atomic::Ordering::Relaxed);
-        if let Some(d) = self.params.shadow_distance.filter(|d| *d < distance && !noted()) {
-            // The camera's planes are fitted to the scene per frame, so this is known only now.
+        let distance = shadow_distance(self.params.shadow_distance, cam.near, cam.far);
+        if let Some(d) = self.params.shadow_distance.filter(|d| *d < distance && !DISTANCE_NOTED.swap(true, Relaxed)) {
             eprintln!("note: --shadow-distance {d} is inside the camera's near plane ({} m) here: the cascades reach {distance:.3} m, the near plane and a hair, and shadow almost nothing; give more than {}", cam.near, cam.near);
         }
         let k = self.params.cascades as usize;
@@ -352,7 +352,7 @@ impl Technique for CascadedShadows {
             if let Some(depth) = &self.camera_depth {
                 timings.time(frame.gpu, "depth_prepass", || depth.draw(frame));
                 let cam = &frame.view.camera;
-                let distance = shadow_distance(self.params.shadow_distance, cam);
+                let distance = shadow_distance(self.params.shadow_distance, cam.near, cam.far);
                 measured = timings.time(frame.gpu, "depth_reduce", || depth.reduce()).and_then(|(lo, hi)| {
                     let (lo, hi) = (frame.view.view_depth(lo), frame.view.view_depth(hi));
                     clamp_range(lo, hi, cam.near, distance)
@@ -496,13 +496,6 @@ impl Technique for CascadedShadows {
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
         Some((self.params.shadow_size as i32, self.fits.iter().map(OrthoFit::view_projection).collect()))
     }
-}
-
-/// How far the cascades reach this frame: `--shadow-distance` (else the far plane), within
-/// the far plane and past the near plane (a camera moved by hand can bring its near plane
-/// beyond a distance that was valid at the start).
-fn shadow_distance(asked: Option<f32>, cam: &crate::scene::Camera) -> f32 {
-    asked.unwrap_or(cam.far).min(cam.far).max(cam.near * 1.01)
 }
 
 /// Median and 95th percentile of screen pixels per texel, per cascade (from outAux: r the

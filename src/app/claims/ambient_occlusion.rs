@@ -237,8 +237,7 @@ fn ssao_pictures(lab: &Lab, f: Finding, which: &[&str]) -> anyhow::Result<Findin
             "noise.png" => "the set rotated per pixel: noise",
             _ => "rotated and blurred: acceptable",
         };
-        let crop = image::imageops::crop_imm(&image?, x0, y0, w, h).to_image();
-        let magnified = image::imageops::resize(&crop, w * k, h * k, image::imageops::FilterType::Nearest);
+        let magnified = super::magnified(&image::imageops::crop_imm(&image?, x0, y0, w, h).to_image(), k);
         f = f.picture(
             file,
             &format!("{caption} (magnified {k}x, nearest neighbour; the same crop in A8-A10)"),

@@ -177,6 +177,9 @@ impl Finding {
     }
 }
 
+/// One variant of a picture's row: its label, the registry entry and its flags.
+pub type Variant<'a> = (&'a str, &'a str, &'a [&'a str]);
+
 /// Where the experiments run: one GL context for all of them, and what two claims measure
 /// in common (a render both judge) kept for the second.
 pub struct Lab {
@@ -303,16 +306,29 @@ impl Lab {
         }
         Ok(crate::report::grid(tiles, 1, image::Rgba([20, 20, 24, 255])))
     }
-}
 
-/// One variant of a picture's row: its label, the registry entry and its flags.
-pub type Variant<'a> = (&'a str, &'a str, &'a [&'a str]);
+    /// Each variant on `scene` (default light unless `light`) at `size`, a tile by `tile` (its
+    /// image, the line under the label); `columns` a row.
+    fn variant_grid(
+        &self,
+        scene: &Scene,
+        light: Option<Light>,
+        size: (u32, u32),
+        variants: &[Variant],
+        columns: usize,
+        tile: impl Fn(&Renderer) -> anyhow::Result<(RgbaImage, String)>,
+    ) -> anyhow::Result<RgbaImage> {
+        let mut tiles = Vec::new();
+        for (label, name, flags) in variants {
+            let (image, line) = tile(&self.entry(name, scene.clone(), light, size, flags)?)?;
+            tiles.push(Some(crate::report::Tile { image, label: format!("{label}\n{line}") }));
+        }
+        Ok(crate::report::grid(tiles, columns, image::Rgba([20, 20, 24, 255])))
+    }
 
-impl Lab {
-    /// Each variant on `scene` (its default light unless `light`) at `size`: its lit view with
-    /// the error against the hard truth painted (false shadow red, missing blue), halved, beside
-    /// the window where its errors are densest magnified 4x, labelled with the whole view's
-    /// false and missing shadow; `columns` a row.
+    /// Each variant's lit view with the error against the hard truth painted (false shadow
+    /// red, missing blue), halved, beside the window where its errors are densest magnified
+    /// 4x, labelled with the whole view's false and missing shadow (see [`Lab::variant_grid`]).
     pub fn error_views(
         &self,
         scene: &Scene,
@@ -321,9 +337,7 @@ impl Lab {
         variants: &[Variant],
         columns: usize,
     ) -> anyhow::Result<RgbaImage> {
-        let mut tiles = Vec::new();
-        for (label, name, flags) in variants {
-            let r = self.entry(name, scene.clone(), light, size, flags)?;
+        self.variant_grid(scene, light, size, variants, columns, |r| {
             let truth = r.reference(LightModel::Hard)?;
             let v = r.main_pass.visibility();
             let o = crate::report::ErrorOverlay {
@@ -332,24 +346,20 @@ impl Lab {
                 mask: &truth.mask,
                 threshold: 0.5,
             };
-            // Beside the view, where its errors are densest, magnified 4x.
-            let (w, h) = (size.0, size.1);
+            let (w, h) = size;
             let wrong: Vec<f32> = (0..v.len()).map(|i| if o.color(i).is_some() { 1.0 } else { 0.0 }).collect();
             let window = crate::report::heaviest_window(&wrong, w, h, (w / 8, h / 8));
             let image = crate::report::view_with_inset(&r.main_pass.lit(), Some(&o), window, (w / 2, h / 2));
             let m = truth.metrics;
-            let label = format!(
-                "{label}\nfalse shadow {:.2}% (red), missing {:.2}% (blue)",
-                m.false_shadow_pct, m.missing_shadow_pct
-            );
-            tiles.push(Some(crate::report::Tile { image, label }));
-        }
-        Ok(crate::report::grid(tiles, columns, image::Rgba([20, 20, 24, 255])))
+            Ok((
+                image,
+                format!("false shadow {:.2}% (red), missing {:.2}% (blue)", m.false_shadow_pct, m.missing_shadow_pct),
+            ))
+        })
     }
 
-    /// Each variant on `scene` at `size`: screen pixels per shadow-map texel as a heat map
-    /// (D3's effective resolution; blue sharp, red blocky), labelled with the median and the
-    /// 95th percentile; `columns` a row.
+    /// Each variant's screen pixels per shadow-map texel as a heat map (D3's effective
+    /// resolution; blue sharp, red blocky), labelled with the median and the 95th percentile.
     pub fn density_views(
         &self,
         scene: &Scene,
@@ -358,15 +368,11 @@ impl Lab {
         variants: &[Variant],
         columns: usize,
     ) -> anyhow::Result<RgbaImage> {
-        let mut tiles = Vec::new();
-        for (label, name, flags) in variants {
-            let r = self.entry(name, scene.clone(), light, size, flags)?;
+        self.variant_grid(scene, light, size, variants, columns, |r| {
             let (median, p95, per_pixel) = r.main_pass.texel_density().context("the technique measures no density")?;
             let image = crate::report::density_legend_image(&per_pixel, size.0, size.1);
-            let label = format!("{label}\nscreen px per texel: median {median:.2}, p95 {p95:.2}");
-            tiles.push(Some(crate::report::Tile { image, label }));
-        }
-        Ok(crate::report::grid(tiles, columns, image::Rgba([20, 20, 24, 255])))
+            Ok((image, format!("screen px per texel: median {median:.2}, p95 {p95:.2}")))
+        })
     }
 
     /// Close-ups of one shadow edge of `scene` (the one nearest the view's centre, zoomed
@@ -395,9 +401,7 @@ impl Lab {
         }
         Ok(crate::report::grid(tiles, variants.len(), image::Rgba([20, 20, 24, 255])))
     }
-}
 
-impl Lab {
     /// An animation's frames: every variant on `scene` at `size` with the camera on `path`
     /// for `frames` frames, each frame the variants' `shot`s side by side, labelled.
     pub fn along_path(

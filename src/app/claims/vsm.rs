@@ -152,8 +152,7 @@ fn marked_crop(lit: &RgbaImage, mask: &[bool], [x, y, cw, ch]: [u32; 4]) -> Rgba
         lit.put_pixel(i as u32 % w, i as u32 / w, image::Rgba([230, 40, 40, 255]));
     }
     let k = (640 / cw).min(360 / ch).max(1);
-    let crop = image::imageops::crop_imm(&lit, x, y, cw, ch).to_image();
-    image::imageops::resize(&crop, cw * k, ch * k, image::imageops::FilterType::Nearest)
+    super::magnified(&image::imageops::crop_imm(&lit, x, y, cw, ch).to_image(), k)
 }
 
 /// V7: the dFdx/dFdy moment bias "removes almost all shadow acne", judged where acne is
