@@ -22,6 +22,8 @@ enum Plant {
     /// A face that comes back to the same three corners, `corners` long.
     Revisiting(&'static str, usize),
     Folder(&'static str),
+    /// The output folder `out`, locked by this test as a run writing into it would be.
+    HeldLock,
 }
 
 enum Expect {
@@ -29,6 +31,8 @@ enum Expect {
     Refused(&'static str),
     /// Exit 0 (within the hang guard); the output contains the phrase ("" for none).
     Runs(&'static str),
+    /// Exit 0, and report.json has nothing at this JSON pointer.
+    ReportWithout(&'static str),
 }
 
 struct Case {
@@ -40,8 +44,18 @@ struct Case {
     expect: Expect,
 }
 
-use Expect::{Refused, Runs};
-use Plant::{Fifo, Folder, Link, Revisiting, Sparse, Text};
+use Expect::{Refused, ReportWithout, Runs};
+use Plant::{Fifo, Folder, HeldLock, Link, Revisiting, Sparse, Text};
+
+/// A row with nothing planted: refused with `phrase`.
+const fn refused(
+    name: &'static str,
+    example: &'static str,
+    args: &'static [&'static str],
+    phrase: &'static str,
+) -> Case {
+    Case { name, example, args, plant: &[], env: &[], expect: Refused(phrase) }
+}
 
 const ONE_TRIANGLE_WITH: &str = "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
 
@@ -185,7 +199,7 @@ const CASES: &[Case] = &[
         args: &["--reference", "--reference-samples", "256"],
         plant: &[],
         env: &[],
-        expect: Refused("--reference-samples sets the rays per pixel of a soft reference"),
+        expect: Refused("--reference-samples changes nothing here: it sets the rays per pixel of a soft reference"),
     },
     Case {
         name: "reference samples, no reference",
@@ -195,9 +209,175 @@ const CASES: &[Case] = &[
         env: &[],
         expect: Refused("this run traces neither"),
     },
+    refused(
+        "esm's C, cascades --filter pcf",
+        "cascaded_shadows",
+        &["--c", "40"],
+        "--c changes nothing here: it is ESM's C and --filter is pcf",
+    ),
+    refused(
+        "vsm's floor, cascades --filter esm",
+        "cascaded_shadows",
+        &["--filter", "esm", "--min-variance", "1e-5"],
+        "--min-variance changes nothing here",
+    ),
+    refused(
+        "vsm's bleed, cascades --filter pcf",
+        "cascaded_shadows",
+        &["--bleed-reduction", "0.3"],
+        "--bleed-reduction changes nothing here",
+    ),
+    refused(
+        "moment blur, cascades --filter nearest",
+        "cascaded_shadows",
+        &["--filter", "nearest", "--blur", "3"],
+        "--blur changes nothing here",
+    ),
+    refused(
+        "lambda, log splits",
+        "cascaded_shadows",
+        &["--split", "log", "--lambda", "0.5"],
+        "--lambda changes nothing here",
+    ),
+    refused(
+        "pcf kernel, hardware filter",
+        "pcf",
+        &["--kernel", "3"],
+        "--kernel changes nothing here: it shapes grid PCF's N×N taps (F6) and --filter is hardware",
+    ),
+    refused(
+        "pcf taps, nearest filter",
+        "pcf",
+        &["--filter", "nearest", "--taps", "nearest"],
+        "--taps changes nothing here",
+    ),
+    refused(
+        "pcf plane bias, linear depth",
+        "pcf",
+        &["--filter", "linear-depth", "--plane-bias", "false"],
+        "--plane-bias changes nothing here",
+    ),
+    refused(
+        "snap with the scene fit",
+        "directional_shadows",
+        &["--fit", "scene", "--snap"],
+        "--snap changes nothing here: --fit scene boxes the whole scene",
+    ),
+    refused(
+        "shadow distance with the scene fit",
+        "pcf",
+        &["--fit", "scene", "--shadow-distance", "10"],
+        "--shadow-distance changes nothing here",
+    ),
+    refused(
+        "lispsm n, uniform",
+        "psm",
+        &["--variant", "uniform", "--lispsm-n", "2"],
+        "--lispsm-n changes nothing here",
+    ),
+    refused("pullback, lispsm", "psm", &["--variant", "lispsm", "--pullback", "2"], "--pullback changes nothing here"),
+    refused("move-by without --move", "ao_bake", &["--move-by", "1,0,0"], "--move-by changes nothing here"),
+    refused(
+        "light-pos and light-dir",
+        "point_shadows",
+        &["--light-pos", "0,5,0", "--light-dir", "0,-1,0"],
+        "--light-dir changes nothing here: --light-pos already places",
+    ),
+    refused(
+        "pcss point light, light angle",
+        "pcss",
+        &["--light-pos", "0,5,0", "--light-angle", "3"],
+        "--light-angle changes nothing here",
+    ),
+    refused(
+        "pcss directional light, light size",
+        "pcss",
+        &["--light-size", "0.3"],
+        "--light-size changes nothing here",
+    ),
+    refused(
+        "near floor with near",
+        "point_shadows",
+        &["--near", "0.5", "--near-floor", "0.2"],
+        "--near-floor changes nothing here",
+    ),
+    refused(
+        "raw on a built-in stage",
+        "point_shadows",
+        &["--raw"],
+        "--raw changes nothing here: it is for a loaded model",
+    ),
+    refused("no-ground on a built-in stage", "esm", &["--no-ground"], "--no-ground changes nothing here"),
+    refused("crease on a built-in stage", "vsm", &["--crease", "30"], "--crease changes nothing here"),
+    refused("path with one frame", "directional_shadows", &["--path", "orbit"], "--path changes nothing here"),
+    refused(
+        "compare scenario with scene",
+        "compare",
+        &["--scenario", "acne", "--scene", "large"],
+        "--scene changes nothing here: --scenario acne stages its own",
+    ),
+    refused(
+        "compare scenario with techniques",
+        "compare",
+        &["--scenario", "soft", "--techniques", "esm"],
+        "--techniques changes nothing here",
+    ),
+    refused(
+        "compare soft angle, no soft",
+        "compare",
+        &["--no-soft", "--soft-angle", "3"],
+        "--soft-angle changes nothing here",
+    ),
+    refused(
+        "compare soft angle, reference soft",
+        "compare",
+        &["--reference-soft", "2", "--soft-angle", "3"],
+        "--soft-angle changes nothing here",
+    ),
+    // 10. Nulls and figures that were not what they said.
+    refused(
+        "pcss light sphere around the scene",
+        "pcss",
+        &["--light-pos", "0,5,0", "--light-size", "10000"],
+        "is a sphere light that reaches the scene",
+    ),
+    Case {
+        name: "no shadow timer without a shadow pass",
+        example: "ssao",
+        args: &[],
+        plant: &[],
+        env: &[],
+        expect: ReportWithout("/gpu_timer_ms/shadow"),
+    },
+    Case {
+        name: "no shadow timer for baked AO",
+        example: "ao_bake",
+        args: &[],
+        plant: &[],
+        env: &[],
+        expect: ReportWithout("/gpu_timer_ms/shadow"),
+    },
+    Case {
+        name: "compare's help gives its own default frames",
+        example: "compare",
+        args: &["--help"],
+        plant: &[],
+        env: &[],
+        expect: Runs("[default: 5]"),
+    },
+    // 11. A second run into a folder a run is writing into is refused while the first holds it.
+    Case {
+        name: "output folder held by another run",
+        example: "esm",
+        args: &[],
+        plant: &[HeldLock],
+        env: &[],
+        expect: Refused("another run is writing into"),
+    },
 ];
 
-fn plant(dir: &Path, p: &Plant) {
+/// Plants `p` in `dir`; what it returns is held for the run (a lock).
+fn plant(dir: &Path, p: &Plant) -> Option<std::fs::File> {
     match p {
         Text(name, text) => std::fs::write(dir.join(name), text).unwrap(),
         Fifo(name) => assert!(Command::new("mkfifo").arg(dir.join(name)).status().unwrap().success()),
@@ -208,7 +388,14 @@ fn plant(dir: &Path, p: &Plant) {
             std::fs::write(dir.join(name), format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nf {}\n", face.join(" "))).unwrap();
         }
         Folder(name) => std::fs::create_dir_all(dir.join(name)).unwrap(),
+        HeldLock => {
+            std::fs::create_dir_all(dir.join("out")).unwrap();
+            let file = std::fs::File::create(dir.join("out").join(shadowlab::report::LOCK_FILE)).unwrap();
+            file.lock().unwrap();
+            return Some(file);
+        }
     }
+    None
 }
 
 #[test]
@@ -220,9 +407,7 @@ fn every_hostile_case_gets_a_sentence_or_a_right_result() {
         let dir = root.join(i.to_string());
         let _ = std::fs::remove_dir_all(&dir);
         std::fs::create_dir_all(&dir).unwrap();
-        for p in case.plant {
-            plant(&dir, p);
-        }
+        let _held: Vec<_> = case.plant.iter().filter_map(|p| plant(&dir, p)).collect();
         let d = dir.to_string_lossy().into_owned();
         let mut args: Vec<String> = case.args.iter().map(|a| a.replace("{dir}", &d)).collect();
         let help = helps.entry(case.example).or_insert_with(|| common::run_example(case.example, &["--help"]).1);
@@ -247,6 +432,13 @@ fn every_hostile_case_gets_a_sentence_or_a_right_result() {
                 }
                 Runs(_) if code != 0 => Some(format!("exited {code}, expected to run")),
                 Runs(phrase) if !log.contains(phrase) => Some(format!("expected '{phrase}' in the output")),
+                ReportWithout(_) if code != 0 => Some(format!("exited {code}, expected to run")),
+                ReportWithout(pointer) => {
+                    let report: serde_json::Value =
+                        serde_json::from_slice(&std::fs::read(dir.join("out/report.json")).unwrap_or_default())
+                            .unwrap_or_default();
+                    report.pointer(pointer).map(|v| format!("report.json has {pointer} = {v}"))
+                }
                 _ => None,
             }
         };

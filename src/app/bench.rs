@@ -108,6 +108,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let entries = entries_named(args.techniques.as_deref())?;
     // The scene of every sweep but the scene sweep; a bad model fails before any GL.
     let base = load_scene(&common)?;
+    let _lock = crate::report::OutLock::take(&out)?;
     let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
     let quick = args.quick;
     let size = if quick { (160, 90) } else { common.size };

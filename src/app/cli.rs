@@ -9,7 +9,7 @@ use glam::Vec3;
 use crate::context::Backend;
 use crate::params::{parse_crease, parse_direction, parse_fov, parse_size, parse_vec3, positive, LENGTH};
 use crate::scene::{CameraPath, Light, Scene};
-use crate::techniques::{LightKind, TechniqueBuild};
+use crate::techniques::{idle_when, IdleFlag, LightKind, TechniqueBuild};
 
 #[derive(clap::Args, Clone, Debug)]
 pub struct CommonArgs {
@@ -96,6 +96,35 @@ impl CommonArgs {
             (false, None) => None,
         }
     }
+}
+
+/// Refuses the first flag of `idle` that was given on the command line (issue 28, item 7):
+/// "--FLAG changes nothing here: WHY". Flags left at their defaults pass.
+pub fn refuse_idle(command: &clap::Command, matches: &clap::ArgMatches, idle: &[IdleFlag]) -> anyhow::Result<()> {
+    for (id, why) in idle {
+        let Some(arg) = command.get_arguments().find(|a| a.get_id() == id) else {
+            anyhow::bail!("internal: {} has no flag {id}", command.get_name());
+        };
+        if matches.value_source(id) == Some(clap::parser::ValueSource::CommandLine) {
+            let flag = arg.get_long().unwrap_or(id);
+            anyhow::bail!("--{flag} changes nothing here: {why}");
+        }
+    }
+    Ok(())
+}
+
+/// The shared flags that change nothing with this scene and these flags.
+pub fn common_idle(common: &CommonArgs, scene: &Scene) -> Vec<IdleFlag> {
+    let mut idle = idle_when(scene.import.is_none(), &["raw", "no_ground", "crease"], || {
+        format!("it is for a loaded model (--scene PATH.obj), and the built-in stage '{}' has its own geometry, ground and normals", scene.name)
+    });
+    idle.extend(idle_when(common.raw, &["no_ground"], || {
+        "--raw already keeps the model alone in its own coordinates, with no ground".to_string()
+    }));
+    idle.extend(idle_when(common.path != CameraPath::None && common.frames < 2, &["path"], || {
+        "it moves the camera from frame to frame, and with one frame there is nothing to compare (shimmer needs two); add --frames 2 or more".to_string()
+    }));
+    idle
 }
 
 /// The error and its causes as one line.

@@ -64,7 +64,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         }
     }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join("lecture"));
-    std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
+    let _lock = crate::report::OutLock::take(&out)?;
     let start = Instant::now();
     let lab = Lab::new(args.backend)?;
     let bar =

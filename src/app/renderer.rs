@@ -151,9 +151,11 @@ impl Renderer {
         let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
         let [shadow_query, main_query] = &self.queries;
         let start = Instant::now();
+        let timed_before = self.timings.count();
         shadow_query.begin();
         self.technique.render_shadows(&frame, &mut self.timings);
         shadow_query.end();
+        let anything_before_main = self.timings.count() > timed_before;
         let shadow_cpu = start.elapsed().as_secs_f64() * 1e3;
         main_query.begin();
         self.timings.time(&self.gpu, "main", || {
@@ -165,7 +167,13 @@ impl Renderer {
         self.gpu.finish();
         let frame_cpu = start.elapsed().as_secs_f64() * 1e3;
         let (timer, discarded) = (&mut self.gpu_timer, &mut self.gpu_timer_discarded);
-        record_gpu_time(timer, discarded, "shadow", shadow_query.millis(), shadow_cpu);
+        // The pass before the main pass is the shadow pass, an AO technique's screen pass, or
+        // nothing at all (baked AO): the GPU timer names what ran there, if anything did.
+        if anything_before_main {
+            let before =
+                if self.technique.info().light == crate::techniques::LightKind::Ambient { "ao" } else { "shadow" };
+            record_gpu_time(timer, discarded, before, shadow_query.millis(), shadow_cpu);
+        }
         record_gpu_time(timer, discarded, "main", main_query.millis(), frame_cpu - shadow_cpu);
         self.timings.record("frame", frame_cpu);
         self.timings.time(&self.gpu, "analysis", || {

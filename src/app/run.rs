@@ -8,10 +8,10 @@ use std::process::ExitCode;
 use clap::{Args, FromArgMatches};
 
 use crate::gl::Gpu;
-use crate::techniques::{Technique, TechniqueBuild};
+use crate::techniques::{idle_when, Technique, TechniqueBuild};
 
 use super::claims::example_measurements;
-use super::cli::{choose_light, exit_with, load_scene, parse};
+use super::cli::{choose_light, common_idle, exit_with, load_scene, parse, refuse_idle};
 use super::output::write_outputs;
 use super::renderer::Renderer;
 use super::CommonArgs;
@@ -44,16 +44,21 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let name = T::INFO.name;
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join(name));
 
-    // A flag that would do nothing in this run is refused (issue 28, item 7).
-    let given = |id: &str| matches.value_source(id) == Some(clap::parser::ValueSource::CommandLine);
-    let ambient = T::INFO.light == crate::techniques::LightKind::Ambient;
-    if given("reference_samples") && common.reference_soft.is_none() && !(ambient && common.reference) {
-        anyhow::bail!("--reference-samples sets the rays per pixel of a soft reference (--reference-soft) or of an AO technique's --reference; this run traces neither, so it would change nothing");
-    }
-
     // The scene first: a bad model is reported before any GL is touched.
     let scene = load_scene(&common)?;
     let light = choose_light::<T>(&common, &scene);
+
+    // A flag that would do nothing in this run is refused (issue 28, item 7).
+    let ambient = T::INFO.light == crate::techniques::LightKind::Ambient;
+    let mut idle = common_idle(&common, &scene);
+    idle.extend(idle_when(common.reference_soft.is_none() && !(ambient && common.reference), &["reference_samples"], || {
+        "it sets the rays per pixel of a soft reference (--reference-soft) or of an AO technique's --reference, and this run traces neither".to_string()
+    }));
+    idle.extend(idle_when(common.light_pos.is_some(), &["light_dir"], || {
+        "--light-pos already places this run's one light (a point light); give one of them".to_string()
+    }));
+    idle.extend(T::idle_flags(&params, &light));
+    refuse_idle(&command::<T>(), &matches, &idle)?;
     if common.window {
         return super::viewer::run::<T>(common, matches, scene, light, out);
     }
@@ -65,6 +70,8 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     if let Some(model) = common.reference_model() {
         renderer.check_reference_model(model)?;
     }
+    // Held from the first frame to the last file: what the run writes is all its own.
+    let _lock = crate::report::OutLock::take(&out)?;
     renderer.ao_samples = common.reference_samples;
     renderer.set_path(common.path, common.frames)?;
     for _ in 0..common.frames {

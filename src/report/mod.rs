@@ -53,6 +53,41 @@ fn sweep_stale_partials(dir: &Path) {
     }
 }
 
+/// The name of the lock file a run holds in its output folder.
+pub const LOCK_FILE: &str = ".shadowlab.lock";
+
+/// An output folder held by this run (issue 28, item 11): two runs into one `--out` mixed
+/// their files (one's report.json beside the other's PNGs). The lock is the OS's advisory
+/// lock on `LOCK_FILE`, so a killed run's lock goes with its process; the empty file stays.
+pub struct OutLock {
+    _file: std::fs::File,
+}
+
+impl OutLock {
+    /// Creates `out` and locks it, or says which run holds it.
+    pub fn take(out: &Path) -> anyhow::Result<OutLock> {
+        std::fs::create_dir_all(out)
+            .with_context(|| format!("cannot create the output directory {}", out.display()))?;
+        let path = out.join(LOCK_FILE);
+        let file = std::fs::OpenOptions::new()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(&path)
+            .with_context(|| format!("cannot create the lock file {}", path.display()))?;
+        match file.try_lock() {
+            Ok(()) => Ok(OutLock { _file: file }),
+            Err(std::fs::TryLockError::WouldBlock) => anyhow::bail!(
+                "another run is writing into {} (it holds {LOCK_FILE} there): wait for it to finish or give another --out",
+                out.display()
+            ),
+            Err(std::fs::TryLockError::Error(e)) => {
+                Err(e).with_context(|| format!("cannot lock the output directory {}", out.display()))
+            }
+        }
+    }
+}
+
 /// How often a run without a terminal says how far it is.
 const PROGRESS_LINE_EVERY: std::time::Duration = std::time::Duration::from_secs(5);
 
@@ -138,6 +173,13 @@ pub fn unique_file_names(names: impl IntoIterator<Item = String>) -> Vec<String>
 #[derive(Default, Debug, Clone)]
 pub struct Timings {
     samples: BTreeMap<String, Vec<f64>>,
+}
+
+impl Timings {
+    /// How many samples are recorded, over every name: whether a step timed anything.
+    pub fn count(&self) -> usize {
+        self.samples.values().map(Vec::len).sum()
+    }
 }
 
 /// median, min and max in milliseconds.

@@ -161,6 +161,12 @@ impl TechniqueBuild for AoBake {
             rays,
         })
     }
+
+    fn idle_flags(p: &AoBakeParams, _light: &Light) -> Vec<super::IdleFlag> {
+        super::idle_when(p.move_object.is_none(), &["move_by"], || {
+            "it says how far --move moves an object and no object is moved; add --move OBJECT".to_string()
+        })
+    }
 }
 
 impl AoBake {
@@ -231,18 +237,25 @@ impl Technique for AoBake {
 
     fn report(&self) -> serde_json::Value {
         let texels: u64 = self.layers.iter().map(|(_, a, _)| (a.size as u64).pow(2)).sum();
-        serde_json::json!({
+        let mut report = serde_json::json!({
             "params": self.params,
             "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
             "bake": {
                 "seconds": self.bake_seconds,
                 "rays": self.rays,
-                "rays_per_second": if self.rays > 0 { Some(self.rays as f64 / self.bake_seconds) } else { None },
                 "from_cache": self.rays == 0,
                 "texels": texels,
                 "meshes": self.layers.iter().map(|(n, a, _)| serde_json::json!({ "mesh": n, "atlas": a.size })).collect::<Vec<_>>(),
             },
-        })
+        });
+        // A bake read whole from the cache traced nothing: no rate to give (it was `null`).
+        let bake = &mut report["bake"];
+        if self.rays > 0 {
+            bake["rays_per_second"] = serde_json::json!(self.rays as f64 / self.bake_seconds);
+        } else {
+            bake["note"] = "every layer came from the cache: no rays traced, so no rate".into();
+        }
+        report
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {

@@ -251,6 +251,25 @@ impl TechniqueBuild for CascadedShadows {
             object_bounds: scene.meshes.iter().map(crate::scene::Mesh::bounds).collect(),
         })
     }
+
+    fn idle_flags(p: &CascadeParams, _light: &Light) -> Vec<super::IdleFlag> {
+        use super::idle_when;
+        use CascadeFilter::{Esm, Vsm};
+        let filter = format!("{:?}", p.filter).to_lowercase();
+        let mut idle = idle_when(!matches!(p.filter, Esm | Vsm), &["blur"], || {
+            format!("it blurs the cascades' moments and --filter {filter} keeps depths; add --filter esm or vsm")
+        });
+        idle.extend(idle_when(p.filter != Esm, &["c"], || {
+            format!("it is ESM's C and --filter is {filter}; add --filter esm")
+        }));
+        idle.extend(idle_when(p.filter != Vsm, &["min_variance", "bleed_reduction"], || {
+            format!("it belongs to VSM's reconstruction and --filter is {filter}; add --filter vsm")
+        }));
+        idle.extend(idle_when(p.split != SplitScheme::Practical, &["lambda"], || {
+            "λ blends the practical split scheme and --split is not practical; add --split practical".to_string()
+        }));
+        idle
+    }
 }
 
 impl CascadedShadows {

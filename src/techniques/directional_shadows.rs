@@ -33,7 +33,10 @@ use crate::report::{draw_label, gray_image, mat4_json, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
+use super::{
+    idle_when, Frame, IdleFlag, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild,
+    TechniqueInfo,
+};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
 pub const INFO: TechniqueInfo = TechniqueInfo {
@@ -99,6 +102,13 @@ impl FitParams {
             anyhow::bail!("--snap needs --axes any: tight axes turn with the camera, and a turning grid crawls whatever the snapping");
         }
         Ok(())
+    }
+
+    /// The fit's flags that the scene fit ignores: it boxes the whole scene whatever the camera sees.
+    pub fn idle_flags(&self) -> Vec<IdleFlag> {
+        idle_when(self.fit == Fit::Scene, &["snap", "shadow_distance"], || {
+            "--fit scene boxes the whole scene (D4) whatever the camera sees; add --fit visible".to_string()
+        })
     }
 
     /// D1–D7, F2: the box for this frame's camera, for light travelling along `direction`
@@ -351,6 +361,10 @@ impl TechniqueBuild for DirectionalShadows {
             params,
             map,
         })
+    }
+
+    fn idle_flags(p: &DirectionalShadowParams, _light: &Light) -> Vec<IdleFlag> {
+        p.fit.idle_flags()
     }
 }
 

@@ -172,6 +172,24 @@ pub trait TechniqueBuild: Technique + Sized + 'static {
         default_light(Self::INFO.light, scene)
     }
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: Self::Params) -> anyhow::Result<Self>;
+    /// The flags that change nothing with these parameters and this light, each with why
+    /// (issue 28, item 7): a run that gives one of them on the command line is refused.
+    fn idle_flags(_params: &Self::Params, _light: &Light) -> Vec<IdleFlag> {
+        Vec::new()
+    }
+}
+
+/// A flag that would change nothing in a run: its clap id (the field's name) and why, in
+/// words that end with the fix ("--filter is hardware; it sets grid PCF's N: add --filter grid").
+pub type IdleFlag = (&'static str, String);
+
+/// `ids`, each idle for the same reason `why`, when `idle` holds.
+pub fn idle_when(idle: bool, ids: &[&'static str], why: impl Fn() -> String) -> Vec<IdleFlag> {
+    if idle {
+        ids.iter().map(|id| (*id, why())).collect()
+    } else {
+        Vec::new()
+    }
 }
 
 /// The scene's own light of `kind` (AO techniques light their composite with the

@@ -27,7 +27,10 @@ use crate::scene::{Light, Scene};
 use super::directional_shadows::{
     bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, FitParams, SHADOW_SIZE,
 };
-use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
+use super::{
+    idle_when, Frame, IdleFlag, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild,
+    TechniqueInfo,
+};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
 pub const INFO: TechniqueInfo = TechniqueInfo {
@@ -154,6 +157,25 @@ impl TechniqueBuild for Pcf {
             params,
             map,
         })
+    }
+
+    fn idle_flags(p: &PcfParams, _light: &Light) -> Vec<IdleFlag> {
+        let mut idle = idle_when(p.filter != Filter::Grid, &["kernel", "taps", "plane_bias"], || {
+            format!("it shapes grid PCF's N×N taps (F6) and --filter is {}; add --filter grid", p.filter.name())
+        });
+        idle.extend(p.fit.idle_flags());
+        idle
+    }
+}
+
+impl Filter {
+    fn name(self) -> &'static str {
+        match self {
+            Filter::Nearest => "nearest",
+            Filter::LinearDepth => "linear-depth",
+            Filter::Hardware => "hardware",
+            Filter::Grid => "grid",
+        }
     }
 }
 

@@ -130,6 +130,13 @@ impl TechniqueBuild for Pcss {
                 cube.cube().0.set_compare(false);
                 cube.cube().0.set_filter(glow::NEAREST, glow::NEAREST);
                 let nearest = distance_to_triangles(position, scene.triangles()).max(1e-3);
+                // A sphere light that reaches a surface is no light outside the scene: its
+                // penumbrae have no width to measure (issue 28, item 10: --light-size 10000).
+                anyhow::ensure!(
+                    params.light_size < nearest,
+                    "--light-size {} is a sphere light that reaches the scene (its nearest surface is {nearest:.3} from the light's centre): give less than {nearest:.3}",
+                    params.light_size
+                );
                 (LightMap::Point { cube, nearest }, true)
             }
         };
@@ -153,6 +160,20 @@ impl TechniqueBuild for Pcss {
             params,
             map,
         })
+    }
+
+    fn idle_flags(p: &PcssParams, light: &Light) -> Vec<super::IdleFlag> {
+        let _ = p;
+        match light {
+            Light::Point { .. } => vec![(
+                "light_angle",
+                "it is a directional light's angular radius and this light is a point light (--light-pos); its size is --light-size".to_string(),
+            )],
+            Light::Directional { .. } => vec![(
+                "light_size",
+                "it is a point light's radius and this light is directional; its size is --light-angle (degrees)".to_string(),
+            )],
+        }
     }
 }
 
@@ -202,14 +223,8 @@ impl Technique for Pcss {
     fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
         let c = contact_view(frame.gpu, &self.params, self.light_kind(), (512, 256), 64)?;
         // "19 mm at 0.25 m, 69 mm at 1 m": each penumbra width at its plate's gap.
-        let widths = |of: fn(&Penumbra) -> Option<f32>| {
-            let w: Vec<String> = c
-                .widths
-                .iter()
-                .map(|p| {
-                    format!("{} at {} m", of(p).map_or("-".to_string(), |w| format!("{:.0} mm", w * 1000.0)), p.gap)
-                })
-                .collect();
+        let widths = |of: fn(&Penumbra) -> Width| {
+            let w: Vec<String> = c.widths.iter().map(|p| format!("{} at {} m", of(p), p.gap)).collect();
             w.join(", ")
         };
         let tiles = vec![
@@ -387,8 +402,45 @@ pub fn poisson_disk(n: usize, seed: u32) -> Vec<Vec2> {
 pub struct Penumbra {
     /// The plate's height over the ground.
     pub gap: f32,
-    pub pcss: Option<f32>,
-    pub reference: Option<f32>,
+    pub pcss: Width,
+    pub reference: Width,
+}
+
+/// A shadow edge's 10 %–90 % width as measured, or why there is no number (issue 28, item
+/// 10: the report said `null` for both).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "snake_case")]
+pub enum Width {
+    /// The width, in scene units.
+    Metres(f32),
+    /// The rise fits between two neighbouring samples, this far apart: narrower than the
+    /// view resolves.
+    Below(f32),
+    /// The rise runs past the measured span, this long: wider than the view.
+    Beyond(f32),
+    /// Nothing in the span is half lit, or everything is.
+    NoEdge,
+}
+
+impl Width {
+    /// The width where one was measured.
+    pub fn metres(self) -> Option<f32> {
+        match self {
+            Width::Metres(w) => Some(w),
+            _ => None,
+        }
+    }
+}
+
+impl std::fmt::Display for Width {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            Width::Metres(w) => write!(f, "{:.0} mm", w * 1000.0),
+            Width::Below(s) => write!(f, "< {:.0} mm", s * 1000.0),
+            Width::Beyond(s) => write!(f, "> {:.2} m", s),
+            Width::NoEdge => write!(f, "no edge"),
+        }
+    }
 }
 
 /// The `gaps` stage seen from straight above its plates' shadow edges, lit by `kind`'s light
@@ -450,12 +502,12 @@ pub fn contact_view(
 
 /// The distance over which a shadow edge rises from 10 % to 90 % lit, from (position,
 /// visibility) samples across it: averaged in bins of `bin` scene units, then interpolated
-/// between bins around the first bin at least half lit. None without such a rise.
-pub fn edge_width(samples: &[(f32, f32)], bin: f32) -> Option<f32> {
+/// between bins around the first bin at least half lit (the edge, shadow before it).
+pub fn edge_width(samples: &[(f32, f32)], bin: f32) -> Width {
     let lo = samples.iter().map(|s| s.0).fold(f32::INFINITY, f32::min);
     let hi = samples.iter().map(|s| s.0).fold(f32::NEG_INFINITY, f32::max);
     if samples.is_empty() || hi <= lo {
-        return None;
+        return Width::NoEdge;
     }
     let n = ((hi - lo) / bin).ceil() as usize + 1;
     let mut sums = vec![(0.0f64, 0usize); n];
@@ -470,21 +522,28 @@ pub fn edge_width(samples: &[(f32, f32)], bin: f32) -> Option<f32> {
         .filter(|(_, s)| s.1 > 0)
         .map(|(i, s)| (lo + (i as f32 + 0.5) * bin, (s.0 / s.1 as f64) as f32))
         .collect();
-    let half = bins.iter().position(|b| b.1 >= 0.5)?;
-    // Where the profile crosses `level`, walking from the half-lit bin into the shadow
-    // (`towards_shadow`) or into the light.
-    let crossing = |level: f32, towards_shadow: bool| -> Option<f32> {
-        let mut i = half;
+    let Some(half) = bins.iter().position(|b| b.1 >= 0.5).filter(|&h| h > 0) else {
+        // All lit from the first sample (the edge is before the span) or never half lit.
+        return if bins[0].1 >= 0.5 && bins[0].1 < 0.9 { Width::Beyond(hi - lo) } else { Width::NoEdge };
+    };
+    // The bin pair the profile crosses `level` in, walking from the pair around the half-lit
+    // bin into the light (`towards_light`) or into the shadow; None where it runs out.
+    let crossing = |level: f32, towards_light: bool| -> Option<(usize, f32)> {
+        let mut i = half - 1;
         loop {
-            let j = if towards_shadow { i.checked_sub(1)? } else { i + 1 };
-            let (a, b) = (bins[i], *bins.get(j)?);
+            let (a, b) = (bins[i], *bins.get(i + 1)?);
             if (a.1 - level) * (b.1 - level) <= 0.0 && a.1 != b.1 {
-                return Some(a.0 + (level - a.1) / (b.1 - a.1) * (b.0 - a.0));
+                return Some((i, a.0 + (level - a.1) / (b.1 - a.1) * (b.0 - a.0)));
             }
-            i = j;
+            i = if towards_light { i + 1 } else { i.checked_sub(1)? };
         }
     };
-    Some(crossing(0.9, false)? - crossing(0.1, true)?)
+    match (crossing(0.1, false), crossing(0.9, true)) {
+        // Both levels crossed between the same two samples: a step the view cannot resolve.
+        (Some((i, _)), Some((j, _))) if i == j => Width::Below(bins[i + 1].0 - bins[i].0),
+        (Some((_, low)), Some((_, high))) => Width::Metres(high - low),
+        _ => Width::Beyond(hi - lo),
+    }
 }
 
 #[cfg(test)]
@@ -512,8 +571,26 @@ mod tests {
     fn edge_width_of_a_ramp() {
         let samples: Vec<(f32, f32)> =
             (0..3000).map(|i| i as f32 * 0.001).map(|x| (x, (x - 1.0).clamp(0.0, 1.0))).collect();
-        let w = edge_width(&samples, 0.01).unwrap();
+        let w = edge_width(&samples, 0.01).metres().unwrap();
         assert!((w - 0.8).abs() < 0.011, "width {w}");
-        assert_eq!(edge_width(&[(0.0, 0.0), (1.0, 0.2)], 0.1), None, "never half lit");
+        assert_eq!(edge_width(&[(0.0, 0.0), (1.0, 0.2)], 0.1), Width::NoEdge, "never half lit");
+    }
+
+    /// The two widths the report gave as `null` (issue 28, item 10): a step between two
+    /// samples is narrower than their spacing; a ramp longer than the span is wider than it.
+    #[test]
+    fn edges_too_sharp_or_too_wide_say_so() {
+        let step: Vec<(f32, f32)> = (0..100).map(|i| i as f32 * 0.01).map(|x| (x, (x > 0.5) as u8 as f32)).collect();
+        assert!(
+            matches!(edge_width(&step, 0.002), Width::Below(s) if (s - 0.01).abs() < 1e-4),
+            "{:?}",
+            edge_width(&step, 0.002)
+        );
+        let long: Vec<(f32, f32)> = (0..100).map(|i| i as f32 * 0.01).map(|x| (x, 0.3 + 0.4 * x)).collect();
+        assert!(
+            matches!(edge_width(&long, 0.01), Width::Beyond(s) if (s - 0.99).abs() < 1e-4),
+            "{:?}",
+            edge_width(&long, 0.01)
+        );
     }
 }

@@ -151,6 +151,12 @@ impl TechniqueBuild for PointShadows {
             framebuffer,
         })
     }
+
+    fn idle_flags(p: &PointShadowParams, _light: &Light) -> Vec<super::IdleFlag> {
+        super::idle_when(p.near.is_some(), &["near_floor"], || {
+            "it bounds the fitted near plane and --near fixes near; give one of them".to_string()
+        })
+    }
 }
 
 /// P6/P7 with the flags' overrides.

@@ -101,6 +101,17 @@ impl TechniqueBuild for Psm {
             map,
         })
     }
+
+    fn idle_flags(p: &PsmParams, _light: &Light) -> Vec<super::IdleFlag> {
+        let variant = format!("{:?}", p.variant).to_lowercase();
+        let mut idle = super::idle_when(p.variant != Variant::Psm, &["pullback"], || {
+            format!("it pulls back PSM's virtual camera and --variant is {variant}; add --variant psm")
+        });
+        idle.extend(super::idle_when(p.variant != Variant::Lispsm, &["lispsm_n"], || {
+            format!("it is LiSPSM's warp n and --variant is {variant}; add --variant lispsm")
+        }));
+        idle
+    }
 }
 
 impl Psm {

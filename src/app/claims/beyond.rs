@@ -158,10 +158,10 @@ pub fn b3_contact_hardening(lab: &Lab) -> anyhow::Result<Finding> {
     ] {
         let w = contact_hardening(&lab.gpu, &params, kind)?;
         let (pn, pf, rn, rf) = (
-            w[0].pcss.unwrap_or(0.0),
-            w[1].pcss.unwrap_or(0.0),
-            w[0].reference.unwrap_or(0.0),
-            w[1].reference.unwrap_or(0.0),
+            w[0].pcss.metres().unwrap_or(0.0),
+            w[1].pcss.metres().unwrap_or(0.0),
+            w[0].reference.metres().unwrap_or(0.0),
+            w[1].reference.metres().unwrap_or(0.0),
         );
         let near_truth = |p: f32, r: f32| p < r * PCSS_WIDTH_FACTOR && r < p * PCSS_WIDTH_FACTOR;
         holds &= rf > 2.0 * rn && pf > 2.0 * pn && near_truth(pn, rn) && near_truth(pf, rf);

@@ -27,9 +27,9 @@ use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
 use crate::report::plot::{scatter_png, Point};
 use crate::report::{save_png, write_atomic};
 use crate::scene::Scene;
-use crate::techniques::{entries_named, LightKind, MapInfo};
+use crate::techniques::{entries_named, idle_when, LightKind, MapInfo};
 
-use super::cli::{exit_with, light_for, load_scene, parse, sentence};
+use super::cli::{common_idle, exit_with, light_for, load_scene, parse, refuse_idle, sentence};
 use super::output::{remove_stale_report, write_json};
 use super::renderer::{Renderer, FACING};
 use super::CommonArgs;
@@ -62,7 +62,7 @@ pub const SOFT_ENTRIES: &[&str] =
     &["pcss", "pcf:hardware", "pcf:grid", "esm", "vsm", "evsm", "msm", "convolution_shadows"];
 
 /// Frames timed per technique when `--frames` is not given.
-const DEFAULT_FRAMES: u32 = 5;
+const DEFAULT_FRAMES_TEXT: &str = "5";
 
 /// What one technique measured.
 struct Measured {
@@ -105,6 +105,11 @@ pub fn main() -> ExitCode {
 
 pub fn command() -> clap::Command {
     CompareArgs::augment_args(CommonArgs::augment_args(clap::Command::new("compare")))
+        // Its own default, said where the user reads it (`--help` said 1, report.frames 5).
+        .mut_arg("frames", |a| {
+            a.default_value(DEFAULT_FRAMES_TEXT)
+                .help("Frames timed per technique, each pass's time the median over them (a --scenario renders 1 unless given)")
+        })
         .about("compare: every registered technique on one scene, view and light, scored against the ray-traced ground truth")
         .after_help("Writes grid.png, report.md, report.json and pareto.png into --out (default out/compare).")
 }
@@ -116,14 +121,55 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
     let args = CompareArgs::from_arg_matches(&matches)?;
-    let frames =
-        if matches.value_source("frames") == Some(ValueSource::DefaultValue) { DEFAULT_FRAMES } else { common.frames };
+    let frames = common.frames;
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join("compare"));
 
-    if args.scenario != "default" {
+    // A flag that would do nothing in this run is refused (issue 28, item 7). A scenario
+    // stages its own scenes, views, lights and techniques.
+    let staged = args.scenario != "default";
+    let scenario_fixes = [
+        "scene",
+        "techniques",
+        "light",
+        "shadow_size",
+        "soft_angle",
+        "no_soft",
+        "eye",
+        "target",
+        "fov",
+        "camera_near",
+        "camera_far",
+        "light_pos",
+        "light_dir",
+        "reference",
+        "reference_soft",
+        "reference_samples",
+        "path",
+        "raw",
+        "no_ground",
+        "crease",
+        "ui",
+        "window",
+    ];
+    let mut idle = idle_when(staged, &scenario_fixes, || {
+        format!(
+            "--scenario {} stages its own scene, view, light and techniques; leave it out to compare on yours",
+            args.scenario
+        )
+    });
+    idle.extend(idle_when(!staged && args.no_soft, &["soft_angle", "reference_samples"], || {
+        "it shapes the soft-shadow section's light and --no-soft leaves that section out".to_string()
+    }));
+    idle.extend(idle_when(!staged && common.reference_soft.is_some(), &["soft_angle"], || {
+        "--reference-soft already sets the soft light's radius; give one of them".to_string()
+    }));
+    refuse_idle(&command(), &matches, &idle)?;
+
+    if staged {
         if args.scenario != "all" {
             super::scenarios::scenario(&args.scenario)?;
         }
+        let _lock = crate::report::OutLock::take(&out)?;
         let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
         let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) { 1 } else { common.frames };
         super::scenarios::run_named(&gpu, &args.scenario, common.size, frames, &out)?;
@@ -135,12 +181,14 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         anyhow::bail!("no registered technique matches --techniques and --light");
     }
     let scene = load_scene(&common)?;
+    refuse_idle(&command(), &matches, &common_idle(&common, &scene))?;
     let extra: Vec<String> =
         args.shadow_size.map(|n| vec!["--shadow-size".to_string(), n.to_string()]).unwrap_or_default();
     if common.window {
         let frames = (matches.value_source("frames") != Some(ValueSource::DefaultValue)).then_some(common.frames);
         return super::viewer::run_compare(common, frames, scene, entries, extra, out);
     }
+    let _lock = crate::report::OutLock::take(&out)?;
     let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
     let model = common.reference_model().unwrap_or(LightModel::Hard);
     let soft_model = LightModel::Soft {

@@ -222,7 +222,7 @@ impl<T: TechniqueBuild> App<T> {
 
     /// Hot reload: a changed glsl/ file rebuilds the technique from the files on disk.
     fn reload_changed_shaders(&mut self) {
-        if self.frame % 20 == 0 {
+        if self.frame.is_multiple_of(20) {
             let stamp = shader_stamp();
             if stamp.is_some() && self.shader_stamp.is_some() && stamp != self.shader_stamp {
                 shader::read_from_disk(glsl_dir());
