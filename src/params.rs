@@ -119,6 +119,10 @@ impl Range {
 
 /// `x` as a person writes it: 0.02, 16384, 1e-7 (at the f32 precision the parameters have).
 pub fn number(x: f64) -> String {
+    // A whole number is printed whole: u32::MAX as 4.2949673e9 was itself refused.
+    if x.fract() == 0.0 && x.abs() < 1e15 {
+        return format!("{x:.0}");
+    }
     let x = x as f32;
     if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e7) {
         format!("{x:e}")
@@ -181,7 +185,9 @@ impl<T: RangedValue> clap::builder::TypedValueParser for Ranged<T> {
         let range = self.range;
         // Through clap's own function parser, so the message reads like every other flag's.
         let check = move |s: &str| -> Result<T, String> {
-            let v = T::parse(s)?;
+            // A number the type cannot hold (-1 or 2^32 for a whole number) is out of range,
+            // and the range says so ("must be at least 1"), not the parser.
+            let v = T::parse(s).map_err(|e| s.trim().parse::<f64>().ok().and_then(|f| range.check(f)).unwrap_or(e))?;
             range.check(v.to_f64()).map_or(Ok(v), Err)
         };
         check.parse_ref(cmd, arg, value)
@@ -195,14 +201,33 @@ pub fn range_of(arg: &clap::Arg) -> Option<Range> {
     arg.get::<Ranged<f32>>().map(|r| r.range).or_else(|| arg.get::<Ranged<u32>>().map(|r| r.range))
 }
 
-/// `command` with each ranged argument's range at the end of its help line.
+/// `command` with each ranged argument's range at the end of its help line, and every
+/// value free to be negative: `--shadow-size -1` was clap's "unexpected argument '-1'", now
+/// the range check's "must be at least 16".
 pub fn with_ranges(command: clap::Command) -> clap::Command {
-    command.mut_args(|arg| match range_of(&arg) {
+    negative_values_reach_the_checks(command).mut_args(|arg| match range_of(&arg) {
         Some(range) => {
             let help = arg.get_help().map(|h| h.to_string()).unwrap_or_default();
             arg.help(format!("{help} [{range}]"))
         }
         None => arg,
+    })
+}
+
+/// Every flag of `command` that takes a value takes a negative number as one, so its own
+/// check answers.
+pub fn negative_values_reach_the_checks(command: clap::Command) -> clap::Command {
+    command.mut_args(|arg| {
+        if arg.get_action().takes_values() && !arg.is_positional() {
+            if arg.get_id() == "size" {
+                // "-1x5" is not a number to clap: let parse_size read it.
+                arg.allow_hyphen_values(true)
+            } else {
+                arg.allow_negative_numbers(true)
+            }
+        } else {
+            arg
+        }
     })
 }
 

@@ -24,6 +24,8 @@ enum Plant {
     Folder(&'static str),
     /// The output folder `out`, locked by this test as a run writing into it would be.
     HeldLock,
+    /// One triangle in an object whose name is `chars` long.
+    LongName(&'static str, usize),
 }
 
 enum Expect {
@@ -45,7 +47,10 @@ struct Case {
 }
 
 use Expect::{Refused, ReportWithout, Runs};
-use Plant::{Fifo, Folder, HeldLock, Link, Revisiting, Sparse, Text};
+use Plant::{Fifo, Folder, HeldLock, Link, LongName, Revisiting, Sparse, Text};
+
+/// The memory budget the rows of item 5 run under.
+const MIB_4096: (&str, &str) = ("SHADOWLAB_MAX_MEMORY_MIB", "4096");
 
 /// A row with nothing planted: refused with `phrase`.
 const fn refused(
@@ -365,6 +370,101 @@ const CASES: &[Case] = &[
         env: &[],
         expect: Runs("[default: 5]"),
     },
+    // 5. Sizes inside the ranges past the memory budget: refused before allocating, with the
+    // figure (the budget pinned so that the rows mean the same on any machine).
+    Case {
+        name: "esm 16384 past the budget",
+        example: "esm",
+        args: &["--shadow-size", "16384"],
+        plant: &[],
+        env: &[MIB_4096],
+        expect: Refused("would take 7168 MiB beside the 0 MiB already held, past this run's memory budget of 4096 MiB"),
+    },
+    Case {
+        name: "directional 16384 past the budget",
+        example: "directional_shadows",
+        args: &["--shadow-size", "16384"],
+        plant: &[],
+        env: &[MIB_4096],
+        expect: Refused("a 16384² depth map and its readback would take 5120 MiB"),
+    },
+    Case {
+        name: "convolution 8192 past the budget",
+        example: "convolution_shadows",
+        args: &["--shadow-size", "8192"],
+        plant: &[],
+        env: &[MIB_4096],
+        expect: Refused("past this run's memory budget of 4096 MiB"),
+    },
+    Case {
+        name: "cube 8192 past the budget",
+        example: "point_shadows",
+        args: &["--shadow-size", "8192"],
+        plant: &[],
+        env: &[MIB_4096],
+        expect: Refused("a cube map of six 8192² faces and their readbacks would take 7680 MiB"),
+    },
+    Case {
+        name: "view 8192x8192 past the budget",
+        example: "vsm",
+        args: &["--size", "8192x8192"],
+        plant: &[],
+        env: &[MIB_4096],
+        expect: Refused("--size 8192x8192: the main pass's targets, readbacks and reference would take 8192 MiB"),
+    },
+    // 13. Geometry read as written.
+    Case {
+        name: "flat scene lit along its normal",
+        example: "directional_shadows",
+        args: &["--scene", "{dir}/flat.obj", "--no-ground", "--light-dir", "0,0,-1"],
+        plant: &[Text("flat.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")],
+        env: &[],
+        expect: Runs(""),
+    },
+    Case {
+        name: "CR-only line ends",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/cr.obj"],
+        plant: &[Text("cr.obj", "v 0 0 0\rv 1 0 0\rv 0 1 0\rf 1 2 3\r")],
+        env: &[],
+        expect: Runs(""),
+    },
+    Case {
+        name: "a model 2e-12 across",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/tiny.obj"],
+        plant: &[Text("tiny.obj", "v 0 0 0\nv 2e-12 0 0\nv 0 2e-12 2e-12\nf 1 2 3\n")],
+        env: &[],
+        expect: Runs(""),
+    },
+    Case {
+        name: "an object name of 400 characters",
+        example: "ao_bake",
+        args: &["--scene", "{dir}/long.obj", "--samples", "4"],
+        plant: &[LongName("long.obj", 400)],
+        env: &[],
+        expect: Runs(""),
+    },
+    // 14. Messages that name the real fault.
+    Case {
+        name: "a raw model 2e30 across",
+        example: "point_shadows",
+        args: &["--scene", "{dir}/huge.obj", "--raw"],
+        plant: &[Text("huge.obj", "v -1e30 0 -1e30\nv 1e30 0 -1e30\nv 0 1e30 1e30\nf 1 2 3\n")],
+        env: &[],
+        expect: Refused("past the 2e17 that float32"),
+    },
+    refused(
+        "eye 1e6 from the stage",
+        "point_shadows",
+        &["--eye", "1e6,0,0", "--target", "1000000.1,0,0"],
+        "scene radii from the scene",
+    ),
+    refused("negative shadow size", "esm", &["--shadow-size", "-1"], "-1 must be at least 16 texels"),
+    refused("negative frames", "point_shadows", &["--frames", "-1"], "-1 is not in 1..=10000"),
+    refused("negative width", "point_shadows", &["--size", "-1x5"], "is not a size: write WIDTHxHEIGHT"),
+    refused("negative kernel", "pcf", &["--filter", "grid", "--kernel", "-3"], "-3 must be at least 1"),
+    refused("seed past u32", "ssao", &["--seed", "4294967296"], "4294967296 must be at most 4294967295"),
     // 11. A second run into a folder a run is writing into is refused while the first holds it.
     Case {
         name: "output folder held by another run",
@@ -388,6 +488,10 @@ fn plant(dir: &Path, p: &Plant) -> Option<std::fs::File> {
             std::fs::write(dir.join(name), format!("v 0 0 0\nv 1 0 0\nv 0 1 0\nf {}\n", face.join(" "))).unwrap();
         }
         Folder(name) => std::fs::create_dir_all(dir.join(name)).unwrap(),
+        LongName(name, chars) => {
+            let text = format!("o {}\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "n".repeat(*chars));
+            std::fs::write(dir.join(name), text).unwrap()
+        }
         HeldLock => {
             std::fs::create_dir_all(dir.join("out")).unwrap();
             let file = std::fs::File::create(dir.join("out").join(shadowlab::report::LOCK_FILE)).unwrap();

@@ -237,7 +237,8 @@ fn an_unknown_section_is_named() {
 }
 
 /// Every example command the page prints runs and exits 0, at a small size: `--size` and
-/// `--shadow-size` set small (replacing the command's own values), the output in a scratch
+/// `--shadow-size` set small (replacing the command's own values; a scenario keeps its own
+/// maps), the output in a scratch
 /// folder. (The page's other command per section, `lecture -- --only ID`, is the page itself:
 /// the quick page test runs it.)
 #[test]
@@ -263,7 +264,9 @@ fn every_command_the_page_prints_runs() {
             i += 1;
         }
         for flag in ["--size", "--shadow-size"] {
-            if !own.contains(&flag) && help.contains(&format!("{flag} ")) {
+            // A scenario stages its own maps (--shadow-size is refused with it).
+            let staged = own.contains(&"--scenario") && flag == "--shadow-size";
+            if !own.contains(&flag) && help.contains(&format!("{flag} ")) && !staged {
                 args.extend([flag.to_string(), small(flag).to_string()]);
             }
         }

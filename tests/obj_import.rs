@@ -37,7 +37,7 @@ fn teapot_gets_computed_normals_and_stands_on_a_ground_plane() {
     assert!(b.min.y.abs() < 1e-4 && b.center().x.abs() < 1e-3 && b.center().z.abs() < 1e-3);
     // Scale and translation map the file's bounds onto the world's.
     let t = s.transform;
-    assert!(((Vec3::new(-3.0, 0.0, -2.0) * t.scale + t.translation) - b.min).length() < 1e-3);
+    assert!(((Vec3::new(-3.0, 0.0, -2.0) * t.scale as f32 + t.translation) - b.min).length() < 1e-3);
     assert_eq!(s.meshes.last().unwrap().name, "ground");
     assert_eq!(s.triangle_count(), 6320 + 16 * 16 * 2);
 }
@@ -273,5 +273,56 @@ fn computed_normals_face_their_triangles_on_real_models() {
         }
         eprintln!("{name}: {facing} of {total} triangles' corner normals face them");
         assert!(facing as f64 >= 0.99 * total as f64, "{name}: {facing} of {total}");
+    }
+}
+
+/// Writes `text` as NAME.obj in a scratch folder and loads it with `options`.
+fn load_with(name: &str, text: &str, options: LoadOptions) -> Result<Scene, String> {
+    let dir = std::env::temp_dir().join(format!("shadowlab-obj-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let path = dir.join(format!("{name}.obj"));
+    std::fs::write(&path, text).unwrap();
+    Scene::load(path.to_str().unwrap(), options).map_err(|e| e.to_string())
+}
+
+/// Issue 28, items 13 and 14: what the file says is what is drawn. Polylines and points are
+/// skipped and counted (they were drawn as polygons); a file with CR alone for line ends
+/// has its 7 faces (it had "no triangles"); Latin-1 text is read (it was "read error"); a
+/// flat model is stood a hair above its ground (they depth-fought in streaks); models 2e-12
+/// to 1e-40 across have area (the float32 cross product underflowed).
+#[test]
+fn lines_points_line_ends_encodings_flat_and_tiny_models_import_as_written() {
+    let quad = "v 0 0 0\nv 1 0 0\nv 1 0 1\nv 0 0 1\n";
+    let s = load_with("lines", &format!("{quad}v 0 1 0\nf 1 4 3 2\nl 1 2 3 4 5\nl 2 5\np 5\n"), LoadOptions::default())
+        .unwrap();
+    let import = s.import.as_ref().unwrap();
+    assert_eq!((import.skipped_lines, import.skipped_points), (2, 1), "{import:?}");
+    let model = s.meshes.iter().find(|m| m.name != "ground").unwrap();
+    assert_eq!(model.triangle_count(), 2, "the polylines were drawn as faces");
+
+    let seven: String = (0..7).map(|i| format!("v {i} 0 0\rv {i} 1 0\rv {i} 0 1\rf -3 -2 -1\r")).collect();
+    let s = load_with("cr", &seven, LoadOptions { raw: true, ..Default::default() }).unwrap();
+    assert_eq!(s.meshes.iter().map(|m| m.triangle_count()).sum::<usize>(), 7);
+
+    let latin1: Vec<u8> = [b"o caf\xe9\n".as_slice(), b"v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n"].concat();
+    let s = load_with("latin1", &String::from_utf8_lossy(&latin1), LoadOptions { raw: true, ..Default::default() });
+    assert!(s.is_ok(), "{s:?}");
+    let dir = std::env::temp_dir().join(format!("shadowlab-obj-{}", std::process::id()));
+    std::fs::write(dir.join("latin1-bytes.obj"), &latin1).unwrap();
+    let s =
+        Scene::load(dir.join("latin1-bytes.obj").to_str().unwrap(), LoadOptions { raw: true, ..Default::default() })
+            .unwrap_or_else(|e| panic!("Latin-1: {e}"));
+    assert_eq!(s.meshes[0].name, "café");
+
+    let s = load_with("flat", &format!("{quad}f 1 4 3 2\n"), LoadOptions::default()).unwrap();
+    let ground = s.meshes.iter().find(|m| m.name == "ground").unwrap();
+    let plate = s.meshes.iter().find(|m| m.name != "ground").unwrap();
+    assert!(ground.bounds().max.y < plate.bounds().min.y, "the ground is in the plate's plane");
+
+    for size in ["2e-12", "1e-30", "1e-40"] {
+        let tiny = format!("v 0 0 0\nv {size} 0 0\nv 0 {size} 0\nf 1 2 3\n");
+        let s = load_with("tiny", &tiny, LoadOptions::default()).unwrap_or_else(|e| panic!("{size} across: {e}"));
+        let extent = s.meshes[0].bounds().size().max_element();
+        assert!(extent > 1.0, "{size} across was scaled to {extent}");
     }
 }

@@ -73,9 +73,11 @@ pub fn main() -> ExitCode {
 }
 
 pub fn command() -> clap::Command {
-    BenchArgs::augment_args(CommonArgs::augment_args(clap::Command::new("bench")))
-        .about("bench: every registered technique timed and swept along its cost drivers")
-        .after_help("Writes bench.csv, bench.json and the plots into --out (default out/bench).")
+    crate::params::negative_values_reach_the_checks(BenchArgs::augment_args(CommonArgs::augment_args(
+        clap::Command::new("bench"),
+    )))
+    .about("bench: every registered technique timed and swept along its cost drivers")
+    .after_help("Writes bench.csv, bench.json and the plots into --out (default out/bench).")
 }
 
 /// A point of a sweep: which flags, on which scene, at which output size.

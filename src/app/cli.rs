@@ -145,8 +145,13 @@ pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
     if let Some(fov) = common.fov {
         cam.fov_y_deg = fov;
     }
-    if cam.eye.distance(cam.target) <= 1e-6 * cam.eye.abs().max_element().max(1.0) {
-        anyhow::bail!("the camera cannot look from --eye towards --target: they are the same point");
+    // How far apart eye and target are is checked with the rest (after how far from the scene).
+    if cam.eye == cam.target {
+        anyhow::bail!(
+            "the camera cannot look from {} towards {}: they are the same point",
+            eye_name(common),
+            target_name(common)
+        );
     }
     // Straight down (a top view) or straight up: the usual up vector is the view direction
     // itself, so screen-up becomes -z (north on the ground) instead.
@@ -181,16 +186,38 @@ pub const MAX_DISTANCE_IN_RADII: f32 = 1e4;
 /// sane: the scene's bounds, the camera's matrices, the light flags. Names the flag at fault.
 pub fn check_setup(scene: &Scene, common: &CommonArgs) -> anyhow::Result<()> {
     let b = &scene.bounds;
-    let radius = b.size().length() * 0.5;
-    if !(b.min.is_finite() && b.max.is_finite() && radius.is_finite()) {
+    if !(b.min.is_finite() && b.max.is_finite()) {
         anyhow::bail!("the scene's bounds are not finite numbers ({:?} to {:?})", b.min, b.max);
     }
+    // In f64: the diagonal of ±1e30 overflows float32, though every coordinate fits.
+    let radius64 = b.size().as_dvec3().length() * 0.5;
+    if radius64 > MAX_SCENE_RADIUS {
+        anyhow::bail!("the scene is {:.3e} across ({} to {}), past the {:e} that float32 depth and matrix arithmetic can frame; scale the model down (or drop --raw, which keeps its coordinates)", 2.0 * radius64, fmt_vec(b.min), fmt_vec(b.max), 2.0 * MAX_SCENE_RADIUS);
+    }
+    let radius = radius64 as f32;
     // In f64: the distance of 1e30,1e30,1e30 overflows float32.
     let far = |p: glam::Vec3| (p.as_dvec3().distance(b.center().as_dvec3()) / (radius as f64).max(1e-30)) as f32;
     let cam = &scene.camera;
-    let eye_source = if common.eye.is_some() { "--eye" } else { "the scene's default camera" };
     if far(cam.eye) > MAX_DISTANCE_IN_RADII {
-        anyhow::bail!("{eye_source} at {} is {:.3e} scene radii from the scene (at most {MAX_DISTANCE_IN_RADII}): its depth range would lose the scene in float32", fmt_vec(cam.eye), far(cam.eye));
+        anyhow::bail!("{} at {} is {:.3e} scene radii from the scene (at most {MAX_DISTANCE_IN_RADII}): its depth range would lose the scene in float32", eye_name(common), fmt_vec(cam.eye), far(cam.eye));
+    }
+    // Apart by more than float32's resolution where they are (0.125 apart at 1e6 passed as
+    // "the same point" while the real fault was the distance, checked above).
+    let apart = cam.eye.as_dvec3().distance(cam.target.as_dvec3());
+    let resolution = 64.0 * f32::EPSILON as f64 * cam.eye.abs().max(cam.target.abs()).max_element().max(1e-30) as f64;
+    if apart <= resolution {
+        anyhow::bail!(
+            "{} at {} and {} at {} are {apart:.3e} apart, too close for float32 to tell a direction there; {}",
+            eye_name(common),
+            fmt_vec(cam.eye),
+            target_name(common),
+            fmt_vec(cam.target),
+            if common.eye.is_some() || common.target.is_some() {
+                "move them apart"
+            } else {
+                "the model is too small where it lies: drop --raw so it is scaled to the stage"
+            }
+        );
     }
     let aspect = common.size.0 as f32 / common.size.1 as f32;
     // Written so that a NaN near or far fails too.
@@ -210,6 +237,27 @@ pub fn check_setup(scene: &Scene, common: &CommonArgs) -> anyhow::Result<()> {
         }
     }
     Ok(())
+}
+
+/// Past this radius the scene's matrices and depth ranges overflow float32 (1e38) in their
+/// squares and products.
+const MAX_SCENE_RADIUS: f64 = 1e17;
+
+/// The camera's position as the user knows it: the flag, or the scene's default camera.
+fn eye_name(common: &CommonArgs) -> &'static str {
+    if common.eye.is_some() {
+        "--eye"
+    } else {
+        "the scene's default camera"
+    }
+}
+
+fn target_name(common: &CommonArgs) -> &'static str {
+    if common.target.is_some() {
+        "--target"
+    } else {
+        "the scene's default target"
+    }
 }
 
 fn fmt_vec(v: glam::Vec3) -> String {

@@ -54,6 +54,13 @@ impl Renderer {
         if w > gpu.info.max_texture_size || h > gpu.info.max_texture_size {
             anyhow::bail!("--size {w}x{h} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
         }
+        // Checked first, as the largest single cost of a big view: the main pass's five
+        // targets (36 bytes a pixel) and what is read back and traced per pixel (lit colour,
+        // visibility, receivers' points and normals, the reference and its mask): 128 bytes.
+        crate::gl::reserve(
+            w as u64 * h as u64 * BYTES_PER_PIXEL,
+            &format!("--size {w}x{h}: the main pass's targets, readbacks and reference"),
+        )?;
         let technique = build(&gpu, &scene)?;
         // serde_json writes a NaN or an infinity as null: a light matrix with one is unusable.
         let light = &technique.report()["light"];
@@ -351,6 +358,9 @@ fn has_null(v: &serde_json::Value) -> bool {
         _ => false,
     }
 }
+
+/// What one pixel of the view costs in targets, readbacks and reference arrays.
+const BYTES_PER_PIXEL: u64 = 128;
 
 /// N·L above which a receiver's shading depends on its visibility (diffuse and specular are
 /// max(N·L, 0)-weighted): at 0.01 a shadow changes the direct light by 1%, under one 8-bit step

@@ -14,7 +14,8 @@ pub struct Framebuffer {
 /// Collects attachments; `build` checks completeness so a bad combination fails at set-up
 /// with the GL status named, not as a black image later.
 pub struct FramebufferBuilder {
-    /// Bytes of the images attached so far (one layer or face each).
+    /// Bytes of the textures attached so far, whole (a cube face attached counts the cube:
+    /// an 8192² cube was reported as its one face, 256 MiB, while it holds 1.5 GiB).
     bytes: u64,
     fb: Framebuffer,
     colors: Vec<u32>,
@@ -87,7 +88,7 @@ pub enum FramebufferError {
     NotRenderable,
     /// An image the driver could not allocate (a size past its memory) shows only as an
     /// incomplete attachment, so the sentence says how big it was.
-    #[error("the driver could not allocate a {width}x{height} render target ({mib:.0} MiB of images in one framebuffer; framebuffer incomplete: an attachment is not renderable): try a smaller --size or --shadow-size")]
+    #[error("the driver could not allocate a {width}x{height} render target ({mib:.0} MiB of textures attached to one framebuffer; framebuffer incomplete: an attachment is not renderable): try a smaller --size or --shadow-size")]
     NotAllocated { width: i32, height: i32, mib: f64 },
     #[error("framebuffer incomplete: no attachment")]
     NoAttachment,
@@ -106,7 +107,7 @@ impl FramebufferBuilder {
         let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
         self.fb.attach_2d(attachment, target, texture);
         self.colors.push(attachment);
-        self.bytes += texture.bytes() / texture.layers.max(1) as u64;
+        self.bytes += texture.bytes();
         self
     }
 
@@ -116,7 +117,7 @@ impl FramebufferBuilder {
 
     pub fn depth_target(mut self, target: u32, texture: &Texture) -> Self {
         self.fb.attach_2d(glow::DEPTH_ATTACHMENT, target, texture);
-        self.bytes += texture.bytes() / texture.layers.max(1) as u64;
+        self.bytes += texture.bytes();
         self
     }
 
@@ -125,14 +126,14 @@ impl FramebufferBuilder {
         let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
         self.fb.attach_layer(attachment, texture, layer);
         self.colors.push(attachment);
-        self.bytes += texture.bytes() / texture.layers.max(1) as u64;
+        self.bytes += texture.bytes();
         self
     }
 
     /// Layer `layer` of a depth array texture as the depth attachment.
     pub fn depth_layer(mut self, texture: &Texture, layer: i32) -> Self {
         self.fb.attach_layer(glow::DEPTH_ATTACHMENT, texture, layer);
-        self.bytes += texture.bytes() / texture.layers.max(1) as u64;
+        self.bytes += texture.bytes();
         self
     }
 

@@ -16,6 +16,54 @@ pub struct Texture {
     pub layers: i32,
 }
 
+/// Bytes held by live textures in this process (llvmpipe keeps them in system memory).
+static HELD: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The memory a run may hold in maps, targets and their readbacks (issue 28, item 5: sizes
+/// inside the documented ranges took all memory and were killed): `SHADOWLAB_MAX_MEMORY_MIB`
+/// if set, else half the machine's memory, and no more than three quarters of a process or
+/// cgroup limit where one is set.
+pub fn memory_budget() -> u64 {
+    if let Some(mib) = std::env::var("SHADOWLAB_MAX_MEMORY_MIB").ok().and_then(|v| v.trim().parse::<u64>().ok()) {
+        return mib << 20;
+    }
+    let read = |path: &str| std::fs::read_to_string(path).unwrap_or_default();
+    let total_kib = read("/proc/meminfo")
+        .lines()
+        .find_map(|l| l.strip_prefix("MemTotal:")?.trim().strip_suffix("kB")?.trim().parse::<u64>().ok())
+        .unwrap_or(8 << 20);
+    let mut budget = (total_kib << 10) / 2;
+    let address_space = read("/proc/self/limits")
+        .lines()
+        .find_map(|l| l.strip_prefix("Max address space")?.split_whitespace().next()?.parse::<u64>().ok());
+    let cgroup = read("/sys/fs/cgroup/memory.max").trim().parse::<u64>().ok();
+    for limit in [address_space, cgroup].into_iter().flatten() {
+        budget = budget.min(limit / 4 * 3);
+    }
+    budget
+}
+
+/// Says whether `bytes` more fit the budget beside what is held, before anything is
+/// allocated: refused with the figures and `what` they are for.
+pub fn reserve(bytes: u64, what: &str) -> anyhow::Result<()> {
+    let held = HELD.load(std::sync::atomic::Ordering::Relaxed);
+    let budget = memory_budget();
+    if held + bytes > budget {
+        let source = if std::env::var_os("SHADOWLAB_MAX_MEMORY_MIB").is_some() {
+            "set by SHADOWLAB_MAX_MEMORY_MIB"
+        } else {
+            "half this machine's memory, or less under a limit; SHADOWLAB_MAX_MEMORY_MIB sets it"
+        };
+        anyhow::bail!(
+            "{what} would take {} MiB beside the {} MiB already held, past this run's memory budget of {} MiB ({source}): choose a smaller size",
+            bytes >> 20,
+            held >> 20,
+            budget >> 20
+        );
+    }
+    Ok(())
+}
+
 /// (format, type) that pairs with an internal format for allocation and readback.
 fn pixel_format(internal: u32) -> (u32, u32) {
     match internal {
@@ -61,7 +109,9 @@ impl Texture {
             gl.tex_parameter_i32(target, glow::TEXTURE_WRAP_R, glow::CLAMP_TO_EDGE as i32);
             gl.tex_parameter_i32(target, glow::TEXTURE_MAX_LEVEL, 0);
         }
-        Texture { gl: gl.clone(), raw, target, internal_format: internal, width: w, height: h, layers }
+        let t = Texture { gl: gl.clone(), raw, target, internal_format: internal, width: w, height: h, layers };
+        HELD.fetch_add(t.bytes(), std::sync::atomic::Ordering::Relaxed);
+        t
     }
 
     /// A 2D texture of `internal` format (depth or colour), nearest-filtered, clamped.
@@ -222,6 +272,7 @@ impl Texture {
 
 impl Drop for Texture {
     fn drop(&mut self) {
+        HELD.fetch_sub(self.bytes(), std::sync::atomic::Ordering::Relaxed);
         unsafe { self.gl.delete_texture(self.raw) };
     }
 }

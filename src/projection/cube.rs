@@ -59,7 +59,7 @@ impl CubeFace {
 /// The view of face `face` for a light at `light`.
 pub fn face_view(light: Vec3, face: usize) -> Mat4 {
     let a = FACES[face];
-    glam::camera::rh::view::look_at_mat4(light, light + a.forward, a.up)
+    glam::camera::rh::view::look_to_mat4(light, a.forward, a.up)
 }
 
 /// 90° field of view, aspect 1 (P5).

@@ -105,7 +105,18 @@ fn light_box(points: &[Vec3], axes: &LightAxes) -> (Vec3, Vec3) {
 }
 
 fn fit_light_box(lo: Vec3, hi: Vec3, axes: LightAxes) -> OrthoFit {
-    OrthoFit { center: axes.to_world((lo + hi) * 0.5), axes, half: ((hi - lo) * 0.5).max(Vec3::splat(1e-4)) }
+    OrthoFit {
+        center: axes.to_world((lo + hi) * 0.5),
+        axes,
+        half: some_depth(((hi - lo) * 0.5).max(Vec3::splat(1e-4))),
+    }
+}
+
+/// Half extents with a box that is never flat: a flat scene lit along its normal (one
+/// polygon, no ground) had |Z| = 0, and the orthographic matrix divided by it ("the light's
+/// matrices are not finite numbers"). Each half extent is at least 1e-3 of the largest.
+fn some_depth(half: Vec3) -> Vec3 {
+    half.max(Vec3::splat(1e-3 * half.max_element().max(f32::MIN_POSITIVE)))
 }
 
 /// D4: C = the centre of the scene bounds, |X| = max over the 8 corners of |(V - C)·X̂|,
@@ -113,7 +124,7 @@ fn fit_light_box(lo: Vec3, hi: Vec3, axes: LightAxes) -> OrthoFit {
 pub fn fit_ortho_to_bounds(bounds: &Aabb, axes: LightAxes) -> OrthoFit {
     let c = bounds.center();
     let half = bounds.corners().iter().fold(Vec3::ZERO, |h, v| h.max(axes.to_light(*v - c).abs()));
-    OrthoFit { center: c, axes, half }
+    OrthoFit { center: c, axes, half: some_depth(half) }
 }
 
 /// The 8 corners of the camera frustum from its near plane to `distance`: near
@@ -252,6 +263,15 @@ pub fn fit_ortho_snapped(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// A flat scene lit along its normal gets a box with some depth, so finite matrices.
+    #[test]
+    fn a_flat_scene_along_the_light_has_a_finite_box() {
+        let flat = Aabb { min: Vec3::ZERO, max: Vec3::new(1.0, 1.0, 0.0) };
+        let fit = fit_ortho_to_bounds(&flat, LightAxes::any(Vec3::NEG_Z));
+        assert!(fit.view_projection().is_finite(), "{fit:?}");
+        assert!(fit.half.z > 0.0 && fit.contains(Vec3::new(0.5, 0.5, 0.0)));
+    }
     use glam::Vec4Swizzles;
 
     fn scene_bounds() -> Aabb {

@@ -146,6 +146,9 @@ pub fn save_apng(path: &Path, frames: &[image::RgbaImage], frame_ms: u16) -> any
     write_atomic(path, &bytes)
 }
 
+/// The longest stem [`unique_file_names`] gives.
+pub const MAX_STEM: usize = 200;
+
 /// File names (without extension) from object names: characters a file name should not have
 /// become `_`, and a name seen before gets `_2`, `_3`, ... so no file overwrites another.
 pub fn unique_file_names(names: impl IntoIterator<Item = String>) -> Vec<String> {
@@ -157,7 +160,9 @@ pub fn unique_file_names(names: impl IntoIterator<Item = String>) -> Vec<String>
                 .chars()
                 .map(|c| if c.is_ascii_alphanumeric() || c == '_' || c == '-' || c == '.' { c } else { '_' })
                 .collect();
-            let clean = clean.trim_start_matches('.').to_string();
+            // A file name is at most 255 bytes: a 400-character object name failed the run on
+            // "File name too long" after seven files. Room is left for the suffix and ".png".
+            let clean: String = clean.trim_start_matches('.').chars().take(MAX_STEM).collect();
             let mut file = clean.clone();
             let mut n = 1;
             while !seen.insert(file.to_ascii_lowercase()) {
@@ -265,6 +270,10 @@ mod tests {
     fn file_names_are_unique_and_safe() {
         let names = ["ao_bunny", "ao_bunny", "ao_a/b c", "ao_bunny_2", "ao_bunny"].map(String::from);
         assert_eq!(unique_file_names(names), ["ao_bunny", "ao_bunny_2", "ao_a_b_c", "ao_bunny_2_2", "ao_bunny_3"]);
+        // 400 characters: cut to a name the file system takes, still one file per object.
+        let long = unique_file_names(["x".repeat(400), "x".repeat(401)]);
+        assert!(long.iter().all(|n| n.len() <= MAX_STEM + 4), "{long:?}");
+        assert_ne!(long[0], long[1]);
     }
 
     #[test]

@@ -145,7 +145,7 @@ impl View {
 /// The uniform scale and translation applied to a loaded model (world = scale·file + translation).
 #[derive(Clone, Copy, Debug, serde::Serialize)]
 pub struct SceneTransform {
-    pub scale: f32,
+    pub scale: f64,
     pub translation: Vec3,
 }
 

@@ -19,6 +19,10 @@ const DEFAULT_ALBEDO: Vec3 = Vec3::new(0.78, 0.76, 0.72);
 pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let p = Path::new(path);
     let bytes = read_obj(p).map_err(|why| SceneError::Io(path.into(), why))?;
+    let (bytes, read) = normalize(bytes);
+    if read.latin1 {
+        eprintln!("warning: {path} is not UTF-8 text; it was read as Latin-1 (names may differ from the author's)");
+    }
     let (faces, any_group) = prescan(&bytes);
     let mut reader = std::io::BufReader::new(&bytes[..]);
     let dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -75,6 +79,8 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
         } else {
             "ignored (the file's faces could not be matched to its s statements)"
         },
+        skipped_lines: read.lines,
+        skipped_points: read.points,
         ..Default::default()
     };
     let mut meshes = Vec::new();
@@ -121,34 +127,36 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| path.into());
     let file_bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&m.bounds()));
     check_extent(path, &file_bounds)?;
-    if meshes.iter().flat_map(Mesh::triangles).all(|[a, b, c]| (b - a).cross(c - a).length_squared() == 0.0) {
+    // In f64: a model 2e-12 across has float32 cross products that underflow to 0.
+    let area = |[a, b, c]: [Vec3; 3]| (b - a).as_dvec3().cross((c - a).as_dvec3()).length_squared();
+    if meshes.iter().flat_map(Mesh::triangles).all(|t| area(t) == 0.0) {
         return Err(SceneError::Degenerate(path.into(), "none of its faces has any area".into()));
     }
     let transform = if options.raw {
         SceneTransform::IDENTITY
     } else {
         // Uniform scale to the stage; centred over the origin in x and z, standing on y = 0.
-        let scale = STAGE_SIZE / file_bounds.size().max_element().max(1e-12);
-        let c = file_bounds.center();
-        SceneTransform { scale, translation: Vec3::new(-c.x * scale, -file_bounds.min.y * scale, -c.z * scale) }
+        // In f64: the scale of a model 1e-40 across does not fit a float32.
+        let scale = STAGE_SIZE as f64 / file_bounds.size().as_dvec3().max_element().max(1e-300);
+        let c = file_bounds.center().as_dvec3();
+        let translation = glam::DVec3::new(-c.x * scale, -file_bounds.min.y as f64 * scale, -c.z * scale);
+        SceneTransform { scale, translation: translation.as_vec3() }
     };
     for m in &mut meshes {
         for p in &mut m.positions {
-            *p = *p * transform.scale + transform.translation;
+            *p = (p.as_dvec3() * transform.scale + transform.translation.as_dvec3()).as_vec3();
         }
     }
     let model_bounds = Aabb::from_points(meshes.iter().flat_map(|m| m.positions.iter().copied()));
     if !options.raw && !options.no_ground {
         let half = model_bounds.size().max_element() * 1.6;
+        // A hair under the model: a flat model (a plate, a disk) lay in the ground's own plane
+        // and the two depth-fought in streaks; 1e-4 of the model is under a pixel of any view.
+        let ground_y = model_bounds.min.y - 1e-4 * model_bounds.size().max_element();
         let c = model_bounds.center();
         meshes.push(
             MeshBuilder::new("ground", Vec3::new(0.72, 0.72, 0.68))
-                .quad(
-                    Vec3::new(c.x - half, model_bounds.min.y, c.z + half),
-                    Vec3::X * 2.0 * half,
-                    -Vec3::Z * 2.0 * half,
-                    16,
-                )
+                .quad(Vec3::new(c.x - half, ground_y, c.z + half), Vec3::X * 2.0 * half, -Vec3::Z * 2.0 * half, 16)
                 .finish(),
         );
     }
@@ -209,6 +217,47 @@ pub struct ImportReport {
     pub crease_deg: f32,
     /// Material colours (Kd) outside 0..1, clamped.
     pub clamped_colours: usize,
+    /// `l` polylines and `p` points: no surface to draw or to cast a shadow, so skipped.
+    pub skipped_lines: usize,
+    pub skipped_points: usize,
+}
+
+/// What [`normalize`] changed on the way in.
+#[derive(Default)]
+struct Read {
+    lines: usize,
+    points: usize,
+    latin1: bool,
+}
+
+/// The file as tobj can read it (issue 28, items 13 and 14): line endings of any system (a
+/// file with CR alone read as one line and gave "no triangles"), text that is not UTF-8 read
+/// as Latin-1 (tobj stopped at "read error"), and `l` and `p` statements blanked (counted:
+/// they have no area, and tobj's ignore flags still drew polylines as polygons). Blank
+/// lines keep every line number of the file.
+fn normalize(bytes: Vec<u8>) -> (Vec<u8>, Read) {
+    let mut read = Read::default();
+    let text = match String::from_utf8(bytes) {
+        Ok(t) => t,
+        Err(e) => {
+            read.latin1 = true;
+            e.into_bytes().iter().map(|&b| b as char).collect()
+        }
+    };
+    let text = if text.contains('\r') { text.replace("\r\n", "\n").replace('\r', "\n") } else { text };
+    let mut out = String::with_capacity(text.len());
+    for line in text.split_inclusive('\n') {
+        match line.split_whitespace().next() {
+            Some("l") => read.lines += 1,
+            Some("p") => read.points += 1,
+            _ => {
+                out.push_str(line);
+                continue;
+            }
+        }
+        out.push('\n');
+    }
+    (out.into_bytes(), read)
 }
 
 /// The .obj file's size limit: 1 GiB of text is some 20 million triangles, more than the
@@ -329,7 +378,7 @@ fn prescan(bytes: &[u8]) -> (Vec<FaceInfo>, bool) {
                     Some(g) => g.parse().unwrap_or(1),
                 }
             }
-            Some("f") | Some("l") => {
+            Some("f") => {
                 let corners: Vec<&str> = words.collect();
                 if corners.len() >= 3 {
                     let has_normals = corners.iter().all(|c| c.split('/').nth(2).is_some_and(|n| !n.is_empty()));

@@ -177,7 +177,8 @@ pub struct DepthMap {
 
 impl DepthMap {
     pub fn new(gpu: &Gpu, size: u32) -> anyhow::Result<DepthMap> {
-        let size = super::shadow_map_side(gpu, size)?;
+        let what = format!("a {size}² depth map and its readback");
+        let size = super::shadow_map_side(gpu, size, 4 + super::READBACK_BYTES, &what)?;
         let gl = &gpu.gl;
         let texture = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
         let framebuffer = Framebuffer::builder(gl, size, size).depth(&texture).build()?;
@@ -189,7 +190,8 @@ impl DepthMap {
     /// them all), each layer its own framebuffer; with `layered`, also one framebuffer
     /// holding every layer, for [`DepthMap::draw_layered`].
     pub fn new_array(gpu: &Gpu, size: u32, layers: u32, layered: bool) -> anyhow::Result<DepthMap> {
-        let size = super::shadow_map_side(gpu, size)?;
+        let what = format!("{layers} {size}² depth layers and a readback");
+        let size = super::shadow_map_side(gpu, size, 4 * layers as u64 + super::READBACK_BYTES, &what)?;
         let gl = &gpu.gl;
         let texture = Texture::new_2d_array(gl, glow::DEPTH_COMPONENT24, size, size, layers as i32);
         let framebuffers = (0..layers as i32)

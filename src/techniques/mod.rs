@@ -96,13 +96,19 @@ pub enum LightKind {
 }
 
 /// `--shadow-size` as a texture side, or the sentence saying the driver cannot make it.
-pub fn shadow_map_side(gpu: &Gpu, size: u32) -> anyhow::Result<i32> {
+/// `bytes_per_texel` is the whole map's: every layer, target, scratch copy and readback of
+/// one texel, so the estimate is checked against the memory budget before anything is made.
+pub fn shadow_map_side(gpu: &Gpu, size: u32, bytes_per_texel: u64, what: &str) -> anyhow::Result<i32> {
     let side = size as i32;
     if side > gpu.info.max_texture_size {
         anyhow::bail!("--shadow-size {side} exceeds this driver's GL_MAX_TEXTURE_SIZE ({})", gpu.info.max_texture_size);
     }
+    crate::gl::reserve((size as u64).pow(2) * bytes_per_texel, &format!("--shadow-size {size}: {what}"))?;
     Ok(side)
 }
+
+/// Bytes of the f32 RGBA readback a debug picture takes of one texel.
+pub const READBACK_BYTES: u64 = 16;
 
 /// Everything a pass needs to draw this frame.
 pub struct Frame<'a> {

@@ -111,6 +111,12 @@ impl TechniqueBuild for PointShadows {
         }
         let faces = fit_faces(scene, light, &params)?;
         let gl = &gpu.gl;
+        // Six faces, each read back for the cube cross: 6·(4 + 16) bytes a texel (an 8192²
+        // cube is 1.5 GiB of depth alone).
+        crate::gl::reserve(
+            (size as u64).pow(2) * 6 * (4 + super::READBACK_BYTES),
+            &format!("--shadow-size {size}: a cube map of six {size}² faces and their readbacks"),
+        )?;
 
         // The cube map, allocated face by face with glTexImage2D (P3), compared in hardware.
         let cube = Texture::new_cube(gl, glow::DEPTH_COMPONENT24, size);

@@ -157,7 +157,10 @@ impl FilterableMap {
         mipmaps: bool,
         log_space: bool,
     ) -> anyhow::Result<FilterableMap> {
-        let size = super::shadow_map_side(gpu, size)?;
+        // The targets, a blur scratch of one, the depth buffer, a readback.
+        let per_texel = (count as u64 + 1) * crate::gl::bytes_per_texel(format) + 4 + super::READBACK_BYTES;
+        let what = format!("{count} filterable {size}² map(s), a blur scratch and a readback");
+        let size = super::shadow_map_side(gpu, size, per_texel, &what)?;
         let gl = &gpu.gl;
         let targets: Vec<Texture> = (0..count).map(|_| Texture::new_2d(gl, format, size, size)).collect();
         let depth = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
@@ -182,7 +185,11 @@ impl FilterableMap {
         blur: u32,
         log_space: bool,
     ) -> anyhow::Result<FilterableMap> {
-        let size = super::shadow_map_side(gpu, size)?;
+        let depth_layers = if layered { layers as u64 } else { 1 };
+        let per_texel =
+            (layers as u64 + 1) * crate::gl::bytes_per_texel(format) + 4 * depth_layers + super::READBACK_BYTES;
+        let what = format!("{layers} filterable {size}² layers, a blur scratch and a readback");
+        let size = super::shadow_map_side(gpu, size, per_texel, &what)?;
         let gl = &gpu.gl;
         let target = Texture::new_2d_array(gl, format, size, size, layers as i32);
         let (framebuffers, depth, layered) = if layered {

@@ -104,14 +104,19 @@ pub fn main() -> ExitCode {
 }
 
 pub fn command() -> clap::Command {
-    CompareArgs::augment_args(CommonArgs::augment_args(clap::Command::new("compare")))
-        // Its own default, said where the user reads it (`--help` said 1, report.frames 5).
-        .mut_arg("frames", |a| {
-            a.default_value(DEFAULT_FRAMES_TEXT)
-                .help("Frames timed per technique, each pass's time the median over them (a --scenario renders 1 unless given)")
-        })
-        .about("compare: every registered technique on one scene, view and light, scored against the ray-traced ground truth")
-        .after_help("Writes grid.png, report.md, report.json and pareto.png into --out (default out/compare).")
+    crate::params::negative_values_reach_the_checks(CompareArgs::augment_args(CommonArgs::augment_args(
+        clap::Command::new("compare"),
+    )))
+    // Its own default, said where the user reads it (`--help` said 1, report.frames 5).
+    .mut_arg("frames", |a| {
+        a.default_value(DEFAULT_FRAMES_TEXT).help(
+            "Frames timed per technique, each pass's time the median over them (a --scenario renders 1 unless given)",
+        )
+    })
+    .about(
+        "compare: every registered technique on one scene, view and light, scored against the ray-traced ground truth",
+    )
+    .after_help("Writes grid.png, report.md, report.json and pareto.png into --out (default out/compare).")
 }
 
 pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
