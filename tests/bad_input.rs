@@ -201,8 +201,8 @@ fn absurd_numbers_are_refused_centrally() {
     fails_with(&["--scene", flat.to_str().unwrap()], "none of its faces has any area");
     fails_with(&["--light-pos", "1e30,1e30,1e30"], "--light-pos 1e30,1e30,1e30 is");
     fails_with(&["--eye", "1e30,0,0"], "--eye at 1e30,0.0,0.0 is");
-    // A 16384² cube face is 1 GiB, more than llvmpipe allocates: the sentence says so.
-    fails_with(&["--shadow-size", "16384"], "could not allocate a 16384x16384 render target (1024 MiB");
+    // A 16384² cube (6 GiB of depth) is refused by the memory budget before the driver is
+    // asked: tests/hostile.rs's item-5 rows.
     // The family's map size goes to 16384; the convolution map's 2M/4 RGBA32F targets stop at 8192.
     example_fails_with("convolution_shadows", &["--shadow-size", "16384"], "too large for convolution shadow maps");
 }

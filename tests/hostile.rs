@@ -339,6 +339,46 @@ const CASES: &[Case] = &[
         &["--reference-soft", "2", "--soft-angle", "3"],
         "--soft-angle changes nothing here",
     ),
+    // 8. In-range numbers that blanked the result: the ranges end where the technique still
+    // works (measured: see each check's comment), or the run says what went wrong.
+    refused(
+        "camera near 1e-6",
+        "point_shadows",
+        &["--camera-near", "1e-6"],
+        "times nearer than the camera's far plane",
+    ),
+    refused("point near 1e-6", "point_shadows", &["--near", "1e-6"], "times nearer than the faces' far plane"),
+    refused(
+        "point near 10",
+        "point_shadows",
+        &["--near", "10"],
+        "--near 10 puts every face's near plane past the whole scene",
+    ),
+    refused(
+        "point near floor 9",
+        "point_shadows",
+        &["--near-floor", "9"],
+        "--near-floor 9 puts every face's near plane past",
+    ),
+    refused(
+        "point soft reference 1e30",
+        "point_shadows",
+        &["--reference-soft", "1e30"],
+        "is a sphere light that reaches the scene",
+    ),
+    refused(
+        "directional soft reference 720",
+        "directional_shadows",
+        &["--reference-soft", "720"],
+        "is a cone of 720° around a directional light",
+    ),
+    refused("esm C 1e-30", "esm", &["--c", "1e-30"], "1e-30 must be at least 5"),
+    refused(
+        "bake moved 1e30",
+        "ao_bake",
+        &["--move", "boxes", "--move-by", "1e30,0,0"],
+        "more than 10 times the scene's size",
+    ),
     // 10. Nulls and figures that were not what they said.
     refused(
         "pcss light sphere around the scene",
@@ -395,6 +435,14 @@ const CASES: &[Case] = &[
         plant: &[],
         env: &[MIB_4096],
         expect: Refused("past this run's memory budget of 4096 MiB"),
+    },
+    Case {
+        name: "cube 16384 past the budget",
+        example: "point_shadows",
+        args: &["--shadow-size", "16384"],
+        plant: &[],
+        env: &[MIB_4096],
+        expect: Refused("a cube map of six 16384² faces and their readbacks would take 30720 MiB"),
     },
     Case {
         name: "cube 8192 past the budget",

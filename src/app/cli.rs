@@ -127,6 +127,30 @@ pub fn common_idle(common: &CommonArgs, scene: &Scene) -> Vec<IdleFlag> {
     idle
 }
 
+/// A soft reference's light that is still a light outside the scene (issue 28, item 8: a
+/// point light's sphere of radius 1e30, or a directional cone of 720°, scored the technique
+/// against an all-lit or meaningless truth): a sphere that reaches no surface, a cone of at
+/// most 45° (PCSS's own --light-angle range).
+pub fn check_reference_soft(common: &CommonArgs, light: &Light, scene: &Scene) -> anyhow::Result<()> {
+    let Some(radius) = common.reference_soft else { return Ok(()) };
+    match light {
+        Light::Point { position } => {
+            let nearest = crate::projection::cube::distance_to_triangles(*position, scene.triangles());
+            if radius >= nearest {
+                anyhow::bail!("--reference-soft {} is a sphere light that reaches the scene (its nearest surface is {nearest:.3} from the light's centre): give less than {nearest:.3}", crate::params::number(radius as f64));
+            }
+        }
+        Light::Directional { .. } if radius > MAX_SOFT_ANGLE => {
+            anyhow::bail!("--reference-soft {radius} is a cone of {radius}° around a directional light; past {MAX_SOFT_ANGLE}° it is no longer one direction's light: give at most {MAX_SOFT_ANGLE}")
+        }
+        Light::Directional { .. } => {}
+    }
+    Ok(())
+}
+
+/// The widest directional soft light, degrees.
+const MAX_SOFT_ANGLE: f32 = 45.0;
+
 /// The error and its causes as one line.
 pub fn sentence(e: &anyhow::Error) -> String {
     e.chain().map(|c| c.to_string()).collect::<Vec<_>>().join(": ")
@@ -166,6 +190,12 @@ pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
         scene.camera.near = common.camera_near.unwrap_or(scene.camera.near);
         scene.camera.far = common.camera_far.unwrap_or(scene.camera.far);
         scene.camera_range = crate::scene::CameraRange::Pinned;
+        // Issue 28, item 8: a near plane 1e-6 blanked or garbled the frame. Measured on the
+        // default stage (far 22.3): near 1e-3 (1:2.2e4) 0.48% wrong, 1e-4 (1:2.2e5) 3.8%.
+        let (near, far) = (scene.camera.near, scene.camera.far);
+        if near > 0.0 && far / near > MAX_CAMERA_DEPTH_RATIO {
+            anyhow::bail!("--camera-near {near} is {:.1e} times nearer than the camera's far plane ({far:.3}), past the {MAX_CAMERA_DEPTH_RATIO:e} at which the depth buffer still orders the scene: give at least {:.3e}", far / near, far / MAX_CAMERA_DEPTH_RATIO);
+        }
         if scene.camera.far <= scene.camera.near {
             anyhow::bail!(
                 "--camera-far {} must be larger than the camera's near plane ({})",
@@ -238,6 +268,9 @@ pub fn check_setup(scene: &Scene, common: &CommonArgs) -> anyhow::Result<()> {
     }
     Ok(())
 }
+
+/// The largest far/near the camera may have (measured, see `load_scene`).
+const MAX_CAMERA_DEPTH_RATIO: f32 = 1e4;
 
 /// Past this radius the scene's matrices and depth ranges overflow float32 (1e38) in their
 /// squares and products.

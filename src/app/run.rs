@@ -11,7 +11,7 @@ use crate::gl::Gpu;
 use crate::techniques::{idle_when, Technique, TechniqueBuild};
 
 use super::claims::example_measurements;
-use super::cli::{choose_light, common_idle, exit_with, load_scene, parse, refuse_idle};
+use super::cli::{check_reference_soft, choose_light, common_idle, exit_with, load_scene, parse, refuse_idle};
 use super::output::write_outputs;
 use super::renderer::Renderer;
 use super::CommonArgs;
@@ -59,6 +59,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }));
     idle.extend(T::idle_flags(&params, &light));
     refuse_idle(&command::<T>(), &matches, &idle)?;
+    check_reference_soft(&common, &light, &scene)?;
     if common.window {
         return super::viewer::run::<T>(common, matches, scene, light, out);
     }

@@ -83,6 +83,13 @@ impl TechniqueBuild for AoBake {
                 let names: Vec<&str> = scene.meshes.iter().map(|m| m.name.as_str()).collect();
                 anyhow::bail!("--move {name}: the scene has no such object (it has {})", names.join(", "));
             }
+            // Issue 28, item 8: 1e30 sent the object past float32's reach of the scene; the
+            // lesson (A2) needs it moved within the stage, a few of its sizes at most.
+            let size = scene.bounds.size().length();
+            let by = params.move_by.as_dvec3().length() as f32;
+            if by.is_nan() || by > 10.0 * size {
+                anyhow::bail!("--move-by moves {name} {by:.3e} away, more than 10 times the scene's size ({size:.3}): baked AO not following needs it moved within the stage");
+            }
         }
         let gl = &gpu.gl;
         let start = Instant::now();

@@ -35,7 +35,10 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
 // ---------------------------------------------------------------------------------------------
 
 /// E1's C: float32 overflows above ~88 (E4), log space allows any.
-pub const C: Ranged<f32> = Ranged::above(0.0, 1000.0, 0.5, "");
+/// From 5: below it every shadow of the default stage is gone (measured with --reference:
+/// C = 1 and 2 miss all 3.1% of shadowed pixels, C = 5 misses 2.5%, 10 0.9%, 80 0.09%); E4's
+/// sweep starts there.
+pub const C: Ranged<f32> = Ranged::real(5.0, 1000.0, 0.5, "");
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct EsmParams {

@@ -165,6 +165,9 @@ impl TechniqueBuild for PointShadows {
     }
 }
 
+/// The largest far/near a face may have (measured, see `fit_faces`).
+const MAX_DEPTH_RATIO: f32 = 1e5;
+
 /// P6/P7 with the flags' overrides.
 fn fit_faces(scene: &Scene, light: Vec3, p: &PointShadowParams) -> anyhow::Result<[CubeFace; 6]> {
     let points: Vec<Vec3> = match p.fit {
@@ -174,6 +177,19 @@ fn fit_faces(scene: &Scene, light: Vec3, p: &PointShadowParams) -> anyhow::Resul
     let near =
         p.near.unwrap_or_else(|| near_from_distance(distance_to_triangles(light, scene.triangles()), p.near_floor));
     let mut faces = fit_point_faces(light, &points, near);
+    // Issue 28, item 8: near past everything silently became far = 2·near (no shadow at
+    // all), and a near 1e5 times under far left the depth buffer no steps for the scene
+    // (measured on the default stage, far 8.3: near 1e-4 scored 0.47% wrong, 1e-5 6.2%).
+    let flag = if p.near.is_some() { "--near" } else { "--near-floor" };
+    // The deepest any point lies in any face: its largest coordinate from the light.
+    let reach = points.iter().map(|v| (*v - light).abs().max_element()).fold(0.0f32, f32::max);
+    if near >= reach {
+        anyhow::bail!("{flag} {near} puts every face's near plane past the whole scene (at most {reach:.3} from the light): give less than {reach:.3}");
+    }
+    let far_max = faces.iter().map(|f| f.far).fold(0.0f32, f32::max);
+    if far_max / near > MAX_DEPTH_RATIO {
+        anyhow::bail!("{flag} {near} is {:.1e} times nearer than the faces' far plane ({far_max:.3}), past the {MAX_DEPTH_RATIO:e} at which the depth map still tells the scene's depths apart: give at least {:.3e}", far_max / near, far_max / MAX_DEPTH_RATIO);
+    }
     if let Some(far) = p.far {
         if far <= near {
             anyhow::bail!("--far {far} must be larger than near ({near})");

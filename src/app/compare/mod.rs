@@ -26,10 +26,10 @@ use crate::gl::Gpu;
 use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
 use crate::report::plot::{scatter_png, Point};
 use crate::report::{save_png, write_atomic};
-use crate::scene::Scene;
+use crate::scene::{Light, Scene};
 use crate::techniques::{entries_named, idle_when, LightKind, MapInfo};
 
-use super::cli::{common_idle, exit_with, light_for, load_scene, parse, refuse_idle, sentence};
+use super::cli::{check_reference_soft, common_idle, exit_with, light_for, load_scene, parse, refuse_idle, sentence};
 use super::output::{remove_stale_report, write_json};
 use super::renderer::{Renderer, FACING};
 use super::CommonArgs;
@@ -187,6 +187,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }
     let scene = load_scene(&common)?;
     refuse_idle(&command(), &matches, &common_idle(&common, &scene))?;
+    // The soft section's light is the directional one.
+    check_reference_soft(&common, &Light::Directional { direction: scene.light_dir }, &scene)?;
     let extra: Vec<String> =
         args.shadow_size.map(|n| vec!["--shadow-size".to_string(), n.to_string()]).unwrap_or_default();
     if common.window {
@@ -245,7 +247,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         "mismatch against ground truth (%)",
         &points,
     )
-    .map_err(|e| anyhow::anyhow!("cannot draw pareto.png: {e}"))?;
+    .context("cannot draw pareto.png")?;
     // Last, so that its presence means the run finished.
     write_json(&out.join("report.json"), &json_report(&rows, &scene, &common, model, soft_model, &gpu, frames))?;
 
