@@ -372,6 +372,7 @@ const CASES: &[Case] = &[
         &["--reference-soft", "720"],
         "is a cone of 720° around a directional light",
     ),
+    refused("lispsm n 1e-6", "psm", &["--variant", "lispsm", "--lispsm-n", "1e-6"], "is under a hundredth of n_opt"),
     refused("esm C 1e-30", "esm", &["--c", "1e-30"], "1e-30 must be at least 5"),
     refused(
         "bake moved 1e30",

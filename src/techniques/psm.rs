@@ -81,8 +81,23 @@ impl TechniqueBuild for Psm {
     type Params = PsmParams;
     const INFO: TechniqueInfo = INFO;
 
-    fn new(gpu: &Gpu, _scene: &Scene, light: Light, params: PsmParams) -> anyhow::Result<Self> {
+    fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PsmParams) -> anyhow::Result<Self> {
         let direction = require_directional(light, "psm")?;
+        // Issue 28, item 8: a tiny n warps every depth onto the map's near plane and every
+        // shadow goes (measured on the default stage, n_opt 28.6: n = 1 scores 0.03% wrong,
+        // 0.1 0.5%, 0.01 3.0%, 1e-3 all 3.1% of shadow missed): at least n_opt / 100, n_opt
+        // taken over the camera's whole depth range (1.7 there; each frame fits its own).
+        if let (Variant::Lispsm, Some(n)) = (params.variant, params.lispsm_n) {
+            let cam = &scene.camera;
+            let sin_gamma = (cam.target - cam.eye).normalize().cross(direction.normalize()).length();
+            let distance = params.shadow_distance.unwrap_or(cam.far).min(cam.far);
+            let n_opt = crate::projection::psm::lispsm_n_opt(cam.near, distance, sin_gamma);
+            anyhow::ensure!(
+                n >= n_opt / 100.0,
+                "--lispsm-n {n} is under a hundredth of n_opt over the camera's whole depth range ({n_opt:.3}): the warp would press every depth onto the map's near plane and lose the shadows; give at least {:.3}",
+                n_opt / 100.0
+            );
+        }
         let map = DepthMap::new(gpu, params.shadow_size)?;
         map.texture.set_compare(true);
         map.texture.set_filter(glow::LINEAR, glow::LINEAR);
