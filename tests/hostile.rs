@@ -572,8 +572,12 @@ fn every_hostile_case_gets_a_sentence_or_a_right_result() {
         args.extend(["--out".to_string(), format!("{d}/out")]);
         let mut command = Command::new(common::example(case.example));
         command.args(&args).current_dir(&dir).envs(case.env.iter().copied());
-        // The hang guard: every case here finishes in seconds.
-        let (code, log) = common::run_command_within(&mut command, Duration::from_secs(120));
+        // The hang guard: every case here finishes in seconds. A hang is one more failed row.
+        let Some((code, log)) = common::try_run_command_within(&mut command, Duration::from_secs(60)) else {
+            failures.push(format!("{}: hung (killed after 60 s)\n  {} {}", case.name, case.example, args.join(" ")));
+            let _ = std::fs::remove_dir_all(&dir);
+            continue;
+        };
         let first = log.lines().find(|l| !l.trim().is_empty()).unwrap_or("");
         let wrong = if log.contains("panicked") || log.contains("RUST_BACKTRACE") {
             Some("panicked".to_string())

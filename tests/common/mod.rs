@@ -56,6 +56,13 @@ pub fn run_command(command: &mut Command) -> (i32, String) {
 
 /// Runs `command` to completion; kills it and panics past `timeout`.
 pub fn run_command_within(command: &mut Command, timeout: std::time::Duration) -> (i32, String) {
+    try_run_command_within(command, timeout)
+        .unwrap_or_else(|| panic!("{command:?} ran past {timeout:?} and was killed"))
+}
+
+/// Runs `command` to completion; None if it ran past `timeout` (it is killed).
+#[allow(dead_code)]
+pub fn try_run_command_within(command: &mut Command, timeout: std::time::Duration) -> Option<(i32, String)> {
     use std::io::Read;
     let mut child = command
         .stdout(std::process::Stdio::piped())
@@ -79,13 +86,13 @@ pub fn run_command_within(command: &mut Command, timeout: std::time::Duration) -
         if start.elapsed() > timeout {
             let _ = child.kill();
             let _ = child.wait();
-            panic!("{command:?} ran past {timeout:?} and was killed");
+            return None;
         }
         std::thread::sleep(std::time::Duration::from_millis(20));
     };
     let text =
         String::from_utf8_lossy(&out.join().unwrap()).into_owned() + &String::from_utf8_lossy(&err.join().unwrap());
-    (status.code().unwrap_or(-1), text)
+    Some((status.code().unwrap_or(-1), text))
 }
 
 /// Says that the running test skipped, and why, where `cargo test` shows it: libtest captures
