@@ -61,7 +61,6 @@ pub fn run_command_within(command: &mut Command, timeout: std::time::Duration) -
 }
 
 /// Runs `command` to completion; None if it ran past `timeout` (it is killed).
-#[allow(dead_code)]
 pub fn try_run_command_within(command: &mut Command, timeout: std::time::Duration) -> Option<(i32, String)> {
     use std::io::Read;
     let mut child = command
