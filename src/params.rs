@@ -240,6 +240,11 @@ pub fn ranges_json(command: &clap::Command) -> serde_json::Value {
     serde_json::Value::Object(ranges)
 }
 
+/// A choice as the command line spells it (`linear-depth`), for sentences about flags.
+pub fn flag_value(v: &impl clap::ValueEnum) -> String {
+    v.to_possible_value().map(|p| p.get_name().to_string()).unwrap_or_default()
+}
+
 /// WIDTHxHEIGHT, each side from 1 to 16384.
 pub fn parse_size(s: &str) -> Result<(u32, u32), String> {
     let bad = || format!("'{s}' is not a size: write WIDTHxHEIGHT with each side from 1 to 16384, e.g. 1280x720");

@@ -255,7 +255,7 @@ impl TechniqueBuild for CascadedShadows {
     fn idle_flags(p: &CascadeParams, _light: &Light) -> Vec<super::IdleFlag> {
         use super::idle_when;
         use CascadeFilter::{Esm, Vsm};
-        let filter = format!("{:?}", p.filter).to_lowercase();
+        let filter = crate::params::flag_value(&p.filter);
         let mut idle = idle_when(!matches!(p.filter, Esm | Vsm), &["blur"], || {
             format!("it blurs the cascades' moments and --filter {filter} keeps depths; add --filter esm or vsm")
         });

@@ -161,21 +161,13 @@ impl TechniqueBuild for Pcf {
 
     fn idle_flags(p: &PcfParams, _light: &Light) -> Vec<IdleFlag> {
         let mut idle = idle_when(p.filter != Filter::Grid, &["kernel", "taps", "plane_bias"], || {
-            format!("it shapes grid PCF's N×N taps (F6) and --filter is {}; add --filter grid", p.filter.name())
+            format!(
+                "it shapes grid PCF's N×N taps (F6) and --filter is {}; add --filter grid",
+                crate::params::flag_value(&p.filter)
+            )
         });
         idle.extend(p.fit.idle_flags());
         idle
-    }
-}
-
-impl Filter {
-    fn name(self) -> &'static str {
-        match self {
-            Filter::Nearest => "nearest",
-            Filter::LinearDepth => "linear-depth",
-            Filter::Hardware => "hardware",
-            Filter::Grid => "grid",
-        }
     }
 }
 

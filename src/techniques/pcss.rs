@@ -162,8 +162,7 @@ impl TechniqueBuild for Pcss {
         })
     }
 
-    fn idle_flags(p: &PcssParams, light: &Light) -> Vec<super::IdleFlag> {
-        let _ = p;
+    fn idle_flags(_params: &PcssParams, light: &Light) -> Vec<super::IdleFlag> {
         match light {
             Light::Point { .. } => vec![(
                 "light_angle",

@@ -118,7 +118,7 @@ impl TechniqueBuild for Psm {
     }
 
     fn idle_flags(p: &PsmParams, _light: &Light) -> Vec<super::IdleFlag> {
-        let variant = format!("{:?}", p.variant).to_lowercase();
+        let variant = crate::params::flag_value(&p.variant);
         let mut idle = super::idle_when(p.variant != Variant::Psm, &["pullback"], || {
             format!("it pulls back PSM's virtual camera and --variant is {variant}; add --variant psm")
         });
