@@ -180,3 +180,58 @@ fn layered_pass_draws_the_same_cascades_as_k_passes() {
         assert_eq!(differ, 0, "{filter:?}: --layered differs from K passes on {differ} pixels");
     }
 }
+
+/// `--split-at` (the cascades tutorial's like-for-like splits): every cascade ends where it
+/// was asked, the first starts at the near plane, and on the tutorial's stage (everything
+/// within 30 m of the camera) the first three cascades hold the pixels, the last two none.
+#[test]
+fn fixed_splits_end_each_cascade_where_asked() {
+    use shadowlab::projection::cascades::{CascadeFit, SplitEnds};
+    use shadowlab::techniques::cascaded_shadows::CascadeFilter;
+    let _lock = common::gl_lock();
+    let ends = vec![10.0, 20.0, 50.0, 250.0, 500.0];
+    let p = CascadeParams {
+        cascades: 5,
+        shadow_size: 256,
+        split_at: Some(SplitEnds(ends.clone())),
+        fit: CascadeFit::Tight,
+        filter: CascadeFilter::Nearest,
+        ..default_params()
+    };
+    let r = common::render_in::<CascadedShadows>(shadowlab::scene::stages::peer_cascades(), None, (320, 180), p);
+    common::assert_no_gl_errors(&r.gpu);
+    let report = r.technique.report();
+    let splits: Vec<[f32; 2]> = report["light"]["cascades"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|c| serde_json::from_value(c["split"].clone()).unwrap())
+        .collect();
+    let near = r.view.camera.near;
+    assert_eq!(splits[0][0], near, "the first cascade starts at the near plane");
+    assert_eq!(splits.iter().map(|s| s[1]).collect::<Vec<_>>(), ends, "each cascade ends where --split-at says");
+    let pixels = pixels_per_cascade(&r, 5);
+    eprintln!("pixels per cascade: {pixels:?}");
+    // Measured: [19961, 8004, 1920, 0, 0] of 57600.
+    assert!(pixels[..3].iter().all(|n| *n > 1000) && pixels[3..].iter().all(|n| *n == 0), "{pixels:?}");
+}
+
+/// `--kernel N` for the depth filters: 3×3 nearest compares (the cascades tutorial's PCF)
+/// leave partly lit pixels along every shadow edge, a hundred times more than one nearest
+/// compare leaves.
+#[test]
+fn a_kernel_of_nearest_compares_softens_the_edges() {
+    use shadowlab::techniques::cascaded_shadows::CascadeFilter;
+    let _lock = common::gl_lock();
+    let partial = |kernel: u32| {
+        let p =
+            CascadeParams { cascades: 4, shadow_size: 256, filter: CascadeFilter::Nearest, kernel, ..default_params() };
+        let r = common::render::<CascadedShadows>((320, 180), p);
+        common::assert_no_gl_errors(&r.gpu);
+        r.main_pass.visibility().iter().filter(|v| **v > 0.01 && **v < 0.99).count()
+    };
+    let (one, three) = (partial(1), partial(3));
+    eprintln!("partly lit pixels: kernel 1 {one}, kernel 3 {three}");
+    // Measured: kernel 1 17, kernel 3 2356 of 57600.
+    assert!(three > 1000 && three > 20 * one, "kernel 1: {one}, kernel 3: {three} partly lit pixels");
+}

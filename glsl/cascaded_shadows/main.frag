@@ -10,7 +10,11 @@
 #endif
 
 uniform mat4 uView;
-uniform mat4 uCascadeViewProjection[8];
+// Cascade 0's light view-projection; cascade c's map coordinates are cascade 0's scaled and
+// offset per axis (the boxes share the light's axes), so a pixel multiplies one matrix.
+uniform mat4 uCascade0ViewProjection;
+uniform vec3 uCascadeScale[8];
+uniform vec3 uCascadeOffset[8];
 // View depths where the cascades start and end: uSplits[i] .. uSplits[i + 1].
 uniform float uSplits[9];
 uniform vec3 uLightDir;
@@ -35,13 +39,16 @@ float cascadeMap(int c, vec3 p) {
 #elif defined(FILTER_VSM)
     return chebyshevUpperBound(texture(uCascades, vec3(p.xy, float(c))).xy, p.z, uMinVariance, uBleedReduction);
 #else
-    return texture(uCascades, vec4(p.xy, float(c), p.z));
+    // F6's grid over the cascade, KERNEL × KERNEL compares a texel apart (1: one).
+    float sum = 0.0;
+    for (int y = 0; y < KERNEL; ++y) {
+        for (int x = 0; x < KERNEL; ++x) {
+            vec2 offset = (vec2(x, y) - float(KERNEL / 2)) / uShadowSize;
+            sum += texture(uCascades, vec4(p.xy + offset, float(c), p.z));
+        }
+    }
+    return sum / float(KERNEL * KERNEL);
 #endif
-}
-
-vec3 inCascade(int c) {
-    vec4 clip = uCascadeViewProjection[c] * vec4(vWorldPos, 1.0);
-    return clip.xyz / clip.w * 0.5 + 0.5;
 }
 
 bool inside(vec3 p) {
@@ -53,20 +60,30 @@ const vec3 CASCADE_TINT[8] = vec3[8](vec3(1.0, 0.45, 0.45), vec3(0.45, 1.0, 0.45
 
 void main() {
     float depth = -(uView * vec4(vWorldPos, 1.0)).z;
+    vec4 clip = uCascade0ViewProjection * vec4(vWorldPos, 1.0);
+    vec3 q = clip.xyz / clip.w * 0.5 + 0.5;
+    // The cascade: how many splits lie at or before the pixel's depth, summed without a
+    // branch (an if per cascade costs llvmpipe a masked store per variable per cascade).
     int c = 0;
     for (int i = 1; i < CASCADES; ++i) {
-        if (depth >= uSplits[i]) c = i;
+        c += int(depth >= uSplits[i]);
     }
-    vec3 p = inCascade(c);
+    vec3 scale = uCascadeScale[c], offset = uCascadeOffset[c];
+    float start = uSplits[c], end = uSplits[c + 1];
+    vec3 p = q * scale + offset;
     bool covered = depth <= uSplits[CASCADES] && inside(p);
     float visibility = covered ? cascadeMap(c, p) : 1.0;
     // L6: across the band before the split, fade into the next cascade.
-    float end = uSplits[c + 1];
-    float band = uBlendBand * (end - uSplits[c]);
-    if (covered && c + 1 < CASCADES && band > 0.0 && depth > end - band) {
-        vec3 q = inCascade(c + 1);
-        if (inside(q)) {
-            visibility = mix(cascadeMap(c + 1, q), visibility, (end - depth) / band);
+    float band = uBlendBand * (end - start);
+    // A loop run once or not at all, not an if: llvmpipe runs an if's body for every pixel
+    // (masked), even when no pixel takes it, but leaves a loop as soon as no pixel is in it;
+    // so the second lookup costs only the pixels (in 4x4 groups) inside a band (on a GPU
+    // the two are the same branch).
+    bool inBand = covered && c + 1 < CASCADES && band > 0.0 && depth > end - band;
+    for (int once = 0; once < int(inBand); ++once) {
+        vec3 next = q * uCascadeScale[c + 1] + uCascadeOffset[c + 1];
+        if (inside(next)) {
+            visibility = mix(cascadeMap(c + 1, next), visibility, (end - depth) / band);
         }
     }
     shadeAndWrite(viewFacingNormal(), -uLightDir, visibility);

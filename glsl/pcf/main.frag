@@ -4,7 +4,7 @@
 //                        as a plain sampler2D, then compared: the pointless filtering of F4;
 //   FILTER_HARDWARE      sampler2DShadow with GL_LINEAR: four compares, bilinearly blended (F5);
 //   FILTER_GRID          N×N taps in this shader (F6), KERNEL_RADIUS = (N - 1) / 2, each tap a
-//                        hardware 2×2 compare or a nearest compare (the sampler's filter).
+//                        hardware 2×2 compare or (TAPS_NEAREST) one texel fetched and compared.
 #include "common/directional.glsl"
 
 #ifdef FILTER_LINEAR_DEPTH
@@ -14,11 +14,25 @@ float shadowFactor(vec3 p) {
     // Interpolated depth, compared once: the result is still 0 or 1, only the boundary moves.
     return p.z <= texture(uDepthMap, p.xy).r ? 1.0 : 0.0;
 }
+#elif defined(FILTER_GRID)
+#include "common/receiver_plane.glsl"
+
+#if TAPS_NEAREST
+// A nearest tap compares one texel: fetched and compared here, as a compare with GL_NEAREST
+// would (on llvmpipe a plain fetch costs less than its shadow sampler: about 6 of the 40 ms
+// of a 3×3 main pass at 1280x720, on one core).
+uniform sampler2D uShadowMap;
+
+float tap(vec3 p) {
+    return p.z <= texture(uShadowMap, p.xy).r ? 1.0 : 0.0;
+}
 #else
 uniform sampler2DShadow uShadowMap;
 
-#ifdef FILTER_GRID
-#include "common/receiver_plane.glsl"
+float tap(vec3 p) {
+    return texture(uShadowMap, p);
+}
+#endif
 
 // PLANE_BIAS = 0 turns the receiver-plane bias off and shows the acne it prevents.
 vec2 depthGradient(vec3 p) {
@@ -33,17 +47,18 @@ float shadowFactor(vec3 p) {
     for (int j = -KERNEL_RADIUS; j <= KERNEL_RADIUS; ++j) {
         for (int i = -KERNEL_RADIUS; i <= KERNEL_RADIUS; ++i) {
             vec2 offset = vec2(i, j) * texel;
-            sum += texture(uShadowMap, vec3(p.xy + offset, p.z + dot(offset, gradient)));
+            sum += tap(vec3(p.xy + offset, p.z + dot(offset, gradient)));
         }
     }
     float n = float(2 * KERNEL_RADIUS + 1);
     return sum / (n * n);
 }
 #else
+uniform sampler2DShadow uShadowMap;
+
 float shadowFactor(vec3 p) {
     return texture(uShadowMap, p);
 }
-#endif
 #endif
 
 void main() {

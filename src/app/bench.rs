@@ -34,19 +34,26 @@ pub struct BenchArgs {
     /// Only these registry entries, comma-separated
     #[arg(long)]
     pub techniques: Option<String>,
-    /// Instead of the sweeps: the six configurations of the tutorial programs students know best (LearnOpenGL's shadow mapping at 1024² and 2048² with 3x3 PCF, point shadows at 1024² and 2048² cubes, cascaded shadow mapping with 5 cascades of 4096² and 1024²) on stages built from their descriptions (--scene peer-*), 200 frames each unless --frames says otherwise
+    /// Instead of the sweeps: the six configurations of the tutorial programs students know best, like for like (LearnOpenGL's shadow mapping at 1024² and 2048² with 3x3 nearest PCF, point shadows at 1024² and 2048² cubes, cascaded shadow mapping with its 5 cascades at 4096² and 1024²) on their scenes (--scene peer-*), and shadowlab's own defaults beside them; 200 frames each unless --frames says otherwise
     #[arg(long)]
     pub peer: bool,
 }
 
-/// `bench --peer`'s configurations: (label, registry entry, scene, flags).
-pub const PEER_CONFIGURATIONS: [(&str, &str, &str, &[&str]); 6] = [
-    ("directional 1024", "pcf:grid", "peer-directional", &["--kernel", "3", "--shadow-size", "1024"]),
-    ("directional 2048", "pcf:grid", "peer-directional", &["--kernel", "3", "--shadow-size", "2048"]),
+/// `bench --peer`'s configurations: (label, registry entry, scene, flags). The first six draw
+/// the tutorials' work: their scenes, their filter taps (nine nearest compares, no
+/// receiver-plane bias), the cascades tutorial's five cascades ending at 10, 20, 50, 250 and
+/// 500 m, each box its slice's corners (no stabilisation). The last two are shadowlab's own defaults on the same
+/// stages, beside them.
+#[rustfmt::skip]
+pub const PEER_CONFIGURATIONS: [(&str, &str, &str, &[&str]); 8] = [
+    ("directional 1024", "pcf:grid", "peer-directional", &["--kernel", "3", "--taps", "nearest", "--plane-bias", "false", "--shadow-size", "1024"]),
+    ("directional 2048", "pcf:grid", "peer-directional", &["--kernel", "3", "--taps", "nearest", "--plane-bias", "false", "--shadow-size", "2048"]),
     ("point 1024", "point_shadows", "peer-point", &["--shadow-size", "1024"]),
     ("point 2048", "point_shadows", "peer-point", &["--shadow-size", "2048"]),
-    ("cascades 5x4096", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--shadow-size", "4096"]),
-    ("cascades 5x1024", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--shadow-size", "1024"]),
+    ("cascades 5x4096", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest", "--kernel", "3", "--shadow-size", "4096"]),
+    ("cascades 5x1024", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest", "--kernel", "3", "--shadow-size", "1024"]),
+    ("directional 1024, own 2x2 taps and plane bias", "pcf:grid", "peer-directional", &["--kernel", "3", "--shadow-size", "1024"]),
+    ("cascades 5x4096, own splits, stable fit, pcf", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--shadow-size", "4096"]),
 ];
 
 /// One measured pass of one run.

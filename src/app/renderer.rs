@@ -72,7 +72,7 @@ impl Renderer {
         }
         let main_pass = MainPass::new(&gpu.gl, w, h)?;
         let floor = match technique.shadow_floor() {
-            Some((size, views)) => Some(DepthFloor::new(&gpu.gl, size, views.len())?),
+            Some((size, views)) => Some(DepthFloor::new(&gpu.gl, size, technique.shadow_floor_format(), views.len())?),
             None => None,
         };
         let mesh = scene.upload(&gpu.gl);

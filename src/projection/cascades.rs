@@ -8,7 +8,7 @@
 //! texel-to-pixel ratio the same in every cascade but gives the first one almost nothing,
 //! and `practical` (PSSM, Zhang et al. 2006) blends them: λ·log + (1 − λ)·uniform.
 
-use glam::Vec3;
+use glam::{Mat4, Vec3};
 
 use crate::scene::{Aabb, Camera};
 
@@ -122,6 +122,50 @@ pub fn split_distances(near: f32, far: f32, cascades: usize, scheme: SplitScheme
         .collect()
 }
 
+/// Every cascade's map coordinates from the first's, per axis: the boxes share the light's
+/// axes and differ only in centre and half extents, so with `q` the first cascade's [0, 1]
+/// map coordinates of a point, cascade c's are `q * scale + offset`. The main pass then
+/// multiplies one matrix per pixel (not one per cascade read, picked by a per-pixel index
+/// that llvmpipe gathers lane by lane). `first` and `vp` are the two cascades' light
+/// view-projections; None if their boxes do not share axes (the map coordinates of one are
+/// then no per-axis scaling of the other's).
+pub fn scale_offset_from(first: &Mat4, vp: &Mat4) -> Option<(Vec3, Vec3)> {
+    let to_map = Mat4::from_translation(Vec3::splat(0.5)) * Mat4::from_scale(Vec3::splat(0.5));
+    let m = (to_map * *vp) * (to_map * *first).inverse();
+    let scale = Vec3::new(m.x_axis.x, m.y_axis.y, m.z_axis.z);
+    let off_diagonal = [m.x_axis.y, m.x_axis.z, m.y_axis.x, m.y_axis.z, m.z_axis.x, m.z_axis.y];
+    let tolerance = 1e-4 * scale.abs().max_element();
+    (off_diagonal.iter().all(|v| v.abs() <= tolerance) && m.w_axis.w.is_finite()).then(|| (scale, m.w_axis.truncate()))
+}
+
+/// `--split-at`: the far end of each cascade, in view depth, as the user fixed them.
+#[derive(Clone, Debug, PartialEq, serde::Serialize)]
+#[serde(transparent)]
+pub struct SplitEnds(pub Vec<f32>);
+
+/// Parses `--split-at`'s list: positive view depths, comma-separated, each past the one before.
+pub fn parse_split_ends(s: &str) -> Result<SplitEnds, String> {
+    let ends = s
+        .split(',')
+        .map(|v| match v.trim().parse::<f32>() {
+            Ok(d) if d.is_finite() && d > 0.0 => Ok(d),
+            _ => Err(format!("'{}' is not a positive view depth", v.trim())),
+        })
+        .collect::<Result<Vec<f32>, String>>()?;
+    if let Some(w) = ends.windows(2).find(|w| w[1] <= w[0]) {
+        return Err(format!("each cascade must end past the one before, and {} follows {}", w[1], w[0]));
+    }
+    Ok(SplitEnds(ends))
+}
+
+/// The K + 1 split distances of fixed ends: the first cascade starts at the near plane (or
+/// at half its end, should the fitted near plane lie past it), the rest as given, even past
+/// the far plane (the tutorials' cascades do not follow the camera's fitted range).
+pub fn fixed_splits(near: f32, ends: &SplitEnds) -> Vec<f32> {
+    let first = ends.0.first().map_or(near, |e| near.min(e * 0.5));
+    std::iter::once(first).chain(ends.0.iter().copied()).collect()
+}
+
 /// How each cascade's box is chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
 #[serde(rename_all = "lowercase")]
@@ -168,6 +212,37 @@ mod tests {
 
     /// The reach stays between the planes: a distance inside the near plane (which panicked
     /// "min > max" in the fit) is moved just past it, one past the far plane down to it.
+    /// Map coordinates through the first box, scaled and offset per axis, land where the
+    /// cascade's own matrix puts them; boxes turned against each other have no such relation.
+    #[test]
+    fn a_cascade_is_the_first_scaled_and_offset() {
+        let axes = LightAxes::any(Vec3::new(-0.4, -1.0, -0.3));
+        let first = OrthoFit { center: Vec3::new(1.0, 0.5, -2.0), axes, half: Vec3::new(2.0, 3.0, 10.0) };
+        let other = OrthoFit { center: Vec3::new(-4.0, 2.0, 7.0), axes, half: Vec3::new(9.0, 7.0, 25.0) };
+        let (a, b) = (first.view_projection(), other.view_projection());
+        let (scale, offset) = scale_offset_from(&a, &b).unwrap();
+        let map = |m: &Mat4, p: Vec3| m.project_point3(p) * 0.5 + 0.5;
+        for p in [Vec3::ZERO, Vec3::new(3.0, -1.0, 2.0), Vec3::new(-6.0, 4.0, 11.0)] {
+            let want = map(&b, p);
+            let got = map(&a, p) * scale + offset;
+            assert!((want - got).abs().max_element() < 1e-4, "{want} {got}");
+        }
+        let turned = OrthoFit { axes: LightAxes::any(Vec3::new(1.0, -1.0, 0.2)), ..other };
+        assert!(scale_offset_from(&a, &turned.view_projection()).is_none());
+    }
+
+    /// Fixed ends are taken as given, the first cascade from the near plane; lists that are
+    /// not increasing positive depths are refused with the pair or value at fault.
+    #[test]
+    fn fixed_splits_start_at_the_near_plane() {
+        let ends = parse_split_ends("10, 20,50,250,500").unwrap();
+        assert_eq!(fixed_splits(0.1, &ends), vec![0.1, 10.0, 20.0, 50.0, 250.0, 500.0]);
+        assert_eq!(fixed_splits(30.0, &parse_split_ends("10,20").unwrap()), vec![5.0, 10.0, 20.0]);
+        assert!(parse_split_ends("10,10").unwrap_err().contains("10 follows 10"));
+        assert!(parse_split_ends("10,-5").unwrap_err().contains("'-5'"));
+        assert!(parse_split_ends("10,,20").is_err());
+    }
+
     #[test]
     fn the_shadow_distance_stays_between_the_planes() {
         assert_eq!(shadow_distance(Some(3.0), 5.9, 100.0), 5.9 * 1.01);

@@ -210,18 +210,37 @@ pub fn peer_point() -> Scene {
     Scene::new("peer-point", vec![room, cubes], tutorial_camera(100.0), Vec3::ZERO, Vec3::new(-0.4, -1.0, -0.3))
 }
 
-/// Cascaded shadow mapping: a large plane with cubes spread over it, the light's direction
-/// (20, 50, 20) normalised (pointing at the light), a far plane of 500.
+/// Where the cascades tutorial's ten cubes stand: (centre, turn in degrees about (1, 0, 1),
+/// half side), as its generator draws them with the seed it keeps commented out (`seed(2)`,
+/// mt19937, uniform offsets in [−10, 10] with 10 added to y, turns in [0, 180], half sides in
+/// [1, 2]), read off the tutorial's own matrices in a build of it here (g++ 12): the numbers,
+/// not the code, so both programs draw the same boxes.
+const PEER_CASCADE_CUBES: [([f32; 3], f32, f32); 10] = [
+    ([-9.4815, 3.7016, -1.2801], 167.677, 1.5497),
+    ([-0.3050, 8.7064, 8.9546], 75.666, 1.3205),
+    ([-5.9070, 3.0885, -3.3933], 125.795, 1.6193),
+    ([-0.2965, 5.9931, -7.6010], 48.029, 1.6327),
+    ([0.5828, 16.3645, 2.4227], 122.945, 1.1346),
+    ([1.7359, 10.2716, -0.0288], 33.199, 1.7198),
+    ([7.0795, 5.1700, 5.7067], 98.317, 1.4942),
+    ([-6.4603, 16.9312, -1.8538], 14.336, 1.9696),
+    ([-8.6943, 5.9404, 0.1049], 51.816, 1.4281),
+    ([-6.3655, 1.9306, -7.6761], 22.889, 1.4943),
+];
+
+/// Cascaded shadow mapping (LearnOpenGL's 2021 guest chapter): a 50 × 50 plane at y = −2 and
+/// ten turned cubes of side 2 to 4 floating over it, the light's direction (20, 50, 20)
+/// normalised (pointing at the light), a far plane of 500.
 pub fn peer_cascades() -> Scene {
+    let axis = Vec3::new(1.0, 0.0, 1.0).normalize();
     let mut cubes = MeshBuilder::new("cubes", CLAY);
-    // The demo scatters ten cubes; here on a fixed grid so every run draws the same.
-    for i in 0..10 {
-        let (x, z) = ((i % 5) as f32 * 6.0 - 12.0, -((i / 5) as f32) * 12.0 - 4.0);
-        cubes = cubes.cuboid(Vec3::new(x, 0.5, z), Vec3::splat(1.0));
+    for (centre, degrees, half) in PEER_CASCADE_CUBES {
+        let turn = glam::Quat::from_axis_angle(axis, degrees.to_radians());
+        cubes = cubes.turned_cuboid(Vec3::from(centre), Vec3::splat(half), turn);
     }
     let meshes = vec![
         MeshBuilder::new("plane", GROUND)
-            .quad(Vec3::new(-100.0, -0.5, 100.0), Vec3::X * 200.0, -Vec3::Z * 200.0, 1)
+            .quad(Vec3::new(-25.0, -2.0, 25.0), Vec3::X * 50.0, -Vec3::Z * 50.0, 1)
             .finish(),
         cubes.finish(),
     ];

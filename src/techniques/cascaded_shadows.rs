@@ -38,8 +38,8 @@ use crate::gl::{
 };
 use crate::params::{Ranged, LENGTH};
 use crate::projection::cascades::{
-    clamp_range, fit_cascade, fit_to_samples, shadow_distance, snap_range, split_distances, visible_depth_range,
-    CascadeFit, Partition, SplitRange, SplitScheme,
+    clamp_range, fit_cascade, fit_to_samples, fixed_splits, parse_split_ends, scale_offset_from, shadow_distance,
+    snap_range, split_distances, visible_depth_range, CascadeFit, Partition, SplitEnds, SplitRange, SplitScheme,
 };
 use crate::projection::ortho::{LightAxes, OrthoFit};
 use crate::report::{mat4_json, percentile, Timings};
@@ -81,6 +81,8 @@ const CASCADES: Ranged<u32> = Ranged::whole(1, 8, 1, "");
 const LAMBDA: Ranged<f32> = Ranged::real(0.0, 1.0, 0.01, "");
 /// L6's band: at most half a cascade, so a band never reaches past the next split.
 const BLEND_BAND: Ranged<f32> = Ranged::real(0.0, 0.5, 0.01, "of each cascade's depth range");
+/// Taps per side of the grid over each cascade (odd, so it centres on the pixel).
+const KERNEL: Ranged<u32> = Ranged::whole(1, 7, 2, "taps per side");
 const CASCADE_BLUR: Ranged<u32> = Ranged::whole(0, 16, 1, "texels");
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
@@ -97,6 +99,9 @@ pub struct CascadeParams {
     /// The practical scheme's blend towards log (0.95: near log, as a kilometre of view depth wants)
     #[arg(long, default_value_t = 0.95, value_parser = LAMBDA, add = LAMBDA, allow_negative_numbers = true)]
     pub lambda: f32,
+    /// Fixed splits instead of --split's scheme: the far end of each cascade in view depth, comma-separated, the first cascade starting at the near plane (10,20,50,250,500 are the cascades tutorial's)
+    #[arg(long, value_parser = parse_split_ends)]
+    pub split_at: Option<SplitEnds>,
     /// Which view depths are split: bounds (where the camera sees the scene), planes (near to the shadow distance) or depth (SDSM: the camera's depth buffer, min/max reduced on the GPU; B4)
     #[arg(long, value_enum, default_value_t = SplitRange::Bounds)]
     pub split_range: SplitRange,
@@ -112,6 +117,9 @@ pub struct CascadeParams {
     /// How each cascade is read: nearest, pcf (hardware 2x2), esm or vsm
     #[arg(long, value_enum, default_value_t = CascadeFilter::Pcf)]
     pub filter: CascadeFilter,
+    /// nearest/pcf: N×N taps of the filter a texel apart (F6's grid over each cascade); 1 = one tap
+    #[arg(long, default_value_t = 1, value_parser = KERNEL, add = KERNEL)]
+    pub kernel: u32,
     /// How far from the camera the cascades reach (default: the camera's far plane)
     #[arg(long, value_parser = LENGTH, add = LENGTH, allow_negative_numbers = true)]
     pub shadow_distance: Option<f32>,
@@ -178,6 +186,13 @@ impl TechniqueBuild for CascadedShadows {
                 "--shadow-distance {d} is not beyond the camera's near plane ({near} m): the cascades would cover nothing; give more than {near}"
             );
         }
+        if let Some(ends) = params.split_at.as_ref().filter(|e| e.0.len() != params.cascades as usize) {
+            anyhow::bail!(
+                "--split-at gives {} cascade ends and --cascades is {}: give one end per cascade",
+                ends.0.len(),
+                params.cascades
+            );
+        }
         if params.filter == CascadeFilter::Esm {
             super::esm::check_c_fits_float32(params.c, "")?;
         }
@@ -235,7 +250,7 @@ impl TechniqueBuild for CascadedShadows {
             CascadeFilter::Esm => "FILTER_ESM",
             CascadeFilter::Vsm => "FILTER_VSM",
         };
-        let defines = [(filter, "1".to_string()), ("CASCADES", k.to_string())];
+        let defines = [(filter, "1".to_string()), ("CASCADES", k.to_string()), ("KERNEL", params.kernel.to_string())];
         Ok(CascadedShadows {
             gl: gl.clone(),
             main_program: MainProgram::new(gl, "common/scene.vert", "cascaded_shadows/main.frag", &defines)?,
@@ -264,6 +279,14 @@ impl TechniqueBuild for CascadedShadows {
         }));
         idle.extend(idle_when(p.filter != Vsm, &["min_variance", "bleed_reduction"], || {
             format!("it belongs to VSM's reconstruction and --filter is {filter}; add --filter vsm")
+        }));
+        idle.extend(idle_when(p.split_at.is_some(), &["split", "lambda", "split_range", "shadow_distance"], || {
+            "--split-at fixes every cascade's depth range; leave one of them out".to_string()
+        }));
+        idle.extend(idle_when(matches!(p.filter, Esm | Vsm), &["kernel"], || {
+            format!(
+                "it sets the taps of nearest or pcf and --filter {filter} reads prefiltered moments; add --filter pcf"
+            )
         }));
         idle.extend(idle_when(p.split != SplitScheme::Practical, &["lambda"], || {
             "λ blends the practical split scheme and --split is not practical; add --split practical".to_string()
@@ -299,7 +322,13 @@ impl CascadedShadows {
         let range = if stable { range.map(|r| snap_range(r, cam.near, distance)) } else { range };
         // Nothing of the scene in view: the planes, which at least give valid boxes.
         self.range = range.unwrap_or((cam.near, distance));
-        self.splits = split_distances(self.range.0, self.range.1, k, self.params.split, self.params.lambda);
+        self.splits = match &self.params.split_at {
+            Some(ends) => fixed_splits(cam.near, ends),
+            None => split_distances(self.range.0, self.range.1, k, self.params.split, self.params.lambda),
+        };
+        if self.params.split_at.is_some() {
+            self.range = (self.splits[0], self.splits[k]);
+        }
         let axes = LightAxes::any(self.direction);
         let forward = (cam.target - cam.eye).normalize();
         self.fits = (0..k)
@@ -327,7 +356,8 @@ impl CascadedShadows {
     }
 
     fn needs_camera_depth(&self) -> bool {
-        self.params.split_range == SplitRange::Depth || self.params.partition == Partition::Tight
+        (self.params.split_range == SplitRange::Depth && self.params.split_at.is_none())
+            || self.params.partition == Partition::Tight
     }
 
     fn variant(&self, gpu: &Gpu, scene: &Scene) -> anyhow::Result<CascadedShadows> {
@@ -433,7 +463,12 @@ impl Technique for CascadedShadows {
         let p = self.main_program.bind(outputs);
         p.set_mat4("uView", &frame.view.view);
         let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
-        p.set_mat4_array("uCascadeViewProjection[0]", &vps);
+        // Cascade 0's matrix once per pixel, the others as its scale and offset per axis.
+        let (scales, offsets): (Vec<Vec3>, Vec<Vec3>) =
+            vps.iter().map(|vp| scale_offset_from(&vps[0], vp).unwrap_or((Vec3::ZERO, Vec3::splat(-1.0)))).unzip();
+        p.set_mat4("uCascade0ViewProjection", &vps[0]);
+        p.set_vec3_array("uCascadeScale[0]", &scales);
+        p.set_vec3_array("uCascadeOffset[0]", &offsets);
         p.set_f32_array("uSplits[0]", &self.splits);
         p.set_vec3("uLightDir", self.direction);
         p.set_f32("uShadowSize", self.params.shadow_size as f32);
@@ -465,7 +500,7 @@ impl Technique for CascadedShadows {
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
         let format = match self.params.filter {
-            CascadeFilter::Nearest | CascadeFilter::Pcf => "DEPTH_COMPONENT24",
+            CascadeFilter::Nearest | CascadeFilter::Pcf => "DEPTH_COMPONENT32F",
             CascadeFilter::Esm => "R32F",
             CascadeFilter::Vsm => "RG32F",
         };
@@ -510,6 +545,14 @@ impl Technique for CascadedShadows {
     fn measurements(&self, _frame: &Frame, drawn: &MainPass) -> anyhow::Result<serde_json::Value> {
         let per_cascade = per_cascade_density(drawn, self.params.cascades as usize);
         Ok(serde_json::json!({ "texel_density_per_cascade": per_cascade }))
+    }
+
+    fn shadow_floor_format(&self) -> u32 {
+        match self.maps {
+            Maps::Depth(_) => super::directional_shadows::ARRAY_DEPTH_FORMAT,
+            // The moments' own depth buffer (prefilter's).
+            Maps::Filterable(..) => glow::DEPTH_COMPONENT24,
+        }
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {

@@ -261,9 +261,9 @@ pub struct DepthFloor {
 }
 
 impl DepthFloor {
-    /// `images` depth textures of `size`², drawn one after another.
-    pub fn new(gl: &Gl, size: i32, images: usize) -> anyhow::Result<DepthFloor> {
-        DepthFloor::sized(gl, size, size, glow::DEPTH_COMPONENT24, images)
+    /// `images` depth textures of `size`² in the shadow map's `format`, drawn one after another.
+    pub fn new(gl: &Gl, size: i32, format: u32, images: usize) -> anyhow::Result<DepthFloor> {
+        DepthFloor::sized(gl, size, size, format, images)
     }
 
     /// `images` targets of `width` x `height` and `format`.

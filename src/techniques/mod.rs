@@ -165,6 +165,10 @@ pub trait Technique {
     /// A bare depth-only draw of the same geometry at the same size as the shadow pass: the
     /// floor that pass cannot beat, timed beside it.
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)>;
+    /// The depth format of that floor: the shadow map's own.
+    fn shadow_floor_format(&self) -> u32 {
+        glow::DEPTH_COMPONENT24
+    }
 }
 
 /// The constructor side of a technique: its parameter struct feeds the CLI, the panel and

@@ -125,7 +125,9 @@ impl TechniqueBuild for Pcf {
                 t.set_filter(glow::LINEAR, glow::LINEAR);
             }
             Filter::Grid => {
-                t.set_compare(true);
+                // A nearest tap is one texel compared: the shader fetches and compares it
+                // itself (TAPS_NEAREST), which llvmpipe does faster than its shadow sampler.
+                t.set_compare(params.taps == Taps::Hardware);
                 let f = if params.taps == Taps::Hardware { glow::LINEAR } else { glow::NEAREST };
                 t.set_filter(f, f);
             }
@@ -148,6 +150,7 @@ impl TechniqueBuild for Pcf {
             define,
             ("KERNEL_RADIUS", ((params.kernel - 1) / 2).to_string()),
             ("PLANE_BIAS", if params.plane_bias { "1.0" } else { "0.0" }.to_string()),
+            ("TAPS_NEAREST", u8::from(params.taps == Taps::Nearest).to_string()),
         ];
         Ok(Pcf {
             gl: gpu.gl.clone(),
