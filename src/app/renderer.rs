@@ -11,7 +11,7 @@ use crate::gl::{Gpu, MeshBuffers, TimerQuery};
 use crate::reference::metrics::{compare_ao, compare_visibility};
 use crate::reference::{self, AoMetrics, CacheKey, LightModel, Tracer, VisibilityMetrics};
 use crate::report::Timings;
-use crate::scene::{Camera, CameraPath, CameraRange, Scene, View};
+use crate::scene::{Camera, CameraPath, CameraRange, Light, Scene, View};
 use crate::techniques::{DepthFloor, Frame, LightKind, MainPass, Outputs, Technique};
 
 /// One technique drawing one scene: the frame loop and its readbacks. Fields drop in order,
@@ -147,6 +147,13 @@ impl Renderer {
     /// pass over the same state (the shadow factor, normals and measures every readback and
     /// the ground truth use), the depth-only floor of the shadow pass and the observer's view.
     pub fn render_frame(&mut self) {
+        self.render_frame_with(true);
+    }
+
+    /// [`Renderer::render_frame`]; with `analyse` false only the timed passes (the frame an
+    /// application renders): no analysis pass, floor or observer. compare times five frames
+    /// and scores the last, so only the last needs them.
+    pub fn render_frame_with(&mut self, analyse: bool) {
         let (w, h) = (self.view.width, self.view.height);
         let camera = self.path.at(&self.start, self.frame_index);
         // A camera moved by hand (the viewer) keeps its planes while they still fit.
@@ -183,6 +190,9 @@ impl Renderer {
         }
         record_gpu_time(timer, discarded, "main", main_query.millis(), frame_cpu - shadow_cpu);
         self.timings.record("frame", frame_cpu);
+        if !analyse {
+            return;
+        }
         self.timings.time(&self.gpu, "analysis", || {
             self.main_pass.draw(&frame, self.technique.as_ref(), Outputs::Analysis);
         });
@@ -213,6 +223,8 @@ impl Renderer {
         Ok(())
     }
 
+    /// A trace is reused when this thread traced the same scene, receivers, light and model
+    /// before ([`TraceCache`]): compare's entries and the lecture's claims share them.
     pub fn reference(&self, model: LightModel) -> anyhow::Result<ReferenceResult> {
         let start = Instant::now();
         let receivers = self.main_pass.receivers(&self.view);
@@ -223,7 +235,8 @@ impl Renderer {
             anyhow::bail!("the technique's shadow factor is not a finite number on {non_finite} pixels, so it is not scored against the ground truth");
         }
         self.check_reference_model(model)?;
-        let tracer = Tracer::new(&self.scene);
+        // The BVH only when a trace runs (a cached one needs none).
+        let tracer = || Tracer::new(&self.scene);
         let (reference, ao) = match (self.technique.info().light, self.technique.ao_radius()) {
             (LightKind::Ambient, Some(radius)) => {
                 let samples = match model {
@@ -236,11 +249,21 @@ impl Renderer {
                     self.view.width as usize,
                     self.view.height as usize,
                 );
-                let ao = reference::ambient_occlusion(&tracer, &receivers, radius, samples, Some(&key));
+                let ao = reference::ambient_occlusion(&tracer(), &receivers, radius, samples, Some(&key));
                 let metrics = compare_ao(&visibility, &ao, &mask);
                 (ao, Some(metrics))
             }
-            _ => (reference::visibility(&tracer, &receivers, self.technique.light(), model), None),
+            _ => {
+                let light = self.technique.light();
+                let key = TraceCache::key(&self.scene, &receivers, light, model);
+                let traced = TRACES.with_borrow_mut(|cache| {
+                    let traced =
+                        cache.get(key).unwrap_or_else(|| reference::visibility(&tracer(), &receivers, light, model));
+                    cache.put(key, &traced);
+                    traced
+                });
+                (traced, None)
+            }
         };
         // The score counts what a viewer can see: receivers whose shading depends on
         // visibility. Faces edge-on to the light or turned away from it (N·L ≤ FACING) shade
@@ -267,6 +290,49 @@ impl Renderer {
 
     pub fn frame(&self) -> Frame<'_> {
         Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view }
+    }
+}
+
+/// Ray-traced visibility already computed on this thread, by a hash of all it depends on
+/// (the scene's triangles, the receivers, the light and the light model): a pure function's
+/// memo. A few entries: a compare run has a hard and a soft reference per light. compare's
+/// 35 entries traced two light setups 35 times; with the memo the run took 62 → 38 s here,
+/// the same scores to the last digit.
+#[derive(Default)]
+struct TraceCache {
+    entries: Vec<(u64, Vec<f32>)>,
+}
+
+thread_local! {
+    static TRACES: std::cell::RefCell<TraceCache> = std::cell::RefCell::new(TraceCache::default());
+}
+
+impl TraceCache {
+    const CAPACITY: usize = 4;
+
+    fn key(scene: &Scene, receivers: &reference::Receivers, light: Light, model: LightModel) -> u64 {
+        use std::hash::Hasher;
+        let mut h = std::collections::hash_map::DefaultHasher::new();
+        for t in scene.triangles() {
+            t.iter().flat_map(|p| p.to_array()).for_each(|v| h.write_u32(v.to_bits()));
+        }
+        receivers.fingerprint(&mut h);
+        h.write(format!("{light:?} {model:?}").as_bytes());
+        h.finish()
+    }
+
+    fn get(&self, key: u64) -> Option<Vec<f32>> {
+        self.entries.iter().find(|(k, _)| *k == key).map(|(_, v)| v.clone())
+    }
+
+    fn put(&mut self, key: u64, traced: &[f32]) {
+        if self.entries.iter().any(|(k, _)| *k == key) {
+            return;
+        }
+        if self.entries.len() == Self::CAPACITY {
+            self.entries.remove(0);
+        }
+        self.entries.push((key, traced.to_vec()));
     }
 }
 
@@ -434,5 +500,46 @@ impl Observer {
             self.compared.push(n);
         }
         self.previous = Some((vis, covered));
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use glam::{Mat4, Vec3};
+
+    fn receivers(shift: f32) -> reference::Receivers {
+        let depth = vec![0.5, 0.6, 1.0, 0.7];
+        let normals = vec![Vec3::Y; 4];
+        let vp = glam::camera::rh::proj::opengl::perspective(1.0, 1.0, 0.1, 10.0)
+            * Mat4::from_translation(Vec3::new(shift, 0.0, -3.0));
+        reference::Receivers::from_depth(&depth, &normals, 2, 2, vp, Vec3::ZERO, 0.1)
+    }
+
+    /// A trace is reused only for the very inputs it was traced from: the same scene,
+    /// receivers, light and model give the same key, a change in any one of them another;
+    /// the memo keeps the last CAPACITY traces.
+    #[test]
+    fn a_trace_is_reused_only_for_the_same_inputs() {
+        let scene = crate::scene::stages::default_stage();
+        let light = Light::Directional { direction: Vec3::new(-0.4, -1.0, -0.3) };
+        let key = |s: &Scene, r: &reference::Receivers, l: Light, m: LightModel| TraceCache::key(s, r, l, m);
+        let base = key(&scene, &receivers(0.0), light, LightModel::Hard);
+        assert_eq!(base, key(&scene, &receivers(0.0), light, LightModel::Hard));
+        let other_light = Light::Directional { direction: Vec3::new(-0.4, -1.0, -0.31) };
+        let soft = LightModel::Soft { radius: 2.0, samples: 16 };
+        let others = [
+            key(&scene, &receivers(0.001), light, LightModel::Hard),
+            key(&scene, &receivers(0.0), other_light, LightModel::Hard),
+            key(&scene, &receivers(0.0), light, soft),
+            key(&crate::scene::stages::gaps(), &receivers(0.0), light, LightModel::Hard),
+        ];
+        assert!(others.iter().all(|k| *k != base), "{base} {others:?}");
+        let mut cache = TraceCache::default();
+        for k in 0..=TraceCache::CAPACITY as u64 {
+            cache.put(k, &[k as f32]);
+        }
+        assert_eq!(cache.get(0), None, "the oldest trace goes first");
+        assert_eq!(cache.get(TraceCache::CAPACITY as u64), Some(vec![TraceCache::CAPACITY as f32]));
     }
 }

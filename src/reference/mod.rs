@@ -73,6 +73,20 @@ pub struct Receivers {
 }
 
 impl Receivers {
+    /// Feeds everything a trace from these receivers depends on to `hasher`: the pixels'
+    /// points, normals and camera distances, the grid and the near plane.
+    pub fn fingerprint(&self, hasher: &mut impl std::hash::Hasher) {
+        hasher.write_usize(self.width);
+        hasher.write_usize(self.height);
+        hasher.write_u32(self.near.to_bits());
+        for (p, d) in self.points.iter().zip(&self.distances) {
+            match p {
+                Some((p, n)) => [p.x, p.y, p.z, n.x, n.y, n.z, *d].iter().for_each(|v| hasher.write_u32(v.to_bits())),
+                None => hasher.write_u8(0),
+            }
+        }
+    }
+
     /// Unprojects a depth buffer (window depth, top row first) through the inverse of the
     /// camera's view-projection; `normals` from the same pass.
     pub fn from_depth(

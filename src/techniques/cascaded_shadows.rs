@@ -5,13 +5,15 @@
 //! slice its own map: small boxes near the eye (many texels per metre), large ones far away.
 //! `--split uniform|log|practical` places the splits (`--lambda` blends the last, PSSM), and
 //! each cascade is fitted `--fit tight` (to its sub-frustum) or `--fit stable` (a sphere and
-//! whole-texel snapping, so cascades don't shimmer: F2 per cascade).
+//! whole-texel snapping, so cascades don't shimmer: F2 per cascade). `--split-at` fixes the
+//! cascades' far ends instead, as tutorials do (LearnOpenGL's: 10, 20, 50, 250 and 500 m).
 //!
 //! **What it costs (L6).** K maps (memory: K·N² texels), K shadow passes, a cascade choice in
 //! the main pass, and care at the transitions: `--blend-band` fades into the next cascade
 //! over the last part of each so the resolution change leaves no seam. It combines easily
 //! with filtering (L6): `--filter nearest|pcf|esm|vsm` reads each cascade exactly as the
-//! single-map technique does (the same GLSL), with that technique's prefilter per cascade.
+//! single-map technique does (the same GLSL), with that technique's prefilter per cascade;
+//! `--kernel N` takes N×N nearest or 2×2 compares a texel apart (F6's grid).
 //!
 //! **Which depths are split (B4).** `--split-range bounds` (the default) splits the depths at
 //! which the camera sees any object's bounds (frustum ∩ each box) instead of [near, far]: on a

@@ -292,8 +292,8 @@ fn measure(
 ) -> anyhow::Result<Measured> {
     let errors_before = gpu.errors().len();
     let mut r = Renderer::new(gpu.clone(), scene.clone(), common.size, build)?;
-    for _ in 0..frames {
-        r.render_frame();
+    for i in 0..frames {
+        r.render_frame_with(i + 1 == frames);
     }
     let reference = r.reference(model)?;
     let soft = soft.map(|m| r.reference(m).map(|s| Soft { reference: s.reference, metrics: s.metrics })).transpose()?;
