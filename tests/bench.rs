@@ -37,3 +37,31 @@ fn quick_bench_writes_every_technique() {
     }
     let _ = std::fs::remove_dir_all(out);
 }
+
+/// `bench --peer --quick`: every like-for-like configuration and shadowlab's own rows run
+/// (their flags parse and build), bench.csv stays rectangular (a label with a comma in it
+/// splits its row) and peer.md has one row per configuration.
+#[test]
+fn quick_peer_bench_runs_every_configuration() {
+    let _lock = common::gl_lock();
+    let out = std::env::temp_dir().join(format!("shadowlab-peer-{}", std::process::id()));
+    let (code, log) = common::run_example("bench", &["--peer", "--quick", "--out", out.to_str().unwrap()]);
+    assert_eq!(code, 0, "{log}");
+    let csv = std::fs::read_to_string(out.join("bench.csv")).unwrap();
+    for line in csv.lines() {
+        assert_eq!(line.split(',').count(), 13, "ragged row: {line}");
+    }
+    let json: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("bench.json")).unwrap()).unwrap();
+    assert_eq!(json["failures"].as_array().map(Vec::len), Some(0), "{}", json["failures"]);
+    let peer = std::fs::read_to_string(out.join("peer.md")).unwrap();
+    for (label, ..) in shadowlab::app::bench::PEER_CONFIGURATIONS {
+        let row = peer
+            .lines()
+            .find(|l| l.starts_with(&format!("| {label} |")))
+            .unwrap_or_else(|| panic!("{label} missing from peer.md"));
+        let frame = row.split('|').nth(3).unwrap_or_default().trim();
+        assert!(frame.parse::<f64>().is_ok(), "{label} has no frame time: {row}");
+    }
+    let _ = std::fs::remove_dir_all(out);
+}

@@ -44,6 +44,7 @@ pub struct BenchArgs {
 /// receiver-plane bias), the cascades tutorial's five cascades ending at 10, 20, 50, 250 and
 /// 500 m, each box its slice's corners (no stabilisation). The last two are shadowlab's own defaults on the same
 /// stages, beside them.
+// Labels without commas: they are a column of bench.csv.
 #[rustfmt::skip]
 pub const PEER_CONFIGURATIONS: [(&str, &str, &str, &[&str]); 8] = [
     ("directional 1024", "pcf:grid", "peer-directional", &["--kernel", "3", "--taps", "nearest", "--plane-bias", "false", "--shadow-size", "1024"]),
@@ -52,8 +53,8 @@ pub const PEER_CONFIGURATIONS: [(&str, &str, &str, &[&str]); 8] = [
     ("point 2048", "point_shadows", "peer-point", &["--shadow-size", "2048"]),
     ("cascades 5x4096", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest", "--kernel", "3", "--shadow-size", "4096"]),
     ("cascades 5x1024", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest", "--kernel", "3", "--shadow-size", "1024"]),
-    ("directional 1024, own 2x2 taps and plane bias", "pcf:grid", "peer-directional", &["--kernel", "3", "--shadow-size", "1024"]),
-    ("cascades 5x4096, own splits, stable fit, pcf", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--shadow-size", "4096"]),
+    ("directional 1024 own 2x2 taps + plane bias", "pcf:grid", "peer-directional", &["--kernel", "3", "--shadow-size", "1024"]),
+    ("cascades 5x4096 own splits + stable fit + pcf", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--shadow-size", "4096"]),
 ];
 
 /// One measured pass of one run.
