@@ -72,7 +72,7 @@ const fn refused(
     args: &'static [&'static str],
     phrase: &'static str,
 ) -> Case {
-    Case { name, example, args, plant: &[], env: &[], expect: Refused(phrase) }
+    case(name, example, args, &[], &[], Refused(phrase))
 }
 
 const ONE_TRIANGLE_WITH: &str = "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";

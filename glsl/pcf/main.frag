@@ -14,10 +14,8 @@ float shadowFactor(vec3 p) {
     // Interpolated depth, compared once: the result is still 0 or 1, only the boundary moves.
     return p.z <= texture(uDepthMap, p.xy).r ? 1.0 : 0.0;
 }
-#elif defined(FILTER_GRID)
-#include "common/receiver_plane.glsl"
-
-#if TAPS_NEAREST
+#else
+#if defined(FILTER_GRID) && TAPS_NEAREST
 // A nearest tap compares one texel: fetched and compared here, as a compare with GL_NEAREST
 // would (on llvmpipe a plain fetch costs less than its shadow sampler: about 6 of the 40 ms
 // of a 3×3 main pass at 1280x720, on one core).
@@ -33,6 +31,9 @@ float tap(vec3 p) {
     return texture(uShadowMap, p);
 }
 #endif
+
+#ifdef FILTER_GRID
+#include "common/receiver_plane.glsl"
 
 // PLANE_BIAS = 0 turns the receiver-plane bias off and shows the acne it prevents.
 vec2 depthGradient(vec3 p) {
@@ -54,11 +55,10 @@ float shadowFactor(vec3 p) {
     return sum / (n * n);
 }
 #else
-uniform sampler2DShadow uShadowMap;
-
 float shadowFactor(vec3 p) {
-    return texture(uShadowMap, p);
+    return tap(p);
 }
+#endif
 #endif
 
 void main() {

@@ -42,9 +42,9 @@ pub struct BenchArgs {
 /// `bench --peer`'s configurations: (label, registry entry, scene, flags). The first six draw
 /// the tutorials' work: their scenes, their filter taps (nine nearest compares, no
 /// receiver-plane bias), the cascades tutorial's five cascades ending at 10, 20, 50, 250 and
-/// 500 m, each box its slice's corners (no stabilisation). The last two are shadowlab's own defaults on the same
-/// stages, beside them.
-// Labels without commas: they are a column of bench.csv.
+/// 500 m, each box its slice's corners (no stabilisation). The last two are shadowlab's own
+/// defaults on the same stages, beside them. Labels have no commas: they are a column of
+/// bench.csv.
 #[rustfmt::skip]
 pub const PEER_CONFIGURATIONS: [(&str, &str, &str, &[&str]); 8] = [
     ("directional 1024", "pcf:grid", "peer-directional", &["--kernel", "3", "--taps", "nearest", "--plane-bias", "false", "--shadow-size", "1024"]),

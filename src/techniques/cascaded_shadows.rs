@@ -324,12 +324,12 @@ impl CascadedShadows {
         let range = if stable { range.map(|r| snap_range(r, cam.near, distance)) } else { range };
         // Nothing of the scene in view: the planes, which at least give valid boxes.
         self.range = range.unwrap_or((cam.near, distance));
-        self.splits = match &self.params.split_at {
-            Some(ends) => fixed_splits(cam.near, ends),
-            None => split_distances(self.range.0, self.range.1, k, self.params.split, self.params.lambda),
-        };
-        if self.params.split_at.is_some() {
-            self.range = (self.splits[0], self.splits[k]);
+        match &self.params.split_at {
+            Some(ends) => {
+                self.splits = fixed_splits(cam.near, ends);
+                self.range = (self.splits[0], self.splits[k]);
+            }
+            None => self.splits = split_distances(self.range.0, self.range.1, k, self.params.split, self.params.lambda),
         }
         let axes = LightAxes::any(self.direction);
         let forward = (cam.target - cam.eye).normalize();
@@ -466,8 +466,17 @@ impl Technique for CascadedShadows {
         p.set_mat4("uView", &frame.view.view);
         let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
         // Cascade 0's matrix once per pixel, the others as its scale and offset per axis.
-        let (scales, offsets): (Vec<Vec3>, Vec<Vec3>) =
-            vps.iter().map(|vp| scale_offset_from(&vps[0], vp).unwrap_or((Vec3::ZERO, Vec3::splat(-1.0)))).unzip();
+        // Every fit takes the same LightAxes, so this always holds; were it broken, the debug
+        // log says so (the example fails on it) and the cascade reads as uncovered.
+        let (scales, offsets): (Vec<Vec3>, Vec<Vec3>) = vps
+            .iter()
+            .map(|vp| {
+                scale_offset_from(&vps[0], vp).unwrap_or_else(|| {
+                    crate::gl::report_error(&self.gl, "cascades whose boxes do not share the light's axes");
+                    (Vec3::ZERO, Vec3::splat(-1.0))
+                })
+            })
+            .unzip();
         p.set_mat4("uCascade0ViewProjection", &vps[0]);
         p.set_vec3_array("uCascadeScale[0]", &scales);
         p.set_vec3_array("uCascadeOffset[0]", &offsets);
@@ -501,10 +510,9 @@ impl Technique for CascadedShadows {
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
-        let format = match self.params.filter {
-            CascadeFilter::Nearest | CascadeFilter::Pcf => "DEPTH_COMPONENT32F",
-            CascadeFilter::Esm => "R32F",
-            CascadeFilter::Vsm => "RG32F",
+        let format = match &self.maps {
+            Maps::Depth(map) => map.texture.format_name(),
+            Maps::Filterable(map, _) => map.targets[0].format_name(),
         };
         let size = self.params.shadow_size as i32;
         vec![MapInfo {
@@ -550,8 +558,8 @@ impl Technique for CascadedShadows {
     }
 
     fn shadow_floor_format(&self) -> u32 {
-        match self.maps {
-            Maps::Depth(_) => super::directional_shadows::ARRAY_DEPTH_FORMAT,
+        match &self.maps {
+            Maps::Depth(map) => map.texture.internal_format,
             // The moments' own depth buffer (prefilter's).
             Maps::Filterable(..) => glow::DEPTH_COMPONENT24,
         }

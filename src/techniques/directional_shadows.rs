@@ -196,13 +196,6 @@ impl DepthMap {
         Ok(DepthMap { gl: gl.clone(), texture, framebuffers: vec![framebuffer], layered: None, program })
     }
 
-    /// The depth format of array maps (the cascades): 32-bit float, as the cascades tutorial
-    /// uses. On llvmpipe a 24-bit depth texel is stored in 32 bits beside 8 unused ones, so each
-    /// clear and write keeps them (a masked store); the float format is a plain one. Measured
-    /// at 5 × 4096² on the cascades tutorial's stage (bench's like-for-like flags): the pass
-    /// 146 → 130 ms, its depth-only floor 107 → 92 ms (medians of 5 interleaved runs).
-    pub const ARRAY_DEPTH_FORMAT: u32 = glow::DEPTH_COMPONENT32F;
-
     /// `layers` maps of `size`² in one GL_TEXTURE_2D_ARRAY (one sampler2DArrayShadow reads
     /// them all), each layer its own framebuffer; with `layered`, also one framebuffer
     /// holding every layer, for [`DepthMap::draw_layered`].
