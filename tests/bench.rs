@@ -62,6 +62,30 @@ fn quick_peer_bench_runs_every_configuration() {
             .unwrap_or_else(|| panic!("{label} missing from peer.md"));
         let frame = row.split('|').nth(3).unwrap_or_default().trim();
         assert!(frame.parse::<f64>().is_ok(), "{label} has no frame time: {row}");
+        let whole = row.split('|').nth(4).unwrap_or_default().trim();
+        assert!(whole.parse::<f64>().is_ok(), "{label} has no frame timed whole: {row}");
     }
     let _ = std::fs::remove_dir_all(out);
+}
+
+/// `--timing frame` times the frame whole, one glFinish at its end: report.json's timing_ms
+/// has the frame and none of its passes (the analysis pass and the floor, outside the frame,
+/// keep theirs); `--timing passes`, the default, has each pass.
+#[test]
+fn timing_frame_times_the_frame_whole() {
+    let _lock = common::gl_lock();
+    for (timing, passes) in [("frame", false), ("passes", true)] {
+        let out = std::env::temp_dir().join(format!("shadowlab-timing-{timing}-{}", std::process::id()));
+        let args = ["--size", "64x36", "--frames", "3", "--timing", timing, "--out", out.to_str().unwrap()];
+        let (code, log) = common::run_example("pcf", &args);
+        assert_eq!(code, 0, "{log}");
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+        let t = &report["timing_ms"];
+        assert_eq!(t["frame"]["samples"], 3, "{timing}: {t}");
+        assert_eq!(t["shadow"].is_object(), passes, "{timing}: {t}");
+        assert_eq!(t["main"].is_object(), passes, "{timing}: {t}");
+        assert_eq!(report["timing"], timing);
+        let _ = std::fs::remove_dir_all(out);
+    }
 }

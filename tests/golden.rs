@@ -44,6 +44,11 @@ const GOLDENS: &[Golden] = &[
     golden!("directional_shadows:visible"),
     golden!("directional_shadows:visible+tight"),
     golden!("directional_shadows:snap"),
+    golden!("bias:constant"),
+    golden!("bias:slope"),
+    golden!("bias:normal-offset"),
+    golden!("bias:receiver-plane"),
+    golden!("bias:adaptive"),
     golden!("pcf:nearest"),
     golden!("pcf:linear-depth"),
     golden!("pcf:hardware"),
@@ -118,8 +123,14 @@ fn outliers_between(a: &(Vec<f32>, u32, u32), b: &(Vec<f32>, u32, u32), toleranc
 
 /// Entries that draw the same picture by design. F3: PCF's `nearest` filter is the single
 /// unfiltered compare of plain shadow mapping, with D7's visible+tight fit, which is
-/// directional_shadows:visible+tight.
-const THE_SAME_BY_DESIGN: &[(&str, &str)] = &[("pcf:nearest", "directional_shadows:visible+tight")];
+/// directional_shadows:visible+tight. B6: bias:slope is the same map with the same
+/// glPolygonOffset, its one nearest texel compared in the shader instead of by a shadow
+/// sampler.
+const THE_SAME_BY_DESIGN: &[(&str, &str)] = &[
+    ("pcf:nearest", "directional_shadows:visible+tight"),
+    ("bias:slope", "directional_shadows:visible+tight"),
+    ("bias:slope", "pcf:nearest"),
+];
 
 /// The goldens tell entries apart: each entry's golden, offered as another entry's frame,
 /// fails that entry's test (the lit PNGs with FLIP alone did not: esm and vsm passed each

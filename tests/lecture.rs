@@ -34,7 +34,7 @@ fn every_slide_id_has_a_section_in_the_lectures_order() {
     let lecture = ids_in("LECTURE.md");
     let beyond = ids_in("BEYOND.md");
     assert_eq!(lecture.len(), 53, "{lecture:?}");
-    assert_eq!(beyond, ["B1", "B2", "B3", "B4", "B5"]);
+    assert_eq!(beyond, ["B1", "B2", "B3", "B4", "B5", "B6"]);
     let ours: Vec<&str> = sections().map(|s| s.id).collect();
     let theirs: Vec<String> = lecture.into_iter().chain(beyond).collect();
     assert_eq!(ours, theirs, "the page's sections are not the documents' ids in order");

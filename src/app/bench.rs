@@ -105,6 +105,13 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
     let args = BenchArgs::from_arg_matches(&matches)?;
+    super::cli::refuse_idle(
+        &command(),
+        &matches,
+        &crate::techniques::idle_when(true, &["timing"], || {
+            "bench times each pass, and with --peer also each frame whole".to_string()
+        }),
+    )?;
     let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) {
         match (args.quick, args.peer) {
             (true, _) => 2,
@@ -319,9 +326,10 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
 /// beside its floor.
 fn peer_table(rows: &[Row], frames: u32, size: (u32, u32), quick: bool) -> String {
     let mut text = format!(
-        "# bench --peer: {}x{}, {frames} frames, medians in ms (CPU, glFinish around each pass){}\n\n\
-         | configuration | entry | frame | shadow | shadow floor | shadow / floor | main (lean) | analysis (untimed) |\n\
-         |---|---|---|---|---|---|---|---|\n",
+        "# bench --peer: {}x{}, {frames} frames, medians in ms (CPU; glFinish around each pass, \
+         but \"frame, timed whole\": one glFinish at the frame's end, a whole frame after each frame timed by pass){}\n\n\
+         | configuration | entry | frame | frame, timed whole | shadow | shadow floor | shadow / floor | main (lean) | analysis (untimed) |\n\
+         |---|---|---|---|---|---|---|---|---|\n",
         size.0,
         size.1,
         if quick { "; --quick: every map size / 16" } else { "" }
@@ -331,8 +339,9 @@ fn peer_table(rows: &[Row], frames: u32, size: (u32, u32), quick: bool) -> Strin
         let ms = |pass: &str| get(pass).map(|r| format!("{:.2}", r.median_ms)).unwrap_or_else(|| "-".into());
         let ratio = get("shadow").and_then(|r| r.floor_ratio).map(|f| format!("{f:.2}")).unwrap_or_else(|| "-".into());
         text += &format!(
-            "| {label} | {entry} | {} | {} | {} | {ratio} | {} | {} |\n",
+            "| {label} | {entry} | {} | {} | {} | {} | {ratio} | {} | {} |\n",
             ms("frame"),
+            ms("frame_whole"),
             ms("shadow"),
             ms("shadow_floor"),
             ms("main"),
@@ -360,8 +369,22 @@ fn measure(gpu: &Rc<Gpu>, entry: &Entry, p: &Point, scene: Scene, frames: u32) -
     r.timings = Default::default();
     r.gpu_timer = Default::default();
     r.gpu_timer_discarded = 0;
+    // A peer configuration is also timed whole (one glFinish at the frame's end, as the
+    // tutorials time theirs), a whole frame after each frame timed pass by pass, so both
+    // figures see the same state of the machine.
+    let mut whole = crate::report::Timings::default();
     for _ in 0..frames {
         r.render_frame();
+        if p.sweep == "peer" {
+            std::mem::swap(&mut r.timings, &mut whole);
+            r.whole_frame = true;
+            r.render_frame_with(false);
+            r.whole_frame = false;
+            std::mem::swap(&mut r.timings, &mut whole);
+        }
+    }
+    for ms in whole.samples_of("frame") {
+        r.timings.record("frame_whole", *ms);
     }
     let floor = r.timings.stats("shadow_floor").map(|s| s.median);
     let mut rows = Vec::new();
@@ -379,6 +402,7 @@ fn measure(gpu: &Rc<Gpu>, entry: &Entry, p: &Point, scene: Scene, frames: u32) -
         "depth_reduce",
         "main",
         "frame",
+        "frame_whole",
         "analysis",
     ] {
         let Some(s) = r.timings.stats(pass) else { continue };

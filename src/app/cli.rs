@@ -79,6 +79,19 @@ pub struct CommonArgs {
     /// A loaded model without normals: faces meeting at more than this angle keep a hard edge (0 = flat faces, 180 = smooth everywhere); OBJ smoothing groups are honoured within it
     #[arg(long, default_value_t = crate::scene::LoadOptions::DEFAULT_CREASE_DEG, value_parser = parse_crease, allow_negative_numbers = true)]
     pub crease: f32,
+    /// How a frame is timed: passes (a glFinish around each pass: timing_ms has each pass and the frame) or frame (one glFinish at the frame's end, as an application or a tutorial times it: timing_ms has the frame alone)
+    #[arg(long, value_enum, default_value_t = Timing::Passes)]
+    pub timing: Timing,
+}
+
+/// `--timing`: where the glFinish calls of a timed frame go.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, serde::Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Timing {
+    /// A glFinish around each pass: per-pass times, the frame their sum.
+    Passes,
+    /// One glFinish at the frame's end, none between its passes.
+    Frame,
 }
 
 impl CommonArgs {

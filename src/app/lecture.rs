@@ -60,7 +60,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         args.only.as_ref().map(|s| s.split(',').map(|id| id.trim().to_uppercase()).collect());
     if let Some(ids) = &only {
         if let Some(bad) = ids.iter().find(|id| !sections().any(|s| s.id == id.as_str())) {
-            anyhow::bail!("--only: there is no section {bad}; the ids are P1-P7, D1-D7, F1-F8, E1-E4, V1-V9, C1-C2, L1-L6, A1-A10 and B1-B5");
+            anyhow::bail!("--only: there is no section {bad}; the ids are P1-P7, D1-D7, F1-F8, E1-E4, V1-V9, C1-C2, L1-L6, A1-A10 and B1-B6");
         }
     }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join("lecture"));

@@ -57,6 +57,10 @@ pub fn write_outputs<T: TechniqueBuild>(
     if let Some((_, _, per_pixel)) = &density {
         save("texel_density.png", &density_legend_image(per_pixel, w, h))?;
     }
+    // Files an example's experiment wrote beside its measurements (the bias sweep's plot).
+    for file in measurements["files"].as_array().into_iter().flatten().filter_map(|f| f.as_str()) {
+        outputs.push(file.to_string());
+    }
     outputs.push("report.json".into());
 
     let errors = renderer.gpu.errors();
@@ -158,6 +162,7 @@ fn build_report(
         },
         "frames": common.frames,
         "path": common.path,
+        "timing": common.timing,
         "timing_ms": timing,
         "timed_passes": r.timed_passes(),
         "gpu_timer_ms": r.gpu_timer.to_json(),

@@ -31,6 +31,10 @@ pub struct Renderer {
     pub range: DepthRange,
     pub frame_index: u32,
     pub timings: Timings,
+    /// `--timing frame`: the frame timed whole, one glFinish at its end and none between its
+    /// passes (a glFinish between passes costs on llvmpipe, where a pass's threads drain
+    /// before the next pass starts); `timing_ms` then has the frame and no passes.
+    pub whole_frame: bool,
     /// GL_TIME_ELAPSED per pass, shown beside the CPU times (llvmpipe under-reports them).
     pub gpu_timer: Timings,
     /// Timer results left out of `gpu_timer` as impossible (see [`record_gpu_time`]).
@@ -92,6 +96,7 @@ impl Renderer {
             range,
             frame_index: 0,
             timings: Timings::default(),
+            whole_frame: false,
             gpu_timer: Timings::default(),
             gpu_timer_discarded: 0,
             ao_samples: 64,
@@ -162,6 +167,37 @@ impl Renderer {
         }
         self.view = View::new(self.range.apply(camera), w, h);
         self.frame_index += 1;
+        if self.whole_frame {
+            let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
+            self.gpu.finish();
+            let start = Instant::now();
+            self.technique.render_shadows(&frame, &mut Timings::unseparated());
+            self.main_pass.draw(&frame, self.technique.as_ref(), Outputs::Lean);
+            self.gpu.finish();
+            self.timings.record("frame", start.elapsed().as_secs_f64() * 1e3);
+        } else {
+            self.render_passes_timed();
+        }
+        if !analyse {
+            return;
+        }
+        let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
+        self.timings.time(&self.gpu, "analysis", || {
+            self.main_pass.draw(&frame, self.technique.as_ref(), Outputs::Analysis);
+        });
+        if let (Some(floor), Some((_, views))) = (&self.floor, self.technique.shadow_floor()) {
+            self.timings.time(&self.gpu, "shadow_floor", || floor.draw(&frame, &views));
+        }
+        if let Some(observer) = &mut self.observer {
+            let frame = Frame { view: &observer.view, ..frame };
+            observer.pass.draw(&frame, self.technique.as_ref(), Outputs::Analysis);
+            observer.measure();
+        }
+    }
+
+    /// The shadow pass(es) and the lean main pass, each between glFinish calls, with the GPU
+    /// timer's figure beside each.
+    fn render_passes_timed(&mut self) {
         let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
         let [shadow_query, main_query] = &self.queries;
         let start = Instant::now();
@@ -190,20 +226,6 @@ impl Renderer {
         }
         record_gpu_time(timer, discarded, "main", main_query.millis(), frame_cpu - shadow_cpu);
         self.timings.record("frame", frame_cpu);
-        if !analyse {
-            return;
-        }
-        self.timings.time(&self.gpu, "analysis", || {
-            self.main_pass.draw(&frame, self.technique.as_ref(), Outputs::Analysis);
-        });
-        if let (Some(floor), Some((_, views))) = (&self.floor, self.technique.shadow_floor()) {
-            self.timings.time(&self.gpu, "shadow_floor", || floor.draw(&frame, &views));
-        }
-        if let Some(observer) = &mut self.observer {
-            let frame = Frame { view: &observer.view, ..frame };
-            observer.pass.draw(&frame, self.technique.as_ref(), Outputs::Analysis);
-            observer.measure();
-        }
     }
 
     /// The ground truth for the pixels the main pass shaded this frame, and the technique's
@@ -398,7 +420,7 @@ impl Renderer {
             passes.iter().copied().filter(|p| *p != "frame" && !OUTSIDE_FRAME.contains(p)).collect();
         let outside: Vec<&str> = passes.iter().copied().filter(|p| OUTSIDE_FRAME.contains(p)).collect();
         json!({
-            "frame": inside,
+            "frame": if self.whole_frame { json!("timed whole (--timing frame): one glFinish at its end, its passes not apart") } else { json!(inside) },
             "outside_frame": outside,
             "main": "the lean main pass: the lit colour and depth only, as an application renders it",
             "analysis": "the same main pass again, untimed, also writing the shadow factor, normals and measures the readbacks use",

@@ -57,6 +57,9 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     idle.extend(idle_when(common.light_pos.is_some(), &["light_dir"], || {
         "--light-pos already places this run's one light (a point light); give one of them".to_string()
     }));
+    idle.extend(idle_when(common.window, &["timing"], || {
+        "the viewer's panel times each pass; --timing is for a headless run's report".to_string()
+    }));
     idle.extend(T::idle_flags(&params, &light));
     refuse_idle(&command::<T>(), &matches, &idle)?;
     check_reference_soft(&common, &light, &scene)?;
@@ -74,11 +77,12 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     // Held from the first frame to the last file: what the run writes is all its own.
     let _lock = crate::report::OutLock::take(&out)?;
     renderer.ao_samples = common.reference_samples;
+    renderer.whole_frame = common.timing == super::cli::Timing::Frame;
     renderer.set_path(common.path, common.frames)?;
     for _ in 0..common.frames {
         renderer.render_frame();
     }
-    let measurements = example_measurements::<T>(&renderer, &params).context("the measurements")?;
+    let measurements = example_measurements::<T>(&renderer, &params, &out).context("the measurements")?;
     let count = write_outputs::<T>(&renderer, &common, &matches, &out, measurements)?;
     println!("{name}: wrote {count} files to {}", out.display());
     Ok(ExitCode::SUCCESS)

@@ -178,9 +178,18 @@ pub fn unique_file_names(names: impl IntoIterator<Item = String>) -> Vec<String>
 #[derive(Default, Debug, Clone)]
 pub struct Timings {
     samples: BTreeMap<String, Vec<f64>>,
+    /// Passes run without a glFinish around each and are not recorded: the frame is timed
+    /// whole (`--timing frame`), as an application or a tutorial times it.
+    unseparated: bool,
 }
 
 impl Timings {
+    /// A sink for passes inside a frame timed whole: [`Timings::time`] runs each pass with
+    /// no glFinish around it and records nothing (CPU work, [`Timings::time_cpu`], is kept).
+    pub fn unseparated() -> Timings {
+        Timings { unseparated: true, ..Timings::default() }
+    }
+
     /// How many samples are recorded, over every name: whether a step timed anything.
     pub fn count(&self) -> usize {
         self.samples.values().map(Vec::len).sum()
@@ -199,6 +208,9 @@ pub struct Stats {
 impl Timings {
     /// Runs `pass` between two glFinish calls and records its wall time under `name`.
     pub fn time<R>(&mut self, gpu: &Gpu, name: &str, pass: impl FnOnce() -> R) -> R {
+        if self.unseparated {
+            return pass();
+        }
         gpu.finish();
         let start = Instant::now();
         let r = pass();
@@ -236,6 +248,10 @@ impl Timings {
     }
 
     /// The names of the passes recorded, in name order.
+    pub fn samples_of(&self, name: &str) -> &[f64] {
+        self.samples.get(name).map(Vec::as_slice).unwrap_or_default()
+    }
+
     pub fn passes(&self) -> impl Iterator<Item = &str> {
         self.samples.keys().map(String::as_str)
     }

@@ -319,6 +319,66 @@ pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, series
     })
 }
 
+/// Panels side by side sharing their axes, a line plot with markers in each (the legend in
+/// the first), written as PNG: x linear from 0, y logarithmic with values below `y_floor`
+/// drawn at it (a zero has no logarithm).
+pub fn panels_png(
+    path: &Path,
+    title: &str,
+    x_label: &str,
+    y_label: &str,
+    y_floor: f64,
+    panels: &[(String, Vec<Series>)],
+) -> anyhow::Result<()> {
+    register_font();
+    super::note_text(15);
+    let all = || panels.iter().flat_map(|(_, s)| s.iter().flat_map(|s| s.points.iter()));
+    let x1 = all().map(|p| p.0).fold(1.0f64, f64::max) * 1.05;
+    let y1 = all().map(|p| p.1).fold(y_floor * 10.0, f64::max) * 1.5;
+    let width = 520 * panels.len().max(1) as u32;
+    to_png_sized(path, (width, 620), |root| {
+        root.fill(&WHITE)?;
+        let (head, body) = root.split_vertically(44);
+        head.draw(&Text::new(title.to_string(), (16, 10), (FONT, 24).into_font().color(&BLACK)))?;
+        for (i, (area, (name, series))) in body.split_evenly((1, panels.len().max(1))).iter().zip(panels).enumerate() {
+            let mut chart = ChartBuilder::on(area)
+                .caption(name, (FONT, 20))
+                .margin(12)
+                .x_label_area_size(48)
+                .y_label_area_size(if i == 0 { 70 } else { 50 })
+                .build_cartesian_2d(0.0..x1, (y_floor..y1).log_scale())?;
+            chart
+                .configure_mesh()
+                .x_desc(x_label)
+                .y_desc(if i == 0 { y_label } else { "" })
+                .label_style((FONT, 15))
+                .axis_desc_style((FONT, 16))
+                .draw()?;
+            for s in series {
+                let color = RGBColor(s.color.0, s.color.1, s.color.2);
+                let points: Vec<(f64, f64)> = s.points.iter().map(|&(x, y)| (x, y.max(y_floor))).collect();
+                let drawn = chart.draw_series(LineSeries::new(points.iter().copied(), color.stroke_width(2)))?;
+                if i == 0 {
+                    drawn
+                        .label(s.label.clone())
+                        .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(3)));
+                }
+                chart.draw_series(points.iter().map(|&p| Circle::new(p, 4, color.filled())))?;
+            }
+            if i == 0 {
+                chart
+                    .configure_series_labels()
+                    .position(SeriesLabelPosition::UpperRight)
+                    .background_style(WHITE.mix(0.85))
+                    .border_style(BLACK)
+                    .label_font((FONT, 15))
+                    .draw()?;
+            }
+        }
+        Ok(())
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::{overlaps, scatter_png, Point};

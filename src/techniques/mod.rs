@@ -6,6 +6,7 @@
 //! (Blinn-Phong × the technique's shadow factor) with the technique's fragment shader.
 
 pub mod ao_bake;
+pub mod bias;
 pub mod cascaded_shadows;
 pub mod convolution_shadows;
 pub mod directional_shadows;
@@ -270,7 +271,10 @@ fn build_with<T: TechniqueBuild>(
 /// The command of `T`'s own flags (no binary name, no shared flags), each ranged one with its
 /// range in its help: what builds a variant from flags, and what the panel is made from.
 pub fn params_command<T: TechniqueBuild>() -> clap::Command {
-    crate::params::with_ranges(T::Params::augment_args(clap::Command::new(T::INFO.name).no_binary_name(true)))
+    // Later flags win (an entry's own, then the extra ones: `bias:constant --bias-constant 16`).
+    crate::params::with_ranges(T::Params::augment_args(
+        clap::Command::new(T::INFO.name).no_binary_name(true).args_override_self(true),
+    ))
 }
 
 macro_rules! entry {
@@ -301,6 +305,12 @@ pub static REGISTRY: &[Entry] = &[
         directional_shadows::DirectionalShadows,
         ["--fit", "visible", "--axes", "any", "--snap"]
     ),
+    // The smallest constant the B6 sweep found acne-free at 5-85° (default stage and bunny).
+    entry!("bias:constant", bias::Bias, ["--method", "constant", "--bias-constant", "16384"]),
+    entry!("bias:slope", bias::Bias, ["--method", "slope"]),
+    entry!("bias:normal-offset", bias::Bias, ["--method", "normal-offset"]),
+    entry!("bias:receiver-plane", bias::Bias, ["--method", "receiver-plane"]),
+    entry!("bias:adaptive", bias::Bias, ["--method", "adaptive"]),
     entry!("pcf:nearest", pcf::Pcf, ["--filter", "nearest"]),
     entry!("pcf:linear-depth", pcf::Pcf, ["--filter", "linear-depth"]),
     entry!("pcf:hardware", pcf::Pcf, ["--filter", "hardware"]),

@@ -53,6 +53,7 @@ macro_rules! section {
 // the page and the experiments that judge them; the shared lab is below.
 pub mod ambient_occlusion;
 pub mod beyond;
+pub mod bias;
 pub mod convolution;
 pub mod directional_light;
 pub mod esm;
@@ -73,6 +74,7 @@ pub fn sections() -> impl Iterator<Item = &'static Section> {
         large_scenes::SECTIONS,
         ambient_occlusion::SECTIONS,
         beyond::SECTIONS,
+        bias::SECTIONS,
     ]
     .into_iter()
     .flatten()
@@ -511,7 +513,11 @@ pub fn run(lab: &Lab, f: fn(&Lab) -> anyhow::Result<Finding>) -> anyhow::Result<
 /// costs, ESM's E4, VSM's V7 and V9, PSM's two views, the AO sample sweeps, EVSM's float32
 /// limit, PCSS's contact hardening); the technique's own `measurements` measure the frame it
 /// drew.
-pub fn example_measurements<T: TechniqueBuild>(r: &Renderer, params: &T::Params) -> anyhow::Result<serde_json::Value> {
+pub fn example_measurements<T: TechniqueBuild>(
+    r: &Renderer,
+    params: &T::Params,
+    out: &std::path::Path,
+) -> anyhow::Result<serde_json::Value> {
     use crate::techniques::{esm::EsmParams, evsm::EvsmParams, gtao::GtaoParams, pcf::PcfParams};
     use crate::techniques::{pcss::PcssParams, psm::PsmParams, ssao::SsaoParams, vsm::VsmParams};
     let (frame, light, params) = (r.frame(), r.technique.light(), params as &dyn Any);
@@ -531,6 +537,8 @@ pub fn example_measurements<T: TechniqueBuild>(r: &Renderer, params: &T::Params)
         beyond::evsm_example_measurements(&frame, light, p)
     } else if let Some(p) = params.downcast_ref::<PcssParams>() {
         beyond::pcss_example_measurements(r, p)
+    } else if let Some(p) = params.downcast_ref::<crate::techniques::bias::BiasMethodParams>() {
+        bias::example_measurements(r, p, out)
     } else {
         r.technique.measurements(&frame, &r.main_pass)
     }

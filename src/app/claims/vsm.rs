@@ -112,24 +112,25 @@ pub fn moment_bias_scores(lab: &Lab) -> anyhow::Result<[(f64, f64); 2]> {
 /// window) facing the light by N·L ≥ `facing`: away from every shadow edge and crease, where
 /// only self-shadowing can darken them. Returns (such receivers, how many are darkened).
 pub fn acne_pixels(r: &Renderer, facing: f32) -> anyhow::Result<(usize, usize)> {
-    let (checked, mask) = acne_mask(r, facing)?;
+    let (checked, mask) = acne_mask(r, facing, 6)?;
     Ok((checked, mask.iter().filter(|a| **a).count()))
 }
 
-/// [`acne_pixels`]' receivers checked, and per pixel whether it is acne.
-pub fn acne_mask(r: &Renderer, facing: f32) -> anyhow::Result<(usize, Vec<bool>)> {
+/// [`acne_pixels`]' receivers checked, and per pixel whether it is acne, with the window's
+/// half side `radius` (6 there: 13×13).
+pub fn acne_mask(r: &Renderer, facing: f32, radius: usize) -> anyhow::Result<(usize, Vec<bool>)> {
     let truth = r.reference(LightModel::Hard)?;
     let (w, h) = (r.view.width as usize, r.view.height as usize);
     let (vis, normals) = (r.main_pass.visibility(), r.main_pass.normals());
     let receivers = r.main_pass.receivers(&r.view);
     let light = r.technique.light();
-    const R: usize = 6;
+    let k = radius;
     let (mut checked, mut acne) = (0, vec![false; w * h]);
-    for y in R..h - R {
-        for x in R..w - R {
+    for y in k..h - k {
+        for x in k..w - k {
             let i = y * w + x;
             let Some((p, _)) = receivers.points[i] else { continue };
-            let window = |f: &dyn Fn(usize) -> bool| (y - R..=y + R).all(|yy| (x - R..=x + R).all(|xx| f(yy * w + xx)));
+            let window = |f: &dyn Fn(usize) -> bool| (y - k..=y + k).all(|yy| (x - k..=x + k).all(|xx| f(yy * w + xx)));
             if normals[i].dot(light.to_light(p)) < facing
                 || !window(&|j| truth.mask[j] && truth.reference[j] == 1.0)
                 || !window(&|j| normals[j].dot(normals[i]) > 0.98)
@@ -173,7 +174,7 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
             map: MomentParams { blur: 0, ..default_params() },
         };
         let r = lab.build::<Vsm>(acne.scene()?, None, (640, 360), p)?;
-        let (checked, mask) = acne_mask(&r, 0.05)?;
+        let (checked, mask) = acne_mask(&r, 0.05, 6)?;
         let n = mask.iter().filter(|a| **a).count();
         let bias = if moment_bias { "with" } else { "without" };
         let label = format!("VSM {bias} the moment bias, floor {min_variance:e}\n{n} acne pixels (red)");

@@ -292,6 +292,7 @@ fn measure(
 ) -> anyhow::Result<Measured> {
     let errors_before = gpu.errors().len();
     let mut r = Renderer::new(gpu.clone(), scene.clone(), common.size, build)?;
+    r.whole_frame = common.timing == super::cli::Timing::Frame;
     for i in 0..frames {
         r.render_frame_with(i + 1 == frames);
     }

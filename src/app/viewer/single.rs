@@ -327,7 +327,7 @@ impl<T: TechniqueBuild> App<T> {
             if let Some(live) = &self.live {
                 let measurements = self
                     .panel_params()
-                    .and_then(|p| example_measurements::<T>(&live.renderer, &p).context("the measurements"));
+                    .and_then(|p| example_measurements::<T>(&live.renderer, &p, &self.out).context("the measurements"));
                 let written = measurements
                     .and_then(|m| write_outputs::<T>(&live.renderer, &self.common, &self.matches, &self.out, m));
                 self.error = Some(match written {

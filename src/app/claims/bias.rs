@@ -1,0 +1,617 @@
+//! B6. Bias: acne against peter-panning, every method measured against the ray-traced truth.
+//!
+//! [`sweep`] renders every method of `techniques::bias` with its own parameter swept, at light
+//! elevations from 5° to 85° (the scene's light turned about the vertical only in elevation),
+//! and counts on each frame
+//! - acne: lit receivers darkened away from any shadow edge, as V7 counts them
+//!   ([`super::vsm::acne_mask`]) but in a 5×5 window (V7's 13×13 leaves out most of the
+//!   objects' faces at 640x360, and the acne on them), as a share of the receivers checked;
+//! - peter-panning: contact receivers the bias left lit — receivers whose shadow ray meets its
+//!   occluder within [`CONTACT_REACH`] (the region B1 scores its leaks on) that the truth and
+//!   the same map unbiased both shadow, as a share of those. The unbiased map's own misses are
+//!   the hard map's staircase along the shadow's edge, the same for every bias: counted
+//!   against the truth alone they set a floor of 1.5-6% (measured) under every method. A floor
+//!   of 1-2.5% stays: staircase texels the unbiased map shadows by its own acne.
+//!
+//! A method's *acne-free setting* in an elevation band is the smallest parameter of its sweep
+//! whose acne stays at most [`ACNE_FREE`] at every elevation of the band; the claims compare
+//! the methods' peter-panning there.
+
+use std::rc::Rc;
+
+use glam::Vec3;
+use image::RgbaImage;
+use serde::Serialize;
+
+use crate::gl::Gpu;
+use crate::reference::LightModel;
+use crate::report::{grid, ErrorOverlay, Tile};
+use crate::scene::{Light, Scene};
+use crate::techniques::bias::{Bias, BiasMethodParams, Method};
+use crate::techniques::{default_params, Technique, TechniqueBuild};
+
+use super::vsm::acne_mask;
+use super::{contact_region, stage, Finding, Lab, Section};
+use crate::app::renderer::Renderer;
+
+/// The section's point.
+pub static SECTIONS: &[Section] = &[section!(
+    "B6",
+    "Bias: acne against peter-panning",
+    "Five ways to keep a receiver from shadowing itself — a constant and a slope-scaled glPolygonOffset, the normal offset, the receiver plane, the adaptive bias — each swept against the ray-traced truth at light elevations 5°–85° (BEYOND.md B6).",
+    "cargo run --release --example bias -- --sweep",
+    "bias",
+    [b6_no_constant_is_right_everywhere, b6_slope_beats_constant, b6_normal_offset_beats_slope_at_grazing, b6_adaptive_least_peter_panning],
+    false
+)];
+
+/// How far a contact's occluder may be along the shadow ray (metres, the stages' unit).
+pub const CONTACT_REACH: f32 = 0.5;
+/// Half the side of [`errors`]' acne window: 5×5 pixels, truth-lit and smooth.
+pub const ACNE_WINDOW: usize = 2;
+/// At most this share of the checked receivers may be acne for a setting to be acne-free:
+/// 0.5% (a few dozen pixels of a 640x360 view; unbiased, the grazing light's acne covers
+/// tens of percent).
+pub const ACNE_FREE: f64 = 0.005;
+
+/// The light elevations swept, degrees, in three bands.
+pub const ELEVATIONS: [f32; 6] = [5.0, 15.0, 30.0, 45.0, 60.0, 85.0];
+/// The bands: (name, elevations).
+pub const BANDS: [(&str, [f32; 2]); 3] =
+    [("grazing 5-15°", [5.0, 15.0]), ("middle 30-45°", [30.0, 45.0]), ("steep 60-85°", [60.0, 85.0])];
+
+/// Each method's swept parameter and its values (the first is "no bias" or nearly).
+pub fn parameter(method: Method, quick: bool) -> (&'static str, Vec<f32>) {
+    let full: (&str, &[f32]) = match method {
+        Method::Constant => ("bias-constant", &[0.0, 16.0, 64.0, 256.0, 1024.0, 4096.0, 16384.0, 65536.0, 262144.0]),
+        Method::Slope => ("bias-slope", &[0.0, 0.25, 0.5, 1.0, 2.0, 4.0, 8.0, 16.0, 32.0]),
+        Method::NormalOffset => ("normal-offset", &[0.0, 0.25, 0.5, 1.0, 1.5, 2.0, 3.0, 4.0, 6.0]),
+        Method::ReceiverPlane | Method::Adaptive => ("epsilon", &[0.0, 1.0, 4.0, 16.0, 64.0, 256.0, 1024.0, 4096.0]),
+    };
+    let values = if quick { full.1.iter().step_by(3).copied().collect() } else { full.1.to_vec() };
+    (full.0, values)
+}
+
+/// `base` with `method` and its swept parameter at `value`.
+pub fn with_parameter(base: &BiasMethodParams, method: Method, value: f32) -> BiasMethodParams {
+    let mut p = BiasMethodParams { method, ..base.clone() };
+    match parameter(method, false).0 {
+        "bias-constant" => p.bias.bias_constant = value,
+        "bias-slope" => p.bias.bias_slope = value,
+        "normal-offset" => p.normal_offset = value,
+        _ => p.epsilon = value,
+    }
+    p
+}
+
+/// The scene's light direction at `elevation` degrees above the horizon, its azimuth kept
+/// (a light straight overhead keeps azimuth +x).
+pub fn light_at(scene_light: Vec3, elevation: f32) -> Vec3 {
+    let to_light = -scene_light.normalize();
+    let flat = Vec3::new(to_light.x, 0.0, to_light.z).try_normalize().unwrap_or(Vec3::X);
+    let e = elevation.to_radians();
+    -(flat * e.cos() + Vec3::Y * e.sin())
+}
+
+/// One frame of the sweep.
+#[derive(Clone, Debug, Serialize)]
+pub struct SweepRow {
+    pub method: Method,
+    pub parameter: &'static str,
+    pub value: f32,
+    pub elevation: f32,
+    /// Acne pixels over the receivers checked (V7's count).
+    pub acne: f64,
+    pub acne_checked: usize,
+    /// Contact receivers left lit over the contact receivers.
+    pub peter_panning: f64,
+    pub contact_pixels: usize,
+}
+
+/// Acne and peter-panning of one frame (the bias technique's, or any directional one's), the
+/// latter against `unbiased`, the shadow factor of the same map with no bias at all.
+pub fn errors(r: &Renderer, unbiased: &[f32]) -> anyhow::Result<(f64, usize, f64, usize)> {
+    let (checked, mask) = acne_mask(r, 0.05, ACNE_WINDOW)?;
+    let acne = mask.iter().filter(|a| **a).count() as f64 / checked.max(1) as f64;
+    let truth = r.reference(LightModel::Hard)?;
+    let receivers = r.main_pass.receivers(&r.view);
+    let Light::Directional { direction } = r.technique.light() else {
+        anyhow::bail!("acne against peter-panning is measured under a directional light")
+    };
+    let contact = contact_region(&r.scene, &receivers, direction, CONTACT_REACH);
+    let visibility = r.main_pass.visibility();
+    let contacts: Vec<usize> =
+        (0..contact.len()).filter(|&i| contact[i] && truth.reference[i] < 0.5 && unbiased[i] < 0.5).collect();
+    let lit = contacts.iter().filter(|&&i| visibility[i] >= 0.5).count();
+    Ok((acne, checked, lit as f64 / contacts.len().max(1) as f64, contacts.len()))
+}
+
+/// The shadow factor of `base`'s map with no bias at all (the constant method at 0), on
+/// `scene` under `light`: what [`errors`] takes peter-panning against.
+pub fn unbiased(
+    gpu: &Rc<Gpu>,
+    scene: &Scene,
+    light: Light,
+    size: (u32, u32),
+    base: &BiasMethodParams,
+) -> anyhow::Result<Vec<f32>> {
+    let params = with_parameter(base, Method::Constant, 0.0);
+    let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| {
+        Ok(Box::new(Bias::new(gpu, scene, light, params)?) as Box<dyn Technique>)
+    })?;
+    r.render_frame();
+    Ok(r.main_pass.visibility())
+}
+
+/// Every method, its parameter swept, at every elevation of `elevations`, on `scene` seen by
+/// its camera at `size`, with `base`'s map size and fit. Shows a progress bar.
+pub fn sweep(
+    gpu: &Rc<Gpu>,
+    scene: &Scene,
+    size: (u32, u32),
+    base: &BiasMethodParams,
+    elevations: &[f32],
+    quick: bool,
+) -> anyhow::Result<Vec<SweepRow>> {
+    let runs: usize = Method::ALL.iter().map(|m| parameter(*m, quick).1.len()).sum::<usize>() * elevations.len();
+    let bar = crate::report::progress(runs as u64, "bias sweep", "bias sweep [{bar:30}] {pos}/{len} {msg}");
+    let mut rows = Vec::new();
+    for &elevation in elevations {
+        let light = Light::Directional { direction: light_at(scene.light_dir, elevation) };
+        let unbiased = unbiased(gpu, scene, light, size, base)?;
+        for method in Method::ALL {
+            let (name, values) = parameter(method, quick);
+            for value in values {
+                bar.set_message(format!("{elevation}° {} {name} {value}", crate::params::flag_value(&method)));
+                let params = with_parameter(base, method, value);
+                let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| {
+                    Ok(Box::new(Bias::new(gpu, scene, light, params)?) as Box<dyn Technique>)
+                })?;
+                r.render_frame();
+                let (acne, acne_checked, peter_panning, contact_pixels) = errors(&r, &unbiased)?;
+                rows.push(SweepRow {
+                    method,
+                    parameter: name,
+                    value,
+                    elevation,
+                    acne,
+                    acne_checked,
+                    peter_panning,
+                    contact_pixels,
+                });
+                bar.inc(1);
+            }
+        }
+    }
+    bar.finish_and_clear();
+    Ok(rows)
+}
+
+/// A method's acne-free setting in a band: the smallest swept value whose acne is at most
+/// [`ACNE_FREE`] at each of the band's elevations, with its worst peter-panning there.
+#[derive(Clone, Copy, Debug, Serialize)]
+pub struct Setting {
+    pub value: f32,
+    pub peter_panning: f64,
+    pub acne: f64,
+}
+
+pub fn acne_free(rows: &[SweepRow], method: Method, band: &[f32]) -> Option<Setting> {
+    let mut values: Vec<f32> = rows.iter().filter(|r| r.method == method).map(|r| r.value).collect();
+    values.sort_by(f32::total_cmp);
+    values.dedup();
+    values.into_iter().find_map(|value| {
+        let at: Vec<&SweepRow> =
+            rows.iter().filter(|r| r.method == method && r.value == value && band.contains(&r.elevation)).collect();
+        let acne = at.iter().map(|r| r.acne).fold(0.0, f64::max);
+        (!at.is_empty() && acne <= ACNE_FREE).then(|| Setting {
+            value,
+            acne,
+            peter_panning: at.iter().map(|r| r.peter_panning).fold(0.0, f64::max),
+        })
+    })
+}
+
+/// The plot: one panel per elevation band, acne against peter-panning, a curve per method
+/// (its parameter rising along it), each point the band's worst elevation.
+pub fn plot(path: &std::path::Path, title: &str, rows: &[SweepRow]) -> anyhow::Result<()> {
+    use crate::report::plot::{panels_png, Series};
+    const COLORS: [(u8, u8, u8); 5] = [(200, 60, 40), (230, 150, 20), (40, 130, 200), (120, 70, 180), (30, 150, 80)];
+    let panels: Vec<(String, Vec<Series>)> = BANDS
+        .iter()
+        .map(|(band, elevations)| {
+            let series = Method::ALL
+                .iter()
+                .zip(COLORS)
+                .map(|(&method, color)| {
+                    let (name, values) = parameter(method, false);
+                    let points = values
+                        .iter()
+                        .filter_map(|&v| {
+                            let at: Vec<&SweepRow> = rows
+                                .iter()
+                                .filter(|r| r.method == method && r.value == v && elevations.contains(&r.elevation))
+                                .collect();
+                            (!at.is_empty()).then(|| {
+                                let worst = |f: fn(&SweepRow) -> f64| at.iter().map(|r| f(r)).fold(0.0, f64::max);
+                                (100.0 * worst(|r| r.peter_panning), 100.0 * worst(|r| r.acne))
+                            })
+                        })
+                        .collect();
+                    Series {
+                        label: format!("{} ({name})", crate::params::flag_value(&method)),
+                        points,
+                        color,
+                        dashed: false,
+                    }
+                })
+                .collect();
+            (band.to_string(), series)
+        })
+        .collect();
+    // Acne at or below 0.01% drawn at 0.01% (a log axis has no zero).
+    panels_png(
+        path,
+        title,
+        "peter-panning: contacts the bias left lit, %",
+        "acne: lit receivers darkened, % (log)",
+        0.01,
+        &panels,
+    )
+}
+
+/// The sweep as a markdown table, and each band's acne-free settings.
+pub fn markdown(rows: &[SweepRow]) -> String {
+    let mut md = String::from("| method | parameter | value | elevation ° | acne % | checked px | peter-panning % | contact px |\n|---|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        md += &format!(
+            "| {} | {} | {} | {} | {:.3} | {} | {:.1} | {} |\n",
+            crate::params::flag_value(&r.method),
+            r.parameter,
+            r.value,
+            r.elevation,
+            100.0 * r.acne,
+            r.acne_checked,
+            100.0 * r.peter_panning,
+            r.contact_pixels
+        );
+    }
+    md += &format!("\n## The acne-free settings (acne at most {}% at each elevation of the band), and their worst peter-panning\n\n| method | {} |\n|---|---|---|---|\n", 100.0 * ACNE_FREE, BANDS.map(|b| b.0).join(" | "));
+    for method in Method::ALL {
+        let cells: Vec<String> = BANDS
+            .iter()
+            .map(|(_, band)| match acne_free(rows, method, band) {
+                Some(s) => format!("{} = {}: {:.1}%", parameter(method, false).0, s.value, 100.0 * s.peter_panning),
+                None => "none in the sweep".into(),
+            })
+            .collect();
+        md += &format!("| {} | {} |\n", crate::params::flag_value(&method), cells.join(" | "));
+    }
+    md
+}
+
+// ---------------------------------------------------------------------------------------------
+// The claims, on the default stage and the Stanford bunny
+// ---------------------------------------------------------------------------------------------
+
+/// Each scene's name and sweep.
+type Sweeps = Rc<[(String, Vec<SweepRow>)]>;
+
+/// The sweep the claims share: the default stage and the bunny, 640x360, computed once.
+fn sweeps(lab: &Lab) -> anyhow::Result<Sweeps> {
+    lab.memo("b6 sweeps", || {
+        let mut out = Vec::new();
+        for (name, scene) in [("default stage", stage("default")?), ("bunny", bunny()?)] {
+            out.push((name.to_string(), sweep(&lab.gpu, &scene, (640, 360), &default_params(), &ELEVATIONS, false)?));
+        }
+        Ok(Rc::from(out))
+    })
+}
+
+/// The Stanford bunny on the ground (the project's copy).
+pub fn bunny() -> anyhow::Result<Scene> {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models/stanford-bunny-5k.obj");
+    Ok(Scene::load(&path.to_string_lossy(), crate::scene::LoadOptions::default())?)
+}
+
+// ---------------------------------------------------------------------------------------------
+// The example's --sweep
+// ---------------------------------------------------------------------------------------------
+
+/// `bias --sweep`: the sweep on the example's own scene and camera (at most 640x360, the
+/// example's map size and fit), bias_sweep.png (bias.png is the example's frame) and
+/// report.md into `out`, the table as the
+/// measurements.
+pub fn example_measurements(
+    r: &Renderer,
+    p: &BiasMethodParams,
+    out: &std::path::Path,
+) -> anyhow::Result<serde_json::Value> {
+    if !p.sweep {
+        return Ok(serde_json::Value::Null);
+    }
+    let (w, h) = (r.view.width as u32, r.view.height as u32);
+    let k = (w as f32 / 640.0).max(h as f32 / 360.0).max(1.0);
+    let size = (((w as f32 / k) as u32).max(16), ((h as f32 / k) as u32).max(16));
+    let mut scene = r.scene.clone();
+    scene.camera = r.start;
+    let rows = sweep(&r.gpu, &scene, size, p, &ELEVATIONS, false)?;
+    std::fs::create_dir_all(out)?;
+    plot(
+        &out.join("bias_sweep.png"),
+        &format!("B6 on {}: acne against peter-panning, each method's parameter swept", scene.name),
+        &rows,
+    )?;
+    let md = format!("# bias --sweep on {} at {}x{}\n\n{}", scene.name, size.0, size.1, markdown(&rows));
+    crate::report::write_atomic(&out.join("report.md"), md.as_bytes())?;
+    Ok(serde_json::json!({
+        "sweep": rows,
+        "size": [size.0, size.1],
+        "acne_free": acne_free_json(&rows),
+        "definitions": {
+            "acne": "lit receivers darkened, away from every shadow edge and crease (V7's count), over the receivers checked",
+            "peter_panning": format!("contact receivers (shadow ray meets its occluder within {CONTACT_REACH} m) left lit, over them"),
+            "acne_free": format!("the smallest swept value whose acne is at most {}% at each elevation of the band", 100.0 * ACNE_FREE),
+        },
+        "files": ["bias_sweep.png", "report.md"],
+    }))
+}
+
+/// Each method's acne-free setting per band, as JSON.
+pub fn acne_free_json(rows: &[SweepRow]) -> serde_json::Value {
+    let mut map = serde_json::Map::new();
+    for method in Method::ALL {
+        let bands: serde_json::Map<String, serde_json::Value> = BANDS
+            .iter()
+            .map(|(name, band)| (name.to_string(), serde_json::json!(acne_free(rows, method, band))))
+            .collect();
+        map.insert(crate::params::flag_value(&method), serde_json::Value::Object(bands));
+    }
+    serde_json::Value::Object(map)
+}
+
+/// The sweeps' acne-free peter-panning of `method` in band `b` (index into [`BANDS`]) on
+/// each scene; None where no swept value is acne-free.
+fn free_pp(sweeps: &[(String, Vec<SweepRow>)], method: Method, b: usize) -> Vec<Option<f64>> {
+    sweeps.iter().map(|(_, rows)| acne_free(rows, method, &BANDS[b].1).map(|s| s.peter_panning)).collect()
+}
+
+fn pct(v: Option<f64>) -> String {
+    v.map(|v| format!("{:.1}%", 100.0 * v)).unwrap_or_else(|| "never acne-free".into())
+}
+
+/// Peter-panning within this of another's is a tie: the spread of the floor between the
+/// methods at their smallest acne-free settings (measured 0.8-2.4% on the default stage,
+/// 1.4-2.6% on the bunny, the normal offset's shifted lookups aside).
+pub const TIE: f64 = 0.01;
+
+/// `a` below `b` by more than [`TIE`] (a method never acne-free is worse than any that is).
+fn below(a: Option<f64>, b: Option<f64>) -> bool {
+    match (a, b) {
+        (Some(a), Some(b)) => a < b - TIE,
+        (Some(_), None) => true,
+        (None, _) => false,
+    }
+}
+
+/// B6: no constant bias is right at every elevation: on each scene, each swept constant
+/// either leaves acne (over [`ACNE_FREE`]) at some elevation or detaches more contacts there
+/// than the best acne-free method by over [`RIGHT_MARGIN`].
+pub fn b6_no_constant_is_right_everywhere(lab: &Lab) -> anyhow::Result<Finding> {
+    let sweeps = sweeps(lab)?;
+    let mut f = Finding::judged(true, String::new());
+    let mut said = Vec::new();
+    let mut holds = true;
+    for (scene, rows) in sweeps.iter() {
+        let (_, values) = parameter(Method::Constant, false);
+        let mut right_somewhere = Vec::new();
+        for v in values {
+            let right_everywhere = ELEVATIONS.iter().all(|&e| {
+                let best = Method::ALL
+                    .iter()
+                    .filter_map(|&m| {
+                        rows.iter()
+                            .filter(|r| r.method == m && r.elevation == e && r.acne <= ACNE_FREE)
+                            .map(|r| r.peter_panning)
+                            .reduce(f64::min)
+                    })
+                    .fold(1.0, f64::min);
+                rows.iter().any(|r| {
+                    r.method == Method::Constant
+                        && r.value == v
+                        && r.elevation == e
+                        && r.acne <= ACNE_FREE
+                        && r.peter_panning <= best + RIGHT_MARGIN
+                })
+            });
+            if right_everywhere {
+                right_somewhere.push(v);
+            }
+        }
+        holds &= right_somewhere.is_empty();
+        let per_band: Vec<String> = (0..BANDS.len())
+            .map(|b| {
+                let s = acne_free(rows, Method::Constant, &BANDS[b].1);
+                format!(
+                    "{}: {}",
+                    BANDS[b].0,
+                    s.map(|s| format!("{} units ({:.1}% detached)", s.value, 100.0 * s.peter_panning))
+                        .unwrap_or("none".into())
+                )
+            })
+            .collect();
+        said.push(format!(
+            "{scene}: acne-free constant {}; right at every elevation: {}",
+            per_band.join(", "),
+            if right_somewhere.is_empty() { "none".to_string() } else { format!("{right_somewhere:?}") }
+        ));
+        for (band, elevations) in &BANDS {
+            if let Some(s) = acne_free(rows, Method::Constant, elevations) {
+                f = f.number(&format!("{scene}: acne-free constant, {band} (units)"), s.value as f64);
+            }
+        }
+    }
+    f.verdict = if holds { super::Verdict::Holds } else { super::Verdict::DoesNotHold };
+    f.judged_by = format!("{} (holds if on both scenes no swept constant is acne-free, at most {}%, with peter-panning within {:.0} points of the best acne-free method at every elevation)", said.join("; "), 100.0 * ACNE_FREE, 100.0 * RIGHT_MARGIN);
+    for (scene, rows) in sweeps.iter() {
+        let path =
+            std::env::temp_dir().join(format!("shadowlab-b6-{}-{}.png", std::process::id(), scene.replace(' ', "-")));
+        plot(
+            &path,
+            &format!("B6 on the {scene}, 640x360: acne against peter-panning, each method's parameter swept"),
+            rows,
+        )?;
+        let img = image::open(&path)?.to_rgba8();
+        let _ = std::fs::remove_file(&path);
+        f = f.picture(&format!("bias_{}.png", scene.replace(' ', "_")), &format!("bias.png on the {scene}: per elevation band, each method's curve as its parameter rises (worst elevation of the band per point); down and left is better"), img);
+    }
+    Ok(f)
+}
+
+/// "Right" is within this many (as a fraction) of the best acne-free method's peter-panning.
+pub const RIGHT_MARGIN: f64 = 0.05;
+
+/// B6: slope scaling removes acne on slopes for which a constant needs a large value: in the
+/// grazing and middle bands the acne-free slope factor detaches fewer contacts than the
+/// acne-free constant, on both scenes.
+pub fn b6_slope_beats_constant(lab: &Lab) -> anyhow::Result<Finding> {
+    compare_methods(
+        lab,
+        Method::Slope,
+        Method::Constant,
+        &[0, 1],
+        "slope scaling detaches fewer contacts than a constant at their acne-free settings",
+    )
+}
+
+/// B6: the normal offset removes grazing acne with less peter-panning than slope scaling.
+pub fn b6_normal_offset_beats_slope_at_grazing(lab: &Lab) -> anyhow::Result<Finding> {
+    compare_methods(
+        lab,
+        Method::NormalOffset,
+        Method::Slope,
+        &[0],
+        "the normal offset detaches fewer contacts than slope scaling at their acne-free settings",
+    )
+}
+
+/// B6: the adaptive bias removes acne with the least peter-panning of the five (the
+/// paper's claim), in every band on both scenes; with the crops where acne and detachment show.
+pub fn b6_adaptive_least_peter_panning(lab: &Lab) -> anyhow::Result<Finding> {
+    let sweeps = sweeps(lab)?;
+    let mut holds = true;
+    let mut said = Vec::new();
+    let mut f = Finding::judged(true, String::new());
+    for (b, (band, _)) in BANDS.iter().enumerate() {
+        let adaptive = free_pp(&sweeps, Method::Adaptive, b);
+        for other in Method::ALL.into_iter().filter(|m| *m != Method::Adaptive) {
+            let theirs = free_pp(&sweeps, other, b);
+            for (i, (a, t)) in adaptive.iter().zip(&theirs).enumerate() {
+                holds &= !below(*t, *a);
+                if b == 0 {
+                    f = f.number(
+                        &format!(
+                            "{}: {} acne-free peter-panning, grazing",
+                            sweeps[i].0,
+                            crate::params::flag_value(&other)
+                        ),
+                        t.unwrap_or(f64::NAN),
+                    );
+                }
+            }
+        }
+        said.push(format!("{band}: adaptive {}", adaptive.iter().map(|v| pct(*v)).collect::<Vec<_>>().join(" / ")));
+    }
+    f.verdict = if holds { super::Verdict::Holds } else { super::Verdict::DoesNotHold };
+    f.judged_by = format!("acne-free peter-panning, default stage / bunny: {} (holds if no other method's is lower by more than {:.0} point in any band on either scene)", said.join("; "), 100.0 * TIE);
+    Ok(f.picture("bias_crops.png", "the default stage under a 15° light, 640x360: red where the frame shadows what the truth lights (acne), blue where it lights what the truth shadows (peter-panning at the contacts and detached shadows)", crops(lab)?))
+}
+
+/// `better` detaches fewer contacts than `worse` at their acne-free settings, in the bands
+/// `bands`, on both scenes.
+fn compare_methods(lab: &Lab, better: Method, worse: Method, bands: &[usize], claim: &str) -> anyhow::Result<Finding> {
+    let sweeps = sweeps(lab)?;
+    let mut holds = true;
+    let mut said = Vec::new();
+    let mut f = Finding::judged(true, String::new());
+    for &b in bands {
+        let (x, y) = (free_pp(&sweeps, better, b), free_pp(&sweeps, worse, b));
+        for (i, (a, c)) in x.iter().zip(&y).enumerate() {
+            holds &= below(*a, *c);
+            let scene = &sweeps[i].0;
+            said.push(format!(
+                "{scene}, {}: {} {} against {} {}",
+                BANDS[b].0,
+                crate::params::flag_value(&better),
+                pct(*a),
+                crate::params::flag_value(&worse),
+                pct(*c)
+            ));
+            f = f
+                .number(
+                    &format!("{scene}: {} peter-panning, {}", crate::params::flag_value(&better), BANDS[b].0),
+                    a.unwrap_or(f64::NAN),
+                )
+                .number(
+                    &format!("{scene}: {} peter-panning, {}", crate::params::flag_value(&worse), BANDS[b].0),
+                    c.unwrap_or(f64::NAN),
+                );
+        }
+    }
+    f.verdict = if holds { super::Verdict::Holds } else { super::Verdict::DoesNotHold };
+    f.judged_by =
+        format!("{} (holds if {claim} everywhere listed, by more than {:.0} point)", said.join("; "), 100.0 * TIE);
+    Ok(f)
+}
+
+/// The crops: under a 15° light on the default stage (640x360), a small constant (acne),
+/// the acne-free constant, a large one (detached), the acne-free slope factor, normal offset
+/// and adaptive bias, each
+/// with its errors painted (red false shadow, blue missing), where the four differ most.
+fn crops(lab: &Lab) -> anyhow::Result<RgbaImage> {
+    let sweeps = sweeps(lab)?;
+    let rows = &sweeps[0].1;
+    let scene = stage("default")?;
+    let light = Light::Directional { direction: light_at(scene.light_dir, 15.0) };
+    let band = &BANDS[0].1;
+    let free = |m: Method| {
+        acne_free(rows, m, band).map(|s| s.value).unwrap_or_else(|| *parameter(m, false).1.last().unwrap_or(&0.0))
+    };
+    let variants = [
+        (Method::Constant, 64.0),
+        (Method::Constant, free(Method::Constant)),
+        (Method::Constant, 262144.0),
+        (Method::Slope, free(Method::Slope)),
+        (Method::NormalOffset, free(Method::NormalOffset)),
+        (Method::Adaptive, free(Method::Adaptive)),
+    ];
+    let mut tiles = Vec::new();
+    for (method, value) in variants {
+        let r = lab.build::<Bias>(
+            scene.clone(),
+            Some(light),
+            (640, 360),
+            with_parameter(&default_params(), method, value),
+        )?;
+        let truth = r.reference(LightModel::Hard)?;
+        let visibility = r.main_pass.visibility();
+        let overlay =
+            ErrorOverlay { visibility: &visibility, reference: &truth.reference, mask: &truth.mask, threshold: 0.5 };
+        let mut lit = r.main_pass.lit();
+        for (i, px) in lit.pixels_mut().enumerate() {
+            if let Some(c) = overlay.color(i) {
+                *px = c;
+            }
+        }
+        let unbiased = unbiased(&lab.gpu, &scene, light, (640, 360), &default_params())?;
+        let (acne, _, pp, _) = errors(&r, &unbiased)?;
+        let label = format!(
+            "{} {value}: acne {:.1}%, detached {:.0}%",
+            crate::params::flag_value(&method),
+            100.0 * acne,
+            100.0 * pp
+        );
+        tiles.push(Some(Tile { image: lit, label }));
+    }
+    Ok(grid(tiles, 3, image::Rgba([30, 30, 30, 255])))
+}
