@@ -157,6 +157,12 @@ const MEASURED: &[(&str, Measured, Measured)] = &[
     ("directional_shadows:visible", (0, 0.00000), (0, 0.00000)),
     ("directional_shadows:visible+tight", (0, 0.00000), (0, 0.00000)),
     ("directional_shadows:snap", (10, 0.00009), (49, 0.00045)),
+    ("bias:constant", (0, 0.00000), (0, 0.00000)),
+    ("bias:slope", (0, 0.00000), (0, 0.00000)),
+    // The lookup moved along the normal moves the shadow's edge on the plate's receiver.
+    ("bias:normal-offset", (1, 0.00001), (114, 0.00104)),
+    ("bias:receiver-plane", (1, 0.00001), (0, 0.00000)),
+    ("bias:adaptive", (0, 0.00000), (0, 0.00000)),
     ("pcf:nearest", (0, 0.00000), (0, 0.00000)),
     ("pcf:linear-depth", (4, 0.00004), (3, 0.00003)),
     ("pcf:hardware", (0, 0.00001), (0, 0.00000)),

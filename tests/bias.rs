@@ -5,7 +5,7 @@
 
 mod common;
 
-use shadowlab::app::claims::bias::{errors, light_at, parameter, sweep, unbiased, ACNE_FREE, ELEVATIONS};
+use shadowlab::app::claims::bias::{errors, light_at, parameter, sweep, Contacts, ACNE_FREE, ELEVATIONS};
 use shadowlab::app::renderer::Renderer;
 use shadowlab::scene::{Light, Scene};
 use shadowlab::techniques::bias::Method;
@@ -22,8 +22,8 @@ fn at(name: &str, scene: Scene, elevation: f32, extra: &[&str]) -> Renderer {
 /// (acne, peter-panning) of a frame, printed; peter-panning against the same map unbiased.
 fn measured(what: &str, r: &Renderer) -> (f64, f64) {
     let light = r.technique.light();
-    let unbiased = unbiased(&r.gpu, &r.scene, light, SIZE, &default_params()).unwrap();
-    let (acne, checked, pp, contacts) = errors(r, &unbiased).unwrap();
+    let contacts = Contacts::new(&r.gpu, &r.scene, light, SIZE, &default_params()).unwrap();
+    let (acne, checked, pp, contacts) = errors(r, &contacts).unwrap();
     eprintln!("{what}: acne {:.3}% of {checked}, detached {:.1}% of {contacts} contact px", 100.0 * acne, 100.0 * pp);
     assert!(checked > 10_000 && contacts > 200, "{what}: too few receivers measured");
     (acne, pp)

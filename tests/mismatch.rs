@@ -28,6 +28,19 @@ const BOUNDS: &[(&str, f64)] = &[
     ("directional_shadows:snap", 0.240),
     // 0.082% (all receivers 0.138%): the same map as directional_shadows:visible+tight, read the same way (F1).
     ("pcf:nearest", 0.110),
+    // 0.150% (false 0.116%): 16384 units, the B6 sweep's acne-free constant, still leaves specks where the light
+    // grazes the curved objects' flanks, which only the slope-scaled offset follows.
+    ("bias:constant", 0.200),
+    // 0.081%: glPolygonOffset(2, 4) with one nearest texel: directional_shadows:visible+tight's picture (B6).
+    ("bias:slope", 0.110),
+    // 0.086% (false 0.057%): the lookups moved along the normal shift the shadow's edge by a fraction of a texel.
+    ("bias:normal-offset", 0.115),
+    // 0.567% (false 0.533%): the dFdx/dFdy plane means nothing where a 2x2 quad spans two triangles of a curved mesh
+    // or a silhouette: acne specks on the sphere, the torus and the object edges (B6).
+    ("bias:receiver-plane", 0.750),
+    // 0.251% (false 0.217%): the triangle's own plane is exact on flat faces; on a concave curve (the torus's inner
+    // ring) the neighbouring triangle at the texel's centre rises above it and shadows falsely (B6).
+    ("bias:adaptive", 0.330),
     // 0.113% (all receivers 0.181%): F4's artefact: interpolated depths bend the edge and add false shadow where
     // depths differ a lot (silhouettes), on top of the staircase.
     ("pcf:linear-depth", 0.150),

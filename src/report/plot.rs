@@ -335,7 +335,8 @@ pub fn panels_png(
     let all = || panels.iter().flat_map(|(_, s)| s.iter().flat_map(|s| s.points.iter()));
     let x1 = all().map(|p| p.0).fold(1.0f64, f64::max) * 1.05;
     let y1 = all().map(|p| p.1).fold(y_floor * 10.0, f64::max) * 1.5;
-    let width = 520 * panels.len().max(1) as u32;
+    // Three panels fit the lecture page's column (1280 pixels) at their own size.
+    let width = 420 * panels.len().max(1) as u32;
     to_png_sized(path, (width, 620), |root| {
         root.fill(&WHITE)?;
         let (head, body) = root.split_vertically(44);

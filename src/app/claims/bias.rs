@@ -109,38 +109,45 @@ pub struct SweepRow {
 }
 
 /// Acne and peter-panning of one frame (the bias technique's, or any directional one's), the
-/// latter against `unbiased`, the shadow factor of the same map with no bias at all.
-pub fn errors(r: &Renderer, unbiased: &[f32]) -> anyhow::Result<(f64, usize, f64, usize)> {
+/// latter on `contacts`, the [`Contacts`] of the same scene, view and light.
+pub fn errors(r: &Renderer, contacts: &Contacts) -> anyhow::Result<(f64, usize, f64, usize)> {
     let (checked, mask) = acne_mask(r, 0.05, ACNE_WINDOW)?;
     let acne = mask.iter().filter(|a| **a).count() as f64 / checked.max(1) as f64;
-    let truth = r.reference(LightModel::Hard)?;
-    let receivers = r.main_pass.receivers(&r.view);
-    let Light::Directional { direction } = r.technique.light() else {
-        anyhow::bail!("acne against peter-panning is measured under a directional light")
-    };
-    let contact = contact_region(&r.scene, &receivers, direction, CONTACT_REACH);
     let visibility = r.main_pass.visibility();
-    let contacts: Vec<usize> =
-        (0..contact.len()).filter(|&i| contact[i] && truth.reference[i] < 0.5 && unbiased[i] < 0.5).collect();
-    let lit = contacts.iter().filter(|&&i| visibility[i] >= 0.5).count();
-    Ok((acne, checked, lit as f64 / contacts.len().max(1) as f64, contacts.len()))
+    let lit = contacts.pixels.iter().filter(|&&i| visibility[i] >= 0.5).count();
+    Ok((acne, checked, lit as f64 / contacts.pixels.len().max(1) as f64, contacts.pixels.len()))
 }
 
-/// The shadow factor of `base`'s map with no bias at all (the constant method at 0), on
-/// `scene` under `light`: what [`errors`] takes peter-panning against.
-pub fn unbiased(
-    gpu: &Rc<Gpu>,
-    scene: &Scene,
-    light: Light,
-    size: (u32, u32),
-    base: &BiasMethodParams,
-) -> anyhow::Result<Vec<f32>> {
-    let params = with_parameter(base, Method::Constant, 0.0);
-    let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| {
-        Ok(Box::new(Bias::new(gpu, scene, light, params)?) as Box<dyn Technique>)
-    })?;
-    r.render_frame();
-    Ok(r.main_pass.visibility())
+/// The receivers peter-panning is counted on: those whose shadow ray meets its occluder
+/// within [`CONTACT_REACH`], that the truth shadows and that the same map with no bias at
+/// all (the constant method at 0) shadows too. The same for every bias on one scene, view
+/// and light, so traced once per elevation.
+pub struct Contacts {
+    pub pixels: Vec<usize>,
+}
+
+impl Contacts {
+    pub fn new(
+        gpu: &Rc<Gpu>,
+        scene: &Scene,
+        light: Light,
+        size: (u32, u32),
+        base: &BiasMethodParams,
+    ) -> anyhow::Result<Contacts> {
+        let Light::Directional { direction } = light else {
+            anyhow::bail!("acne against peter-panning is measured under a directional light")
+        };
+        let params = with_parameter(base, Method::Constant, 0.0);
+        let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| {
+            Ok(Box::new(Bias::new(gpu, scene, light, params)?) as Box<dyn Technique>)
+        })?;
+        r.render_frame();
+        let (unbiased, truth) = (r.main_pass.visibility(), r.reference(LightModel::Hard)?);
+        let contact = contact_region(&r.scene, &r.main_pass.receivers(&r.view), direction, CONTACT_REACH);
+        let pixels =
+            (0..contact.len()).filter(|&i| contact[i] && truth.reference[i] < 0.5 && unbiased[i] < 0.5).collect();
+        Ok(Contacts { pixels })
+    }
 }
 
 /// Every method, its parameter swept, at every elevation of `elevations`, on `scene` seen by
@@ -158,7 +165,7 @@ pub fn sweep(
     let mut rows = Vec::new();
     for &elevation in elevations {
         let light = Light::Directional { direction: light_at(scene.light_dir, elevation) };
-        let unbiased = unbiased(gpu, scene, light, size, base)?;
+        let contacts = Contacts::new(gpu, scene, light, size, base)?;
         for method in Method::ALL {
             let (name, values) = parameter(method, quick);
             for value in values {
@@ -168,7 +175,7 @@ pub fn sweep(
                     Ok(Box::new(Bias::new(gpu, scene, light, params)?) as Box<dyn Technique>)
                 })?;
                 r.render_frame();
-                let (acne, acne_checked, peter_panning, contact_pixels) = errors(&r, &unbiased)?;
+                let (acne, acne_checked, peter_panning, contact_pixels) = errors(&r, &contacts)?;
                 rows.push(SweepRow {
                     method,
                     parameter: name,
@@ -370,11 +377,17 @@ pub fn acne_free_json(rows: &[SweepRow]) -> serde_json::Value {
     serde_json::Value::Object(map)
 }
 
-/// The sweeps' acne-free peter-panning of `method` in band `b` (index into [`BANDS`]) on
-/// each scene; None where no swept value is acne-free.
-fn free_pp(sweeps: &[(String, Vec<SweepRow>)], method: Method, b: usize) -> Vec<Option<f64>> {
-    sweeps.iter().map(|(_, rows)| acne_free(rows, method, &BANDS[b].1).map(|s| s.peter_panning)).collect()
+/// The sweeps' acne-free peter-panning of `method` over `elevations` on each scene; None
+/// where no swept value is acne-free at all of them.
+fn free_pp(sweeps: &[(String, Vec<SweepRow>)], method: Method, elevations: &[f32]) -> Vec<Option<f64>> {
+    sweeps.iter().map(|(_, rows)| acne_free(rows, method, elevations).map(|s| s.peter_panning)).collect()
 }
+
+/// A claim's elevations: a name and the elevations.
+type Band<'a> = (&'a str, &'a [f32]);
+
+/// Every elevation at once: the one setting an application ships for a light that moves.
+const EVERY_ELEVATION: Band = ("every elevation 5-85°", &ELEVATIONS);
 
 fn pct(v: Option<f64>) -> String {
     v.map(|v| format!("{:.1}%", 100.0 * v)).unwrap_or_else(|| "never acne-free".into())
@@ -463,7 +476,7 @@ pub fn b6_no_constant_is_right_everywhere(lab: &Lab) -> anyhow::Result<Finding> 
         )?;
         let img = image::open(&path)?.to_rgba8();
         let _ = std::fs::remove_file(&path);
-        f = f.picture(&format!("bias_{}.png", scene.replace(' ', "_")), &format!("bias.png on the {scene}: per elevation band, each method's curve as its parameter rises (worst elevation of the band per point); down and left is better"), img);
+        f = f.picture(&format!("bias_sweep_{}.png", scene.replace(' ', "_")), &format!("bias --sweep's bias_sweep.png on the {scene}: per elevation band, each method's curve as its parameter rises (each point the band's worst elevation); down and left is better: a method whose curve drops to no acne before it moves right has room between acne and detachment"), img);
     }
     Ok(f)
 }
@@ -471,16 +484,17 @@ pub fn b6_no_constant_is_right_everywhere(lab: &Lab) -> anyhow::Result<Finding> 
 /// "Right" is within this many (as a fraction) of the best acne-free method's peter-panning.
 pub const RIGHT_MARGIN: f64 = 0.05;
 
-/// B6: slope scaling removes acne on slopes for which a constant needs a large value: in the
-/// grazing and middle bands the acne-free slope factor detaches fewer contacts than the
-/// acne-free constant, on both scenes.
+/// B6: slope scaling removes acne on slopes for which a constant needs a large value: the
+/// slope factor acne-free at every elevation detaches fewer contacts than the constant
+/// acne-free at every elevation (which must clear the steepest slope the light grazes, the
+/// walls under a high light), on both scenes.
 pub fn b6_slope_beats_constant(lab: &Lab) -> anyhow::Result<Finding> {
     compare_methods(
         lab,
         Method::Slope,
         Method::Constant,
-        &[0, 1],
-        "slope scaling detaches fewer contacts than a constant at their acne-free settings",
+        &[EVERY_ELEVATION],
+        "the slope factor acne-free at every elevation detaches fewer contacts than the constant acne-free at every elevation",
     )
 }
 
@@ -490,58 +504,60 @@ pub fn b6_normal_offset_beats_slope_at_grazing(lab: &Lab) -> anyhow::Result<Find
         lab,
         Method::NormalOffset,
         Method::Slope,
-        &[0],
+        &[(BANDS[0].0, &BANDS[0].1)],
         "the normal offset detaches fewer contacts than slope scaling at their acne-free settings",
     )
 }
 
 /// B6: the adaptive bias removes acne with the least peter-panning of the five (the
-/// paper's claim), in every band on both scenes; with the crops where acne and detachment show.
+/// paper's claim): at the settings acne-free at every elevation, on both scenes; with the
+/// crops where acne and detachment show.
 pub fn b6_adaptive_least_peter_panning(lab: &Lab) -> anyhow::Result<Finding> {
     let sweeps = sweeps(lab)?;
     let mut holds = true;
     let mut said = Vec::new();
     let mut f = Finding::judged(true, String::new());
-    for (b, (band, _)) in BANDS.iter().enumerate() {
-        let adaptive = free_pp(&sweeps, Method::Adaptive, b);
-        for other in Method::ALL.into_iter().filter(|m| *m != Method::Adaptive) {
-            let theirs = free_pp(&sweeps, other, b);
-            for (i, (a, t)) in adaptive.iter().zip(&theirs).enumerate() {
-                holds &= !below(*t, *a);
-                if b == 0 {
-                    f = f.number(
-                        &format!(
-                            "{}: {} acne-free peter-panning, grazing",
-                            sweeps[i].0,
-                            crate::params::flag_value(&other)
-                        ),
-                        t.unwrap_or(f64::NAN),
-                    );
-                }
-            }
+    for method in Method::ALL {
+        let pp = free_pp(&sweeps, method, EVERY_ELEVATION.1);
+        if method != Method::Adaptive {
+            let adaptive = free_pp(&sweeps, Method::Adaptive, EVERY_ELEVATION.1);
+            holds &= pp.iter().zip(&adaptive).all(|(t, a)| !below(*t, *a));
         }
-        said.push(format!("{band}: adaptive {}", adaptive.iter().map(|v| pct(*v)).collect::<Vec<_>>().join(" / ")));
+        for (i, v) in pp.iter().enumerate() {
+            f = f.number(
+                &format!(
+                    "{}: {} peter-panning, acne-free at every elevation",
+                    sweeps[i].0,
+                    crate::params::flag_value(&method)
+                ),
+                v.unwrap_or(f64::NAN),
+            );
+        }
+        said.push(format!(
+            "{} {}",
+            crate::params::flag_value(&method),
+            pp.iter().map(|v| pct(*v)).collect::<Vec<_>>().join(" / ")
+        ));
     }
     f.verdict = if holds { super::Verdict::Holds } else { super::Verdict::DoesNotHold };
-    f.judged_by = format!("acne-free peter-panning, default stage / bunny: {} (holds if no other method's is lower by more than {:.0} point in any band on either scene)", said.join("; "), 100.0 * TIE);
+    f.judged_by = format!("peter-panning at each method's setting acne-free at every elevation, default stage / bunny: {} (holds if no other method's is lower than the adaptive bias's by more than {:.0} point on either scene)", said.join("; "), 100.0 * TIE);
     Ok(f.picture("bias_crops.png", "the default stage under a 15° light, 640x360: red where the frame shadows what the truth lights (acne), blue where it lights what the truth shadows (peter-panning at the contacts and detached shadows)", crops(lab)?))
 }
 
 /// `better` detaches fewer contacts than `worse` at their acne-free settings, in the bands
 /// `bands`, on both scenes.
-fn compare_methods(lab: &Lab, better: Method, worse: Method, bands: &[usize], claim: &str) -> anyhow::Result<Finding> {
+fn compare_methods(lab: &Lab, better: Method, worse: Method, bands: &[Band], claim: &str) -> anyhow::Result<Finding> {
     let sweeps = sweeps(lab)?;
     let mut holds = true;
     let mut said = Vec::new();
     let mut f = Finding::judged(true, String::new());
-    for &b in bands {
-        let (x, y) = (free_pp(&sweeps, better, b), free_pp(&sweeps, worse, b));
+    for &(band, elevations) in bands {
+        let (x, y) = (free_pp(&sweeps, better, elevations), free_pp(&sweeps, worse, elevations));
         for (i, (a, c)) in x.iter().zip(&y).enumerate() {
             holds &= below(*a, *c);
             let scene = &sweeps[i].0;
             said.push(format!(
-                "{scene}, {}: {} {} against {} {}",
-                BANDS[b].0,
+                "{scene}, {band}: {} {} against {} {}",
                 crate::params::flag_value(&better),
                 pct(*a),
                 crate::params::flag_value(&worse),
@@ -549,11 +565,11 @@ fn compare_methods(lab: &Lab, better: Method, worse: Method, bands: &[usize], cl
             ));
             f = f
                 .number(
-                    &format!("{scene}: {} peter-panning, {}", crate::params::flag_value(&better), BANDS[b].0),
+                    &format!("{scene}: {} peter-panning, {band}", crate::params::flag_value(&better)),
                     a.unwrap_or(f64::NAN),
                 )
                 .number(
-                    &format!("{scene}: {} peter-panning, {}", crate::params::flag_value(&worse), BANDS[b].0),
+                    &format!("{scene}: {} peter-panning, {band}", crate::params::flag_value(&worse)),
                     c.unwrap_or(f64::NAN),
                 );
         }
@@ -585,6 +601,7 @@ fn crops(lab: &Lab) -> anyhow::Result<RgbaImage> {
         (Method::NormalOffset, free(Method::NormalOffset)),
         (Method::Adaptive, free(Method::Adaptive)),
     ];
+    let contacts = Contacts::new(&lab.gpu, &scene, light, (640, 360), &default_params())?;
     let mut tiles = Vec::new();
     for (method, value) in variants {
         let r = lab.build::<Bias>(
@@ -603,8 +620,7 @@ fn crops(lab: &Lab) -> anyhow::Result<RgbaImage> {
                 *px = c;
             }
         }
-        let unbiased = unbiased(&lab.gpu, &scene, light, (640, 360), &default_params())?;
-        let (acne, _, pp, _) = errors(&r, &unbiased)?;
+        let (acne, _, pp, _) = errors(&r, &contacts)?;
         let label = format!(
             "{} {value}: acne {:.1}%, detached {:.0}%",
             crate::params::flag_value(&method),
@@ -613,5 +629,5 @@ fn crops(lab: &Lab) -> anyhow::Result<RgbaImage> {
         );
         tiles.push(Some(Tile { image: lit, label }));
     }
-    Ok(grid(tiles, 3, image::Rgba([30, 30, 30, 255])))
+    Ok(grid(tiles, 2, image::Rgba([30, 30, 30, 255])))
 }
