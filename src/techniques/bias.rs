@@ -103,10 +103,11 @@ pub enum OffsetScale {
 /// The normal offset, in shadow-map texels.
 pub const NORMAL_OFFSET: Ranged<f32> = Ranged::real(0.0, 64.0, 0.05, "texels");
 /// The receiver-side comparison's slack, in depth-buffer steps. Its default, 4, is the
-/// smallest the B6 sweep found acne-free for the receiver plane and the adaptive bias at
-/// every elevation on the default stage and the bunny (2 left 0.9% and 1.1% acne under a
-/// 15° light on the default stage: the 24-bit rounding of the stored depth and float32's at
-/// depth ½ are a step each).
+/// smallest the B6 sweep found acne-free for the receiver plane and the adaptive bias from
+/// 5° to 45° on the default stage and the bunny (2 left 0.9% and 1.1% acne under a 15° light
+/// on the default stage: the 24-bit rounding of the stored depth and float32's at depth ½ are
+/// a step each). A high light grazing curved and vertical faces needs more: 64 on the default
+/// stage at 60-85°, on the bunny 16 (adaptive) and 4096 (receiver plane).
 pub const EPSILON: Ranged<f32> = Ranged::real(0.0, 1e6, 0.0, "depth steps").logarithmic();
 
 #[derive(clap::Args, Serialize, Clone, Debug)]

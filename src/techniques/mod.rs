@@ -305,7 +305,8 @@ pub static REGISTRY: &[Entry] = &[
         directional_shadows::DirectionalShadows,
         ["--fit", "visible", "--axes", "any", "--snap"]
     ),
-    // The smallest constant the B6 sweep found acne-free at 5-85° (default stage and bunny).
+    // The smallest constant the B6 sweep found acne-free from 5° to 45° (default stage and
+    // bunny); a high light grazing the walls needs 262144, which detaches 37% of the contacts.
     entry!("bias:constant", bias::Bias, ["--method", "constant", "--bias-constant", "16384"]),
     entry!("bias:slope", bias::Bias, ["--method", "slope"]),
     entry!("bias:normal-offset", bias::Bias, ["--method", "normal-offset"]),

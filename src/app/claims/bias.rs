@@ -134,20 +134,37 @@ impl Contacts {
         size: (u32, u32),
         base: &BiasMethodParams,
     ) -> anyhow::Result<Contacts> {
-        let Light::Directional { direction } = light else {
+        Contacts::of(&unbiased_frame(gpu, scene, light, size, base)?)
+    }
+
+    /// The contacts of the frame `r` drew with no bias ([`unbiased_frame`]).
+    fn of(r: &Renderer) -> anyhow::Result<Contacts> {
+        let Light::Directional { direction } = r.technique.light() else {
             anyhow::bail!("acne against peter-panning is measured under a directional light")
         };
-        let params = with_parameter(base, Method::Constant, 0.0);
-        let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| {
-            Ok(Box::new(Bias::new(gpu, scene, light, params)?) as Box<dyn Technique>)
-        })?;
-        r.render_frame();
         let (unbiased, truth) = (r.main_pass.visibility(), r.reference(LightModel::Hard)?);
         let contact = contact_region(&r.scene, &r.main_pass.receivers(&r.view), direction, CONTACT_REACH);
         let pixels =
             (0..contact.len()).filter(|&i| contact[i] && truth.reference[i] < 0.5 && unbiased[i] < 0.5).collect();
         Ok(Contacts { pixels })
     }
+}
+
+/// `base`'s map with no bias at all (the constant method at 0) on `scene` under `light`, one
+/// frame drawn.
+fn unbiased_frame(
+    gpu: &Rc<Gpu>,
+    scene: &Scene,
+    light: Light,
+    size: (u32, u32),
+    base: &BiasMethodParams,
+) -> anyhow::Result<Renderer> {
+    let params = with_parameter(base, Method::Constant, 0.0);
+    let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| {
+        Ok(Box::new(Bias::new(gpu, scene, light, params)?) as Box<dyn Technique>)
+    })?;
+    r.render_frame();
+    Ok(r)
 }
 
 /// Every method, its parameter swept, at every elevation of `elevations`, on `scene` seen by
@@ -165,15 +182,17 @@ pub fn sweep(
     let mut rows = Vec::new();
     for &elevation in elevations {
         let light = Light::Directional { direction: light_at(scene.light_dir, elevation) };
-        let contacts = Contacts::new(gpu, scene, light, size, base)?;
+        // One renderer an elevation, its technique replaced for each setting: the view, its
+        // targets and the uploaded scene are the same for all (a new renderer each: 27 s
+        // instead of 23 s for the default stage at 640x360, the same rows to the digit).
+        let mut r = unbiased_frame(gpu, scene, light, size, base)?;
+        let contacts = Contacts::of(&r)?;
         for method in Method::ALL {
             let (name, values) = parameter(method, quick);
             for value in values {
                 bar.set_message(format!("{elevation}° {} {name} {value}", crate::params::flag_value(&method)));
-                let params = with_parameter(base, method, value);
-                let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| {
-                    Ok(Box::new(Bias::new(gpu, scene, light, params)?) as Box<dyn Technique>)
-                })?;
+                let technique = Bias::new(&r.gpu, &r.scene, light, with_parameter(base, method, value))?;
+                r.technique = Box::new(technique);
                 r.render_frame();
                 let (acne, acne_checked, peter_panning, contact_pixels) = errors(&r, &contacts)?;
                 rows.push(SweepRow {
