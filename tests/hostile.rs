@@ -117,6 +117,8 @@ const CASES: &[Case] = &[
     refused("pcf taps, nearest filter", "pcf", &["--filter", "nearest", "--taps", "nearest"], "--taps changes nothing here"),
     refused("pcf plane bias, linear depth", "pcf", &["--filter", "linear-depth", "--plane-bias", "false"], "--plane-bias changes nothing here"),
     refused("snap with the scene fit", "directional_shadows", &["--fit", "scene", "--snap"], "--snap changes nothing here: --fit scene boxes the whole scene"),
+    refused("--timing in bench", "bench", &["--quick", "--timing", "frame"], "--timing changes nothing here: bench times each pass, and with --peer also each frame whole"),
+    refused("--timing in the viewer", "pcf", &["--window", "--timing", "frame"], "--timing changes nothing here: the viewer's panel times each pass"),
     refused("bias: the slope factor, constant method", "bias", &["--method", "constant", "--bias-slope", "2"], "--bias-slope changes nothing here: it is the slope method's glPolygonOffset factor and --method is constant"),
     refused("bias: polygon offset units, receiver-side method", "bias", &["--method", "adaptive", "--bias-constant", "8"], "--bias-constant changes nothing here: it is glPolygonOffset's units, and --method adaptive biases the receiver"),
     refused("bias: the normal offset, receiver plane", "bias", &["--method", "receiver-plane", "--normal-offset", "2"], "--normal-offset changes nothing here"),
