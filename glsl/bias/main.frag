@@ -71,7 +71,5 @@ void main() {
 #else
     visibility = lit(p.xy, p.z);
 #endif
-    bool covered = insideMap(p);
-    shadeAndWrite(n, toLight, covered ? visibility : 1.0);
-    writeAux(vec4(pixelsPerTexel(p.xy * uShadowSize), covered ? 1.0 : 0.0, 0.0, 0.0));
+    writeDirectional(p, visibility);
 }

@@ -174,7 +174,8 @@ pub fn unique_file_names(names: impl IntoIterator<Item = String>) -> Vec<String>
         .collect()
 }
 
-/// Per-pass CPU times, each measured with glFinish before and after the pass.
+/// Per-pass CPU times, each measured with glFinish before and after the pass (none, for a
+/// frame timed whole: [`Timings::unseparated`]).
 #[derive(Default, Debug, Clone)]
 pub struct Timings {
     samples: BTreeMap<String, Vec<f64>>,

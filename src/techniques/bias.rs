@@ -18,8 +18,9 @@
 //!   texel's centre*, z + ∂z/∂uv · (centre − uv), the plane taken from the screen-space
 //!   derivatives dFdx/dFdy of the shadow coordinate (pcf:grid does it per tap).
 //! - `adaptive` (Dou et al., JCGT 2014): the potential false caster — where the receiver's
-//!   tangent plane (its normal) meets the light's ray through the texel's centre — and the
-//!   receiver lifted just above it: compared at min(z, z_false caster).
+//!   tangent plane (its triangle's own, from dFdx/dFdy of the world position) meets the
+//!   light's ray through the texel's centre — and the receiver lifted just above it: compared
+//!   at min(z, z_false caster).
 //!
 //! The three receiver-side methods compare with `--epsilon` depth steps of slack, the depth
 //! buffer's precision (a 24-bit map's step is 2⁻²⁴ of the box's depth, the same at every

@@ -75,11 +75,11 @@ pub fn parameter(method: Method, quick: bool) -> (&'static str, Vec<f32>) {
 /// `base` with `method` and its swept parameter at `value`.
 pub fn with_parameter(base: &BiasMethodParams, method: Method, value: f32) -> BiasMethodParams {
     let mut p = BiasMethodParams { method, ..base.clone() };
-    match parameter(method, false).0 {
-        "bias-constant" => p.bias.bias_constant = value,
-        "bias-slope" => p.bias.bias_slope = value,
-        "normal-offset" => p.normal_offset = value,
-        _ => p.epsilon = value,
+    match method {
+        Method::Constant => p.bias.bias_constant = value,
+        Method::Slope => p.bias.bias_slope = value,
+        Method::NormalOffset => p.normal_offset = value,
+        Method::ReceiverPlane | Method::Adaptive => p.epsilon = value,
     }
     p
 }
@@ -100,7 +100,7 @@ pub struct SweepRow {
     pub parameter: &'static str,
     pub value: f32,
     pub elevation: f32,
-    /// Acne pixels over the receivers checked (V7's count).
+    /// Acne pixels over the receivers checked ([`errors`]).
     pub acne: f64,
     pub acne_checked: usize,
     /// Contact receivers left lit over the contact receivers.
@@ -227,14 +227,18 @@ pub fn acne_free(rows: &[SweepRow], method: Method, band: &[f32]) -> Option<Sett
     values.sort_by(f32::total_cmp);
     values.dedup();
     values.into_iter().find_map(|value| {
-        let at: Vec<&SweepRow> =
-            rows.iter().filter(|r| r.method == method && r.value == value && band.contains(&r.elevation)).collect();
-        let acne = at.iter().map(|r| r.acne).fold(0.0, f64::max);
-        (!at.is_empty() && acne <= ACNE_FREE).then(|| Setting {
-            value,
-            acne,
-            peter_panning: at.iter().map(|r| r.peter_panning).fold(0.0, f64::max),
-        })
+        let (peter_panning, acne) = worst(rows, method, value, band)?;
+        (acne <= ACNE_FREE).then_some(Setting { value, acne, peter_panning })
+    })
+}
+
+/// The worst (peter-panning, acne) of `method` at `value` over the sweep's rows at
+/// `elevations`; None if the sweep has none.
+fn worst(rows: &[SweepRow], method: Method, value: f32, elevations: &[f32]) -> Option<(f64, f64)> {
+    let at = rows.iter().filter(|r| r.method == method && r.value == value && elevations.contains(&r.elevation));
+    at.fold(None, |w, r| {
+        let (pp, acne) = w.unwrap_or((0.0, 0.0));
+        Some((f64::max(pp, r.peter_panning), f64::max(acne, r.acne)))
     })
 }
 
@@ -253,16 +257,8 @@ pub fn plot(path: &std::path::Path, title: &str, rows: &[SweepRow]) -> anyhow::R
                     let (name, values) = parameter(method, false);
                     let points = values
                         .iter()
-                        .filter_map(|&v| {
-                            let at: Vec<&SweepRow> = rows
-                                .iter()
-                                .filter(|r| r.method == method && r.value == v && elevations.contains(&r.elevation))
-                                .collect();
-                            (!at.is_empty()).then(|| {
-                                let worst = |f: fn(&SweepRow) -> f64| at.iter().map(|r| f(r)).fold(0.0, f64::max);
-                                (100.0 * worst(|r| r.peter_panning), 100.0 * worst(|r| r.acne))
-                            })
-                        })
+                        .filter_map(|&v| worst(rows, method, v, elevations))
+                        .map(|(pp, acne)| (100.0 * pp, 100.0 * acne))
                         .collect();
                     Series {
                         label: format!("{} ({name})", crate::params::flag_value(&method)),
@@ -346,8 +342,7 @@ pub fn bunny() -> anyhow::Result<Scene> {
 
 /// `bias --sweep`: the sweep on the example's own scene and camera (at most 640x360, the
 /// example's map size and fit), bias_sweep.png (bias.png is the example's frame) and
-/// report.md into `out`, the table as the
-/// measurements.
+/// report.md into `out`, the table as the measurements.
 pub fn example_measurements(
     r: &Renderer,
     p: &BiasMethodParams,
@@ -375,8 +370,8 @@ pub fn example_measurements(
         "size": [size.0, size.1],
         "acne_free": acne_free_json(&rows),
         "definitions": {
-            "acne": "lit receivers darkened, away from every shadow edge and crease (V7's count), over the receivers checked",
-            "peter_panning": format!("contact receivers (shadow ray meets its occluder within {CONTACT_REACH} m) left lit, over them"),
+            "acne": format!("lit receivers darkened where the truth lights every pixel of the {0}x{0} window around them, on smooth receivers facing the light (V7's count in a smaller window), over the receivers checked", 2 * ACNE_WINDOW + 1),
+            "peter_panning": format!("contact receivers (shadow ray meets its occluder within {CONTACT_REACH} m) that the truth and the same map unbiased both shadow, left lit, over them"),
             "acne_free": format!("the smallest swept value whose acne is at most {}% at each elevation of the band", 100.0 * ACNE_FREE),
         },
         "files": ["bias_sweep.png", "report.md"],
@@ -461,27 +456,20 @@ pub fn b6_no_constant_is_right_everywhere(lab: &Lab) -> anyhow::Result<Finding> 
             }
         }
         holds &= right_somewhere.is_empty();
-        let per_band: Vec<String> = (0..BANDS.len())
-            .map(|b| {
-                let s = acne_free(rows, Method::Constant, &BANDS[b].1);
-                format!(
-                    "{}: {}",
-                    BANDS[b].0,
-                    s.map(|s| format!("{} units ({:.1}% detached)", s.value, 100.0 * s.peter_panning))
-                        .unwrap_or("none".into())
-                )
-            })
-            .collect();
+        let mut per_band = Vec::new();
+        for (band, elevations) in &BANDS {
+            let s = acne_free(rows, Method::Constant, elevations);
+            if let Some(s) = s {
+                f = f.number(&format!("{scene}: acne-free constant, {band} (units)"), s.value as f64);
+            }
+            let found = s.map(|s| format!("{} units ({:.1}% detached)", s.value, 100.0 * s.peter_panning));
+            per_band.push(format!("{band}: {}", found.unwrap_or("none".into())));
+        }
         said.push(format!(
             "{scene}: acne-free constant {}; right at every elevation: {}",
             per_band.join(", "),
             if right_somewhere.is_empty() { "none".to_string() } else { format!("{right_somewhere:?}") }
         ));
-        for (band, elevations) in &BANDS {
-            if let Some(s) = acne_free(rows, Method::Constant, elevations) {
-                f = f.number(&format!("{scene}: acne-free constant, {band} (units)"), s.value as f64);
-            }
-        }
     }
     f.verdict = if holds { super::Verdict::Holds } else { super::Verdict::DoesNotHold };
     f.judged_by = format!("{} (holds if on both scenes no swept constant is acne-free, at most {}%, with peter-panning within {:.0} points of the best acne-free method at every elevation)", said.join("; "), 100.0 * ACNE_FREE, 100.0 * RIGHT_MARGIN);
@@ -599,10 +587,10 @@ fn compare_methods(lab: &Lab, better: Method, worse: Method, bands: &[Band], cla
     Ok(f)
 }
 
-/// The crops: under a 15° light on the default stage (640x360), a small constant (acne),
-/// the acne-free constant, a large one (detached), the acne-free slope factor, normal offset
-/// and adaptive bias, each
-/// with its errors painted (red false shadow, blue missing), where the four differ most.
+/// The pictures beside the plot: under a 15° light on the default stage (640x360, whole
+/// views), a small constant (acne), the acne-free constant, a large one (detached), the
+/// acne-free slope factor, normal offset and adaptive bias, each with its errors painted (red
+/// false shadow, blue missing).
 fn crops(lab: &Lab) -> anyhow::Result<RgbaImage> {
     let sweeps = sweeps(lab)?;
     let rows = &sweeps[0].1;
