@@ -99,3 +99,86 @@ fn compare_rejects_an_unknown_technique() {
     assert_ne!(code, 0);
     assert!(log.starts_with("error: unknown technique 'raytraced_magic'"), "{log}");
 }
+
+/// `compare --tune` with `args`, its report.json and report.md.
+fn tune(tag: &str, args: &[&str]) -> (serde_json::Value, String) {
+    let out = std::env::temp_dir().join(format!("shadowlab-tune-{tag}-{}", std::process::id()));
+    let mut all = vec!["--tune", "--frames", "1", "--out", out.to_str().unwrap()];
+    all.extend_from_slice(args);
+    let (code, log) = common::run_example("compare", &all);
+    assert_eq!(code, 0, "{log}");
+    let report: serde_json::Value =
+        serde_json::from_str(&std::fs::read_to_string(out.join("report.json")).unwrap()).unwrap();
+    let md = std::fs::read_to_string(out.join("report.md")).unwrap();
+    let _ = std::fs::remove_dir_all(out);
+    (report, md)
+}
+
+/// Every search starts from the entry's defaults, and no tuned row stands below its default
+/// row, for the hard, soft and AO goals. psm:uniform is in the list because its half-size best
+/// scores worse than its defaults at full size (measured at 320x180: 0.0271 % against
+/// 0.0237 %): the full-size check must keep the defaults there.
+#[test]
+fn a_tuned_row_is_never_worse_than_its_default_row() {
+    let _lock = common::gl_lock();
+    let list = "psm:uniform,vsm:bleed-reduction,esm:mipmaps,pcf:grid,gtao";
+    let (report, md) = tune("never-worse", &["--techniques", list, "--size", "320x180", "--tune-budget", "40"]);
+    let mut searched = 0;
+    let mut gained = 0;
+    for t in report["techniques"].as_array().unwrap() {
+        for goal in ["tuned", "soft_tuned"] {
+            let tuned = &t[goal];
+            if tuned.is_null() {
+                continue;
+            }
+            searched += 1;
+            let (default, score) =
+                (tuned["default_score"]["value"].as_f64().unwrap(), tuned["score"]["value"].as_f64().unwrap());
+            assert!(score <= default, "{} {goal}: tuned {score} worse than the defaults' {default}", t["name"]);
+            if score < default {
+                gained += 1;
+            }
+            let search = &tuned["search"];
+            assert_eq!(search["trials"][0]["values"], search["defaults"], "{}: the search starts elsewhere", t["name"]);
+            assert!(search["trials"].as_array().unwrap().len() > 1, "{}: only the defaults were tried", t["name"]);
+            // The row's score is its full-size frame's, or the defaults' where they stayed.
+            match tuned["kept_defaults"].as_str() {
+                Some(_) => assert_eq!(score, default),
+                None => assert_eq!(tuned["full_size_frame"]["score"]["value"].as_f64(), Some(score)),
+            }
+        }
+    }
+    // Five entries for their own goal, pcf:grid for the soft one too.
+    assert_eq!(searched, 6, "{report}");
+    assert!(gained >= 1, "tuning improved nothing: {report}");
+    assert!(md.contains("### Tuned (--tune)") && md.contains("↳ "), "{md}");
+    assert!(report["tune"]["seconds"].as_f64().is_some());
+}
+
+/// A light 80° above the default stage grazes its walls and box sides, where bias:constant's
+/// 16384 units (acne-free from 5° to 45°, B6) leave acne: measured at 320x180, 80°: 2.79 %
+/// wrong at the defaults, 0.099 % tuned (262144 units; at 75°: 2.13 % and 0.085 %, 65536).
+/// Tuning must find a larger constant and cut the error to under a quarter.
+#[test]
+fn tuning_finds_a_better_bias_under_a_light_grazing_the_walls() {
+    let _lock = common::gl_lock();
+    let args = [
+        "--techniques",
+        "bias:constant",
+        "--size",
+        "320x180",
+        "--no-soft",
+        "--tune-budget",
+        "15",
+        "--light-dir=-0.1370,-0.9848,-0.1066",
+    ];
+    let (report, _) = tune("grazing", &args);
+    let tuned = &report["techniques"][0]["tuned"];
+    let (default, score) =
+        (tuned["default_score"]["value"].as_f64().unwrap(), tuned["score"]["value"].as_f64().unwrap());
+    assert!(default > 1.0, "the defaults are not wrong here ({default} % mismatch): the test lost its scene");
+    assert!(score < default / 4.0, "tuned {score} % against the defaults' {default} %: {tuned}");
+    let flags: Vec<&str> = tuned["flags"].as_array().unwrap().iter().filter_map(|f| f.as_str()).collect();
+    let units: f64 = flags[1].parse().unwrap();
+    assert!(flags[0] == "--bias-constant" && units > 16384.0, "{flags:?}");
+}

@@ -195,6 +195,14 @@ impl Renderer {
         }
     }
 
+    /// The shadow pass(es) and the analysis pass alone, untimed, for the camera as it is: what
+    /// scoring a setting needs (compare --tune's search renders each setting once).
+    pub fn render_untimed(&mut self) {
+        let frame = Frame { gpu: &self.gpu, scene: &self.scene, mesh: &self.mesh, view: &self.view };
+        self.technique.render_shadows(&frame, &mut Timings::unseparated());
+        self.main_pass.draw(&frame, self.technique.as_ref(), Outputs::Analysis);
+    }
+
     /// The shadow pass(es) and the lean main pass, each between glFinish calls, with the GPU
     /// timer's figure beside each.
     fn render_passes_timed(&mut self) {

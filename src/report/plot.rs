@@ -47,6 +47,9 @@ pub struct Point {
     pub label: String,
     pub x: f64,
     pub y: f64,
+    /// Where the point moved from (compare --tune: the defaults' point, the tuned one being
+    /// the point itself), drawn as a hollow marker joined to it by a line.
+    pub from: Option<(f64, f64)>,
 }
 
 /// A rectangle in the picture's pixels: left, top, right, bottom (right and bottom excluded).
@@ -64,6 +67,8 @@ pub struct ScatterLayout {
     pub labels: Vec<Rect>,
     /// Each point's marker.
     pub markers: Vec<Rect>,
+    /// The hollow markers of the points that moved (`Point::from`), in their order.
+    pub hollow: Vec<Rect>,
 }
 
 /// The picture's size: the plot on the left, the key of numbered names on the right.
@@ -110,13 +115,16 @@ pub fn scatter_png(
     points: &[Point],
 ) -> anyhow::Result<ScatterLayout> {
     register_font();
-    let mut layout = ScatterLayout { plot: [0; 4], labels: Vec::new(), markers: Vec::new() };
+    let mut layout = ScatterLayout { plot: [0; 4], labels: Vec::new(), markers: Vec::new(), hollow: Vec::new() };
     to_png_sized(path, SCATTER_SIZE, |root| {
         root.fill(&WHITE)?;
         let (plot_area, key_area) = root.split_horizontally(SCATTER_PLOT_WIDTH);
-        let (x_log, x0, x1) = axis(points.iter().map(|p| p.x));
-        let (y_log, y0, y1) = axis(points.iter().map(|p| p.y));
-        let at = |p: &Point| (if x_log { p.x.log10() } else { p.x }, if y_log { p.y.max(1e-12).log10() } else { p.y });
+        let all = points.iter().flat_map(|p| std::iter::once((p.x, p.y)).chain(p.from));
+        let (x_log, x0, x1) = axis(all.clone().map(|(x, _)| x));
+        let (y_log, y0, y1) = axis(all.map(|(_, y)| y));
+        let at_xy =
+            |(x, y): (f64, f64)| (if x_log { x.log10() } else { x }, if y_log { y.max(1e-12).log10() } else { y });
+        let at = |p: &Point| at_xy((p.x, p.y));
         let mut chart = ChartBuilder::on(&plot_area)
             .caption(title, (FONT, 26))
             .margin(20)
@@ -142,14 +150,23 @@ pub fn scatter_png(
         let front_color = RGBColor(60, 110, 200);
         chart.draw_series(LineSeries::new(front.iter().map(|p| at(p)), front_color.stroke_width(3)))?;
         let marker_color = RGBColor(200, 60, 40);
+        let moved: Vec<(&Point, (f64, f64))> = points.iter().filter_map(|p| p.from.map(|f| (p, f))).collect();
+        let moved_color = RGBColor(120, 120, 120);
+        for &(p, from) in &moved {
+            chart.draw_series(LineSeries::new([at_xy(from), at(p)], moved_color.stroke_width(2)))?;
+        }
+        chart.draw_series(
+            moved.iter().map(|&(_, f)| Circle::new(at_xy(f), MARKER_RADIUS - 1, moved_color.stroke_width(2))),
+        )?;
         chart.draw_series(points.iter().map(|p| Circle::new(at(p), MARKER_RADIUS, marker_color.filled())))?;
 
         // Each point's pixel, then its number placed clear of every number, marker and edge.
         let pixel: Vec<(i32, i32)> = points.iter().map(|p| chart.backend_coord(&at(p))).collect();
-        layout.markers = pixel
-            .iter()
-            .map(|&(x, y)| [x - MARKER_RADIUS, y - MARKER_RADIUS, x + MARKER_RADIUS + 1, y + MARKER_RADIUS + 1])
-            .collect();
+        let box_at =
+            |(x, y): (i32, i32)| [x - MARKER_RADIUS, y - MARKER_RADIUS, x + MARKER_RADIUS + 1, y + MARKER_RADIUS + 1];
+        layout.markers = pixel.iter().map(|&p| box_at(p)).collect();
+        // The hollow markers a label must not hide either.
+        layout.hollow = moved.iter().map(|&(_, f)| box_at(chart.backend_coord(&at_xy(f)))).collect();
         let font = (FONT, 17).into_font();
         let inside = [layout.plot[0] + 2, layout.plot[1] + 2, layout.plot[2] - 2, layout.plot[3] - 2];
         for (i, &(px, py)) in pixel.iter().enumerate() {
@@ -162,7 +179,7 @@ pub fn scatter_png(
                     && r[2] <= inside[2]
                     && r[3] <= inside[3]
                     && !layout.labels.iter().any(|l| overlaps(l, r))
-                    && !layout.markers.iter().any(|m| overlaps(m, r))
+                    && !layout.markers.iter().chain(&layout.hollow).any(|m| overlaps(m, r))
             };
             // Candidates on rings of growing radius around the point, eight directions each.
             let candidate = (0..40).flat_map(|ring| {
@@ -194,14 +211,21 @@ pub fn scatter_png(
         key_area.draw(&PathElement::new(vec![(10, 58), (34, 58)], front_color.stroke_width(3)))?;
         key_area.draw(&Text::new("Pareto front (*): none is both faster", (40, 48), black(17)))?;
         key_area.draw(&Text::new("and less wrong", (40, 68), black(17)))?;
-        key_area.draw(&Text::new(format!("the values: {x_label},"), (10, 94), black(14)))?;
-        key_area.draw(&Text::new(y_label.to_string(), (10, 112), black(14)))?;
-        let top = 140;
+        let mut top = 94;
+        if !moved.is_empty() {
+            key_area.draw(&Circle::new((22, 96), MARKER_RADIUS - 1, moved_color.stroke_width(2)))?;
+            key_area.draw(&Text::new("its defaults, joined to it: tuned", (40, 86), black(17)))?;
+            top += 28;
+        }
+        key_area.draw(&Text::new(format!("the values: {x_label},"), (10, top), black(14)))?;
+        key_area.draw(&Text::new(y_label.to_string(), (10, top + 18), black(14)))?;
+        let top = top + 46;
         let line = ((SCATTER_SIZE.1 as i32 - top - 10) / points.len().max(1) as i32).clamp(12, 24);
         super::note_text(((line - 4).max(11) as u32).min(14));
         for (i, p) in points.iter().enumerate() {
             let mark = if on_front(p) { "*" } else { " " };
-            let text = format!("{:>2}{mark} {}  {}, {}", i + 1, p.label, tick(false, p.x), tick(false, p.y));
+            let from = p.from.map_or(String::new(), |(x, y)| format!(" (from {}, {})", tick(false, x), tick(false, y)));
+            let text = format!("{:>2}{mark} {}  {}, {}{from}", i + 1, p.label, tick(false, p.x), tick(false, p.y));
             key_area.draw(&Text::new(text, (10, top + i as i32 * line), black((line - 4).max(11))))?;
         }
         Ok(())
@@ -392,19 +416,30 @@ mod tests {
         let mut lcg = crate::scene::Lcg32(5);
         let mut rand = || lcg.uniform() as f64;
         let mut points: Vec<Point> = (0..24)
-            .map(|i| Point { label: format!("cluster:{i}"), x: 50.0 + 150.0 * rand(), y: 0.03 + 0.09 * rand() })
+            .map(|i| Point {
+                label: format!("cluster:{i}"),
+                x: 50.0 + 150.0 * rand(),
+                y: 0.03 + 0.09 * rand(),
+                from: None,
+            })
             .collect();
+        // Every third one tuned (compare --tune): it moved here from its defaults' point.
+        for p in points.iter_mut().step_by(3) {
+            p.from = Some((p.x * 1.1, p.y * 1.8));
+        }
         points.extend((0..7).map(|i| Point {
             label: format!("spread:{i}"),
             x: 12.0 + 250.0 * rand(),
             y: 0.02 + 0.4 * rand(),
+            from: None,
         }));
         // Two points on top of each other: their numbers must still both be readable.
-        points.push(Point { label: "twin".into(), x: points[0].x, y: points[0].y });
+        points.push(Point { label: "twin".into(), x: points[0].x, y: points[0].y, from: None });
         let path = std::env::temp_dir().join(format!("shadowlab-scatter-{}.png", std::process::id()));
         let layout = scatter_png(&path, "t", "x", "y", &points).unwrap();
         let _ = std::fs::remove_file(&path);
         assert_eq!(layout.labels.len(), points.len());
+        assert_eq!(layout.hollow.len(), 8, "the moved points' defaults");
         let plot = layout.plot;
         for (i, l) in layout.labels.iter().enumerate() {
             assert!(
@@ -417,6 +452,9 @@ mod tests {
             }
             for (j, m) in layout.markers.iter().enumerate() {
                 assert!(!overlaps(l, m), "label {} covers marker {}", i + 1, j + 1);
+            }
+            for (j, m) in layout.hollow.iter().enumerate() {
+                assert!(!overlaps(l, m), "label {} covers the defaults' marker of moved point {}", i + 1, j + 1);
             }
         }
     }

@@ -9,8 +9,13 @@
 //! frame, against the ray-traced shadow of an area light (a cone of `--soft-angle` degrees
 //! around the directional light): soft edges a hard reference counts as error are what this
 //! reference asks for. `soft_grid.png` shows them beside that reference.
+//!
+//! `--tune` then asks whether a technique is worse or just badly tuned: each entry's principal
+//! parameters searched against the same truths (see `tune`), each table a tuned row beside the
+//! default one, the Pareto plot each technique's two points joined.
 
 mod pictures;
+pub mod tune;
 
 use std::ffi::OsString;
 use std::path::PathBuf;
@@ -54,7 +59,15 @@ pub struct CompareArgs {
     /// A staged comparison where the techniques differ, each tile beside a magnified crop with the error marked: acne, contact, bleeding, aliasing, large, soft, ao, or all; default is the whole registry on the scene and view given
     #[arg(long, default_value = "default")]
     pub scenario: String,
+    /// Also search each technique's principal parameters against the ray-traced truth at half the view's size, and render its best setting at full size: a tuned row beside each default row
+    #[arg(long)]
+    pub tune: bool,
+    /// --tune's time for the searches, shared among the techniques (a search that ends early leaves its time to the next)
+    #[arg(long, default_value_t = 90.0, value_parser = TUNE_BUDGET, add = TUNE_BUDGET)]
+    pub tune_budget: f32,
 }
+
+const TUNE_BUDGET: crate::params::Ranged<f32> = crate::params::Ranged::above(0.0, 86400.0, 1.0, "seconds");
 
 /// The entries the soft-shadow section scores: PCSS and the techniques that filter a
 /// directional light's shadow into a penumbra of fixed width.
@@ -96,7 +109,80 @@ struct Row {
     name: &'static str,
     slides: String,
     light: LightKind,
+    /// The flags every frame of this entry carries (`--shadow-size`, PCSS's light).
+    flags: Vec<String>,
     result: Result<Measured, String>,
+    /// `--tune`: the entry searched for its own goal (hard or AO), and for the soft section's.
+    tuned: Option<Tuned>,
+    soft_tuned: Option<Tuned>,
+}
+
+/// An entry at its best for one goal: the search, and the full-size frame of its best setting
+/// when that beat the defaults' full-size frame (otherwise the defaults stay, and say why).
+struct Tuned {
+    search: tune::Search,
+    default_score: tune::Score,
+    /// The full-size frame of the search's best setting and its score; None when the search's
+    /// best was the defaults.
+    frame: Option<(Measured, tune::Score)>,
+    /// Why the defaults stayed, if they did.
+    kept: Option<String>,
+}
+
+impl Tuned {
+    /// The score the tuned row stands at: the tuned frame's, or the defaults' where they stayed.
+    fn score(&self) -> tune::Score {
+        match (&self.frame, &self.kept) {
+            (Some((_, s)), None) => *s,
+            _ => self.default_score,
+        }
+    }
+
+    /// The tuned frame, when it is the row's.
+    fn measured(&self) -> Option<&Measured> {
+        self.frame.as_ref().filter(|_| self.kept.is_none()).map(|(m, _)| m)
+    }
+
+    /// report.json's record: the scores, the setting, why the defaults stayed (if they did),
+    /// the tuned frame's figures and the whole search (every setting tried and its score).
+    fn to_json(&self) -> serde_json::Value {
+        let frame = self.frame.as_ref().map(|(m, s)| {
+            json!({ "score": s, "timing_ms": m.timing, "reference": m.metrics, "ao_reference": m.ao,
+                    "soft_reference": m.soft.as_ref().map(|s| s.metrics), "gl_errors": m.gl_errors })
+        });
+        json!({
+            "goal": self.search.goal,
+            "default_score": self.default_score,
+            "score": self.score(),
+            "gain": self.default_score.value - self.score().value,
+            "flags": if self.kept.is_some() { Vec::new() } else { self.search.best_flags() },
+            "setting": self.changes(),
+            "kept_defaults": self.kept,
+            "full_size_frame": frame,
+            "search": self.search,
+        })
+    }
+
+    /// The setting the tuned row stands at, as `--flag default → value` text.
+    fn changes(&self) -> String {
+        if self.kept.is_some() {
+            "defaults".to_string()
+        } else {
+            self.search.changes()
+        }
+    }
+}
+
+/// A frame's full-size score for `goal`, as the search scores (None when the frame has no such
+/// score: an entry outside the soft section has no soft one).
+fn full_score(m: &Measured, goal: tune::Goal) -> Option<tune::Score> {
+    match goal {
+        tune::Goal::Hard => Some(tune::Score { value: m.metrics.mismatch_pct, tie_break: m.metrics.mae }),
+        tune::Goal::Soft => {
+            m.soft.as_ref().map(|s| tune::Score { value: s.metrics.mae, tie_break: s.metrics.mismatch_pct })
+        }
+        tune::Goal::Ao => m.ao.map(|a| tune::Score { value: a.mae, tie_break: -a.correlation }),
+    }
 }
 
 pub fn main() -> ExitCode {
@@ -214,10 +300,21 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         let result =
             measure(&gpu, &scene, &common, frames, model, soft, |gpu, scene| entry.build(gpu, scene, light, &flags))
                 .map_err(|e| sentence(&e));
-        rows.push(Row { name: entry.name, slides: entry.info.slides.join(" "), light: entry.light, result });
+        rows.push(Row {
+            name: entry.name,
+            slides: entry.info.slides.join(" "),
+            light: entry.light,
+            flags,
+            result,
+            tuned: None,
+            soft_tuned: None,
+        });
         bar.inc(1);
     }
     bar.finish_and_clear();
+    let tuning =
+        args.tune.then(|| tune_rows(&gpu, &scene, &common, frames, model, soft_model, args.tune_budget, &mut rows));
+    let tuning = tuning.transpose()?;
 
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create the output directory {}", out.display()))?;
     remove_stale_report(&out)?;
@@ -233,10 +330,16 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         .iter()
         .filter(|r| r.light != LightKind::Ambient)
         .filter_map(|r| {
-            r.result.as_ref().ok().map(|m| Point {
-                label: r.name.to_string(),
-                x: m.frame_ms,
-                y: m.metrics.mismatch_pct,
+            let m = r.result.as_ref().ok()?;
+            // Tuned: the point is the tuned frame's, moved from the defaults' point.
+            Some(match r.tuned.as_ref().and_then(Tuned::measured) {
+                Some(t) => Point {
+                    label: format!("{} (tuned)", r.name),
+                    x: t.frame_ms,
+                    y: t.metrics.mismatch_pct,
+                    from: Some((m.frame_ms, m.metrics.mismatch_pct)),
+                },
+                None => Point { label: r.name.to_string(), x: m.frame_ms, y: m.metrics.mismatch_pct, from: None },
             })
         })
         .collect();
@@ -249,7 +352,9 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     )
     .context("cannot draw pareto.png")?;
     // Last, so that its presence means the run finished.
-    write_json(&out.join("report.json"), &json_report(&rows, &scene, &common, model, soft_model, &gpu, frames))?;
+    let mut report = json_report(&rows, &scene, &common, model, soft_model, &gpu, frames);
+    report["tune"] = tuning.unwrap_or(serde_json::Value::Null);
+    write_json(&out.join("report.json"), &report)?;
 
     for r in &rows {
         match &r.result {
@@ -279,6 +384,81 @@ fn light_size_flags(flags: &[String], kind: LightKind, model: LightModel, soft: 
         Some(r) if flags.iter().any(|f| f == flag) => vec![format!("--{flag}"), r.to_string()],
         _ => Vec::new(),
     }
+}
+
+/// `--tune`: every entry with knobs searched for its goal (hard or AO; and soft, for the soft
+/// section's entries) within an even share of what is left of `budget` seconds, its best
+/// setting rendered at full size. Returns the tuning's summary for report.json.
+#[allow(clippy::too_many_arguments)]
+fn tune_rows(
+    gpu: &Rc<Gpu>,
+    scene: &Scene,
+    common: &CommonArgs,
+    frames: u32,
+    model: LightModel,
+    soft_model: LightModel,
+    budget: f32,
+    rows: &mut [Row],
+) -> anyhow::Result<serde_json::Value> {
+    use tune::Goal;
+    let start = std::time::Instant::now();
+    let budget = std::time::Duration::from_secs_f32(budget);
+    let mut searches = Vec::new();
+    for (i, r) in rows.iter().enumerate() {
+        let Ok(m) = &r.result else { continue };
+        let Some(entry) = crate::techniques::entry(r.name) else { continue };
+        if tune::knobs(entry).is_empty() {
+            continue;
+        }
+        searches.push((i, if r.light == LightKind::Ambient { Goal::Ao } else { Goal::Hard }));
+        if m.soft.is_some() {
+            searches.push((i, Goal::Soft));
+        }
+    }
+    let size = tune::search_size(common.size);
+    let bar = crate::report::progress(searches.len() as u64, "tune", "tune [{bar:30}] {pos}/{len} {msg}");
+    for (k, &(i, goal)) in searches.iter().enumerate() {
+        let row = &rows[i];
+        let entry = crate::techniques::entry(row.name).expect("the row's entry");
+        bar.set_message(format!("{} ({})", row.name, goal.unit()));
+        let light = light_for(entry.light, common);
+        let setup = tune::Setup { gpu, scene, light, base_flags: &row.flags, model, soft: soft_model, size };
+        let share = budget.saturating_sub(start.elapsed()) / (searches.len() - k) as u32;
+        let search = tune::search(&setup, entry, goal, share)?;
+        let Some(default_score) = row.result.as_ref().ok().and_then(|m| full_score(m, goal)) else { continue };
+        let best = search.best_flags();
+        let (frame, kept) = if best.is_empty() {
+            (None, Some(format!("no setting tried beat the defaults on the {}x{} view", size.0, size.1)))
+        } else {
+            let mut flags = row.flags.clone();
+            flags.extend(best);
+            let soft = (goal == Goal::Soft).then_some(soft_model);
+            let m =
+                measure(gpu, scene, common, frames, model, soft, |gpu, scene| entry.build(gpu, scene, light, &flags))?;
+            let s = full_score(&m, goal).expect("the tuned frame is scored for its goal");
+            let kept = (!s.beats(&default_score)).then(|| {
+                format!(
+                    "the {}x{} view's best scored {:.4} at full size, the defaults {:.4}",
+                    size.0, size.1, s.value, default_score.value
+                )
+            });
+            (Some((m, s)), kept)
+        };
+        let tuned = Tuned { search, default_score, frame, kept };
+        if goal == Goal::Soft {
+            rows[i].soft_tuned = Some(tuned);
+        } else {
+            rows[i].tuned = Some(tuned);
+        }
+        bar.inc(1);
+    }
+    bar.finish_and_clear();
+    Ok(json!({
+        "budget_s": budget.as_secs_f64(),
+        "seconds": start.elapsed().as_secs_f64(),
+        "search_size": [size.0, size.1],
+        "searches": searches.len(),
+    }))
 }
 
 fn measure(
@@ -367,49 +547,60 @@ fn markdown(
         "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded; mismatch, false and missing shadow count the receivers whose shading depends on visibility (N·L > {}: not faces edge-on to the light or turned away from it). Times are medians of CPU time with glFinish around each pass.\n",
         scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model, FACING
     );
+    let tuned_row = |r: &Row, t: Option<&Tuned>, cells: &dyn Fn(&Measured) -> String| {
+        t.and_then(|t| t.measured().map(|m| format!("| ↳ {} tuned: {} | | {}\n", r.name, t.changes(), cells(m))))
+            .unwrap_or_default()
+    };
+    let failed = |r: &Row, e: &str, columns: usize| {
+        format!("| {} | {} | failed: {} |{}\n", r.name, r.slides, e.replace('|', "/"), " |".repeat(columns - 3))
+    };
     for kind in light_kinds(rows) {
         if kind == LightKind::Ambient {
             md += "\n## Ambient occlusion\n\nAgainst ray-traced AO (cosine-weighted hemisphere rays, 64 per pixel) at each technique's radius.\n\n| technique | slides | buffers | memory | frame ms | AO MAE | correlation |\n|---|---|---|---|---|---|---|\n";
+            let cells = |m: &Measured| {
+                format!(
+                    "{} | {} | {:.2} | {:.4} | {:.3} |",
+                    m.formats,
+                    megabytes(m.bytes),
+                    m.frame_ms,
+                    m.ao.map(|a| a.mae).unwrap_or(f64::NAN),
+                    m.ao.map(|a| a.correlation).unwrap_or(f64::NAN)
+                )
+            };
             for r in sorted(rows, kind) {
                 md += &match &r.result {
-                    Ok(m) => format!(
-                        "| {} | {} | {} | {} | {:.2} | {:.4} | {:.3} |\n",
-                        r.name,
-                        r.slides,
-                        m.formats,
-                        megabytes(m.bytes),
-                        m.frame_ms,
-                        m.ao.map(|a| a.mae).unwrap_or(f64::NAN),
-                        m.ao.map(|a| a.correlation).unwrap_or(f64::NAN)
-                    ),
-                    Err(e) => format!("| {} | {} | failed: {} | | | | |\n", r.name, r.slides, e.replace('|', "/")),
+                    Ok(m) => format!("| {} | {} | {}\n", r.name, r.slides, cells(m)),
+                    Err(e) => failed(r, e, 7),
                 };
+                md += &tuned_row(r, r.tuned.as_ref(), &cells);
             }
+            md += &tuning_table(&sorted(rows, kind), |r| r.tuned.as_ref(), tune::Goal::Ao);
             continue;
         }
         md += &format!("\n## {kind:?} light\n\n{}\n\n| technique | slides | shadow map | memory | shadow ms | prefilter ms | main ms | frame ms | mismatch % | false shadow % | missing shadow % | MAE |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", percentages_defined(&sorted(rows, kind)));
+        let cells = |m: &Measured| {
+            format!(
+                "{} | {} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.4} |",
+                m.formats,
+                megabytes(m.bytes),
+                m.shadow_ms,
+                m.prefilter_ms.map(|v| format!("{v:.2}")).unwrap_or_else(|| "–".into()),
+                m.main_ms,
+                m.frame_ms,
+                m.metrics.mismatch_pct,
+                m.metrics.false_shadow_pct,
+                m.metrics.missing_shadow_pct,
+                m.metrics.mae
+            )
+        };
         for r in sorted(rows, kind) {
             md += &match &r.result {
-                Ok(m) => format!(
-                    "| {} | {} | {} | {} | {:.2} | {} | {:.2} | {:.2} | {:.3} | {:.3} | {:.3} | {:.4} |\n",
-                    r.name,
-                    r.slides,
-                    m.formats,
-                    megabytes(m.bytes),
-                    m.shadow_ms,
-                    m.prefilter_ms.map(|v| format!("{v:.2}")).unwrap_or_else(|| "–".into()),
-                    m.main_ms,
-                    m.frame_ms,
-                    m.metrics.mismatch_pct,
-                    m.metrics.false_shadow_pct,
-                    m.metrics.missing_shadow_pct,
-                    m.metrics.mae
-                ),
-                Err(e) => {
-                    format!("| {} | {} | failed: {} | | | | | | | | | |\n", r.name, r.slides, e.replace('|', "/"))
-                }
+                Ok(m) => format!("| {} | {} | {}\n", r.name, r.slides, cells(m)),
+                Err(e) => failed(r, e, 12),
             };
+            md += &tuned_row(r, r.tuned.as_ref(), &cells);
         }
+        md += &tuning_table(&sorted(rows, kind), |r| r.tuned.as_ref(), tune::Goal::Hard);
     }
     for note in backwards_results(rows) {
         md += &format!("\n{note}\n");
@@ -418,18 +609,61 @@ fn markdown(
         md += &format!("\n## Soft shadows (directional light, a cone of {radius}°)\n\nThe same frames as the directional table, scored against the ray-traced shadow of an area light: a cone of angular radius {radius}° around the light's direction, {samples} stratified rays per pixel. PCSS shadows that very light; the others filter a penumbra of fixed width. Sorted by MAE.\n\n{}\n\n| technique | slides | frame ms | MAE | mismatch % | false shadow % | missing shadow % |\n|---|---|---|---|---|---|---|\n", percentages_defined(&sorted(rows, LightKind::Directional)).replace("ray-traced truth", "ray-traced soft truth"));
         let mut soft = soft_rows(rows);
         soft.sort_by(|a, b| a.2.metrics.mae.total_cmp(&b.2.metrics.mae));
-        for (r, m, s) in soft {
-            md += &format!(
-                "| {} | {} | {:.2} | {:.4} | {:.3} | {:.3} | {:.3} |\n",
-                r.name,
-                r.slides,
-                m.frame_ms,
-                s.metrics.mae,
-                s.metrics.mismatch_pct,
-                s.metrics.false_shadow_pct,
-                s.metrics.missing_shadow_pct
-            );
+        let cells = |m: &Measured| {
+            let s = m.soft.as_ref().map(|s| s.metrics).unwrap_or(m.metrics);
+            format!(
+                "{:.2} | {:.4} | {:.3} | {:.3} | {:.3} |",
+                m.frame_ms, s.mae, s.mismatch_pct, s.false_shadow_pct, s.missing_shadow_pct
+            )
+        };
+        for (r, m, _) in &soft {
+            md += &format!("| {} | {} | {}\n", r.name, r.slides, cells(m));
+            md += &tuned_row(r, r.soft_tuned.as_ref(), &cells);
         }
+        let soft: Vec<&Row> = soft.iter().map(|(r, _, _)| *r).collect();
+        md += &tuning_table(&soft, |r| r.soft_tuned.as_ref(), tune::Goal::Soft);
+    }
+    md
+}
+
+/// `--tune`'s summary of one table (`rows` in the table's order): each entry's default and
+/// tuned score, the gain, the setting chosen, the settings tried and its rank before and after;
+/// empty when nothing in the table was tuned.
+fn tuning_table(rows: &[&Row], tuned: impl Fn(&Row) -> Option<&Tuned>, goal: tune::Goal) -> String {
+    if !rows.iter().any(|r| tuned(r).is_some()) {
+        return String::new();
+    }
+    let unit = goal.unit();
+    let default_of = |r: &Row| {
+        tuned(r)
+            .map(|t| t.default_score.value)
+            .or_else(|| r.result.as_ref().ok().and_then(|m| full_score(m, goal)).map(|s| s.value))
+    };
+    let tuned_of = |r: &Row| tuned(r).map(|t| t.score().value).or_else(|| default_of(r));
+    let rank = |r: &Row, of: &dyn Fn(&Row) -> Option<f64>| {
+        let mine = of(r)?;
+        Some(1 + rows.iter().filter(|o| of(o).is_some_and(|v| v < mine)).count())
+    };
+    let mut md = format!("\n### Tuned (--tune)\n\nEach entry's principal parameters searched against the same truth at half the view's size, the best setting rendered again here; the defaults stay where no setting beat them at both sizes. Rank: by {unit} in this table, with every entry at its defaults and then at its tuned setting.\n\n| technique | default {unit} | tuned {unit} | gain | setting | settings tried | rank, default → tuned |\n|---|---|---|---|---|---|---|\n");
+    for r in rows {
+        let Some(t) = tuned(r) else { continue };
+        let (d, v) = (t.default_score.value, t.score().value);
+        let gain =
+            if d > 0.0 { format!("{:.4} ({:.0} %)", d - v, 100.0 * (d - v) / d) } else { format!("{:.4}", d - v) };
+        let setting = match &t.kept {
+            Some(why) => format!("defaults ({why})"),
+            None => t.changes(),
+        };
+        let cut = if t.search.cut_short { ", budget spent" } else { "" };
+        let ranks = match (rank(r, &default_of), rank(r, &tuned_of)) {
+            (Some(a), Some(b)) => format!("{a} → {b}"),
+            _ => "–".into(),
+        };
+        md += &format!(
+            "| {} | {d:.4} | {v:.4} | {gain} | {setting} | {}{cut} | {ranks} |\n",
+            r.name,
+            t.search.trials.len()
+        );
     }
     md
 }
@@ -476,6 +710,7 @@ fn json_report(
                 "name": r.name, "slides": r.slides, "light": r.light, "shadow_maps": m.formats, "bytes": m.bytes,
                 "timing_ms": m.timing, "timed_passes": m.timed_passes, "reference": m.metrics, "ao_reference": m.ao,
                 "soft_reference": m.soft.as_ref().map(|s| s.metrics), "gl_errors": m.gl_errors,
+                "tuned": r.tuned.as_ref().map(Tuned::to_json), "soft_tuned": r.soft_tuned.as_ref().map(Tuned::to_json),
             }),
             Err(e) => json!({ "name": r.name, "slides": r.slides, "light": r.light, "error": e }),
         })

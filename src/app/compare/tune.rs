@@ -1,0 +1,347 @@
+//! `compare --tune`: is technique X worse than Y, or just badly tuned? Each entry's principal
+//! parameters ([`knobs`]) are searched against the ray-traced truth at half the view's size,
+//! within a share of `--tune-budget`, and the best setting is rendered again at full size. The
+//! search starts from the entry's defaults and keeps a change only when it scores strictly
+//! better, so the defaults are always among the settings tried; the full-size result is kept
+//! only when it beats the defaults' full-size score too (a setting that wins on the smaller
+//! view may lose on the full one), so a tuned row is never worse than its default row.
+//!
+//! The search is coordinate descent: each knob in turn, its listed values tried with the other
+//! knobs at their best so far, two rounds while time is left. The score is the one the table
+//! sorts by: mismatch % (then MAE) against the hard truth, MAE against the soft truth in the
+//! soft section, AO MAE for ambient occlusion.
+
+use std::collections::BTreeMap;
+use std::rc::Rc;
+use std::time::{Duration, Instant};
+
+use serde::Serialize;
+
+use crate::gl::Gpu;
+use crate::reference::LightModel;
+use crate::scene::{Light, Scene};
+use crate::techniques::Entry;
+
+use super::super::renderer::Renderer;
+
+/// One parameter the search varies: its flag and the values it tries (the entry's default is
+/// the starting point whether or not it is listed). `scene_scaled` values are fractions of the
+/// scene's bounding-box diagonal (a length that depends on the scene's units).
+#[derive(Clone, Copy)]
+pub struct Knob {
+    pub flag: &'static str,
+    pub values: &'static [f32],
+    pub scene_scaled: bool,
+}
+
+const fn knob(flag: &'static str, values: &'static [f32]) -> Knob {
+    Knob { flag, values, scene_scaled: false }
+}
+
+/// glPolygonOffset's pair (P4), the hard maps' bias.
+const BIAS_PAIR: [Knob; 2] = [
+    knob("bias-slope", &[0.0, 0.5, 1.0, 2.0, 4.0, 8.0]),
+    knob("bias-constant", &[0.0, 4.0, 16.0, 64.0, 256.0, 1024.0]),
+];
+const BLUR: Knob = knob("blur", &[0.0, 1.0, 2.0, 4.0]);
+const VSM: [Knob; 3] =
+    [knob("bleed-reduction", &[0.0, 0.1, 0.2, 0.3, 0.5]), knob("min-variance", &[1e-7, 1e-6, 1e-5, 1e-4]), BLUR];
+
+/// The parameters searched for an entry, the most telling first; none for baked AO (its bake
+/// is ray-traced AO itself, and its radius is the one the reference fixes). The AO techniques'
+/// radius is never searched either: the reference is traced at the technique's radius, so
+/// changing it would change the question, not the answer.
+pub fn knobs(entry: &Entry) -> Vec<Knob> {
+    match entry.name {
+        "bias:constant" => vec![knob("bias-constant", &[1024.0, 4096.0, 16384.0, 65536.0, 262144.0])],
+        "bias:slope" => BIAS_PAIR.to_vec(),
+        "bias:normal-offset" => vec![knob("normal-offset", &[0.25, 0.5, 1.0, 2.0, 4.0])],
+        "bias:receiver-plane" | "bias:adaptive" => vec![knob("epsilon", &[1.0, 4.0, 16.0, 64.0, 256.0, 1024.0])],
+        "pcf:grid" => vec![knob("kernel", &[3.0, 5.0, 7.0, 9.0]), BIAS_PAIR[0], BIAS_PAIR[1]],
+        "psm:psm" => vec![
+            Knob { flag: "pullback", values: &[0.01, 0.02, 0.05, 0.1, 0.2], scene_scaled: true },
+            BIAS_PAIR[0],
+            BIAS_PAIR[1],
+        ],
+        "cascaded_shadows:vsm" => {
+            vec![knob("lambda", &[0.5, 0.7, 0.8, 0.9, 0.95, 0.99]), VSM[0], VSM[1], VSM[2]]
+        }
+        _ => match entry.info.name {
+            "point_shadows" | "directional_shadows" | "pcf" | "pcss" | "psm" => BIAS_PAIR.to_vec(),
+            "esm" => vec![knob("c", &[10.0, 20.0, 40.0, 80.0, 160.0, 320.0]), BLUR],
+            "vsm" => VSM.to_vec(),
+            "evsm" => {
+                vec![knob("c-pos", &[5.0, 10.0, 20.0, 40.0]), knob("c-neg", &[1.0, 2.0, 5.0, 10.0, 20.0]), VSM[0], BLUR]
+            }
+            "msm" => vec![knob("alpha", &[1e-5, 3e-5, 1e-4, 3e-4, 1e-3]), BLUR],
+            "convolution_shadows" => vec![
+                knob("offset", &[0.0005, 0.001, 0.002, 0.005, 0.01, 0.02]),
+                knob("scale", &[1.0, 2.0, 3.0, 4.0, 6.0]),
+                BLUR,
+            ],
+            "cascaded_shadows" => vec![
+                knob("lambda", &[0.5, 0.7, 0.8, 0.9, 0.95, 0.99]),
+                knob("blend-band", &[0.0, 0.05, 0.1, 0.2]),
+                BIAS_PAIR[0],
+                BIAS_PAIR[1],
+            ],
+            "ssao" => vec![knob("bias", &[0.005, 0.01, 0.02, 0.05, 0.1]), knob("samples", &[8.0, 16.0, 32.0, 64.0])],
+            "gtao" => vec![knob("slices", &[1.0, 2.0, 4.0, 8.0]), knob("steps", &[2.0, 4.0, 8.0, 16.0])],
+            _ => vec![],
+        },
+    }
+}
+
+/// What a search minimises.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum Goal {
+    /// Mismatch % against the hard truth, then its MAE.
+    Hard,
+    /// MAE against the soft truth (the soft section's order).
+    Soft,
+    /// AO MAE against ray-traced AO.
+    Ao,
+}
+
+impl Goal {
+    /// The score's name, as the tables head it.
+    pub fn unit(self) -> &'static str {
+        match self {
+            Goal::Hard => "mismatch %",
+            Goal::Soft => "soft MAE",
+            Goal::Ao => "AO MAE",
+        }
+    }
+}
+
+/// A score: the goal's figure, then a tie-break (MAE for the hard goal).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize)]
+pub struct Score {
+    pub value: f64,
+    pub tie_break: f64,
+}
+
+impl Score {
+    /// Strictly better: lower, or equal and lower in its tie-break.
+    pub fn beats(&self, other: &Score) -> bool {
+        self.value < other.value || (self.value == other.value && self.tie_break < other.tie_break)
+    }
+}
+
+/// One setting tried: the knobs' values as flags (the defaults' own values where a knob was
+/// left alone) and its score on the search's view.
+#[derive(Clone, Debug, Serialize)]
+pub struct Trial {
+    pub values: BTreeMap<&'static str, Option<f32>>,
+    pub score: Option<Score>,
+    /// Why the setting could not be scored (a value the technique refuses here, say).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub error: Option<String>,
+}
+
+/// The search of one entry for one goal: every setting tried, in order, the first being the
+/// defaults.
+#[derive(Clone, Debug, Serialize)]
+pub struct Search {
+    pub goal: Goal,
+    pub size: [u32; 2],
+    /// The entry's own value of each knob (None: the technique derives it, e.g. PSM's
+    /// pull-back from the shadow distance).
+    pub defaults: BTreeMap<&'static str, Option<f32>>,
+    pub trials: Vec<Trial>,
+    /// Index of the best trial.
+    pub best: usize,
+    pub seconds: f64,
+    /// The share of the budget ran out before every knob's values were tried.
+    pub cut_short: bool,
+}
+
+impl Search {
+    /// The best setting's flags: only the knobs it moved from their defaults.
+    pub fn best_flags(&self) -> Vec<String> {
+        let best = &self.trials[self.best].values;
+        best.iter()
+            .filter(|(flag, v)| self.defaults.get(*flag) != Some(*v))
+            .filter_map(|(flag, v)| v.map(|v| [format!("--{flag}"), number(v)]))
+            .flatten()
+            .collect()
+    }
+
+    /// The best setting, changed knobs only, as `--flag default → value` text.
+    pub fn changes(&self) -> String {
+        let best = &self.trials[self.best].values;
+        let moved: Vec<String> = best
+            .iter()
+            .filter(|(flag, v)| self.defaults.get(*flag) != Some(*v))
+            .map(|(flag, v)| {
+                let was = self.defaults.get(flag).copied().flatten().map_or("auto".to_string(), number);
+                format!("--{flag} {was} → {}", v.map_or("auto".to_string(), number))
+            })
+            .collect();
+        if moved.is_empty() {
+            "defaults".to_string()
+        } else {
+            moved.join(", ")
+        }
+    }
+}
+
+/// A value as its flag takes it: an integer without a point, small numbers in exponent form.
+fn number(v: f32) -> String {
+    if v.fract() == 0.0 && v.abs() < 1e7 {
+        format!("{}", v as i64)
+    } else if v.abs() < 1e-3 {
+        format!("{v:e}")
+    } else {
+        format!("{v}")
+    }
+}
+
+/// `v` rounded to `digits` significant digits (a length scaled to the scene, written short).
+fn significant(v: f32, digits: i32) -> f32 {
+    if v == 0.0 {
+        return 0.0;
+    }
+    let scale = 10f32.powi(digits - 1 - v.abs().log10().floor() as i32);
+    (v * scale).round() / scale
+}
+
+/// The score of the renderer's last frame for `goal`.
+pub fn score(r: &Renderer, goal: Goal, model: LightModel, soft: LightModel) -> anyhow::Result<Score> {
+    Ok(match goal {
+        Goal::Hard => {
+            let m = r.reference(model)?.metrics;
+            Score { value: m.mismatch_pct, tie_break: m.mae }
+        }
+        Goal::Soft => {
+            let m = r.reference(soft)?.metrics;
+            Score { value: m.mae, tie_break: m.mismatch_pct }
+        }
+        Goal::Ao => {
+            let ao = r.reference(model)?.ao.ok_or_else(|| anyhow::anyhow!("no AO reference for an AO goal"))?;
+            Score { value: ao.mae, tie_break: -ao.correlation }
+        }
+    })
+}
+
+/// The view size the search renders at: half the view's, at least 64×36.
+pub fn search_size((w, h): (u32, u32)) -> (u32, u32) {
+    ((w / 2).max(64.min(w)), (h / 2).max(36.min(h)))
+}
+
+/// What one search needs besides the entry: the scene, its light, the flags every setting
+/// carries (`--shadow-size`, PCSS's light) and the two light models.
+pub struct Setup<'a> {
+    pub gpu: &'a Rc<Gpu>,
+    pub scene: &'a Scene,
+    pub light: Option<Light>,
+    pub base_flags: &'a [String],
+    pub model: LightModel,
+    pub soft: LightModel,
+    pub size: (u32, u32),
+}
+
+/// Searches `entry`'s knobs for `goal` within `budget`: the defaults first, then each knob's
+/// values in turn. One renderer for the search (the view, its targets and the scene uploaded
+/// once), the technique rebuilt for each setting.
+pub fn search(setup: &Setup, entry: &Entry, goal: Goal, budget: Duration) -> anyhow::Result<Search> {
+    let start = Instant::now();
+    let knobs = knobs(entry);
+    let build = |gpu: &Gpu, scene: &Scene, flags: &[String]| {
+        let mut all = setup.base_flags.to_vec();
+        all.extend_from_slice(flags);
+        entry.build(gpu, scene, setup.light, &all)
+    };
+    let mut r = Renderer::new(setup.gpu.clone(), setup.scene.clone(), setup.size, |g, s| build(g, s, &[]))?;
+    let params = r.technique.report()["params"].clone();
+    let defaults: BTreeMap<&'static str, Option<f32>> =
+        knobs.iter().map(|k| (k.flag, params[k.flag.replace('-', "_")].as_f64().map(|v| v as f32))).collect();
+    r.render_untimed();
+    let first = score(&r, goal, setup.model, setup.soft)?;
+    let mut trials = vec![Trial { values: defaults.clone(), score: Some(first), error: None }];
+    let (mut best, mut best_score) = (0, first);
+    let diagonal = setup.scene.bounds.size().length();
+    let mut cut_short = false;
+    'rounds: for _round in 0..2 {
+        let before = best;
+        for k in &knobs {
+            for &v in k.values {
+                let v = if k.scene_scaled { significant(v * diagonal, 3) } else { v };
+                let mut values = trials[best].values.clone();
+                values.insert(k.flag, Some(v));
+                if trials.iter().any(|t| t.values == values) {
+                    continue;
+                }
+                if start.elapsed() > budget {
+                    cut_short = true;
+                    break 'rounds;
+                }
+                let flags: Vec<String> = values
+                    .iter()
+                    .filter(|(flag, v)| defaults.get(*flag) != Some(*v))
+                    .filter_map(|(flag, v)| v.map(|v| [format!("--{flag}"), number(v)]))
+                    .flatten()
+                    .collect();
+                let scored = build(&r.gpu, &r.scene, &flags).and_then(|t| {
+                    r.technique = t;
+                    r.render_untimed();
+                    score(&r, goal, setup.model, setup.soft)
+                });
+                let trial = match scored {
+                    Ok(s) => Trial { values, score: Some(s), error: None },
+                    Err(e) => Trial { values, score: None, error: Some(super::super::cli::sentence(&e)) },
+                };
+                if let Some(s) = trial.score.filter(|s| s.beats(&best_score)) {
+                    (best, best_score) = (trials.len(), s);
+                }
+                trials.push(trial);
+            }
+        }
+        if best == before {
+            break;
+        }
+    }
+    Ok(Search {
+        goal,
+        size: [setup.size.0, setup.size.1],
+        defaults,
+        trials,
+        best,
+        seconds: start.elapsed().as_secs_f64(),
+        cut_short,
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn a_score_beats_only_when_strictly_better() {
+        let s = |value, tie_break| Score { value, tie_break };
+        assert!(s(1.0, 9.0).beats(&s(2.0, 0.0)));
+        assert!(s(1.0, 0.1).beats(&s(1.0, 0.2)));
+        assert!(!s(1.0, 0.2).beats(&s(1.0, 0.2)), "a tie keeps the defaults");
+        assert!(!s(2.0, 0.0).beats(&s(1.0, 9.0)));
+    }
+
+    #[test]
+    fn every_knob_is_a_flag_of_its_entry() {
+        for e in crate::techniques::REGISTRY {
+            let flags = e.flag_names();
+            for k in knobs(e) {
+                assert!(flags.iter().any(|f| f == k.flag), "{}: --{} is not one of its flags", e.name, k.flag);
+            }
+        }
+    }
+
+    #[test]
+    fn values_are_written_as_their_flags_take_them() {
+        assert_eq!(number(16384.0), "16384");
+        assert_eq!(number(0.25), "0.25");
+        assert_eq!(number(1e-5), "1e-5");
+        assert_eq!(number(significant(2.019901, 3)), "2.02");
+        assert_eq!(number(significant(0.0123456, 3)), "0.0123");
+    }
+}
