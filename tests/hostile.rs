@@ -140,6 +140,10 @@ const CASES: &[Case] = &[
     refused("compare scenario with techniques", "compare", &["--scenario", "soft", "--techniques", "esm"], "--techniques changes nothing here"),
     refused("compare soft angle, no soft", "compare", &["--no-soft", "--soft-angle", "3"], "--soft-angle changes nothing here"),
     refused("compare soft angle, reference soft", "compare", &["--reference-soft", "2", "--soft-angle", "3"], "--soft-angle changes nothing here"),
+    refused("compare tune budget, no tune", "compare", &["--tune-budget", "10"], "--tune-budget changes nothing here: it is --tune's time"),
+    refused("compare tune in the viewer", "compare", &["--tune", "--window"], "--tune changes nothing here: the viewer compares"),
+    refused("compare tune with a scenario", "compare", &["--scenario", "acne", "--tune"], "--tune changes nothing here: --scenario acne stages"),
+    refused("compare tune budget of zero", "compare", &["--tune", "--tune-budget", "0"], "--tune-budget"),
     // 8. In-range numbers that blanked the result: the ranges end where the technique still
     // works (measured: see each check's comment), or the run says what went wrong.
     refused("camera near 1e-6", "point_shadows", &["--camera-near", "1e-6"], "times nearer than the camera's far plane"),

@@ -214,8 +214,9 @@ pub fn scatter_png(
         let mut top = 94;
         if !moved.is_empty() {
             key_area.draw(&Circle::new((22, 96), MARKER_RADIUS - 1, moved_color.stroke_width(2)))?;
-            key_area.draw(&Text::new("its defaults, joined to it: tuned", (40, 86), black(17)))?;
-            top += 28;
+            key_area.draw(&Text::new("at its defaults, a line to where", (40, 86), black(17)))?;
+            key_area.draw(&Text::new("tuning took it (from: at its defaults)", (40, 106), black(17)))?;
+            top += 48;
         }
         key_area.draw(&Text::new(format!("the values: {x_label},"), (10, top), black(14)))?;
         key_area.draw(&Text::new(y_label.to_string(), (10, top + 18), black(14)))?;
@@ -224,7 +225,7 @@ pub fn scatter_png(
         super::note_text(((line - 4).max(11) as u32).min(14));
         for (i, p) in points.iter().enumerate() {
             let mark = if on_front(p) { "*" } else { " " };
-            let from = p.from.map_or(String::new(), |(x, y)| format!(" (from {}, {})", tick(false, x), tick(false, y)));
+            let from = p.from.map_or(String::new(), |(x, y)| format!("  from {}, {}", tick(false, x), tick(false, y)));
             let text = format!("{:>2}{mark} {}  {}, {}{from}", i + 1, p.label, tick(false, p.x), tick(false, p.y));
             key_area.draw(&Text::new(text, (10, top + i as i32 * line), black((line - 4).max(11))))?;
         }

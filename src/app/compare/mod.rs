@@ -222,6 +222,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         "scene",
         "techniques",
         "light",
+        "tune",
+        "tune_budget",
         "shadow_size",
         "soft_angle",
         "no_soft",
@@ -253,6 +255,12 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }));
     idle.extend(idle_when(!staged && common.reference_soft.is_some(), &["soft_angle"], || {
         "--reference-soft already sets the soft light's radius; give one of them".to_string()
+    }));
+    idle.extend(idle_when(!staged && !args.tune, &["tune_budget"], || {
+        "it is --tune's time for the searches; add --tune".to_string()
+    }));
+    idle.extend(idle_when(!staged && common.window, &["tune", "tune_budget"], || {
+        "the viewer compares the techniques at their defaults; leave out --window to tune them".to_string()
     }));
     refuse_idle(&command(), &matches, &idle)?;
 
@@ -289,6 +297,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         samples: common.reference_samples,
     };
 
+    warm_up(&gpu, &scene, &common, entries[0], WARM_UP);
     let bar = crate::report::progress(entries.len() as u64, "compare", "compare [{bar:30}] {pos}/{len} {msg}");
     let mut rows = Vec::new();
     for entry in entries {
@@ -334,7 +343,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
             // Tuned: the point is the tuned frame's, moved from the defaults' point.
             Some(match r.tuned.as_ref().and_then(Tuned::measured) {
                 Some(t) => Point {
-                    label: format!("{} (tuned)", r.name),
+                    label: r.name.to_string(),
                     x: t.frame_ms,
                     y: t.metrics.mismatch_pct,
                     from: Some((m.frame_ms, m.metrics.mismatch_pct)),
@@ -383,6 +392,32 @@ fn light_size_flags(flags: &[String], kind: LightKind, model: LightModel, soft: 
     match radius {
         Some(r) if flags.iter().any(|f| f == flag) => vec![format!("--{flag}"), r.to_string()],
         _ => Vec::new(),
+    }
+}
+
+/// How long the first entry renders, untimed, before anything is timed. The first frames of a
+/// process run slower on llvmpipe (its threads and their memory warming up): measured here, the
+/// first entry's median over 15 frames was 34.4 ms and the same entry's again later 18.2 ms;
+/// the second entry was already at its later time (20.3, 19.5). compare --tune's tuned rows,
+/// timed late in the run, came out 10–40 % faster than their default rows for settings that
+/// change no work (a bias) until this warm-up.
+const WARM_UP: std::time::Duration = std::time::Duration::from_millis(1500);
+
+/// Renders `entry` untimed for `time` (at least one frame); a failure is left to its own row.
+fn warm_up(
+    gpu: &Rc<Gpu>,
+    scene: &Scene,
+    common: &CommonArgs,
+    entry: &crate::techniques::Entry,
+    time: std::time::Duration,
+) {
+    let light = light_for(entry.light, common);
+    let Ok(mut r) = Renderer::new(gpu.clone(), scene.clone(), common.size, |g, s| entry.build(g, s, light, &[])) else {
+        return;
+    };
+    let start = std::time::Instant::now();
+    while start.elapsed() < time {
+        r.render_frame_with(false);
     }
 }
 
@@ -648,8 +683,13 @@ fn tuning_table(rows: &[&Row], tuned: impl Fn(&Row) -> Option<&Tuned>, goal: tun
     for r in rows {
         let Some(t) = tuned(r) else { continue };
         let (d, v) = (t.default_score.value, t.score().value);
-        let gain =
-            if d > 0.0 { format!("{:.4} ({:.0} %)", d - v, 100.0 * (d - v) / d) } else { format!("{:.4}", d - v) };
+        let gain = if d == v && t.kept.is_none() {
+            format!("0 (a tie, won on {})", goal.tie_break())
+        } else if d > 0.0 {
+            format!("{:.4} ({:.0} %)", d - v, 100.0 * (d - v) / d)
+        } else {
+            format!("{:.4}", d - v)
+        };
         let setting = match &t.kept {
             Some(why) => format!("defaults ({why})"),
             None => t.changes(),

@@ -68,7 +68,11 @@ pub fn knobs(entry: &Entry) -> Vec<Knob> {
         }
         _ => match entry.info.name {
             "point_shadows" | "directional_shadows" | "pcf" | "pcss" | "psm" => BIAS_PAIR.to_vec(),
-            "esm" => vec![knob("c", &[10.0, 20.0, 40.0, 80.0, 160.0, 320.0]), BLUR],
+            // exp(C·z) overflows float32 above C = 88.7 (E4) unless the map keeps C·z itself.
+            "esm" if entry.args.contains(&"--log-space") => {
+                vec![knob("c", &[20.0, 40.0, 80.0, 160.0, 320.0, 640.0]), BLUR]
+            }
+            "esm" => vec![knob("c", &[10.0, 20.0, 40.0, 60.0, 80.0]), BLUR],
             "vsm" => VSM.to_vec(),
             "evsm" => {
                 vec![knob("c-pos", &[5.0, 10.0, 20.0, 40.0]), knob("c-neg", &[1.0, 2.0, 5.0, 10.0, 20.0]), VSM[0], BLUR]
@@ -105,6 +109,15 @@ pub enum Goal {
 }
 
 impl Goal {
+    /// What breaks a tie of the score.
+    pub fn tie_break(self) -> &'static str {
+        match self {
+            Goal::Hard => "MAE",
+            Goal::Soft => "mismatch %",
+            Goal::Ao => "correlation",
+        }
+    }
+
     /// The score's name, as the tables head it.
     pub fn unit(self) -> &'static str {
         match self {
