@@ -214,8 +214,8 @@ pub fn scatter_png(
         let mut top = 94;
         if !moved.is_empty() {
             key_area.draw(&Circle::new((22, 96), MARKER_RADIUS - 1, moved_color.stroke_width(2)))?;
-            key_area.draw(&Text::new("at its defaults, a line to where", (40, 86), black(17)))?;
-            key_area.draw(&Text::new("tuning took it (from: at its defaults)", (40, 106), black(17)))?;
+            key_area.draw(&Text::new("at its defaults; a line leads to its", (40, 86), black(17)))?;
+            key_area.draw(&Text::new("tuned point (in the key: tuned from defaults)", (40, 106), black(17)))?;
             top += 48;
         }
         key_area.draw(&Text::new(format!("the values: {x_label},"), (10, top), black(14)))?;

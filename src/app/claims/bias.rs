@@ -193,7 +193,9 @@ pub fn sweep(
                 bar.set_message(format!("{elevation}° {} {name} {value}", crate::params::flag_value(&method)));
                 let technique = Bias::new(&r.gpu, &r.scene, light, with_parameter(base, method, value))?;
                 r.technique = Box::new(technique);
-                r.render_frame();
+                // Only what the errors read: the shadow pass and the analysis pass (no timed
+                // lean pass, no depth floor).
+                r.render_untimed();
                 let (acne, acne_checked, peter_panning, contact_pixels) = errors(&r, &contacts)?;
                 rows.push(SweepRow {
                     method,

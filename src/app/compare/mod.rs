@@ -679,7 +679,7 @@ fn tuning_table(rows: &[&Row], tuned: impl Fn(&Row) -> Option<&Tuned>, goal: tun
         let mine = of(r)?;
         Some(1 + rows.iter().filter(|o| of(o).is_some_and(|v| v < mine)).count())
     };
-    let mut md = format!("\n### Tuned (--tune)\n\nEach entry's principal parameters searched against the same truth at half the view's size, the best setting rendered again here; the defaults stay where no setting beat them at both sizes. Rank: by {unit} in this table, with every entry at its defaults and then at its tuned setting.\n\n| technique | default {unit} | tuned {unit} | gain | setting | settings tried | rank, default → tuned |\n|---|---|---|---|---|---|---|\n");
+    let mut md = format!("\n### Tuned (--tune)\n\nEach entry's principal parameters searched against the same truth at half the view's size, the best setting rendered again here; the defaults stay where no setting beat them at both sizes. Rank: by {unit} in this table, with every entry at its defaults and then at its tuned setting. A tuned row's frame time is its own frame loop's, timed later in the run: compare the times only where the setting changes the work (a blur, a kernel, samples), as runs here vary by tens of percent.\n\n| technique | default {unit} | tuned {unit} | gain | setting | settings tried | rank, default → tuned |\n|---|---|---|---|---|---|---|\n");
     for r in rows {
         let Some(t) = tuned(r) else { continue };
         let (d, v) = (t.default_score.value, t.score().value);
