@@ -30,7 +30,7 @@ use crate::scene::{Light, Scene};
 use crate::techniques::bias::{Bias, BiasMethodParams, Method};
 use crate::techniques::{default_params, Technique, TechniqueBuild};
 
-use super::vsm::acne_mask;
+use super::vsm::{acne_among, acne_receivers};
 use super::{contact_region, stage, Finding, Lab, Section};
 use crate::app::renderer::Renderer;
 
@@ -111,8 +111,8 @@ pub struct SweepRow {
 /// Acne and peter-panning of one frame (the bias technique's, or any directional one's), the
 /// latter on `contacts`, the [`Contacts`] of the same scene, view and light.
 pub fn errors(r: &Renderer, contacts: &Contacts) -> anyhow::Result<(f64, usize, f64, usize)> {
-    let (checked, mask) = acne_mask(r, 0.05, ACNE_WINDOW)?;
-    let acne = mask.iter().filter(|a| **a).count() as f64 / checked.max(1) as f64;
+    let checked = contacts.acne_checked.len();
+    let acne = acne_among(r, &contacts.acne_checked).iter().filter(|a| **a).count() as f64 / checked.max(1) as f64;
     let visibility = r.main_pass.visibility();
     let lit = contacts.pixels.iter().filter(|&&i| visibility[i] >= 0.5).count();
     Ok((acne, checked, lit as f64 / contacts.pixels.len().max(1) as f64, contacts.pixels.len()))
@@ -124,6 +124,10 @@ pub fn errors(r: &Renderer, contacts: &Contacts) -> anyhow::Result<(f64, usize, 
 /// and light, so traced once per elevation.
 pub struct Contacts {
     pub pixels: Vec<usize>,
+    /// The receivers acne is counted on (`vsm::acne_receivers` with N·L ≥ 0.05 and the
+    /// [`ACNE_WINDOW`]): like the contacts, the same for every bias on one scene, view and
+    /// light (found once: the sweep's CPU time per setting was mostly this search).
+    pub acne_checked: Vec<usize>,
 }
 
 impl Contacts {
@@ -146,7 +150,7 @@ impl Contacts {
         let contact = contact_region(&r.scene, &r.main_pass.receivers(&r.view), direction, CONTACT_REACH);
         let pixels =
             (0..contact.len()).filter(|&i| contact[i] && truth.reference[i] < 0.5 && unbiased[i] < 0.5).collect();
-        Ok(Contacts { pixels })
+        Ok(Contacts { pixels, acne_checked: acne_receivers(r, 0.05, ACNE_WINDOW)? })
     }
 }
 

@@ -119,29 +119,45 @@ pub fn acne_pixels(r: &Renderer, facing: f32) -> anyhow::Result<(usize, usize)> 
 /// [`acne_pixels`]' receivers checked, and per pixel whether it is acne, with the window's
 /// half side `radius` (6 there: 13×13).
 pub fn acne_mask(r: &Renderer, facing: f32, radius: usize) -> anyhow::Result<(usize, Vec<bool>)> {
+    let checked = acne_receivers(r, facing, radius)?;
+    Ok((checked.len(), acne_among(r, &checked)))
+}
+
+/// The receivers [`acne_mask`] checks, as pixel indices: they depend on the scene, the view,
+/// the light and the truth, not on the shadow the technique drew, so a sweep over one view
+/// finds them once.
+pub fn acne_receivers(r: &Renderer, facing: f32, radius: usize) -> anyhow::Result<Vec<usize>> {
     let truth = r.reference(LightModel::Hard)?;
     let (w, h) = (r.view.width as usize, r.view.height as usize);
-    let (vis, normals) = (r.main_pass.visibility(), r.main_pass.normals());
+    let normals = r.main_pass.normals();
     let receivers = r.main_pass.receivers(&r.view);
     let light = r.technique.light();
     let k = radius;
-    let (mut checked, mut acne) = (0, vec![false; w * h]);
-    for y in k..h - k {
-        for x in k..w - k {
+    let mut checked = Vec::new();
+    for y in k..h.saturating_sub(k) {
+        for x in k..w.saturating_sub(k) {
             let i = y * w + x;
             let Some((p, _)) = receivers.points[i] else { continue };
             let window = |f: &dyn Fn(usize) -> bool| (y - k..=y + k).all(|yy| (x - k..=x + k).all(|xx| f(yy * w + xx)));
-            if normals[i].dot(light.to_light(p)) < facing
-                || !window(&|j| truth.mask[j] && truth.reference[j] == 1.0)
-                || !window(&|j| normals[j].dot(normals[i]) > 0.98)
+            if normals[i].dot(light.to_light(p)) >= facing
+                && window(&|j| truth.mask[j] && truth.reference[j] == 1.0)
+                && window(&|j| normals[j].dot(normals[i]) > 0.98)
             {
-                continue;
+                checked.push(i);
             }
-            checked += 1;
-            acne[i] = vis[i] < 0.99;
         }
     }
-    Ok((checked, acne))
+    Ok(checked)
+}
+
+/// Per pixel, whether it is one of `checked` ([`acne_receivers`]) and darkened in `r`'s frame.
+pub fn acne_among(r: &Renderer, checked: &[usize]) -> Vec<bool> {
+    let vis = r.main_pass.visibility();
+    let mut acne = vec![false; vis.len()];
+    for &i in checked {
+        acne[i] = vis[i] < 0.99;
+    }
+    acne
 }
 
 /// The lit frame with `mask`'s pixels red, cropped to `crop` (x, y, w, h) and magnified by
