@@ -42,7 +42,9 @@ pub struct BenchArgs {
 /// `bench --peer`'s configurations: (label, registry entry, scene, flags). The first six draw
 /// the tutorials' work: their scenes, their filter taps (nine nearest compares, no
 /// receiver-plane bias), the cascades tutorial's five cascades ending at 10, 20, 50, 250 and
-/// 500 m, each box its slice's corners (no stabilisation). The last two are shadowlab's own
+/// 500 m, each box its slice's corners (no stabilisation), switched hard at each split (no
+/// blend band: the tutorial has none; the band's second lookup cost 15–20 % of the 5 × 1024²
+/// frame here, 30.5 and 37.9 ms against 26.9 and 29.0). The last two are shadowlab's own
 /// defaults on the same stages, beside them. Labels have no commas: they are a column of
 /// bench.csv.
 #[rustfmt::skip]
@@ -51,8 +53,8 @@ pub const PEER_CONFIGURATIONS: [(&str, &str, &str, &[&str]); 8] = [
     ("directional 2048", "pcf:grid", "peer-directional", &["--kernel", "3", "--taps", "nearest", "--plane-bias", "false", "--shadow-size", "2048"]),
     ("point 1024", "point_shadows", "peer-point", &["--shadow-size", "1024"]),
     ("point 2048", "point_shadows", "peer-point", &["--shadow-size", "2048"]),
-    ("cascades 5x4096", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest", "--kernel", "3", "--shadow-size", "4096"]),
-    ("cascades 5x1024", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest", "--kernel", "3", "--shadow-size", "1024"]),
+    ("cascades 5x4096", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest", "--kernel", "3", "--blend-band", "0", "--shadow-size", "4096"]),
+    ("cascades 5x1024", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest", "--kernel", "3", "--blend-band", "0", "--shadow-size", "1024"]),
     ("directional 1024 own 2x2 taps + plane bias", "pcf:grid", "peer-directional", &["--kernel", "3", "--shadow-size", "1024"]),
     ("cascades 5x4096 own splits + stable fit + pcf", "cascaded_shadows", "peer-cascades", &["--cascades", "5", "--shadow-size", "4096"]),
 ];
