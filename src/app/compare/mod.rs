@@ -334,7 +334,10 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         save_png(&out.join("soft_grid.png"), img)?;
     }
     let soft_model = soft_grid.is_some().then_some(soft_model);
-    write_atomic(&out.join("report.md"), markdown(&rows, &scene, &common, model, soft_model, &gpu).as_bytes())?;
+    write_atomic(
+        &out.join("report.md"),
+        markdown(&rows, &scene, &common, model, soft_model, &gpu, args.tune).as_bytes(),
+    )?;
     let points: Vec<Point> = rows
         .iter()
         .filter(|r| r.light != LightKind::Ambient)
@@ -577,6 +580,7 @@ fn markdown(
     model: LightModel,
     soft: Option<LightModel>,
     gpu: &Gpu,
+    tuning: bool,
 ) -> String {
     let mut md = format!(
         "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded; mismatch, false and missing shadow count the receivers whose shading depends on visibility (N·L > {}: not faces edge-on to the light or turned away from it). Times are medians of CPU time with glFinish around each pass.\n",
@@ -609,7 +613,7 @@ fn markdown(
                 };
                 md += &tuned_row(r, r.tuned.as_ref(), &cells);
             }
-            md += &tuning_table(&sorted(rows, kind), |r| r.tuned.as_ref(), tune::Goal::Ao);
+            md += &tuning_table(tuning, &sorted(rows, kind), |r| r.tuned.as_ref(), tune::Goal::Ao);
             continue;
         }
         md += &format!("\n## {kind:?} light\n\n{}\n\n| technique | slides | shadow map | memory | shadow ms | prefilter ms | main ms | frame ms | mismatch % | false shadow % | missing shadow % | MAE |\n|---|---|---|---|---|---|---|---|---|---|---|---|\n", percentages_defined(&sorted(rows, kind)));
@@ -635,7 +639,7 @@ fn markdown(
             };
             md += &tuned_row(r, r.tuned.as_ref(), &cells);
         }
-        md += &tuning_table(&sorted(rows, kind), |r| r.tuned.as_ref(), tune::Goal::Hard);
+        md += &tuning_table(tuning, &sorted(rows, kind), |r| r.tuned.as_ref(), tune::Goal::Hard);
     }
     for note in backwards_results(rows) {
         md += &format!("\n{note}\n");
@@ -656,16 +660,16 @@ fn markdown(
             md += &tuned_row(r, r.soft_tuned.as_ref(), &cells);
         }
         let soft: Vec<&Row> = soft.iter().map(|(r, _, _)| *r).collect();
-        md += &tuning_table(&soft, |r| r.soft_tuned.as_ref(), tune::Goal::Soft);
+        md += &tuning_table(tuning, &soft, |r| r.soft_tuned.as_ref(), tune::Goal::Soft);
     }
     md
 }
 
 /// `--tune`'s summary of one table (`rows` in the table's order): each entry's default and
-/// tuned score, the gain, the setting chosen, the settings tried and its rank before and after;
-/// empty when nothing in the table was tuned.
-fn tuning_table(rows: &[&Row], tuned: impl Fn(&Row) -> Option<&Tuned>, goal: tune::Goal) -> String {
-    if !rows.iter().any(|r| tuned(r).is_some()) {
+/// tuned score, the gain, the setting chosen, the settings tried and its rank before and after
+/// (an entry with nothing to search says so); empty without `tuning`.
+fn tuning_table(tuning: bool, rows: &[&Row], tuned: impl Fn(&Row) -> Option<&Tuned>, goal: tune::Goal) -> String {
+    if !tuning {
         return String::new();
     }
     let unit = goal.unit();
@@ -681,7 +685,15 @@ fn tuning_table(rows: &[&Row], tuned: impl Fn(&Row) -> Option<&Tuned>, goal: tun
     };
     let mut md = format!("\n### Tuned (--tune)\n\nEach entry's principal parameters searched against the same truth at half the view's size, the best setting rendered again here; the defaults stay where no setting beat them at both sizes. Rank: by {unit} in this table, with every entry at its defaults and then at its tuned setting. A tuned row's frame time is its own frame loop's, timed later in the run: compare the times only where the setting changes the work (a blur, a kernel, samples), as runs here vary by tens of percent.\n\n| technique | default {unit} | tuned {unit} | gain | setting | settings tried | rank, default → tuned |\n|---|---|---|---|---|---|---|\n");
     for r in rows {
-        let Some(t) = tuned(r) else { continue };
+        let Some(t) = tuned(r) else {
+            let nothing = crate::techniques::entry(r.name).is_some_and(|e| tune::knobs(e).is_empty());
+            if let (true, Some(d)) = (nothing, default_of(r)) {
+                let ranks =
+                    rank(r, &default_of).map_or("–".into(), |a| format!("{a} → {}", rank(r, &tuned_of).unwrap_or(a)));
+                md += &format!("| {} | {d:.4} | {d:.4} | – | not searched: no parameter of its own to search (README) | 0 | {ranks} |\n", r.name);
+            }
+            continue;
+        };
         let (d, v) = (t.default_score.value, t.score().value);
         let gain = if d == v && t.kept.is_none() {
             format!("0 (a tie, won on {})", goal.tie_break())
