@@ -141,6 +141,11 @@ fn a_tuned_row_is_never_worse_than_its_default_row() {
             let search = &tuned["search"];
             assert_eq!(search["trials"][0]["values"], search["defaults"], "{}: the search starts elsewhere", t["name"]);
             assert!(search["trials"].as_array().unwrap().len() > 1, "{}: only the defaults were tried", t["name"]);
+            assert_eq!(search["gl_errors"].as_array().map(Vec::len), Some(0), "{}: GL errors in the search", t["name"]);
+            let frame = &tuned["full_size_frame"];
+            if !frame.is_null() {
+                assert_eq!(frame["gl_errors"].as_array().map(Vec::len), Some(0), "{}: GL errors", t["name"]);
+            }
             // The row's score is its full-size frame's, or the defaults' where they stayed.
             match tuned["kept_defaults"].as_str() {
                 Some(_) => assert_eq!(score, default),

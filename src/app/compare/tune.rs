@@ -168,17 +168,14 @@ pub struct Search {
     pub seconds: f64,
     /// The share of the budget ran out before every knob's values were tried.
     pub cut_short: bool,
+    /// GL errors reported while the search rendered (KHR_debug).
+    pub gl_errors: Vec<String>,
 }
 
 impl Search {
     /// The best setting's flags: only the knobs it moved from their defaults.
     pub fn best_flags(&self) -> Vec<String> {
-        let best = &self.trials[self.best].values;
-        best.iter()
-            .filter(|(flag, v)| self.defaults.get(*flag) != Some(*v))
-            .filter_map(|(flag, v)| v.map(|v| [format!("--{flag}"), number(v)]))
-            .flatten()
-            .collect()
+        moved_flags(&self.trials[self.best].values, &self.defaults)
     }
 
     /// The best setting, changed knobs only, as `--flag default → value` text.
@@ -198,6 +195,20 @@ impl Search {
             moved.join(", ")
         }
     }
+}
+
+/// The flags of the knobs `values` moves from `defaults`, as the technique's command line takes
+/// them.
+fn moved_flags(
+    values: &BTreeMap<&'static str, Option<f32>>,
+    defaults: &BTreeMap<&'static str, Option<f32>>,
+) -> Vec<String> {
+    values
+        .iter()
+        .filter(|(flag, v)| defaults.get(*flag) != Some(*v))
+        .filter_map(|(flag, v)| v.map(|v| [format!("--{flag}"), number(v)]))
+        .flatten()
+        .collect()
 }
 
 /// A value as its flag takes it: an integer without a point, small numbers in exponent form.
@@ -260,6 +271,7 @@ pub struct Setup<'a> {
 /// once), the technique rebuilt for each setting.
 pub fn search(setup: &Setup, entry: &Entry, goal: Goal, budget: Duration) -> anyhow::Result<Search> {
     let start = Instant::now();
+    let errors_before = setup.gpu.errors().len();
     let knobs = knobs(entry);
     let build = |gpu: &Gpu, scene: &Scene, flags: &[String]| {
         let mut all = setup.base_flags.to_vec();
@@ -290,12 +302,7 @@ pub fn search(setup: &Setup, entry: &Entry, goal: Goal, budget: Duration) -> any
                     cut_short = true;
                     break 'rounds;
                 }
-                let flags: Vec<String> = values
-                    .iter()
-                    .filter(|(flag, v)| defaults.get(*flag) != Some(*v))
-                    .filter_map(|(flag, v)| v.map(|v| [format!("--{flag}"), number(v)]))
-                    .flatten()
-                    .collect();
+                let flags = moved_flags(&values, &defaults);
                 let scored = build(&r.gpu, &r.scene, &flags).and_then(|t| {
                     r.technique = t;
                     r.render_untimed();
@@ -323,6 +330,7 @@ pub fn search(setup: &Setup, entry: &Entry, goal: Goal, budget: Duration) -> any
         best,
         seconds: start.elapsed().as_secs_f64(),
         cut_short,
+        gl_errors: setup.gpu.errors().iter().skip(errors_before).map(|e| e.message.clone()).collect(),
     })
 }
 
