@@ -17,6 +17,8 @@
 mod pictures;
 pub mod tune;
 
+use tune::{tune_rows, tuning_table, Tuned};
+
 use std::ffi::OsString;
 use std::path::PathBuf;
 use std::process::ExitCode;
@@ -115,74 +117,6 @@ struct Row {
     /// `--tune`: the entry searched for its own goal (hard or AO), and for the soft section's.
     tuned: Option<Tuned>,
     soft_tuned: Option<Tuned>,
-}
-
-/// An entry at its best for one goal: the search, and the full-size frame of its best setting
-/// when that beat the defaults' full-size frame (otherwise the defaults stay, and say why).
-struct Tuned {
-    search: tune::Search,
-    default_score: tune::Score,
-    /// The full-size frame of the search's best setting and its score; None when the search's
-    /// best was the defaults.
-    frame: Option<(Measured, tune::Score)>,
-    /// Why the defaults stayed, if they did.
-    kept: Option<String>,
-}
-
-impl Tuned {
-    /// The score the tuned row stands at: the tuned frame's, or the defaults' where they stayed.
-    fn score(&self) -> tune::Score {
-        match (&self.frame, &self.kept) {
-            (Some((_, s)), None) => *s,
-            _ => self.default_score,
-        }
-    }
-
-    /// The tuned frame, when it is the row's.
-    fn measured(&self) -> Option<&Measured> {
-        self.frame.as_ref().filter(|_| self.kept.is_none()).map(|(m, _)| m)
-    }
-
-    /// report.json's record: the scores, the setting, why the defaults stayed (if they did),
-    /// the tuned frame's figures and the whole search (every setting tried and its score).
-    fn to_json(&self) -> serde_json::Value {
-        let frame = self.frame.as_ref().map(|(m, s)| {
-            json!({ "score": s, "timing_ms": m.timing, "reference": m.metrics, "ao_reference": m.ao,
-                    "soft_reference": m.soft.as_ref().map(|s| s.metrics), "gl_errors": m.gl_errors })
-        });
-        json!({
-            "goal": self.search.goal,
-            "default_score": self.default_score,
-            "score": self.score(),
-            "gain": self.default_score.value - self.score().value,
-            "flags": if self.kept.is_some() { Vec::new() } else { self.search.best_flags() },
-            "setting": self.changes(),
-            "kept_defaults": self.kept,
-            "full_size_frame": frame,
-            "search": self.search,
-        })
-    }
-
-    /// The setting the tuned row stands at, as `--flag default → value` text.
-    fn changes(&self) -> String {
-        if self.kept.is_some() {
-            "defaults".to_string()
-        } else {
-            self.search.changes()
-        }
-    }
-}
-
-/// A frame's full-size score for `goal`, as the search scores (None when the frame has no such
-/// score: an entry outside the soft section has no soft one).
-fn full_score(m: &Measured, goal: tune::Goal) -> Option<tune::Score> {
-    match goal {
-        tune::Goal::Hard => Some(tune::Score { value: m.metrics.mismatch_pct, tie_break: m.metrics.mae }),
-        tune::Goal::Soft => {
-            m.soft.as_ref().map(|s| tune::Score { value: s.metrics.mae, tie_break: s.metrics.mismatch_pct })
-        }
-        tune::Goal::Ao => m.ao.map(|a| tune::Score { value: a.mae, tie_break: -a.correlation }),
-    }
 }
 
 pub fn main() -> ExitCode {
@@ -297,7 +231,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         samples: common.reference_samples,
     };
 
-    warm_up(&gpu, &scene, &common, entries[0], WARM_UP);
+    warm_up(&gpu, &scene, &common, entries[0], &extra, WARM_UP);
     let bar = crate::report::progress(entries.len() as u64, "compare", "compare [{bar:30}] {pos}/{len} {msg}");
     let mut rows = Vec::new();
     for entry in entries {
@@ -406,97 +340,25 @@ fn light_size_flags(flags: &[String], kind: LightKind, model: LightModel, soft: 
 /// change no work (a bias) until this warm-up.
 const WARM_UP: std::time::Duration = std::time::Duration::from_millis(1500);
 
-/// Renders `entry` untimed for `time` (at least one frame); a failure is left to its own row.
+/// Renders `entry` with the run's `flags` untimed for `time` (at least one frame); a failure is
+/// left to its own row.
 fn warm_up(
     gpu: &Rc<Gpu>,
     scene: &Scene,
     common: &CommonArgs,
     entry: &crate::techniques::Entry,
+    flags: &[String],
     time: std::time::Duration,
 ) {
     let light = light_for(entry.light, common);
-    let Ok(mut r) = Renderer::new(gpu.clone(), scene.clone(), common.size, |g, s| entry.build(g, s, light, &[])) else {
+    let Ok(mut r) = Renderer::new(gpu.clone(), scene.clone(), common.size, |g, s| entry.build(g, s, light, flags))
+    else {
         return;
     };
     let start = std::time::Instant::now();
     while start.elapsed() < time {
         r.render_frame_with(false);
     }
-}
-
-/// `--tune`: every entry with knobs searched for its goal (hard or AO; and soft, for the soft
-/// section's entries) within an even share of what is left of `budget` seconds, its best
-/// setting rendered at full size. Returns the tuning's summary for report.json.
-#[allow(clippy::too_many_arguments)]
-fn tune_rows(
-    gpu: &Rc<Gpu>,
-    scene: &Scene,
-    common: &CommonArgs,
-    frames: u32,
-    model: LightModel,
-    soft_model: LightModel,
-    budget: f32,
-    rows: &mut [Row],
-) -> anyhow::Result<serde_json::Value> {
-    use tune::Goal;
-    let start = std::time::Instant::now();
-    let budget = std::time::Duration::from_secs_f32(budget);
-    let mut searches = Vec::new();
-    for (i, r) in rows.iter().enumerate() {
-        let Ok(m) = &r.result else { continue };
-        let Some(entry) = crate::techniques::entry(r.name) else { continue };
-        if tune::knobs(entry).is_empty() {
-            continue;
-        }
-        searches.push((i, if r.light == LightKind::Ambient { Goal::Ao } else { Goal::Hard }));
-        if m.soft.is_some() {
-            searches.push((i, Goal::Soft));
-        }
-    }
-    let size = tune::search_size(common.size);
-    let bar = crate::report::progress(searches.len() as u64, "tune", "tune [{bar:30}] {pos}/{len} {msg}");
-    for (k, &(i, goal)) in searches.iter().enumerate() {
-        let row = &rows[i];
-        let entry = crate::techniques::entry(row.name).expect("the row's entry");
-        bar.set_message(format!("{} ({})", row.name, goal.unit()));
-        let light = light_for(entry.light, common);
-        let setup = tune::Setup { gpu, scene, light, base_flags: &row.flags, model, soft: soft_model, size };
-        let share = budget.saturating_sub(start.elapsed()) / (searches.len() - k) as u32;
-        let search = tune::search(&setup, entry, goal, share)?;
-        let Some(default_score) = row.result.as_ref().ok().and_then(|m| full_score(m, goal)) else { continue };
-        let best = search.best_flags();
-        let (frame, kept) = if best.is_empty() {
-            (None, Some(format!("no setting tried beat the defaults on the {}x{} view", size.0, size.1)))
-        } else {
-            let mut flags = row.flags.clone();
-            flags.extend(best);
-            let soft = (goal == Goal::Soft).then_some(soft_model);
-            let m =
-                measure(gpu, scene, common, frames, model, soft, |gpu, scene| entry.build(gpu, scene, light, &flags))?;
-            let s = full_score(&m, goal).expect("the tuned frame is scored for its goal");
-            let kept = (!s.beats(&default_score)).then(|| {
-                format!(
-                    "the {}x{} view's best scored {:.4} at full size, the defaults {:.4}",
-                    size.0, size.1, s.value, default_score.value
-                )
-            });
-            (Some((m, s)), kept)
-        };
-        let tuned = Tuned { search, default_score, frame, kept };
-        if goal == Goal::Soft {
-            rows[i].soft_tuned = Some(tuned);
-        } else {
-            rows[i].tuned = Some(tuned);
-        }
-        bar.inc(1);
-    }
-    bar.finish_and_clear();
-    Ok(json!({
-        "budget_s": budget.as_secs_f64(),
-        "seconds": start.elapsed().as_secs_f64(),
-        "search_size": [size.0, size.1],
-        "searches": searches.len(),
-    }))
 }
 
 fn measure(
@@ -661,61 +523,6 @@ fn markdown(
         }
         let soft: Vec<&Row> = soft.iter().map(|(r, _, _)| *r).collect();
         md += &tuning_table(tuning, &soft, |r| r.soft_tuned.as_ref(), tune::Goal::Soft);
-    }
-    md
-}
-
-/// `--tune`'s summary of one table (`rows` in the table's order): each entry's default and
-/// tuned score, the gain, the setting chosen, the settings tried and its rank before and after
-/// (an entry with nothing to search says so); empty without `tuning`.
-fn tuning_table(tuning: bool, rows: &[&Row], tuned: impl Fn(&Row) -> Option<&Tuned>, goal: tune::Goal) -> String {
-    if !tuning {
-        return String::new();
-    }
-    let unit = goal.unit();
-    let default_of = |r: &Row| {
-        tuned(r)
-            .map(|t| t.default_score.value)
-            .or_else(|| r.result.as_ref().ok().and_then(|m| full_score(m, goal)).map(|s| s.value))
-    };
-    let tuned_of = |r: &Row| tuned(r).map(|t| t.score().value).or_else(|| default_of(r));
-    let rank = |r: &Row, of: &dyn Fn(&Row) -> Option<f64>| {
-        let mine = of(r)?;
-        Some(1 + rows.iter().filter(|o| of(o).is_some_and(|v| v < mine)).count())
-    };
-    let mut md = format!("\n### Tuned (--tune)\n\nEach entry's principal parameters searched against the same truth at half the view's size, the best setting rendered again here; the defaults stay where no setting beat them at both sizes. Rank: by {unit} in this table, with every entry at its defaults and then at its tuned setting. A tuned row's frame time is its own frame loop's, timed later in the run: compare the times only where the setting changes the work (a blur, a kernel, samples), as runs here vary by tens of percent.\n\n| technique | default {unit} | tuned {unit} | gain | setting | settings tried | rank, default → tuned |\n|---|---|---|---|---|---|---|\n");
-    for r in rows {
-        let Some(t) = tuned(r) else {
-            let nothing = crate::techniques::entry(r.name).is_some_and(|e| tune::knobs(e).is_empty());
-            if let (true, Some(d)) = (nothing, default_of(r)) {
-                let ranks =
-                    rank(r, &default_of).map_or("–".into(), |a| format!("{a} → {}", rank(r, &tuned_of).unwrap_or(a)));
-                md += &format!("| {} | {d:.4} | {d:.4} | – | not searched: no parameter of its own to search (README) | 0 | {ranks} |\n", r.name);
-            }
-            continue;
-        };
-        let (d, v) = (t.default_score.value, t.score().value);
-        let gain = if d == v && t.kept.is_none() {
-            format!("0 (a tie, won on {})", goal.tie_break())
-        } else if d > 0.0 {
-            format!("{:.4} ({:.0} %)", d - v, 100.0 * (d - v) / d)
-        } else {
-            format!("{:.4}", d - v)
-        };
-        let setting = match &t.kept {
-            Some(why) => format!("defaults ({why})"),
-            None => t.changes(),
-        };
-        let cut = if t.search.cut_short { ", budget spent" } else { "" };
-        let ranks = match (rank(r, &default_of), rank(r, &tuned_of)) {
-            (Some(a), Some(b)) => format!("{a} → {b}"),
-            _ => "–".into(),
-        };
-        md += &format!(
-            "| {} | {d:.4} | {v:.4} | {gain} | {setting} | {}{cut} | {ranks} |\n",
-            r.name,
-            t.search.trials.len()
-        );
     }
     md
 }
