@@ -235,3 +235,50 @@ fn a_kernel_of_nearest_compares_softens_the_edges() {
     // Measured: kernel 1 17, kernel 3 2356 of 57600.
     assert!(three > 1000 && three > 20 * one, "kernel 1: {one}, kernel 3: {three} partly lit pixels");
 }
+
+/// A cascade whose depths hold none of the scene is not drawn: with the cascades tutorial's
+/// splits its stage (seen from 4 to 28 m) leaves the last two (50–250 and 250–500 m) out,
+/// and the depth floor counts the three images drawn. A band that reaches back into the
+/// seen depths keeps the next cascade: with splits at 10, 20, 30 m and a band of half a
+/// cascade, the pixels from 25 to 28 m blend into the 30–250 m cascade, which is drawn. The
+/// shadow factor is the same as `--layered`'s, which draws every layer, in both. (The band
+/// pixels of the second case happen to be lit, so there only the list of cascades drawn
+/// guards the band: seen failing with the band left out of the choice.)
+#[test]
+fn only_the_cascades_that_see_the_scene_are_drawn() {
+    use shadowlab::projection::cascades::{CascadeFit, SplitEnds};
+    use shadowlab::techniques::cascaded_shadows::CascadeFilter;
+    let _lock = common::gl_lock();
+    for (ends, band, want) in [
+        ([10.0, 20.0, 50.0, 250.0, 500.0], 0.0, [true, true, true, false, false]),
+        ([10.0, 20.0, 30.0, 250.0, 500.0], 0.5, [true, true, true, true, false]),
+    ] {
+        let render = |layered: bool| {
+            let p = CascadeParams {
+                cascades: 5,
+                shadow_size: 512,
+                split_at: Some(SplitEnds(ends.to_vec())),
+                fit: CascadeFit::Tight,
+                filter: CascadeFilter::Nearest,
+                blend_band: band,
+                layered,
+                ..default_params()
+            };
+            let r =
+                common::render_in::<CascadedShadows>(shadowlab::scene::stages::peer_cascades(), None, (320, 180), p);
+            common::assert_no_gl_errors(&r.gpu);
+            let report = r.technique.report();
+            let drawn: Vec<bool> =
+                report["light"]["cascades"].as_array().unwrap().iter().map(|c| c["drawn"].as_bool().unwrap()).collect();
+            (drawn, r.technique.shadow_floor().map(|(_, v)| v.len()), r.main_pass.visibility())
+        };
+        let ((drawn, floor_images, a), (_, _, b)) = (render(false), render(true));
+        assert_eq!(drawn, want, "splits {ends:?}, band {band}: cascades drawn");
+        assert_eq!(floor_images, Some(want.iter().filter(|d| **d).count()), "the floor draws as many images");
+        let differ = a.iter().zip(&b).filter(|(x, y)| x != y).count();
+        let shadowed = a.iter().filter(|v| **v < 0.5).count();
+        eprintln!("splits {ends:?}, band {band}: {differ} pixels differ from --layered, {shadowed} shadowed");
+        assert!(shadowed > 1000, "only {shadowed} shadowed pixels: nothing to compare");
+        assert_eq!(differ, 0, "splits {ends:?}, band {band}: {differ} pixels differ from --layered");
+    }
+}

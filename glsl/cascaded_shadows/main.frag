@@ -27,11 +27,24 @@ uniform float uBleedReduction;
 
 // Every cascade is a layer of one 2D array texture, read through one sampler: the layer is
 // the texture coordinate's third component, so picking cascade c is arithmetic, not a branch.
-#if defined(FILTER_ESM) || defined(FILTER_VSM)
+// Nearest (FILTER_NEAREST) reads each tap's depth and compares it here, as the compare with
+// GL_NEAREST would: on llvmpipe a plain fetch costs less than its shadow sampler (pcf's
+// --taps nearest measured it); 2×2 PCF needs the hardware compare.
+#if defined(FILTER_ESM) || defined(FILTER_VSM) || defined(FILTER_NEAREST)
 uniform sampler2DArray uCascades;
 #else
 uniform sampler2DArrayShadow uCascades;
 #endif
+
+float tap(vec2 xy, int c, float z) {
+#if defined(FILTER_NEAREST)
+    return z <= texture(uCascades, vec3(xy, float(c))).r ? 1.0 : 0.0;
+#elif !defined(FILTER_ESM) && !defined(FILTER_VSM)
+    return texture(uCascades, vec4(xy, float(c), z));
+#else
+    return 0.0;
+#endif
+}
 
 float cascadeMap(int c, vec3 p) {
 #if defined(FILTER_ESM)
@@ -44,7 +57,7 @@ float cascadeMap(int c, vec3 p) {
     for (int y = 0; y < KERNEL; ++y) {
         for (int x = 0; x < KERNEL; ++x) {
             vec2 offset = (vec2(x, y) - float(KERNEL / 2)) / uShadowSize;
-            sum += texture(uCascades, vec4(p.xy + offset, float(c), p.z));
+            sum += tap(p.xy + offset, c, p.z);
         }
     }
     return sum / float(KERNEL * KERNEL);
@@ -73,12 +86,14 @@ void main() {
     vec3 p = q * scale + offset;
     bool covered = depth <= uSplits[CASCADES] && inside(p);
     float visibility = covered ? cascadeMap(c, p) : 1.0;
+#if BLEND_BAND
     // L6: across the band before the split, fade into the next cascade.
     float band = uBlendBand * (end - start);
     // A loop run once or not at all, not an if: llvmpipe runs an if's body for every pixel
-    // (masked), even when no pixel takes it, but leaves a loop as soon as no pixel is in it;
-    // so the second lookup costs only the pixels (in 4x4 groups) inside a band (on a GPU
-    // the two are the same branch).
+    // (masked), even when no pixel takes it; a loop's body it runs once, masked, where no
+    // pixel of the group enters it (measured: the second lookup costs a quarter of the
+    // pass, one core, even with the band 0), so with --blend-band 0 it is not compiled
+    // (on a GPU the two are the same branch).
     bool inBand = covered && c + 1 < CASCADES && band > 0.0 && depth > end - band;
     for (int once = 0; once < int(inBand); ++once) {
         vec3 next = q * uCascadeScale[c + 1] + uCascadeOffset[c + 1];
@@ -86,6 +101,7 @@ void main() {
             visibility = mix(cascadeMap(c + 1, next), visibility, (end - depth) / band);
         }
     }
+#endif
     shadeAndWrite(viewFacingNormal(), -uLightDir, visibility);
     if (uShowCascades != 0) {
         outColor.rgb *= CASCADE_TINT[c];

@@ -37,8 +37,15 @@ void writeAux(vec4 aux) {
 
 const vec3 LIGHT_COLOR = vec3(1.0, 0.96, 0.9);
 const float AMBIENT = 0.22;
-const float SHININESS = 48.0;
 const float SPECULAR = 0.25;
+
+// The highlight's x^48 (Blinn-Phong's shininess) by squaring, x^16 cubed: exact, where pow
+// would be exp2(48·log2 x), two polynomial approximations a pixel on llvmpipe (measured: 24.2
+// → 23.0 ms of a lean 1280x720 main pass, one core).
+float shininess48(float x) {
+    float x2 = x * x, x4 = x2 * x2, x8 = x4 * x4, x16 = x8 * x8;
+    return x16 * x16 * x16;
+}
 
 // The normal facing the viewer: OBJ files wind both ways, and a thin plate is seen from
 // either side.
@@ -52,7 +59,7 @@ void shadeAndWrite(vec3 n, vec3 toLight, float visibility) {
     vec3 v = normalize(uEyePos - vWorldPos);
     vec3 h = normalize(toLight + v);
     float diffuse = max(dot(n, toLight), 0.0);
-    float specular = diffuse > 0.0 ? SPECULAR * pow(max(dot(n, h), 0.0), SHININESS) : 0.0;
+    float specular = diffuse > 0.0 ? SPECULAR * shininess48(max(dot(n, h), 0.0)) : 0.0;
     vec3 direct = (vAlbedo * diffuse + vec3(specular)) * LIGHT_COLOR * visibility;
     vec3 color = vAlbedo * AMBIENT + direct;
     outColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);

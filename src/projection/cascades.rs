@@ -67,6 +67,23 @@ pub fn visible_depth_range(camera: &Camera, aspect: f32, distance: f32, objects:
     clamp_range(lo, hi, camera.near, distance)
 }
 
+/// Which cascades a frame must draw: those whose view depths meet the depths at which the
+/// camera sees any of the scene (`seen`, from [`visible_depth_range`]), each widened at its
+/// near end by the band over which the cascade before it fades into it (L6: `band` of that
+/// cascade's depth range). No pixel reads the others. Fixed splits can reach far past a
+/// scene: the cascades tutorial's last two (50–250 and 250–500 m) see nothing of its 50 m
+/// stage, and drawing them is two depth clears of a whole map for nothing.
+pub fn cascades_in_view(splits: &[f32], band: f32, seen: Option<(f32, f32)>) -> Vec<bool> {
+    let cascades = splits.len().saturating_sub(1);
+    let Some((lo, hi)) = seen else { return vec![false; cascades] };
+    (0..cascades)
+        .map(|i| {
+            let widen = if i > 0 { band * (splits[i] - splits[i - 1]) } else { 0.0 };
+            splits[i] - widen <= hi && splits[i + 1] >= lo
+        })
+        .collect()
+}
+
 /// A measured depth range [lo, hi], clamped to [near, distance] and widened by
 /// [`RANGE_MARGIN`] at the far end; None if it is empty.
 pub fn clamp_range(lo: f32, hi: f32, near: f32, distance: f32) -> Option<(f32, f32)> {
@@ -229,6 +246,21 @@ mod tests {
         }
         let turned = OrthoFit { axes: LightAxes::any(Vec3::new(1.0, -1.0, 0.2)), ..other };
         assert!(scale_offset_from(&a, &turned.view_projection()).is_none());
+    }
+
+    /// A cascade is drawn when its depths, or the band before it, meet the seen depths: the
+    /// tutorial's splits over a stage seen from 1 to 28 m draw three of five; a band that
+    /// reaches back into the seen depths brings the next cascade back; nothing seen, none.
+    #[test]
+    fn only_cascades_that_see_the_scene_are_drawn() {
+        let splits = [0.1, 10.0, 20.0, 50.0, 250.0, 500.0];
+        assert_eq!(cascades_in_view(&splits, 0.0, Some((1.0, 28.0))), [true, true, true, false, false]);
+        assert_eq!(cascades_in_view(&splits, 0.0, Some((60.0, 70.0))), [false, false, false, true, false]);
+        // The band of cascade 2 (20–50 m) starts at 50 − 0.1·30 = 47 m: seen depths to 48 m
+        // reach it, so cascade 3 is read there.
+        assert_eq!(cascades_in_view(&splits, 0.1, Some((1.0, 48.0))), [true, true, true, true, false]);
+        assert_eq!(cascades_in_view(&splits, 0.1, Some((1.0, 46.0))), [true, true, true, false, false]);
+        assert_eq!(cascades_in_view(&splits, 0.1, None), [false; 5]);
     }
 
     /// Fixed ends are taken as given, the first cascade from the near plane; lists that are

@@ -23,6 +23,11 @@
 //! `--partition tight` each cascade's box is fitted to the light-space bounds of the depth
 //! samples that fall into it (read back and reduced on the CPU) instead of to its slice.
 //!
+//! **Only cascades that see something.** A cascade whose depths (and the band before it)
+//! hold none of the scene is not drawn, its layer cleared once: fixed splits such as the
+//! tutorial's 250–500 m reach past a 50 m stage, and drawing them is a whole map's depth
+//! clear for nothing (report.json: each cascade's `drawn`).
+//!
 //! **One texture array.** The K maps are the layers of one `GL_TEXTURE_2D_ARRAY` (depth for
 //! nearest/pcf, R32F/RG32F for esm/vsm), each layer attached for its pass with
 //! `glFramebufferTextureLayer` and blurred on its own; the main pass reads them all through
@@ -40,8 +45,9 @@ use crate::gl::{
 };
 use crate::params::{Ranged, LENGTH};
 use crate::projection::cascades::{
-    clamp_range, fit_cascade, fit_to_samples, fixed_splits, parse_split_ends, scale_offset_from, shadow_distance,
-    snap_range, split_distances, visible_depth_range, CascadeFit, Partition, SplitEnds, SplitRange, SplitScheme,
+    cascades_in_view, clamp_range, fit_cascade, fit_to_samples, fixed_splits, parse_split_ends, scale_offset_from,
+    shadow_distance, snap_range, split_distances, visible_depth_range, CascadeFit, Partition, SplitEnds, SplitRange,
+    SplitScheme,
 };
 use crate::projection::ortho::{LightAxes, OrthoFit};
 use crate::report::{mat4_json, percentile, Timings};
@@ -159,6 +165,10 @@ pub struct CascadedShadows {
     direction: Vec3,
     splits: Vec<f32>,
     fits: Vec<OrthoFit>,
+    /// This frame's cascades that see any of the scene (the others are not drawn), and the
+    /// layers that hold nothing since their last clear (a cascade left out is cleared once).
+    drawn: Vec<bool>,
+    blank: Vec<bool>,
     maps: Maps,
     layered: Option<Program>,
     main_program: MainProgram,
@@ -209,7 +219,9 @@ impl TechniqueBuild for CascadedShadows {
         let (maps, shadow_frag, shadow_defines) = match params.filter {
             CascadeFilter::Nearest | CascadeFilter::Pcf => {
                 let map = DepthMap::new_array(gpu, params.shadow_size, params.cascades, params.layered)?;
-                map.texture.set_compare(true);
+                // Nearest compares in the shader (a plain fetch is cheaper on llvmpipe), PCF in
+                // the sampler.
+                map.texture.set_compare(params.filter == CascadeFilter::Pcf);
                 if params.filter == CascadeFilter::Pcf {
                     map.texture.set_filter(glow::LINEAR, glow::LINEAR);
                 }
@@ -248,17 +260,26 @@ impl TechniqueBuild for CascadedShadows {
             None
         };
         let filter = match params.filter {
-            CascadeFilter::Nearest | CascadeFilter::Pcf => "FILTER_COMPARE",
+            CascadeFilter::Nearest => "FILTER_NEAREST",
+            CascadeFilter::Pcf => "FILTER_COMPARE",
             CascadeFilter::Esm => "FILTER_ESM",
             CascadeFilter::Vsm => "FILTER_VSM",
         };
-        let defines = [(filter, "1".to_string()), ("CASCADES", k.to_string()), ("KERNEL", params.kernel.to_string())];
+        let defines = [
+            (filter, "1".to_string()),
+            ("CASCADES", k.to_string()),
+            ("KERNEL", params.kernel.to_string()),
+            // Without a band the second lookup is left out of the shader: llvmpipe would run it.
+            ("BLEND_BAND", u8::from(params.blend_band > 0.0).to_string()),
+        ];
         Ok(CascadedShadows {
             gl: gl.clone(),
             main_program: MainProgram::new(gl, "common/scene.vert", "cascaded_shadows/main.frag", &defines)?,
             direction: direction.normalize(),
             splits: vec![0.0; k + 1],
             fits: Vec::new(),
+            drawn: vec![true; k],
+            blank: vec![false; k],
             params,
             maps,
             layered,
@@ -331,6 +352,12 @@ impl CascadedShadows {
             }
             None => self.splits = split_distances(self.range.0, self.range.1, k, self.params.split, self.params.lambda),
         }
+        // A cascade whose depths hold none of the scene is read by no pixel.
+        let seen = match self.params.split_range {
+            SplitRange::Bounds if self.params.split_at.is_none() => range,
+            _ => visible_depth_range(cam, aspect, cam.far, &self.object_bounds),
+        };
+        self.drawn = cascades_in_view(&self.splits, self.params.blend_band, seen);
         let axes = LightAxes::any(self.direction);
         let forward = (cam.target - cam.eye).normalize();
         self.fits = (0..k)
@@ -423,10 +450,22 @@ impl Technique for CascadedShadows {
             layered.set_mat4_array("uCascadeViewProjection[0]", &vps);
         }
         let (c, esm) = (self.params.c, self.params.filter == CascadeFilter::Esm);
+        // K passes draw the cascades that see the scene and clear the others once; the
+        // layered pass draws every layer.
+        let passes: Vec<(usize, Option<&Mat4>)> = (0..vps.len())
+            .filter(|&i| self.drawn[i] || !self.blank[i])
+            .map(|i| (i, self.drawn[i].then_some(&vps[i])))
+            .collect();
+        if self.layered.is_none() {
+            self.blank = self.drawn.iter().map(|d| !d).collect();
+        }
         match (&self.maps, &self.layered) {
             (Maps::Depth(map), None) => timings.time(frame.gpu, "shadow", || {
-                for (layer, vp) in vps.iter().enumerate() {
-                    map.draw_layer(frame, layer, vp, &self.params.bias);
+                for &(layer, vp) in &passes {
+                    match vp {
+                        Some(vp) => map.draw_layer(frame, layer, vp, &self.params.bias),
+                        None => map.clear_layer(layer),
+                    }
                 }
             }),
             (Maps::Depth(map), Some(layered)) => {
@@ -443,7 +482,11 @@ impl Technique for CascadedShadows {
                         map.render_layered(frame, layered, clear);
                     }
                     None => {
-                        for (layer, vp) in vps.iter().enumerate() {
+                        for &(layer, vp) in &passes {
+                            let Some(vp) = vp else {
+                                map.clear_layer(layer, clear);
+                                continue;
+                            };
                             program.bind();
                             program.set_mat4("uViewProjection", vp);
                             if esm {
@@ -536,6 +579,8 @@ impl Technique for CascadedShadows {
                 serde_json::json!({
                     "index": i,
                     "split": [self.splits[i], self.splits[i + 1]],
+                    // false: the scene lies outside its depths; not drawn, no pixel reads it.
+                    "drawn": self.drawn[i],
                     "resolution": [self.params.shadow_size, self.params.shadow_size],
                     "bytes": per_map,
                     "texel_world_size": f.texel(self.params.shadow_size).to_array(),
@@ -565,8 +610,11 @@ impl Technique for CascadedShadows {
         }
     }
 
+    /// As many images as the pass draws: the cascades that see the scene (every one, layered).
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
-        Some((self.params.shadow_size as i32, self.fits.iter().map(OrthoFit::view_projection).collect()))
+        let drawn = |i: &usize| self.layered.is_some() || self.drawn[*i];
+        let vps = (0..self.fits.len()).filter(drawn).map(|i| self.fits[i].view_projection()).collect();
+        Some((self.params.shadow_size as i32, vps))
     }
 }
 

@@ -231,6 +231,13 @@ impl DepthMap {
         self.draw_on(&self.framebuffers[layer], frame, view_projection, bias, false, glam::Vec4::W);
     }
 
+    /// Layer `layer` of an array map cleared to the far plane and nothing drawn: a cascade
+    /// that sees none of the scene.
+    pub fn clear_layer(&self, layer: usize) {
+        self.framebuffers[layer].begin(RenderState::SCENE);
+        unsafe { self.gl.clear(glow::DEPTH_BUFFER_BIT) };
+    }
+
     /// The scene's depth through `view_projection`, pushed back by the polygon offset.
     pub fn draw(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams) {
         self.draw_ordered(frame, view_projection, bias, false);

@@ -259,17 +259,29 @@ impl FilterableMap {
         self.draw_into(&self.framebuffers[layer], frame, program, clear);
     }
 
+    /// Layer `layer` of an array map cleared to `clear` and nothing drawn: a cascade that
+    /// sees none of the scene.
+    pub fn clear_layer(&self, layer: usize, clear: [f32; 4]) {
+        self.framebuffers[layer].begin(RenderState::SCENE);
+        self.clear(clear);
+    }
+
     fn draw_into(&self, framebuffer: &Framebuffer, frame: &super::Frame, program: &Program, clear: [f32; 4]) {
-        let gl = &self.gl;
         framebuffer.begin(RenderState::SCENE);
         program.bind();
+        self.clear(clear);
+        frame.mesh.draw();
+    }
+
+    /// Every target to `clear` (what an empty texel means), depth to 1, in the bound framebuffer.
+    fn clear(&self, clear: [f32; 4]) {
+        let gl = &self.gl;
         unsafe {
             for i in 0..self.targets.len() {
                 gl.clear_buffer_f32_slice(glow::COLOR, i as u32, &clear);
             }
             gl.clear_buffer_f32_slice(glow::DEPTH, 0, &[1.0]);
         }
-        frame.mesh.draw();
     }
 
     /// F7: blur every target, then build their mip chains; timed as "prefilter_blur",
