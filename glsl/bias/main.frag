@@ -37,6 +37,10 @@ float lit(vec2 uv, float z) {
 void main() {
     vec3 n = viewFacingNormal();
     vec3 toLight = -uLightDir;
+    // The matrix per pixel, not the interpolated shadowCoord(): the receiver-side methods
+    // compare against the derivatives of p, and B6's ε was chosen (and its sweeps measured)
+    // on these; the interpolated coordinate moves them (receiver plane, the grazing analytic
+    // square: 1 → 22 pixels wrong).
     vec3 p = lightSpace(vWorldPos);
     float visibility;
 #if METHOD == 2

@@ -9,10 +9,11 @@
 #include "vsm/chebyshev.glsl"
 #endif
 
-uniform mat4 uView;
-// Cascade 0's light view-projection; cascade c's map coordinates are cascade 0's scaled and
-// offset per axis (the boxes share the light's axes), so a pixel multiplies one matrix.
-uniform mat4 uCascade0ViewProjection;
+// Cascade 0's light clip position, interpolated (common/scene.vert, uLightViewProjection
+// set to cascade 0's matrix: clip coordinates are linear in the world position, so
+// interpolating them is exact); cascade c's map coordinates are cascade 0's scaled and offset
+// per axis (the boxes share the light's axes), so no pixel multiplies a matrix.
+in vec4 vLightClip;
 uniform vec3 uCascadeScale[8];
 uniform vec3 uCascadeOffset[8];
 // View depths where the cascades start and end: uSplits[i] .. uSplits[i + 1].
@@ -72,9 +73,10 @@ const vec3 CASCADE_TINT[8] = vec3[8](vec3(1.0, 0.45, 0.45), vec3(0.45, 1.0, 0.45
                                      vec3(1.0, 0.5, 1.0), vec3(0.4, 1.0, 1.0), vec3(1.0, 0.75, 0.4), vec3(0.8, 0.8, 0.8));
 
 void main() {
-    float depth = -(uView * vec4(vWorldPos, 1.0)).z;
-    vec4 clip = uCascade0ViewProjection * vec4(vWorldPos, 1.0);
-    vec3 q = clip.xyz / clip.w * 0.5 + 0.5;
+    // The view depth: a perspective camera's clip w, which the rasterizer hands over as
+    // gl_FragCoord.w = 1 / w.
+    float depth = 1.0 / gl_FragCoord.w;
+    vec3 q = vLightClip.xyz / vLightClip.w * 0.5 + 0.5;
     // The cascade: how many splits lie at or before the pixel's depth, summed without a
     // branch (an if per cascade costs llvmpipe a masked store per variable per cascade).
     int c = 0;

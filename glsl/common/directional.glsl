@@ -8,11 +8,26 @@ uniform mat4 uLightViewProjection;
 uniform vec3 uLightDir;
 uniform float uShadowSize;
 
+// The fragment's position in the light's clip space, from the vertex shader: clip
+// coordinates are linear in the world position, so interpolating them is exact, and a
+// pixel only divides (for PSM's perspective) where multiplying by the matrix per pixel cost
+// a sixth of a lean pass (pcf 3x3 at 1280x720, one core: 22.9 → 18.9 ms).
+in vec4 vLightClip;
+
 // Shadow-map coordinates: xy in [0, 1] across the map, z the light-space depth in [0, 1]
 // (0 at the light's side of the box).
-vec3 lightSpace(vec3 world) {
-    vec4 clip = uLightViewProjection * vec4(world, 1.0);
+vec3 toMap(vec4 clip) {
     return clip.xyz / clip.w * 0.5 + 0.5;
+}
+
+// The fragment's own shadow-map coordinates.
+vec3 shadowCoord() {
+    return toMap(vLightClip);
+}
+
+// Any other world point's (a point moved off the surface, along a ray).
+vec3 lightSpace(vec3 world) {
+    return toMap(uLightViewProjection * vec4(world, 1.0));
 }
 
 // Outside the fitted box nothing was rendered into the map.

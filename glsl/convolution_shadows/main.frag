@@ -9,7 +9,7 @@ uniform float uOffset;
 uniform float uScale;
 
 void main() {
-    vec3 p = lightSpace(vWorldPos);
+    vec3 p = shadowCoord();
     float v[4 * TARGETS];
     coefficientsAt(p.xy, v);
     writeDirectional(p, reconstruct(v, p.z, uAttenuation, uOffset, uScale));

@@ -6,6 +6,6 @@
 uniform sampler2DShadow uShadowMap;
 
 void main() {
-    vec3 p = lightSpace(vWorldPos);
+    vec3 p = shadowCoord();
     writeDirectional(p, texture(uShadowMap, p));
 }

@@ -11,7 +11,7 @@ uniform float uC;
 const float DEPTH_BIAS = 0.0015;
 
 void main() {
-    vec3 p = lightSpace(vWorldPos);
+    vec3 p = shadowCoord();
     float stored = texture(uMap, p.xy).r;
 #if defined(LOG_SPACE)
     float visibility = esmVisibilityLog(stored, p.z, uC);

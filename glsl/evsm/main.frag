@@ -17,7 +17,7 @@ float warpedBound(vec2 moments, float w, float c) {
 }
 
 void main() {
-    vec3 p = lightSpace(vWorldPos);
+    vec3 p = shadowCoord();
     vec4 m = texture(uMoments, p.xy);
     vec2 w = evsmWarp(p.z, uCPos, uCNeg);
     float visibility = warpedBound(m.xy, w.x, uCPos);

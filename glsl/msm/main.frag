@@ -10,7 +10,7 @@ uniform sampler2D uMoments;
 uniform float uAlpha;
 
 void main() {
-    vec3 p = lightSpace(vWorldPos);
+    vec3 p = shadowCoord();
     vec4 moments = texture(uMoments, p.xy);
 #ifdef QUANTIZE
     moments = dequantizeMoments(moments);

@@ -62,6 +62,6 @@ float shadowFactor(vec3 p) {
 #endif
 
 void main() {
-    vec3 p = lightSpace(vWorldPos);
+    vec3 p = shadowCoord();
     writeDirectional(p, shadowFactor(p));
 }

@@ -154,7 +154,7 @@ float shadowFactor(vec3 p) {
 }
 
 void main() {
-    vec3 p = lightSpace(vWorldPos);
+    vec3 p = shadowCoord();
     writeDirectional(p, shadowFactor(p));
 }
 #endif

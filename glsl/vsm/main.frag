@@ -7,6 +7,6 @@ uniform float uMinVariance;
 uniform float uBleedReduction;
 
 void main() {
-    vec3 p = lightSpace(vWorldPos);
+    vec3 p = shadowCoord();
     writeDirectional(p, chebyshevUpperBound(texture(uMoments, p.xy).xy, p.z, uMinVariance, uBleedReduction));
 }

@@ -504,9 +504,8 @@ impl Technique for CascadedShadows {
     // -----------------------------------------------------------------------------------------
     // Main pass: choose the cascade by view depth, blend across the band
     // -----------------------------------------------------------------------------------------
-    fn bind_main(&self, frame: &Frame, outputs: Outputs) -> &Program {
+    fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
-        p.set_mat4("uView", &frame.view.view);
         let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
         // Cascade 0's matrix once per pixel, the others as its scale and offset per axis.
         // Every fit takes the same LightAxes, so this always holds; were it broken, the debug
@@ -520,7 +519,7 @@ impl Technique for CascadedShadows {
                 })
             })
             .unzip();
-        p.set_mat4("uCascade0ViewProjection", &vps[0]);
+        p.set_mat4("uLightViewProjection", &vps[0]);
         p.set_vec3_array("uCascadeScale[0]", &scales);
         p.set_vec3_array("uCascadeOffset[0]", &offsets);
         p.set_f32_array("uSplits[0]", &self.splits);
