@@ -181,23 +181,28 @@ fn layered_pass_draws_the_same_cascades_as_k_passes() {
     }
 }
 
+/// The cascades tutorial's like-for-like settings: one cascade per end of `ends`, each box
+/// fitted to its slice, nearest compares.
+fn tutorial_cascades(ends: &[f32]) -> CascadeParams {
+    use shadowlab::projection::cascades::{CascadeFit, SplitEnds};
+    use shadowlab::techniques::cascaded_shadows::CascadeFilter;
+    CascadeParams {
+        cascades: ends.len() as u32,
+        split_at: Some(SplitEnds(ends.to_vec())),
+        fit: CascadeFit::Tight,
+        filter: CascadeFilter::Nearest,
+        ..default_params()
+    }
+}
+
 /// `--split-at` (the cascades tutorial's like-for-like splits): every cascade ends where it
 /// was asked, the first starts at the near plane, and on the tutorial's stage (everything
 /// within 30 m of the camera) the first three cascades hold the pixels, the last two none.
 #[test]
 fn fixed_splits_end_each_cascade_where_asked() {
-    use shadowlab::projection::cascades::{CascadeFit, SplitEnds};
-    use shadowlab::techniques::cascaded_shadows::CascadeFilter;
     let _lock = common::gl_lock();
     let ends = vec![10.0, 20.0, 50.0, 250.0, 500.0];
-    let p = CascadeParams {
-        cascades: 5,
-        shadow_size: 256,
-        split_at: Some(SplitEnds(ends.clone())),
-        fit: CascadeFit::Tight,
-        filter: CascadeFilter::Nearest,
-        ..default_params()
-    };
+    let p = CascadeParams { shadow_size: 256, ..tutorial_cascades(&ends) };
     let r = common::render_in::<CascadedShadows>(shadowlab::scene::stages::peer_cascades(), None, (320, 180), p);
     common::assert_no_gl_errors(&r.gpu);
     let report = r.technique.report();
@@ -246,24 +251,13 @@ fn a_kernel_of_nearest_compares_softens_the_edges() {
 /// guards the band: seen failing with the band left out of the choice.)
 #[test]
 fn only_the_cascades_that_see_the_scene_are_drawn() {
-    use shadowlab::projection::cascades::{CascadeFit, SplitEnds};
-    use shadowlab::techniques::cascaded_shadows::CascadeFilter;
     let _lock = common::gl_lock();
     for (ends, band, want) in [
         ([10.0, 20.0, 50.0, 250.0, 500.0], 0.0, [true, true, true, false, false]),
         ([10.0, 20.0, 30.0, 250.0, 500.0], 0.5, [true, true, true, true, false]),
     ] {
         let render = |layered: bool| {
-            let p = CascadeParams {
-                cascades: 5,
-                shadow_size: 512,
-                split_at: Some(SplitEnds(ends.to_vec())),
-                fit: CascadeFit::Tight,
-                filter: CascadeFilter::Nearest,
-                blend_band: band,
-                layered,
-                ..default_params()
-            };
+            let p = CascadeParams { shadow_size: 512, blend_band: band, layered, ..tutorial_cascades(&ends) };
             let r =
                 common::render_in::<CascadedShadows>(shadowlab::scene::stages::peer_cascades(), None, (320, 180), p);
             common::assert_no_gl_errors(&r.gpu);

@@ -29,23 +29,24 @@ uniform float uBleedReduction;
 // Every cascade is a layer of one 2D array texture, read through one sampler: the layer is
 // the texture coordinate's third component, so picking cascade c is arithmetic, not a branch.
 // Nearest (FILTER_NEAREST) reads each tap's depth and compares it here, as the compare with
-// GL_NEAREST would: on llvmpipe a plain fetch costs less than its shadow sampler (pcf's
-// --taps nearest measured it); 2×2 PCF needs the hardware compare.
+// GL_NEAREST would: on llvmpipe a plain fetch costs a little less than its shadow sampler
+// (the tutorial's 3x3 at 5 x 1024², one core: 40.1 → 39.1 ms); 2×2 PCF needs the hardware
+// compare.
 #if defined(FILTER_ESM) || defined(FILTER_VSM) || defined(FILTER_NEAREST)
 uniform sampler2DArray uCascades;
 #else
 uniform sampler2DArrayShadow uCascades;
 #endif
 
-float tap(vec2 xy, int c, float z) {
 #if defined(FILTER_NEAREST)
+float tap(vec2 xy, int c, float z) {
     return z <= texture(uCascades, vec3(xy, float(c))).r ? 1.0 : 0.0;
-#elif !defined(FILTER_ESM) && !defined(FILTER_VSM)
-    return texture(uCascades, vec4(xy, float(c), z));
-#else
-    return 0.0;
-#endif
 }
+#elif !defined(FILTER_ESM) && !defined(FILTER_VSM)
+float tap(vec2 xy, int c, float z) {
+    return texture(uCascades, vec4(xy, float(c), z));
+}
+#endif
 
 float cascadeMap(int c, vec3 p) {
 #if defined(FILTER_ESM)
@@ -91,11 +92,11 @@ void main() {
 #if BLEND_BAND
     // L6: across the band before the split, fade into the next cascade.
     float band = uBlendBand * (end - start);
-    // A loop run once or not at all, not an if: llvmpipe runs an if's body for every pixel
-    // (masked), even when no pixel takes it; a loop's body it runs once, masked, where no
-    // pixel of the group enters it (measured: the second lookup costs a quarter of the
-    // pass, one core, even with the band 0), so with --blend-band 0 it is not compiled
-    // (on a GPU the two are the same branch).
+    // A loop run once or not at all, not an if: llvmpipe runs either body for every group of
+    // pixels (masked) even where no pixel takes it, and the loop measured cheaper (K = 8,
+    // one core: 91 against 124 ms). Either way the second lookup is paid everywhere (a
+    // quarter of the pass, one core, with the band 0), so without a band it is not
+    // compiled (on a GPU the two are the same branch).
     bool inBand = covered && c + 1 < CASCADES && band > 0.0 && depth > end - band;
     for (int once = 0; once < int(inBand); ++once) {
         vec3 next = q * uCascadeScale[c + 1] + uCascadeOffset[c + 1];

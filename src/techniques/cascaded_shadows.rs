@@ -507,7 +507,8 @@ impl Technique for CascadedShadows {
     fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
         let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
-        // Cascade 0's matrix once per pixel, the others as its scale and offset per axis.
+        // Cascade 0's matrix (applied per vertex: common/scene.vert's uLightViewProjection),
+        // the others as its scale and offset per axis.
         // Every fit takes the same LightAxes, so this always holds; were it broken, the debug
         // log says so (the example fails on it) and the cascade reads as uncovered.
         let (scales, offsets): (Vec<Vec3>, Vec<Vec3>) = vps
