@@ -157,6 +157,7 @@ const CASES: &[Case] = &[
     refused("bake moved 1e30", "ao_bake", &["--move", "boxes", "--move-by", "1e30,0,0"], "more than 10 times the scene's size"),
     // 10. Nulls and figures that were not what they said.
     refused("pcss light sphere around the scene", "pcss", &["--light-pos", "0,5,0", "--light-size", "10000"], "is a sphere light that reaches the scene"),
+    refused("pcss hierarchical search for a point light", "pcss", &["--light-pos", "0,5,0", "--blocker-search", "hierarchical"], "--blocker-search hierarchical is for a directional light"),
     case("no shadow timer without a shadow pass", "ssao", &[], &[], &[], ReportWithout("/gpu_timer_ms/shadow")),
     case("no shadow timer for baked AO", "ao_bake", &[], &[], &[], ReportWithout("/gpu_timer_ms/shadow")),
     case("compare's help gives its own default frames", "compare", &["--help"], &[], &[], Runs("[default: 5]")),

@@ -34,6 +34,11 @@ uniform sampler2D uDepthMap;
 uniform float uLightTan;
 // The fitted box's full extent: x and y across the map, z along the light (scene units).
 uniform vec3 uBoxSize;
+#if HIERARCHICAL
+// glsl/pcss/chain.frag's planes: mip k - 1 holds level k, texels of 2^k map texels a side.
+uniform sampler2D uChain;
+uniform int uChainLevels;
+#endif
 #endif
 
 uniform vec2 uBlockerDisk[MAX_SAMPLES];
@@ -113,6 +118,34 @@ void main() {
     shadeAndWrite(viewFacingNormal(), normalize(-r), shadowFactor(r));
 }
 #else
+#if HIERARCHICAL
+// Whether no texel under the square p.xy ± search can block the receiver (the blocker test
+// below, at any tap in the square): then the search would find nothing and the pixel is lit.
+// The square is covered by at most 2 x 2 texels of the level whose texels are at least as
+// wide; over each, the map lies no lower than its plane's least height above the receiver's
+// plane (the gradients' difference times half the side) plus its rmin.
+bool clearOfBlockers(vec3 p, vec2 gradient, vec2 search, float eps) {
+    // A hair wider than the taps reach, so no rounding puts a tap past the square.
+    vec2 reach = search * 1.001 + 1e-6;
+    vec2 lo = p.xy - reach, hi = p.xy + reach;
+    int k = max(2, int(ceil(log2(2.0 * max(reach.x, reach.y) * uShadowSize))));
+    // Taps off the map read its edge texels, which lie elsewhere: not cleared.
+    if (k > uChainLevels + 1 || any(lessThan(lo, vec2(0.0))) || any(greaterThan(hi, vec2(1.0)))) return false;
+    float side = exp2(float(k)) / uShadowSize;
+    ivec2 first = ivec2(floor(lo / side)), last = ivec2(floor(hi / side));
+    bool clear = true;
+    for (int i = 0; i < 4; ++i) {
+        ivec2 t = min(first + ivec2(i & 1, i >> 1), last);
+        vec4 plane = texelFetch(uChain, t, k - 2);
+        vec2 centre = (vec2(t) + 0.5) * side;
+        float above = plane.x - (p.z + dot(centre - p.xy, gradient)) - (abs(plane.y - gradient.x) + abs(plane.z - gradient.y)) * 0.5 * side + plane.w;
+        // A margin for the rounding of the two sums (24-bit depths: 6e-8 a step).
+        clear = clear && above >= 1e-6 - eps;
+    }
+    return clear;
+}
+#endif
+
 float shadowFactor(vec3 p) {
     vec2 gradient = receiverPlaneGradient(p);
     mat2 rot = pixelRotation();
@@ -124,9 +157,21 @@ float shadowFactor(vec3 p) {
     // (d_receiver − d_blocker)·tan θ of the receiver; the box's light side bounds the gap.
     vec2 search = p.z * uBoxSize.z * uLightTan * perUnit;
     vec2 footprint = vec2(uFixedFootprint) * perUnit;
+#ifdef CLEARED_ONLY
+    // The report's measure of the chain: lit exactly where it clears the pixel.
+    return clearOfBlockers(p, gradient, search, eps) ? 1.0 : 0.0;
+#endif
 #if BLOCKER_SEARCH
     float blockers = 0.0, count = 0.0;
-    for (int i = 0; i < uBlockerSamples; ++i) {
+#if HIERARCHICAL
+    // No taps where the chain shows the square clear: a loop, not an if, because llvmpipe
+    // leaves a loop after one masked pass where a whole group of pixels has no taps left,
+    // and runs an if's body everywhere.
+    int taps = clearOfBlockers(p, gradient, search, eps) ? 0 : uBlockerSamples;
+#else
+    int taps = uBlockerSamples;
+#endif
+    for (int i = 0; i < taps; ++i) {
         vec2 o = rot * uBlockerDisk[i] * search;
         float z = texture(uDepthMap, p.xy + o).r;
         if (z < p.z + dot(o, gradient) - eps) {

@@ -41,9 +41,14 @@ impl Framebuffer {
     /// Attaches one 2D image (a plain texture, or a cube face target such as
     /// GL_TEXTURE_CUBE_MAP_POSITIVE_X + i) with glFramebufferTexture2D (slide P3).
     pub fn attach_2d(&self, attachment: u32, target: u32, texture: &Texture) {
+        self.attach_2d_level(attachment, target, texture, 0);
+    }
+
+    /// Attaches mip level `level` of a 2D texture (a reduction chain drawn level by level).
+    pub fn attach_2d_level(&self, attachment: u32, target: u32, texture: &Texture, level: i32) {
         unsafe {
             self.gl.bind_framebuffer(glow::FRAMEBUFFER, Some(self.raw));
-            self.gl.framebuffer_texture_2d(glow::FRAMEBUFFER, attachment, target, Some(texture.raw), 0);
+            self.gl.framebuffer_texture_2d(glow::FRAMEBUFFER, attachment, target, Some(texture.raw), level);
         }
     }
 
@@ -108,6 +113,15 @@ impl FramebufferBuilder {
         self.fb.attach_2d(attachment, target, texture);
         self.colors.push(attachment);
         self.bytes += texture.bytes();
+        self
+    }
+
+    /// Mip level `level` of a 2D texture as the next colour attachment; the framebuffer's
+    /// size is that level's.
+    pub fn color_level(mut self, texture: &Texture, level: i32) -> Self {
+        let attachment = glow::COLOR_ATTACHMENT0 + self.colors.len() as u32;
+        self.fb.attach_2d_level(attachment, glow::TEXTURE_2D, texture, level);
+        self.colors.push(attachment);
         self
     }
 

@@ -205,6 +205,17 @@ impl Texture {
         }
     }
 
+    /// The mip levels a sampler may read (GL_TEXTURE_BASE_LEVEL..GL_TEXTURE_MAX_LEVEL; a
+    /// texelFetch's level counts from the base). Drawing a level while reading only the one
+    /// before it is then no feedback loop.
+    pub fn set_level_range(&self, base: i32, max: i32) {
+        unsafe {
+            self.gl.bind_texture(self.target, Some(self.raw));
+            self.gl.tex_parameter_i32(self.target, glow::TEXTURE_BASE_LEVEL, base);
+            self.gl.tex_parameter_i32(self.target, glow::TEXTURE_MAX_LEVEL, max);
+        }
+    }
+
     /// glGenerateMipmap: the prefilter of F7 (and, for a depth map, the pointless one of F4).
     pub fn generate_mipmaps(&self) {
         unsafe {

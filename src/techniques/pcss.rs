@@ -16,11 +16,22 @@
 //! `--blocker-samples` + `--filter-samples` fetches. The report times the main pass whole and
 //! each step apart (the blocker search alone, the PCF alone, the shading alone), and measures the penumbra's width on the `gaps` stage at its
 //! two occluder–receiver gaps, beside the ray-traced soft reference's.
+//!
+//! **The hierarchical blocker search** (`--blocker-search hierarchical`, directional light):
+//! most pixels find no blocker, and the taps that show it are the search's cost. A chain over
+//! the depth map ([`BlockerChain`]), level k's texels 2^k map texels a side, holds for each
+//! the plane through the depths under it and how far below that plane the map may lie. Where
+//! the 2 × 2 texels covering a pixel's search square all lie above the receiver's own plane
+//! (the blocker test's, with its ε), no tap could find a blocker: the pixel takes none and is
+//! lit, exactly as the search would have found. The same image as `linear`; `cleared.png` and
+//! the report's `cleared_fraction` show where it clears. A plain min/max chain of depths
+//! would clear nothing that slopes away from the light: the receiver lies in the map itself,
+//! and its own texels under the square are nearer the light than its depth at the pixel.
 
 use glam::{Vec2, Vec3};
 use serde::Serialize;
 
-use crate::gl::{Gl, Gpu, Program};
+use crate::gl::{FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture};
 use crate::params::Ranged;
 use crate::projection::cube::distance_to_triangles;
 use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
@@ -51,6 +62,17 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
 /// Poisson-disk taps of either search; the shader's arrays hold this many.
 pub const MAX_SAMPLES: u32 = 64;
 const SAMPLES: Ranged<u32> = Ranged::whole(1, MAX_SAMPLES, 1, "taps");
+
+/// How the blocker search finds the blockers.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
+#[serde(rename_all = "lowercase")]
+pub enum BlockerSearch {
+    /// Every pixel takes all `--blocker-samples` taps (Fernando 2005).
+    Linear,
+    /// A chain of planes over the depth map first (glsl/pcss/chain.frag): a pixel whose
+    /// search square it shows clear of blockers takes no taps; the same image as linear.
+    Hierarchical,
+}
 /// The point light's disk radius.
 pub const LIGHT_SIZE: Ranged<f32> = Ranged::above(0.0, 1e4, 0.01, "scene units").logarithmic();
 /// The directional light's angular radius: below 45° (a cone of tan θ ≤ 1).
@@ -70,6 +92,10 @@ pub struct PcssParams {
     /// Taps of the blocker search (a rotated Poisson disk)
     #[arg(long, default_value_t = 16, value_parser = SAMPLES, add = SAMPLES)]
     pub blocker_samples: u32,
+    /// linear (every pixel takes every tap) or hierarchical (a chain over the depth map
+    /// skips the taps where it shows no blocker; directional light only)
+    #[arg(long, value_enum, default_value_t = BlockerSearch::Linear)]
+    pub blocker_search: BlockerSearch,
     /// Taps of the variable-width PCF (a rotated Poisson disk)
     #[arg(long, default_value_t = 32, value_parser = SAMPLES, add = SAMPLES)]
     pub filter_samples: u32,
@@ -85,7 +111,7 @@ pub struct PcssParams {
 /// distance cube.
 #[allow(clippy::large_enum_variant)] // one per technique, never moved in a loop
 enum LightMap {
-    Directional { direction: Vec3, fit: OrthoFit, map: DepthMap },
+    Directional { direction: Vec3, fit: OrthoFit, map: DepthMap, chain: Option<BlockerChain> },
     Point { cube: PointShadows, nearest: f32 },
 }
 
@@ -97,8 +123,9 @@ pub struct Pcss {
     filter_disk: Vec<Vec2>,
     main_program: MainProgram,
     /// The steps apart, for the cost measurement: the blocker search alone, the PCF over a
-    /// fixed footprint alone, and neither (the shading alone).
-    step_programs: [MainProgram; 3],
+    /// fixed footprint alone, and neither (the shading alone); with the hierarchical search
+    /// a fourth, lit exactly where the chain clears the pixel.
+    step_programs: Vec<MainProgram>,
 }
 
 impl TechniqueBuild for Pcss {
@@ -116,9 +143,17 @@ impl TechniqueBuild for Pcss {
                 map.texture.set_compare(false);
                 map.texture.set_filter(glow::NEAREST, glow::NEAREST);
                 let fit = fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction));
-                (LightMap::Directional { direction, fit, map }, false)
+                let chain = match params.blocker_search {
+                    BlockerSearch::Linear => None,
+                    BlockerSearch::Hierarchical => Some(BlockerChain::new(gpu, map.texture.width)?),
+                };
+                (LightMap::Directional { direction, fit, map, chain }, false)
             }
             Light::Point { position } => {
+                anyhow::ensure!(
+                    params.blocker_search == BlockerSearch::Linear,
+                    "--blocker-search hierarchical is for a directional light (its chain is built over a 2D depth map) and this light is a point light (--light-pos): leave it linear"
+                );
                 let cube_params = PointShadowParams {
                     shadow_size: params.shadow_size,
                     hardware_pcf: true,
@@ -140,12 +175,17 @@ impl TechniqueBuild for Pcss {
                 (LightMap::Point { cube, nearest }, true)
             }
         };
-        let program = |search: bool, filter: bool| {
+        let hierarchical = params.blocker_search == BlockerSearch::Hierarchical;
+        let program = |search: bool, filter: bool, cleared_only: bool| {
             let mut defines = vec![
                 ("MAX_SAMPLES", MAX_SAMPLES.to_string()),
                 ("BLOCKER_SEARCH", u32::from(search).to_string()),
                 ("FILTER", u32::from(filter).to_string()),
+                ("HIERARCHICAL", u32::from(hierarchical).to_string()),
             ];
+            if cleared_only {
+                defines.push(("CLEARED_ONLY", "1".to_string()));
+            }
             if point {
                 defines.push(("POINT_LIGHT", "1".to_string()));
             }
@@ -153,8 +193,12 @@ impl TechniqueBuild for Pcss {
         };
         Ok(Pcss {
             gl: gl.clone(),
-            main_program: program(true, true)?,
-            step_programs: [program(true, false)?, program(false, true)?, program(false, false)?],
+            main_program: program(true, true, false)?,
+            step_programs: [(true, false, false), (false, true, false), (false, false, false), (true, true, true)]
+                .into_iter()
+                .take(if hierarchical { 4 } else { 3 })
+                .map(|(search, filter, cleared)| program(search, filter, cleared))
+                .collect::<Result<_, _>>()?,
             blocker_disk: poisson_disk(params.blocker_samples as usize, 1),
             filter_disk: poisson_disk(params.filter_samples as usize, 2),
             params,
@@ -193,10 +237,13 @@ impl Technique for Pcss {
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
         match &mut self.map {
-            LightMap::Directional { direction, fit, map } => {
+            LightMap::Directional { direction, fit, map, chain } => {
                 let size = self.params.shadow_size;
                 timings.time_cpu("fit", || *fit = self.params.fit.fit(frame, *direction, size));
                 timings.time(frame.gpu, "shadow", || map.draw(frame, &fit.view_projection(), &self.params.bias));
+                if let Some(chain) = chain {
+                    timings.time(frame.gpu, "chain", || chain.build(&map.texture));
+                }
             }
             LightMap::Point { cube, .. } => cube.render_shadows(frame, timings),
         }
@@ -230,7 +277,25 @@ impl Technique for Pcss {
             Some(Tile { image: c.lit, label: format!("pcss ({})", widths(|p| p.pcss)) }),
             Some(Tile { image: c.reference, label: format!("soft reference ({})", widths(|p| p.reference)) }),
         ];
-        Ok(vec![("contact.png".into(), grid(tiles, 1, image::Rgba([0, 0, 0, 255])))])
+        let mut images = vec![("contact.png".into(), grid(tiles, 1, image::Rgba([0, 0, 0, 255])))];
+        if let Some(pixels) = self.cleared_pixels(frame)? {
+            // White: cleared by the chain, no taps; black: the full search; blue: no scene.
+            let (w, h) = (frame.view.width as u32, frame.view.height as u32);
+            let share =
+                pixels.iter().flatten().filter(|&&c| c).count() as f64 / pixels.iter().flatten().count().max(1) as f64;
+            let mask = image::RgbaImage::from_fn(w, h, |x, y| match pixels[(y * w + x) as usize] {
+                Some(true) => image::Rgba([255, 255, 255, 255]),
+                Some(false) => image::Rgba([0, 0, 0, 255]),
+                None => image::Rgba([40, 60, 110, 255]),
+            });
+            let label =
+                format!("cleared by the chain, no blocker taps (white): {:.0} % of the scene's pixels", 100.0 * share);
+            images.push((
+                "cleared.png".into(),
+                grid(vec![Some(Tile { image: mask, label })], 1, image::Rgba([0, 0, 0, 255])),
+            ));
+        }
+        Ok(images)
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
@@ -272,13 +337,20 @@ impl Technique for Pcss {
             }
         }
         let median = |k: &str| t.stats(k).map(|s| s.median).unwrap_or(0.0);
+        // What the chain clears: of the pixels that show the scene, those that take no taps.
+        let cleared = self.cleared_pixels(frame)?.map(|pixels| {
+            let seen: Vec<bool> = pixels.into_iter().flatten().collect();
+            seen.iter().filter(|&&c| c).count() as f64 / seen.len().max(1) as f64
+        });
         Ok(serde_json::json!({
+            "blocker_search": self.params.blocker_search,
+            "cleared_fraction": cleared,
             "main_pass_ms": median("full"),
             "blocker_search_only_ms": median("blocker_search_only"),
             "filter_only_ms": median("filter_only"),
             "shading_only_ms": median("shading_only"),
             "blocker_search_ms": median("blocker_search_only") - median("shading_only"),
-            "cost_note": "median of 7 lean main passes at the example's --size, CPU time with glFinish around each: the whole pass, the blocker search alone (no PCF), the PCF alone over a fixed footprint on every pixel, and the shading alone; blocker_search_ms = search alone - shading alone. In the whole pass a pixel that finds no blocker skips the PCF",
+            "cost_note": "median of 7 lean main passes at the example's --size, CPU time with glFinish around each: the whole pass, the blocker search alone (no PCF), the PCF alone over a fixed footprint on every pixel, and the shading alone; blocker_search_ms = search alone - shading alone. In the whole pass a pixel that finds no blocker skips the PCF. cleared_fraction (hierarchical search): of the pixels showing the scene, those the chain clears (no blocker taps); the chain's build is timing_ms.chain",
         }))
     }
 
@@ -291,6 +363,18 @@ impl Technique for Pcss {
 }
 
 impl Pcss {
+    /// With the hierarchical search, whether the chain clears each pixel (no blocker taps),
+    /// None where the pixel shows no scene; the frame's shadow map as it left it.
+    fn cleared_pixels(&self, frame: &Frame) -> anyhow::Result<Option<Vec<Option<bool>>>> {
+        if self.step_programs.len() < 4 {
+            return Ok(None);
+        }
+        let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
+        pass.draw(frame, &Step(self, 3), Outputs::Analysis);
+        let receivers = pass.receivers(frame.view);
+        Ok(Some(receivers.points.iter().zip(pass.visibility()).map(|(p, v)| p.map(|_| v == 1.0)).collect()))
+    }
+
     pub fn light_kind(&self) -> LightKind {
         match self.map {
             LightMap::Directional { .. } => LightKind::Directional,
@@ -302,9 +386,13 @@ impl Pcss {
         let p = program.bind(outputs);
         let size = self.params.shadow_size;
         match &self.map {
-            LightMap::Directional { direction, fit, map } => {
+            LightMap::Directional { direction, fit, map, chain } => {
                 bind_directional(p, fit, *direction, size);
                 p.set_texture("uDepthMap", &map.texture);
+                if let Some(chain) = chain {
+                    p.set_texture("uChain", &chain.texture);
+                    p.set_i32("uChainLevels", chain.framebuffers.len() as i32);
+                }
                 p.set_f32("uLightTan", self.params.light_angle.to_radians().tan());
                 p.set_vec3("uBoxSize", 2.0 * fit.half);
             }
@@ -362,6 +450,73 @@ impl Technique for Step<'_> {
     }
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
         None
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The hierarchical blocker search's chain (glsl/pcss/chain.frag)
+// ---------------------------------------------------------------------------------------------
+
+/// Planes over the depth map, level k's texels 2^k map texels a side, in the mips of one
+/// RGBA32F texture (mip k − 1 holds level k): each texel's plane through the depths under it
+/// and how far below it the map may lie. Rebuilt after every shadow pass, one draw a level.
+struct BlockerChain {
+    texture: Texture,
+    /// One per mip, each drawing that mip.
+    framebuffers: Vec<crate::gl::Framebuffer>,
+    from_depth: Program,
+    from_chain: Program,
+    triangle: FullscreenTriangle,
+}
+
+impl BlockerChain {
+    fn new(gpu: &Gpu, map_size: i32) -> anyhow::Result<BlockerChain> {
+        let gl = &gpu.gl;
+        // Level 1 halves the map rounded up to a power of two, so every level halves exactly.
+        let top = ((map_size as u32).next_power_of_two() / 4).max(1) as i32;
+        let bytes = (top as u64).pow(2) * crate::gl::bytes_per_texel(glow::RGBA32F) * 4 / 3;
+        crate::gl::reserve(bytes, &format!("the hierarchical blocker search's chain over a {map_size}² map"))?;
+        let texture = Texture::new_2d(gl, glow::RGBA32F, top, top);
+        texture.allocate_mipmaps();
+        let levels = (top as u32).ilog2() as i32 + 1;
+        let framebuffers = (0..levels)
+            .map(|mip| {
+                let side = (top >> mip).max(1);
+                crate::gl::Framebuffer::builder(gl, side, side).color_level(&texture, mip).build()
+            })
+            .collect::<Result<Vec<_>, _>>()?;
+        let program = |defines: &[(&str, String)]| {
+            crate::shader::program(gl, "common/fullscreen.vert", "pcss/chain.frag", defines)
+        };
+        Ok(BlockerChain {
+            from_depth: program(&[("FROM_DEPTH", "1".into())])?,
+            from_chain: program(&[])?,
+            texture,
+            framebuffers,
+            triangle: FullscreenTriangle::new(gl),
+        })
+    }
+
+    /// Every level from `depth` (the map, read raw), each from the one before.
+    fn build(&self, depth: &Texture) {
+        for (mip, framebuffer) in self.framebuffers.iter().enumerate() {
+            framebuffer.begin(RenderState::FULLSCREEN);
+            let program = if mip == 0 {
+                self.from_depth.bind();
+                self.from_depth.set_texture("uDepth", depth);
+                self.from_depth.set_i32("uMapSize", depth.width);
+                &self.from_depth
+            } else {
+                // Only the level before is readable while this one is drawn: no feedback loop.
+                self.texture.set_level_range(mip as i32 - 1, mip as i32 - 1);
+                self.from_chain.bind();
+                self.from_chain.set_texture("uChain", &self.texture);
+                &self.from_chain
+            };
+            program.set_f32("uChildSide", (2u32 << mip) as f32 / depth.width as f32);
+            self.triangle.draw();
+        }
+        self.texture.set_level_range(0, self.framebuffers.len() as i32 - 1);
     }
 }
 
