@@ -90,20 +90,18 @@ void main() {
     bool covered = depth <= uSplits[CASCADES] && inside(p);
     float visibility = covered ? cascadeMap(c, p) : 1.0;
 #if BLEND_BAND
-    // L6: across the band before the split, fade into the next cascade.
+    // L6: across the band before the split, fade into the next cascade. The next cascade is
+    // looked up for every pixel and kept only inside the band, with no branch: llvmpipe runs
+    // a branch's body for every group of pixels anyway (masked), so the loop run once or not
+    // at all that stood here saved nothing (K = 8 main pass, interleaved runs: the same within
+    // their spread), and a lookup outside control flow keeps its implicit derivatives defined
+    // on any GPU. The second lookup is paid everywhere, so without a band it is not compiled.
     float band = uBlendBand * (end - start);
-    // A loop run once or not at all, not an if: llvmpipe runs either body for every group of
-    // pixels (masked) even where no pixel takes it, and the loop measured cheaper (K = 8,
-    // one core: 91 against 124 ms). Either way the second lookup is paid everywhere (a
-    // quarter of the pass, one core, with the band 0), so without a band it is not
-    // compiled (on a GPU the two are the same branch).
-    bool inBand = covered && c + 1 < CASCADES && band > 0.0 && depth > end - band;
-    for (int once = 0; once < int(inBand); ++once) {
-        vec3 next = q * uCascadeScale[c + 1] + uCascadeOffset[c + 1];
-        if (inside(next)) {
-            visibility = mix(cascadeMap(c + 1, next), visibility, (end - depth) / band);
-        }
-    }
+    int n = min(c + 1, CASCADES - 1);
+    vec3 next = q * uCascadeScale[n] + uCascadeOffset[n];
+    float nextVisibility = cascadeMap(n, next);
+    bool inBand = covered && c + 1 < CASCADES && band > 0.0 && depth > end - band && inside(next);
+    visibility = inBand ? mix(nextVisibility, visibility, (end - depth) / band) : visibility;
 #endif
     shadeAndWrite(viewFacingNormal(), -uLightDir, visibility);
     if (uShowCascades != 0) {
