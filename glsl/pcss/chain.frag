@@ -6,13 +6,13 @@
 // away from the light: the receiver is itself in the map, its own texels lie below its
 // depth at the pixel, and only the plane through them tells them from blockers.
 #ifdef FROM_DEPTH
-// Level 1 reads the depth map: each child is one texel, its plane flat and exact.
+// Level 2 reads the depth map (4 x 4 texels a texel of the chain).
 uniform sampler2D uDepth;
 #else
 // Level k reads level k - 1: the chain's only readable mip while this one is drawn.
 uniform sampler2D uChain;
 #endif
-// The children's side, map units (2^(k - 1) texels of the map).
+// Level k > 2: its children's side, map units (2^(k - 1) texels of the map).
 uniform float uChildSide;
 uniform int uMapSize;
 

@@ -35,7 +35,7 @@ uniform float uLightTan;
 // The fitted box's full extent: x and y across the map, z along the light (scene units).
 uniform vec3 uBoxSize;
 #if HIERARCHICAL
-// glsl/pcss/chain.frag's planes: mip k - 1 holds level k, texels of 2^k map texels a side.
+// glsl/pcss/chain.frag's planes: mip k - 2 holds level k (from 2), texels of 2^k map texels a side.
 uniform sampler2D uChain;
 uniform int uChainLevels;
 #endif

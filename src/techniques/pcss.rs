@@ -458,7 +458,7 @@ impl Technique for Step<'_> {
 // ---------------------------------------------------------------------------------------------
 
 /// Planes over the depth map, level k's texels 2^k map texels a side, in the mips of one
-/// RGBA32F texture (mip k − 1 holds level k): each texel's plane through the depths under it
+/// RGBA32F texture (mip k − 2 holds level k, from 2): each texel's plane through the depths under it
 /// and how far below it the map may lie. Rebuilt after every shadow pass, one draw a level.
 struct BlockerChain {
     texture: Texture,
@@ -472,7 +472,7 @@ struct BlockerChain {
 impl BlockerChain {
     fn new(gpu: &Gpu, map_size: i32) -> anyhow::Result<BlockerChain> {
         let gl = &gpu.gl;
-        // Level 1 halves the map rounded up to a power of two, so every level halves exactly.
+        // Level 2 is the map rounded up to a power of two over 4, so every level halves exactly.
         let top = ((map_size as u32).next_power_of_two() / 4).max(1) as i32;
         let bytes = (top as u64).pow(2) * crate::gl::bytes_per_texel(glow::RGBA32F) * 4 / 3;
         crate::gl::reserve(bytes, &format!("the hierarchical blocker search's chain over a {map_size}² map"))?;
