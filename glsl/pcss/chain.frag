@@ -14,6 +14,7 @@ uniform sampler2D uChain;
 #endif
 // Level k > 2: its children's side, map units (2^(k - 1) texels of the map).
 uniform float uChildSide;
+// Level 2: the map's side, texels.
 uniform int uMapSize;
 
 out vec4 outPlane;

@@ -278,11 +278,9 @@ impl Technique for Pcss {
             Some(Tile { image: c.reference, label: format!("soft reference ({})", widths(|p| p.reference)) }),
         ];
         let mut images = vec![("contact.png".into(), grid(tiles, 1, image::Rgba([0, 0, 0, 255])))];
-        if let Some(pixels) = self.cleared_pixels(frame)? {
+        if let Some((pixels, share)) = self.cleared_pixels(frame)? {
             // White: cleared by the chain, no taps; black: the full search; blue: no scene.
             let (w, h) = (frame.view.width as u32, frame.view.height as u32);
-            let share =
-                pixels.iter().flatten().filter(|&&c| c).count() as f64 / pixels.iter().flatten().count().max(1) as f64;
             let mask = image::RgbaImage::from_fn(w, h, |x, y| match pixels[(y * w + x) as usize] {
                 Some(true) => image::Rgba([255, 255, 255, 255]),
                 Some(false) => image::Rgba([0, 0, 0, 255]),
@@ -337,11 +335,7 @@ impl Technique for Pcss {
             }
         }
         let median = |k: &str| t.stats(k).map(|s| s.median).unwrap_or(0.0);
-        // What the chain clears: of the pixels that show the scene, those that take no taps.
-        let cleared = self.cleared_pixels(frame)?.map(|pixels| {
-            let seen: Vec<bool> = pixels.into_iter().flatten().collect();
-            seen.iter().filter(|&&c| c).count() as f64 / seen.len().max(1) as f64
-        });
+        let cleared = self.cleared_pixels(frame)?.map(|(_, share)| share);
         Ok(serde_json::json!({
             "blocker_search": self.params.blocker_search,
             "cleared_fraction": cleared,
@@ -364,15 +358,20 @@ impl Technique for Pcss {
 
 impl Pcss {
     /// With the hierarchical search, whether the chain clears each pixel (no blocker taps),
-    /// None where the pixel shows no scene; the frame's shadow map as it left it.
-    fn cleared_pixels(&self, frame: &Frame) -> anyhow::Result<Option<Vec<Option<bool>>>> {
+    /// None where the pixel shows no scene, and the share cleared of the pixels that show it;
+    /// the frame's shadow map as it left it.
+    fn cleared_pixels(&self, frame: &Frame) -> anyhow::Result<Option<(Vec<Option<bool>>, f64)>> {
         if self.step_programs.len() < 4 {
             return Ok(None);
         }
         let pass = MainPass::new(&self.gl, frame.view.width, frame.view.height)?;
         pass.draw(frame, &Step(self, 3), Outputs::Analysis);
         let receivers = pass.receivers(frame.view);
-        Ok(Some(receivers.points.iter().zip(pass.visibility()).map(|(p, v)| p.map(|_| v == 1.0)).collect()))
+        let pixels: Vec<Option<bool>> =
+            receivers.points.iter().zip(pass.visibility()).map(|(p, v)| p.map(|_| v == 1.0)).collect();
+        let seen = pixels.iter().flatten().count();
+        let share = pixels.iter().flatten().filter(|&&c| c).count() as f64 / seen.max(1) as f64;
+        Ok(Some((pixels, share)))
     }
 
     pub fn light_kind(&self) -> LightKind {
@@ -501,19 +500,18 @@ impl BlockerChain {
     fn build(&self, depth: &Texture) {
         for (mip, framebuffer) in self.framebuffers.iter().enumerate() {
             framebuffer.begin(RenderState::FULLSCREEN);
-            let program = if mip == 0 {
+            if mip == 0 {
                 self.from_depth.bind();
                 self.from_depth.set_texture("uDepth", depth);
                 self.from_depth.set_i32("uMapSize", depth.width);
-                &self.from_depth
             } else {
                 // Only the level before is readable while this one is drawn: no feedback loop.
                 self.texture.set_level_range(mip as i32 - 1, mip as i32 - 1);
                 self.from_chain.bind();
                 self.from_chain.set_texture("uChain", &self.texture);
-                &self.from_chain
-            };
-            program.set_f32("uChildSide", (2u32 << mip) as f32 / depth.width as f32);
+                // The children are level mip + 1's texels: 2^(mip + 1) map texels a side.
+                self.from_chain.set_f32("uChildSide", (2u32 << mip) as f32 / depth.width as f32);
+            }
             self.triangle.draw();
         }
         self.texture.set_level_range(0, self.framebuffers.len() as i32 - 1);
