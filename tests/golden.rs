@@ -204,3 +204,33 @@ fn an_entry_renders_the_same_after_the_others_on_one_context() {
     }
     assert!(differing.is_empty(), "rendered after the others, these differ from a fresh context: {differing:#?}");
 }
+
+/// Every lit image leaves the main pass through one display gamma (common/lighting.glsl), a
+/// polynomial in x^(1/4) standing in for pow(x, 1/2.2): over 4096 inputs spanning [0, 1], on
+/// real GL, it stays within a tenth of an 8-bit step of x^(1/2.2) (measured: 0.050), so no lit
+/// pixel moves by more than one step and few move at all (the lit goldens' FLIP bound holds),
+/// and black and white (whole steps) stay exact.
+#[test]
+fn the_display_gamma_is_x_to_the_one_over_2_2_within_a_tenth_of_a_step() {
+    use shadowlab::gl::{read_rgba_f32, Framebuffer, FullscreenTriangle, RenderState, Texture};
+    let _lock = common::gl_lock();
+    let gpu = common::egl();
+    let gl = &gpu.gl;
+    const WIDTH: i32 = 4096;
+    let program = shadowlab::shader::program(gl, "common/fullscreen.vert", "test/display_gamma.frag", &[]).unwrap();
+    let out = Texture::new_2d(gl, glow::RGBA32F, WIDTH, 1);
+    let fb = Framebuffer::builder(gl, WIDTH, 1).color(&out).build().unwrap();
+    fb.begin(RenderState::FULLSCREEN);
+    program.bind();
+    program.set_f32("uWidth", WIDTH as f32);
+    FullscreenTriangle::new(gl).draw();
+    let got = read_rgba_f32(gl, &fb, 0);
+    let steps = |i: usize| {
+        let x = i as f64 / (WIDTH - 1) as f64;
+        (got[i * 4] as f64 - x.powf(1.0 / 2.2)).abs() * 255.0
+    };
+    let worst = (0..WIDTH as usize).map(steps).fold(0.0, f64::max);
+    eprintln!("display gamma against x^(1/2.2): largest difference {worst:.3} of an 8-bit step");
+    assert!(worst < 0.1, "the display gamma is {worst:.3} of an 8-bit step from x^(1/2.2)");
+    common::assert_no_gl_errors(&gpu);
+}

@@ -47,6 +47,16 @@ float shininess48(float x) {
     return x16 * x16 * x16;
 }
 
+// The display gamma x^(1/2.2), for x in [0, 1], as t·P(t) with t = x^(1/4), two square roots:
+// pow is exp2(log2(x) / 2.2), two polynomial approximations a channel on llvmpipe, where a
+// square root is one instruction. P's coefficients: a least-squares fit reweighted towards its
+// largest error, their sum held at 1 so that white stays white; within 0.05 of an 8-bit step
+// of pow (tests/golden.rs), so a lit pixel moves by one step at most and few do.
+vec3 displayGamma(vec3 x) {
+    vec3 t = sqrt(sqrt(x));
+    return t * (0.0233763 + t * (1.3508837 + t * (-0.7708280 + t * (0.5842501 + t * -0.1876821))));
+}
+
 // The normal facing the viewer: OBJ files wind both ways, and a thin plate is seen from
 // either side.
 vec3 viewFacingNormal() {
@@ -62,7 +72,7 @@ void shadeAndWrite(vec3 n, vec3 toLight, float visibility) {
     float specular = diffuse > 0.0 ? SPECULAR * shininess48(max(dot(n, h), 0.0)) : 0.0;
     vec3 direct = (vAlbedo * diffuse + vec3(specular)) * LIGHT_COLOR * visibility;
     vec3 color = vAlbedo * AMBIENT + direct;
-    outColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+    outColor = vec4(displayGamma(clamp(color, 0.0, 1.0)), 1.0);
     writeAnalysis(visibility, n);
 }
 
@@ -73,7 +83,7 @@ const float AMBIENT_FOR_AO = 0.55;
 void shadeWithAmbientOcclusion(vec3 n, vec3 toLight, float ao) {
     float diffuse = max(dot(n, toLight), 0.0);
     vec3 color = vAlbedo * AMBIENT_FOR_AO * ao + vAlbedo * diffuse * LIGHT_COLOR * 0.6;
-    outColor = vec4(pow(clamp(color, 0.0, 1.0), vec3(1.0 / 2.2)), 1.0);
+    outColor = vec4(displayGamma(clamp(color, 0.0, 1.0)), 1.0);
     writeAnalysis(ao, n);
 }
 
