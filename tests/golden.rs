@@ -207,9 +207,9 @@ fn an_entry_renders_the_same_after_the_others_on_one_context() {
 
 /// Every lit image leaves the main pass through one display gamma (common/lighting.glsl), a
 /// polynomial in x^(1/4) standing in for pow(x, 1/2.2): over 4096 inputs spanning [0, 1], on
-/// real GL, it stays within a tenth of an 8-bit step of x^(1/2.2) (measured: 0.050), so no lit
-/// pixel moves by more than one step and few move at all (the lit goldens' FLIP bound holds),
-/// and black and white (whole steps) stay exact.
+/// real GL, it stays within a tenth of an 8-bit step of x^(1/2.2) (measured: 0.050; the
+/// polynomial in √x it replaced, 0.436, fails), so no lit pixel moves by more than one step and
+/// few move at all, and black and white (whole steps) stay exact.
 #[test]
 fn the_display_gamma_is_x_to_the_one_over_2_2_within_a_tenth_of_a_step() {
     use shadowlab::gl::{read_rgba_f32, Framebuffer, FullscreenTriangle, RenderState, Texture};
