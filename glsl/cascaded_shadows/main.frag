@@ -9,10 +9,12 @@
 #include "vsm/chebyshev.glsl"
 #endif
 
-// Cascade 0's light clip position, interpolated (common/scene.vert, uLightViewProjection
-// set to cascade 0's matrix: clip coordinates are linear in the world position, so
-// interpolating them is exact); cascade c's map coordinates are cascade 0's scaled and offset
-// per axis (the boxes share the light's axes), so no pixel multiplies a matrix.
+// The last (largest) cascade's light clip position, interpolated (common/scene.vert,
+// uLightViewProjection set to that cascade's matrix: clip coordinates are linear in the world
+// position, so interpolating them is exact in real numbers); cascade c's map coordinates are
+// its scaled and offset per axis (the boxes share the light's axes), so no pixel multiplies a
+// matrix. The largest box keeps every covered pixel's coordinates within [0, 1]: cascade 0's,
+// far outside its small box, lost float precision on a kilometre street.
 in vec4 vLightClip;
 uniform vec3 uCascadeScale[8];
 uniform vec3 uCascadeOffset[8];
@@ -66,8 +68,17 @@ float cascadeMap(int c, vec3 p) {
 #endif
 }
 
+// Within the map, or less than half a texel outside it: a box fitted tightly to what the
+// camera sees (SDSM's partition) has its outermost pixels on its faces, and rounding put
+// them in or out (the street looking down its length: a cascade's first row of pixels lit
+// through the trees' shadows). Such a pixel is read at the edge (clampToMap).
 bool inside(vec3 p) {
-    return all(greaterThanEqual(p, vec3(0.0))) && all(lessThanEqual(p, vec3(1.0)));
+    float e = 0.5 / uShadowSize;
+    return all(greaterThanEqual(p, vec3(-e))) && all(lessThanEqual(p, vec3(1.0 + e)));
+}
+
+vec3 clampToMap(vec3 p) {
+    return clamp(p, 0.0, 1.0);
 }
 
 const vec3 CASCADE_TINT[8] = vec3[8](vec3(1.0, 0.45, 0.45), vec3(0.45, 1.0, 0.45), vec3(0.5, 0.6, 1.0), vec3(1.0, 1.0, 0.4),
@@ -88,7 +99,7 @@ void main() {
     float start = uSplits[c], end = uSplits[c + 1];
     vec3 p = q * scale + offset;
     bool covered = depth <= uSplits[CASCADES] && inside(p);
-    float visibility = covered ? cascadeMap(c, p) : 1.0;
+    float visibility = covered ? cascadeMap(c, clampToMap(p)) : 1.0;
 #if BLEND_BAND
     // L6: across the band before the split, fade into the next cascade. The next cascade is
     // looked up for every pixel and kept only inside the band, with no branch: llvmpipe runs
@@ -99,7 +110,7 @@ void main() {
     float band = uBlendBand * (end - start);
     int n = min(c + 1, CASCADES - 1);
     vec3 next = q * uCascadeScale[n] + uCascadeOffset[n];
-    float nextVisibility = cascadeMap(n, next);
+    float nextVisibility = cascadeMap(n, clampToMap(next));
     bool inBand = covered && c + 1 < CASCADES && band > 0.0 && depth > end - band && inside(next);
     visibility = inBand ? mix(nextVisibility, visibility, (end - depth) / band) : visibility;
 #endif

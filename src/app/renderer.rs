@@ -306,11 +306,13 @@ impl Renderer {
             .map(|(p, &m)| m && p.is_some_and(|(p, n)| n.dot(light.to_light(p)) > FACING))
             .collect();
         let all_receivers = compare_visibility(&visibility, &reference, &mask);
-        let metrics = if ao.is_some() { all_receivers } else { compare_visibility(&visibility, &reference, &facing) };
+        let scored = if ao.is_some() { mask.clone() } else { facing };
+        let metrics = if ao.is_some() { all_receivers } else { compare_visibility(&visibility, &reference, &scored) };
         Ok(ReferenceResult {
             model,
             reference,
             mask,
+            scored,
             metrics,
             all_receivers,
             ao,
@@ -470,6 +472,9 @@ pub struct ReferenceResult {
     pub reference: Vec<f32>,
     /// The receiver pixels (where the main pass drew something).
     pub mask: Vec<bool>,
+    /// The receivers the score counts: for a shadow, those whose shading depends on
+    /// visibility (facing the light, [`FACING`]); for AO every receiver.
+    pub scored: Vec<bool>,
     /// The score: receivers facing the light ([`FACING`]).
     pub metrics: VisibilityMetrics,
     /// The same over every receiver, edge-on and back-facing ones included.

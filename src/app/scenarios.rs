@@ -22,7 +22,7 @@ use crate::scene::{LoadOptions, Scene, View};
 use crate::techniques::entry;
 
 use super::output::write_json;
-use super::renderer::Renderer;
+use super::renderer::{ReferenceResult, Renderer};
 
 /// Where a scenario looks closely.
 #[derive(Clone, Copy, Debug)]
@@ -145,17 +145,22 @@ pub static SCENARIOS: &[Scenario] = &[
             ("visible, tight axes", "directional_shadows:visible+tight", &["--shadow-size", "512"]),
             ("cascades", "cascaded_shadows", &["--shadow-size", "512"]),
         ],
-        // Measured at 640x360, spread of region MAE 0.0070: scene fit 0.0195 against tight visible fit 0.0125.
-        margin: 0.005,
+        // Measured at 640x360 on the receivers whose shading depends on visibility, spread of
+        // region MAE 0.0037: cascades 0.0095 (their 2x2 PCF's soft edge) against the tight
+        // visible fit 0.0058 (scene fit 0.0079). Counting the faces edge-on to the light too, as
+        // the region did until 12-22, it was 0.0070.
+        margin: 0.0027,
     },
     Scenario {
         name: "large",
-        about: "the 1.2 km street with the camera looking towards the light (L4's worst view): PSM barely helps there, LiSPSM and cascades do (L1-L6)",
+        about: "the 1.2 km street with the camera looking down its length towards the light, 27 degrees over the horizon (L4's worst view): one uniform map against PSM, LiSPSM and the cascades on the near street (L1-L6)",
         scene: "large",
         eye: Vec3::new(0.0, 1.7, 0.0),
         target: Vec3::new(0.0, 1.2, -60.0),
         fov: 60.0,
-        light_dir: Some(Vec3::new(0.0, -0.45, -0.89)),
+        // Travelling towards +z, against the camera's gaze (-z): the light is ahead. Until 12-22
+        // it travelled towards -z, the light behind the camera, not the view the sentence names.
+        light_dir: Some(Vec3::new(0.0, -0.45, 0.89)),
         region: Region::Screen([0.08, 0.52, 0.45, 0.68]),
         truth: Truth::Hard,
         techniques: &[
@@ -165,8 +170,11 @@ pub static SCENARIOS: &[Scenario] = &[
             ("cascades", "cascaded_shadows", &[]),
             ("cascades, sdsm", "cascaded_shadows:sdsm", &[]),
         ],
-        // Measured at 640x360, spread of region MAE 0.058: cascades 0.115 against uniform 0.058 (PSM and LiSPSM 0.090, 0.093: acne stripes on the walls).
-        margin: 0.044,
+        // Measured at 640x360 on the receivers whose shading depends on visibility, spread of
+        // region MAE 0.0046: PSM 0.0082 against SDSM 0.0036 (uniform 0.0062, LiSPSM 0.0064,
+        // cascades 0.0066). The walls along the street are edge-on to this light (N·L = 0):
+        // they shade the same lit or shadowed and are not scored.
+        margin: 0.0034,
     },
     Scenario {
         name: "soft",
@@ -301,6 +309,69 @@ impl Scenario {
         }
     }
 
+    /// The default stage as a scenario: its own camera and light, the whole view the region.
+    /// The scoreboard's first stage, where the goldens also look.
+    pub fn default_stage() -> anyhow::Result<Scenario> {
+        let camera = Scene::load("default", LoadOptions::default())?.camera;
+        Ok(Scenario {
+            name: "default",
+            about: "the default stage, its own camera and light; the region is the whole view",
+            scene: "default",
+            eye: camera.eye,
+            target: camera.target,
+            fov: camera.fov_y_deg,
+            light_dir: None,
+            region: Region::Screen([0.0, 0.0, 1.0, 1.0]),
+            truth: Truth::Hard,
+            techniques: &[],
+            margin: 0.0,
+        })
+    }
+
+    /// Renders registry entry `name` with `flags` on the scenario's `scene` at `size`
+    /// (`frames` frames) and scores it against the truth on the region: the renderer (for
+    /// its pictures), the truth and the score.
+    pub fn score(
+        &self,
+        gpu: &Rc<Gpu>,
+        scene: &Scene,
+        size: (u32, u32),
+        frames: u32,
+        name: &str,
+        flags: &[String],
+    ) -> anyhow::Result<(Renderer, ReferenceResult, RegionScore)> {
+        let e = entry(name).with_context(|| format!("scenario {}: no registry entry {name}", self.name))?;
+        let errors_before = gpu.errors().len();
+        let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| e.build(gpu, scene, None, flags))?;
+        for _ in 0..frames.max(1) {
+            r.render_frame();
+        }
+        let truth = r.reference(self.model())?;
+        let crop = self.crop(&r.view);
+        let visibility = r.main_pass.visibility();
+        let w = size.0 as usize;
+        let in_crop = |i: usize| {
+            let (x, y) = ((i % w) as u32, (i / w) as u32);
+            x >= crop[0] && x < crop[0] + crop[2] && y >= crop[1] && y < crop[1] + crop[3]
+        };
+        // The receivers whose shading depends on visibility, as the whole-view score counts
+        // them: a face edge-on to the light (the street's walls, parallel to its light)
+        // shades the same lit or shadowed, and its shadow-map test is a coin toss (the map
+        // sees the wall as a line); the ray tracer's, too.
+        let region: Vec<usize> = (0..visibility.len()).filter(|&i| truth.scored[i] && in_crop(i)).collect();
+        let n = region.len().max(1) as f64;
+        let error = |i: &usize| (visibility[*i] - truth.reference[*i]).abs();
+        let score = RegionScore {
+            mae: region.iter().map(|i| error(i) as f64).sum::<f64>() / n,
+            mismatch_pct: 100.0 * region.iter().filter(|i| error(i) > 0.5).count() as f64 / n,
+            whole_view: truth.ao.map_or(truth.metrics.mismatch_pct, |a| a.mae),
+            crop,
+            region_pixels: region.len(),
+            gl_errors: gpu.errors().len() - errors_before,
+        };
+        Ok((r, truth, score))
+    }
+
     /// Renders every technique of the scenario at `size` (`frames` frames each), scores it
     /// against the truth on the region and lays out the grid, `columns` tiles a row.
     pub fn run(&self, gpu: &Rc<Gpu>, size: (u32, u32), frames: u32, columns: usize) -> anyhow::Result<ScenarioResult> {
@@ -311,27 +382,11 @@ impl Scenario {
         let mut crop = [0, 0, w, h];
         let mut region_pixels = 0;
         for (i, &(label, name, flags)) in self.techniques.iter().enumerate() {
-            let e = entry(name).with_context(|| format!("scenario {}: no registry entry {name}", self.name))?;
             let flags: Vec<String> = flags.iter().map(|f| f.to_string()).collect();
-            let errors_before = gpu.errors().len();
-            let mut r = Renderer::new(gpu.clone(), scene.clone(), size, |gpu, scene| e.build(gpu, scene, None, &flags))
+            let (r, truth, score) = self
+                .score(gpu, &scene, size, frames, name, &flags)
                 .with_context(|| format!("scenario {}: {label}", self.name))?;
-            for _ in 0..frames.max(1) {
-                r.render_frame();
-            }
-            let truth = r.reference(self.model())?;
-            crop = self.crop(&r.view);
-            let visibility = r.main_pass.visibility();
-            let in_crop = |i: usize| {
-                let (x, y) = ((i % w as usize) as u32, (i / w as usize) as u32);
-                x >= crop[0] && x < crop[0] + crop[2] && y >= crop[1] && y < crop[1] + crop[3]
-            };
-            let region: Vec<usize> = (0..visibility.len()).filter(|&i| truth.mask[i] && in_crop(i)).collect();
-            region_pixels = region.len();
-            let n = region.len().max(1) as f64;
-            let region_mae = region.iter().map(|&i| (visibility[i] - truth.reference[i]).abs() as f64).sum::<f64>() / n;
-            let region_mismatch_pct =
-                100.0 * region.iter().filter(|&&i| (visibility[i] - truth.reference[i]).abs() > 0.5).count() as f64 / n;
+            (crop, region_pixels) = (score.crop, score.region_pixels);
             if i == 0 {
                 let reference = gray_image(&truth.reference, w, h);
                 let label = match self.truth {
@@ -341,16 +396,17 @@ impl Scenario {
                 };
                 tiles.push(Some(Tile { image: view_with_inset(&reference, None, crop, (w, h)), label }));
             }
+            let visibility = r.main_pass.visibility();
             let overlay = ErrorOverlay {
                 visibility: &visibility,
                 reference: &truth.reference,
-                mask: &truth.mask,
+                mask: &truth.scored,
                 threshold: self.overlay_threshold(),
             };
             let metric = if matches!(self.truth, Truth::Ao) {
-                format!("region AO MAE {region_mae:.3}")
+                format!("region AO MAE {:.3}", score.mae)
             } else {
-                format!("region MAE {region_mae:.3}, {region_mismatch_pct:.1}% wrong")
+                format!("region MAE {:.3}, {:.1}% wrong", score.mae, score.mismatch_pct)
             };
             tiles.push(Some(Tile {
                 image: view_with_inset(&r.main_pass.lit(), Some(&overlay), crop, (w, h)),
@@ -359,14 +415,27 @@ impl Scenario {
             rows.push(ScenarioRow {
                 label,
                 entry: name,
-                region_mae,
-                region_mismatch_pct,
-                whole_view: truth.ao.map_or(truth.metrics.mismatch_pct, |a| a.mae),
-                gl_errors: gpu.errors().len() - errors_before,
+                region_mae: score.mae,
+                region_mismatch_pct: score.mismatch_pct,
+                whole_view: score.whole_view,
+                gl_errors: score.gl_errors,
             });
         }
         Ok(ScenarioResult { rows, crop, region_pixels, grid: grid(tiles, columns, Rgba([20, 20, 24, 255])) })
     }
+}
+
+/// One entry's score on a stage, over the region's receivers whose shading depends on
+/// visibility (every receiver for AO): MAE and the % on the wrong side of 0.5; and over the
+/// whole view, the comparison's score (mismatch % for a shadow, AO MAE for AO).
+pub struct RegionScore {
+    pub mae: f64,
+    pub mismatch_pct: f64,
+    pub whole_view: f64,
+    /// The region's pixel rectangle (x, y, w, h) and its scored receivers.
+    pub crop: [u32; 4],
+    pub region_pixels: usize,
+    pub gl_errors: usize,
 }
 
 /// Runs `names` (a scenario or "all") into `out/NAME/`.

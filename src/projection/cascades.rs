@@ -8,7 +8,7 @@
 //! texel-to-pixel ratio the same in every cascade but gives the first one almost nothing,
 //! and `practical` (PSSM, Zhang et al. 2006) blends them: λ·log + (1 − λ)·uniform.
 
-use glam::{Mat4, Vec3};
+use glam::{DMat4, DVec3, Mat4, Vec3};
 
 use crate::scene::{Aabb, Camera};
 
@@ -93,7 +93,8 @@ pub fn clamp_range(lo: f32, hi: f32, near: f32, distance: f32) -> Option<(f32, f
 
 /// SDSM's tight partition (B4): the box of one cascade fitted to the light-space bounds of the
 /// depth samples that fall into it (`samples`, world positions), casters up to the scene
-/// bounds; None when no sample falls into it.
+/// bounds; None when no sample falls into it. The outermost samples lie on the box's faces:
+/// the main pass reads a pixel within half a texel outside its map as on its edge.
 pub fn fit_to_samples(samples: &[Vec3], bounds: &Aabb, axes: LightAxes) -> Option<OrthoFit> {
     if samples.is_empty() {
         return None;
@@ -139,20 +140,22 @@ pub fn split_distances(near: f32, far: f32, cascades: usize, scheme: SplitScheme
         .collect()
 }
 
-/// Every cascade's map coordinates from the first's, per axis: the boxes share the light's
-/// axes and differ only in centre and half extents, so with `q` the first cascade's [0, 1]
-/// map coordinates of a point, cascade c's are `q * scale + offset`. The main pass then
-/// multiplies one matrix per pixel (not one per cascade read, picked by a per-pixel index
-/// that llvmpipe gathers lane by lane). `first` and `vp` are the two cascades' light
-/// view-projections; None if their boxes do not share axes (the map coordinates of one are
-/// then no per-axis scaling of the other's).
-pub fn scale_offset_from(first: &Mat4, vp: &Mat4) -> Option<(Vec3, Vec3)> {
-    let to_map = Mat4::from_translation(Vec3::splat(0.5)) * Mat4::from_scale(Vec3::splat(0.5));
-    let m = (to_map * *vp) * (to_map * *first).inverse();
-    let scale = Vec3::new(m.x_axis.x, m.y_axis.y, m.z_axis.z);
+/// Every cascade's map coordinates from a reference cascade's, per axis: the boxes share the
+/// light's axes and differ only in centre and half extents, so with `q` the reference's
+/// [0, 1] map coordinates of a point, cascade c's are `q * scale + offset`. The main pass then
+/// takes `q` from the vertex shader and multiplies no matrix (not one per cascade read, picked
+/// by a per-pixel index that llvmpipe gathers lane by lane). `reference` and `vp` are the two
+/// cascades' light view-projections; None if their boxes do not share axes (the map
+/// coordinates of one are then no per-axis scaling of the other's). In f64, so the scale and
+/// offset carry no rounding of an f32 inverse.
+pub fn scale_offset_from(reference: &Mat4, vp: &Mat4) -> Option<(Vec3, Vec3)> {
+    let to_map = DMat4::from_translation(DVec3::splat(0.5)) * DMat4::from_scale(DVec3::splat(0.5));
+    let m = (to_map * vp.as_dmat4()) * (to_map * reference.as_dmat4()).inverse();
+    let scale = DVec3::new(m.x_axis.x, m.y_axis.y, m.z_axis.z);
     let off_diagonal = [m.x_axis.y, m.x_axis.z, m.y_axis.x, m.y_axis.z, m.z_axis.x, m.z_axis.y];
     let tolerance = 1e-4 * scale.abs().max_element();
-    (off_diagonal.iter().all(|v| v.abs() <= tolerance) && m.w_axis.w.is_finite()).then(|| (scale, m.w_axis.truncate()))
+    (off_diagonal.iter().all(|v| v.abs() <= tolerance) && m.w_axis.w.is_finite())
+        .then(|| (scale.as_vec3(), m.w_axis.truncate().as_vec3()))
 }
 
 /// `--split-at`: the far end of each cascade, in view depth, as the user fixed them.

@@ -507,20 +507,24 @@ impl Technique for CascadedShadows {
     fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
         let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
-        // Cascade 0's matrix (applied per vertex: common/scene.vert's uLightViewProjection),
-        // the others as its scale and offset per axis.
-        // Every fit takes the same LightAxes, so this always holds; were it broken, the debug
-        // log says so (the example fails on it) and the cascade reads as uncovered.
+        // The last cascade's matrix (applied per vertex: common/scene.vert's
+        // uLightViewProjection), every cascade as its scale and offset per axis. Not cascade
+        // 0's: a small box's clip coordinates of a point far outside it are large, and the
+        // rounding of their interpolation is magnified where a far cascade scales them down
+        // (the street looking down its length, 1280x720: SDSM 0.311 % wrong against 0.304 %
+        // with a matrix per pixel; 0.304 % so). Every fit takes the same LightAxes, so the
+        // scaling always exists; were it broken, the debug log says so (the example fails on
+        // it) and the cascade reads as uncovered.
         let (scales, offsets): (Vec<Vec3>, Vec<Vec3>) = vps
             .iter()
             .map(|vp| {
-                scale_offset_from(&vps[0], vp).unwrap_or_else(|| {
+                scale_offset_from(&vps[vps.len() - 1], vp).unwrap_or_else(|| {
                     crate::gl::report_error(&self.gl, "cascades whose boxes do not share the light's axes");
                     (Vec3::ZERO, Vec3::splat(-1.0))
                 })
             })
             .unzip();
-        p.set_mat4("uLightViewProjection", &vps[0]);
+        p.set_mat4("uLightViewProjection", &vps[vps.len() - 1]);
         p.set_vec3_array("uCascadeScale[0]", &scales);
         p.set_vec3_array("uCascadeOffset[0]", &offsets);
         p.set_f32_array("uSplits[0]", &self.splits);

@@ -93,7 +93,7 @@ pub fn l4_psm_worst_case(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("PSM gain over uniform", gain as f64)
     .number("LiSPSM gain over uniform", lgain as f64)
-    .picture("large.png", "compare --scenario large: L4's worst view (PSM's and LiSPSM's acne stripes on the walls). Why the cascades read about 9% wrong in the region against the uniform map's 0.4%: the region (yellow) takes in, at its left edge, the wall behind the tree trunk, which the light grazes; the truth has it lit, both cascade tiles shade it whole (red, also on the other walls): false shadow at a grazing angle, not the tree's shadow, which they draw as well as the others", lab.scenario_grid("large")?))
+    .picture("large.png", "compare --scenario large: L4's worst view, the camera looking down the street towards the light; each tile prints its score on the region (yellow), counted on the receivers whose shading depends on visibility (the walls along the street, edge-on to the light, are not)", lab.scenario_grid("large")?))
 }
 
 /// L5: several maps, the nearest objects in the first: four 1024² cascades against one 2048²

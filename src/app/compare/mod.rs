@@ -82,7 +82,8 @@ const DEFAULT_FRAMES_TEXT: &str = "5";
 /// What one technique measured.
 struct Measured {
     lit: RgbaImage,
-    /// The frame's shadow factor (AO for AO techniques) per pixel, and the receivers.
+    /// The frame's shadow factor (AO for AO techniques) per pixel, and the receivers the
+    /// score counts (the error overlay paints only those).
     visibility: Vec<f32>,
     mask: Vec<bool>,
     reference: Vec<f32>,
@@ -385,7 +386,7 @@ fn measure(
     Ok(Measured {
         lit: r.main_pass.lit(),
         visibility: r.main_pass.visibility(),
-        mask: reference.mask,
+        mask: reference.scored,
         metrics: reference.metrics,
         ao: reference.ao,
         reference: reference.reference,
