@@ -89,6 +89,18 @@ impl<T> Ranged<T> {
 pub const LENGTH: Ranged<f32> = Ranged::above(0.0, 1e6, 0.0, "scene units").logarithmic();
 
 impl Range {
+    /// The allowed value nearest `v`: clamped into the range (an exclusive end's value itself
+    /// is left to `check` to refuse), a whole range's values rounded onto min, min + step, …
+    pub fn nearest_allowed(&self, v: f64) -> f64 {
+        let v = v.clamp(self.min, self.max);
+        if self.whole {
+            let step = self.step.max(1.0);
+            (self.min + ((v - self.min) / step).round() * step).min(self.max)
+        } else {
+            v
+        }
+    }
+
     /// Why `v` is outside the range, in one sentence; None when it is inside.
     pub fn check(&self, v: f64) -> Option<String> {
         let n = |x: f64| number(x);

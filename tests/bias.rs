@@ -21,12 +21,19 @@ fn at(name: &str, scene: Scene, elevation: f32, extra: &[&str]) -> Renderer {
 
 /// (acne, peter-panning) of a frame, printed; peter-panning against the same map unbiased.
 fn measured(what: &str, r: &Renderer) -> (f64, f64) {
+    let (acne, pp, contacts) = measured_on(what, r);
+    assert!(contacts > 200, "{what}: too few contacts measured");
+    (acne, pp)
+}
+
+/// (acne, peter-panning, contact pixels) of a frame, printed; a scene may have no contacts.
+fn measured_on(what: &str, r: &Renderer) -> (f64, f64, usize) {
     let light = r.technique.light();
     let contacts = Contacts::new(&r.gpu, &r.scene, light, SIZE, &default_params()).unwrap();
     let (acne, checked, pp, contacts) = errors(r, &contacts).unwrap();
     eprintln!("{what}: acne {:.3}% of {checked}, detached {:.1}% of {contacts} contact px", 100.0 * acne, 100.0 * pp);
-    assert!(checked > 10_000 && contacts > 200, "{what}: too few receivers measured");
-    (acne, pp)
+    assert!(checked > 10_000, "{what}: too few receivers measured");
+    (acne, pp, contacts)
 }
 
 /// Under a 15° light an unbiased map's acne covers much of the lit ground (measured 44.6% of
@@ -96,4 +103,88 @@ fn the_adaptive_bias_takes_the_triangles_plane() {
     let bunny = shadowlab::app::claims::bias::bunny().unwrap();
     let (acne, _) = measured("adaptive on the bunny at 30°", &at("bias:adaptive", bunny, 30.0, &[]));
     assert!(acne <= ACNE_FREE, "acne {:.3}%", 100.0 * acne);
+}
+
+/// The elevations a plain scene is lit from: grazing, middle and steep (issue 40, item 3).
+const PLAIN_ELEVATIONS: [f32; 3] = [20.0, 45.0, 70.0];
+
+/// Each method at the bias example's defaults (`bias --method M` and nothing else) on the
+/// plainest stage, a sphere floating over a plane, at three elevations: acne at most ACNE_FREE
+/// wherever the method claims to hold. The constant method fails somewhere by design: its
+/// default holds over B6's widest band (5-45°), not under a steep light.
+#[test]
+fn every_method_s_defaults_hold_on_a_sphere_over_a_plane() {
+    let _lock = common::gl_lock();
+    let mut failures = Vec::new();
+    for method in Method::ALL {
+        let name = format!("bias:{}", shadowlab::params::flag_value(&method));
+        for e in PLAIN_ELEVATIONS {
+            if method == Method::Constant && e > 45.0 {
+                continue;
+            }
+            let sphere = shadowlab::scene::Scene::load("sphere", Default::default()).unwrap();
+            let (acne, _, _) = measured_on(&format!("{name} at {e}° on the sphere"), &at(&name, sphere, e, &[]));
+            if acne > ACNE_FREE {
+                failures.push(format!("{name} at {e}°: acne {:.3}%", 100.0 * acne));
+            }
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
+}
+
+/// A kilometre of slabs floating over a ground plane, seen along its length from one end at
+/// eye height: pixels near the camera are far smaller than a texel of the map that spans the
+/// kilometre, and the receiver's plane must come from more than the rounding of float32
+/// differences between neighbouring pixels.
+fn slabs() -> shadowlab::scene::Scene {
+    use glam::Vec3;
+    use shadowlab::scene::{Camera, MeshBuilder};
+    let mut slabs = MeshBuilder::new("slabs", Vec3::new(0.6, 0.6, 0.7));
+    for i in 0..50 {
+        slabs = slabs.cuboid(Vec3::new(-3.0, 1.2, -10.0 - 20.0 * i as f32), Vec3::new(2.0, 0.1, 4.0));
+    }
+    let ground = MeshBuilder::new("ground", Vec3::ONE)
+        .quad(Vec3::new(-30.0, 0.0, 10.0), Vec3::X * 60.0, -Vec3::Z * 1030.0, 8)
+        .finish();
+    let camera = Camera {
+        eye: Vec3::new(0.0, 1.7, 5.0),
+        target: Vec3::new(-2.0, 0.8, -60.0),
+        up: Vec3::Y,
+        fov_y_deg: 60.0,
+        near: 0.1,
+        far: 1100.0,
+    };
+    shadowlab::scene::Scene::new(
+        "slabs",
+        vec![ground, slabs.finish()],
+        camera,
+        Vec3::Y * 50.0,
+        Vec3::new(0.6, -1.0, -0.3),
+    )
+}
+
+/// On the slabs the normal offset and the adaptive bias at their defaults get the ground about
+/// as right as the slope bias does: whole-view mismatch within a point of slope's (measured
+/// 0.187% slope, 0.407% normal offset, 0.192% adaptive). The receiver plane does not yet
+/// (measured 9.7%, 15.8% before its derivatives near the eye; glsl/bias/main.frag): printed,
+/// an open finding of issue 40, not asserted.
+#[test]
+fn receiver_side_defaults_hold_on_a_kilometre_of_slabs() {
+    let _lock = common::gl_lock();
+    let score = |name: &str| {
+        let r = common::render_entry(name, slabs(), None, SIZE, &[]);
+        let m = r.reference(shadowlab::reference::LightModel::Hard).unwrap().metrics.mismatch_pct;
+        eprintln!("{name} on the slabs: {m:.3}% wrong");
+        m
+    };
+    let slope = score("bias:slope");
+    let mut failures = Vec::new();
+    for name in ["bias:normal-offset", "bias:adaptive"] {
+        let m = score(name);
+        if m > slope + 1.0 {
+            failures.push(format!("{name}: {m:.3}% wrong against slope's {slope:.3}%"));
+        }
+    }
+    score("bias:receiver-plane");
+    assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -19,7 +19,7 @@ pub struct CommonArgs {
     /// Size of the rendered image, WIDTHxHEIGHT
     #[arg(long, default_value = "1280x720", value_parser = parse_size)]
     pub size: (u32, u32),
-    /// The scene: default (the lecture's stage), large (a 1.2 km street), gaps (two plates at two heights: contact hardening), peer-directional, peer-point, peer-cascades (the tutorials' stages, for bench --peer) or a path to an .obj file
+    /// The scene: default (the lecture's stage), large (a 1.2 km street), gaps (two plates at two heights: contact hardening), sphere (a sphere floating over a plane: the plainest stage), peer-directional, peer-point, peer-cascades (the tutorials' stages, for bench --peer) or a path to an .obj file
     #[arg(long, default_value = "default")]
     pub scene: String,
     /// Frames to render; with more than one, each pass's time is the median over them

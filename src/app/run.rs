@@ -40,7 +40,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         Err(code) => return Ok(code),
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
-    let params = T::Params::from_arg_matches(&matches)?;
+    let params = T::params_from(&matches)?;
     let name = T::INFO.name;
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join(name));
 

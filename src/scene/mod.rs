@@ -223,17 +223,18 @@ pub enum SceneError {
     Degenerate(String, String),
     #[error("{0} has a face that refers to vertex {1}, but the file has only {2} vertices")]
     IndexOutOfRange(String, usize, usize),
-    #[error("unknown scene '{0}': use default, large, gaps, peer-directional, peer-point, peer-cascades or a path to an .obj file")]
+    #[error("unknown scene '{0}': use default, large, gaps, sphere, peer-directional, peer-point, peer-cascades or a path to an .obj file")]
     Unknown(String),
 }
 
 impl Scene {
-    /// `default`, `large`, `gaps`, `peer-directional`, `peer-point`, `peer-cascades` or a path to an OBJ file.
+    /// `default`, `large`, `gaps`, `sphere`, `peer-directional`, `peer-point`, `peer-cascades` or a path to an OBJ file.
     pub fn load(spec: &str, options: LoadOptions) -> Result<Scene, SceneError> {
         match spec {
             "default" => Ok(stages::default_stage()),
             "large" => Ok(stages::large_town()),
             "gaps" => Ok(stages::gaps()),
+            "sphere" => Ok(stages::sphere_over_plane()),
             "peer-directional" => Ok(stages::peer_directional()),
             "peer-point" => Ok(stages::peer_point()),
             "peer-cascades" => Ok(stages::peer_cascades()),

@@ -287,6 +287,28 @@ pub fn gaps() -> Scene {
     Scene::new("gaps", meshes, camera, Vec3::new(-2.0, 4.0, 0.0), Vec3::new(0.5, -1.0, 0.0))
 }
 
+/// The plainest stage, for defaults built on the default stage: a sphere of radius 1 floating
+/// 0.5 m over a 12 m ground plane, the light 45° over the horizon. Smooth normals on a
+/// tessellated sphere, a lit side that turns from facing the light to grazing it, and a
+/// shadow on flat ground: what every bias and filter meets on any scene.
+pub fn sphere_over_plane() -> Scene {
+    let meshes = vec![
+        MeshBuilder::new("ground", GROUND)
+            .quad(Vec3::new(-6.0, 0.0, 6.0), Vec3::X * 12.0, -Vec3::Z * 12.0, 16)
+            .finish(),
+        MeshBuilder::new("sphere", CLAY).sphere(Vec3::new(0.0, 1.5, 0.0), 1.0, 48, 24).finish(),
+    ];
+    let camera = Camera {
+        eye: Vec3::new(4.5, 3.2, 4.5),
+        target: Vec3::new(-0.3, 0.6, -0.3),
+        up: Vec3::Y,
+        fov_y_deg: 45.0,
+        near: 0.1,
+        far: 30.0,
+    };
+    Scene::new("sphere", meshes, camera, Vec3::new(-3.0, 5.0, -1.0), Vec3::new(-0.5, -0.71, -0.5))
+}
+
 /// Straight down onto the plates' shadow edges (x from −0.2 to 1.2 up the image, z across).
 pub fn gaps_top_camera() -> Camera {
     Camera {

@@ -53,7 +53,7 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
     name: "bias",
     slides: &["B6"],
     light: LightKind::Directional,
-    summary: "bias against acne: constant, slope-scaled, normal offset, receiver plane, adaptive",
+    summary: "bias against acne: constant (the one that fails somewhere by design: no single push suits every slope), slope-scaled, normal offset, receiver plane, adaptive",
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -64,7 +64,10 @@ pub const INFO: TechniqueInfo = TechniqueInfo {
 #[derive(Clone, Copy, Debug, PartialEq, Eq, clap::ValueEnum, Serialize)]
 #[serde(rename_all = "kebab-case")]
 pub enum Method {
-    /// glPolygonOffset's units alone: every caster pushed back by the same depth.
+    /// glPolygonOffset's units alone: every caster pushed back by the same depth. It fails
+    /// somewhere by design: a push deep enough for the steepest slope the light grazes detaches
+    /// the shadows of everything else. Its default is B6's widest acne-free band's constant
+    /// ([`CONSTANT_UNITS`]), not the slope method's 4 units.
     Constant,
     /// glPolygonOffset's factor and units: the push grows with the caster's slope.
     Slope,
@@ -151,6 +154,13 @@ impl BiasMethodParams {
     }
 }
 
+/// The constant method's units when `--bias-constant` is not given: the smallest constant the
+/// B6 sweep found acne-free over its widest band of elevations, 5° to 45° on the default stage
+/// and the bunny (`bias --sweep`; a high light grazing the walls needs 262144, which detaches
+/// 37% of the contacts). The slope method's 4 units, with no slope factor, left about half of a
+/// sphere's lit side and of the ground acne under a 70° light (tests/bias.rs).
+pub const CONSTANT_UNITS: f32 = 16384.0;
+
 /// One depth step of the 24-bit map, in the map's [0, 1] depth.
 const DEPTH_STEP: f32 = 1.0 / 16_777_216.0;
 
@@ -181,6 +191,16 @@ impl TechniqueBuild for Bias {
             params,
             map,
         })
+    }
+
+    fn params_from(matches: &clap::ArgMatches) -> Result<BiasMethodParams, clap::Error> {
+        use clap::FromArgMatches as _;
+        let mut p = BiasMethodParams::from_arg_matches(matches)?;
+        let given = matches.value_source("bias_constant").is_some_and(|s| s != clap::parser::ValueSource::DefaultValue);
+        if p.method == Method::Constant && !given {
+            p.bias.bias_constant = CONSTANT_UNITS;
+        }
+        Ok(p)
     }
 
     fn idle_flags(p: &BiasMethodParams, _light: &Light) -> Vec<IdleFlag> {
@@ -227,7 +247,10 @@ impl Technique for Bias {
         let p = self.main_program.bind(outputs);
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
         p.set_texture("uDepthMap", &self.map.texture);
-        p.set_mat4("uLightViewProjectionInverse", &self.fit.view_projection().inverse());
+        let vp = self.fit.view_projection();
+        p.set_mat4("uLightViewProjectionInverse", &vp.inverse());
+        // Map coordinates are 0.5 · clip + 0.5: the linear part is half the matrix's.
+        p.set_mat4("uMapLinear", &glam::Mat4::from_mat3(glam::Mat3::from_mat4(vp) * 0.5));
         let texel = self.fit.texel(self.params.shadow_size);
         let scale = if self.params.offset_scale == OffsetScale::Sine { 1.0 } else { 0.0 };
         p.set_f32("uNormalOffset", self.params.normal_offset * texel.max_element());

@@ -183,6 +183,12 @@ pub trait TechniqueBuild: Technique + Sized + 'static {
         default_light(Self::INFO.light, scene)
     }
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: Self::Params) -> anyhow::Result<Self>;
+    /// The parameters a command line gives: clap's, then any default that depends on another
+    /// flag (the bias technique's constant method takes B6's constant, not the slope
+    /// method's units). Every command line is read through this.
+    fn params_from(matches: &clap::ArgMatches) -> Result<Self::Params, clap::Error> {
+        Self::Params::from_arg_matches(matches)
+    }
     /// The flags that change nothing with these parameters and this light, each with why
     /// (issue 28, item 7): a run that gives one of them on the command line is refused.
     fn idle_flags(_params: &Self::Params, _light: &Light) -> Vec<IdleFlag> {
@@ -264,7 +270,7 @@ fn build_with<T: TechniqueBuild>(
     let matches = params_command::<T>()
         .try_get_matches_from(args)
         .map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad flags")))?;
-    let params = T::Params::from_arg_matches(&matches)?;
+    let params = T::params_from(&matches)?;
     Ok(Box::new(T::new(gpu, scene, light.unwrap_or_else(|| T::default_light(scene)), params)?))
 }
 
@@ -305,9 +311,8 @@ pub static REGISTRY: &[Entry] = &[
         directional_shadows::DirectionalShadows,
         ["--fit", "visible", "--axes", "any", "--snap"]
     ),
-    // The smallest constant the B6 sweep found acne-free from 5° to 45° (default stage and
-    // bunny); a high light grazing the walls needs 262144, which detaches 37% of the contacts.
-    entry!("bias:constant", bias::Bias, ["--method", "constant", "--bias-constant", "16384"]),
+    // At bias::CONSTANT_UNITS, the constant method's own default.
+    entry!("bias:constant", bias::Bias, ["--method", "constant"]),
     entry!("bias:slope", bias::Bias, ["--method", "slope"]),
     entry!("bias:normal-offset", bias::Bias, ["--method", "normal-offset"]),
     entry!("bias:receiver-plane", bias::Bias, ["--method", "receiver-plane"]),

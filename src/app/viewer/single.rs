@@ -9,7 +9,6 @@ use std::process::ExitCode;
 use std::rc::Rc;
 use std::time::{Instant, SystemTime};
 
-use clap::FromArgMatches;
 use glam::Vec3;
 use winit::application::ApplicationHandler;
 use winit::event::{ElementState, MouseButton, WindowEvent};
@@ -152,7 +151,7 @@ impl<T: TechniqueBuild> App<T> {
             .clone()
             .try_get_matches_from(self.panel.args())
             .map_err(|e| anyhow::anyhow!("{}", e.to_string().lines().next().unwrap_or("bad value")))?;
-        Ok(T::Params::from_arg_matches(&m)?)
+        Ok(T::params_from(&m)?)
     }
 
     /// A renderer for the panel's current parameters.
