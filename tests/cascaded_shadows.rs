@@ -222,7 +222,7 @@ fn fixed_splits_end_each_cascade_where_asked() {
 }
 
 /// `--kernel N` for the depth filters: 3×3 nearest compares (the cascades tutorial's PCF)
-/// leave partly lit pixels along every shadow edge, a hundred times more than one nearest
+/// leave partly lit pixels along every shadow edge, tens of times more than one nearest
 /// compare leaves.
 #[test]
 fn a_kernel_of_nearest_compares_softens_the_edges() {
@@ -237,8 +237,9 @@ fn a_kernel_of_nearest_compares_softens_the_edges() {
     };
     let (one, three) = (partial(1), partial(3));
     eprintln!("partly lit pixels: kernel 1 {one}, kernel 3 {three}");
-    // Measured: kernel 1 17, kernel 3 2356 of 57600.
-    assert!(three > 1000 && three > 20 * one, "kernel 1: {one}, kernel 3: {three} partly lit pixels");
+    // Measured: kernel 1 17, kernel 3 876 of 57600. Until the kernel's slope bias (12-22) it
+    // was 2356: the outer taps' acne on lit faces counted as partly lit too.
+    assert!(three > 500 && three > 20 * one, "kernel 1: {one}, kernel 3: {three} partly lit pixels");
 }
 
 /// A cascade whose depths hold none of the scene is not drawn: with the cascades tutorial's
@@ -275,4 +276,32 @@ fn only_the_cascades_that_see_the_scene_are_drawn() {
         assert!(shadowed > 1000, "only {shadowed} shadowed pixels: nothing to compare");
         assert_eq!(differ, 0, "splits {ends:?}, band {band}: {differ} pixels differ from --layered");
     }
+}
+
+/// `bench --peer`'s tutorial cascades (3x3 nearest compares a texel apart, no blend band,
+/// tight boxes at the tutorial's splits) on the plainest stage, a sphere over a plane, at three
+/// elevations: acne at most claims::bias::ACNE_FREE. The outer taps land on the receiver's own
+/// slope a texel away; without a slope bias per pixel a lit face read 0.89-1.0 in a moiré.
+#[test]
+fn the_tutorial_cascades_kernel_leaves_no_acne_on_a_plain_scene() {
+    use claims::bias::{errors, light_at, Contacts, ACNE_FREE};
+    let _lock = common::gl_lock();
+    let size = (640, 360);
+    let mut failures = Vec::new();
+    for elevation in [20.0, 45.0, 70.0] {
+        let scene = Scene::load("sphere", LoadOptions::default()).unwrap();
+        let light = shadowlab::scene::Light::Directional { direction: light_at(scene.light_dir, elevation) };
+        let flags = ["--cascades", "5", "--split-at", "10,20,50,250,500", "--fit", "tight", "--filter", "nearest"];
+        let flags: Vec<&str> =
+            flags.into_iter().chain(["--kernel", "3", "--blend-band", "0", "--shadow-size", "4096"]).collect();
+        let r = common::render_entry("cascaded_shadows", scene, Some(light), size, &flags);
+        let contacts = Contacts::new(&r.gpu, &r.scene, light, size, &default_params()).unwrap();
+        let (acne, checked, _, _) = errors(&r, &contacts).unwrap();
+        eprintln!("tutorial cascades at {elevation}°: acne {:.3}% of {checked}", 100.0 * acne);
+        assert!(checked > 10_000, "too few receivers checked");
+        if acne > ACNE_FREE {
+            failures.push(format!("at {elevation}°: acne {:.3}%", 100.0 * acne));
+        }
+    }
+    assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -27,6 +27,9 @@ uniform int uShowCascades;
 uniform float uC;
 uniform float uMinVariance;
 uniform float uBleedReduction;
+// KERNEL > 1: each cascade's texel in its depth range's units (world texel / box depth), for
+// the slope bias of taps a texel and more from the pixel.
+uniform float uTexelDepth[8];
 
 // Every cascade is a layer of one 2D array texture, read through one sampler: the layer is
 // the texture coordinate's third component, so picking cascade c is arithmetic, not a branch.
@@ -50,13 +53,21 @@ float tap(vec2 xy, int c, float z) {
 }
 #endif
 
-float cascadeMap(int c, vec3 p) {
+// `slope`: tan of the angle between the normal and the light (clamped), for KERNEL > 1.
+float cascadeMap(int c, vec3 p, float slope) {
 #if defined(FILTER_ESM)
     return esmVisibility(texture(uCascades, vec3(p.xy, float(c))).r, p.z, uC);
 #elif defined(FILTER_VSM)
     return chebyshevUpperBound(texture(uCascades, vec3(p.xy, float(c))).xy, p.z, uMinVariance, uBleedReduction);
 #else
-    // F6's grid over the cascade, KERNEL × KERNEL compares a texel apart (1: one).
+    // F6's grid over the cascade, KERNEL × KERNEL compares a texel apart (1: one). A tap k
+    // texels away lands on the receiver's own surface, nearer the light by up to k texels
+    // times the slope: without a bias per pixel that grows with the slope (as the cascades
+    // tutorial has, max(0.05 (1 - N·L), 0.005) scaled per cascade) the outer taps shadow a lit
+    // face in a moiré. The farthest tap's reach, half a kernel and the texel itself.
+#if KERNEL > 1
+    p.z -= slope * uTexelDepth[c] * (float(KERNEL / 2) + 1.0);
+#endif
     float sum = 0.0;
     for (int y = 0; y < KERNEL; ++y) {
         for (int x = 0; x < KERNEL; ++x) {
@@ -99,7 +110,10 @@ void main() {
     float start = uSplits[c], end = uSplits[c + 1];
     vec3 p = q * scale + offset;
     bool covered = depth <= uSplits[CASCADES] && inside(p);
-    float visibility = covered ? cascadeMap(c, clampToMap(p)) : 1.0;
+    vec3 n = viewFacingNormal();
+    float cosine = clamp(dot(n, -uLightDir), 0.1, 1.0);
+    float slope = sqrt(1.0 - cosine * cosine) / cosine;
+    float visibility = covered ? cascadeMap(c, clampToMap(p), slope) : 1.0;
 #if BLEND_BAND
     // L6: across the band before the split, fade into the next cascade. The next cascade is
     // looked up for every pixel and kept only inside the band, with no branch: llvmpipe runs
@@ -108,13 +122,13 @@ void main() {
     // their spread), and a lookup outside control flow keeps its implicit derivatives defined
     // on any GPU. The second lookup is paid everywhere, so without a band it is not compiled.
     float band = uBlendBand * (end - start);
-    int n = min(c + 1, CASCADES - 1);
-    vec3 next = q * uCascadeScale[n] + uCascadeOffset[n];
-    float nextVisibility = cascadeMap(n, clampToMap(next));
+    int k = min(c + 1, CASCADES - 1);
+    vec3 next = q * uCascadeScale[k] + uCascadeOffset[k];
+    float nextVisibility = cascadeMap(k, clampToMap(next), slope);
     bool inBand = covered && c + 1 < CASCADES && band > 0.0 && depth > end - band && inside(next);
     visibility = inBand ? mix(nextVisibility, visibility, (end - depth) / band) : visibility;
 #endif
-    shadeAndWrite(viewFacingNormal(), -uLightDir, visibility);
+    shadeAndWrite(n, -uLightDir, visibility);
     if (uShowCascades != 0) {
         outColor.rgb *= CASCADE_TINT[c];
     }

@@ -528,6 +528,9 @@ impl Technique for CascadedShadows {
         p.set_vec3_array("uCascadeScale[0]", &scales);
         p.set_vec3_array("uCascadeOffset[0]", &offsets);
         p.set_f32_array("uSplits[0]", &self.splits);
+        let texel_depth: Vec<f32> =
+            self.fits.iter().map(|f| f.texel(self.params.shadow_size).max_element() / (2.0 * f.half.z)).collect();
+        p.set_f32_array("uTexelDepth[0]", &texel_depth);
         p.set_vec3("uLightDir", self.direction);
         p.set_f32("uShadowSize", self.params.shadow_size as f32);
         p.set_f32("uBlendBand", self.params.blend_band);
