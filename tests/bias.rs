@@ -163,11 +163,10 @@ fn slabs() -> shadowlab::scene::Scene {
     )
 }
 
-/// On the slabs the normal offset and the adaptive bias at their defaults get the ground about
-/// as right as the slope bias does: whole-view mismatch within a point of slope's (measured
-/// 0.187% slope, 0.407% normal offset, 0.192% adaptive). The receiver plane does not yet
-/// (measured 9.7%, 15.8% before its derivatives near the eye; glsl/bias/main.frag): printed,
-/// an open finding of issue 40, not asserted.
+/// On the slabs every receiver-side method at its defaults gets the ground about as right as
+/// the slope bias does: whole-view mismatch within a point of slope's (measured 0.187% slope,
+/// 0.407% normal offset, 0.209% receiver plane, 0.187% adaptive; at the old --epsilon 4 the
+/// receiver plane had 15.8%).
 #[test]
 fn receiver_side_defaults_hold_on_a_kilometre_of_slabs() {
     let _lock = common::gl_lock();
@@ -179,12 +178,11 @@ fn receiver_side_defaults_hold_on_a_kilometre_of_slabs() {
     };
     let slope = score("bias:slope");
     let mut failures = Vec::new();
-    for name in ["bias:normal-offset", "bias:adaptive"] {
+    for name in ["bias:normal-offset", "bias:receiver-plane", "bias:adaptive"] {
         let m = score(name);
         if m > slope + 1.0 {
             failures.push(format!("{name}: {m:.3}% wrong against slope's {slope:.3}%"));
         }
     }
-    score("bias:receiver-plane");
     assert!(failures.is_empty(), "{failures:#?}");
 }

@@ -18,10 +18,6 @@ uniform float uNormalOffset;
 uniform float uOffsetBySine;
 // The receiver-side comparison's slack, in the map's [0, 1] depth.
 uniform float uEpsilon;
-// The linear part of world → map coordinates (upper 3x3): the map is an affine image of the
-// world (an orthographic light).
-uniform mat4 uMapLinear;
-in vec3 vFromEye;
 
 // The centre of the texel that holds `uv`: where the shadow pass took the stored depth.
 vec2 texelCentre(vec2 uv) {
@@ -56,18 +52,9 @@ void main() {
     visibility = lit(moved.xy, moved.z - uEpsilon);
 #elif METHOD == 3
     // The plane through the receiver, from the derivatives of its shadow coordinate, at the
-    // point where the stored depth was taken. Where a pixel is much smaller than a texel,
-    // neighbouring pixels' p differ by a few float32 steps, mostly rounding: there the
-    // derivatives come from the map coordinates of the position relative to the eye, p's less
-    // a constant, small where pixels are small. Measured (tests/bias.rs, the scoreboard): on
-    // a kilometre of slabs seen along its length 15.8% of the view wrong -> 9.7% (slope bias:
-    // 0.2%), the street 8.56% -> 3.91%; taken everywhere, or below a texel a pixel, the slabs
-    // fell to 0.2% and 2.3% but the default stage and the soft scenario got worse.
+    // point where the stored depth was taken.
     vec2 centre = texelCentre(p.xy);
-    vec3 relative = mat3(uMapLinear) * vFromEye;
-    float texelsPerPixel = max(length(dFdx(relative.xy)), length(dFdy(relative.xy))) * uShadowSize;
-    vec2 gradient = texelsPerPixel < 0.25 ? receiverPlaneGradient(relative) : receiverPlaneGradient(p);
-    float zAtCentre = p.z + dot(gradient, centre - p.xy);
+    float zAtCentre = p.z + dot(receiverPlaneGradient(p), centre - p.xy);
     visibility = lit(p.xy, zAtCentre - uEpsilon);
 #elif METHOD == 4
     // The light's ray through the texel's centre meets the receiver's tangent plane at the

@@ -12,10 +12,6 @@ out vec3 vWorldPos;
 out vec3 vNormal;
 out vec3 vAlbedo;
 out vec4 vLightClip;
-// The position relative to the eye: small where pixels are small, so its screen derivatives
-// keep their digits there (bias/main.frag's facet); unread elsewhere, and then dropped.
-uniform vec3 uEyePos;
-out vec3 vFromEye;
 
 void main() {
     // Scene vertices are already in world space (the scene bakes each object's transform).
@@ -24,5 +20,4 @@ void main() {
     vAlbedo = aAlbedo;
     gl_Position = uViewProjection * vec4(aPosition, 1.0);
     vLightClip = uLightViewProjection * vec4(aPosition, 1.0);
-    vFromEye = aPosition - uEyePos;
 }

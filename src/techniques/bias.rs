@@ -106,12 +106,15 @@ pub enum OffsetScale {
 
 /// The normal offset, in shadow-map texels.
 pub const NORMAL_OFFSET: Ranged<f32> = Ranged::real(0.0, 64.0, 0.05, "texels");
-/// The receiver-side comparison's slack, in depth-buffer steps. Its default, 4, is the
-/// smallest the B6 sweep found acne-free for the receiver plane and the adaptive bias from
-/// 5° to 45° on the default stage and the bunny (2 left 0.9% and 1.1% acne under a 15° light
-/// on the default stage: the 24-bit rounding of the stored depth and float32's at depth ½ are
-/// a step each). A high light grazing curved and vertical faces needs more: 64 on the default
-/// stage at 60-85°, on the bunny 16 (adaptive) and 4096 (receiver plane).
+/// The receiver-side comparison's slack, in depth-buffer steps. Its default, 64, is the
+/// smallest the B6 sweep found acne-free for the receiver plane and the adaptive bias at every
+/// elevation from 5° to 85° on the default stage (4 sufficed from 5° to 45°; the bunny's
+/// receiver plane needs 4096 under a steep light). At 4 a plain scene showed acne: a kilometre
+/// of slabs seen along its length 15.8% of the view wrong with the receiver plane (slope bias
+/// 0.19%; 0.21% at 64), where near the eye a pixel is far smaller than a texel and the
+/// plane's derivatives are a few float32 steps of p, mostly rounding (tests/bias.rs). 64 steps
+/// of a 24-bit map are 4·10⁻⁶ of its box's depth (at 30° on the default stage 1.7% of the
+/// contacts detach at 4 and at 64 alike).
 pub const EPSILON: Ranged<f32> = Ranged::real(0.0, 1e6, 0.0, "depth steps").logarithmic();
 
 #[derive(clap::Args, Serialize, Clone, Debug)]
@@ -135,7 +138,7 @@ pub struct BiasMethodParams {
     #[arg(long, value_enum, default_value_t = OffsetScale::Sine)]
     pub offset_scale: OffsetScale,
     /// normal-offset, receiver-plane, adaptive: the comparison's slack in depth-buffer steps
-    #[arg(long, default_value_t = 4.0, value_parser = EPSILON, add = EPSILON, allow_negative_numbers = true)]
+    #[arg(long, default_value_t = 64.0, value_parser = EPSILON, add = EPSILON, allow_negative_numbers = true)]
     pub epsilon: f32,
     /// Also sweep every method's own parameter at light elevations 5°–85° on this scene and view, against the ray-traced truth (B6; a minute or more): bias_sweep.png, report.md and the table in report.json's measurements
     #[arg(long)]
@@ -247,10 +250,7 @@ impl Technique for Bias {
         let p = self.main_program.bind(outputs);
         bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
         p.set_texture("uDepthMap", &self.map.texture);
-        let vp = self.fit.view_projection();
-        p.set_mat4("uLightViewProjectionInverse", &vp.inverse());
-        // Map coordinates are 0.5 · clip + 0.5: the linear part is half the matrix's.
-        p.set_mat4("uMapLinear", &glam::Mat4::from_mat3(glam::Mat3::from_mat4(vp) * 0.5));
+        p.set_mat4("uLightViewProjectionInverse", &self.fit.view_projection().inverse());
         let texel = self.fit.texel(self.params.shadow_size);
         let scale = if self.params.offset_scale == OffsetScale::Sine { 1.0 } else { 0.0 };
         p.set_f32("uNormalOffset", self.params.normal_offset * texel.max_element());
