@@ -287,7 +287,8 @@ impl Scenario {
                 r
             }
         };
-        let clamp = |v: f32, hi: f32| v.clamp(0.0, hi);
+        // A view narrower than the crop's 8 pixels (refused by `run`) clamps into what exists.
+        let clamp = |v: f32, hi: f32| v.clamp(0.0, hi.max(0.0));
         let (x0, y0, x1, y1) = (clamp(x0, w - 8.0), clamp(y0, h - 8.0), clamp(x1, w), clamp(y1, h));
         [x0 as u32, y0 as u32, ((x1 - x0).max(8.0)) as u32, ((y1 - y0).max(8.0)) as u32]
     }
@@ -375,6 +376,7 @@ impl Scenario {
     /// Renders every technique of the scenario at `size` (`frames` frames each), scores it
     /// against the truth on the region and lays out the grid, `columns` tiles a row.
     pub fn run(&self, gpu: &Rc<Gpu>, size: (u32, u32), frames: u32, columns: usize) -> anyhow::Result<ScenarioResult> {
+        check_size(size)?;
         let scene = self.scene()?;
         let (w, h) = size;
         let mut rows = Vec::new();
@@ -423,6 +425,22 @@ impl Scenario {
         }
         Ok(ScenarioResult { rows, crop, region_pixels, grid: grid(tiles, columns, Rgba([20, 20, 24, 255])) })
     }
+}
+
+/// The smallest view a scenario renders: its crop is at least 8 pixels a side, and at 64x36
+/// every scenario's region still holds receivers (`compare --scenario all --size 64x36`).
+pub const MIN_SIZE: (u32, u32) = (64, 36);
+
+/// Refuses a view smaller than [`MIN_SIZE`], in one sentence.
+pub fn check_size(size: (u32, u32)) -> anyhow::Result<()> {
+    let (min_w, min_h) = MIN_SIZE;
+    anyhow::ensure!(
+        size.0 >= min_w && size.1 >= min_h,
+        "--size {}x{} is too small for a scenario: its region is a crop of at least 8 pixels a side, magnified beside the view; give at least {min_w}x{min_h}",
+        size.0,
+        size.1
+    );
+    Ok(())
 }
 
 /// One entry's score on a stage, over the region's receivers whose shading depends on

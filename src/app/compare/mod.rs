@@ -197,6 +197,9 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     idle.extend(idle_when(!staged && common.window, &["tune", "tune_budget"], || {
         "the viewer compares the techniques at their defaults; leave out --window to tune them".to_string()
     }));
+    if staged {
+        super::scenarios::check_size(common.size)?;
+    }
     refuse_idle(&command(), &matches, &idle)?;
 
     if staged {
