@@ -136,6 +136,8 @@ const CASES: &[Case] = &[
     refused("no-ground on a built-in stage", "esm", &["--no-ground"], "--no-ground changes nothing here"),
     refused("crease on a built-in stage", "vsm", &["--crease", "30"], "--crease changes nothing here"),
     refused("path with one frame", "directional_shadows", &["--path", "orbit"], "--path changes nothing here"),
+    case("compare --shadow-size with an AO entry", "compare", &["--techniques", "ssao:crytek,esm", "--shadow-size", "128", "--frames", "1"], &[], &[], Runs("AO MAE")),
+    case("compare, every entry over the memory budget", "compare", &["--techniques", "esm,vsm", "--frames", "1"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("every entry failed, nothing to compare")),
     refused("compare scenario at 1x1", "compare", &["--scenario", "acne", "--size", "1x1"], "--size 1x1 is too small for a scenario"),
     refused("compare scenario at 4x4", "compare", &["--scenario", "acne", "--size", "4x4"], "give at least 64x36"),
     refused("compare every scenario at 2x2", "compare", &["--scenario", "all", "--size", "2x2"], "--size 2x2 is too small for a scenario"),

@@ -235,14 +235,22 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         samples: common.reference_samples,
     };
 
-    warm_up(&gpu, &scene, &common, entries[0], &extra, WARM_UP);
+    // --shadow-size goes only to the entries that have a map (the AO entries take no such flag).
+    let extra_for = |e: &crate::techniques::Entry| -> Vec<String> {
+        if e.flag_names().iter().any(|f| f == "shadow-size") {
+            extra.clone()
+        } else {
+            Vec::new()
+        }
+    };
+    warm_up(&gpu, &scene, &common, entries[0], &extra_for(entries[0]), WARM_UP);
     let bar = crate::report::progress(entries.len() as u64, "compare", "compare [{bar:30}] {pos}/{len} {msg}");
     let mut rows = Vec::new();
     for entry in entries {
         bar.set_message(entry.name);
         let light = light_for(entry.light, &common);
         let soft = (!args.no_soft && SOFT_ENTRIES.contains(&entry.name)).then_some(soft_model);
-        let mut flags = extra.clone();
+        let mut flags = extra_for(entry);
         flags.extend(light_size_flags(&entry.flag_names(), entry.light, model, soft_model));
         let result =
             measure(&gpu, &scene, &common, frames, model, soft, |gpu, scene| entry.build(gpu, scene, light, &flags))
@@ -259,6 +267,11 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         bar.inc(1);
     }
     bar.finish_and_clear();
+    let failed: Vec<String> =
+        rows.iter().filter_map(|r| r.result.as_ref().err().map(|e| format!("{} ({e})", r.name))).collect();
+    if failed.len() == rows.len() {
+        anyhow::bail!("every entry failed, nothing to compare: {}", failed.join("; "));
+    }
     let tuning =
         args.tune.then(|| tune_rows(&gpu, &scene, &common, frames, model, soft_model, args.tune_budget, &mut rows));
     let tuning = tuning.transpose()?;
@@ -315,6 +328,9 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }
     let soft_file = if soft_model.is_some() { ", soft_grid.png" } else { "" };
     println!("compare: wrote grid.png{soft_file}, report.md, report.json, pareto.png to {}", out.display());
+    if !failed.is_empty() {
+        anyhow::bail!("{} of {} entries failed (their rows say why): {}", failed.len(), rows.len(), failed.join("; "));
+    }
     Ok(ExitCode::SUCCESS)
 }
 
