@@ -62,6 +62,13 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         if let Some(bad) = ids.iter().find(|id| !sections().any(|s| s.id == id.as_str())) {
             anyhow::bail!("--only: there is no section {bad}; the ids are P1-P7, D1-D7, F1-F8, E1-E4, V1-V9, C1-C2, L1-L6, A1-A10 and B1-B6");
         }
+        // --quick skips the slow sections: asked only for slow ones, it would run nothing.
+        if args.quick && sections().filter(|s| ids.iter().any(|id| id == s.id)).all(|s| !s.quick) {
+            anyhow::bail!(
+                "--quick runs only the sections that take seconds, and none of --only {} is one: leave out --quick to run them",
+                ids.join(",")
+            );
+        }
     }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join("lecture"));
     let _lock = crate::report::OutLock::take(&out)?;
