@@ -138,6 +138,7 @@ const CASES: &[Case] = &[
     refused("path with one frame", "directional_shadows", &["--path", "orbit"], "--path changes nothing here"),
     case("compare --shadow-size with an AO entry", "compare", &["--techniques", "ssao:crytek,esm", "--shadow-size", "128", "--frames", "1"], &[], &[], Runs("AO MAE")),
     case("compare, every entry over the memory budget", "compare", &["--techniques", "esm,vsm", "--frames", "1"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("every entry failed, nothing to compare")),
+    case("bench, every run over the memory budget", "bench", &["--quick"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("nothing was measured; the first:")),
     refused("lecture --quick with only slow sections", "lecture", &["--quick", "--only", "V7"], "--quick runs only the sections that take seconds, and none of --only V7 is one"),
     refused("compare scenario at 1x1", "compare", &["--scenario", "acne", "--size", "1x1"], "--size 1x1 is too small for a scenario"),
     refused("compare scenario at 4x4", "compare", &["--scenario", "acne", "--size", "4x4"], "give at least 64x36"),

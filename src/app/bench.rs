@@ -257,6 +257,14 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         bar.inc(1);
     }
     bar.finish_and_clear();
+    if rows.is_empty() && !failures.is_empty() {
+        anyhow::bail!(
+            "every run failed ({} of {}), nothing was measured; the first: {}",
+            failures.len(),
+            plan.len(),
+            failures[0]
+        );
+    }
 
     std::fs::create_dir_all(&out).with_context(|| format!("cannot create {}", out.display()))?;
     write_csv(&out.join("bench.csv"), &rows)?;
@@ -321,7 +329,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         plan.len(),
         out.display()
     );
-    Ok(ExitCode::SUCCESS)
+    Ok(if failures.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
 /// `bench --peer`'s table: each configuration's frame and passes (medians), the shadow pass
