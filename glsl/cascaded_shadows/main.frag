@@ -9,12 +9,12 @@
 #include "vsm/chebyshev.glsl"
 #endif
 
-// The last (largest) cascade's light clip position, interpolated (common/scene.vert,
+// The last cascade's light clip position, interpolated (common/scene.vert,
 // uLightViewProjection set to that cascade's matrix: clip coordinates are linear in the world
 // position, so interpolating them is exact in real numbers); cascade c's map coordinates are
 // its scaled and offset per axis (the boxes share the light's axes), so no pixel multiplies a
-// matrix. The largest box keeps every covered pixel's coordinates within [0, 1]: cascade 0's,
-// far outside its small box, lost float precision on a kilometre street.
+// matrix. The last box is usually the largest, so covered pixels' coordinates stay near
+// [0, 1]; cascade 0's, far outside its small box, lost float precision on a kilometre street.
 in vec4 vLightClip;
 uniform vec3 uCascadeScale[8];
 uniform vec3 uCascadeOffset[8];

@@ -246,6 +246,18 @@ impl Entry {
         (self.flags)().get_arguments().filter_map(|a| a.get_long().map(str::to_string)).collect()
     }
 
+    /// The `--flag value` pairs of `pairs` this technique takes: a run's `--shadow-size` goes
+    /// to the entries with a map, not to the AO ones, which have no such flag.
+    pub fn flags_it_takes(&self, pairs: &[String]) -> Vec<String> {
+        let names = self.flag_names();
+        pairs
+            .chunks(2)
+            .filter(|p| p[0].strip_prefix("--").is_some_and(|n| names.iter().any(|f| f == n)))
+            .flatten()
+            .cloned()
+            .collect()
+    }
+
     /// Builds this entry with its own flags followed by `extra`.
     pub fn build(
         &self,

@@ -14,6 +14,7 @@
 //! parameters searched against the same truths (see `tune`), each table a tuned row beside the
 //! default one, the Pareto plot each technique's two points joined.
 
+mod knob;
 mod pictures;
 pub mod tune;
 
@@ -82,8 +83,7 @@ const DEFAULT_FRAMES_TEXT: &str = "5";
 /// What one technique measured.
 struct Measured {
     lit: RgbaImage,
-    /// The frame's shadow factor (AO for AO techniques) per pixel, and the receivers the
-    /// score counts (the error overlay paints only those).
+    /// The frame's shadow factor (AO for AO techniques) per pixel, and the scored receivers.
     visibility: Vec<f32>,
     mask: Vec<bool>,
     reference: Vec<f32>,
@@ -197,9 +197,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     idle.extend(idle_when(!staged && common.window, &["tune", "tune_budget"], || {
         "the viewer compares the techniques at their defaults; leave out --window to tune them".to_string()
     }));
-    if staged {
-        super::scenarios::check_size(common.size)?;
-    }
+    staged.then(|| super::scenarios::check_size(common.size)).transpose()?;
     refuse_idle(&command(), &matches, &idle)?;
 
     if staged {
@@ -235,22 +233,14 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         samples: common.reference_samples,
     };
 
-    // --shadow-size goes only to the entries that have a map (the AO entries take no such flag).
-    let extra_for = |e: &crate::techniques::Entry| -> Vec<String> {
-        if e.flag_names().iter().any(|f| f == "shadow-size") {
-            extra.clone()
-        } else {
-            Vec::new()
-        }
-    };
-    warm_up(&gpu, &scene, &common, entries[0], &extra_for(entries[0]), WARM_UP);
+    warm_up(&gpu, &scene, &common, entries[0], &entries[0].flags_it_takes(&extra), WARM_UP);
     let bar = crate::report::progress(entries.len() as u64, "compare", "compare [{bar:30}] {pos}/{len} {msg}");
     let mut rows = Vec::new();
     for entry in entries {
         bar.set_message(entry.name);
         let light = light_for(entry.light, &common);
         let soft = (!args.no_soft && SOFT_ENTRIES.contains(&entry.name)).then_some(soft_model);
-        let mut flags = extra_for(entry);
+        let mut flags = entry.flags_it_takes(&extra);
         flags.extend(light_size_flags(&entry.flag_names(), entry.light, model, soft_model));
         let result =
             measure(&gpu, &scene, &common, frames, model, soft, |gpu, scene| entry.build(gpu, scene, light, &flags))

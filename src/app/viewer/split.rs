@@ -87,7 +87,7 @@ impl SplitApp {
         let e = self.entries[entry];
         let light = light_for(e.light, &self.common);
         match Renderer::new(gpu.clone(), self.scene.clone(), self.common.size, |gpu, scene| {
-            e.build(gpu, scene, light, &self.extra)
+            e.build(gpu, scene, light, &e.flags_it_takes(&self.extra))
         }) {
             Ok(r) => Side { entry, renderer: Some(r), error: None },
             Err(err) => Side { entry, renderer: None, error: Some(sentence(&err)) },
