@@ -1,5 +1,14 @@
-//! Bias against acne: constant, slope-scaled, normal offset, receiver plane, adaptive (BEYOND.md B6).
+//! Shadow acne against peter-panning: constant, slope-scaled, normal-offset, receiver-plane and adaptive bias, swept over the light's elevation (BEYOND B6).
+//!
 //! `cargo run --release --example bias -- --help`
+//!
+//! To read it next to the slides, in this order:
+//! 1. src/techniques/bias.rs: the five methods and their parameters
+//! 2. glsl/bias/main.frag: each method's compare; glsl/common/receiver_plane.glsl: the receiver's
+//!    dFdx/dFdy plane
+//! 3. src/app/claims/bias.rs: the sweep against the ray-traced truth
+//!
+//! Every example shares the rest: src/app (flags, the run, report.json) and src/techniques/main_pass.rs.
 fn main() -> std::process::ExitCode {
     shadowlab::app::main::<shadowlab::techniques::bias::Bias>()
 }

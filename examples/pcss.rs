@@ -1,5 +1,14 @@
-//! Percentage-closer soft shadows for a point or a directional light: blocker search, penumbra estimate, variable-width PCF (BEYOND.md B3).
+//! Percentage-closer soft shadows: blocker search, penumbra by similar triangles, PCF that wide; contact hardening (BEYOND B3).
+//!
 //! `cargo run --release --example pcss -- --help`
+//!
+//! To read it next to the slides, in this order:
+//! 1. src/techniques/pcss.rs: the three steps, for a directional and a point light, and the
+//!    hierarchical blocker search
+//! 2. glsl/pcss/main.frag: the blocker search and the variable-width filter; chain.frag: the chain
+//!    of planes
+//!
+//! Every example shares the rest: src/app (flags, the run, report.json) and src/techniques/main_pass.rs.
 fn main() -> std::process::ExitCode {
     shadowlab::app::main::<shadowlab::techniques::pcss::Pcss>()
 }

@@ -21,8 +21,10 @@ fn fails_with(args: &[&str], expect: &str) {
 fn example_fails_with(example: &str, args: &[&str], expect: &str) {
     let out = std::env::temp_dir().join(format!("shadowlab-bad-out-{}", std::process::id()));
     let mut all = vec!["--out", out.to_str().unwrap()];
+    // Only the flags the program takes: an unknown one would be refused for the wrong reason.
+    let (_, help) = common::run_example(example, &["--help"]);
     for (flag, small) in [("--size", "64x64"), ("--shadow-size", "64")] {
-        if !args.contains(&flag) {
+        if !args.contains(&flag) && help.contains(flag) {
             all.extend([flag, small]);
         }
     }
@@ -130,6 +132,25 @@ fn pcss_against_a_reference_of_another_light() {
         "score it against the same light",
     );
     example_fails_with("pcss", &["--light-angle", "50"], "--light-angle");
+}
+
+/// Every program, the tools included, refuses the example contract's three bad inputs (a
+/// missing model, a broken one, an empty size) with an "error:" sentence and no panic.
+#[test]
+fn every_example_refuses_the_contracts_bad_input() {
+    let broken = write("contract-broken.obj", "v 0 0 0\nv 1 0 0\nf 1 2 9\nthis is not obj\n");
+    let missing = broken.with_file_name("does-not-exist.obj");
+    let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
+    let mut names: Vec<String> = std::fs::read_dir(dir)
+        .unwrap()
+        .map(|e| e.unwrap().path().file_stem().unwrap().to_string_lossy().into_owned())
+        .collect();
+    names.sort();
+    for name in names {
+        for bad in [["--scene", missing.to_str().unwrap()], ["--scene", broken.to_str().unwrap()], ["--size", "0x0"]] {
+            example_fails_with(&name, &bad, "");
+        }
+    }
 }
 
 #[test]

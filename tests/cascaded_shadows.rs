@@ -77,7 +77,7 @@ fn every_cascade_covers_pixels_on_every_view() {
     assert_eq!(bounds[..3], [0, 0, 0], "[near, far] of the scene's bounds on the default stage: {bounds:?}");
 }
 
-/// B4's claims, measured at 1280x720 with 4 x 1024² (mismatch over receivers facing the light;
+/// B4's claims (the page's at 640x360), measured at 1280x720 with 4 x 1024² (mismatch over receivers facing the light;
 /// `claims::b4_*`, the lecture page's B4):
 /// - default stage: SDSM (the depth buffer's range, tight partitions) 0.065% against 0.098%
 ///   for L5's practical split of [near, far]; the objects' bounds (the default, its range snapped
@@ -94,20 +94,23 @@ fn every_cascade_covers_pixels_on_every_view() {
 fn sdsm_beats_the_practical_split_at_the_same_memory() {
     let _lock = common::gl_lock();
     let lab = common::lab();
-    let b4 = common::claim_holds(&lab, "B4", claims::beyond::b4_sdsm_beats_the_practical_split);
-    let planes = b4.value("mismatch %, practical split, default");
-    let (bounds, ..) = claims::beyond::cascade_score(&lab, "default", "bounds", "slice").unwrap();
+    common::claim_holds(&lab, "B4", claims::beyond::b4_sdsm_beats_the_practical_split);
+    // The rest at 1280x720, where the documented figures were measured (at the page's
+    // 640x360 the bounds' split and [near, far] tie on the default stage: 0.086% both).
+    let size = (1280, 720);
+    let (planes, ..) = claims::beyond::cascade_score(&lab, "default", "planes", "slice", size).unwrap();
+    let (bounds, ..) = claims::beyond::cascade_score(&lab, "default", "bounds", "slice", size).unwrap();
     eprintln!("default: mismatch of the visible bounds' split {bounds:.3}%");
     assert!(bounds < planes, "default: bounds {bounds:.3}%, planes {planes:.3}%");
 
-    let (planes, ..) = claims::beyond::cascade_score(&lab, "large", "planes", "slice").unwrap();
-    let (sdsm, ..) = claims::beyond::cascade_score(&lab, "large", "depth", "tight").unwrap();
+    let (planes, ..) = claims::beyond::cascade_score(&lab, "large", "planes", "slice", size).unwrap();
+    let (sdsm, ..) = claims::beyond::cascade_score(&lab, "large", "depth", "tight", size).unwrap();
     let r = lab
         .entry(
             "directional_shadows:visible+tight",
             claims::stage("large").unwrap(),
             None,
-            (1280, 720),
+            size,
             &["--shadow-size", "2048"],
         )
         .unwrap();

@@ -8,14 +8,7 @@ use std::path::{Path, PathBuf};
 use shadowlab::techniques::REGISTRY;
 
 fn real_model(name: &str) -> PathBuf {
-    let root = Path::new(env!("CARGO_MANIFEST_DIR"));
-    let shared = root.join("../shared/assets/real").join(name);
-    // The same bytes ship in assets/models for checkouts without the course's shared folder.
-    if shared.exists() {
-        shared
-    } else {
-        root.join("assets/models").join(name)
-    }
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("assets/models").join(name)
 }
 
 fn compare(scene: &str, tag: &str) -> serde_json::Value {
@@ -55,9 +48,10 @@ fn compare(scene: &str, tag: &str) -> serde_json::Value {
     }
     assert_eq!(report["soft_reference_model"]["radius"].as_f64(), Some(2.0));
     // Every shadow table says what its percentages are of.
-    for table in md.split("\n## ").skip(1).filter(|t| !t.starts_with("Ambient")) {
+    for table in md.split("\n## ").skip(1).filter(|t| !t.starts_with("Ambient") && !t.starts_with("Summary")) {
         assert!(table.contains("Each percentage is of the receivers scored ("), "undefined percentages in ## {table}");
     }
+    summary_follows_from_the_tables(&md, &report);
     // A result that looks backwards is explained, exactly when it is backwards.
     let mismatch = |name: &str| {
         let t = report["techniques"].as_array().unwrap().iter().find(|t| t["name"] == name).unwrap();
@@ -76,6 +70,36 @@ fn compare(scene: &str, tag: &str) -> serde_json::Value {
     }
     let _ = std::fs::remove_dir_all(out);
     report
+}
+
+/// report.md opens with the best entry per question at equal memory, and its hard-edge answers
+/// follow from report.json: the least wrong entry of the light among those holding no more
+/// shadow-map memory than most of that light's entries do (the smaller on a tie).
+fn summary_follows_from_the_tables(md: &str, report: &serde_json::Value) {
+    let summary =
+        md.split("\n## ").nth(1).filter(|s| s.starts_with("Summary")).expect("report.md opens with a summary");
+    for (light, question) in [("point", "hard edges, point light"), ("directional", "hard edges, directional light")] {
+        let rows: Vec<&serde_json::Value> = report["techniques"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .filter(|t| t["light"].as_str().is_some_and(|l| l.eq_ignore_ascii_case(light)) && t.get("error").is_none())
+            .collect();
+        let bytes: Vec<u64> = rows.iter().map(|t| t["bytes"].as_u64().unwrap()).collect();
+        let count = |b: u64| bytes.iter().filter(|&&x| x == b).count();
+        let budget = bytes.iter().copied().max_by(|&a, &b| count(a).cmp(&count(b)).then(b.cmp(&a))).unwrap();
+        let best = rows
+            .iter()
+            .filter(|t| t["bytes"].as_u64().unwrap() <= budget)
+            .min_by(|a, b| {
+                let m = |t: &serde_json::Value| t["reference"]["mismatch_pct"].as_f64().unwrap();
+                m(a).total_cmp(&m(b))
+            })
+            .unwrap();
+        let line = summary.lines().find(|l| l.starts_with(&format!("- {question}: "))).expect(question);
+        let name = best["name"].as_str().unwrap();
+        assert!(line.starts_with(&format!("- {question}: {name}, ")), "expected {name} (budget {budget} B): {line}");
+    }
 }
 
 #[test]

@@ -228,6 +228,35 @@ fn read_in_chromium(dump: &mut Command, out: &Path, html: &str) -> Vec<String> {
     serde_json::from_str(&json).unwrap_or_else(|e| panic!("{e}: {json}"))
 }
 
+/// A picture's figures are its section's numbers (one number, one run): a label printing
+/// 0.49 beside a number measured as 1.961 (D5 until 12-22: the picture at 640x360, the
+/// table at 1280x720) is found, and so is a percentage printed for a number kept as a fraction
+/// (B6 until 12-22: 44.4% beside 0.4436); the same figure in the same unit is not.
+#[test]
+fn a_picture_printing_another_runs_figure_is_found() {
+    use shadowlab::app::claims::Finding;
+    use shadowlab::app::lecture::figures_not_in_numbers;
+    let picture = |text: &str| {
+        let mut img = image::RgbaImage::new(200, 20);
+        shadowlab::report::draw_label(&mut img, 0, 0, text, 1);
+        img
+    };
+    let stray = Finding::judged(true, "median 1.961").number("px per texel", 1.961).picture(
+        "d5.png",
+        "",
+        picture("median 0.49"),
+    );
+    assert_eq!(figures_not_in_numbers(&[stray]), ["d5.png: 0.49"]);
+    let fraction = Finding::judged(true, "x").number("acne", 0.4436).picture("b6.png", "", picture("acne 44.4%"));
+    assert_eq!(figures_not_in_numbers(&[fraction]), ["b6.png: 44.4"]);
+    let same = Finding::judged(true, "x").number("px per texel", 0.4912).number("acne %", 44.36).picture(
+        "d5.png",
+        "",
+        picture("median 0.49, acne 44.4%"),
+    );
+    assert!(figures_not_in_numbers(&[same]).is_empty());
+}
+
 #[test]
 fn an_unknown_section_is_named() {
     let (code, log) = common::run_example("lecture", &["--only", "Q9", "--out", "/nonexistent/never"]);
@@ -274,6 +303,112 @@ fn every_command_the_page_prints_runs() {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let (code, log) = common::run_example(name, &args);
         assert_eq!(code, 0, "{}: `{}` (run as {name} {}) failed: {log}", s.id, s.see, args.join(" "));
+    }
+    let _ = std::fs::remove_dir_all(&out);
+}
+
+/// The printed command reproduces the printed number: for the sections whose example reports
+/// the figures the page prints, the command under the section, run as printed (its own size
+/// and maps), writes the same figures at the digits the page shows (broke: L1's command
+/// without `--size 640x360`, as until 12-22, gives 16.36 where the page says 4.11).
+#[test]
+fn the_printed_commands_reproduce_the_pages_figures() {
+    use claims::{directional_light as d, filtering as f, large_scenes as l, vsm as v};
+    let _lock = common::gl_lock();
+    let lab = common::lab();
+    let out = std::env::temp_dir().join(format!("shadowlab-lecture-reruns-{}", std::process::id()));
+    let density = |view: &'static str, variant: &'static str, what: &'static str| {
+        move |r: &serde_json::Value| {
+            let rows = r["measurements"]["texel_density_by_view"].as_array().unwrap().clone();
+            let row = rows.iter().find(|v| v["view"].as_str().unwrap().starts_with(view) && v["variant"] == variant);
+            row.unwrap()[what].as_f64().unwrap()
+        }
+    };
+    type Read = Box<dyn Fn(&serde_json::Value) -> f64>;
+    let median = |r: &serde_json::Value| r["texel_density"]["median"].as_f64().unwrap();
+    let bleeding = |reduction: &'static str| {
+        move |r: &serde_json::Value| {
+            r["measurements"]["bleeding_in_stacked_occluder_region"][reduction]["excess_light"].as_f64().unwrap()
+        }
+    };
+    type Case = (&'static str, claims::Claim, Vec<(&'static str, Read)>);
+    let cases: Vec<Case> = vec![
+        (
+            "L1",
+            l::l1_8k_is_not_enough,
+            vec![
+                ("px per texel, median, 8192²", Box::new(density("good", "uniform", "median"))),
+                ("px per texel, p95, 8192²", Box::new(density("good", "uniform", "p95"))),
+            ],
+        ),
+        (
+            "L3",
+            l::l3_psm_puts_texels_near_the_camera,
+            vec![
+                ("px per texel median, uniform", Box::new(density("good", "uniform", "median"))),
+                ("px per texel median, PSM", Box::new(density("good", "psm", "median"))),
+                ("px per texel median, LiSPSM", Box::new(density("good", "lispsm", "median"))),
+            ],
+        ),
+        (
+            "L4",
+            l::l4_psm_worst_case,
+            vec![
+                ("px per texel median, uniform", Box::new(density("worst", "uniform", "median"))),
+                ("px per texel median, PSM", Box::new(density("worst", "psm", "median"))),
+            ],
+        ),
+        ("D5", d::d5_scene_fit_is_conservative, vec![("px per texel, scene box", Box::new(median))]),
+        ("D7", d::d7_tight_axes, vec![("px per texel, tight axes", Box::new(median))]),
+        (
+            "D6",
+            d::d6_visible_fit_keeps_the_casters,
+            vec![(
+                "missing shadow %, visible fit",
+                Box::new(|r| r["reference"]["missing_shadow_pct"].as_f64().unwrap()),
+            )],
+        ),
+        (
+            "V8",
+            v::v8_memory_and_bleeding,
+            vec![("excess light under the stacked occluders, VSM", Box::new(bleeding("reduction_0")))],
+        ),
+        (
+            "V9",
+            v::v9_bleeding_reduction,
+            vec![
+                ("excess light, A = 0", Box::new(bleeding("reduction_0"))),
+                ("excess light, A = 0.3", Box::new(bleeding("reduction_0.3"))),
+            ],
+        ),
+        (
+            "F4",
+            f::f4_filtering_depth_is_pointless,
+            vec![("mismatch %, linear depth", Box::new(|r| r["reference"]["mismatch_pct"].as_f64().unwrap()))],
+        ),
+    ];
+    for (id, claim, figures) in cases {
+        let section = sections().find(|s| s.id == id).unwrap();
+        let finding = claims::run(&lab, claim).unwrap();
+        let words: Vec<&str> = section.see.split_whitespace().collect();
+        let name = words[words.iter().position(|w| *w == "--example").unwrap() + 1];
+        let mut args: Vec<&str> = words.iter().skip_while(|w| **w != "--").skip(1).copied().collect();
+        let dir = out.join(id);
+        args.extend(["--out", dir.to_str().unwrap()]);
+        let (code, log) = common::run_example(name, &args);
+        assert_eq!(code, 0, "{id}: `{}` failed: {log}", section.see);
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+        for (what, read) in figures {
+            let (page, rerun) = (finding.value(what), read(&report));
+            eprintln!("{id}: {what}: page {page:.2}, `{}` {rerun:.2}", section.see);
+            assert_eq!(
+                format!("{page:.2}"),
+                format!("{rerun:.2}"),
+                "{id}: {what}: `{}` does not reproduce the page",
+                section.see
+            );
+        }
     }
     let _ = std::fs::remove_dir_all(&out);
 }

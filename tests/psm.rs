@@ -108,7 +108,8 @@ fn psm_barely_helps_when_the_camera_looks_at_the_light_and_lispsm_does() {
 fn worst_view_gains(scene: Scene, min_gain: f32) {
     let lab = common::lab();
     let camera_range = scene.camera_range;
-    let [uniform, psm, lispsm] = claims::large_scenes::worst_view_density(&lab, scene).unwrap();
+    let (_, d) = claims::large_scenes::worst_view_density(&lab, scene).unwrap();
+    let [uniform, psm, lispsm] = d.map(|d| d.median);
     let (psm, lispsm) = (uniform / psm, uniform / lispsm);
     eprintln!("worst view ({camera_range:?}): gains {psm:.2}x (PSM) and {lispsm:.2}x (LiSPSM)");
     assert!(psm < 2.0, "PSM gains {psm:.2}x in L4's worst case: the lecture says it barely helps there");

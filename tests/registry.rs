@@ -98,15 +98,61 @@ fn mipmapped_maps_are_right_on_the_first_frame() {
     }
 }
 
+/// The fields DESIGN.md's example contract asks of every report.json.
+const CONTRACT_FIELDS: [&str; 14] = [
+    "example",
+    "technique",
+    "slides",
+    "backend",
+    "gl.renderer",
+    "gl.version",
+    "size",
+    "scene.name",
+    "scene.triangles",
+    "scene.bbox",
+    "camera",
+    "params",
+    "outputs",
+    "timing_ms.frame",
+];
+
+/// The example contract, checked on one finished run in `out`: NAME.png and visibility.png at
+/// the asked size, the lit image not one colour, report.json with the contract's fields and
+/// naming this example, and every file it lists in `outputs` present.
+fn keeps_the_example_contract(name: &str, out: &std::path::Path, size: (u32, u32)) {
+    for png in [format!("{name}.png"), "visibility.png".to_string()] {
+        let image = image::open(out.join(&png)).unwrap_or_else(|e| panic!("{name}: {png}: {e}")).to_rgba8();
+        assert_eq!(image.dimensions(), size, "{name}: {png} is not at the asked size");
+        if png.starts_with(name) {
+            let first = image.get_pixel(0, 0);
+            assert!(image.pixels().any(|p| p != first), "{name}: {png} is a single colour");
+        }
+    }
+    let text = std::fs::read_to_string(out.join("report.json")).unwrap_or_else(|e| panic!("{name}: report.json: {e}"));
+    let report: serde_json::Value = serde_json::from_str(&text).unwrap_or_else(|e| panic!("{name}: report.json: {e}"));
+    for field in CONTRACT_FIELDS {
+        let value = field.split('.').try_fold(&report, |v, key| v.get(key));
+        assert!(value.is_some_and(|v| !v.is_null()), "{name}: report.json lacks {field}");
+    }
+    assert_eq!(report["example"], name, "{name}: report.json names another example");
+    for file in report["outputs"].as_array().unwrap_or_else(|| panic!("{name}: outputs is not a list")) {
+        let file = file.as_str().unwrap_or_else(|| panic!("{name}: an output is not a file name"));
+        assert!(out.join(file).exists(), "{name}: report.json lists {file} but it is not there");
+    }
+}
+
 /// EGL and OSMesa (the same llvmpipe behind two context APIs) render every example alike,
 /// not only point_shadows: FLIP mean and p99 of the lit images at 160x90 (measured: 0 and 0
-/// for all ten, identical pictures).
+/// for all ten, identical pictures). Each run also keeps the example contract; without OSMesa
+/// only the EGL runs and their contract are checked.
 #[test]
 fn every_example_agrees_on_egl_and_osmesa() {
-    if !common::osmesa_available() {
-        common::skipped("libOSMesa.so.8 is not installed (apt-get install libosmesa6)");
-        return;
-    }
+    let backends: &[&str] = if common::osmesa_available() {
+        &["egl", "osmesa"]
+    } else {
+        common::skipped("libOSMesa.so.8 is not installed (apt-get install libosmesa6): EGL alone");
+        &["egl"]
+    };
     let _lock = common::gl_lock();
     let dir = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("examples");
     let mut names: Vec<String> = std::fs::read_dir(dir)
@@ -119,7 +165,7 @@ fn every_example_agrees_on_egl_and_osmesa() {
     for name in names {
         let (_, help) = common::run_example(&name, &["--help"]);
         let mut images = Vec::new();
-        for backend in ["egl", "osmesa"] {
+        for backend in backends {
             let o = out.join(&name).join(backend);
             let mut args = vec!["--backend", backend, "--size", "160x90", "--out", o.to_str().unwrap()];
             if help.contains("--shadow-size") {
@@ -127,9 +173,11 @@ fn every_example_agrees_on_egl_and_osmesa() {
             }
             let (code, log) = common::run_example(&name, &args);
             assert_eq!(code, 0, "{name} on {backend}: {log}");
+            keeps_the_example_contract(&name, &o, (160, 90));
             images.push(image::open(o.join(format!("{name}.png"))).unwrap().to_rgba8());
         }
-        let (mean, p99, _) = common::flip(&images[0], &images[1]);
+        let [egl, osmesa] = &images[..] else { continue };
+        let (mean, p99, _) = common::flip(egl, osmesa);
         eprintln!("{name:<20} EGL vs OSMesa: FLIP mean {mean:.5}, p99 {p99:.4}");
         assert!(mean < 1e-3 && p99 < 1e-2, "{name}: EGL and OSMesa differ (FLIP mean {mean}, p99 {p99})");
     }

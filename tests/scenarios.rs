@@ -16,7 +16,7 @@ fn every_scenario_shows_a_difference_in_its_region() {
     let (w, h) = (640, 360);
     let mut failures = Vec::new();
     for s in SCENARIOS {
-        let r = s.run(&gpu, (w, h), 1, 2).unwrap_or_else(|e| panic!("{}: {e}", s.name));
+        let r = s.run(&gpu, (w, h), 1, 2, shadowlab::report::INSET_ZOOM).unwrap_or_else(|e| panic!("{}: {e}", s.name));
         let [x, y, cw, ch] = r.crop;
         assert!(x + cw <= w && y + ch <= h && cw >= 8 && ch >= 8, "{}: crop {:?} outside {w}x{h}", s.name, r.crop);
         assert!(r.region_pixels > 500, "{}: only {} receivers in the region", s.name, r.region_pixels);
@@ -34,6 +34,16 @@ fn every_scenario_shows_a_difference_in_its_region() {
         for row in &r.rows {
             assert_eq!(row.gl_errors, 0, "{} / {}: GL errors", s.name, row.label);
         }
+        // What the scenario's sentence claims follows from its table.
+        for (sentence, holds) in s.checked(&r.rows) {
+            if !holds {
+                failures.push(format!("{}: its sentence claims {sentence}", s.name));
+            }
+        }
+        assert!(!s.expects.is_empty(), "{}: a sentence that claims nothing checkable", s.name);
+        // The inset is magnified 4x or more, inside the view.
+        let zoom = shadowlab::report::inset_zoom(r.inset, (w, h));
+        assert!(zoom >= 4, "{}: the inset {:?} is magnified only {zoom}x", s.name, r.inset);
         assert_eq!(r.grid.width(), 2 * 2 * w, "{}: two tiles of full view + crop per row", s.name);
     }
     assert!(failures.is_empty(), "{failures:#?}");

@@ -133,12 +133,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let size = if quick { (160, 90) } else { common.size };
     let shadow_sizes: &[u32] = if quick { &[64, 128] } else { &[512, 1024, 2048, 4096] };
     let outputs: &[(u32, u32)] = if quick { &[(96, 54), (160, 90)] } else { &[(640, 360), (1280, 720), (1920, 1080)] };
-    let bunny = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../shared/assets/real/stanford-bunny.obj");
-    let dense = if bunny.exists() {
-        bunny
-    } else {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/stanford-bunny-5k.obj")
-    };
+    let dense = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("assets/models/stanford-bunny.obj");
     let scenes: Vec<String> = if quick {
         vec![common.scene.clone()]
     } else {

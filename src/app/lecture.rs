@@ -77,6 +77,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let bar =
         crate::report::progress(sections().count() as u64, "lecture", "lecture [{bar:40}] {pos}/{len} {msg} {elapsed}");
     let mut outcomes = Vec::new();
+    // Figures a picture prints that none of its section's numbers is (one number, one run).
+    let mut strays = Vec::new();
     for s in sections() {
         bar.set_message(s.id);
         let outcome = if only.as_ref().is_some_and(|ids| !ids.iter().any(|id| id == s.id)) {
@@ -88,6 +90,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
             for claim in s.claims {
                 found.push(super::claims::run(&lab, *claim).with_context(|| format!("section {}", s.id))?);
             }
+            strays.extend(figures_not_in_numbers(&found).into_iter().map(|m| format!("{}: {m}", s.id)));
             Outcome::Found(found)
         };
         outcomes.push(outcome);
@@ -106,7 +109,60 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         })
         .sum();
     println!("lecture: wrote {} in {seconds:.0} s ({errors} GL errors)", out.join("index.html").display());
-    Ok(if errors == 0 { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+    for m in &strays {
+        eprintln!("lecture: a picture prints a figure none of its section's numbers is: {m}");
+    }
+    Ok(if errors == 0 && strays.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
+}
+
+/// The figures a section's pictures print that are not its findings' own: every decimal
+/// number in a picture's labels must be one of the section's numbers at the digits shown (in
+/// the same unit: a fraction printed as a percentage is a miss), or
+/// appear in its verdicts' sentences (from the same run), so a picture drawn at another size
+/// or from another experiment than its numbers is found. Returns "file: figure" per miss.
+pub fn figures_not_in_numbers(findings: &[Finding]) -> Vec<String> {
+    let sentences: Vec<&str> = findings.iter().map(|f| f.judged_by.as_str()).collect();
+    let values: Vec<f64> = findings.iter().flat_map(|f| f.numbers.iter().map(|n| n.1)).collect();
+    let matches = |figure: &str| {
+        let digits = figure.split('.').nth(1).map_or(0, str::len);
+        values.iter().any(|v| format!("{v:.digits$}") == figure)
+            || sentences.iter().any(|s| decimals(s).contains(&figure.to_string()))
+    };
+    let mut out = Vec::new();
+    for f in findings {
+        for p in &f.pictures {
+            for figure in p.texts.iter().flat_map(|t| decimals(t)) {
+                if !matches(&figure) && !p.caption.contains(&figure) {
+                    out.push(format!("{}: {figure}", p.file));
+                }
+            }
+        }
+    }
+    out.sort();
+    out.dedup();
+    out
+}
+
+/// The decimal numbers of `text` ("0.49", "12.5"), as written.
+fn decimals(text: &str) -> Vec<String> {
+    let chars: Vec<char> = text.chars().collect();
+    let mut out = Vec::new();
+    let mut i = 0;
+    while i < chars.len() {
+        let start = i;
+        while i < chars.len() && chars[i].is_ascii_digit() {
+            i += 1;
+        }
+        if i > start && i + 1 < chars.len() && chars[i] == '.' && chars[i + 1].is_ascii_digit() {
+            i += 1;
+            while i < chars.len() && chars[i].is_ascii_digit() {
+                i += 1;
+            }
+            out.push(chars[start..i].iter().collect());
+        }
+        i = i.max(start + 1);
+    }
+    out
 }
 
 /// A section's verdict over its findings: definition when none is judged, else holds only

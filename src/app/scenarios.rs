@@ -24,6 +24,12 @@ use crate::techniques::entry;
 use super::output::write_json;
 use super::renderer::{ReferenceResult, Renderer};
 
+/// compare's flags (by id, space-separated) a scenario refuses as idle: it stages its own scenes, views, lights and
+/// techniques.
+pub const STAGED_FLAGS: &str = "scene techniques light tune tune_budget shadow_size soft_angle no_soft \
+    eye target fov camera_near camera_far light_pos light_dir reference reference_soft \
+    reference_samples path raw no_ground crease ui window";
+
 /// Where a scenario looks closely.
 #[derive(Clone, Copy, Debug)]
 pub enum Region {
@@ -34,7 +40,7 @@ pub enum Region {
 }
 
 /// The ground truth a scenario scores against.
-#[derive(Clone, Copy, Debug)]
+#[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Truth {
     Hard,
     /// An area light of this radius (degrees for the directional light).
@@ -61,6 +67,9 @@ pub struct Scenario {
     /// The smallest spread of region MAE between the best and the worst technique that shows a
     /// difference (the test's margin, from measurement).
     pub margin: f64,
+    /// What `about` claims, as (better, worse) tile labels by region MAE: checked on every run
+    /// (report.md says which hold) and by the scenario test at 640x360.
+    pub expects: &'static [(&'static str, &'static str)],
 }
 
 /// Every scenario, in lecture order.
@@ -85,6 +94,7 @@ pub static SCENARIOS: &[Scenario] = &[
         ],
         // Measured at 640x360, spread of region MAE 0.332: no bias 0.338 against polygon offset 0.006.
         margin: 0.25,
+        expects: &[("glPolygonOffset 2, 4", "no bias"), ("pcf 5x5 plane bias", "pcf 5x5 without plane bias")],
     },
     Scenario {
         name: "contact",
@@ -106,6 +116,7 @@ pub static SCENARIOS: &[Scenario] = &[
         ],
         // Measured at 640x360, spread of region MAE 0.049: convolution 0.052 against polygon offset 0.003.
         margin: 0.037,
+        expects: &[("polygon offset 2, 4", "offset 20, 20000: peter-panning"), ("polygon offset 2, 4", "esm"), ("polygon offset 2, 4", "convolution")],
     },
     Scenario {
         name: "bleeding",
@@ -128,10 +139,11 @@ pub static SCENARIOS: &[Scenario] = &[
         ],
         // Measured at 640x360, spread of region MAE 0.0014: VSM 0.0058 against VSM with reduction 0.0044 (EVSM4 0.0054, MSM 0.0055).
         margin: 0.001,
+        expects: &[("evsm4", "vsm"), ("msm", "vsm"), ("vsm, reduction 0.3", "vsm")],
     },
     Scenario {
         name: "aliasing",
-        about: "long, thin shadows seen from near the ground looking far: the box fitted to the scene wastes texels, the visible fit and cascades spend them where the camera looks (F1, D4-D7, L5)",
+        about: "long, thin shadows seen from near the ground looking far: the box fitted to the scene wastes texels, the visible fit spends them where the camera looks and its tight axes more so; the cascades' 2x2 PCF softens the edges, fewer pixels wrong at a higher MAE (F1, D4-D7, L5)",
         scene: "default",
         eye: Vec3::new(5.5, 0.5, 6.0),
         target: Vec3::new(0.5, 0.0, 2.0),
@@ -150,10 +162,11 @@ pub static SCENARIOS: &[Scenario] = &[
         // visible fit 0.0058 (scene fit 0.0079). Counting the faces edge-on to the light too, as
         // the region did until 12-22, it was 0.0070.
         margin: 0.0027,
+        expects: &[("fit to the visible", "fit to the scene"), ("visible, tight axes", "fit to the visible")],
     },
     Scenario {
         name: "large",
-        about: "the 1.2 km street with the camera looking down its length towards the light, 27 degrees over the horizon (L4's worst view): one uniform map against PSM, LiSPSM and the cascades on the near street (L1-L6)",
+        about: "the 1.2 km street with the camera looking down its length towards the light, 27 degrees over the horizon (L4's worst view): one uniform map against PSM, LiSPSM and the cascades on the near street; SDSM's tight cascades beat the uniform map there (L1-L6, B4)",
         scene: "large",
         eye: Vec3::new(0.0, 1.7, 0.0),
         target: Vec3::new(0.0, 1.2, -60.0),
@@ -175,6 +188,7 @@ pub static SCENARIOS: &[Scenario] = &[
         // cascades 0.0066). The walls along the street are edge-on to this light (N·L = 0):
         // they shade the same lit or shadowed and are not scored.
         margin: 0.0034,
+        expects: &[("cascades, sdsm", "uniform")],
     },
     Scenario {
         name: "soft",
@@ -196,10 +210,11 @@ pub static SCENARIOS: &[Scenario] = &[
         ],
         // Measured at 640x360, spread of region MAE 0.0044: 5x5 PCF 0.0068 against PCSS 0.0024.
         margin: 0.0033,
+        expects: &[("pcss", "pcf 2x2"), ("pcss", "pcf 5x5"), ("pcss", "vsm"), ("pcss", "esm"), ("pcss", "msm")],
     },
     Scenario {
         name: "ao",
-        about: "the niche and its floor: screen-space AO sees only the depth buffer, GTAO integrates the horizons, baking traces the scene (A1-A10, B5)",
+        about: "the niche and its floor: screen-space AO sees only the depth buffer, GTAO integrates the horizons and beats both SSAO variants, baking traces the scene and beats GTAO (A1-A10, B5)",
         scene: "default",
         eye: Vec3::new(-2.2, 1.3, 4.6),
         target: Vec3::new(-4.6, 0.5, 3.6),
@@ -215,6 +230,7 @@ pub static SCENARIOS: &[Scenario] = &[
         ],
         // Measured at 640x360, spread of region MAE 0.083: SSAO crytek 0.121 against baked 0.038 (GTAO 0.078).
         margin: 0.063,
+        expects: &[("gtao", "ssao hemisphere"), ("gtao", "ssao crytek"), ("baked", "gtao")],
     },
 ];
 
@@ -238,15 +254,30 @@ pub struct ScenarioRow {
     pub gl_errors: usize,
 }
 
-/// A scenario's results: the rows, the crop rectangle (pixels: x, y, w, h) and the pictures.
+/// A scenario's results: the rows, the crop rectangle (pixels: x, y, w, h), the window of it
+/// the insets magnify, and the pictures.
 pub struct ScenarioResult {
     pub rows: Vec<ScenarioRow>,
     pub crop: [u32; 4],
+    pub inset: [u32; 4],
     pub region_pixels: usize,
     pub grid: RgbaImage,
 }
 
 impl Scenario {
+    /// `expects` judged on `rows`: per pair, the sentence with the run's numbers and whether
+    /// it holds (a label missing from the rows does not).
+    pub fn checked(&self, rows: &[ScenarioRow]) -> Vec<(String, bool)> {
+        let mae = |label: &str| rows.iter().find(|r| r.label == label).map(|r| r.region_mae);
+        self.expects
+            .iter()
+            .map(|&(better, worse)| match (mae(better), mae(worse)) {
+                (Some(b), Some(w)) => (format!("{better} below {worse} in region MAE ({b:.4} < {w:.4})"), b < w),
+                _ => (format!("{better} below {worse}: a tile the scenario does not have"), false),
+            })
+            .collect()
+    }
+
     /// The scene with the scenario's camera and light.
     pub fn scene(&self) -> anyhow::Result<Scene> {
         let mut scene = Scene::load(self.scene, LoadOptions::default())?;
@@ -303,6 +334,17 @@ impl Scenario {
         }
     }
 
+    /// The errors of `visibility` against `truth` as the tiles paint them, on the scored
+    /// receivers.
+    fn overlay<'a>(&self, visibility: &'a [f32], truth: &'a ReferenceResult) -> ErrorOverlay<'a> {
+        ErrorOverlay {
+            visibility,
+            reference: &truth.reference,
+            mask: &truth.scored,
+            threshold: self.overlay_threshold(),
+        }
+    }
+
     fn model(&self) -> LightModel {
         match self.truth {
             Truth::Soft(radius) => LightModel::Soft { radius, samples: 64 },
@@ -326,6 +368,7 @@ impl Scenario {
             truth: Truth::Hard,
             techniques: &[],
             margin: 0.0,
+            expects: &[],
         })
     }
 
@@ -374,46 +417,32 @@ impl Scenario {
     }
 
     /// Renders every technique of the scenario at `size` (`frames` frames each), scores it
-    /// against the truth on the region and lays out the grid, `columns` tiles a row.
-    pub fn run(&self, gpu: &Rc<Gpu>, size: (u32, u32), frames: u32, columns: usize) -> anyhow::Result<ScenarioResult> {
+    /// against the truth on the region and lays out the grid, `columns` tiles a row, each view
+    /// beside its inset magnified `zoom` times (at least [`crate::report::INSET_ZOOM`]): the
+    /// region itself when it is that small, else its window where the tiles are most often
+    /// wrong, the same window on every tile.
+    pub fn run(
+        &self,
+        gpu: &Rc<Gpu>,
+        size: (u32, u32),
+        frames: u32,
+        columns: usize,
+        zoom: u32,
+    ) -> anyhow::Result<ScenarioResult> {
         check_size(size)?;
         let scene = self.scene()?;
         let (w, h) = size;
         let mut rows = Vec::new();
-        let mut tiles = Vec::new();
-        let mut crop = [0, 0, w, h];
-        let mut region_pixels = 0;
-        for (i, &(label, name, flags)) in self.techniques.iter().enumerate() {
+        // Each tile's frame and its own truth (AO's is traced at the technique's radius).
+        let mut shots = Vec::new();
+        let (mut crop, mut region_pixels) = ([0, 0, w, h], 0);
+        for &(label, name, flags) in self.techniques {
             let flags: Vec<String> = flags.iter().map(|f| f.to_string()).collect();
             let (r, truth, score) = self
                 .score(gpu, &scene, size, frames, name, &flags)
                 .with_context(|| format!("scenario {}: {label}", self.name))?;
             (crop, region_pixels) = (score.crop, score.region_pixels);
-            if i == 0 {
-                let reference = gray_image(&truth.reference, w, h);
-                let label = match self.truth {
-                    Truth::Hard => "ray-traced reference".to_string(),
-                    Truth::Soft(r) => format!("ray-traced reference, a {r} deg sun"),
-                    Truth::Ao => "ray-traced AO".to_string(),
-                };
-                tiles.push(Some(Tile { image: view_with_inset(&reference, None, crop, (w, h)), label }));
-            }
-            let visibility = r.main_pass.visibility();
-            let overlay = ErrorOverlay {
-                visibility: &visibility,
-                reference: &truth.reference,
-                mask: &truth.scored,
-                threshold: self.overlay_threshold(),
-            };
-            let metric = if matches!(self.truth, Truth::Ao) {
-                format!("region AO MAE {:.3}", score.mae)
-            } else {
-                format!("region MAE {:.3}, {:.1}% wrong", score.mae, score.mismatch_pct)
-            };
-            tiles.push(Some(Tile {
-                image: view_with_inset(&r.main_pass.lit(), Some(&overlay), crop, (w, h)),
-                label: format!("{label} ({name})\n{metric}"),
-            }));
+            shots.push((r.main_pass.lit(), r.main_pass.visibility(), truth));
             rows.push(ScenarioRow {
                 label,
                 entry: name,
@@ -423,7 +452,33 @@ impl Scenario {
                 gl_errors: score.gl_errors,
             });
         }
-        Ok(ScenarioResult { rows, crop, region_pixels, grid: grid(tiles, columns, Rgba([20, 20, 24, 255])) })
+        // Where the tiles are wrong most often: the inset for a region larger than it.
+        let wrong: Vec<f32> = (0..(w * h) as usize)
+            .map(|i| shots.iter().filter(|(_, v, t)| self.overlay(v, t).color(i).is_some()).count() as f32)
+            .collect();
+        let inset = crate::report::inset_window(&wrong, w, h, crop, zoom.max(crate::report::INSET_ZOOM));
+        let (_, _, truth) = shots.first().context("a scenario without techniques")?;
+        let label = match self.truth {
+            Truth::Hard => "ray-traced reference".to_string(),
+            Truth::Soft(r) => format!("ray-traced reference, a {r} deg sun"),
+            Truth::Ao => "ray-traced AO".to_string(),
+        };
+        let mut tiles = vec![Some(Tile {
+            image: view_with_inset(&gray_image(&truth.reference, w, h), None, inset, (w, h)),
+            label,
+        })];
+        for ((lit, visibility, truth), row) in shots.iter().zip(&rows) {
+            let metric = if matches!(self.truth, Truth::Ao) {
+                format!("region AO MAE {:.3}", row.region_mae)
+            } else {
+                format!("region MAE {:.3}, {:.1}% wrong", row.region_mae, row.region_mismatch_pct)
+            };
+            tiles.push(Some(Tile {
+                image: view_with_inset(lit, Some(&self.overlay(visibility, truth)), inset, (w, h)),
+                label: format!("{} ({})\n{metric}", row.label, row.entry),
+            }));
+        }
+        Ok(ScenarioResult { rows, crop, inset, region_pixels, grid: grid(tiles, columns, Rgba([20, 20, 24, 255])) })
     }
 }
 
@@ -460,7 +515,7 @@ pub struct RegionScore {
 pub fn run_named(gpu: &Rc<Gpu>, name: &str, size: (u32, u32), frames: u32, out: &Path) -> anyhow::Result<()> {
     let list: Vec<&Scenario> = if name == "all" { SCENARIOS.iter().collect() } else { vec![scenario(name)?] };
     for s in list {
-        let result = s.run(gpu, size, frames, 2)?;
+        let result = s.run(gpu, size, frames, 2, crate::report::INSET_ZOOM)?;
         let dir = out.join(s.name);
         std::fs::create_dir_all(&dir).with_context(|| format!("cannot create {}", dir.display()))?;
         save_png(&dir.join("grid.png"), &result.grid)?;
@@ -473,13 +528,29 @@ pub fn run_named(gpu: &Rc<Gpu>, name: &str, size: (u32, u32), frames: u32, out: 
             ("Red in the crops: false shadow; blue: missing shadow.", "whole view % wrong")
         };
         let mut md = format!(
-            "# Scenario `{}`\n\n{}\n\nRegion of interest: {} receiver pixels in the crop (x {}, y {}, {}x{}) at {}x{}. {legend}\n\n| tile | entry | region MAE | region % wrong | {whole} |\n|---|---|---|---|---|\n",
-            s.name, s.about, result.region_pixels, result.crop[0], result.crop[1], result.crop[2], result.crop[3], size.0, size.1
+            "# Scenario `{}`\n\n{}\n\nRegion of interest: {} receiver pixels in the crop (x {}, y {}, {}x{}) at {}x{}; each tile's inset magnifies {} (x {}, y {}, {}x{}), {}x nearest neighbour. {legend}\n\n| tile | entry | region MAE | region % wrong | {whole} |\n|---|---|---|---|---|\n",
+            s.name, s.about, result.region_pixels, result.crop[0], result.crop[1], result.crop[2], result.crop[3], size.0, size.1,
+            if result.inset == result.crop { "the whole crop" } else { "the crop's window where the tiles are most often wrong" },
+            result.inset[0], result.inset[1], result.inset[2], result.inset[3],
+            crate::report::inset_zoom(result.inset, size)
         );
         for r in &result.rows {
             md += &format!(
                 "| {} | {} | {:.4} | {:.2} | {:.3} |\n",
                 r.label, r.entry, r.region_mae, r.region_mismatch_pct, r.whole_view
+            );
+        }
+        let checked = s.checked(&result.rows);
+        if !checked.is_empty() {
+            md += "\nWhat the sentence above claims, checked on this run's table:\n\n";
+            for (sentence, holds) in &checked {
+                md += &format!("- {sentence}: {}\n", if *holds { "holds" } else { "**does not hold**" });
+            }
+        }
+        for (sentence, _) in checked.iter().filter(|c| !c.1) {
+            eprintln!(
+                "compare --scenario {}: the scenario's sentence claims {sentence}, which does not hold on this run",
+                s.name
             );
         }
         write_atomic(&dir.join("report.md"), md.as_bytes())?;
@@ -496,8 +567,10 @@ pub fn run_named(gpu: &Rc<Gpu>, name: &str, size: (u32, u32), frames: u32, out: 
                 "about": s.about,
                 "size": [size.0, size.1],
                 "crop": result.crop,
+                "inset": result.inset,
                 "region_pixels": result.region_pixels,
                 "techniques": rows,
+                "expects": checked.iter().map(|(sentence, holds)| json!({ "claim": sentence, "holds": holds })).collect::<Vec<_>>(),
                 "outputs": ["grid.png", "report.md", "report.json"],
             }),
         )?;

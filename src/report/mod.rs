@@ -1,12 +1,17 @@
 //! What a run leaves behind: timing statistics, PNGs (with labelled grids for side-by-side
 //! pictures) and the pieces of `report.json` that every example shares.
 
+mod error_views;
 mod image_grid;
 pub mod plot;
 
+pub use error_views::{
+    diverging_key, heaviest_window, inset_window, inset_zoom, signed_difference_image, view_with_inset, ErrorOverlay,
+    FALSE_SHADOW, INSET_ZOOM, MISSING_SHADOW,
+};
 pub use image_grid::{
-    density_legend_image, draw_label, gray_image, grid, header_band, heat_color, heaviest_window, note_text, shrink,
-    stack, take_smallest_text, view_with_inset, ErrorOverlay, Tile, FALSE_SHADOW, MISSING_SHADOW,
+    density_legend_image, draw_label, gray_image, grid, header_band, heat_color, note_text, shrink, stack,
+    take_smallest_text, take_texts, Tile,
 };
 
 use std::collections::BTreeMap;

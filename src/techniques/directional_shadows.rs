@@ -450,12 +450,16 @@ impl Technique for DirectionalShadows {
 
 impl DirectionalShadows {
     /// The fits seen from the light (D1, D4, D5, D7): the depth map of the scene's box fit,
-    /// 640x640, with the three fits' rectangles outlined on it — the scene's box (D4, white),
+    /// inset in a 640x640 picture, with the three fits' rectangles outlined on it — the scene's box (D4, white),
     /// the visible receivers and their casters with the fixed axes (D6, cyan) and with the
     /// tight axes (D7, magenta) — each labelled with its median screen pixels per texel from
     /// this frame's camera. All three share the light's Z, so each rectangle projects exactly.
     fn fits_image(&self, frame: &Frame) -> anyhow::Result<image::RgbaImage> {
+        // The box fit's map is the whole map: drawn inset by a margin, so that its white
+        // rectangle lies on the dark background and what the other fits reach beyond it shows.
         const SIDE: u32 = 640;
+        const MARGIN: u32 = 56;
+        const INNER: u32 = SIDE - 2 * MARGIN;
         let fits = [
             ("box (D4)", Fit::Scene, Axes::Any, image::Rgba([255, 255, 255, 255])),
             ("visible (D6)", Fit::Visible, Axes::Any, image::Rgba([40, 220, 240, 255])),
@@ -474,13 +478,15 @@ impl DirectionalShadows {
                 Some(img) => img,
                 None => {
                     box_frame = variant.fit.view_projection();
-                    // Texels nothing was drawn into (the clear depth) in blue-grey, so that
-                    // the white box outline shows on the map's edge.
+                    // Texels nothing was drawn into (the clear depth) in blue-grey.
                     let mut map = variant.map.image();
                     for p in map.pixels_mut().filter(|p| p.0[0] == 255) {
                         *p = image::Rgba([70, 90, 140, 255]);
                     }
-                    image.insert(image::imageops::resize(&map, SIDE, SIDE, image::imageops::FilterType::Triangle))
+                    let map = image::imageops::resize(&map, INNER, INNER, image::imageops::FilterType::Triangle);
+                    let mut canvas = image::RgbaImage::from_pixel(SIDE, SIDE, image::Rgba([36, 38, 46, 255]));
+                    image::imageops::overlay(&mut canvas, &map, MARGIN as i64, MARGIN as i64);
+                    image.insert(canvas)
                 }
             };
             // The rectangle's corners: light space -> world -> the box fit's map.
@@ -489,11 +495,12 @@ impl DirectionalShadows {
                 .iter()
                 .map(|&(x, y)| {
                     let p = box_frame.project_point3(to_world.project_point3(Vec3::new(x, y, 0.0)));
-                    ((p.x * 0.5 + 0.5) * (SIDE - 2) as f32, (0.5 - p.y * 0.5) * (SIDE - 2) as f32)
+                    let at = |t: f32| MARGIN as f32 - 1.0 + t * (INNER + 1) as f32;
+                    (at(p.x * 0.5 + 0.5), at(0.5 - p.y * 0.5))
                 })
                 .collect();
             for k in 0..4 {
-                // Two pixels wide, so that a rectangle on the map's edge still shows.
+                // Two pixels wide, so that a rectangle along another's edge still shows.
                 for d in [0.0, 1.0] {
                     let (a, b) = (corners[k], corners[(k + 1) % 4]);
                     draw_line(img, (a.0 + d, a.1 + d), (b.0 + d, b.1 + d), color);
@@ -501,10 +508,20 @@ impl DirectionalShadows {
             }
             labels.push((format!("{label}{density}"), color));
         }
-        let mut img = anyhow::Context::context(image, "no fit drawn")?;
-        draw_label(&mut img, 4, 4, "seen from the light", 2);
+        let map = anyhow::Context::context(image, "no fit drawn")?;
+        // The key in a band under the map, so that no label covers a fit's rectangle.
+        let rows = 1 + labels.len() as u32;
+        let mut img = image::RgbaImage::from_pixel(SIDE, SIDE + rows * 26 + 8, image::Rgba([20, 20, 24, 255]));
+        image::imageops::overlay(&mut img, &map, 0, 0);
+        draw_label(
+            &mut img,
+            4,
+            SIDE + 4,
+            &format!("seen from the light; view {}x{}", frame.view.width, frame.view.height),
+            2,
+        );
         for (i, (text, color)) in labels.iter().enumerate() {
-            let y = SIDE - (labels.len() - i) as u32 * 26 - 4;
+            let y = SIDE + 4 + (i as u32 + 1) * 26;
             draw_label(&mut img, 4, y, &format!("   {text}"), 2);
             for dy in 6..18 {
                 for dx in 10..34 {

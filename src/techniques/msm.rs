@@ -15,7 +15,8 @@
 //! **At 64 bits (`--quantize`).** The paper's optimized quantization: the moments go through a
 //! fixed affine map into a basis where they spread over [0, 1], are stored in RGBA16 (half the
 //! memory, VSM's) and are mapped back after filtering; the coarser storage needs a larger
-//! bias, 6·10⁻⁵ by default. `quantization.png` puts 128 and 64 bits side by side.
+//! bias, 6·10⁻⁵ by default. `quantization.png` puts 128 and 64 bits side by side,
+//! `quantization_error.png` where they differ.
 
 use serde::Serialize;
 
@@ -187,7 +188,7 @@ impl MomentFilter for Msm {
     }
 
     // -----------------------------------------------------------------------------------------
-    // Debug view: 128 bits (RGBA32F) beside 64 (the optimized RGBA16 basis)
+    // Debug views: 128 bits (RGBA32F) beside 64 (the optimized RGBA16 basis), and where they differ
     // -----------------------------------------------------------------------------------------
     fn pictures(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
         let stored = |storage: Storage| {
@@ -204,7 +205,27 @@ impl MomentFilter for Msm {
             ],
             true,
         )?;
-        Ok(vec![("quantization.png".into(), quantization)])
+        // At display size the three frames look alike: where they differ, each 16-bit storage's
+        // shadow factor against the 32-bit one's, the difference amplified 20x.
+        let pass = super::main_pass::MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height)?;
+        let (w, h) = (frame.view.width as u32, frame.view.height as u32);
+        let visibility = |storage| -> anyhow::Result<Vec<f32>> {
+            pass.render(frame, &mut stored(storage)()?);
+            Ok(pass.visibility())
+        };
+        let float32 = visibility(Storage::Float32)?;
+        let mut tiles = Vec::new();
+        for (storage, name) in [(Storage::Optimized16, "optimized basis"), (Storage::Plain16, "plain moments")] {
+            let v = visibility(storage)?;
+            let d: Vec<f32> = v.iter().zip(&float32).map(|(a, b)| (a - b).abs()).collect();
+            let off = d.iter().filter(|x| **x > 0.05).count();
+            let image =
+                image::RgbaImage::from_fn(w, h, |x, y| crate::report::heat_color(20.0 * d[(y * w + x) as usize]));
+            let label = format!("RGBA16, {name}: |RGBA32F - it| x 20\n{off} of {} px off by more than 0.05", d.len());
+            tiles.push(Some(crate::report::Tile { image, label }));
+        }
+        let error = crate::report::grid(tiles, 2, image::Rgba([0, 0, 0, 255]));
+        Ok(vec![("quantization.png".into(), quantization), ("quantization_error.png".into(), error)])
     }
 
     fn report_extra(&self) -> serde_json::Value {

@@ -175,12 +175,19 @@ impl Vsm {
             frame.view.looking_at(frame.view.camera.target + Vec3::new(1.5, -frame.view.camera.target.y, 2.5), 8.0),
         ));
         let (g, s) = (frame.gpu, frame.scene);
+        // Unblurred, and the default variance floor (1e-7), which alone hides most of the acne,
+        // lowered to 1e-12 in both tiles, so that the moment bias is what differs between them.
+        let floored = |moment_bias| {
+            let mut v = self.unblurred(g, s, moment_bias)?;
+            v.params.bound.min_variance = 1e-12;
+            Ok(v)
+        };
         Ok(Some(side_by_side(
             frame,
             &views,
             &[
-                (&|| self.unblurred(g, s, false), &|_| "unblurred, moment bias off (V3)".into()),
-                (&|| self.unblurred(g, s, true), &|_| "unblurred, moment bias on (V7)".into()),
+                (&|| floored(false), &|_| "moment bias off (V3)".into()),
+                (&|| floored(true), &|_| "moment bias on (V7)".into()),
             ],
             true,
         )?))

@@ -9,7 +9,7 @@ use anyhow::Context as _;
 use glam::Vec3;
 use image::RgbaImage;
 
-use crate::report::Timings;
+use crate::report::{grid, Tile, Timings};
 use crate::scene::Light;
 use crate::techniques::gtao::{Gtao, GtaoParams};
 use crate::techniques::ssao::{Ssao, SsaoParams};
@@ -17,7 +17,7 @@ use crate::techniques::Frame;
 
 /// The section's points, in the lecture's order.
 pub static SECTIONS: &[Section] = &[
-    section!("A1", "Ambient occlusion", "Ambient light comes from everywhere, a stand-in for the many bounces of the rendering equation. Being light, it can be shadowed: corners, recesses, cracks and joints darken.", "cargo run --release --example compare -- --scenario ao", "scenarios", [a_ambient_occlusion], false),
+    section!("A1", "Ambient occlusion", "Ambient light comes from everywhere, a stand-in for the many bounces of the rendering equation. Being light, it can be shadowed: corners, recesses, cracks and joints darken.", "cargo run --release --example compare -- --scenario ao --size 640x360", "scenarios", [a_ambient_occlusion], false),
     section!("A2", "Baking ignores the other objects", "Bake AO into a texture per model and multiply ambient light by it: fast, but blind to occlusion between different objects and to animation.", "cargo run --release --example ao_bake -- --bake per-object", "ao_bake", [a2_baking_misses_other_objects], true),
     section!("A3", "AO on the fly", "On the fly, from heuristics: SSAO, HBAO, HBAO+, HDAO, VXAO… Works on any scene; harder, slower, parameters tuned per scene (A1's picture).", "cargo run --release --example ssao", "ssao", [], true),
     section!("A4", "Screen-space AO", "SSAO (Crytek, 2007) uses only what reaches the screen: the depth buffer, not the geometry or renders from elsewhere (A1's picture sets it beside ray-traced AO).", "cargo run --release --example ssao -- --variant crytek", "ssao", [], true),
@@ -32,13 +32,13 @@ pub static SECTIONS: &[Section] = &[
 /// A1, A3, A4: what AO darkens, from screen-space AO, GTAO and baking against ray-traced AO
 /// (definitions, shown).
 pub fn a_ambient_occlusion(lab: &Lab) -> anyhow::Result<Finding> {
-    Ok(Finding::definition("ambient light shadowed: corners, recesses and joints darken")
-        .picture("ao.png", "compare --scenario ao: the niche and its floor; ray-traced AO first, then SSAO, GTAO and baked AO, the crops magnified (red: darker than the truth by 0.15, blue: lighter)", lab.scenario_grid("ao")?))
+    Finding::definition("ambient light shadowed: corners, recesses and joints darken")
+        .scenario(lab, "ao.png", "compare --scenario ao: the niche and its floor; ray-traced AO first, then SSAO, GTAO and baked AO, the crops magnified (red: darker than the truth by 0.15, blue: lighter)", "ao")
 }
 
 /// A2: baking each object alone ignores occlusion between objects: the ground beside a box,
 /// baked per object, stays fully open; baked with the scene it darkens.
-pub fn a2_baking_misses_other_objects(_lab: &Lab) -> anyhow::Result<Finding> {
+pub fn a2_baking_misses_other_objects(lab: &Lab) -> anyhow::Result<Finding> {
     use crate::reference::bake::{bake_scene, texel_points, BakeMode, BakeParams};
     let ground = MeshBuilder::new("ground", Vec3::ONE)
         .quad(Vec3::new(-3.0, 0.0, 3.0), Vec3::X * 6.0, -Vec3::Z * 6.0, 24)
@@ -70,19 +70,27 @@ pub fn a2_baking_misses_other_objects(_lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("ground AO beside the box, per object", a as f64)
     .number("ground AO beside the box, scene", t as f64)
-    .picture("ground.png", "the ground's baked AO seen from above, each texel where it lies (the box stands in the middle; dark red: no texel): baked alone it is white, the box unseen; baked with the scene it darkens around the box's foot", {
+    .picture("ground.png", "the ground's baked AO seen from above, each texel where it lies (dark red: no texel; the box's footprint, where the ground is hidden under it, outlined in yellow and left out): baked alone it is white, the box unseen; baked with the scene it darkens around the box's foot", {
         // Each ground texel's AO splatted where it lies, the ground [-3, 3]² seen from above.
         let tile = |values: &[f32], label: &str| {
             let mut image = RgbaImage::from_pixel(320, 320, image::Rgba([90, 60, 60, 255]));
+            let at = |v: f32| ((v + 3.0) / 6.0 * 320.0) as i32;
             for (p, v) in points.iter().zip(values) {
-                let Some(p) = p else { continue };
-                let (px, py) = (((p.x + 3.0) / 6.0 * 320.0) as i32, ((p.z + 3.0) / 6.0 * 320.0) as i32);
+                // Under the box the ground is hidden: its AO is never seen, so not shown.
+                let Some(p) = p.filter(|p| p.x.abs().max(p.z.abs()) > 0.5) else { continue };
+                let (px, py) = (at(p.x), at(p.z));
                 let g = (v.clamp(0.0, 1.0) * 255.0) as u8;
                 for (dx, dy) in (-4..=4).flat_map(|dx| (-4..=4).map(move |dy| (dx, dy))) {
                     let (x, y) = (px + dx, py + dy);
                     if (0..320).contains(&x) && (0..320).contains(&y) {
                         image.put_pixel(x as u32, y as u32, image::Rgba([g, g, g, 255]));
                     }
+                }
+            }
+            let (lo, hi) = (at(-0.5), at(0.5));
+            for t in lo..=hi {
+                for (x, y) in [(t, lo), (t, hi), (lo, t), (hi, t)] {
+                    image.put_pixel(x as u32, y as u32, image::Rgba([255, 210, 0, 255]));
                 }
             }
             Some(crate::report::Tile { image, label: label.to_string() })
@@ -92,6 +100,10 @@ pub fn a2_baking_misses_other_objects(_lab: &Lab) -> anyhow::Result<Finding> {
             2,
             image::Rgba([20, 20, 24, 255]),
         )
+    })
+    .picture("bake_compare.png", "the ao_bake example's own picture of the default stage, 640x360: baked per object beside baked with the scene; per object, nothing darkens the ground where the objects stand on it", {
+        let r = lab.entry("ao_bake", stage("default")?, None, (640, 360), &[])?;
+        debug_image(&r, "bake_compare.png")?
     }))
 }
 
@@ -227,8 +239,13 @@ fn ssao_pictures(lab: &Lab, f: Finding, which: &[&str]) -> anyhow::Result<Findin
     let [x1, y1] = [0, 1].map(|k| boxes.iter().map(|b| b[k] + b[k + 2]).max().unwrap_or(1));
     let (w, h) = (x1 - x0, y1 - y0);
     let k = (1280 / w.max(1)).max(1);
+    let mut crops = Vec::new();
+    for image in all {
+        crops.push(image::imageops::crop_imm(&image?, x0, y0, w, h).to_image());
+    }
+    let (lo, hi) = stretch_contrast(&mut crops);
     let mut f = f;
-    for (file, image) in ["banding.png", "noise.png", "blurred.png"].iter().zip(all) {
+    for (file, crop) in ["banding.png", "noise.png", "blurred.png"].iter().zip(crops) {
         if !which.contains(file) {
             continue;
         }
@@ -237,11 +254,10 @@ fn ssao_pictures(lab: &Lab, f: Finding, which: &[&str]) -> anyhow::Result<Findin
             "noise.png" => "the set rotated per pixel: noise",
             _ => "rotated and blurred: acceptable",
         };
-        let magnified = super::magnified(&image::imageops::crop_imm(&image?, x0, y0, w, h).to_image(), k);
         f = f.picture(
             file,
-            &format!("{caption} (magnified {k}x, nearest neighbour; the same crop in A8-A10)"),
-            magnified,
+            &format!("{caption} (magnified {k}x, nearest neighbour; contrast stretched: AO {lo:.2} black to {hi:.2} white; the same crop and stretch in A8-A10)"),
+            super::magnified(&crop, k),
         );
     }
     Ok(f)
@@ -304,30 +320,47 @@ pub fn a10_blur(lab: &Lab) -> anyhow::Result<Finding> {
     ssao_pictures(lab, f, &["banding.png", "noise.png", "blurred.png"])
 }
 
+/// The AO images of [`ao_views`] with their labels: the ray-traced AO, GTAO, SSAO hemisphere,
+/// SSAO crytek.
+pub(super) type AoViews = Vec<(RgbaImage, String)>;
+
 /// AO error against ray-traced AO (MAE, correlation) on the default view, 640x360, of GTAO
-/// and the two SSAO variants at GTAO's samples per pixel and radius.
-pub(super) fn ao_scores(lab: &Lab) -> anyhow::Result<[(f64, f64); 3]> {
+/// and the two SSAO variants at GTAO's samples per pixel and radius, and from the same frames
+/// their images to picture: the ray-traced AO, then GTAO and the two SSAO variants, each
+/// labelled with its score (white: open, black: occluded).
+/// The labels are drawn by the caller's grid, so that they count as its picture's text.
+pub(super) fn ao_views(lab: &Lab) -> anyhow::Result<([(f64, f64); 3], AoViews)> {
     use crate::techniques::gtao::{Gtao, GtaoParams};
     use crate::techniques::ssao::{Ssao, SsaoParams, Variant};
     lab.memo("ao scores", || {
         let g: GtaoParams = default_params();
-        let score = |r: Renderer| -> anyhow::Result<(f64, f64)> {
-            let ao = r.reference(LightModel::Hard)?.ao.context("an AO reference")?;
+        let (w, h) = (640, 360);
+        let mut tiles = Vec::new();
+        let mut score = |name: &str, r: Renderer| -> anyhow::Result<(f64, f64)> {
+            let reference = r.reference(LightModel::Hard)?;
+            let ao = reference.ao.context("an AO reference")?;
+            if tiles.is_empty() {
+                tiles.push((crate::report::gray_image(&reference.reference, w, h), "ray-traced AO (the truth)".into()));
+            }
+            let label = format!("{name}\nMAE {:.4}  correlation {:.3}", ao.mae, ao.correlation);
+            tiles.push((crate::report::gray_image(&r.main_pass.visibility(), w, h), label));
             Ok((ao.mae, ao.correlation))
         };
-        let gtao = score(lab.build::<Gtao>(stage("default")?, None, (640, 360), g.clone())?)?;
-        let ssao = |variant| -> anyhow::Result<(f64, f64)> {
+        let gtao = score("GTAO", lab.build::<Gtao>(stage("default")?, None, (w, h), g.clone())?)?;
+        let mut ssao = |name: &str, variant| -> anyhow::Result<(f64, f64)> {
             let p = SsaoParams { variant, samples: g.samples_per_pixel(), radius: g.radius, ..default_params() };
-            score(lab.build::<Ssao>(stage("default")?, None, (640, 360), p)?)
+            score(name, lab.build::<Ssao>(stage("default")?, None, (w, h), p)?)
         };
-        Ok([gtao, ssao(Variant::Hemisphere)?, ssao(Variant::Crytek)?])
+        let scores = [gtao, ssao("SSAO, hemisphere", Variant::Hemisphere)?, ssao("SSAO, crytek", Variant::Crytek)?];
+        Ok((scores, tiles))
     })
 }
 
 /// A5, A6: the hemisphere's occupied fraction, estimated by Monte Carlo against the depth
 /// buffer, follows ray-traced AO: SSAO's correlation with it.
 pub fn a5_hemisphere_estimate(lab: &Lab) -> anyhow::Result<Finding> {
-    let [_, hemisphere, crytek] = ao_scores(lab)?;
+    let ([_, hemisphere, crytek], views) = ao_views(lab)?;
+    let (picture, note) = ao_grid(&views, &[2, 0]);
     Ok(Finding::judged(
         hemisphere.1 > 0.5,
         format!("SSAO against ray-traced AO on the default view: hemisphere MAE {:.4}, correlation {:.3}; Crytek's sphere MAE {:.4}, correlation {:.3} (holds if the hemisphere estimate correlates above 0.5)", hemisphere.0, hemisphere.1, crytek.0, crytek.1),
@@ -335,18 +368,31 @@ pub fn a5_hemisphere_estimate(lab: &Lab) -> anyhow::Result<Finding> {
     .number("SSAO hemisphere MAE", hemisphere.0)
     .number("SSAO hemisphere correlation", hemisphere.1)
     .number("SSAO crytek correlation", crytek.1)
-    .picture("estimate.png", "the default view's AO: SSAO's hemisphere estimate against the depth buffer beside the ray-traced AO it follows (white: open, black: occluded)", {
-        let g: GtaoParams = default_params();
-        let p = SsaoParams { samples: g.samples_per_pixel(), radius: g.radius, ..default_params() };
-        let r = lab.build::<Ssao>(stage("default")?, None, (640, 360), p)?;
-        let truth = r.reference(LightModel::Hard)?;
-        let (w, h) = (r.view.width as u32, r.view.height as u32);
-        let tiles = vec![
-            Some(crate::report::Tile { image: crate::report::gray_image(&r.main_pass.visibility(), w, h), label: format!("SSAO hemisphere, {} samples", g.samples_per_pixel()) }),
-            Some(crate::report::Tile { image: crate::report::gray_image(&truth.reference, w, h), label: "ray-traced AO".into() }),
-        ];
-        crate::report::grid(tiles, 2, image::Rgba([20, 20, 24, 255]))
-    }))
+    .picture("estimate.png", &format!("the default view's AO at 640x360, the frame scored: SSAO's hemisphere estimate against the depth buffer (GTAO's samples per pixel and radius) beside the ray-traced AO it follows (white: open, black: occluded; {note})"), picture))
+}
+
+/// The views of [`ao_views`] at `which`, two a row, labels in the band above each, with one
+/// contrast stretch for all of them (see [`stretch_contrast`]), and the caption's note of it.
+pub(super) fn ao_grid(views: &AoViews, which: &[usize]) -> (RgbaImage, String) {
+    let mut images: Vec<RgbaImage> = which.iter().map(|&i| views[i].0.clone()).collect();
+    let (lo, hi) = stretch_contrast(&mut images);
+    let tiles = images.into_iter().zip(which).map(|(image, &i)| Some(Tile { image, label: views[i].1.clone() }));
+    let note = format!("contrast stretched alike: AO {lo:.2} black to {hi:.2} white");
+    (grid(tiles.collect(), 2, image::Rgba([20, 20, 24, 255])), note)
+}
+
+/// AO on the default stage is nearly white (most of it is open): one contrast stretch for
+/// `images` together, from their 1st percentile to their brightest, so that bands, noise and
+/// the differences between techniques show and the images stay comparable. Returns the AO
+/// drawn black and white.
+fn stretch_contrast(images: &mut [RgbaImage]) -> (f32, f32) {
+    let mut values: Vec<f32> = images.iter().flat_map(|c| c.pixels().map(|p| p[0] as f32 / 255.0)).collect();
+    let (lo, hi) = (crate::report::percentile(&mut values, 0.01), values.iter().copied().fold(0.0f32, f32::max));
+    let stretch = |v: u8| (((v as f32 / 255.0 - lo) / (hi - lo).max(1e-3)).clamp(0.0, 1.0) * 255.0).round() as u8;
+    for image in images.iter_mut() {
+        image.pixels_mut().for_each(|p| p.0 = [stretch(p[0]), stretch(p[1]), stretch(p[2]), 255]);
+    }
+    (lo, hi)
 }
 
 /// A7: the point set is a small texture whose texels hold the points: read back, it is the

@@ -4,15 +4,16 @@ use crate::reference::LightModel;
 use crate::report::Timings;
 use crate::scene::Light;
 use crate::techniques::evsm::{Evsm, EvsmParams, C_FLOAT32_LIMIT, OVERFLOWING_C};
-use crate::techniques::vsm::ChebyshevParams;
 use crate::techniques::{default_params, Frame, Technique, TechniqueBuild};
 use anyhow::Context as _;
 
-use super::ambient_occlusion::{ao_scores, crop_to_content};
-use super::vsm::vsm_bleeding;
+use super::ambient_occlusion::{ao_grid, ao_views, crop_to_content};
+use super::vsm::{VSM_A0, VSM_A3};
+use super::SCENARIO_SIZE;
 use super::{
-    contact_region, debug_image, region_error_in, stacked_bleeding, stage, Finding, Lab, RegionError, Section, Verdict,
+    contact_region, debug_image, region_error_in, stage, Finding, Lab, RegionError, Section, Variant, Verdict,
 };
+use image::RgbaImage;
 
 use crate::app::renderer::Renderer;
 use crate::techniques::pcss::{contact_hardening, Pcss, PcssParams};
@@ -26,30 +27,29 @@ pub static SECTIONS: &[Section] = &[
     section!("B5", "Ground-truth AO", "Per pixel, a few slices; in each the highest horizon both ways, clamped to the normal's hemisphere, and the cosine-weighted visible arc in closed form (BEYOND.md B5).", "cargo run --release --example gtao -- --reference", "gtao", [b5_gtao_beats_ssao], false),
 ];
 
-/// Under the stacked occluders at 1280x720: EVSM4's region error at VSM's bleeding
-/// reduction A = 0 and 0.3.
-fn evsm_bleeding(lab: &Lab) -> anyhow::Result<(RegionError, RegionError)> {
-    use crate::techniques::evsm::{Evsm, EvsmParams};
-    let at = |a| -> anyhow::Result<RegionError> {
-        let p = EvsmParams { bound: ChebyshevParams { bleed_reduction: a, ..default_params() }, ..default_params() };
-        stacked_bleeding(&lab.build::<Evsm>(stage("default")?, None, (1280, 720), p)?)
-    };
-    Ok((at(0.0)?, at(0.3)?))
-}
-
 /// B1: EVSM4 bleeds less than VSM under the stacked occluders, without and with the
 /// reduction A = 0.3.
 pub fn b1_evsm_bleeds_less(lab: &Lab) -> anyhow::Result<Finding> {
-    let ((v0, v3), (e0, e3)) = (vsm_bleeding(lab)?, evsm_bleeding(lab)?);
+    let (image, e) = lab.bleeding(
+        &[
+            VSM_A0,
+            ("evsm4", "evsm", &["--bleed-reduction", "0"]),
+            VSM_A3,
+            ("evsm4, A = 0.3", "evsm", &["--bleed-reduction", "0.3"]),
+        ],
+        50.0,
+    )?;
+    let [v0, e0, v3, e3] = [e[0], e[1], e[2], e[3]];
     let r = lab.entry("evsm", stage("default")?, None, (640, 360), &[])?;
     Ok(Finding::judged(
         v0.pixels > 1000 && e0.excess_light < v0.excess_light && e3.excess_light < v3.excess_light,
-        format!("excess light under the stacked occluders ({} px): VSM {:.4}, EVSM4 {:.4} at A = 0; {:.4} and {:.4} at A = 0.3 (holds if EVSM4 is lower at both)", v0.pixels, v0.excess_light, e0.excess_light, v3.excess_light, e3.excess_light),
+        format!("excess light under the stacked occluders ({} px at {}x{}): VSM {:.4}, EVSM4 {:.4} at A = 0; {:.4} and {:.4} at A = 0.3 (holds if EVSM4 is lower at both)", v0.pixels, SCENARIO_SIZE.0, SCENARIO_SIZE.1, v0.excess_light, e0.excess_light, v3.excess_light, e3.excess_light),
     )
     .number("excess light VSM, A = 0", v0.excess_light)
     .number("excess light EVSM4, A = 0", e0.excess_light)
     .number("excess light VSM, A = 0.3", v3.excess_light)
     .number("excess light EVSM4, A = 0.3", e3.excess_light)
+    .picture("excess_light.png", "the light VSM and EVSM4 let in under the stacked occluders, without and with the reduction A = 0.3, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), beside the window where VSM bleeds most, magnified 4x", image)
     .picture("overflow.png", "EVSM's exponent against float32: at the limit and past it", debug_image(&r, "overflow.png")?))
 }
 
@@ -64,7 +64,7 @@ fn contact_leak(lab: &Lab, name: &str, extra: &[&str]) -> anyhow::Result<RegionE
 pub fn b1_evsm_leaks_less_at_contacts(lab: &Lab) -> anyhow::Result<Finding> {
     let esm = contact_leak(lab, "esm", &["--blur", "2"])?;
     let evsm = contact_leak(lab, "evsm", &["--blur", "2"])?;
-    Ok(Finding::judged(
+    Finding::judged(
         esm.pixels > 1000 && evsm.excess_light < esm.excess_light,
         format!(
             "excess light at the contacts ({} px): ESM {:.4}, EVSM4 {:.4} at blur 2 (holds if EVSM4 is lower)",
@@ -73,11 +73,7 @@ pub fn b1_evsm_leaks_less_at_contacts(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("contact excess light, ESM", esm.excess_light)
     .number("contact excess light, EVSM4", evsm.excess_light)
-    .picture(
-        "contact.png",
-        "compare --scenario contact: the floating plate and the boxes' feet from a low camera",
-        lab.scenario_grid("contact")?,
-    ))
+    .scenario(lab, "contact.png", "the floating plate and the boxes' feet from a low camera", "contact")
 }
 
 /// B1: EVSM2 takes VSM's memory, EVSM4 twice.
@@ -101,36 +97,39 @@ pub fn b1_evsm_memory(lab: &Lab) -> anyhow::Result<Finding> {
     .number("EVSM4 bytes", evsm4 as f64))
 }
 
-/// Excess light under the stacked occluders (1280x720) of MSM and of EVSM2.
-fn msm_and_evsm2_bleeding(lab: &Lab) -> anyhow::Result<(RegionError, RegionError)> {
-    lab.memo("msm bleeding", || {
-        let at = |name: &str| stacked_bleeding(&lab.entry(name, stage("default")?, None, (1280, 720), &[])?);
-        Ok((at("msm")?, at("evsm:2")?))
+/// B2's experiment: VSM, EVSM2, EVSM4 and MSM under the stacked occluders ([`Lab::bleeding`]).
+fn b2_bleeding(lab: &Lab) -> anyhow::Result<(RgbaImage, [RegionError; 4])> {
+    lab.memo("b2 bleeding", || {
+        let (image, e) =
+            lab.bleeding(&[VSM_A0, ("evsm2", "evsm:2", &[]), ("evsm4", "evsm", &[]), ("msm", "msm", &[])], 50.0)?;
+        Ok((image, [e[0], e[1], e[2], e[3]]))
     })
 }
 
 /// B2: MSM bleeds less than VSM under the stacked occluders.
 pub fn b2_msm_bleeds_less_than_vsm(lab: &Lab) -> anyhow::Result<Finding> {
-    let ((vsm, _), (msm, _)) = (vsm_bleeding(lab)?, msm_and_evsm2_bleeding(lab)?);
+    let (image, [vsm, evsm2, evsm4, msm]) = b2_bleeding(lab)?;
     let cut = 100.0 * (1.0 - msm.excess_light / vsm.excess_light);
     let r = lab.entry("msm", stage("default")?, None, (640, 360), &[])?;
     Ok(Finding::judged(
         msm.excess_light < vsm.excess_light,
-        format!("excess light under the stacked occluders: VSM {:.4}, MSM {:.4}, {cut:.0}% less (holds if lower; BEYOND says \"far less\": judge the size yourself)", vsm.excess_light, msm.excess_light),
+        format!("excess light under the stacked occluders ({} px at {}x{}): VSM {:.4}, MSM {:.4}, {cut:.0}% less (holds if lower; BEYOND says \"far less\": judge the size yourself)", vsm.pixels, SCENARIO_SIZE.0, SCENARIO_SIZE.1, vsm.excess_light, msm.excess_light),
     )
     .number("excess light VSM", vsm.excess_light)
     .number("excess light MSM", msm.excess_light)
-    .picture("excess_light.png", "under the stacked occluders (compare --scenario bleeding's view): the light each technique lets into the shadow (3 px or more inside its edge, so the blur's penumbra is left out), amplified 50x (dark: none; heat from blue up to red at 0.02), the region magnified", lab.excess_light(&["vsm", "evsm:2", "evsm", "msm"], 50.0)?)
-    .picture("quantization.png", "MSM's moments at 32 bits, through the optimized 16-bit basis, and plain 16-bit", debug_image(&r, "quantization.png")?))
+    .number("excess light EVSM2", evsm2.excess_light)
+    .number("excess light EVSM4", evsm4.excess_light)
+    .picture("excess_light.png", "the light each technique lets in under the stacked occluders, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), beside the window where VSM bleeds most, magnified 4x", image)
+    .picture("quantization_error.png", "the msm example's own picture, 640x360: where MSM's shadow at 16 bits differs from its shadow at 32 bits, through the optimized basis and as plain moments (the difference amplified 20x: dark blue none, red 0.05 and more)", debug_image(&r, "quantization_error.png")?))
 }
 
 /// B2: MSM bleeds less than EVSM2 (at EVSM4's memory).
 pub fn b2_msm_against_evsm2(lab: &Lab) -> anyhow::Result<Finding> {
-    let (msm, evsm2) = msm_and_evsm2_bleeding(lab)?;
+    let (_, [_, evsm2, _, msm]) = b2_bleeding(lab)?;
     Ok(Finding::judged(
         msm.excess_light < evsm2.excess_light,
         format!(
-            "excess light under the stacked occluders: MSM {:.4}, EVSM2 {:.4} (holds if MSM is lower)",
+            "excess light under the stacked occluders (B2's first picture): MSM {:.4}, EVSM2 {:.4} (holds if MSM is lower)",
             msm.excess_light, evsm2.excess_light
         ),
     )
@@ -214,16 +213,12 @@ pub fn b3_pcss_beats_fixed_pcf(lab: &Lab) -> anyhow::Result<Finding> {
     f.verdict = if pcss < best.0 { Verdict::Holds } else { Verdict::DoesNotHold };
     f.judged_by = format!("MAE against the 2 deg soft reference: PCSS {pcss:.5}, the best fixed PCF ({0}x{0}) {1:.5} (holds if PCSS is lower)", best.1, best.0);
     let gaps = penumbra_crops(lab, best.1, model)?;
-    Ok(f.number("MAE, PCSS", pcss).picture(
+    f.number("MAE, PCSS", pcss).picture(
         "gaps.png",
         &format!("the gaps stage (plates at different heights over the ground), where the penumbras differ most, magnified 4x: the shadow factor of the 2 deg soft reference, of PCSS and of the best fixed PCF ({0}x{0}) on the default stage: PCSS's penumbra widens with the gap, the fixed kernel's does not", best.1),
         gaps,
     )
-    .picture(
-        "soft.png",
-        "compare --scenario soft: a 2 deg sun; PCSS, PCF, VSM, ESM and MSM against the soft reference",
-        lab.scenario_grid("soft")?,
-    ))
+    .scenario(lab, "soft.png", "a 2 deg sun; PCSS, PCF, VSM, ESM and MSM against the soft reference", "soft")
 }
 
 /// B3's crops: on the `gaps` stage (640x360), the window where PCSS and the fixed PCF
@@ -250,49 +245,70 @@ fn penumbra_crops(lab: &Lab, kernel: u32, model: LightModel) -> anyhow::Result<i
 }
 
 /// Mismatch (% of receivers) and median / p95 pixels per texel of 4 cascades of 1024² on
-/// `scene` at 1280x720 with the split range and partition given.
-pub fn cascade_score(lab: &Lab, scene: &str, split: &str, partition: &str) -> anyhow::Result<(f64, f32, f32)> {
-    let r = lab.entry(
-        "cascaded_shadows",
-        stage(scene)?,
-        None,
-        (1280, 720),
-        &["--cascades", "4", "--shadow-size", "1024", "--split-range", split, "--partition", partition],
-    )?;
+/// `scene` at `size` with the split range and partition given (B4's variants; the tests
+/// measure more of them).
+pub fn cascade_score(
+    lab: &Lab,
+    scene: &str,
+    split: &str,
+    partition: &str,
+    size: (u32, u32),
+) -> anyhow::Result<(f64, f32, f32)> {
+    let flags = ["--cascades", "4", "--shadow-size", "1024", "--split-range", split, "--partition", partition];
+    let r = lab.entry("cascaded_shadows", stage(scene)?, None, size, &flags)?;
     let d = r.main_pass.texel_density().context("texel density")?;
     Ok((r.reference(LightModel::Hard)?.metrics.mismatch_pct, d.0, d.1))
 }
 
+/// Four 1024² cascades with the split range and partition given, as a picture's variant.
+fn cascades(label: &'static str, split: &'static str) -> Variant<'static> {
+    let flags: &'static [&'static str] = match split {
+        "planes" => &["--cascades", "4", "--shadow-size", "1024", "--split-range", "planes", "--partition", "slice"],
+        _ => &["--cascades", "4", "--shadow-size", "1024", "--split-range", "depth", "--partition", "tight"],
+    };
+    (label, "cascaded_shadows", flags)
+}
+
 /// B4: SDSM (cascades split between the nearest and farthest visible depth, tight
 /// partitions) scores better than the practical split of [near, far] at the same memory: on
-/// the default stage by mismatch, on the street by texel density.
+/// the default stage by mismatch, on the street by texel density (both 640x360).
 pub fn b4_sdsm_beats_the_practical_split(lab: &Lab) -> anyhow::Result<Finding> {
-    let (planes, ..) = cascade_score(lab, "default", "planes", "slice")?;
-    let (sdsm, ..) = cascade_score(lab, "default", "depth", "tight")?;
-    let (_, lp_median, lp_p95) = cascade_score(lab, "large", "planes", "slice")?;
-    let (_, ls_median, ls_p95) = cascade_score(lab, "large", "depth", "tight")?;
+    let variants = [cascades("practical split", "planes"), cascades("SDSM", "depth")];
+    let (errors, m) = lab.error_views(&stage("default")?, None, (640, 360), &variants, 2)?;
+    let (density, d) = lab.density_views(&stage("large")?, None, (640, 360), &variants, 2)?;
+    let (planes, sdsm) = (m[0].mismatch_pct, m[1].mismatch_pct);
+    let (lp, ls) = (d[0], d[1]);
     Ok(Finding::judged(
-        sdsm < planes && ls_median < lp_median && ls_p95 < lp_p95,
-        format!("default stage mismatch: practical split {planes:.3}%, SDSM {sdsm:.3}%; street px per texel (median / p95): practical {lp_median:.2} / {lp_p95:.1}, SDSM {ls_median:.2} / {ls_p95:.1} (holds if SDSM wins all three)"),
+        sdsm < planes && ls.median < lp.median && ls.p95 < lp.p95,
+        format!("at 640x360: default stage mismatch, practical split {planes:.2}%, SDSM {sdsm:.2}%; street px per texel (median / p95): practical {:.2} / {:.2}, SDSM {:.2} / {:.2} (holds if SDSM wins all three)", lp.median, lp.p95, ls.median, ls.p95),
     )
     .number("mismatch %, practical split, default", planes)
     .number("mismatch %, SDSM, default", sdsm)
-    .number("px per texel median, practical, street", lp_median as f64)
-    .number("px per texel median, SDSM, street", ls_median as f64)
+    .number("false shadow %, practical split, default", m[0].false_shadow_pct)
+    .number("false shadow %, SDSM, default", m[1].false_shadow_pct)
+    .number("missing shadow %, practical split, default", m[0].missing_shadow_pct)
+    .number("missing shadow %, SDSM, default", m[1].missing_shadow_pct)
+    .number("px per texel median, practical, street", lp.median as f64)
+    .number("px per texel median, SDSM, street", ls.median as f64)
+    .number("px per texel p95, practical, street", lp.p95 as f64)
+    .number("px per texel p95, SDSM, street", ls.p95 as f64)
     .picture(
         "street_texels.png",
-        "screen pixels per texel on the street (blue: sharp, red: blocky), four 1024² cascades split over [near, far] against SDSM's split over the visible depths, 640x360 (the numbers: 1280x720)",
-        lab.density_views(&stage("large")?, None, (640, 360), &[
-            ("practical split", "cascaded_shadows", &["--cascades", "4", "--shadow-size", "1024", "--split-range", "planes", "--partition", "slice"]),
-            ("SDSM", "cascaded_shadows", &["--cascades", "4", "--shadow-size", "1024", "--split-range", "depth", "--partition", "tight"]),
-        ], 2)?,
+        "screen pixels per texel on the street (blue: sharp, red: blocky), four 1024² cascades split over [near, far] against SDSM's split over the visible depths",
+        density,
+    )
+    .picture(
+        "default_errors.png",
+        "the default stage's error against the ray-traced truth (red: false shadow, blue: missing), the same two splits",
+        errors,
     ))
 }
 
 /// B5: GTAO's MAE below and correlation above both SSAO variants at equal samples per pixel
 /// and radius, against ray-traced AO on the default view.
 pub fn b5_gtao_beats_ssao(lab: &Lab) -> anyhow::Result<Finding> {
-    let [g, h, c] = ao_scores(lab)?;
+    let ([g, h, c], views) = ao_views(lab)?;
+    let (picture, note) = ao_grid(&views, &[0, 1, 2, 3]);
     let r = lab.entry("gtao", stage("default")?, None, (640, 360), &[])?;
     Ok(Finding::judged(
         g.0 < h.0 && g.0 < c.0 && g.1 > h.1 && g.1 > c.1,
@@ -302,7 +318,7 @@ pub fn b5_gtao_beats_ssao(lab: &Lab) -> anyhow::Result<Finding> {
     .number("correlation GTAO", g.1)
     .number("MAE SSAO hemisphere", h.0)
     .number("MAE SSAO crytek", c.0)
-    .picture("ao.png", "compare --scenario ao: ray-traced AO first, then SSAO (hemisphere, crytek), GTAO and baked AO, each beside the same crop magnified (red: darker than the truth by 0.15, blue: lighter)", lab.scenario_grid("ao")?)
+    .picture("gtao_ssao.png", &format!("the default view at 640x360, the very frames scored: ray-traced AO, GTAO and the two SSAO variants at GTAO's samples per pixel and radius (white: open, black: occluded; {note})"), picture)
     .picture("gtao_blurred.png", "GTAO on the default stage, blurred", crop_to_content(&debug_image(&r, "blurred.png")?)))
 }
 

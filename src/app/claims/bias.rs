@@ -25,7 +25,7 @@ use serde::Serialize;
 
 use crate::gl::Gpu;
 use crate::reference::LightModel;
-use crate::report::{grid, ErrorOverlay, Tile};
+use crate::report::{grid, ErrorOverlay, Tile, FALSE_SHADOW};
 use crate::scene::{Light, Scene};
 use crate::techniques::bias::{Bias, BiasMethodParams, Method};
 use crate::techniques::{default_params, Technique, TechniqueBuild};
@@ -260,14 +260,15 @@ pub fn plot(path: &std::path::Path, title: &str, rows: &[SweepRow]) -> anyhow::R
                 .iter()
                 .zip(COLORS)
                 .map(|(&method, color)| {
-                    let (name, values) = parameter(method, false);
+                    let (_, values) = parameter(method, false);
                     let points = values
                         .iter()
                         .filter_map(|&v| worst(rows, method, v, elevations))
                         .map(|(pp, acne)| (100.0 * pp, 100.0 * acne))
                         .collect();
                     Series {
-                        label: format!("{} ({name})", crate::params::flag_value(&method)),
+                        // The method alone: a narrow legend hides fewer points.
+                        label: crate::params::flag_value(&method),
                         points,
                         color,
                         dashed: false,
@@ -277,13 +278,14 @@ pub fn plot(path: &std::path::Path, title: &str, rows: &[SweepRow]) -> anyhow::R
             (band.to_string(), series)
         })
         .collect();
-    // Acne at or below 0.01% drawn at 0.01% (a log axis has no zero).
+    // Peter-panning at or below 0.1% and acne at or below 0.01% drawn at those floors (a log
+    // axis has no zero; the sweep's acne-free settings sit on the acne floor).
     panels_png(
         path,
         title,
-        "peter-panning: contacts the bias left lit, %",
+        "peter-panning: contacts the bias left lit, % (log)",
         "acne: lit receivers darkened, % (log)",
-        0.01,
+        (0.1, 0.01),
         &panels,
     )
 }
@@ -539,11 +541,11 @@ pub fn b6_adaptive_least_peter_panning(lab: &Lab) -> anyhow::Result<Finding> {
         for (i, v) in pp.iter().enumerate() {
             f = f.number(
                 &format!(
-                    "{}: {} peter-panning, acne-free at every elevation",
+                    "{}: {} peter-panning %, acne-free at every elevation",
                     sweeps[i].0,
                     crate::params::flag_value(&method)
                 ),
-                v.unwrap_or(f64::NAN),
+                v.map_or(f64::NAN, |v| 100.0 * v),
             );
         }
         said.push(format!(
@@ -554,7 +556,13 @@ pub fn b6_adaptive_least_peter_panning(lab: &Lab) -> anyhow::Result<Finding> {
     }
     f.verdict = if holds { super::Verdict::Holds } else { super::Verdict::DoesNotHold };
     f.judged_by = format!("peter-panning at each method's setting acne-free at every elevation, default stage / bunny: {} (holds if no other method's is lower than the adaptive bias's by more than {:.0} point on either scene)", said.join("; "), 100.0 * TIE);
-    Ok(f.picture("bias_crops.png", "the default stage under a 15° light, 640x360: red where the frame shadows what the truth lights (acne), blue where it lights what the truth shadows (peter-panning at the contacts and detached shadows)", crops(lab)?))
+    let (image, shown) = crops(lab)?;
+    for (what, acne, detached) in shown {
+        f = f
+            .number(&format!("15° view: {what} acne %"), acne)
+            .number(&format!("15° view: {what} detached %"), detached);
+    }
+    Ok(f.picture("bias_crops.png", "the default stage under a 15° light, 640x360: red the acne each label counts (lit receivers away from every edge, darkened), orange the other pixels shadowed that the truth lights (the shadow edges' rounding), blue where it lights what the truth shadows (peter-panning at the contacts and detached shadows)", image))
 }
 
 /// `better` detaches fewer contacts than `worse` at their acne-free settings, in the bands
@@ -578,12 +586,12 @@ fn compare_methods(lab: &Lab, better: Method, worse: Method, bands: &[Band], cla
             ));
             f = f
                 .number(
-                    &format!("{scene}: {} peter-panning, {band}", crate::params::flag_value(&better)),
-                    a.unwrap_or(f64::NAN),
+                    &format!("{scene}: {} peter-panning %, {band}", crate::params::flag_value(&better)),
+                    a.map_or(f64::NAN, |v| 100.0 * v),
                 )
                 .number(
-                    &format!("{scene}: {} peter-panning, {band}", crate::params::flag_value(&worse)),
-                    c.unwrap_or(f64::NAN),
+                    &format!("{scene}: {} peter-panning %, {band}", crate::params::flag_value(&worse)),
+                    c.map_or(f64::NAN, |v| 100.0 * v),
                 );
         }
     }
@@ -593,11 +601,17 @@ fn compare_methods(lab: &Lab, better: Method, worse: Method, bands: &[Band], cla
     Ok(f)
 }
 
+/// False shadow the acne figure does not count (at a shadow's edge), in the crops.
+const OTHER_FALSE_SHADOW: image::Rgba<u8> = image::Rgba([240, 150, 30, 255]);
+
+/// A crop's setting, its acne % and its detached contacts %.
+type Shown = (String, f64, f64);
+
 /// The pictures beside the plot: under a 15° light on the default stage (640x360, whole
 /// views), a small constant (acne), the acne-free constant, a large one (detached), the
 /// acne-free slope factor, normal offset and adaptive bias, each with its errors painted (red
-/// false shadow, blue missing).
-fn crops(lab: &Lab) -> anyhow::Result<RgbaImage> {
+/// false shadow, blue missing); and each tile's (setting, acne %, detached %).
+fn crops(lab: &Lab) -> anyhow::Result<(RgbaImage, Vec<Shown>)> {
     let sweeps = sweeps(lab)?;
     let rows = &sweeps[0].1;
     let scene = stage("default")?;
@@ -616,6 +630,7 @@ fn crops(lab: &Lab) -> anyhow::Result<RgbaImage> {
     ];
     let contacts = Contacts::new(&lab.gpu, &scene, light, (640, 360), &default_params())?;
     let mut tiles = Vec::new();
+    let mut shown = Vec::new();
     for (method, value) in variants {
         let r = lab.build::<Bias>(
             scene.clone(),
@@ -627,20 +642,23 @@ fn crops(lab: &Lab) -> anyhow::Result<RgbaImage> {
         let visibility = r.main_pass.visibility();
         let overlay =
             ErrorOverlay { visibility: &visibility, reference: &truth.reference, mask: &truth.mask, threshold: 0.5 };
+        // Red only where the label's acne counts (a lit receiver away from every edge, darkened),
+        // so that "acne 0.00%" shows no red; the other false shadow (the edges' rounding) orange.
+        let counted = super::vsm::acne_among(&r, &contacts.acne_checked);
         let mut lit = r.main_pass.lit();
         for (i, px) in lit.pixels_mut().enumerate() {
-            if let Some(c) = overlay.color(i) {
-                *px = c;
-            }
+            *px = match overlay.color(i) {
+                _ if counted[i] => FALSE_SHADOW,
+                Some(FALSE_SHADOW) => OTHER_FALSE_SHADOW,
+                Some(c) => c,
+                None => *px,
+            };
         }
         let (acne, _, pp, _) = errors(&r, &contacts)?;
-        let label = format!(
-            "{} {value}: acne {:.1}%, detached {:.0}%",
-            crate::params::flag_value(&method),
-            100.0 * acne,
-            100.0 * pp
-        );
+        let what = format!("{} {value}", crate::params::flag_value(&method));
+        let label = format!("{what}: acne {:.2}%, detached {:.1}%", 100.0 * acne, 100.0 * pp);
         tiles.push(Some(Tile { image: lit, label }));
+        shown.push((what, 100.0 * acne, 100.0 * pp));
     }
-    Ok(grid(tiles, 2, image::Rgba([30, 30, 30, 255])))
+    Ok((grid(tiles, 2, image::Rgba([30, 30, 30, 255])), shown))
 }

@@ -12,7 +12,7 @@ use crate::techniques::{default_params, Frame, MainPass, Technique, TechniqueBui
 /// The section's points, in the lecture's order.
 pub static SECTIONS: &[Section] = &[
     section!("E1", "The exponential", "ESM approximates the step by F(z) = min(1, exp(C·(z0 - z))) = min(1, exp(-C·z)·exp(C·z0)) (E2's picture is the result).", "cargo run --release --example esm", "esm", [], true),
-    section!("E2", "Store exp(C·z0)", "Interpolating those functions is interpolating exp(C·z0), so the map stores exp(C·z0).", "cargo run --release --example esm -- --blur 0", "esm", [e2_stored_exponential], true),
+    section!("E2", "Store exp(C·z0)", "Interpolating those functions is interpolating exp(C·z0), so the map stores exp(C·z0).", "cargo run --release --example esm -- --c 40 --blur 0 --shadow-size 512 --size 640x360", "esm", [e2_stored_exponential], true),
     section!("E3", "Multiply by exp(-C·z)", "The shader multiplies the filtered value by exp(-C·z); above 1 (z < z0) the receiver is lit (E2's picture).", "cargo run --release --example esm", "esm", [], true),
     section!("E4", "Filterable, but C is bounded", "Pros: filterable, simple. Cons: needs floating-point storage, and C must be large, which runs into float32's range.", "cargo run --release --example esm -- --c 200 --log-space", "esm", [e4_precision_limit], true),
 ];
@@ -32,14 +32,16 @@ pub fn e2_stored_exponential(lab: &Lab) -> anyhow::Result<Finding> {
         worst = worst.max((m - expected).abs() / expected);
         written += usize::from(*d < 1.0);
     }
-    let r = lab.entry("esm", stage("default")?, None, (640, 360), &[])?;
+    // The picture at the experiment's settings, as the section's command renders it.
+    let r =
+        lab.entry("esm", stage("default")?, None, (640, 360), &["--c", "40", "--blur", "0", "--shadow-size", "512"])?;
     Ok(Finding::judged(
         written > 10_000 && worst < 1e-5,
         format!("{written} texels written; the worst relative difference between a texel and exp(C z0) is {worst:.1e} (holds under 1e-5, float32's rounding)"),
     )
     .number("texels written", written as f64)
     .number("worst relative error against exp(C z0)", worst as f64)
-    .picture("esm.png", "the default stage with ESM (C = 80, blurred)", r.main_pass.lit()))
+    .picture("esm.png", "the default stage with the map read back above: ESM at C = 40, unblurred, 512², 640x360 (the edges show the map's texels, softened only by the exponential's falloff)", r.main_pass.lit()))
 }
 
 /// Texels of a blurred ESM map (512²) of `frame`'s stage that are not finite numbers at

@@ -3,7 +3,6 @@
 use super::{debug_image, shadow_passes_alone, stage, Finding, Lab, Section};
 use crate::app::renderer::Renderer;
 use crate::gl::Gpu;
-use crate::reference::LightModel;
 use crate::techniques::{default_params, Technique, TechniqueBuild};
 use anyhow::Context as _;
 use glam::Vec3;
@@ -14,10 +13,10 @@ use crate::techniques::{Frame, MainPass};
 
 /// The section's points, in the lecture's order.
 pub static SECTIONS: &[Section] = &[
-    section!("F1", "Texels show, more on larger scenes", "Plain shadow mapping shows the map's texels as a staircase on shadow edges; the larger the scene, the larger the texels; worst when the shadow moves.", "cargo run --release --example compare -- --scenario aliasing", "lecture", [f1_texels_grow_with_the_scene], false),
+    section!("F1", "Texels show, more on larger scenes", "Plain shadow mapping shows the map's texels as a staircase on shadow edges; the larger the scene, the larger the texels; worst when the shadow moves.", "cargo run --release --example compare -- --scenario aliasing --size 640x360", "lecture", [f1_texels_grow_with_the_scene], false),
     section!("F2", "Move the projection by whole texels", "For a directional light, when the camera moves, move the shadow projection only by whole texels: the staircase stays but stops crawling. It does not help a moving light.", "cargo run --release --example directional_shadows -- --axes any --snap --path orbit --frames 8", "directional_shadows", [f2_snapping], true),
     section!("F3", "Smooth the shadow", "The second fix: blur the shadow test's result (approximate soft shadows) to hide the texels.", "cargo run --release --example pcf -- --filter grid --kernel 5", "pcf", [f3_smoothing_widens_the_penumbra], true),
-    section!("F4", "Filtering the depth map is pointless", "Blurring, linearly filtering or mipmapping the depth map itself and comparing against the interpolated depth gives artefacts and hides nothing.", "cargo run --release --example pcf -- --filter linear-depth", "pcf", [f4_filtering_depth_is_pointless], false),
+    section!("F4", "Filtering the depth map is pointless", "Blurring, linearly filtering or mipmapping the depth map itself and comparing against the interpolated depth gives artefacts and hides nothing.", "cargo run --release --example pcf -- --filter linear-depth --shadow-size 256 --size 640x360 --reference", "pcf", [f4_filtering_depth_is_pointless], false),
     section!("F5", "Hardware PCF reads 4 texels", "A shadow sampler with linear filtering (hardware PCF) blends the compares of the 4 neighbouring texels, and no more.", "cargo run --release --example pcf -- --filter hardware", "pcf", [f5_hardware_pcf_is_four_texels], true),
     section!("F6", "A shader blur is O(N²)", "A wider blur in the final shader reads an N x N grid of texels per pixel: a non-separable filter, N² reads.", "cargo run --release --example pcf -- --filter grid --kernel 9", "lecture", [f6_grid_cost], false),
     section!("F7", "Wanted: values that filter", "Wanted: a shadow map whose values make sense to interpolate. Then the texture toolbox applies (linear filtering, mipmaps, blur), and the blur can run once after the map is made instead of per pixel in the final shader (E4's and V9's pictures are such maps, blurred beforehand).", "cargo run --release --example vsm -- --blur 2", "lecture", [], true),
@@ -32,13 +31,13 @@ pub fn f1_texels_grow_with_the_scene(lab: &Lab) -> anyhow::Result<Finding> {
         Ok(r.main_pass.texel_density().context("texel density")?.0)
     };
     let (small, large) = (density("default")?, density("large")?);
-    Ok(Finding::judged(
+    Finding::judged(
         large > small,
         format!("median screen pixels per texel with the whole scene fitted: default stage {small:.2}, the street {large:.2} (holds if the larger scene's texels cover more pixels)"),
     )
     .number("px per texel, default stage", small as f64)
     .number("px per texel, street", large as f64)
-    .picture("aliasing.png", "compare --scenario aliasing: long shadows far from the camera, the crop magnified (red: false shadow, blue: missing)", lab.scenario_grid("aliasing")?))
+    .scenario(lab, "aliasing.png", "long shadows far from the camera, the crop magnified (red: false shadow, blue: missing)", "aliasing")
 }
 
 /// F2: moving the projection by whole texels stops the shadows crawling as the camera
@@ -120,33 +119,48 @@ pub fn f3_smoothing_widens_the_penumbra(lab: &Lab) -> anyhow::Result<Finding> {
     ))
 }
 
-/// F4: filtering the depth map itself is worse than filtering the compare (1280x720):
+/// F4: filtering the depth map itself is worse than filtering the compare (640x360):
 /// more mismatch and more false shadow than hardware PCF.
 pub fn f4_filtering_depth_is_pointless(lab: &Lab) -> anyhow::Result<Finding> {
-    let score = |name: &str| -> anyhow::Result<crate::reference::VisibilityMetrics> {
-        Ok(lab.entry(name, stage("default")?, None, (1280, 720), &[])?.reference(LightModel::Hard)?.metrics)
-    };
-    let (linear, hardware) = (score("pcf:linear-depth")?, score("pcf:hardware")?);
+    let (image, m) = lab.error_views(
+        &stage("default")?,
+        None,
+        (640, 360),
+        // On the 256² map of F3 and F5, where the texels show at display size.
+        &[
+            ("nearest", "pcf:nearest", &["--shadow-size", "256"]),
+            ("linear-depth (F4)", "pcf:linear-depth", &["--shadow-size", "256"]),
+            ("linear-depth + mipmaps (F4)", "pcf:linear-depth", &["--shadow-size", "256", "--mipmaps"]),
+            ("hardware PCF (F5)", "pcf:hardware", &["--shadow-size", "256"]),
+        ],
+        2,
+    )?;
+    let (linear, hardware) = (m[1], m[3]);
     Ok(Finding::judged(
         linear.mismatch_pct > hardware.mismatch_pct && linear.false_shadow_pct > hardware.false_shadow_pct,
-        format!("mismatch against the ray-traced truth: linearly filtered depth {:.3}% (false shadow {:.3}%), hardware PCF {:.3}% ({:.3}%) (holds if filtering the depth is worse on both)", linear.mismatch_pct, linear.false_shadow_pct, hardware.mismatch_pct, hardware.false_shadow_pct),
+        format!("mismatch against the ray-traced truth at 640x360, 256² map: linearly filtered depth {:.2}% (false shadow {:.2}%, missing {:.2}%), hardware PCF {:.2}% ({:.2}%, {:.2}%) (holds if filtering the depth is worse on both)", linear.mismatch_pct, linear.false_shadow_pct, linear.missing_shadow_pct, hardware.mismatch_pct, hardware.false_shadow_pct, hardware.missing_shadow_pct),
     )
     .number("mismatch %, linear depth", linear.mismatch_pct)
     .number("false shadow %, linear depth", linear.false_shadow_pct)
+    .number("missing shadow %, linear depth", linear.missing_shadow_pct)
     .number("mismatch %, hardware PCF", hardware.mismatch_pct)
     .number("false shadow %, hardware PCF", hardware.false_shadow_pct)
+    .number("missing shadow %, hardware PCF", hardware.missing_shadow_pct)
+    .number("mismatch %, nearest", m[0].mismatch_pct)
+    .number("false shadow %, nearest", m[0].false_shadow_pct)
+    .number("missing shadow %, nearest", m[0].missing_shadow_pct)
+    .number("mismatch %, linear depth + mipmaps", m[2].mismatch_pct)
+    .number("false shadow %, linear depth + mipmaps", m[2].false_shadow_pct)
+    .number("missing shadow %, linear depth + mipmaps", m[2].missing_shadow_pct)
     .picture(
         "linear_depth.png",
-        "the error against the ray-traced truth: the linearly filtered depth compared once against hardware PCF (the compares filtered), 640x360 (the numbers: 1280x720)",
-        lab.error_views(&stage("default")?, None, (640, 360), &[
-            ("linear-depth (F4)", "pcf:linear-depth", &[]),
-            ("hardware PCF (F5)", "pcf:hardware", &[]),
-        ], 2)?,
+        "the error against the ray-traced truth on a 256² map: nearest, the depth map linearly filtered (and mipmapped) then compared once, against hardware PCF (the compares filtered); filtering the depth keeps the staircase and adds false shadow",
+        image,
     )
     .picture(
         "filters.png",
-        "one shadow edge zoomed: nearest (the staircase), the filtered depth with and without mipmaps, 2x2 hardware PCF and a grid",
-        debug_image(&lab.entry("pcf:hardware", stage("default")?, None, (512, 288), &[])?, "filters.png")?,
+        "the pcf example's own picture on the 256² map: one shadow edge zoomed, nearest (the staircase), the filtered depth with and without mipmaps, 2x2 hardware PCF and a grid",
+        debug_image(&lab.entry("pcf:hardware", stage("default")?, None, (512, 288), &["--shadow-size", "256"])?, "filters.png")?,
     ))
 }
 

@@ -1,57 +1,62 @@
 //! L. Large scenes: the section's rows of the lecture page and the experiments that judge them.
 
-use super::{debug_image, stage, Finding, Lab, Section};
+use super::{debug_image, stage, Density, Finding, Lab, Section, Variant};
 use crate::reference::LightModel;
 use crate::scene::{Camera, Light, MeshBuilder, Scene};
 use crate::techniques::{default_params, TechniqueBuild};
 use anyhow::Context as _;
 use glam::Vec3;
+use image::RgbaImage;
 
 use crate::techniques::psm::{Psm, PsmParams};
 use crate::techniques::Frame;
 
 /// The section's points, in the lecture's order.
 pub static SECTIONS: &[Section] = &[
-    section!("L1", "Large scenes outgrow one map", "On a very large scene even an 8k shadow map with good filtering is not enough.", "cargo run --release --example psm -- --scene large --variant uniform --shadow-size 8192", "lecture", [l1_8k_is_not_enough], false),
+    section!("L1", "Large scenes outgrow one map", "On a very large scene even an 8k shadow map with good filtering is not enough.", "cargo run --release --example psm -- --scene large --variant uniform --shadow-size 8192 --size 640x360", "lecture", [l1_8k_is_not_enough], false),
     section!("L2", "Two answers", "Two classic answers: a non-uniform mapping of texels to the world (PSM, L3) or more than one shadow map (cascades, L5). L3's and L5's pictures show both.", "", "lecture", [], true),
-    section!("L3", "Perspective shadow maps", "PSM applies a perspective transform when making the map, so that more texels go to what is near the camera.", "cargo run --release --example psm -- --scene large", "psm", [l3_psm_puts_texels_near_the_camera], false),
-    section!("L4", "PSM's worst case", "PSM often solves the precision problem, but is hard to get right and has many cases where it barely works, for example the camera looking towards the light.", "cargo run --release --example compare -- --scenario large", "psm", [l4_psm_worst_case], false),
+    section!("L3", "Perspective shadow maps", "PSM applies a perspective transform when making the map, so that more texels go to what is near the camera.", "cargo run --release --example psm -- --scene large --shadow-size 1024 --size 640x360", "psm", [l3_psm_puts_texels_near_the_camera], false),
+    section!("L4", "PSM's worst case", "PSM often solves the precision problem, but is hard to get right and has many cases where it barely works, for example the camera looking towards the light.", "cargo run --release --example psm -- --scene large --shadow-size 1024 --size 640x360", "psm", [l4_psm_worst_case], false),
     section!("L5", "Cascaded shadow maps", "Several maps: one for the nearest objects, one for the middle distance, one for far away, and so on.", "cargo run --release --example cascaded_shadows -- --scene large", "cascaded_shadows", [l5_cascades_beat_one_map], false),
     section!("L6", "Simple, but the transitions need care", "Pros: simple, combines with VSM, ESM and the rest; the most used technique today. Cons: much memory, and the switch between cascades needs care.", "cargo run --release --example cascaded_shadows -- --blend-band 0", "cascaded_shadows", [l6_cascade_transitions], false),
 ];
 
-/// Median and 95th-percentile screen pixels per texel of `psm` variant `variant` on the
-/// street (640x360).
-fn psm_density(
-    lab: &Lab,
-    scene: Scene,
-    light: Option<Light>,
-    variant: &str,
-    shadow_size: u32,
-) -> anyhow::Result<(f32, f32)> {
-    let r =
-        lab.entry(&format!("psm:{variant}"), scene, light, (640, 360), &["--shadow-size", &shadow_size.to_string()])?;
-    let d = r.main_pass.texel_density().context("texel density")?;
-    Ok((d.0, d.1))
-}
+/// The view every density on the street is measured at.
+const SIZE: (u32, u32) = (640, 360);
+
+/// `psm`'s three variants at 1024², as a picture's variants.
+const VARIANTS: [Variant; 3] = [
+    ("uniform", "psm:uniform", &["--shadow-size", "1024"]),
+    ("psm", "psm:psm", &["--shadow-size", "1024"]),
+    ("lispsm", "psm:lispsm", &["--shadow-size", "1024"]),
+];
 
 /// L1: on the street even an 8192² map, fitted to what the camera sees, leaves texels
 /// larger than a pixel in the near view: the 95th percentile of screen pixels per texel.
 pub fn l1_8k_is_not_enough(lab: &Lab) -> anyhow::Result<Finding> {
-    let (median, p95) = psm_density(lab, stage("large")?, None, "uniform", 8192)?;
+    let (image, d) = lab.density_views(
+        &stage("large")?,
+        None,
+        SIZE,
+        &[
+            ("uniform, 1024²", "psm:uniform", &["--shadow-size", "1024"]),
+            ("uniform, 8192²", "psm:uniform", &["--shadow-size", "8192"]),
+        ],
+        2,
+    )?;
+    let (median, p95) = (d[1].median, d[1].p95);
     Ok(Finding::judged(
         p95 > 1.0,
-        format!("an 8192² uniform map fitted to the street's visible region: median {median:.2}, 95th percentile {p95:.1} screen pixels per texel (holds if the 95th percentile is above 1: there a texel covers several pixels and the staircase shows)"),
+        format!("an 8192² uniform map fitted to the street's visible region, {}x{}: median {median:.2}, 95th percentile {p95:.2} screen pixels per texel (holds if the 95th percentile is above 1: there a texel covers several pixels and the staircase shows)", SIZE.0, SIZE.1),
     )
     .number("px per texel, median, 8192²", median as f64)
     .number("px per texel, p95, 8192²", p95 as f64)
+    .number("px per texel, median, 1024²", d[0].median as f64)
+    .number("px per texel, p95, 1024²", d[0].p95 as f64)
     .picture(
         "texels.png",
         "screen pixels per texel on the street (blue: sharp, red: blocky; 1 = a texel a pixel), the uniform map fitted to the visible region at 1024² and at 8192²: the near street stays red",
-        lab.density_views(&stage("large")?, None, (640, 360), &[
-            ("uniform, 1024²", "psm:uniform", &["--shadow-size", "1024"]),
-            ("uniform, 8192²", "psm:uniform", &["--shadow-size", "8192"]),
-        ], 2)?,
+        image,
     ))
 }
 
@@ -59,41 +64,56 @@ pub fn l1_8k_is_not_enough(lab: &Lab) -> anyhow::Result<Finding> {
 /// good view (the light from the side), PSM and LiSPSM beat the uniform map's median and
 /// 95th-percentile pixels per texel (1024²).
 pub fn l3_psm_puts_texels_near_the_camera(lab: &Lab) -> anyhow::Result<Finding> {
-    let d = |v| psm_density(lab, stage("large")?, None, v, 1024);
-    let (uniform, psm, lispsm) = (d("uniform")?, d("psm")?, d("lispsm")?);
-    let r = lab.entry("psm:psm", stage("large")?, None, (640, 360), &[])?;
+    let (image, d) = lab.density_views(&stage("large")?, None, SIZE, &VARIANTS, 2)?;
+    let [uniform, psm, lispsm] = [d[0], d[1], d[2]];
+    let beats = |v: Density| v.median < uniform.median && v.p95 < uniform.p95;
     Ok(Finding::judged(
-        psm.0 < uniform.0 && psm.1 < uniform.1 && lispsm.0 < uniform.0 && lispsm.1 < uniform.1,
-        format!("screen pixels per texel (median / p95): uniform {:.1} / {:.0}, PSM {:.2} / {:.1}, LiSPSM {:.2} / {:.1} (holds if both warps beat the uniform map on both)", uniform.0, uniform.1, psm.0, psm.1, lispsm.0, lispsm.1),
+        beats(psm) && beats(lispsm),
+        format!("screen pixels per texel (median / p95) at {}x{}, 1024²: uniform {:.2} / {:.2}, PSM {:.2} / {:.2}, LiSPSM {:.2} / {:.2} (holds if both warps beat the uniform map on both)", SIZE.0, SIZE.1, uniform.median, uniform.p95, psm.median, psm.p95, lispsm.median, lispsm.p95),
     )
-    .number("px per texel median, uniform", uniform.0 as f64)
-    .number("px per texel median, PSM", psm.0 as f64)
-    .number("px per texel median, LiSPSM", lispsm.0 as f64)
-    .picture("psm_variants.png", "the street: uniform, PSM and LiSPSM maps and what they give", debug_image(&r, "psm_variants.png")?))
+    .number("px per texel median, uniform", uniform.median as f64)
+    .number("px per texel median, PSM", psm.median as f64)
+    .number("px per texel median, LiSPSM", lispsm.median as f64)
+    .number("px per texel p95, uniform", uniform.p95 as f64)
+    .number("px per texel p95, PSM", psm.p95 as f64)
+    .number("px per texel p95, LiSPSM", lispsm.p95 as f64)
+    .picture("density.png", "the street, the light from the side: screen pixels per texel of the uniform map, PSM and LiSPSM (blue: sharp, red: blocky); the warps turn the near street blue", image))
 }
 
-/// L4's worst view on `scene` (the street): the light in front of the camera, 27° over the
-/// horizon. Median screen pixels per texel of the uniform map, PSM and LiSPSM (1024²).
-pub fn worst_view_density(lab: &Lab, scene: Scene) -> anyhow::Result<[f32; 3]> {
+/// L4's worst view of `scene` (the street): the light in front of the camera, 27° over the
+/// horizon.
+pub fn worst_light(scene: &Scene) -> Light {
     let f = scene.camera.target - scene.camera.eye;
     let ahead = Vec3::new(f.x, 0.0, f.z).normalize();
-    let worst = Light::Directional { direction: (-ahead * 0.89 - Vec3::Y * 0.45).normalize() };
-    let d = |v| psm_density(lab, scene.clone(), Some(worst), v, 1024).map(|d| d.0);
-    Ok([d("uniform")?, d("psm")?, d("lispsm")?])
+    Light::Directional { direction: (-ahead * 0.89 - Vec3::Y * 0.45).normalize() }
+}
+
+/// L4's worst view on `scene`: the density picture of the uniform map, PSM and LiSPSM
+/// (1024²), and their medians.
+pub fn worst_view_density(lab: &Lab, scene: Scene) -> anyhow::Result<(RgbaImage, [Density; 3])> {
+    let (image, d) = lab.density_views(&scene, Some(worst_light(&scene)), SIZE, &VARIANTS, 2)?;
+    Ok((image, [d[0], d[1], d[2]]))
 }
 
 /// L4: the camera looking towards the light, PSM barely helps: its gain over the uniform map
 /// (median pixels per texel) stays under 2x (LiSPSM's shown beside it).
 pub fn l4_psm_worst_case(lab: &Lab) -> anyhow::Result<Finding> {
-    let [uniform, psm, lispsm] = worst_view_density(lab, stage("large")?)?;
+    let (image, d) = worst_view_density(lab, stage("large")?)?;
+    let [uniform, psm, lispsm] = d.map(|d| d.median);
     let (gain, lgain) = (uniform / psm, uniform / lispsm);
     Ok(Finding::judged(
         gain < 2.0,
-        format!("camera looking towards the light: median screen pixels per texel uniform {uniform:.2}, PSM {psm:.2} ({gain:.2}x), LiSPSM {lispsm:.2} ({lgain:.2}x) (holds if PSM gains under 2x)"),
+        format!("camera looking towards the light, {}x{}, 1024²: median screen pixels per texel uniform {uniform:.2}, PSM {psm:.2} ({gain:.2}x), LiSPSM {lispsm:.2} ({lgain:.2}x) (holds if PSM gains under 2x)", SIZE.0, SIZE.1),
     )
+    .number("px per texel median, uniform", uniform as f64)
+    .number("px per texel median, PSM", psm as f64)
+    .number("px per texel median, LiSPSM", lispsm as f64)
     .number("PSM gain over uniform", gain as f64)
     .number("LiSPSM gain over uniform", lgain as f64)
-    .picture("large.png", "compare --scenario large: L4's worst view, the camera looking down the street towards the light; each tile prints its score on the region (yellow), counted on the receivers whose shading depends on visibility (the walls along the street, edge-on to the light, are not)", lab.scenario_grid("large")?))
+    .number("px per texel p95, uniform", d[0].p95 as f64)
+    .number("px per texel p95, PSM", d[1].p95 as f64)
+    .number("px per texel p95, LiSPSM", d[2].p95 as f64)
+    .picture("density.png", "the camera looking down the street towards the light (27° over the horizon): screen pixels per texel of the uniform map, PSM and LiSPSM; the warp has little to give where the light comes from ahead", image))
 }
 
 /// L5: several maps, the nearest objects in the first: four 1024² cascades against one 2048²

@@ -59,6 +59,7 @@ pub mod directional_light;
 pub mod esm;
 pub mod filtering;
 pub mod large_scenes;
+pub mod pictures;
 pub mod point_light;
 pub mod vsm;
 
@@ -109,6 +110,8 @@ pub struct Picture {
     pub text_px: Option<u32>,
     pub frames: Vec<RgbaImage>,
     pub frame_ms: u16,
+    /// The labels drawn into it (as [`crate::report::take_texts`] collected them).
+    pub texts: Vec<String>,
 }
 
 /// What one experiment found.
@@ -143,9 +146,9 @@ impl Finding {
     /// picture was added ([`crate::report::note_text`]), so a picture's image is built just
     /// before it is added.
     pub fn picture(mut self, file: &str, caption: &str, image: RgbaImage) -> Finding {
-        let text_px = crate::report::take_smallest_text();
+        let (text_px, texts) = (crate::report::take_smallest_text(), crate::report::take_texts());
         let (file, caption) = (file.to_string(), caption.to_string());
-        self.pictures.push(Picture { file, caption, image, text_px, frames: Vec::new(), frame_ms: 0 });
+        self.pictures.push(Picture { file, caption, image, text_px, frames: Vec::new(), frame_ms: 0, texts });
         self
     }
 
@@ -153,7 +156,7 @@ impl Finding {
     /// without APNG show the first frame), its text size as for [`Finding::picture`].
     /// The animation comes after its first frame as a still (`NAME-still.png`), for print.
     pub fn animation(mut self, file: &str, caption: &str, mut frames: Vec<RgbaImage>, frame_ms: u16) -> Finding {
-        let text_px = crate::report::take_smallest_text();
+        let (text_px, texts) = (crate::report::take_smallest_text(), crate::report::take_texts());
         let image = frames.remove(0);
         let still = file.replace(".png", "-still.png");
         self.pictures.push(Picture {
@@ -163,10 +166,28 @@ impl Finding {
             text_px,
             frames: Vec::new(),
             frame_ms: 0,
+            texts: texts.clone(),
         });
         let (file, caption) = (file.to_string(), caption.to_string());
-        self.pictures.push(Picture { file, caption, image, text_px, frames, frame_ms });
+        self.pictures.push(Picture { file, caption, image, text_px, frames, frame_ms, texts });
         self
+    }
+
+    /// Adds `compare --scenario name`'s grid as a picture (its caption told the size) and its
+    /// scores as numbers: what each tile's label prints.
+    pub fn scenario(self, lab: &Lab, file: &str, caption: &str, name: &str) -> anyhow::Result<Finding> {
+        let (image, rows) = lab.scenario_grid(name)?;
+        let (w, h) = SCENARIO_SIZE;
+        let ao = scenarios::scenario(name)?.truth == scenarios::Truth::Ao;
+        let mut f =
+            self.picture(file, &format!("{caption} ({w}x{h}; compare --scenario {name} --size {w}x{h})"), image);
+        for r in rows {
+            f = f.number(&format!("{name}: region MAE, {}", r.label), r.region_mae);
+            if !ao {
+                f = f.number(&format!("{name}: region % wrong, {}", r.label), r.region_mismatch_pct);
+            }
+        }
+        Ok(f)
     }
 
     /// The number recorded as `what` (the tests read them; panics on a name never recorded).
@@ -177,6 +198,18 @@ impl Finding {
     pub fn holds(&self) -> bool {
         self.verdict == Verdict::Holds
     }
+}
+
+/// The view the page's scenario grids, and [`Lab::bleeding`] in the bleeding scenario's
+/// view, are measured at.
+pub const SCENARIO_SIZE: (u32, u32) = (640, 360);
+
+/// Screen pixels per shadow-map texel over a view's receivers: the median and the 95th
+/// percentile (D3's effective resolution).
+#[derive(Clone, Copy, Debug)]
+pub struct Density {
+    pub median: f32,
+    pub p95: f32,
 }
 
 /// One variant of a picture's row: its label, the registry entry and its flags.
@@ -242,202 +275,6 @@ impl Lab {
         r.render_frame();
         Ok(r)
     }
-
-    /// A scenario's grid (compare --scenario) at 640x360, halved to the page's column (1280
-    /// pixels: each view 320 wide beside its crop, the crops magnified by an even factor so
-    /// that they stay nearest-neighbour; labels 12 pixels tall).
-    fn scenario_grid(&self, name: &str) -> anyhow::Result<RgbaImage> {
-        let grid = scenarios::scenario(name)?.run(&self.gpu, (640, 360), 1, 2)?.grid;
-        Ok(crate::report::shrink(&grid, 2))
-    }
-
-    /// The light that bleeds under the stacked occluders, made visible: for each registry
-    /// entry, its view of the `bleeding` scenario (640x360) beside the scenario's region
-    /// magnified, both painted with max(0, v − v_ref) × `gain` (dark none, heat up to red at
-    /// 1 / gain) inside the ray-traced shadow, 3 pixels or more from its edge; the label gives
-    /// the mean excess there in the region.
-    fn excess_light(&self, entries: &[&str], gain: f32) -> anyhow::Result<RgbaImage> {
-        let scenario = scenarios::scenario("bleeding")?;
-        let mut tiles = Vec::new();
-        for name in entries {
-            let r = self.entry(name, scenario.scene()?, None, (640, 360), &[])?;
-            let truth = r.reference(LightModel::Hard)?;
-            let v = r.main_pass.visibility();
-            let (w, h) = (r.view.width as u32, r.view.height as u32);
-            // Inside the shadow only, 3 pixels or more from its edge: light there bled through
-            // the occluders, where at the edge it is the blur's penumbra.
-            let t = &truth.reference;
-            let interior = |i: usize| {
-                let (x, y) = ((i as u32 % w) as i32, (i as u32 / w) as i32);
-                t[i] < 0.5
-                    && (-3..=3).all(|dy| {
-                        (-3..=3).all(|dx| {
-                            let (nx, ny) = (x + dx, y + dy);
-                            nx < 0
-                                || ny < 0
-                                || nx >= w as i32
-                                || ny >= h as i32
-                                || t[(ny as u32 * w + nx as u32) as usize] < 0.5
-                        })
-                    })
-            };
-            let excess: Vec<f32> =
-                (0..v.len()).map(|i| if truth.mask[i] && interior(i) { (v[i] - t[i]).max(0.0) } else { 0.0 }).collect();
-            let crop = scenario.crop(&r.view);
-            let in_crop = |i: usize| {
-                let (x, y) = ((i as u32) % w, (i as u32) / w);
-                truth.mask[i] && x >= crop[0] && x < crop[0] + crop[2] && y >= crop[1] && y < crop[1] + crop[3]
-            };
-            let region: Vec<f32> = (0..excess.len()).filter(|&i| in_crop(i)).map(|i| excess[i]).collect();
-            let mean = region.iter().sum::<f32>() / region.len().max(1) as f32;
-            let lit = r.main_pass.lit();
-            let picture = RgbaImage::from_fn(w, h, |x, y| {
-                let e = excess[(y * w + x) as usize];
-                // Below 1e-4 is rounding, not light: left dark.
-                if e > 1e-4 {
-                    crate::report::heat_color(e * gain)
-                } else {
-                    let p = lit.get_pixel(x, y).0;
-                    image::Rgba([p[0] / 3, p[1] / 3, p[2] / 3, 255])
-                }
-            });
-            tiles.push(Some(crate::report::Tile {
-                image: crate::report::view_with_inset(&picture, None, crop, (w, h)),
-                label: format!("{name}: light inside the shadow, x{gain}\nmean excess in the region {mean:.4}"),
-            }));
-        }
-        Ok(crate::report::grid(tiles, 1, image::Rgba([20, 20, 24, 255])))
-    }
-
-    /// Each variant on `scene` (default light unless `light`) at `size`, a tile by `tile` (its
-    /// image, the line under the label); `columns` a row.
-    fn variant_grid(
-        &self,
-        scene: &Scene,
-        light: Option<Light>,
-        size: (u32, u32),
-        variants: &[Variant],
-        columns: usize,
-        tile: impl Fn(&Renderer) -> anyhow::Result<(RgbaImage, String)>,
-    ) -> anyhow::Result<RgbaImage> {
-        let mut tiles = Vec::new();
-        for (label, name, flags) in variants {
-            let (image, line) = tile(&self.entry(name, scene.clone(), light, size, flags)?)?;
-            tiles.push(Some(crate::report::Tile { image, label: format!("{label}\n{line}") }));
-        }
-        Ok(crate::report::grid(tiles, columns, image::Rgba([20, 20, 24, 255])))
-    }
-
-    /// Each variant's lit view with the error against the hard truth painted (false shadow
-    /// red, missing blue), halved, beside the window where its errors are densest magnified
-    /// 4x, labelled with the whole view's false and missing shadow (see [`Lab::variant_grid`]).
-    pub fn error_views(
-        &self,
-        scene: &Scene,
-        light: Option<Light>,
-        size: (u32, u32),
-        variants: &[Variant],
-        columns: usize,
-    ) -> anyhow::Result<RgbaImage> {
-        self.variant_grid(scene, light, size, variants, columns, |r| {
-            let truth = r.reference(LightModel::Hard)?;
-            let v = r.main_pass.visibility();
-            let o = crate::report::ErrorOverlay {
-                visibility: &v,
-                reference: &truth.reference,
-                mask: &truth.mask,
-                threshold: 0.5,
-            };
-            let (w, h) = size;
-            let wrong: Vec<f32> = (0..v.len()).map(|i| if o.color(i).is_some() { 1.0 } else { 0.0 }).collect();
-            let window = crate::report::heaviest_window(&wrong, w, h, (w / 8, h / 8));
-            let image = crate::report::view_with_inset(&r.main_pass.lit(), Some(&o), window, (w / 2, h / 2));
-            let m = truth.metrics;
-            Ok((
-                image,
-                format!("false shadow {:.2}% (red), missing {:.2}% (blue)", m.false_shadow_pct, m.missing_shadow_pct),
-            ))
-        })
-    }
-
-    /// Each variant's screen pixels per shadow-map texel as a heat map (D3's effective
-    /// resolution; blue sharp, red blocky), labelled with the median and the 95th percentile.
-    pub fn density_views(
-        &self,
-        scene: &Scene,
-        light: Option<Light>,
-        size: (u32, u32),
-        variants: &[Variant],
-        columns: usize,
-    ) -> anyhow::Result<RgbaImage> {
-        self.variant_grid(scene, light, size, variants, columns, |r| {
-            let (median, p95, per_pixel) = r.main_pass.texel_density().context("the technique measures no density")?;
-            let image = crate::report::density_legend_image(&per_pixel, size.0, size.1);
-            Ok((image, format!("screen px per texel: median {median:.2}, p95 {p95:.2}")))
-        })
-    }
-
-    /// Close-ups of one shadow edge of `scene` (the one nearest the view's centre, zoomed
-    /// `zoom` times, found on the first variant's frame), the same edge for every variant,
-    /// each drawn at `size` and labelled; in one row.
-    pub fn edge_close_ups(
-        &self,
-        scene: &Scene,
-        size: (u32, u32),
-        zoom: f32,
-        variants: &[(String, &str, Vec<String>)],
-    ) -> anyhow::Result<RgbaImage> {
-        let mut seen_view = None;
-        let mut tiles = Vec::new();
-        for (label, name, flags) in variants {
-            let flags: Vec<&str> = flags.iter().map(String::as_str).collect();
-            let mut r = self.entry(name, scene.clone(), None, size, &flags)?;
-            let zoomed = match seen_view {
-                Some(v) => v,
-                None => *seen_view.insert(r.main_pass.zoomed_on_shadow_edge(&r.view, zoom).context("no shadow edge")?),
-            };
-            let frame = crate::techniques::Frame { gpu: &r.gpu, scene: &r.scene, mesh: &r.mesh, view: &r.view };
-            let seen = crate::techniques::Frame { view: &zoomed, ..frame };
-            r.main_pass.render_seen_from(&frame, &seen, r.technique.as_mut());
-            tiles.push(Some(crate::report::Tile { image: r.main_pass.lit(), label: label.clone() }));
-        }
-        Ok(crate::report::grid(tiles, variants.len(), image::Rgba([20, 20, 24, 255])))
-    }
-
-    /// An animation's frames: every variant on `scene` at `size` with the camera on `path`
-    /// for `frames` frames, each frame the variants' `shot`s side by side, labelled.
-    pub fn along_path(
-        &self,
-        scene: &Scene,
-        size: (u32, u32),
-        path: crate::scene::CameraPath,
-        frames: u32,
-        variants: &[Variant],
-        shot: impl Fn(&Renderer) -> RgbaImage,
-    ) -> anyhow::Result<Vec<RgbaImage>> {
-        let mut renderers = Vec::new();
-        for (_, name, flags) in variants {
-            let e = entry(name).with_context(|| format!("no registry entry {name}"))?;
-            let flags: Vec<String> = flags.iter().map(|s| s.to_string()).collect();
-            let mut r =
-                Renderer::new(self.gpu.clone(), scene.clone(), size, |gpu, scene| e.build(gpu, scene, None, &flags))?;
-            r.set_path(path, frames)?;
-            renderers.push(r);
-        }
-        let mut out = Vec::new();
-        for i in 0..frames {
-            let mut tiles = Vec::new();
-            for (r, (label, ..)) in renderers.iter_mut().zip(variants) {
-                r.render_frame();
-                tiles.push(Some(crate::report::Tile {
-                    image: shot(r),
-                    label: format!("{label}\nframe {}/{frames}", i + 1),
-                }));
-            }
-            out.push(crate::report::grid(tiles, variants.len(), image::Rgba([20, 20, 24, 255])));
-        }
-        Ok(out)
-    }
 }
 
 /// `img` magnified `k` times, nearest neighbour.
@@ -498,7 +335,7 @@ fn on_stage<R>(
 pub fn run(lab: &Lab, f: fn(&Lab) -> anyhow::Result<Finding>) -> anyhow::Result<Finding> {
     let before = lab.errors();
     // Text drawn before this claim belongs to none of its pictures.
-    let _ = crate::report::take_smallest_text();
+    let _ = (crate::report::take_smallest_text(), crate::report::take_texts());
     let mut finding = f(lab)?;
     finding.gl_errors = lab.errors() - before;
     Ok(finding)

@@ -3,6 +3,7 @@
 use super::{debug_image, stage, Finding, Lab, Section};
 use crate::gl::Gpu;
 use crate::projection::{cube, fit_point_faces};
+use crate::scene::Scene;
 use glam::Vec3;
 
 use crate::report::{grid, Tile};
@@ -221,14 +222,11 @@ pub fn p5_faces_tile_the_sphere(_lab: &Lab) -> anyhow::Result<Finding> {
     }))
 }
 
-/// P6's and P7's plot: per face (0-5: +X, -X, +Y, -Y, +Z, -Z), the farthest vertex the face
-/// sees, far from the vertices and far from the box's corners.
-fn far_plot() -> anyhow::Result<image::RgbaImage> {
-    use crate::report::plot::{lines_png, Series};
-    let (points, light, bounds) = point_stage()?;
-    let corners: Vec<Vec3> = (0..8)
-        .map(|i| Vec3::select(glam::BVec3::new(i & 1 == 0, i & 2 == 0, i & 4 == 0), bounds.min, bounds.max))
-        .collect();
+/// P6's and P7's picture: per face (+X … −Z), a bar each for the farthest vertex the face
+/// sees, far from the vertices and far from the bounding box's corners, on `scene`.
+fn far_bars(scene: &Scene, title: &str) -> anyhow::Result<image::RgbaImage> {
+    use crate::report::plot::{bars_png, Series};
+    let (points, light, corners) = point_stage(scene);
     let (from_vertices, from_box) = (fit_point_faces(light, &points, 0.05), fit_point_faces(light, &corners, 0.05));
     let farthest: Vec<(f64, f64)> = from_vertices
         .iter()
@@ -242,31 +240,18 @@ fn far_plot() -> anyhow::Result<image::RgbaImage> {
         })
         .collect();
     let per_face = |faces: &[cube::CubeFace]| faces.iter().map(|f| (f.face as f64, f.far as f64)).collect();
+    let series = |label: &str, points, color| Series { label: label.into(), points, color, dashed: false };
     let path = std::env::temp_dir().join(format!("shadowlab-far-{}.png", std::process::id()));
-    lines_png(
+    let names: Vec<&str> = cube::FACES.iter().map(|f| f.name).collect();
+    bars_png(
         &path,
-        "the point light's far plane per face (0-5: +X, -X, +Y, -Y, +Z, -Z)",
-        "face",
-        "distance along the face's axis",
+        title,
+        &names,
+        "distance along the face's axis (m)",
         &[
-            Series {
-                label: "far from the box's corners (P7)".into(),
-                points: per_face(&from_box),
-                color: (220, 90, 40),
-                dashed: false,
-            },
-            Series {
-                label: "far from the vertices (P6)".into(),
-                points: per_face(&from_vertices),
-                color: (40, 90, 240),
-                dashed: false,
-            },
-            Series {
-                label: "the farthest vertex the face sees".into(),
-                points: farthest,
-                color: (40, 160, 70),
-                dashed: true,
-            },
+            series("the farthest vertex the face sees", farthest, (40, 160, 70)),
+            series("far from the vertices (P6)", per_face(&from_vertices), (40, 90, 240)),
+            series("far from the box's 8 corners (P7)", per_face(&from_box), (220, 90, 40)),
         ],
     )?;
     let plot = image::open(&path)?.to_rgba8();
@@ -274,17 +259,19 @@ fn far_plot() -> anyhow::Result<image::RgbaImage> {
     Ok(plot)
 }
 
-/// The default stage's vertices, and the point light's position.
-fn point_stage() -> anyhow::Result<(Vec<Vec3>, Vec3, crate::scene::Aabb)> {
-    let scene = stage("default")?;
+/// A scene's vertices, its point light's position and its bounding box's 8 corners.
+fn point_stage(scene: &Scene) -> (Vec<Vec3>, Vec3, Vec<Vec3>) {
     let points: Vec<Vec3> = scene.meshes.iter().flat_map(|m| m.positions.iter().copied()).collect();
-    Ok((points, scene.point_light, scene.bounds))
+    let b = scene.bounds;
+    let corners = (0..8).map(|i| Vec3::select(glam::BVec3::new(i & 1 == 0, i & 2 == 0, i & 4 == 0), b.min, b.max));
+    (points, scene.point_light, corners.collect())
 }
 
 /// P6: far = max over the vertices of |(V − C)·D| clips nothing, and nothing looser is
 /// needed: no vertex lies beyond a face's far plane, and some vertex lies within 1% of it.
 pub fn p6_far_from_the_vertices(_lab: &Lab) -> anyhow::Result<Finding> {
-    let (points, light, _) = point_stage()?;
+    let scene = stage("default")?;
+    let (points, light, _) = point_stage(&scene);
     let faces = fit_point_faces(light, &points, 0.05);
     let (mut beyond, mut tight_faces) = (0, 0);
     for f in &faces {
@@ -310,31 +297,23 @@ pub fn p6_far_from_the_vertices(_lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("vertices beyond far", beyond as f64)
     .number("faces with a vertex within 1% of far", tight_faces as f64)
-    .picture("far.png", "far per face: from the box's 8 corners (P7) never below far from the vertices; on the default stage the two are equal on every face (the ground's corners are the box's), so the orange line lies under the blue one", far_plot()?))
+    .picture("far.png", "far per face on the default stage: the blue bar (far from the vertices) reaches each face's farthest visible vertex (green) or beyond it, where a vertex outside the face's frustum sets it", far_bars(&scene, "far per face, default stage")?))
 }
 
 /// P7: the 8 corners of the bounding box bound the same maximum from above: far from the
 /// corners is never below far from the vertices (and how much looser it is).
 pub fn p7_far_from_the_box(_lab: &Lab) -> anyhow::Result<Finding> {
-    let (points, light, bounds) = point_stage()?;
-    let corners: Vec<Vec3> = (0..8)
-        .map(|i| {
-            Vec3::new(
-                if i & 1 == 0 { bounds.min.x } else { bounds.max.x },
-                if i & 2 == 0 { bounds.min.y } else { bounds.max.y },
-                if i & 4 == 0 { bounds.min.z } else { bounds.max.z },
-            )
-        })
-        .collect();
+    let scene = stage("default")?;
+    let (points, light, corners) = point_stage(&scene);
     let (from_vertices, from_box) = (fit_point_faces(light, &points, 0.05), fit_point_faces(light, &corners, 0.05));
     let ratios: Vec<f32> = from_vertices.iter().zip(&from_box).map(|(v, b)| b.far / v.far).collect();
     let lowest = ratios.iter().copied().fold(f32::INFINITY, f32::min);
     let highest = ratios.iter().copied().fold(0.0f32, f32::max);
     Ok(Finding::judged(
         lowest >= 1.0,
-        format!("far from the 8 corners / far from the {} vertices, per face: {lowest:.2}x to {highest:.2}x (holds if never below 1: the box clips nothing, it only wastes depth range)", points.len()),
+        format!("far from the 8 corners / far from the {} vertices, per face: {lowest:.2}x to {highest:.2}x (holds if never below 1: the box clips nothing; the faces look along the world's axes, along which the box reaches exactly as far as the vertices, so the two agree on any scene and the box only saves the walk over the vertices)", points.len()),
     )
     .number("smallest far ratio (box / vertices)", lowest as f64)
     .number("largest far ratio (box / vertices)", highest as f64)
-    .picture("far.png", "far per face: from the box's 8 corners (P7) never below far from the vertices; on the default stage the two are equal on every face (the ground's corners are the box's), so the orange line lies under the blue one", far_plot()?))
+    .picture("far_box.png", &format!("far per face, default stage: the orange bar (far from the box's 8 corners) equals the blue one (far from the vertices), {lowest:.2}x to {highest:.2}x; on any scene, since the cube's faces look along the world's axes and the box's extent along an axis is its vertices' own; both leave the slack above the green bar, the farthest vertex each face sees"), far_bars(&scene, "far per face: the box against the vertices")?))
 }

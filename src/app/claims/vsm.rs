@@ -1,8 +1,8 @@
 //! V. Variance shadow maps: the section's rows of the lecture page and the experiments that judge them.
 
 use super::{
-    debug_image, region_error, shadow_passes_alone, stacked_bleeding, stacked_region, stage, Finding, Lab, RegionError,
-    Section,
+    debug_image, region_error, shadow_passes_alone, stacked_region, stage, Finding, Lab, RegionError, Section, Variant,
+    SCENARIO_SIZE,
 };
 use crate::app::renderer::Renderer;
 use crate::app::scenarios;
@@ -23,8 +23,8 @@ pub static SECTIONS: &[Section] = &[
     section!("V5", "Chebyshev's bound", "Lighting from μ and σ² by the one-sided Chebyshev (Cantelli) inequality: P(z) = σ² / (σ² + (z - μ)²) for z > μ (techniques::vsm::chebyshev_upper_bound; V9's pictures show where the bound bleeds).", "cargo run --release --example vsm", "vsm", [], true),
     section!("V6", "The algorithm", "Write z and z² into the map; optionally blur it; in the shader read μ and σ²; a receiver nearer than μ is lit, otherwise Chebyshev's bound (V3's picture).", "cargo run --release --example vsm", "vsm", [], true),
     section!("V7", "The moment bias removes almost all acne", "Model the texel as a small plane with linearly varying depth: take the depth's gradient from dFdx/dFdy and store z² + ¼((∂z/∂x)² + (∂z/∂y)²) as the second moment. The lecture says this removes almost all shadow acne.", "cargo run --release --example vsm -- --moment-bias false", "vsm", [v7_moment_bias], false),
-    section!("V8", "More memory, light bleeding", "Pros: filterable, fairly simple. Cons: more memory, and light bleeding.", "cargo run --release --example vsm", "vsm", [v8_memory_and_bleeding], false),
-    section!("V9", "Light bleeding and its partial fix", "Bleeding appears where σ² is large (very different depths in nearby texels). Partial fix: treat small lighting values as 0 and rescale the rest to [0, 1]; the constant depends on the scene.", "cargo run --release --example vsm -- --bleed-reduction 0.3", "vsm", [v9_bleeding_reduction], false),
+    section!("V8", "More memory, light bleeding", "Pros: filterable, fairly simple. Cons: more memory, and light bleeding.", "cargo run --release --example vsm -- --eye=-1.6,1.2,0.2 --target=-4,0,-2.4 --fov 45 --size 640x360", "vsm", [v8_memory_and_bleeding], false),
+    section!("V9", "Light bleeding and its partial fix", "Bleeding appears where σ² is large (very different depths in nearby texels). Partial fix: treat small lighting values as 0 and rescale the rest to [0, 1]; the constant depends on the scene.", "cargo run --release --example vsm -- --bleed-reduction 0.3 --eye=-1.6,1.2,0.2 --target=-4,0,-2.4 --fov 45 --size 640x360", "vsm", [v9_bleeding_reduction], false),
 ];
 
 /// The stored moments of a coarse VSM (128², no blur): a coarse map makes ¼|∇z|² stand far
@@ -47,14 +47,15 @@ pub fn v3_one_texel_one_depth(lab: &Lab) -> anyhow::Result<Finding> {
     let (m, _) = vsm_moments(lab, false)?;
     let written: Vec<&[f32; 2]> = m.iter().filter(|t| t[0] < 1.0).collect();
     let worst = written.iter().map(|t| (t[1] - t[0] * t[0]).abs()).fold(0.0f32, f32::max);
-    let r = lab.entry("vsm", stage("default")?, None, (640, 360), &[])?;
+    // The picture as the section's command renders it: unfiltered moments, no moment bias.
+    let r = lab.entry("vsm", stage("default")?, None, (640, 360), &["--blur", "0", "--moment-bias", "false"])?;
     Ok(Finding::judged(
         written.len() > 2_000 && worst <= 2e-7,
         format!("{} written texels: |E[z²] - E[z]²| at most {worst:.1e} (holds within 2e-7, float32's rounding of z² near 0.25)", written.len()),
     )
     .number("texels written", written.len() as f64)
     .number("worst |E[z²] - z²|", worst as f64)
-    .picture("vsm.png", "the default stage with VSM (blurred moments, Chebyshev's bound)", r.main_pass.lit()))
+    .picture("vsm.png", "the default stage with VSM unfiltered (--blur 0, no moment bias): each texel holds one depth, so Chebyshev's bound is a hard compare and the shadow edges show the map's texels", r.main_pass.lit()))
 }
 
 /// V7's formula, read back: with the moment bias, on planar neighbourhoods of the sloped
@@ -212,8 +213,7 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
         tiles.push(crate::report::Tile { image: marked_crop(&lit, &mask, window), label });
     }
     let removed = if off > 0 { 100.0 * (1.0 - on as f64 / off as f64) } else { 0.0 };
-    let r = lab.entry("vsm", stage("default")?, None, (640, 360), &[])?;
-    Ok(Finding::judged(
+    Finding::judged(
         off > 0 && removed >= 90.0 && checked > 500 && worst < 0.05,
         format!("under a grazing light, of {n} lit receivers away from every edge: {off} darkened (acne) without the bias, {on} with it, {removed:.0}% removed (the default variance floor 1e-7 alone leaves {floor}); the stored term matches ¼|∇z|² within {:.1}% on {checked} sloped texels (holds if there is acne and at least 90% of it is removed)", worst * 100.0),
     )
@@ -227,20 +227,19 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
         "the acne scenario's region, unblurred VSM: the receivers counted as acne in red",
         crate::report::grid(tiles.into_iter().map(Some).collect(), 2, image::Rgba([20, 20, 24, 255])),
     )
-    .picture("moment_bias.png", "a curved receiver without and with the moment bias", debug_image(&r, "moment_bias.png")?)
-    .picture("acne.png", "compare --scenario acne: a grazing light; the crops magnified (red: false shadow, blue: missing)", lab.scenario_grid("acne")?))
+    .scenario(lab, "acne.png", "a grazing light; the crops magnified (red: false shadow, blue: missing)", "acne")
 }
 
-/// Under the stacked occluders, 1280x720: excess light (mean of how much brighter than the
-/// truth) of VSM without and with the reduction A = 0.3, and the region's size.
-pub(super) fn vsm_bleeding(lab: &Lab) -> anyhow::Result<(RegionError, RegionError)> {
-    use crate::techniques::vsm::{Vsm, VsmParams};
+/// VSM without and with the reduction A = 0.3, as [`Lab::bleeding`]'s variants.
+pub(super) const VSM_A0: Variant = ("vsm", "vsm", &["--bleed-reduction", "0"]);
+pub(super) const VSM_A3: Variant = ("vsm, A = 0.3", "vsm", &["--bleed-reduction", "0.3"]);
+
+/// Under the stacked occluders ([`Lab::bleeding`]): the picture, and VSM's error without and
+/// with the reduction A = 0.3.
+pub(super) fn vsm_bleeding(lab: &Lab) -> anyhow::Result<(RgbaImage, RegionError, RegionError)> {
     lab.memo("vsm bleeding", || {
-        let at = |a| -> anyhow::Result<RegionError> {
-            let p = VsmParams { bound: ChebyshevParams { bleed_reduction: a, ..default_params() }, ..default_params() };
-            stacked_bleeding(&lab.build::<Vsm>(stage("default")?, None, (1280, 720), p)?)
-        };
-        Ok((at(0.0)?, at(0.3)?))
+        let (image, e) = lab.bleeding(&[VSM_A0, VSM_A3], 50.0)?;
+        Ok((image, e[0], e[1]))
     })
 }
 
@@ -251,36 +250,37 @@ pub fn v8_memory_and_bleeding(lab: &Lab) -> anyhow::Result<Finding> {
     let depth = lab.entry("pcf:hardware", stage("default")?, None, (320, 180), &["--shadow-size", "1024"])?;
     let bytes = |r: &Renderer| crate::techniques::MapInfo::total_bytes(&r.technique.shadow_maps()) as f64;
     let (vsm, pcf) = (bytes(&r), bytes(&depth));
-    let (off, _) = vsm_bleeding(lab)?;
+    let (image, e) = lab.bleeding(&[("pcf, nearest", "pcf:nearest", &[]), VSM_A0], 50.0)?;
+    let (hard, off) = (e[0], e[1]);
     Ok(Finding::judged(
         vsm > pcf && off.excess_light > 0.005,
-        format!("at 1024²: VSM's maps {:.0} MiB against a depth map's {:.0} MiB; under the stacked occluders VSM's excess light is {:.4} over {} px (holds if more memory and excess light above 0.005)", vsm / 1048576.0, pcf / 1048576.0, off.excess_light, off.pixels),
+        format!("at 1024²: VSM's maps {:.0} MiB against a depth map's {:.0} MiB; under the stacked occluders ({} px at {}x{}) VSM's excess light is {:.4}, the depth map's {:.4} (holds if more memory and excess light above 0.005)", vsm / 1048576.0, pcf / 1048576.0, off.pixels, SCENARIO_SIZE.0, SCENARIO_SIZE.1, off.excess_light, hard.excess_light),
     )
     .number("VSM map bytes", vsm)
     .number("depth map bytes", pcf)
-    .number("excess light under the stacked occluders", off.excess_light)
+    .number("excess light under the stacked occluders, VSM", off.excess_light)
+    .number("excess light under the stacked occluders, depth map", hard.excess_light)
     .picture(
         "bleeding.png",
-        "what VSM pays for filtering: under the stacked occluders the depth map (hard compares) lets no light in, VSM does; the light inside the shadow (3 px or more from its edge) amplified 50x (dark: none; heat from blue up to red at 0.02), the region magnified",
-        lab.excess_light(&["pcf:nearest", "vsm"], 50.0)?,
+        "what VSM pays for filtering: under the stacked occluders the depth map (hard compares) lets almost no light in, VSM does; the light brighter than the truth, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), beside the window where VSM bleeds most, magnified 4x",
+        image,
     ))
 }
 
 /// V9: light bleeding where σ² is large, and the reduction (A = 0.3) lowers it.
 pub fn v9_bleeding_reduction(lab: &Lab) -> anyhow::Result<Finding> {
-    let (off, on) = vsm_bleeding(lab)?;
+    let (image, off, on) = vsm_bleeding(lab)?;
     let r = lab.entry("vsm", stage("default")?, None, (640, 360), &[])?;
     Ok(Finding::judged(
         off.pixels > 1000 && off.excess_light > 0.005 && on.excess_light < off.excess_light && on.mae < off.mae,
-        format!("under the stacked occluders ({} px): excess light {:.4} -> {:.4} and MAE {:.4} -> {:.4} with the reduction A = 0.3 (holds if bleeding shows, above 0.005, and the reduction lowers both)", off.pixels, off.excess_light, on.excess_light, off.mae, on.mae),
+        format!("under the stacked occluders ({} px at {}x{}): excess light {:.4} -> {:.4} and MAE {:.4} -> {:.4} with the reduction A = 0.3 (holds if bleeding shows, above 0.005, and the reduction lowers both)", off.pixels, SCENARIO_SIZE.0, SCENARIO_SIZE.1, off.excess_light, on.excess_light, off.mae, on.mae),
     )
     .number("excess light, A = 0", off.excess_light)
     .number("excess light, A = 0.3", on.excess_light)
     .number("MAE, A = 0", off.mae)
     .number("MAE, A = 0.3", on.mae)
-    .picture("bleeding.png", "the stacked occluders: bleeding, and the reduction", debug_image(&r, "bleeding.png")?)
-    .picture("excess_light.png", "the bleeding made visible: the light VSM lets into the shadow (3 px or more inside its edge, so the blur's penumbra is left out), amplified 50x (dark: none; heat from blue up to red at 0.02), without and with the reduction A = 0.3, the region magnified", lab.excess_light(&["vsm", "vsm:bleed-reduction"], 50.0)?)
-    .picture("bleeding_scenario.png", "compare --scenario bleeding: the crop magnified (blue: light where the truth is shadowed)", lab.scenario_grid("bleeding")?))
+    .picture("excess_light.png", "the bleeding made visible: the light VSM lets in under the stacked occluders, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), without and with the reduction A = 0.3, beside the window where it bleeds most, magnified 4x", image)
+    .picture("bleeding.png", "the vsm example's own picture of the stacked occluders: bleeding, and the reduction", debug_image(&r, "bleeding.png")?))
 }
 
 // ---------------------------------------------------------------------------------------------

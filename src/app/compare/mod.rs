@@ -1,9 +1,10 @@
 //! The comparison program: every registered technique on the same scene, view and light,
 //! each with its entry's defaults, scored against the ray-traced ground truth. Writes
 //! `grid.png` (see `pictures`: each tile's error painted, beside the region where the
-//! techniques disagree most, magnified), `report.md` (one
-//! table per light kind, sorted by error), `report.json` and `pareto.png` (error against
-//! frame time). A technique that fails is reported with its error; the others go on.
+//! techniques disagree most, magnified), `report.md` (the best entry per question at equal
+//! memory, see `summary`, then one table per light kind, sorted by error), `report.json` and
+//! `pareto.png` (error against frame time). A technique that fails is reported with its
+//! error; the others go on.
 //!
 //! The soft-shadow section scores PCSS and the filtered techniques again, from the same
 //! frame, against the ray-traced shadow of an area light (a cone of `--soft-angle` degrees
@@ -16,6 +17,7 @@
 
 mod knob;
 mod pictures;
+mod summary;
 pub mod tune;
 
 use tune::{tune_rows, tuning_table, Tuned};
@@ -32,7 +34,7 @@ use serde_json::json;
 
 use crate::gl::Gpu;
 use crate::reference::{AoMetrics, LightModel, VisibilityMetrics};
-use crate::report::plot::{scatter_png, Point};
+use crate::report::plot::{scatter_panels_png, Point};
 use crate::report::{save_png, write_atomic};
 use crate::scene::{Light, Scene};
 use crate::techniques::{entries_named, idle_when, LightKind, MapInfo};
@@ -150,36 +152,9 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let frames = common.frames;
     let out = common.out.clone().unwrap_or_else(|| PathBuf::from("out").join("compare"));
 
-    // A flag that would do nothing in this run is refused (issue 28, item 7). A scenario
-    // stages its own scenes, views, lights and techniques.
+    // A flag that would do nothing in this run is refused (issue 28, item 7).
     let staged = args.scenario != "default";
-    let scenario_fixes = [
-        "scene",
-        "techniques",
-        "light",
-        "tune",
-        "tune_budget",
-        "shadow_size",
-        "soft_angle",
-        "no_soft",
-        "eye",
-        "target",
-        "fov",
-        "camera_near",
-        "camera_far",
-        "light_pos",
-        "light_dir",
-        "reference",
-        "reference_soft",
-        "reference_samples",
-        "path",
-        "raw",
-        "no_ground",
-        "crease",
-        "ui",
-        "window",
-    ];
-    let mut idle = idle_when(staged, &scenario_fixes, || {
+    let mut idle = idle_when(staged, &super::scenarios::STAGED_FLAGS.split_whitespace().collect::<Vec<_>>(), || {
         format!(
             "--scenario {} stages its own scene, view, light and techniques; leave it out to compare on yours",
             args.scenario
@@ -279,29 +254,39 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         &out.join("report.md"),
         markdown(&rows, &scene, &common, model, soft_model, &gpu, args.tune).as_bytes(),
     )?;
-    let points: Vec<Point> = rows
-        .iter()
-        .filter(|r| r.light != LightKind::Ambient)
-        .filter_map(|r| {
-            let m = r.result.as_ref().ok()?;
-            // Tuned: the point is the tuned frame's, moved from the defaults' point.
-            Some(match r.tuned.as_ref().and_then(Tuned::measured) {
-                Some(t) => Point {
-                    label: r.name.to_string(),
-                    x: t.frame_ms,
-                    y: t.metrics.mismatch_pct,
-                    from: Some((m.frame_ms, m.metrics.mismatch_pct)),
-                },
-                None => Point { label: r.name.to_string(), x: m.frame_ms, y: m.metrics.mismatch_pct, from: None },
+    let points = |kind: LightKind| -> Vec<Point> {
+        rows.iter()
+            .filter(|r| r.light == kind)
+            .filter_map(|r| {
+                let m = r.result.as_ref().ok()?;
+                let family = r.name.split(':').next().unwrap_or(r.name).to_string();
+                let label = r.name.to_string();
+                // Tuned: the point is the tuned frame's, moved from the defaults' point.
+                Some(match r.tuned.as_ref().and_then(Tuned::measured) {
+                    Some(t) => Point {
+                        label,
+                        x: t.frame_ms,
+                        y: t.metrics.mismatch_pct,
+                        from: Some((m.frame_ms, m.metrics.mismatch_pct)),
+                        family,
+                    },
+                    None => Point { label, x: m.frame_ms, y: m.metrics.mismatch_pct, from: None, family },
+                })
             })
-        })
+            .collect()
+    };
+    // One panel a light: a point light's cube and a directional light's map are not one race.
+    let panels: Vec<(String, Vec<Point>)> = [LightKind::Point, LightKind::Directional]
+        .into_iter()
+        .map(|k| (format!("{k:?} light: error against frame time"), points(k)))
+        .filter(|(_, p)| !p.is_empty())
         .collect();
-    scatter_png(
+    let panels: Vec<(String, &[Point])> = panels.iter().map(|(t, p)| (t.clone(), p.as_slice())).collect();
+    scatter_panels_png(
         &out.join("pareto.png"),
-        "error against frame time",
         "frame time (ms, CPU with glFinish)",
         "mismatch against ground truth (%)",
-        &points,
+        &panels,
     )
     .context("cannot draw pareto.png")?;
     // Last, so that its presence means the run finished.
@@ -457,7 +442,7 @@ fn markdown(
     let mut md = format!(
         "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded; mismatch, false and missing shadow count the receivers whose shading depends on visibility (N·L > {}: not faces edge-on to the light or turned away from it). Times are medians of CPU time with glFinish around each pass.\n",
         scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model, FACING
-    );
+    ) + &summary::markdown(rows);
     let tuned_row = |r: &Row, t: Option<&Tuned>, cells: &dyn Fn(&Measured) -> String| {
         t.and_then(|t| t.measured().map(|m| format!("| ↳ {} tuned: {} | | {}\n", r.name, t.changes(), cells(m))))
             .unwrap_or_default()

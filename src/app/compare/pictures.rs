@@ -1,12 +1,15 @@
-//! compare's pictures: `grid.png` and `soft_grid.png`. Every tile shows its own error (false
-//! shadow red, missing shadow blue) beside the region where the techniques disagree most,
-//! magnified; the tiles are grouped by family under a header row.
+//! compare's pictures: `grid.png` and `soft_grid.png`. Every tile shows its own error beside
+//! the region where the techniques disagree most, magnified: in grid.png false shadow red and
+//! missing shadow blue, in soft_grid.png the signed difference to the soft truth on a diverging
+//! scale with its key. grid.png's tiles are grouped by family under a header row, under the
+//! summary report.md opens with.
 
 use image::RgbaImage;
 
 use crate::reference::LightModel;
 use crate::report::{
-    gray_image, grid, header_band, heat_color, heaviest_window, stack, view_with_inset, ErrorOverlay, Tile,
+    diverging_key, gray_image, grid, header_band, heat_color, heaviest_window, signed_difference_image, stack,
+    view_with_inset, ErrorOverlay, Tile,
 };
 use crate::techniques::{LightKind, REGISTRY};
 
@@ -169,6 +172,13 @@ pub(super) fn grid_image(rows: &[Row], w: u32, h: u32) -> RgbaImage {
         };
         bands.push(grid(vec![Some(tile)], 1, image::Rgba([20, 20, 24, 255])));
     }
+    // The summary on top, as report.md opens with it: the answer before the evidence.
+    let answers = super::summary::answers(rows);
+    if let Some(width) = bands.iter().map(RgbaImage::width).max().filter(|_| !answers.is_empty()) {
+        let lines: Vec<String> = answers.iter().map(|a| a.line()).collect();
+        let text = format!("Best at equal shadow-map memory (report.md says how):\n{}", lines.join("\n"));
+        bands.insert(0, header_band(width, &text, (width / 640).clamp(1, 3)));
+    }
     stack(&bands, image::Rgba([20, 20, 24, 255]))
 }
 
@@ -183,21 +193,20 @@ pub(super) fn soft_grid_image(rows: &[Row], model: LightModel, w: u32, h: u32) -
     let scored = Scored::new(&first.reference, &first_m.mask, 0.5, frames, w, h);
     let what = format!("a {radius} deg cone, white = lit");
     let mut tiles: Vec<Tile> = scored.truth_and_spread(&what, w, h).into();
+    // A soft edge's error is how far off it is, not which side of 0.5 it falls on: each frame
+    // painted as its signed difference to the soft truth.
     for &(r, m, s) in &soft {
-        tiles.push(scored.tile(
-            &m.lit,
-            Some(&m.visibility),
-            format!("{}\nMAE {:.4}  {:.2}% wrong against the cone", r.name, s.metrics.mae, s.metrics.mismatch_pct),
-            w,
-            h,
-        ));
+        let difference = signed_difference_image(&m.visibility, &s.reference, &m.mask, w, h, SOFT_RANGE);
+        let label =
+            format!("{}\nMAE {:.4}  {:.2}% wrong against the cone", r.name, s.metrics.mae, s.metrics.mismatch_pct);
+        tiles.push(scored.tile(&difference, None, label, w, h));
     }
-    Some(stack(
-        &group(
-            &format!("soft shadows against a {radius} deg cone. Red: false shadow, blue: missing shadow"),
-            tiles,
-            || scored.truth_tile(&what, w, h),
-        ),
-        image::Rgba([20, 20, 24, 255]),
-    ))
+    let header = format!("soft shadows against a {radius} deg cone: each frame minus the truth, key at the bottom");
+    let [band, grid] = group(&header, tiles, || scored.truth_tile(&what, w, h));
+    let key = diverging_key(grid.width(), SOFT_RANGE, (grid.width() / 640).clamp(1, 3));
+    Some(stack(&[band, grid, key], image::Rgba([20, 20, 24, 255])))
 }
+
+/// Where soft_grid.png's colours saturate: a shadow factor off by a quarter (a penumbra's
+/// error is mostly smaller; MAE 0.002–0.013 on the default stage).
+const SOFT_RANGE: f32 = 0.25;
