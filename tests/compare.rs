@@ -72,33 +72,44 @@ fn compare(scene: &str, tag: &str) -> serde_json::Value {
     report
 }
 
-/// report.md opens with the best entry per question at equal memory, and its hard-edge answers
-/// follow from report.json: the least wrong entry of the light among those holding no more
-/// shadow-map memory than most of that light's entries do (the smaller on a tie).
+/// report.md opens with the best entry per question at equal memory, and its shadow answers
+/// follow from report.json: the lowest figure among the entries of the question's lights that
+/// hold no more shadow-map memory than most entries of their light do (the smaller on a tie),
+/// and, where an entry holding more scores lower still, that entry named after it.
 fn summary_follows_from_the_tables(md: &str, report: &serde_json::Value) {
     let summary =
         md.split("\n## ").nth(1).filter(|s| s.starts_with("Summary")).expect("report.md opens with a summary");
-    for (light, question) in [("point", "hard edges, point light"), ("directional", "hard edges, directional light")] {
-        let rows: Vec<&serde_json::Value> = report["techniques"]
-            .as_array()
-            .unwrap()
-            .iter()
-            .filter(|t| t["light"].as_str().is_some_and(|l| l.eq_ignore_ascii_case(light)) && t.get("error").is_none())
-            .collect();
-        let bytes: Vec<u64> = rows.iter().map(|t| t["bytes"].as_u64().unwrap()).collect();
-        let count = |b: u64| bytes.iter().filter(|&&x| x == b).count();
-        let budget = bytes.iter().copied().max_by(|&a, &b| count(a).cmp(&count(b)).then(b.cmp(&a))).unwrap();
-        let best = rows
-            .iter()
-            .filter(|t| t["bytes"].as_u64().unwrap() <= budget)
-            .min_by(|a, b| {
-                let m = |t: &serde_json::Value| t["reference"]["mismatch_pct"].as_f64().unwrap();
-                m(a).total_cmp(&m(b))
-            })
-            .unwrap();
+    let rows: Vec<&serde_json::Value> =
+        report["techniques"].as_array().unwrap().iter().filter(|t| t.get("error").is_none()).collect();
+    let light = |t: &serde_json::Value| t["light"].as_str().unwrap().to_string();
+    let bytes = |t: &serde_json::Value| t["bytes"].as_u64().unwrap();
+    let budget = |kind: &str| {
+        let of: Vec<u64> = rows.iter().filter(|t| light(t) == kind).map(|t| bytes(t)).collect();
+        let count = |b: u64| of.iter().filter(|&&x| x == b).count();
+        of.iter().copied().max_by(|&a, &b| count(a).cmp(&count(b)).then(b.cmp(&a))).unwrap()
+    };
+    let questions: [(&str, &[&str], &str); 4] = [
+        ("hard edges, point light", &["point"], "mismatch_pct"),
+        ("hard edges, directional light", &["directional"], "mismatch_pct"),
+        ("least false shadow (acne, over-darkening)", &["point", "directional"], "false_shadow_pct"),
+        ("least missing shadow (light bleeding, gaps at contact)", &["point", "directional"], "missing_shadow_pct"),
+    ];
+    for (question, lights, figure) in questions {
+        let score = |t: &&&serde_json::Value| t["reference"][figure].as_f64().unwrap();
+        let asked: Vec<&&serde_json::Value> = rows.iter().filter(|t| lights.contains(&light(t).as_str())).collect();
+        let lowest = |v: &mut dyn Iterator<Item = &&&serde_json::Value>| {
+            v.min_by(|a, b| score(a).total_cmp(&score(b))).map(|t| (t["name"].as_str().unwrap().to_string(), score(&t)))
+        };
+        let (best, at) = lowest(&mut asked.iter().filter(|t| bytes(t) <= budget(&light(t)))).unwrap();
+        let (any, lower) = lowest(&mut asked.iter()).unwrap();
         let line = summary.lines().find(|l| l.starts_with(&format!("- {question}: "))).expect(question);
-        let name = best["name"].as_str().unwrap();
-        assert!(line.starts_with(&format!("- {question}: {name}, ")), "expected {name} (budget {budget} B): {line}");
+        assert!(line.starts_with(&format!("- {question}: {best}, ")), "expected {best}: {line}");
+        let more = format!("with more memory {any},");
+        assert_eq!(
+            line.contains(&more),
+            any != best && lower < at,
+            "{question}: {any} at {lower} against {at}: {line}"
+        );
     }
 }
 
