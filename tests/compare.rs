@@ -98,7 +98,7 @@ fn summary_follows_from_the_tables(md: &str, report: &serde_json::Value) {
         let score = |t: &&&serde_json::Value| t["reference"][figure].as_f64().unwrap();
         let asked: Vec<&&serde_json::Value> = rows.iter().filter(|t| lights.contains(&light(t).as_str())).collect();
         let lowest = |v: &mut dyn Iterator<Item = &&&serde_json::Value>| {
-            v.min_by(|a, b| score(a).total_cmp(&score(b))).map(|t| (t["name"].as_str().unwrap().to_string(), score(&t)))
+            v.min_by(|a, b| score(a).total_cmp(&score(b))).map(|t| (t["name"].as_str().unwrap().to_string(), score(t)))
         };
         let (best, at) = lowest(&mut asked.iter().filter(|t| bytes(t) <= budget(&light(t)))).unwrap();
         let (any, lower) = lowest(&mut asked.iter()).unwrap();

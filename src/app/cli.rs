@@ -331,7 +331,8 @@ pub fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
 /// A program's whole `main`: `run` with the process's arguments; any error is printed as one
 /// sentence and exits non-zero.
 pub fn exit_with(run: impl FnOnce(Vec<OsString>) -> anyhow::Result<ExitCode>) -> ExitCode {
-    match run(std::env::args_os().collect()) {
+    // The environment first: a budget that does not parse is refused before any work.
+    match crate::gl::memory_variable().and_then(|_| run(std::env::args_os().collect())) {
         Ok(code) => code,
         Err(e) => {
             eprintln!("error: {}", sentence(&e));

@@ -59,6 +59,12 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let only: Option<Vec<String>> =
         args.only.as_ref().map(|s| s.split(',').map(|id| id.trim().to_uppercase()).collect());
     if let Some(ids) = &only {
+        if ids.iter().any(String::is_empty) {
+            let given = args.only.as_deref().unwrap_or("");
+            anyhow::bail!(
+                "--only {given:?} names an empty section id: give ids separated by commas, for example --only V7,B1"
+            );
+        }
         if let Some(bad) = ids.iter().find(|id| !sections().any(|s| s.id == id.as_str())) {
             anyhow::bail!("--only: there is no section {bad}; the ids are P1-P7, D1-D7, F1-F8, E1-E4, V1-V9, C1-C2, L1-L6, A1-A10 and B1-B6");
         }

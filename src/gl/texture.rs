@@ -24,8 +24,8 @@ static HELD: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0)
 /// if set, else half the machine's memory, and no more than three quarters of a process or
 /// cgroup limit where one is set.
 pub fn memory_budget() -> u64 {
-    if let Some(mib) = std::env::var("SHADOWLAB_MAX_MEMORY_MIB").ok().and_then(|v| v.trim().parse::<u64>().ok()) {
-        return mib << 20;
+    if let Ok(Some(bytes)) = memory_variable() {
+        return bytes;
     }
     let read = |path: &str| std::fs::read_to_string(path).unwrap_or_default();
     let total_kib = read("/proc/meminfo")
@@ -41,6 +41,23 @@ pub fn memory_budget() -> u64 {
         budget = budget.min(limit / 4 * 3);
     }
     budget
+}
+
+/// The budget `SHADOWLAB_MAX_MEMORY_MIB` sets, in bytes; None where it is not set. A value that
+/// is not a whole number of MiB from 0 to 2^40 is refused in one sentence (issue 42, M8: such
+/// values were ignored while a refusal said the budget was "set by" the variable); every
+/// program checks it before anything else ([`crate::app::cli::exit_with`]).
+pub fn memory_variable() -> anyhow::Result<Option<u64>> {
+    const MOST: u64 = 1 << 40;
+    let Some(raw) = std::env::var_os("SHADOWLAB_MAX_MEMORY_MIB") else { return Ok(None) };
+    let text = raw.to_string_lossy();
+    match text.trim().parse::<u64>() {
+        Ok(mib) if mib <= MOST => Ok(Some(mib << 20)),
+        _ => anyhow::bail!(
+            "SHADOWLAB_MAX_MEMORY_MIB is {:?}: give the memory budget as a whole number of MiB from 0 to {MOST}, for example 4096",
+            text.as_ref()
+        ),
+    }
 }
 
 /// Says whether `bytes` more fit the budget beside what is held, before anything is

@@ -372,7 +372,12 @@ pub fn entries_named(list: Option<&str>) -> anyhow::Result<Vec<&'static Entry>> 
         .map(|n| {
             entry(n.trim()).ok_or_else(|| {
                 let names: Vec<_> = REGISTRY.iter().map(|e| e.name).collect();
-                anyhow::anyhow!("unknown technique '{}': the registry has {}", n.trim(), names.join(", "))
+                // Escaped, so that a name with a line break stays one sentence on one line.
+                anyhow::anyhow!(
+                    "unknown technique '{}': the registry has {}",
+                    n.trim().escape_debug(),
+                    names.join(", ")
+                )
             })
         })
         .collect()

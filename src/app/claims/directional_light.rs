@@ -10,7 +10,7 @@ pub static SECTIONS: &[Section] = &[
     section!("D3", "Choosing X and Y for resolution", "X and Y may be turned to give the smallest world area per shadow-map texel: an oriented-bounding-box problem in the light's plane.", "cargo run --release --example directional_shadows -- --fit visible --axes tight --shadow-size 1024 --size 640x360", "directional_shadows", [d7_tight_axes], false),
     section!("D4", "The fit from the scene's box", "C = the box's centre; |X| = the largest |(V - C)·X̂| over its 8 corners, and the same for Y and Z (D1's second picture, the white rectangle).", "cargo run --release --example directional_shadows -- --fit scene", "directional_shadows", [], true),
     section!("D5", "The scene's box is too conservative", "Fitting the whole scene wastes the map on what the camera never sees: only the visible objects and what shadows them must be in it.", "cargo run --release --example directional_shadows -- --fit scene --axes any --shadow-size 1024 --size 640x360", "directional_shadows", [d5_scene_fit_is_conservative], false),
-    section!("D6", "Fit what is visible and what shadows it", "Take the region the camera sees, find what can cast a shadow onto it (towards the light), and fit the projection to those.", "cargo run --release --example directional_shadows -- --fit visible --axes any --shadow-size 1024 --size 640x360 --reference", "directional_shadows", [d6_visible_fit_keeps_the_casters], false),
+    section!("D6", "Fit what is visible and what shadows it", "Take the region the camera sees, find what can cast a shadow onto it (towards the light), and fit the projection to those.", "cargo run --release --example directional_shadows -- --fit visible --axes any --shadow-size 1024 --eye=0.2,3.0,-2.2 --target=0.6,0,-3.9 --fov 35 --size 640x360 --reference", "directional_shadows", [d6_visible_fit_keeps_the_casters], false),
     section!("D7", "The tightest X and Y", "Choose X and Y so that the visible region fits as tightly as possible (D3 applied to D6's region).", "cargo run --release --example directional_shadows -- --fit visible --axes tight --shadow-size 1024 --size 640x360", "directional_shadows", [d7_tight_axes], false),
 ];
 
@@ -23,6 +23,17 @@ const MAP: &[&str] = &["--shadow-size", "1024"];
 const SCENE_BOX: Variant = ("scene box", "directional_shadows:scene", MAP);
 const VISIBLE: Variant = ("visible fit, fixed axes", "directional_shadows:visible", MAP);
 const TIGHT: Variant = ("visible fit, tight axes", "directional_shadows:visible+tight", MAP);
+
+/// D6's view (the section's command gives the same: `--eye=0.2,3.0,-2.2 --target=0.6,0,-3.9
+/// --fov 35`): the ground where the pillar's shadow falls, the pillar itself out of the frame,
+/// so that the visible fit must find the caster beyond what the camera sees.
+fn off_screen_caster() -> anyhow::Result<crate::scene::Scene> {
+    let mut scene = stage("default")?;
+    scene.camera.eye = glam::Vec3::new(0.2, 3.0, -2.2);
+    scene.camera.target = glam::Vec3::new(0.6, 0.0, -3.9);
+    scene.camera.fov_y_deg = 35.0;
+    Ok(scene)
+}
 
 /// Two fits' density pictures and their numbers (the picture's labels print the same).
 fn density_pair(lab: &Lab, key: &'static str, a: Variant, b: Variant) -> anyhow::Result<(RgbaImage, [Density; 2])> {
@@ -91,7 +102,7 @@ pub fn d5_scene_fit_is_conservative(lab: &Lab) -> anyhow::Result<Finding> {
 /// D6: the fit to what the camera sees and what can shadow it loses no shadow: its missing
 /// shadow against the ray-traced truth is no worse than the whole scene's fit.
 pub fn d6_visible_fit_keeps_the_casters(lab: &Lab) -> anyhow::Result<Finding> {
-    let (image, m) = lab.error_views(&stage("default")?, None, SIZE, &[SCENE_BOX, VISIBLE], 2)?;
+    let (image, m) = lab.error_views(&off_screen_caster()?, None, SIZE, &[SCENE_BOX, VISIBLE], 2)?;
     let (scene, visible) = (m[0].missing_shadow_pct, m[1].missing_shadow_pct);
     Ok(Finding::judged(
         visible <= scene + 0.01,
@@ -103,7 +114,7 @@ pub fn d6_visible_fit_keeps_the_casters(lab: &Lab) -> anyhow::Result<Finding> {
     .number("false shadow %, visible fit", m[1].false_shadow_pct)
     .picture(
         "missing_shadow.png",
-        "the error against the ray-traced truth, the scene's box fit against the visible fit (blue would be a shadow the fit lost)",
+        "the ground where the pillar's shadow falls, the pillar out of the frame: the error against the ray-traced truth, the scene's box fit against the visible fit, which keeps the caster it cannot see (blue would be a shadow the fit lost)",
         image,
     ))
 }

@@ -6,6 +6,7 @@ use crate::gl::Gpu;
 use crate::techniques::{default_params, Technique, TechniqueBuild};
 use anyhow::Context as _;
 use glam::Vec3;
+use image::RgbaImage;
 
 use crate::scene::Light;
 use crate::techniques::pcf::{Filter, Pcf, PcfParams};
@@ -74,13 +75,43 @@ pub fn f2_snapping(lab: &Lab) -> anyhow::Result<Finding> {
     .number("frames compared", snapped.len() as f64)
     .animation(
         "crawl.png",
-        "animated, 8 frames looping: the camera orbits, a fixed observer watches the shadows (320x180, magnified 2x): snapped, the staircase stays put; free, it crawls along every edge",
-        lab.along_path(&stage("default")?, (320, 180), crate::scene::CameraPath::Orbit, 8, &[
-            ("snapped to whole texels", "directional_shadows:visible", &["--snap", "--shadow-size", "512"]),
-            ("free", "directional_shadows:visible", &["--shadow-size", "512"]),
-        ], |r| super::magnified(&r.observer_lit().unwrap_or_else(|| r.main_pass.lit()), 2))?,
+        "animated, 8 frames looping: the camera orbits, a fixed observer watches the shadows (320x180), each view beside the window where the free shadow changes most from frame to frame, magnified 4x (outlined yellow): snapped, the staircase stays put; free, it crawls along the edge",
+        crawl_frames(lab)?,
         250,
     ))
+}
+
+/// F2's animation: the fixed observer's view of both variants along the orbit, each beside the
+/// window (a quarter of the view a side) where the free variant's frames differ most, found
+/// from a first pass along the same orbit, magnified 4x.
+fn crawl_frames(lab: &Lab) -> anyhow::Result<Vec<RgbaImage>> {
+    const SIZE: (u32, u32) = (320, 180);
+    let variants: [super::Variant; 2] = [
+        ("snapped to whole texels", "directional_shadows:visible", &["--snap", "--shadow-size", "512"]),
+        ("free", "directional_shadows:visible", &["--shadow-size", "512"]),
+    ];
+    let observer = |r: &Renderer| r.observer_lit().unwrap_or_else(|| r.main_pass.lit());
+    let orbit = crate::scene::CameraPath::Orbit;
+    let seen = std::cell::RefCell::new(Vec::new());
+    lab.along_path(&stage("default")?, SIZE, orbit, 8, &variants[1..], |r| {
+        seen.borrow_mut().push(observer(r));
+        RgbaImage::new(1, 1)
+    })?;
+    // The first pass's grid is not a picture: its labels count neither as text shown nor as
+    // the smallest text (which sets the page's zoom).
+    crate::report::take_texts();
+    crate::report::take_smallest_text();
+    let seen = seen.into_inner();
+    let mut change = vec![0.0f32; (SIZE.0 * SIZE.1) as usize];
+    for pair in seen.windows(2) {
+        for (i, (a, b)) in pair[0].pixels().zip(pair[1].pixels()).enumerate() {
+            change[i] += (a[0] as f32 - b[0] as f32).abs();
+        }
+    }
+    let region = crate::report::heaviest_window(&change, SIZE.0, SIZE.1, (SIZE.0 / 4, SIZE.1 / 4));
+    lab.along_path(&stage("default")?, SIZE, orbit, 8, &variants, |r| {
+        crate::report::view_with_inset(&observer(r), None, region, SIZE)
+    })
 }
 
 /// F3: smoothing the shadow test hides the texels: a wider PCF grid widens the penumbra

@@ -223,8 +223,8 @@ pub fn p5_faces_tile_the_sphere(_lab: &Lab) -> anyhow::Result<Finding> {
 }
 
 /// P6's and P7's picture: per face (+X … −Z), a bar each for the farthest vertex the face
-/// sees, far from the vertices and far from the bounding box's corners, on `scene`.
-fn far_bars(scene: &Scene, title: &str) -> anyhow::Result<image::RgbaImage> {
+/// sees, far from the vertices and (P7's, `with_box`) far from the bounding box's corners.
+fn far_bars(scene: &Scene, title: &str, with_box: bool) -> anyhow::Result<image::RgbaImage> {
     use crate::report::plot::{bars_png, Series};
     let (points, light, corners) = point_stage(scene);
     let (from_vertices, from_box) = (fit_point_faces(light, &points, 0.05), fit_point_faces(light, &corners, 0.05));
@@ -252,7 +252,7 @@ fn far_bars(scene: &Scene, title: &str) -> anyhow::Result<image::RgbaImage> {
             series("the farthest vertex the face sees", farthest, (40, 160, 70)),
             series("far from the vertices (P6)", per_face(&from_vertices), (40, 90, 240)),
             series("far from the box's 8 corners (P7)", per_face(&from_box), (220, 90, 40)),
-        ],
+        ][..if with_box { 3 } else { 2 }],
     )?;
     let plot = image::open(&path)?.to_rgba8();
     let _ = std::fs::remove_file(&path);
@@ -297,7 +297,7 @@ pub fn p6_far_from_the_vertices(_lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("vertices beyond far", beyond as f64)
     .number("faces with a vertex within 1% of far", tight_faces as f64)
-    .picture("far.png", "far per face on the default stage: the blue bar (far from the vertices) reaches each face's farthest visible vertex (green) or beyond it, where a vertex outside the face's frustum sets it", far_bars(&scene, "far per face, default stage")?))
+    .picture("far.png", "far per face on the default stage: the blue bar (far from the vertices) reaches each face's farthest visible vertex (green) or beyond it, where a vertex outside the face's frustum sets it", far_bars(&scene, "far per face, default stage", false)?))
 }
 
 /// P7: the 8 corners of the bounding box bound the same maximum from above: far from the
@@ -315,5 +315,5 @@ pub fn p7_far_from_the_box(_lab: &Lab) -> anyhow::Result<Finding> {
     )
     .number("smallest far ratio (box / vertices)", lowest as f64)
     .number("largest far ratio (box / vertices)", highest as f64)
-    .picture("far_box.png", &format!("far per face, default stage: the orange bar (far from the box's 8 corners) equals the blue one (far from the vertices), {lowest:.2}x to {highest:.2}x; on any scene, since the cube's faces look along the world's axes and the box's extent along an axis is its vertices' own; both leave the slack above the green bar, the farthest vertex each face sees"), far_bars(&scene, "far per face: the box against the vertices")?))
+    .picture("far_box.png", &format!("far per face, default stage: the orange bar (far from the box's 8 corners) equals the blue one (far from the vertices), {lowest:.2}x to {highest:.2}x; on any scene, since the cube's faces look along the world's axes and the box's extent along an axis is its vertices' own; both leave the slack above the green bar, the farthest vertex each face sees"), far_bars(&scene, "far per face: the box against the vertices", true)?))
 }
