@@ -1,5 +1,5 @@
 //! directional_shadows (D1–D7, F1–F2) on real GL (golden frames: tests/golden.rs): zero GL
-//! errors, the effective-resolution ordering of D3/D5/D7 on the default view, the visible fit
+//! errors, the effective-resolution ordering of D3/D5/D7 (D5 where the camera sees a patch), the visible fit
 //! keeping its casters (D6), and the shimmer of a moving camera seen by a fixed observer, with
 //! and without texel snapping (F2). The experiments are `claims::directional_light::{d5, d6, d7}_*` and `claims::filtering::f2_*`, the
 //! lecture page's.
@@ -10,10 +10,11 @@ use common::claim_holds as holds;
 use shadowlab::app::claims::{self, Lab};
 use shadowlab::context::Backend;
 
-/// D3, D5, D6, D7 on the default scene's default view (1280x720, 1024²): fitting to what the
-/// camera sees gives each texel fewer screen pixels than fitting to the whole scene (measured
-/// 1.664 against 1.961 median pixels per texel), misses no more shadow (0.045% against 0.057%),
-/// and tight axes beat the fixed pair (1.201).
+/// D5, D6 where the camera sees a patch of the stage with the pillar's shadow, the pillar out
+/// of frame, and D7 on the default view (640x360, 1024²): fitting to what the camera sees gives
+/// each texel fewer screen pixels than fitting to the whole scene (measured 0.43 against 9.62
+/// median pixels per texel), misses no more shadow (0.02% against 0.23%), and tight axes beat
+/// the fixed pair.
 #[test]
 fn visible_beats_scene_and_tight_beats_any() {
     let _lock = common::gl_lock();
