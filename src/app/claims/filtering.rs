@@ -4,7 +4,6 @@ use super::{debug_image, shadow_passes_alone, stage, Finding, Lab, Section};
 use crate::app::renderer::Renderer;
 use crate::gl::Gpu;
 use crate::techniques::{default_params, Technique, TechniqueBuild};
-use anyhow::Context as _;
 use glam::Vec3;
 use image::RgbaImage;
 
@@ -27,17 +26,28 @@ pub static SECTIONS: &[Section] = &[
 /// F1: the staircase, worse on a larger scene: fitting the whole scene, a texel of the
 /// street covers more screen pixels than one of the default stage (1024² map, 640x360).
 pub fn f1_texels_grow_with_the_scene(lab: &Lab) -> anyhow::Result<Finding> {
-    let density = |name: &str| -> anyhow::Result<f32> {
-        let r = lab.entry("directional_shadows:scene", stage(name)?, None, (640, 360), &[])?;
-        Ok(r.main_pass.texel_density().context("texel density")?.0)
+    // Both scenes pictured from the very frames measured: the whole scene fitted, 1024².
+    let density = |name: &str, label: &str| -> anyhow::Result<(RgbaImage, super::Density)> {
+        let fit: super::Variant = (label, "directional_shadows:scene", &[]);
+        let (image, d) = lab.density_views(&stage(name)?, None, (640, 360), &[fit], 1)?;
+        Ok((image, d[0]))
     };
-    let (small, large) = (density("default")?, density("large")?);
+    let ((small_image, small), (large_image, large)) =
+        (density("default", "the default stage")?, density("large", "the 1.2 km street")?);
+    let tiles = [small_image, large_image].map(|image| Some(crate::report::Tile { image, label: String::new() }));
     Finding::judged(
-        large > small,
-        format!("median screen pixels per texel with the whole scene fitted: default stage {small:.2}, the street {large:.2} (holds if the larger scene's texels cover more pixels)"),
+        large.median > small.median,
+        format!("median screen pixels per texel with the whole scene fitted: default stage {:.2}, the street {:.2} (holds if the larger scene's texels cover more pixels)", small.median, large.median),
     )
-    .number("px per texel, default stage", small as f64)
-    .number("px per texel, street", large as f64)
+    .number("px per texel, default stage", small.median as f64)
+    .number("px per texel, street", large.median as f64)
+    .number("px per texel p95, default stage", small.p95 as f64)
+    .number("px per texel p95, street", large.p95 as f64)
+    .picture(
+        "two_scenes.png",
+        "screen pixels per texel (blue: sharp, red: blocky) with the whole scene fitted to one 1024² map, 640x360: the default stage beside the 1.2 km street, whose texels cover many more pixels",
+        crate::report::grid(tiles.into(), 2, image::Rgba([20, 20, 24, 255])),
+    )
     .scenario(lab, "aliasing.png", "long shadows far from the camera, the crop magnified (red: false shadow, blue: missing)", "aliasing")
 }
 
