@@ -1,7 +1,7 @@
 //! B. Beyond the lecture: the section's rows of the lecture page and the experiments that judge them.
 
 use crate::reference::LightModel;
-use crate::report::Timings;
+use crate::report::{grid, Tile, Timings};
 use crate::scene::Light;
 use crate::techniques::evsm::{Evsm, EvsmParams, C_FLOAT32_LIMIT, OVERFLOWING_C};
 use crate::techniques::{default_params, Frame, Technique, TechniqueBuild};
@@ -146,16 +146,20 @@ pub const PCSS_WIDTH_FACTOR: f32 = 1.6;
 /// B3: contact hardening: the penumbra's 10–90% width at gaps 0.25 m and 1 m, PCSS beside
 /// the soft reference, directional (2°) and point (R = 0.3).
 pub fn b3_contact_hardening(lab: &Lab) -> anyhow::Result<Finding> {
-    use crate::techniques::pcss::{contact_hardening, PcssParams};
+    use crate::techniques::pcss::{contact_view, PcssParams};
     use crate::techniques::LightKind;
     let mut f = Finding::judged(true, String::new());
     let mut holds = true;
     let mut said = Vec::new();
+    let mut tiles = Vec::new();
     for (kind, params) in [
         (LightKind::Directional, default_params::<PcssParams>()),
         (LightKind::Point, PcssParams { light_size: 0.3, ..default_params() }),
     ] {
-        let w = contact_hardening(&lab.gpu, &params, kind)?;
+        // contact_hardening's measurement, with its pictures: the widths the table gives are
+        // the ones the picture prints.
+        let view = contact_view(&lab.gpu, &params, kind, (1024, 512), 256)?;
+        let w = &view.widths;
         let (pn, pf, rn, rf) = (
             w[0].pcss.metres().unwrap_or(0.0),
             w[1].pcss.metres().unwrap_or(0.0),
@@ -173,6 +177,12 @@ pub fn b3_contact_hardening(lab: &Lab) -> anyhow::Result<Finding> {
             rf * 1e3,
             w[1].gap
         ));
+        let mm = |a: f32, b: f32| format!("{:.1} mm at {} m, {:.1} mm at {} m", a * 1e3, w[0].gap, b * 1e3, w[1].gap);
+        if kind == LightKind::Directional {
+            tiles.push(Some(Tile { image: view.lit, label: format!("pcss, directional light ({})", mm(pn, pf)) }));
+            let label = format!("soft reference ({})", mm(rn, rf));
+            tiles.push(Some(Tile { image: view.reference, label }));
+        }
         let k = format!("{kind:?}").to_lowercase();
         f = f
             .number(&format!("{k} PCSS width near (m)"), pn as f64)
@@ -181,13 +191,12 @@ pub fn b3_contact_hardening(lab: &Lab) -> anyhow::Result<Finding> {
             .number(&format!("{k} PCSS width far (m)"), pf as f64)
             .number(&format!("{k} reference width far (m)"), rf as f64);
     }
-    let r = lab.entry("pcss", crate::scene::stages::gaps(), None, (640, 360), &[])?;
     f.verdict = if holds { Verdict::Holds } else { Verdict::DoesNotHold };
     f.judged_by = format!("10-90% penumbra width, PCSS / soft reference: {} (holds if both widen over 2x from the near gap to the far one and PCSS stays within {PCSS_WIDTH_FACTOR}x of the truth)", said.join("; "));
     Ok(f.picture(
         "pcss_contact.png",
-        "the gaps stage: PCSS against the soft reference at the two gaps",
-        debug_image(&r, "contact.png")?,
+        "the gaps stage from above, 1024x512, the frame measured: PCSS against the soft reference (256 rays a pixel) at the two gaps, each label the 10-90% penumbra widths measured there",
+        grid(tiles, 1, image::Rgba([0, 0, 0, 255])),
     ))
 }
 
