@@ -81,6 +81,7 @@ const ONE_TRIANGLE_WITH: &str = "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1
 #[rustfmt::skip]
 const CASES: &[Case] = &[
     // 1. Material lines tobj panicked on (its lib.rs:783): the file and the line are named.
+    case("obj one outlier vertex", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 1e38 0 0\nf 1 2 3\nf 2 4 3\nf 1 2 5\n")], &[], Runs("one vertex, at (1.00e38, 0.000, 0.000), sets the model's size")),
     case("mtl Kd 1", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd 1\n")], &[], Refused("line 2: the colour Kd needs three numbers (r g b), it has 1")),
     case("mtl Kd 0.5 0.5", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd 0.5 0.5\n")], &[], Refused("the colour Kd needs three numbers")),
     case("mtl Ka 1", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKa 1\n")], &[], Refused("the colour Ka needs three numbers")),

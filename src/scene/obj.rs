@@ -127,6 +127,9 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let name = p.file_name().map(|f| f.to_string_lossy().into_owned()).unwrap_or_else(|| path.into());
     let file_bounds = meshes.iter().fold(Aabb::EMPTY, |b, m| b.union(&m.bounds()));
     check_extent(path, &file_bounds)?;
+    if !options.raw {
+        warn_of_an_outlier(path, &meshes, &file_bounds);
+    }
     // In f64: a model 2e-12 across has float32 cross products that underflow to 0.
     let area = |[a, b, c]: [Vec3; 3]| (b - a).as_dvec3().cross((c - a).as_dvec3()).length_squared();
     if meshes.iter().flat_map(Mesh::triangles).all(|t| area(t) == 0.0) {
@@ -180,6 +183,34 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
 /// A model must have a shape float32 can hold: some extent, finite, and not so far from its
 /// origin that its vertices collapse onto a few float steps (geographic coordinates, a
 /// model of 20 m at 500 km, still pass).
+/// Issue 42, S9: one stray vertex (`v 1e38 0 0` beside a 1 m box) sets the bounds the model
+/// is scaled by, and the rest shrinks to nothing. Of the vertices at the bounds' six faces, the
+/// one whose removal shrinks the model most is named when the model without it is over 100
+/// times smaller.
+fn warn_of_an_outlier(path: &str, meshes: &[Mesh], bounds: &Aabb) {
+    let points = || meshes.iter().flat_map(|m| m.positions.iter().copied());
+    let extent = bounds.size().max_element();
+    let mut extremes: Vec<Vec3> = Vec::new();
+    for axis in 0..3 {
+        for better in [f32::lt, f32::gt] {
+            let pick = points().reduce(|a, b| if better(&b[axis], &a[axis]) { b } else { a });
+            extremes.extend(pick.filter(|p| !extremes.contains(p)));
+        }
+    }
+    let without = |v: Vec3| Aabb::from_points(points().filter(|p| *p != v)).size().max_element();
+    let Some((v, rest)) = extremes.into_iter().map(|v| (v, without(v))).min_by(|a, b| a.1.total_cmp(&b.1)) else {
+        return;
+    };
+    if rest > 0.0 && rest * 100.0 < extent {
+        let n =
+            |x: f32| if x == 0.0 || (1e-3..1e4).contains(&x.abs()) { format!("{x:.3}") } else { format!("{x:.2e}") };
+        eprintln!(
+            "warning: {path}: one vertex, at ({}, {}, {}), sets the model's size: {} across with it, {} without; scaled to the {STAGE_SIZE} m stage with it, the rest shrinks to {} m (fix or remove that vertex, or give --raw)",
+            n(v.x), n(v.y), n(v.z), n(extent), n(rest), n(rest * STAGE_SIZE / extent)
+        );
+    }
+}
+
 fn check_extent(path: &str, b: &Aabb) -> Result<(), SceneError> {
     let extent = b.size().max_element();
     let magnitude = b.min.abs().max(b.max.abs()).max_element();
