@@ -320,6 +320,10 @@ fn reference_samples_set_the_ao_reference() {
             &["--reference", "--reference-samples", samples, "--size", "64x64", "--out", dir.to_str().unwrap()],
         );
         assert_eq!(code, 0, "{log}");
+        // The report says how many rays a pixel the reference traced (issue 42).
+        let report: serde_json::Value =
+            serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
+        assert_eq!(report["reference"]["rays_per_pixel"].as_u64(), samples.parse().ok(), "{}", report["reference"]);
         std::fs::read(dir.join("reference.png")).unwrap()
     };
     assert_ne!(reference("4"), reference("256"), "4 and 256 rays traced the same reference");

@@ -281,7 +281,7 @@ impl Renderer {
                 );
                 let ao = reference::ambient_occlusion(&tracer(), &receivers, radius, samples, Some(&key));
                 let metrics = compare_ao(&visibility, &ao, &mask);
-                (ao, Some(metrics))
+                (ao, Some((metrics, samples)))
             }
             _ => {
                 let light = self.technique.light();
@@ -315,7 +315,8 @@ impl Renderer {
             scored,
             metrics,
             all_receivers,
-            ao,
+            ao: ao.map(|(metrics, _)| metrics),
+            ao_rays_per_pixel: ao.map(|(_, samples)| samples),
             millis: start.elapsed().as_secs_f64() * 1e3,
         })
     }
@@ -481,6 +482,8 @@ pub struct ReferenceResult {
     pub all_receivers: VisibilityMetrics,
     /// For AO techniques: the AO error against ray-traced AO.
     pub ao: Option<AoMetrics>,
+    /// For AO techniques: the rays each pixel of the AO reference traced (`--reference-samples`).
+    pub ao_rays_per_pixel: Option<u32>,
     /// Time to build the BVH and trace, milliseconds.
     pub millis: f64,
 }
@@ -490,6 +493,7 @@ impl ReferenceResult {
         if let Some(ao) = &self.ao {
             let mut v = serde_json::to_value(ao).unwrap_or_default();
             v["model"] = json!("ray-traced AO, cosine-weighted, at the technique's radius");
+            v["rays_per_pixel"] = json!(self.ao_rays_per_pixel);
             v["trace_ms"] = json!(self.millis);
             return v;
         }
