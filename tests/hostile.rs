@@ -140,6 +140,7 @@ const CASES: &[Case] = &[
     case("compare --shadow-size with an AO entry", "compare", &["--techniques", "ssao:crytek,esm", "--shadow-size", "128", "--frames", "1"], &[], &[], Runs("AO MAE")),
     case("compare, every entry over the memory budget", "compare", &["--techniques", "esm,vsm", "--frames", "1"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("every entry failed, nothing to compare")),
     case("bench, every run over the memory budget", "bench", &["--quick"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("nothing was measured; the first:")),
+    refused("target 1e30", "point_shadows", &["--target", "1e30,0,0"], "--target at 1e30"),
     refused("lecture --only empty", "lecture", &["--only", ""], "--only \"\" names an empty section id"),
     refused("lecture --only a comma", "lecture", &["--only", ","], "--only \",\" names an empty section id"),
     refused("lecture --only a trailing comma", "lecture", &["--only", "V7,"], "names an empty section id"),

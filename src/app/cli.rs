@@ -244,6 +244,11 @@ pub fn check_setup(scene: &Scene, common: &CommonArgs) -> anyhow::Result<()> {
     if far(cam.eye) > MAX_DISTANCE_IN_RADII {
         anyhow::bail!("{} at {} is {:.3e} scene radii from the scene (at most {MAX_DISTANCE_IN_RADII}): its depth range would lose the scene in float32", eye_name(common), fmt_vec(cam.eye), far(cam.eye));
     }
+    // The target gets the eye's check (issue 42, M3: a target at 1e30 was refused as "the
+    // camera's matrices are not finite", naming no flag).
+    if far(cam.target) > MAX_DISTANCE_IN_RADII {
+        anyhow::bail!("{} at {} is {:.3e} scene radii from the scene (at most {MAX_DISTANCE_IN_RADII}): look at a point nearer the scene", target_name(common), fmt_vec(cam.target), far(cam.target));
+    }
     // Apart by more than float32's resolution where they are (0.125 apart at 1e6 passed as
     // "the same point" while the real fault was the distance, checked above).
     let apart = cam.eye.as_dvec3().distance(cam.target.as_dvec3());
