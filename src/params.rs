@@ -199,7 +199,10 @@ impl<T: RangedValue> clap::builder::TypedValueParser for Ranged<T> {
         let check = move |s: &str| -> Result<T, String> {
             // A number the type cannot hold (-1 or 2^32 for a whole number) is out of range,
             // and the range says so ("must be at least 1"), not the parser.
-            let v = T::parse(s).map_err(|e| s.trim().parse::<f64>().ok().and_then(|f| range.check(f)).unwrap_or(e))?;
+            // An infinity or NaN is not a finite number, whatever the range (issue 42, M1).
+            let finite = |f: &f64| f.is_finite();
+            let v = T::parse(s)
+                .map_err(|e| s.trim().parse::<f64>().ok().filter(finite).and_then(|f| range.check(f)).unwrap_or(e))?;
             range.check(v.to_f64()).map_or(Ok(v), Err)
         };
         check.parse_ref(cmd, arg, value)

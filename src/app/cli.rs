@@ -346,10 +346,31 @@ pub fn exit_with(run: impl FnOnce(Vec<OsString>) -> anyhow::Result<ExitCode>) ->
     }
 }
 
+/// `--flag -inf` (or -infinity, -nan) joined into `--flag=-inf`, so that the flag's own check
+/// says the value is not a finite number (issue 42, M1: clap read "-inf" as the short flag
+/// "-i": "unexpected argument '-i' found"). Only those words: any other hyphen stays clap's.
+fn infinities_as_values(args: Vec<OsString>) -> Vec<OsString> {
+    let mut out: Vec<OsString> = Vec::with_capacity(args.len());
+    for arg in args {
+        let word = arg.to_string_lossy().to_ascii_lowercase();
+        let infinite = matches!(word.as_str(), "-inf" | "-infinity" | "-nan");
+        match out.last_mut() {
+            Some(flag)
+                if infinite && flag.to_string_lossy().starts_with("--") && !flag.to_string_lossy().contains('=') =>
+            {
+                flag.push("=");
+                flag.push(&arg);
+            }
+            _ => out.push(arg),
+        }
+    }
+    out
+}
+
 /// `args` parsed by `command`; where clap printed help or a flag error instead, the exit
 /// code it chose (0 and 2).
 pub fn parse(command: clap::Command, args: Vec<OsString>) -> Result<clap::ArgMatches, ExitCode> {
-    command.try_get_matches_from(args).map_err(|e| {
+    command.try_get_matches_from(infinities_as_values(args)).map_err(|e| {
         let _ = e.print();
         ExitCode::from(e.exit_code() as u8)
     })
