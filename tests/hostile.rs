@@ -145,6 +145,8 @@ const CASES: &[Case] = &[
     refused("shadow size -inf", "pcf", &["--shadow-size", "-inf"], "'-inf' is not a whole number"),
     refused("fov -inf", "vsm", &["--fov", "-inf"], "'-inf' is not a finite number"),
     refused("compare soft angle -inf", "compare", &["--soft-angle", "-infinity"], "'-infinity' is not a finite number"),
+    refused("eye so far the scene is under a pixel", "psm", &["--eye", "1e4,1e4,1e4"], "sees the scene"),
+    refused("camera far plane before the scene", "point_shadows", &["--camera-far", "0.5"], "--camera-far 0.5 ends before the scene"),
     refused("target 1e30", "point_shadows", &["--target", "1e30,0,0"], "--target at 1e30"),
     refused("lecture --only empty", "lecture", &["--only", ""], "--only \"\" names an empty section id"),
     refused("lecture --only a comma", "lecture", &["--only", ","], "--only \",\" names an empty section id"),

@@ -221,6 +221,10 @@ pub fn load_scene(common: &CommonArgs) -> anyhow::Result<Scene> {
     Ok(scene)
 }
 
+/// The fewest pixels the scene's bounding sphere may span on screen: fewer, and the frame is
+/// blank or a dot.
+const MIN_SCENE_PIXELS: f64 = 4.0;
+
 /// How far from the scene (in scene radii) an eye or a point light may be: further, and a
 /// float32 depth range no longer tells the scene's parts apart.
 pub const MAX_DISTANCE_IN_RADII: f32 = 1e4;
@@ -266,6 +270,20 @@ pub fn check_setup(scene: &Scene, common: &CommonArgs) -> anyhow::Result<()> {
                 "the model is too small where it lies: drop --raw so it is scaled to the stage"
             }
         );
+    }
+    // A camera that sees nothing renders a blank frame (issue 42, S1). Judged on the scene's
+    // bounding sphere, which holds every triangle: a far plane that ends before the sphere, or
+    // a sphere under a few pixels across, leaves no triangle to see.
+    let distance = cam.eye.as_dvec3().distance(b.center().as_dvec3());
+    if distance > radius64 {
+        let nearest = distance - radius64;
+        if common.camera_far.is_some() && (cam.far as f64) < nearest {
+            anyhow::bail!("--camera-far {} ends before the scene: its bounding sphere begins {nearest:.3} from {} (give a far plane beyond it)", cam.far, eye_name(common));
+        }
+        let across = radius64 / (distance * (cam.fov_y_deg.to_radians() as f64 / 2.0).tan()) * common.size.1 as f64;
+        if across < MIN_SCENE_PIXELS {
+            anyhow::bail!("{} at {} sees the scene {across:.2} pixels across at {}x{} (fewer than {MIN_SCENE_PIXELS}): move it nearer or widen --fov", eye_name(common), fmt_vec(cam.eye), common.size.0, common.size.1);
+        }
     }
     let aspect = common.size.0 as f32 / common.size.1 as f32;
     // Written so that a NaN near or far fails too.
