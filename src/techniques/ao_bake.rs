@@ -24,7 +24,7 @@ use crate::reference::bake::{bake_scene, Atlas, BakeMode, BakeParams};
 use crate::report::{gray_image, grid, unique_file_names, Tile, Timings};
 use crate::scene::{Light, Scene};
 
-use super::directional_shadows::require_directional;
+use super::depth_map::require_directional;
 use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
@@ -188,10 +188,6 @@ impl AoBake {
 }
 
 impl Technique for AoBake {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
         Light::Directional { direction: self.direction }
     }

@@ -32,18 +32,15 @@
 //! **What it costs.** The shadow pass as directional_shadows; the main pass one fetch plus a
 //! few multiply-adds (the adaptive method one inverse-matrix point).
 
-use glam::Vec3;
 use serde::Serialize;
 
 use crate::gl::{Gpu, Program};
 use crate::params::Ranged;
-use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::report::Timings;
 use crate::scene::{Light, Scene};
 
-use super::directional_shadows::{
-    bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, FitParams, SHADOW_SIZE,
-};
+use super::depth_map::{BiasParams, OrthoDepth, SHADOW_SIZE};
+use super::directional_shadows::FitParams;
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
 };
@@ -169,9 +166,7 @@ const DEPTH_STEP: f32 = 1.0 / 16_777_216.0;
 
 pub struct Bias {
     params: BiasMethodParams,
-    direction: Vec3,
-    fit: OrthoFit,
-    map: DepthMap,
+    shadow: OrthoDepth,
     main_program: MainProgram,
 }
 
@@ -180,19 +175,16 @@ impl TechniqueBuild for Bias {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: BiasMethodParams) -> anyhow::Result<Self> {
-        let direction = require_directional(light, "bias")?;
         params.fit.check()?;
-        let map = DepthMap::new(gpu, params.shadow_size)?;
+        let shadow = OrthoDepth::new(gpu, scene, light, "bias", params.shadow_size)?;
         // One nearest texel, fetched as a depth and compared in the shader.
-        map.texture.set_compare(false);
-        map.texture.set_filter(glow::NEAREST, glow::NEAREST);
+        shadow.map.texture.set_compare(false);
+        shadow.map.texture.set_filter(glow::NEAREST, glow::NEAREST);
         let defines = [("METHOD", params.method.define().to_string())];
         Ok(Bias {
             main_program: MainProgram::new(&gpu.gl, "common/scene.vert", "bias/main.frag", &defines)?,
-            fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
-            direction: direction.normalize(),
             params,
-            map,
+            shadow,
         })
     }
 
@@ -226,21 +218,16 @@ impl TechniqueBuild for Bias {
 }
 
 impl Technique for Bias {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
-        Light::Directional { direction: self.direction }
+        self.shadow.light()
     }
 
     // -----------------------------------------------------------------------------------------
     // Shadow pass: the caster-side methods push the depths back with glPolygonOffset
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
-        let offset = self.params.polygon_offset();
-        timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), &offset));
+        let (fit, size) = (&self.params.fit, self.params.shadow_size);
+        self.shadow.render(frame, timings, |direction| fit.fit(frame, direction, size), &self.params.polygon_offset());
     }
 
     // -----------------------------------------------------------------------------------------
@@ -248,10 +235,10 @@ impl Technique for Bias {
     // -----------------------------------------------------------------------------------------
     fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
-        bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
-        p.set_texture("uDepthMap", &self.map.texture);
-        p.set_mat4("uLightViewProjectionInverse", &self.fit.view_projection().inverse());
-        let texel = self.fit.texel(self.params.shadow_size);
+        self.shadow.bind(p, self.params.shadow_size);
+        p.set_texture("uDepthMap", &self.shadow.map.texture);
+        p.set_mat4("uLightViewProjectionInverse", &self.shadow.fit.view_projection().inverse());
+        let texel = self.shadow.fit.texel(self.params.shadow_size);
         let scale = if self.params.offset_scale == OffsetScale::Sine { 1.0 } else { 0.0 };
         p.set_f32("uNormalOffset", self.params.normal_offset * texel.max_element());
         p.set_f32("uOffsetBySine", scale);
@@ -263,16 +250,16 @@ impl Technique for Bias {
     // Debug view: the depth map, pushed back (or not) by the method's polygon offset
     // -----------------------------------------------------------------------------------------
     fn debug_images(&self, _frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
-        Ok(vec![("shadow_map.png".to_string(), self.map.image())])
+        Ok(vec![("shadow_map.png".to_string(), self.shadow.map.image())])
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
-        vec![MapInfo::of("2d", &self.map.texture, 1)]
+        vec![self.shadow.map_info()]
     }
 
     fn report(&self) -> serde_json::Value {
-        let mut light = directional_light_report(self.direction, &self.fit);
-        light["texel_world_size"] = serde_json::json!(self.fit.texel(self.params.shadow_size).to_array());
+        let mut light = self.shadow.light_report();
+        light["texel_world_size"] = serde_json::json!(self.shadow.fit.texel(self.params.shadow_size).to_array());
         serde_json::json!({
             "params": self.params,
             "light": light,
@@ -281,6 +268,6 @@ impl Technique for Bias {
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
-        Some((self.map.texture.width, vec![self.fit.view_projection()]))
+        self.shadow.shadow_floor()
     }
 }

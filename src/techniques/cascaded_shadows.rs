@@ -54,7 +54,7 @@ use crate::report::{mat4_json, percentile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{require_directional, BiasParams, DepthMap};
+use super::depth_map::{require_directional, BiasParams, DepthMap};
 use super::esm::C;
 use super::prefilter::{FilterableMap, FILTERABLE_MAP_SIZE};
 use super::vsm::{BLEED_REDUCTION, MIN_VARIANCE};
@@ -402,10 +402,6 @@ impl CascadedShadows {
 }
 
 impl Technique for CascadedShadows {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
         Light::Directional { direction: self.direction }
     }

@@ -21,18 +21,17 @@
 //! CPU per frame.
 
 use glam::{Mat4, Vec3};
-use glow::HasContext;
 use serde::Serialize;
 
-use crate::gl::{read_texture_depth, DepthTest, Framebuffer, Gl, Gpu, Program, RenderState, Texture};
-use crate::params::{Ranged, LENGTH};
+use crate::gl::{Gl, Gpu, Program};
+use crate::params::LENGTH;
 use crate::projection::ortho::{
     fit_ortho_snapped, fit_ortho_to_bounds, fit_ortho_to_visible, tight_axes, visible_receivers, LightAxes, OrthoFit,
 };
-use crate::report::{draw_label, gray_image, mat4_json, Timings};
+use crate::report::{draw_label, Timings};
 use crate::scene::{Light, Scene};
-use crate::shader;
 
+use super::depth_map::{BiasParams, OrthoDepth, SHADOW_SIZE};
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild,
     TechniqueInfo,
@@ -72,14 +71,6 @@ pub enum Axes {
 
 /// How the orthographic box is chosen (D1–D7, F2); shared by every technique that shadows a
 /// directional light with one map (PCF, ESM, VSM, ...).
-/// Side of a shadow map (or cube face) in texels; the driver's GL_MAX_TEXTURE_SIZE is checked
-/// when the map is made.
-pub const SHADOW_SIZE: Ranged<u32> = Ranged::whole(16, 65536, 1, "texels").logarithmic();
-/// glPolygonOffset's factor.
-pub const BIAS_SLOPE: Ranged<f32> = Ranged::real(0.0, 100.0, 0.1, "");
-/// glPolygonOffset's units: steps of the depth buffer (a 24-bit one has 16.7 million).
-pub const BIAS_CONSTANT: Ranged<f32> = Ranged::real(0.0, 1e6, 0.0, "depth steps").logarithmic();
-
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct FitParams {
     /// What the box is fitted to: the whole scene (D4) or what the camera sees and what shadows it (D5, D6)
@@ -151,159 +142,6 @@ pub struct DirectionalShadowParams {
     pub bias: BiasParams,
 }
 
-/// glPolygonOffset in the shadow pass, against acne.
-#[derive(clap::Args, Serialize, Clone, Debug)]
-pub struct BiasParams {
-    /// Slope-scaled depth bias: glPolygonOffset's factor (against acne on sloped receivers)
-    #[arg(long, default_value_t = 2.0, value_parser = BIAS_SLOPE, add = BIAS_SLOPE, allow_negative_numbers = true)]
-    pub bias_slope: f32,
-    /// Constant depth bias: glPolygonOffset's units, in steps of the depth buffer
-    #[arg(long, default_value_t = 4.0, value_parser = BIAS_CONSTANT, add = BIAS_CONSTANT, allow_negative_numbers = true)]
-    pub bias_constant: f32,
-}
-
-/// The depth format of array maps (the cascades): 32-bit float, as the cascades tutorial
-/// uses. llvmpipe keeps a 24-bit depth texel in 32 bits beside 8 unused ones; the float
-/// format is plain stores. Measured at 5 × 4096² on the cascades tutorial's stage (bench's
-/// like-for-like flags, 5 interleaved runs, medians): the pass 146 → 130 ms, its depth-only
-/// floor 107 → 92 ms. glPolygonOffset's constant unit follows the float's exponent at the
-/// primitive's greatest depth (2^(e − 23)): the 24-bit unit 2^-24 from depth ½ up, finer
-/// nearer the light's side of the box; the slope factor, which does most of the work, is
-/// the same.
-pub const ARRAY_DEPTH_FORMAT: u32 = glow::DEPTH_COMPONENT32F;
-
-/// The orthographic depth pass: a GL_DEPTH_COMPONENT24 map attached with
-/// glFramebufferTexture2D, the whole scene drawn through the fitted box.
-/// A depth map: one 2D texture, or a 2D array with one framebuffer per layer
-/// (glFramebufferTextureLayer), each layer drawn like a 2D map (cascades).
-pub struct DepthMap {
-    gl: Gl,
-    pub texture: Texture,
-    framebuffers: Vec<Framebuffer>,
-    /// Every layer attached at once (glFramebufferTexture), for one layered pass.
-    layered: Option<Framebuffer>,
-    program: Program,
-}
-
-impl DepthMap {
-    pub fn new(gpu: &Gpu, size: u32) -> anyhow::Result<DepthMap> {
-        let what = format!("a {size}² depth map and its readback");
-        let size = super::shadow_map_side(gpu, size, 4 + super::READBACK_BYTES, &what)?;
-        let gl = &gpu.gl;
-        let texture = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
-        let framebuffer = Framebuffer::builder(gl, size, size).depth(&texture).build()?;
-        let program = shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
-        Ok(DepthMap { gl: gl.clone(), texture, framebuffers: vec![framebuffer], layered: None, program })
-    }
-
-    /// `layers` maps of `size`² in one GL_TEXTURE_2D_ARRAY (one sampler2DArrayShadow reads
-    /// them all), each layer its own framebuffer; with `layered`, also one framebuffer
-    /// holding every layer, for [`DepthMap::draw_layered`].
-    pub fn new_array(gpu: &Gpu, size: u32, layers: u32, layered: bool) -> anyhow::Result<DepthMap> {
-        let what = format!("{layers} {size}² depth layers and a readback");
-        let size = super::shadow_map_side(gpu, size, 4 * layers as u64 + super::READBACK_BYTES, &what)?;
-        let gl = &gpu.gl;
-        let texture = Texture::new_2d_array(gl, ARRAY_DEPTH_FORMAT, size, size, layers as i32);
-        let framebuffers = (0..layers as i32)
-            .map(|layer| Framebuffer::builder(gl, size, size).depth_layer(&texture, layer).build())
-            .collect::<Result<Vec<_>, _>>()?;
-        let layered =
-            if layered { Some(Framebuffer::builder(gl, size, size).depth_layered(&texture).build()?) } else { None };
-        let program = shader::program(gl, "common/depth.vert", "common/depth.frag", &[])?;
-        Ok(DepthMap { gl: gl.clone(), texture, framebuffers, layered, program })
-    }
-
-    /// Every layer of an array map in one pass: `program` (bound, its uniforms set) has a
-    /// geometry shader that sends each triangle to the layers through gl_Layer.
-    pub fn draw_layered(&self, frame: &Frame, program: &Program, bias: &BiasParams) {
-        let Some(framebuffer) = &self.layered else {
-            return crate::gl::report_error(&self.gl, "draw_layered on a depth map made without a layered framebuffer");
-        };
-        framebuffer
-            .begin(RenderState::SCENE.with_polygon_offset(bias.bias_slope, bias.bias_constant).with_clip_distance0());
-        program.bind();
-        unsafe { self.gl.clear(glow::DEPTH_BUFFER_BIT) };
-        frame.mesh.draw();
-    }
-
-    /// Layer `layer` of an array map, drawn as [`DepthMap::draw`] draws a 2D one.
-    pub fn draw_layer(&self, frame: &Frame, layer: usize, view_projection: &Mat4, bias: &BiasParams) {
-        self.draw_on(&self.framebuffers[layer], frame, view_projection, bias, false, glam::Vec4::W);
-    }
-
-    /// Layer `layer` of an array map cleared to the far plane and nothing drawn: a cascade
-    /// that sees none of the scene.
-    pub fn clear_layer(&self, layer: usize) {
-        self.framebuffers[layer].begin(RenderState::SCENE);
-        unsafe { self.gl.clear(glow::DEPTH_BUFFER_BIT) };
-    }
-
-    /// The scene's depth through `view_projection`, pushed back by the polygon offset.
-    pub fn draw(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams) {
-        self.draw_ordered(frame, view_projection, bias, false);
-    }
-
-    /// As [`DepthMap::draw`]; `inverted` keeps the greatest depth instead (clear to 0,
-    /// GL_GREATER, the offset pulled the other way): PSM with the light behind the camera.
-    pub fn draw_ordered(&self, frame: &Frame, view_projection: &Mat4, bias: &BiasParams, inverted: bool) {
-        self.draw_clipped(frame, view_projection, bias, inverted, glam::Vec4::W);
-    }
-
-    /// [`DepthMap::draw_ordered`], keeping only the geometry in front of a world-space plane
-    /// (gl_ClipDistance[0]): PSM's w > 0.
-    pub fn draw_clipped(
-        &self,
-        frame: &Frame,
-        view_projection: &Mat4,
-        bias: &BiasParams,
-        inverted: bool,
-        clip_plane: glam::Vec4,
-    ) {
-        self.draw_on(&self.framebuffers[0], frame, view_projection, bias, inverted, clip_plane);
-    }
-
-    fn draw_on(
-        &self,
-        framebuffer: &Framebuffer,
-        frame: &Frame,
-        view_projection: &Mat4,
-        bias: &BiasParams,
-        inverted: bool,
-        clip_plane: glam::Vec4,
-    ) {
-        let gl = &self.gl;
-        let sign = if inverted { -1.0 } else { 1.0 };
-        unsafe {
-            framebuffer.begin(
-                RenderState::SCENE
-                    .with_depth(if inverted { DepthTest::Greater } else { DepthTest::Less })
-                    .with_polygon_offset(sign * bias.bias_slope, sign * bias.bias_constant)
-                    .with_clip_distance0(),
-            );
-            self.program.bind();
-            gl.clear_depth_f32(if inverted { 0.0 } else { 1.0 });
-            gl.clear(glow::DEPTH_BUFFER_BIT);
-            gl.clear_depth_f32(1.0);
-            self.program.set_mat4("uViewProjection", view_projection);
-            self.program.set_vec4("uClipPlane", clip_plane);
-        }
-        frame.mesh.draw();
-    }
-
-    /// The map as the light sees it, top row first, at most 1024² (debug view).
-    pub fn image(&self) -> image::RgbaImage {
-        let n = self.texture.width as u32;
-        let tile = n.min(1024);
-        let step = (n / tile).max(1);
-        let depth = read_texture_depth(&self.gl, &self.texture, glow::TEXTURE_2D);
-        // GL's row 0 is the bottom.
-        let values: Vec<f32> = (0..tile * tile)
-            .map(|i| depth[(((tile - 1 - i / tile) * step) * n + (i % tile) * step) as usize])
-            .collect();
-        gray_image(&values, tile, tile)
-    }
-}
-
 /// A one-pixel line from `a` to `b` (pixels), clipped to the image.
 fn draw_line(img: &mut image::RgbaImage, a: (f32, f32), b: (f32, f32), color: image::Rgba<u8>) {
     let steps = (b.0 - a.0).abs().max((b.1 - a.1).abs()).ceil().max(1.0) as u32;
@@ -316,49 +154,10 @@ fn draw_line(img: &mut image::RgbaImage, a: (f32, f32), b: (f32, f32), color: im
     }
 }
 
-/// The direction of the directional light a technique needs, or the sentence saying so.
-pub fn require_directional(light: Light, technique: &str) -> anyhow::Result<Vec3> {
-    match light {
-        Light::Directional { direction } => Ok(direction.normalize()),
-        Light::Point { .. } => anyhow::bail!("{technique} needs a directional light (--light-dir), not a point light"),
-    }
-}
-
-/// report.json's `light` for a directional light shadowed through the fitted box `fit`.
-pub fn directional_light_report(direction: Vec3, fit: &OrthoFit) -> serde_json::Value {
-    serde_json::json!({
-        "kind": "directional",
-        "direction": direction.to_array(),
-        "center": fit.center.to_array(),
-        "axes": { "x": fit.axes.x.to_array(), "y": fit.axes.y.to_array(), "z": fit.axes.z.to_array() },
-        "half_extents": fit.half.to_array(),
-        "near": -fit.half.z,
-        "far": fit.half.z,
-        "view": mat4_json(&fit.view()),
-        "projection": mat4_json(&fit.projection()),
-    })
-}
-
-/// Binds `program` and sets the uniforms of glsl/common/directional.glsl.
-pub fn bind_directional(program: &Program, fit: &OrthoFit, direction: Vec3, size: u32) {
-    bind_directional_matrix(program, &fit.view_projection(), direction, size);
-}
-
-/// As [`bind_directional`] for any world-to-clip matrix (a warped one too).
-pub fn bind_directional_matrix(program: &Program, view_projection: &Mat4, direction: Vec3, size: u32) {
-    program.bind();
-    program.set_mat4("uLightViewProjection", view_projection);
-    program.set_vec3("uLightDir", direction);
-    program.set_f32("uShadowSize", size as f32);
-}
-
 pub struct DirectionalShadows {
     gl: Gl,
     params: DirectionalShadowParams,
-    /// The direction light travels.
-    direction: Vec3,
-    fit: OrthoFit,
-    map: DepthMap,
+    shadow: OrthoDepth,
     main_program: MainProgram,
 }
 
@@ -367,18 +166,15 @@ impl TechniqueBuild for DirectionalShadows {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: DirectionalShadowParams) -> anyhow::Result<Self> {
-        let direction = require_directional(light, "directional_shadows")?;
         params.fit.check()?;
-        let map = DepthMap::new(gpu, params.shadow_size)?;
+        let shadow = OrthoDepth::new(gpu, scene, light, "directional_shadows", params.shadow_size)?;
         // Hardware compare, nearest so the texels show (F1).
-        map.texture.set_compare(true);
+        shadow.map.texture.set_compare(true);
         Ok(DirectionalShadows {
             gl: gpu.gl.clone(),
             main_program: MainProgram::new(&gpu.gl, "common/scene.vert", "directional_shadows/main.frag", &[])?,
-            fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
-            direction: direction.normalize(),
             params,
-            map,
+            shadow,
         })
     }
 
@@ -392,25 +188,21 @@ impl DirectionalShadows {
     fn variant(&self, gpu: &Gpu, scene: &Scene, fit: Fit, axes: Axes) -> anyhow::Result<DirectionalShadows> {
         let fit = FitParams { fit, axes, snap: false, ..self.params.fit.clone() };
         let params = DirectionalShadowParams { fit, ..self.params.clone() };
-        DirectionalShadows::new(gpu, scene, Light::Directional { direction: self.direction }, params)
+        DirectionalShadows::new(gpu, scene, self.shadow.light(), params)
     }
 }
 
 impl Technique for DirectionalShadows {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
-        Light::Directional { direction: self.direction }
+        self.shadow.light()
     }
 
     // -----------------------------------------------------------------------------------------
     // The fit (CPU), then the shadow pass: the scene's depth through the orthographic box
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
-        timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), &self.params.bias));
+        let (fit, size) = (&self.params.fit, self.params.shadow_size);
+        self.shadow.render(frame, timings, |direction| fit.fit(frame, direction, size), &self.params.bias);
     }
 
     // -----------------------------------------------------------------------------------------
@@ -418,8 +210,8 @@ impl Technique for DirectionalShadows {
     // -----------------------------------------------------------------------------------------
     fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
-        bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
-        p.set_texture("uShadowMap", &self.map.texture);
+        self.shadow.bind(p, self.params.shadow_size);
+        p.set_texture("uShadowMap", &self.shadow.map.texture);
         p
     }
 
@@ -427,16 +219,16 @@ impl Technique for DirectionalShadows {
     // Debug views: the shadow map itself, and the three fits side by side (D4, D5, D7)
     // -----------------------------------------------------------------------------------------
     fn debug_images(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
-        Ok(vec![("shadow_map.png".to_string(), self.map.image()), ("fits.png".into(), self.fits_image(frame)?)])
+        Ok(vec![("shadow_map.png".to_string(), self.shadow.map.image()), ("fits.png".into(), self.fits_image(frame)?)])
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
-        vec![MapInfo::of("2d", &self.map.texture, 1)]
+        vec![self.shadow.map_info()]
     }
 
     fn report(&self) -> serde_json::Value {
-        let mut light = directional_light_report(self.direction, &self.fit);
-        light["texel_world_size"] = serde_json::json!(self.fit.texel(self.params.shadow_size).to_array());
+        let mut light = self.shadow.light_report();
+        light["texel_world_size"] = serde_json::json!(self.shadow.fit.texel(self.params.shadow_size).to_array());
         serde_json::json!({
             "params": self.params,
             "light": light,
@@ -444,7 +236,7 @@ impl Technique for DirectionalShadows {
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
-        Some((self.map.texture.width, vec![self.fit.view_projection()]))
+        self.shadow.shadow_floor()
     }
 }
 
@@ -477,9 +269,9 @@ impl DirectionalShadows {
             let img = match image.as_mut() {
                 Some(img) => img,
                 None => {
-                    box_frame = variant.fit.view_projection();
+                    box_frame = variant.shadow.fit.view_projection();
                     // Texels nothing was drawn into (the clear depth) in blue-grey.
-                    let mut map = variant.map.image();
+                    let mut map = variant.shadow.map.image();
                     for p in map.pixels_mut().filter(|p| p.0[0] == 255) {
                         *p = image::Rgba([70, 90, 140, 255]);
                     }
@@ -490,7 +282,7 @@ impl DirectionalShadows {
                 }
             };
             // The rectangle's corners: light space -> world -> the box fit's map.
-            let to_world = variant.fit.view_projection().inverse();
+            let to_world = variant.shadow.fit.view_projection().inverse();
             let corners: Vec<(f32, f32)> = [(-1.0, -1.0), (1.0, -1.0), (1.0, 1.0), (-1.0, 1.0)]
                 .iter()
                 .map(|&(x, y)| {

@@ -22,7 +22,7 @@ use crate::report::Timings;
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::require_directional;
+use super::depth_map::require_directional;
 use super::ssao::{Blur, ScreenPasses};
 use super::{Frame, LightKind, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
@@ -92,10 +92,6 @@ impl Gtao {
 }
 
 impl Technique for Gtao {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
         Light::Directional { direction: self.direction }
     }

@@ -9,6 +9,7 @@ pub mod ao_bake;
 pub mod bias;
 pub mod cascaded_shadows;
 pub mod convolution_shadows;
+pub mod depth_map;
 pub mod directional_shadows;
 pub mod esm;
 pub mod evsm;
@@ -119,9 +120,20 @@ pub struct Frame<'a> {
     pub view: &'a View,
 }
 
-/// A technique with its GL objects, built from one typed parameter struct.
-pub trait Technique {
+/// What a technique is in the registry: its [`TechniqueInfo`]. Every [`TechniqueBuild`] has
+/// it from its `INFO`, so a technique file does not say it twice.
+pub trait Registered {
     fn info(&self) -> &'static TechniqueInfo;
+}
+
+impl<T: TechniqueBuild> Registered for T {
+    fn info(&self) -> &'static TechniqueInfo {
+        &T::INFO
+    }
+}
+
+/// A technique with its GL objects, built from one typed parameter struct.
+pub trait Technique: Registered {
     /// The light this technique shadows (the ground truth traces towards the same one).
     fn light(&self) -> Light;
     /// Renders the shadow (or AO) passes, recording each pass's time in `timings`.

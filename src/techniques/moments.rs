@@ -22,9 +22,10 @@ use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene, View};
 use crate::shader;
 
-use super::directional_shadows::{bind_directional, directional_light_report, require_directional, FitParams};
+use super::depth_map::{bind_directional, directional_light_report, require_directional};
+use super::directional_shadows::FitParams;
 use super::prefilter::{FilterableMap, BLUR, FILTERABLE_MAP_SIZE};
-use super::{Frame, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
+use super::{Frame, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild};
 
 // ---------------------------------------------------------------------------------------------
 // Parameters: the map, its prefilter and the light's box
@@ -167,10 +168,6 @@ impl<P: Serialize + 'static, S: 'static> Technique for Moments<P, S>
 where
     Moments<P, S>: MomentFilter,
 {
-    fn info(&self) -> &'static TechniqueInfo {
-        &<Self as TechniqueBuild>::INFO
-    }
-
     fn light(&self) -> Light {
         self.shadow.light()
     }

@@ -15,18 +15,16 @@
 //! N = 1, 3, 5, 7, 9, 11. The light is directional with the `visible` fit of
 //! directional_shadows (its flags apply here too).
 
-use glam::Vec3;
 use serde::Serialize;
 
 use crate::gl::{Gl, Gpu, Program};
 use crate::params::Ranged;
-use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
+use crate::projection::ortho::OrthoFit;
 use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 
-use super::directional_shadows::{
-    bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, FitParams, SHADOW_SIZE,
-};
+use super::depth_map::{BiasParams, OrthoDepth, SHADOW_SIZE};
+use super::directional_shadows::FitParams;
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild,
     TechniqueInfo,
@@ -100,9 +98,7 @@ pub struct PcfParams {
 pub struct Pcf {
     gl: Gl,
     params: PcfParams,
-    direction: Vec3,
-    fit: OrthoFit,
-    map: DepthMap,
+    shadow: OrthoDepth,
     main_program: MainProgram,
 }
 
@@ -111,13 +107,12 @@ impl TechniqueBuild for Pcf {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PcfParams) -> anyhow::Result<Self> {
-        let direction = require_directional(light, "pcf")?;
         params.fit.check()?;
         if params.mipmaps && params.filter != Filter::LinearDepth {
             anyhow::bail!("--mipmaps belongs to --filter linear-depth: a shadow sampler compares, so its mipmaps would average depths, not results");
         }
-        let map = DepthMap::new(gpu, params.shadow_size)?;
-        let t = &map.texture;
+        let shadow = OrthoDepth::new(gpu, scene, light, "pcf", params.shadow_size)?;
+        let t = &shadow.map.texture;
         match params.filter {
             Filter::Nearest => t.set_compare(true),
             Filter::Hardware => {
@@ -155,10 +150,8 @@ impl TechniqueBuild for Pcf {
         Ok(Pcf {
             gl: gpu.gl.clone(),
             main_program: MainProgram::new(&gpu.gl, "common/scene.vert", "pcf/main.frag", &defines)?,
-            fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)),
-            direction: direction.normalize(),
             params,
-            map,
+            shadow,
         })
     }
 
@@ -175,22 +168,18 @@ impl TechniqueBuild for Pcf {
 }
 
 impl Technique for Pcf {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
-        Light::Directional { direction: self.direction }
+        self.shadow.light()
     }
 
     // -----------------------------------------------------------------------------------------
     // Shadow pass (as directional_shadows), then, for linear-depth with mipmaps, the mip chain
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        timings.time_cpu("fit", || self.fit = self.params.fit.fit(frame, self.direction, self.params.shadow_size));
-        timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), &self.params.bias));
+        let (fit, size) = (&self.params.fit, self.params.shadow_size);
+        self.shadow.render(frame, timings, |direction| fit.fit(frame, direction, size), &self.params.bias);
         if self.params.mipmaps {
-            timings.time(frame.gpu, "prefilter", || self.map.texture.generate_mipmaps());
+            timings.time(frame.gpu, "prefilter", || self.shadow.map.texture.generate_mipmaps());
         }
     }
 
@@ -199,10 +188,10 @@ impl Technique for Pcf {
     // -----------------------------------------------------------------------------------------
     fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
-        bind_directional(p, &self.fit, self.direction, self.params.shadow_size);
+        self.shadow.bind(p, self.params.shadow_size);
         // One of the two is compiled in: the shadow sampler or the plain depth sampler (F4).
-        p.set_texture("uShadowMap", &self.map.texture);
-        p.set_texture("uDepthMap", &self.map.texture);
+        p.set_texture("uShadowMap", &self.shadow.map.texture);
+        p.set_texture("uDepthMap", &self.shadow.map.texture);
         p
     }
 
@@ -215,28 +204,28 @@ impl Technique for Pcf {
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
-        let mut map = MapInfo::of("2d", &self.map.texture, 1);
+        let mut map = self.shadow.map_info();
         map.mipmaps = Some(self.params.mipmaps);
-        map.bytes = self.map.texture.bytes() * if self.params.mipmaps { 4 } else { 3 } / 3;
+        map.bytes = self.shadow.map.texture.bytes() * if self.params.mipmaps { 4 } else { 3 } / 3;
         vec![map]
     }
 
     fn report(&self) -> serde_json::Value {
         serde_json::json!({
             "params": self.params,
-            "light": directional_light_report(self.direction, &self.fit),
+            "light": self.shadow.light_report(),
         })
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
-        Some((self.map.texture.width, vec![self.fit.view_projection()]))
+        self.shadow.shadow_floor()
     }
 }
 
 impl Pcf {
     /// The depth map and the box it was rendered through (for tests that check F5 on it).
     pub fn shadow_map(&self) -> (&crate::gl::Texture, &OrthoFit) {
-        (&self.map.texture, &self.fit)
+        (&self.shadow.map.texture, &self.shadow.fit)
     }
 
     pub fn variant(&self, gpu: &Gpu, scene: &Scene, filter: Filter, kernel: u32, taps: Taps) -> anyhow::Result<Pcf> {

@@ -28,20 +28,18 @@
 //! would clear nothing that slopes away from the light: the receiver lies in the map itself,
 //! and its own texels under the square are nearer the light than its depth at the pixel.
 
-use glam::{Vec2, Vec3};
+use glam::Vec2;
 use serde::Serialize;
 
 use crate::gl::{FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture};
 use crate::params::Ranged;
 use crate::projection::cube::distance_to_triangles;
-use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
 use crate::reference::{self, LightModel, Tracer};
 use crate::report::{gray_image, grid, Tile, Timings};
 use crate::scene::{stages, Light, Scene, View};
 
-use super::directional_shadows::{
-    bind_directional, directional_light_report, BiasParams, DepthMap, FitParams, SHADOW_SIZE,
-};
+use super::depth_map::{BiasParams, OrthoDepth, SHADOW_SIZE};
+use super::directional_shadows::FitParams;
 use super::point_shadows::{PointShadowParams, PointShadows};
 use super::{
     default_params, Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
@@ -111,7 +109,7 @@ pub struct PcssParams {
 /// distance cube.
 #[allow(clippy::large_enum_variant)] // one per technique, never moved in a loop
 enum LightMap {
-    Directional { direction: Vec3, fit: OrthoFit, map: DepthMap, chain: Option<BlockerChain> },
+    Directional { shadow: OrthoDepth, chain: Option<BlockerChain> },
     Point { cube: PointShadows, nearest: f32 },
 }
 
@@ -136,18 +134,16 @@ impl TechniqueBuild for Pcss {
         params.fit.check()?;
         let gl = &gpu.gl;
         let (map, point) = match light {
-            Light::Directional { direction } => {
-                let direction = direction.normalize();
-                let map = DepthMap::new(gpu, params.shadow_size)?;
+            Light::Directional { .. } => {
+                let shadow = OrthoDepth::new(gpu, scene, light, "pcss", params.shadow_size)?;
                 // Raw depths, one texel each: the blocker search averages depths, not results.
-                map.texture.set_compare(false);
-                map.texture.set_filter(glow::NEAREST, glow::NEAREST);
-                let fit = fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction));
+                shadow.map.texture.set_compare(false);
+                shadow.map.texture.set_filter(glow::NEAREST, glow::NEAREST);
                 let chain = match params.blocker_search {
                     BlockerSearch::Linear => None,
-                    BlockerSearch::Hierarchical => Some(BlockerChain::new(gpu, map.texture.width)?),
+                    BlockerSearch::Hierarchical => Some(BlockerChain::new(gpu, shadow.map.texture.width)?),
                 };
-                (LightMap::Directional { direction, fit, map, chain }, false)
+                (LightMap::Directional { shadow, chain }, false)
             }
             Light::Point { position } => {
                 anyhow::ensure!(
@@ -221,13 +217,9 @@ impl TechniqueBuild for Pcss {
 }
 
 impl Technique for Pcss {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
         match &self.map {
-            LightMap::Directional { direction, .. } => Light::Directional { direction: *direction },
+            LightMap::Directional { shadow, .. } => shadow.light(),
             LightMap::Point { cube, .. } => Light::Point { position: cube.cube().1 },
         }
     }
@@ -237,12 +229,11 @@ impl Technique for Pcss {
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
         match &mut self.map {
-            LightMap::Directional { direction, fit, map, chain } => {
-                let size = self.params.shadow_size;
-                timings.time_cpu("fit", || *fit = self.params.fit.fit(frame, *direction, size));
-                timings.time(frame.gpu, "shadow", || map.draw(frame, &fit.view_projection(), &self.params.bias));
+            LightMap::Directional { shadow, chain } => {
+                let (fit, size) = (&self.params.fit, self.params.shadow_size);
+                shadow.render(frame, timings, |direction| fit.fit(frame, direction, size), &self.params.bias);
                 if let Some(chain) = chain {
-                    timings.time(frame.gpu, "chain", || chain.build(&map.texture));
+                    timings.time(frame.gpu, "chain", || chain.build(&shadow.map.texture));
                 }
             }
             LightMap::Point { cube, .. } => cube.render_shadows(frame, timings),
@@ -298,14 +289,14 @@ impl Technique for Pcss {
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
         match &self.map {
-            LightMap::Directional { map, .. } => vec![MapInfo::of("2d", &map.texture, 1)],
+            LightMap::Directional { shadow, .. } => vec![shadow.map_info()],
             LightMap::Point { cube, .. } => cube.shadow_maps(),
         }
     }
 
     fn report(&self) -> serde_json::Value {
         let light = match &self.map {
-            LightMap::Directional { direction, fit, .. } => directional_light_report(*direction, fit),
+            LightMap::Directional { shadow, .. } => shadow.light_report(),
             LightMap::Point { cube, nearest } => {
                 let mut r = cube.report()["light"].clone();
                 r["nearest_geometry"] = serde_json::json!(nearest);
@@ -350,7 +341,7 @@ impl Technique for Pcss {
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
         match &self.map {
-            LightMap::Directional { fit, map, .. } => Some((map.texture.width, vec![fit.view_projection()])),
+            LightMap::Directional { shadow, .. } => shadow.shadow_floor(),
             LightMap::Point { cube, .. } => cube.shadow_floor(),
         }
     }
@@ -385,15 +376,15 @@ impl Pcss {
         let p = program.bind(outputs);
         let size = self.params.shadow_size;
         match &self.map {
-            LightMap::Directional { direction, fit, map, chain } => {
-                bind_directional(p, fit, *direction, size);
-                p.set_texture("uDepthMap", &map.texture);
+            LightMap::Directional { shadow, chain } => {
+                shadow.bind(p, size);
+                p.set_texture("uDepthMap", &shadow.map.texture);
                 if let Some(chain) = chain {
                     p.set_texture("uChain", &chain.texture);
                     p.set_i32("uChainLevels", chain.framebuffers.len() as i32);
                 }
                 p.set_f32("uLightTan", self.params.light_angle.to_radians().tan());
-                p.set_vec3("uBoxSize", 2.0 * fit.half);
+                p.set_vec3("uBoxSize", 2.0 * shadow.fit.half);
             }
             LightMap::Point { cube, nearest } => {
                 let (texture, position) = cube.cube();
@@ -419,10 +410,13 @@ impl Pcss {
 /// cost measurement.
 struct Step<'a>(&'a Pcss, usize);
 
-impl Technique for Step<'_> {
+impl super::Registered for Step<'_> {
     fn info(&self) -> &'static TechniqueInfo {
         self.0.info()
     }
+}
+
+impl Technique for Step<'_> {
     fn light(&self) -> Light {
         self.0.light()
     }

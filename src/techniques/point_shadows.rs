@@ -33,7 +33,7 @@ use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::{BIAS_CONSTANT, BIAS_SLOPE, SHADOW_SIZE};
+use super::depth_map::{BIAS_CONSTANT, BIAS_SLOPE, SHADOW_SIZE};
 use super::{Frame, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
@@ -203,10 +203,6 @@ fn fit_faces(scene: &Scene, light: Vec3, p: &PointShadowParams) -> anyhow::Resul
 }
 
 impl Technique for PointShadows {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
         Light::Point { position: self.light }
     }

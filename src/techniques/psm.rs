@@ -24,7 +24,7 @@ use crate::projection::psm::{body, fit_lispsm, fit_psm, fit_uniform, WarpFit};
 use crate::report::{grid, mat4_json, Tile, Timings};
 use crate::scene::{Light, Scene};
 
-use super::directional_shadows::{bind_directional_matrix, require_directional, BiasParams, DepthMap, SHADOW_SIZE};
+use super::depth_map::{bind_directional_matrix, require_directional, BiasParams, DepthMap, SHADOW_SIZE};
 use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
@@ -167,10 +167,6 @@ impl Psm {
 }
 
 impl Technique for Psm {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
         Light::Directional { direction: self.direction }
     }

@@ -26,7 +26,7 @@ use crate::report::{gray_image, Timings};
 use crate::scene::{Light, Scene};
 use crate::shader;
 
-use super::directional_shadows::require_directional;
+use super::depth_map::require_directional;
 use super::{Frame, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
@@ -386,10 +386,6 @@ impl Ssao {
 }
 
 impl Technique for Ssao {
-    fn info(&self) -> &'static TechniqueInfo {
-        &Self::INFO
-    }
-
     fn light(&self) -> Light {
         Light::Directional { direction: self.direction }
     }

@@ -135,7 +135,7 @@ mod tests {
 
     #[test]
     fn a_knob_whose_best_lies_past_its_list_is_found() {
-        use crate::techniques::directional_shadows::BIAS_CONSTANT;
+        use crate::techniques::depth_map::BIAS_CONSTANT;
         // The hard maps' bias list stops at 1024; a score best at 20000 units.
         let listed = [0.0, 4.0, 16.0, 64.0, 256.0, 1024.0];
         let (best, tried, end) = line_search(&listed, BIAS_CONSTANT.range, 4.0, |v| (v.max(1.0) / 20000.0).ln().abs());
