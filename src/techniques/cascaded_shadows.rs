@@ -37,30 +37,30 @@
 
 use std::sync::atomic::Ordering::Relaxed;
 
+mod maps;
+mod sdsm;
+
+use maps::Maps;
+use sdsm::CameraDepth;
+
 use glam::{Mat4, Vec3};
 use serde::Serialize;
 
-use crate::gl::{
-    read_texture_channels, read_texture_depth, Framebuffer, FullscreenTriangle, Gl, Gpu, Program, RenderState, Texture,
-};
+use crate::gl::{Gl, Gpu, Program};
 use crate::params::{Ranged, LENGTH};
 use crate::projection::cascades::{
-    cascades_in_view, clamp_range, fit_cascade, fit_to_samples, fixed_splits, parse_split_ends, scale_offset_from,
-    shadow_distance, snap_range, split_distances, visible_depth_range, CascadeFit, Partition, SplitEnds, SplitRange,
-    SplitScheme,
+    cascades_in_view, fit_cascade, fit_to_samples, fixed_splits, parse_split_ends, scale_offset_from, shadow_distance,
+    snap_range, split_distances, visible_depth_range, CascadeFit, Partition, SplitEnds, SplitRange, SplitScheme,
 };
 use crate::projection::ortho::{LightAxes, OrthoFit};
 use crate::report::{mat4_json, percentile, Timings};
 use crate::scene::{Light, Scene};
-use crate::shader;
 
-use super::depth_map::{require_directional, BiasParams, DepthMap};
+use super::depth_map::{require_directional, BiasParams};
 use super::esm::C;
-use super::prefilter::{FilterableMap, FILTERABLE_MAP_SIZE};
+use super::prefilter::FILTERABLE_MAP_SIZE;
 use super::vsm::{BLEED_REDUCTION, MIN_VARIANCE};
-use super::{
-    DepthFloor, Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
-};
+use super::{Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
 pub const INFO: TechniqueInfo = TechniqueInfo {
@@ -151,14 +151,6 @@ pub struct CascadeParams {
     pub bias: BiasParams,
 }
 
-/// The K cascades' maps, one array texture: a depth array compared in hardware, or a
-/// filterable colour array with the program that draws into it. `layered` is the one-pass
-/// program (common/depth.vert → cascaded_shadows/layered.geom → the same fragment shader).
-enum Maps {
-    Depth(DepthMap),
-    Filterable(FilterableMap, Program),
-}
-
 pub struct CascadedShadows {
     gl: Gl,
     params: CascadeParams,
@@ -216,49 +208,7 @@ impl TechniqueBuild for CascadedShadows {
                 gpu.info.version
             );
         }
-        let (maps, shadow_frag, shadow_defines) = match params.filter {
-            CascadeFilter::Nearest | CascadeFilter::Pcf => {
-                let map = DepthMap::new_array(gpu, params.shadow_size, params.cascades, params.layered)?;
-                // Nearest compares in the shader (a plain fetch is cheaper on llvmpipe), PCF in
-                // the sampler.
-                map.texture.set_compare(params.filter == CascadeFilter::Pcf);
-                if params.filter == CascadeFilter::Pcf {
-                    map.texture.set_filter(glow::LINEAR, glow::LINEAR);
-                }
-                (Maps::Depth(map), "common/depth.frag", vec![])
-            }
-            CascadeFilter::Esm | CascadeFilter::Vsm => {
-                let (format, frag, defines) = if params.filter == CascadeFilter::Esm {
-                    (glow::R32F, "esm/shadow.frag", vec![])
-                } else {
-                    (glow::RG32F, "vsm/shadow.frag", vec![("MOMENT_BIAS", "1".to_string())])
-                };
-                let map = FilterableMap::new_array(
-                    gpu,
-                    format,
-                    params.shadow_size,
-                    params.cascades,
-                    params.layered,
-                    params.blur,
-                    false,
-                )?;
-                let program = shader::program(gl, "common/depth.vert", frag, &defines)?;
-                (Maps::Filterable(map, program), frag, defines)
-            }
-        };
-        let layered = if params.layered {
-            let mut defines = shadow_defines;
-            defines.push(("CASCADES", k.to_string()));
-            Some(shader::program_with_geometry(
-                gl,
-                "common/depth.vert",
-                "cascaded_shadows/layered.geom",
-                shadow_frag,
-                &defines,
-            )?)
-        } else {
-            None
-        };
+        let (maps, layered) = Maps::new(gpu, &params)?;
         let filter = match params.filter {
             CascadeFilter::Nearest => "FILTER_NEAREST",
             CascadeFilter::Pcf => "FILTER_COMPARE",
@@ -392,13 +342,6 @@ impl CascadedShadows {
     fn variant(&self, gpu: &Gpu, scene: &Scene) -> anyhow::Result<CascadedShadows> {
         CascadedShadows::new(gpu, scene, self.light(), self.params.clone())
     }
-
-    fn texel_bytes(&self) -> u64 {
-        match &self.maps {
-            Maps::Depth(m) => m.texture.bytes(),
-            Maps::Filterable(m, _) => m.bytes(),
-        }
-    }
 }
 
 impl Technique for CascadedShadows {
@@ -410,32 +353,13 @@ impl Technique for CascadedShadows {
     // The splits and boxes (CPU), then one shadow pass per cascade (and its prefilter)
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        // ---------------------------------------------------------------------------------
-        // SDSM (B4): the camera's depth, its nearest and farthest value reduced on the GPU
-        // ---------------------------------------------------------------------------------
-        let (mut measured, mut samples) = (None, Vec::new());
-        if self.needs_camera_depth() {
-            let (w, h) = (frame.view.width, frame.view.height);
-            if self.camera_depth.as_ref().is_none_or(|d| (d.width, d.height) != (w, h)) {
-                match CameraDepth::new(frame.gpu, w, h) {
-                    Ok(d) => self.camera_depth = Some(d),
-                    // Inside a frame no Result can travel: the example fails on the debug log.
-                    Err(e) => crate::gl::report_error(&self.gl, &format!("no SDSM depth pre-pass: {e}")),
-                }
-            }
-            if let Some(depth) = &self.camera_depth {
-                timings.time(frame.gpu, "depth_prepass", || depth.draw(frame));
-                let cam = &frame.view.camera;
-                let distance = shadow_distance(self.params.shadow_distance, cam.near, cam.far);
-                measured = timings.time(frame.gpu, "depth_reduce", || depth.reduce()).and_then(|(lo, hi)| {
-                    let (lo, hi) = (frame.view.view_depth(lo), frame.view.view_depth(hi));
-                    clamp_range(lo, hi, cam.near, distance)
-                });
-                if self.params.partition == Partition::Tight {
-                    samples = depth.samples(frame.view);
-                }
-            }
-        }
+        // SDSM (B4): the camera's depth, its nearest and farthest value reduced on the GPU.
+        let (measured, samples) = if self.needs_camera_depth() {
+            let tight = self.params.partition == Partition::Tight;
+            sdsm::measure(&mut self.camera_depth, frame, timings, self.params.shadow_distance, tight)
+        } else {
+            (None, Vec::new())
+        };
         timings.time_cpu("fit", || self.fit(frame, measured, &samples));
         let vps: Vec<Mat4> = self.fits.iter().map(OrthoFit::view_projection).collect();
         // --layered: one pass, the geometry shader sends each triangle to every layer.
@@ -445,7 +369,6 @@ impl Technique for CascadedShadows {
             layered.set_vec4("uClipPlane", glam::Vec4::W);
             layered.set_mat4_array("uCascadeViewProjection[0]", &vps);
         }
-        let (c, esm) = (self.params.c, self.params.filter == CascadeFilter::Esm);
         // K passes draw the cascades that see the scene and clear the others once; the
         // layered pass draws every layer.
         let passes: Vec<(usize, Option<&Mat4>)> = (0..vps.len())
@@ -455,46 +378,7 @@ impl Technique for CascadedShadows {
         if self.layered.is_none() {
             self.blank = self.drawn.iter().map(|d| !d).collect();
         }
-        match (&self.maps, &self.layered) {
-            (Maps::Depth(map), None) => timings.time(frame.gpu, "shadow", || {
-                for &(layer, vp) in &passes {
-                    match vp {
-                        Some(vp) => map.draw_layer(frame, layer, vp, &self.params.bias),
-                        None => map.clear_layer(layer),
-                    }
-                }
-            }),
-            (Maps::Depth(map), Some(layered)) => {
-                timings.time(frame.gpu, "shadow", || map.draw_layered(frame, layered, &self.params.bias))
-            }
-            (Maps::Filterable(map, program), layered) => {
-                // ESM's exponent; VSM's moments shader has none.
-                let clear = if esm { [c.exp(); 4] } else { [1.0, 1.0, 0.0, 0.0] };
-                timings.time(frame.gpu, "shadow", || match layered {
-                    Some(layered) => {
-                        if esm {
-                            layered.set_f32("uC", c);
-                        }
-                        map.render_layered(frame, layered, clear);
-                    }
-                    None => {
-                        for &(layer, vp) in &passes {
-                            let Some(vp) = vp else {
-                                map.clear_layer(layer, clear);
-                                continue;
-                            };
-                            program.bind();
-                            program.set_mat4("uViewProjection", vp);
-                            if esm {
-                                program.set_f32("uC", c);
-                            }
-                            map.render_layer(frame, layer, program, clear);
-                        }
-                    }
-                });
-                map.prefilter(frame.gpu, timings);
-            }
-        }
+        self.maps.draw(frame, timings, self.layered.as_ref(), &passes, &self.params);
     }
 
     // -----------------------------------------------------------------------------------------
@@ -534,13 +418,7 @@ impl Technique for CascadedShadows {
         p.set_f32("uC", self.params.c);
         p.set_f32("uMinVariance", self.params.min_variance);
         p.set_f32("uBleedReduction", self.params.bleed_reduction);
-        p.set_texture(
-            "uCascades",
-            match &self.maps {
-                Maps::Depth(map) => &map.texture,
-                Maps::Filterable(map, _) => &map.targets[0],
-            },
-        );
+        p.set_texture("uCascades", self.maps.texture());
         p
     }
 
@@ -556,10 +434,7 @@ impl Technique for CascadedShadows {
     }
 
     fn shadow_maps(&self) -> Vec<MapInfo> {
-        let format = match &self.maps {
-            Maps::Depth(map) => map.texture.format_name(),
-            Maps::Filterable(map, _) => map.targets[0].format_name(),
-        };
+        let format = self.maps.texture().format_name();
         let size = self.params.shadow_size as i32;
         vec![MapInfo {
             kind: "2d array, one layer per cascade",
@@ -567,13 +442,13 @@ impl Technique for CascadedShadows {
             size: [size, size],
             layers: self.params.cascades as i32,
             mipmaps: None,
-            bytes: self.texel_bytes(),
+            bytes: self.maps.bytes(),
             note: None,
         }]
     }
 
     fn report(&self) -> serde_json::Value {
-        let per_map = self.texel_bytes() / self.params.cascades as u64;
+        let per_map = self.maps.bytes() / self.params.cascades as u64;
         let cascades: Vec<_> = self
             .fits
             .iter()
@@ -606,11 +481,7 @@ impl Technique for CascadedShadows {
     }
 
     fn shadow_floor_format(&self) -> u32 {
-        match &self.maps {
-            Maps::Depth(map) => map.texture.internal_format,
-            // The moments' own depth buffer (prefilter's).
-            Maps::Filterable(..) => glow::DEPTH_COMPONENT24,
-        }
+        self.maps.floor_format()
     }
 
     /// As many images as the pass draws: the cascades that see the scene (every one, layered).
@@ -639,89 +510,4 @@ pub fn per_cascade_density(pass: &MainPass, cascades: usize) -> Vec<serde_json::
             serde_json::json!({ "cascade": c, "pixels": v.len(), "median": percentile(&mut v, 0.5), "p95": percentile(&mut v, 0.95) })
         })
         .collect()
-}
-
-// ---------------------------------------------------------------------------------------------
-// SDSM's depth pre-pass and min/max reduction (B4)
-// ---------------------------------------------------------------------------------------------
-
-/// The camera's depth buffer and the chain that reduces it to (nearest, farthest): each level
-/// keeps the min and max of 4x4 texels of the one before, until one texel is left.
-struct CameraDepth {
-    gl: Gl,
-    width: i32,
-    height: i32,
-    /// The depth pre-pass: the same depth-only draw the shadow passes are timed against.
-    prepass: DepthFloor,
-    levels: Vec<(Texture, Framebuffer)>,
-    reduce_program: Program,
-    triangle: FullscreenTriangle,
-}
-
-impl CameraDepth {
-    fn new(gpu: &Gpu, width: i32, height: i32) -> anyhow::Result<CameraDepth> {
-        let gl = &gpu.gl;
-        let prepass = DepthFloor::sized(gl, width, height, glow::DEPTH_COMPONENT32F, 1)?;
-        // At least one level, so even a 1x1 view is read back as (min, max).
-        let mut levels = Vec::new();
-        let (mut w, mut h) = (width, height);
-        loop {
-            (w, h) = ((w + 3) / 4, (h + 3) / 4);
-            let t = Texture::new_2d(gl, glow::RG32F, w, h);
-            let fb = Framebuffer::builder(gl, w, h).color(&t).build()?;
-            levels.push((t, fb));
-            if w == 1 && h == 1 {
-                break;
-            }
-        }
-        Ok(CameraDepth {
-            gl: gl.clone(),
-            width,
-            height,
-            prepass,
-            levels,
-            reduce_program: shader::program(gl, "common/fullscreen.vert", "cascaded_shadows/reduce.frag", &[])?,
-            triangle: FullscreenTriangle::new(gl),
-        })
-    }
-
-    /// The depth pre-pass: the scene from the camera, depth only.
-    fn draw(&self, frame: &Frame) {
-        self.prepass.draw(frame, &[frame.view.view_projection()]);
-    }
-
-    /// The nearest and farthest window depth of anything drawn; None if nothing was.
-    fn reduce(&self) -> Option<(f32, f32)> {
-        self.reduce_program.bind();
-        let mut source = self.prepass.depth();
-        for (i, (target, fb)) in self.levels.iter().enumerate() {
-            fb.begin(RenderState::FULLSCREEN);
-            self.reduce_program.set_texture("uSource", source);
-            self.reduce_program.set_i32("uFromDepth", (i == 0) as i32);
-            self.triangle.draw();
-            source = target;
-        }
-        let v = read_texture_channels(&self.gl, source, glow::RG, 2);
-        (v[0] <= v[1]).then_some((v[0], v[1]))
-    }
-
-    /// World positions of every pixel the pre-pass drew (for the tight partition).
-    fn samples(&self, view: &super::View) -> Vec<Vec3> {
-        let depth = read_texture_depth(&self.gl, self.prepass.depth(), glow::TEXTURE_2D);
-        let inverse = view.view_projection().inverse();
-        let (w, h) = (self.width as usize, self.height as usize);
-        depth
-            .iter()
-            .enumerate()
-            .filter(|(_, d)| **d < 1.0)
-            .map(|(i, d)| {
-                let ndc = Vec3::new(
-                    ((i % w) as f32 + 0.5) / w as f32 * 2.0 - 1.0,
-                    ((i / w) as f32 + 0.5) / h as f32 * 2.0 - 1.0,
-                    d * 2.0 - 1.0,
-                );
-                inverse.project_point3(ndc)
-            })
-            .collect()
-    }
 }
