@@ -463,15 +463,29 @@ fn write_csv(path: &std::path::Path, rows: &[Row]) -> anyhow::Result<()> {
     write_atomic(path, text.as_bytes())
 }
 
-const PALETTE: [(u8, u8, u8); 8] = [
-    (220, 60, 40),
-    (40, 140, 60),
-    (40, 80, 220),
-    (200, 140, 0),
-    (150, 60, 180),
-    (0, 150, 160),
-    (120, 120, 120),
+/// Twenty colours far enough apart to tell lines by (Tableau's tab20): the shadow-size plot
+/// draws one line per entry, ~35, solid through the palette and dashed after it.
+const PALETTE: [(u8, u8, u8); 20] = [
+    (31, 119, 180),
+    (255, 127, 14),
+    (44, 160, 44),
+    (214, 39, 40),
+    (148, 103, 189),
+    (140, 86, 75),
+    (227, 119, 194),
+    (127, 127, 127),
+    (188, 189, 34),
+    (23, 190, 207),
+    (174, 199, 232),
+    (255, 187, 120),
+    (152, 223, 138),
+    (255, 152, 150),
+    (197, 176, 213),
+    (196, 156, 148),
+    (247, 182, 210),
     (0, 0, 0),
+    (219, 219, 141),
+    (158, 218, 229),
 ];
 
 /// Shadow pass time against shadow-map size (log-log), and the filter sweeps' pass time

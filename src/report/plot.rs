@@ -122,28 +122,69 @@ pub fn bars_png(path: &Path, title: &str, categories: &[&str], y_label: &str, se
 
 /// A line plot with a legend, written as PNG.
 pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
+    let points = || series.iter().flat_map(|s| s.points.iter());
+    let (lo, hi) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), p| (lo.min(p.1), hi.max(p.1)));
+    let (x0, x1) = points().fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| (a.min(p.0), b.max(p.0)));
+    let pad = (hi - lo).max(1e-6) * 0.08;
+    line_chart(path, title, (x_label, y_label), (x0..x1, (lo - pad)..(hi + pad)), series, |_| true, 14)
+}
+
+/// A log-log line plot with a legend (scaling laws: a slope of 1 is linear in x).
+pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
+    let positive = |p: &(f64, f64)| p.0 > 0.0 && p.1 > 0.0;
+    let all = series.iter().flat_map(|s| s.points.iter()).filter(|p| positive(p));
+    let (x0, x1, y0, y1) = all.fold((f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64), |(a, b, c, d), (x, y)| {
+        (a.min(*x), b.max(*x), c.min(*y), d.max(*y))
+    });
+    let (x0, x1) = if x0.is_finite() { (x0 * 0.8, x1 * 1.25) } else { (1.0, 10.0) };
+    let (y0, y1) = if y0.is_finite() { (y0 * 0.8, y1 * 1.25) } else { (1.0, 10.0) };
+    let axes = ((x0..x1).log_scale(), (y0..y1).log_scale());
+    line_chart(path, title, (x_label, y_label), axes, series, positive, 13)
+}
+
+/// At most this many series keep their legend inside the plot; more get a column
+/// beside it (bench's shadow_size.png has a line per entry, ~35: inside, the legend covered
+/// most of the lines and ran off the image).
+const LEGEND_INSIDE: usize = 8;
+
+/// The line plots' one body: the axes over `x_range`, `y_range` (linear or logarithmic), each
+/// series' points that `keep` keeps as a line (dashed where the series says), and the legend
+/// in `legend_font` points.
+fn line_chart<X, Y>(
+    path: &Path,
+    title: &str,
+    (x_label, y_label): (&str, &str),
+    (x_range, y_range): (X, Y),
+    series: &[Series],
+    keep: impl Fn(&(f64, f64)) -> bool + Copy,
+    legend_font: u32,
+) -> anyhow::Result<()>
+where
+    X: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
+    Y: plotters::coord::ranged1d::AsRangedCoord<Value = f64>,
+    X::CoordDescType: plotters::coord::ranged1d::ValueFormatter<f64>,
+    Y::CoordDescType: plotters::coord::ranged1d::ValueFormatter<f64>,
+{
     register_font();
     // The legend's, the smallest text drawn.
-    super::note_text(14);
-    to_png(path, |root| {
+    super::note_text(legend_font);
+    let beside = series.len() > LEGEND_INSIDE;
+    // Beside the plot: a column wide enough for the longest label, in as many columns as the
+    // plot's height needs.
+    let rows_per_column = ((SIZE.1 - 80) / (legend_font + 6)).max(1) as usize;
+    let columns = if beside { series.len().div_ceil(rows_per_column) as u32 } else { 0 };
+    let longest = series.iter().map(|s| s.label.chars().count()).max().unwrap_or(0) as u32;
+    let column_width = 40 + longest * legend_font * 11 / 20;
+    let size = (SIZE.0 + columns * column_width, SIZE.1);
+    to_png_sized(path, size, |root| {
         root.fill(&WHITE)?;
-        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
-        let (mut x0, mut x1) = (f64::INFINITY, f64::NEG_INFINITY);
-        for s in series {
-            for &(x, y) in &s.points {
-                lo = lo.min(y);
-                hi = hi.max(y);
-                x0 = x0.min(x);
-                x1 = x1.max(x);
-            }
-        }
-        let pad = (hi - lo).max(1e-6) * 0.08;
-        let mut chart = ChartBuilder::on(root)
+        let (plot, key) = root.split_horizontally(SIZE.0);
+        let mut chart = ChartBuilder::on(&plot)
             .caption(title, (FONT, 22))
             .margin(20)
             .x_label_area_size(44)
             .y_label_area_size(64)
-            .build_cartesian_2d(x0..x1, (lo - pad)..(hi + pad))?;
+            .build_cartesian_2d(x_range, y_range)?;
         chart
             .configure_mesh()
             .x_desc(x_label)
@@ -154,70 +195,36 @@ pub fn lines_png(path: &Path, title: &str, x_label: &str, y_label: &str, series:
         for s in series {
             let color = RGBColor(s.color.0, s.color.1, s.color.2);
             let style = color.stroke_width(2);
-            if s.dashed {
-                chart
-                    .draw_series(DashedLineSeries::new(s.points.iter().copied(), 8, 6, style))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+            let points = s.points.iter().copied().filter(keep);
+            let drawn = if s.dashed {
+                chart.draw_series(DashedLineSeries::new(points, 8, 6, style))?
             } else {
-                chart
-                    .draw_series(LineSeries::new(s.points.iter().copied(), style))?
-                    .label(s.label.clone())
-                    .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
-            }
+                chart.draw_series(LineSeries::new(points, style))?
+            };
+            drawn.label(s.label.clone()).legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], style));
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 14))
-            .draw()?;
-        Ok(())
-    })
-}
-
-/// A log-log line plot with a legend (scaling laws: a slope of 1 is linear in x).
-pub fn loglog_png(path: &Path, title: &str, x_label: &str, y_label: &str, series: &[Series]) -> anyhow::Result<()> {
-    register_font();
-    // The legend's, the smallest text drawn.
-    super::note_text(13);
-    to_png(path, |root| {
-        root.fill(&WHITE)?;
-        let all = series.iter().flat_map(|s| s.points.iter()).filter(|(x, y)| *x > 0.0 && *y > 0.0);
-        let (x0, x1, y0, y1) = all.fold((f64::INFINITY, 0.0f64, f64::INFINITY, 0.0f64), |(a, b, c, d), (x, y)| {
-            (a.min(*x), b.max(*x), c.min(*y), d.max(*y))
-        });
-        let (x0, x1) = if x0.is_finite() { (x0 * 0.8, x1 * 1.25) } else { (1.0, 10.0) };
-        let (y0, y1) = if y0.is_finite() { (y0 * 0.8, y1 * 1.25) } else { (1.0, 10.0) };
-        let mut chart = ChartBuilder::on(root)
-            .caption(title, (FONT, 22))
-            .margin(20)
-            .x_label_area_size(44)
-            .y_label_area_size(64)
-            .build_cartesian_2d((x0..x1).log_scale(), (y0..y1).log_scale())?;
-        chart
-            .configure_mesh()
-            .x_desc(x_label)
-            .y_desc(y_label)
-            .label_style((FONT, 15))
-            .axis_desc_style((FONT, 17))
-            .draw()?;
-        for s in series {
-            let color = RGBColor(s.color.0, s.color.1, s.color.2);
+        if !beside {
             chart
-                .draw_series(LineSeries::new(
-                    s.points.iter().copied().filter(|(x, y)| *x > 0.0 && *y > 0.0),
-                    color.stroke_width(2),
-                ))?
-                .label(s.label.clone())
-                .legend(move |(x, y)| PathElement::new(vec![(x, y), (x + 20, y)], color.stroke_width(2)));
+                .configure_series_labels()
+                .background_style(WHITE.mix(0.85))
+                .border_style(BLACK)
+                .label_font((FONT, legend_font))
+                .draw()?;
+            return Ok(());
         }
-        chart
-            .configure_series_labels()
-            .background_style(WHITE.mix(0.85))
-            .border_style(BLACK)
-            .label_font((FONT, 13))
-            .draw()?;
+        for (i, s) in series.iter().enumerate() {
+            let x = (i / rows_per_column) as i32 * column_width as i32 + 8;
+            let y = 60 + (i % rows_per_column) as i32 * (legend_font as i32 + 6);
+            let color = RGBColor(s.color.0, s.color.1, s.color.2);
+            let line = [(x, y + legend_font as i32 / 2), (x + 24, y + legend_font as i32 / 2)];
+            if s.dashed {
+                key.draw(&PathElement::new(vec![line[0], (x + 9, line[0].1)], color.stroke_width(2)))?;
+                key.draw(&PathElement::new(vec![(x + 15, line[0].1), line[1]], color.stroke_width(2)))?;
+            } else {
+                key.draw(&PathElement::new(line.to_vec(), color.stroke_width(2)))?;
+            }
+            key.draw(&Text::new(s.label.clone(), (x + 30, y), (FONT, legend_font).into_font().color(&BLACK)))?;
+        }
         Ok(())
     })
 }

@@ -39,8 +39,8 @@ use crate::params::Ranged;
 use crate::report::Timings;
 use crate::scene::{Light, Scene};
 
-use super::depth_map::{BiasParams, OrthoDepth, SHADOW_SIZE};
-use super::directional_shadows::FitParams;
+use super::depth_map::{BiasParams, SHADOW_SIZE};
+use super::directional_shadows::{FitParams, OrthoDepth};
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
 };
@@ -175,8 +175,7 @@ impl TechniqueBuild for Bias {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: BiasMethodParams) -> anyhow::Result<Self> {
-        params.fit.check()?;
-        let shadow = OrthoDepth::new(gpu, scene, light, "bias", params.shadow_size)?;
+        let shadow = OrthoDepth::new(gpu, scene, light, "bias", params.shadow_size, &params.fit)?;
         // One nearest texel, fetched as a depth and compared in the shader.
         shadow.map.texture.set_compare(false);
         shadow.map.texture.set_filter(glow::NEAREST, glow::NEAREST);
@@ -226,8 +225,7 @@ impl Technique for Bias {
     // Shadow pass: the caster-side methods push the depths back with glPolygonOffset
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let (fit, size) = (&self.params.fit, self.params.shadow_size);
-        self.shadow.render(frame, timings, |direction| fit.fit(frame, direction, size), &self.params.polygon_offset());
+        self.shadow.render(frame, timings, &self.params.polygon_offset());
     }
 
     // -----------------------------------------------------------------------------------------
@@ -235,7 +233,7 @@ impl Technique for Bias {
     // -----------------------------------------------------------------------------------------
     fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
-        self.shadow.bind(p, self.params.shadow_size);
+        self.shadow.bind(p);
         p.set_texture("uDepthMap", &self.shadow.map.texture);
         p.set_mat4("uLightViewProjectionInverse", &self.shadow.fit.view_projection().inverse());
         let texel = self.shadow.fit.texel(self.params.shadow_size);

@@ -5,7 +5,7 @@
 //! it into a GL_DEPTH_COMPONENT texture attached with glFramebufferTexture2D, pushed back by
 //! glPolygonOffset against acne. What they share is written here once: the map and its
 //! shadow pass ([`DepthMap`]), the polygon offset ([`BiasParams`]), a directional light's
-//! fitted box with its map ([`OrthoDepth`]), the uniforms of glsl/common/directional.glsl and
+//! fitted box with its map (directional_shadows' `OrthoDepth`), the uniforms of glsl/common/directional.glsl and
 //! the light's report. Each technique's file keeps what its slide says differs: which box is
 //! fitted (directional_shadows, psm, cascaded_shadows), how the map is sampled and filtered
 //! (pcf, pcss) and how the comparison is biased (bias).
@@ -16,12 +16,12 @@ use serde::Serialize;
 
 use crate::gl::{read_texture_depth, DepthTest, Framebuffer, Gl, Gpu, Program, RenderState, Texture};
 use crate::params::Ranged;
-use crate::projection::ortho::{fit_ortho_to_bounds, LightAxes, OrthoFit};
-use crate::report::{gray_image, mat4_json, Timings};
-use crate::scene::{Light, Scene};
+use crate::projection::ortho::OrthoFit;
+use crate::report::{gray_image, mat4_json};
+use crate::scene::Light;
 use crate::shader;
 
-use super::{Frame, MapInfo};
+use super::Frame;
 
 // ---------------------------------------------------------------------------------------------
 // Parameters: the map's side and the polygon offset
@@ -222,69 +222,4 @@ pub fn bind_directional_matrix(program: &Program, view_projection: &Mat4, direct
     program.set_mat4("uLightViewProjection", view_projection);
     program.set_vec3("uLightDir", direction);
     program.set_f32("uShadowSize", size as f32);
-}
-
-// ---------------------------------------------------------------------------------------------
-// A directional light's map: the light, the box fitted to each frame and the map drawn through it
-// ---------------------------------------------------------------------------------------------
-
-/// The plumbing of every one-map directional technique (directional_shadows, pcf, bias,
-/// pcss): the direction light travels, the orthographic box of this frame and the depth map
-/// drawn through it. How the map is sampled is the technique's own (its texture's compare
-/// and filter modes, set after [`OrthoDepth::new`]).
-pub struct OrthoDepth {
-    /// The direction light travels.
-    pub direction: Vec3,
-    /// The box, refitted to each frame's camera.
-    pub fit: OrthoFit,
-    pub map: DepthMap,
-}
-
-impl OrthoDepth {
-    /// `light`'s map of `size`² for the technique `name` (which refuses a point light in
-    /// one sentence), boxed around the whole scene until the first frame's fit.
-    pub fn new(gpu: &Gpu, scene: &Scene, light: Light, name: &str, size: u32) -> anyhow::Result<OrthoDepth> {
-        let direction = require_directional(light, name)?;
-        let map = DepthMap::new(gpu, size)?;
-        Ok(OrthoDepth { fit: fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction)), direction, map })
-    }
-
-    pub fn light(&self) -> Light {
-        Light::Directional { direction: self.direction }
-    }
-
-    /// The shadow pass: the box for this frame (`fit`, given the light's direction, timed as
-    /// CPU work), then the scene's depth through it, pushed back by `offset`.
-    pub fn render(
-        &mut self,
-        frame: &Frame,
-        timings: &mut Timings,
-        fit: impl FnOnce(Vec3) -> OrthoFit,
-        offset: &BiasParams,
-    ) {
-        let direction = self.direction;
-        timings.time_cpu("fit", || self.fit = fit(direction));
-        timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), offset));
-    }
-
-    /// Binds `program` with the light's uniforms for a `size`² map (the map's own sampler is
-    /// the technique's to set: a shadow sampler or a plain one).
-    pub fn bind(&self, program: &Program, size: u32) {
-        bind_directional(program, &self.fit, self.direction, size);
-    }
-
-    /// report.json's `light`.
-    pub fn light_report(&self) -> serde_json::Value {
-        directional_light_report(self.direction, &self.fit)
-    }
-
-    /// report.json's `shadow_maps` entry: one 2D map.
-    pub fn map_info(&self) -> MapInfo {
-        MapInfo::of("2d", &self.map.texture, 1)
-    }
-
-    /// The map's side and the matrix it was drawn through (the shadow-map floor of the report).
-    pub fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
-        Some((self.map.texture.width, vec![self.fit.view_projection()]))
-    }
 }

@@ -31,7 +31,9 @@ use crate::projection::ortho::{
 use crate::report::{draw_label, Timings};
 use crate::scene::{Light, Scene};
 
-use super::depth_map::{BiasParams, OrthoDepth, SHADOW_SIZE};
+use super::depth_map::{
+    bind_directional, directional_light_report, require_directional, BiasParams, DepthMap, SHADOW_SIZE,
+};
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild,
     TechniqueInfo,
@@ -154,6 +156,80 @@ fn draw_line(img: &mut image::RgbaImage, a: (f32, f32), b: (f32, f32), color: im
     }
 }
 
+// ---------------------------------------------------------------------------------------------
+// The map the fit is drawn into: shared by every technique with one directional map
+// ---------------------------------------------------------------------------------------------
+
+/// The plumbing of every one-map directional technique (directional_shadows, pcf, bias,
+/// pcss): the direction light travels, how its box is fitted, this frame's box and the depth
+/// map drawn through it. How the map is sampled is the technique's own (its texture's compare
+/// and filter modes, set after [`OrthoDepth::new`]).
+pub struct OrthoDepth {
+    /// The direction light travels.
+    pub direction: Vec3,
+    fitting: FitParams,
+    size: u32,
+    /// The box, refitted to each frame's camera.
+    pub fit: OrthoFit,
+    pub map: DepthMap,
+}
+
+impl OrthoDepth {
+    /// `light`'s map of `size`² for the technique `name` (which refuses a point light in
+    /// one sentence), fitted by `fitting` each frame and boxed around the whole scene until
+    /// the first.
+    pub fn new(
+        gpu: &Gpu,
+        scene: &Scene,
+        light: Light,
+        name: &str,
+        size: u32,
+        fitting: &FitParams,
+    ) -> anyhow::Result<OrthoDepth> {
+        let direction = require_directional(light, name)?;
+        fitting.check()?;
+        let map = DepthMap::new(gpu, size)?;
+        let fit = fit_ortho_to_bounds(&scene.bounds, LightAxes::any(direction));
+        Ok(OrthoDepth { direction, fitting: fitting.clone(), size, fit, map })
+    }
+
+    pub fn light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
+    /// The shadow pass: the box for this frame's camera (timed as CPU work), then the scene's
+    /// depth through it, pushed back by `offset`.
+    pub fn render(&mut self, frame: &Frame, timings: &mut Timings, offset: &BiasParams) {
+        timings.time_cpu("fit", || self.fit = self.fitting.fit(frame, self.direction, self.size));
+        timings.time(frame.gpu, "shadow", || self.map.draw(frame, &self.fit.view_projection(), offset));
+    }
+
+    /// Binds `program` with the light's uniforms (the map's own sampler is the technique's to
+    /// set: a shadow sampler or a plain one).
+    pub fn bind(&self, program: &Program) {
+        bind_directional(program, &self.fit, self.direction, self.size);
+    }
+
+    /// report.json's `light`.
+    pub fn light_report(&self) -> serde_json::Value {
+        directional_light_report(self.direction, &self.fit)
+    }
+
+    /// report.json's `shadow_maps` entry: one 2D map.
+    pub fn map_info(&self) -> MapInfo {
+        MapInfo::of("2d", &self.map.texture, 1)
+    }
+
+    /// The map's side and the matrix it was drawn through (the shadow-map floor of the report).
+    pub fn shadow_floor(&self) -> Option<(i32, Vec<Mat4>)> {
+        Some((self.map.texture.width, vec![self.fit.view_projection()]))
+    }
+}
+
+// ---------------------------------------------------------------------------------------------
+// The technique: the fit's map, compared once per pixel
+// ---------------------------------------------------------------------------------------------
+
 pub struct DirectionalShadows {
     gl: Gl,
     params: DirectionalShadowParams,
@@ -166,8 +242,7 @@ impl TechniqueBuild for DirectionalShadows {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: DirectionalShadowParams) -> anyhow::Result<Self> {
-        params.fit.check()?;
-        let shadow = OrthoDepth::new(gpu, scene, light, "directional_shadows", params.shadow_size)?;
+        let shadow = OrthoDepth::new(gpu, scene, light, "directional_shadows", params.shadow_size, &params.fit)?;
         // Hardware compare, nearest so the texels show (F1).
         shadow.map.texture.set_compare(true);
         Ok(DirectionalShadows {
@@ -201,8 +276,7 @@ impl Technique for DirectionalShadows {
     // The fit (CPU), then the shadow pass: the scene's depth through the orthographic box
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let (fit, size) = (&self.params.fit, self.params.shadow_size);
-        self.shadow.render(frame, timings, |direction| fit.fit(frame, direction, size), &self.params.bias);
+        self.shadow.render(frame, timings, &self.params.bias);
     }
 
     // -----------------------------------------------------------------------------------------
@@ -210,7 +284,7 @@ impl Technique for DirectionalShadows {
     // -----------------------------------------------------------------------------------------
     fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
-        self.shadow.bind(p, self.params.shadow_size);
+        self.shadow.bind(p);
         p.set_texture("uShadowMap", &self.shadow.map.texture);
         p
     }

@@ -23,8 +23,8 @@ use crate::projection::ortho::OrthoFit;
 use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 
-use super::depth_map::{BiasParams, OrthoDepth, SHADOW_SIZE};
-use super::directional_shadows::FitParams;
+use super::depth_map::{BiasParams, SHADOW_SIZE};
+use super::directional_shadows::{FitParams, OrthoDepth};
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild,
     TechniqueInfo,
@@ -107,11 +107,10 @@ impl TechniqueBuild for Pcf {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PcfParams) -> anyhow::Result<Self> {
-        params.fit.check()?;
         if params.mipmaps && params.filter != Filter::LinearDepth {
             anyhow::bail!("--mipmaps belongs to --filter linear-depth: a shadow sampler compares, so its mipmaps would average depths, not results");
         }
-        let shadow = OrthoDepth::new(gpu, scene, light, "pcf", params.shadow_size)?;
+        let shadow = OrthoDepth::new(gpu, scene, light, "pcf", params.shadow_size, &params.fit)?;
         let t = &shadow.map.texture;
         match params.filter {
             Filter::Nearest => t.set_compare(true),
@@ -176,8 +175,7 @@ impl Technique for Pcf {
     // Shadow pass (as directional_shadows), then, for linear-depth with mipmaps, the mip chain
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let (fit, size) = (&self.params.fit, self.params.shadow_size);
-        self.shadow.render(frame, timings, |direction| fit.fit(frame, direction, size), &self.params.bias);
+        self.shadow.render(frame, timings, &self.params.bias);
         if self.params.mipmaps {
             timings.time(frame.gpu, "prefilter", || self.shadow.map.texture.generate_mipmaps());
         }
@@ -188,7 +186,7 @@ impl Technique for Pcf {
     // -----------------------------------------------------------------------------------------
     fn bind_main(&self, _frame: &Frame, outputs: Outputs) -> &Program {
         let p = self.main_program.bind(outputs);
-        self.shadow.bind(p, self.params.shadow_size);
+        self.shadow.bind(p);
         // One of the two is compiled in: the shadow sampler or the plain depth sampler (F4).
         p.set_texture("uShadowMap", &self.shadow.map.texture);
         p.set_texture("uDepthMap", &self.shadow.map.texture);

@@ -44,8 +44,8 @@ use crate::scene::{Light, Scene};
 use chain::BlockerChain;
 pub use contact::{contact_hardening, contact_view, edge_width, ContactView, Penumbra, Width};
 
-use super::depth_map::{BiasParams, OrthoDepth, SHADOW_SIZE};
-use super::directional_shadows::FitParams;
+use super::depth_map::{BiasParams, SHADOW_SIZE};
+use super::directional_shadows::{FitParams, OrthoDepth};
 use super::point_shadows::{PointShadowParams, PointShadows};
 use super::{
     default_params, Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
@@ -141,7 +141,7 @@ impl TechniqueBuild for Pcss {
         let gl = &gpu.gl;
         let (map, point) = match light {
             Light::Directional { .. } => {
-                let shadow = OrthoDepth::new(gpu, scene, light, "pcss", params.shadow_size)?;
+                let shadow = OrthoDepth::new(gpu, scene, light, "pcss", params.shadow_size, &params.fit)?;
                 // Raw depths, one texel each: the blocker search averages depths, not results.
                 shadow.map.texture.set_compare(false);
                 shadow.map.texture.set_filter(glow::NEAREST, glow::NEAREST);
@@ -236,8 +236,7 @@ impl Technique for Pcss {
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
         match &mut self.map {
             LightMap::Directional { shadow, chain } => {
-                let (fit, size) = (&self.params.fit, self.params.shadow_size);
-                shadow.render(frame, timings, |direction| fit.fit(frame, direction, size), &self.params.bias);
+                shadow.render(frame, timings, &self.params.bias);
                 if let Some(chain) = chain {
                     timings.time(frame.gpu, "chain", || chain.build(&shadow.map.texture));
                 }
@@ -383,7 +382,7 @@ impl Pcss {
         let size = self.params.shadow_size;
         match &self.map {
             LightMap::Directional { shadow, chain } => {
-                shadow.bind(p, size);
+                shadow.bind(p);
                 p.set_texture("uDepthMap", &shadow.map.texture);
                 if let Some(chain) = chain {
                     p.set_texture("uChain", &chain.texture);
