@@ -135,6 +135,10 @@ pub fn number(x: f64) -> String {
     if x.fract() == 0.0 && x.abs() < 1e15 {
         return format!("{x:.0}");
     }
+    // Past float32's reach (1e308 given to a count) the f64 itself, not its f32 "inf".
+    if x.is_finite() && (x as f32).is_infinite() {
+        return format!("{x:e}");
+    }
     let x = x as f32;
     if x != 0.0 && (x.abs() < 1e-3 || x.abs() >= 1e7) {
         format!("{x:e}")

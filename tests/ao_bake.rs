@@ -48,13 +48,13 @@ fn a_floor_texel_beside_a_wall_bakes_to_the_analytic_fraction() {
     assert!(checked > 1000);
 }
 
-/// A2's limitation: baked alone, the ground under a box's edge stays at 1; baked with the
-/// box, it darkens.
-#[test]
-fn per_object_baking_misses_the_box_on_the_ground() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "A2", claims::ambient_occlusion::a2_baking_misses_other_objects);
-}
+claim_test!(
+    /// A2's limitation: baked alone, the ground under a box's edge stays at 1; baked with the
+    /// box, it darkens.
+    per_object_baking_misses_the_box_on_the_ground,
+    "A2",
+    claims::ambient_occlusion::a2_baking_misses_other_objects
+);
 
 /// Exported files often name every mesh alike; each still gets its own AO file, listed once.
 #[test]

@@ -11,22 +11,22 @@ use shadowlab::scene::{LoadOptions, Scene};
 use shadowlab::techniques::cascaded_shadows::{CascadeParams, CascadedShadows};
 use shadowlab::techniques::default_params;
 
-/// L6: walking up the image along the true shadow edge, the shadow factor changes from row
-/// to row as the texel grid passes; with the blend band, crossing into the next cascade
-/// changes it no more than that, and less than a hard switch does.
-#[test]
-fn no_seam_at_cascade_transitions_with_the_blend_band() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "L6", claims::large_scenes::l6_cascade_transitions);
-}
+claim_test!(
+    /// L6: walking up the image along the true shadow edge, the shadow factor changes from row
+    /// to row as the texel grid passes; with the blend band, crossing into the next cascade
+    /// changes it no more than that, and less than a hard switch does.
+    no_seam_at_cascade_transitions_with_the_blend_band,
+    "L6",
+    claims::large_scenes::l6_cascade_transitions
+);
 
-/// L1, L5: on the large scene 4 cascades of 1024² (4 Mi texels) give each texel fewer screen
-/// pixels than one 2048² map (the same 4 Mi texels).
-#[test]
-fn four_cascades_beat_one_map_of_the_same_memory() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "L5", claims::large_scenes::l5_cascades_beat_one_map);
-}
+claim_test!(
+    /// L1, L5: on the large scene 4 cascades of 1024² (4 Mi texels) give each texel fewer screen
+    /// pixels than one 2048² map (the same 4 Mi texels).
+    four_cascades_beat_one_map_of_the_same_memory,
+    "L5",
+    claims::large_scenes::l5_cascades_beat_one_map
+);
 
 use shadowlab::projection::cascades::{Partition, SplitRange};
 use shadowlab::techniques::cascaded_shadows::per_cascade_density;

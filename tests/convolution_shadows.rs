@@ -82,15 +82,15 @@ fn the_gpu_series_at_a_texel_is_the_cpu_series() {
     common::assert_no_gl_errors(gpu);
 }
 
-/// C2 in a rendered image (`claims::convolution::c2_ringing`, the page's C2): a wall 3 m high lit across
-/// from 26.6° over the horizon and seen from straight above, so that along the image's middle
-/// row the ground lies ever deeper behind the wall and the series' rings in depth become bands
-/// across the shadow. Inside the ray-traced umbra the exact shadow factor is 0 throughout; a
-/// filter that only blurs would change it monotonically. The bare truncated series (no
-/// damping, rescaling, offset or blur) rings instead: its total variation along the row
-/// exceeds its net change (measured 0.108); damping takes that under 0.01 (measured 0).
-#[test]
-fn the_bare_series_rings_across_a_shadow_and_damping_removes_it() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "C2", claims::convolution::c2_ringing);
-}
+claim_test!(
+    /// C2 in a rendered image (`claims::convolution::c2_ringing`, the page's C2): a wall 3 m high lit across
+    /// from 26.6° over the horizon and seen from straight above, so that along the image's middle
+    /// row the ground lies ever deeper behind the wall and the series' rings in depth become bands
+    /// across the shadow. Inside the ray-traced umbra the exact shadow factor is 0 throughout; a
+    /// filter that only blurs would change it monotonically. The bare truncated series (no
+    /// damping, rescaling, offset or blur) rings instead: its total variation along the row
+    /// exceeds its net change (measured 0.108); damping takes that under 0.01 (measured 0).
+    the_bare_series_rings_across_a_shadow_and_damping_removes_it,
+    "C2",
+    claims::convolution::c2_ringing
+);

@@ -40,12 +40,12 @@ fn no_acne_on_lit_surfaces_facing_the_light() {
     common::assert_no_gl_errors(&r.gpu);
 }
 
-/// E2, read back: without blur or mipmaps each texel holds exp(C·z0), z0 the depth the same
-/// pass wrote into its depth buffer (to the depth buffer's 24-bit step: C·2⁻²⁴ relative), and
-/// empty texels the clear value exp(C). Measured: worst 3.5e-6 relative at C = 40
-/// (`claims::esm::e2_stored_exponential`, the page's E2).
-#[test]
-fn the_stored_map_is_exp_c_times_depth() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "E2", claims::esm::e2_stored_exponential);
-}
+claim_test!(
+    /// E2, read back: without blur or mipmaps each texel holds exp(C·z0), z0 the depth the same
+    /// pass wrote into its depth buffer (to the depth buffer's 24-bit step: C·2⁻²⁴ relative), and
+    /// empty texels the clear value exp(C). Measured: worst 3.5e-6 relative at C = 40
+    /// (`claims::esm::e2_stored_exponential`, the page's E2).
+    the_stored_map_is_exp_c_times_depth,
+    "E2",
+    claims::esm::e2_stored_exponential
+);

@@ -10,29 +10,29 @@ use shadowlab::report::Timings;
 use shadowlab::techniques::evsm::{Evsm, EvsmParams, C_FLOAT32_LIMIT, OVERFLOWING_C};
 use shadowlab::techniques::{default_params, Technique, TechniqueBuild};
 
-/// B1's claim, measured at 1280x720 with the same map size, blur and bleeding reduction for
-/// both, with and without VSM's reduction A = 0.3.
-#[test]
-fn evsm4_bleeds_less_than_vsm_under_the_stacked_occluders() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B1", claims::beyond::b1_evsm_bleeds_less);
-}
+claim_test!(
+    /// B1's claim, measured at 1280x720 with the same map size, blur and bleeding reduction for
+    /// both, with and without VSM's reduction A = 0.3.
+    evsm4_bleeds_less_than_vsm_under_the_stacked_occluders,
+    "B1",
+    claims::beyond::b1_evsm_bleeds_less
+);
 
-/// B1's other claim: at the same blur (2 texels) EVSM4 leaks less light into contact shadows
-/// (receivers whose shadow ray meets its occluder within 15 cm: the boxes' feet, the floating
-/// plate) than ESM at its default C = 80, measured against the ray-traced truth at 1280x720.
-#[test]
-fn evsm4_leaks_less_at_contacts_than_esm_at_the_same_blur() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B1", claims::beyond::b1_evsm_leaks_less_at_contacts);
-}
+claim_test!(
+    /// B1's other claim: at the same blur (2 texels) EVSM4 leaks less light into contact shadows
+    /// (receivers whose shadow ray meets its occluder within 15 cm: the boxes' feet, the floating
+    /// plate) than ESM at its default C = 80, measured against the ray-traced truth at 1280x720.
+    evsm4_leaks_less_at_contacts_than_esm_at_the_same_blur,
+    "B1",
+    claims::beyond::b1_evsm_leaks_less_at_contacts
+);
 
-/// EVSM2 stores VSM's two floats per texel; EVSM4 four.
-#[test]
-fn evsm2_takes_vsm_memory_and_evsm4_twice() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B1", claims::beyond::b1_evsm_memory);
-}
+claim_test!(
+    /// EVSM2 stores VSM's two floats per texel; EVSM4 four.
+    evsm2_takes_vsm_memory_and_evsm4_twice,
+    "B1",
+    claims::beyond::b1_evsm_memory
+);
 
 /// The exponent's float32 limit: at the limit no texel of the blurred map overflows; past it
 /// the far texels do. Counted on the default stage's 1024² map.

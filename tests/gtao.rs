@@ -48,12 +48,12 @@ fn an_open_plane_reads_unoccluded() {
     common::assert_no_gl_errors(&gpu);
 }
 
-/// B5's claim on the default stage (640x360, radius 0.5 for all, 64 reference rays per
-/// pixel): GTAO with 2 slices × 4 steps × 2 sides = 16 position reads per pixel against both
-/// SSAO variants with 16 points. Measured: MAE 0.0143 against 0.0288 (hemisphere) and 0.0305
-/// (crytek); correlation 0.926 against 0.847 and 0.787.
-#[test]
-fn gtao_beats_both_ssao_variants_at_the_same_samples_per_pixel() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B5", claims::beyond::b5_gtao_beats_ssao);
-}
+claim_test!(
+    /// B5's claim on the default stage (640x360, radius 0.5 for all, 64 reference rays per
+    /// pixel): GTAO with 2 slices × 4 steps × 2 sides = 16 position reads per pixel against both
+    /// SSAO variants with 16 points. Measured: MAE 0.0143 against 0.0288 (hemisphere) and 0.0305
+    /// (crytek); correlation 0.926 against 0.847 and 0.787.
+    gtao_beats_both_ssao_variants_at_the_same_samples_per_pixel,
+    "B5",
+    claims::beyond::b5_gtao_beats_ssao
+);

@@ -26,6 +26,12 @@ enum Plant {
     HeldLock,
     /// One triangle in an object whose name is `chars` long.
     LongName(&'static str, usize),
+    /// These bytes as they are.
+    Raw(&'static str, &'static [u8]),
+    /// The text in UTF-16, little-endian or not, with a byte-order mark or not.
+    Utf16(&'static str, &'static str, bool, bool),
+    /// A `v` line of this many bytes.
+    LongLine(&'static str, usize),
 }
 
 enum Expect {
@@ -47,7 +53,7 @@ struct Case {
 }
 
 use Expect::{Refused, ReportWithout, Runs};
-use Plant::{Fifo, Folder, HeldLock, Link, LongName, Revisiting, Sparse, Text};
+use Plant::{Fifo, Folder, HeldLock, Link, LongLine, LongName, Raw, Revisiting, Sparse, Text, Utf16};
 
 /// The memory budget the rows of item 5 run under.
 const MIB_4096: (&str, &str) = ("SHADOWLAB_MAX_MEMORY_MIB", "4096");
@@ -82,9 +88,23 @@ const ONE_TRIANGLE_WITH: &str = "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1
 const CASES: &[Case] = &[
     // 1. Material lines tobj panicked on (its lib.rs:783): the file and the line are named.
     case("obj one outlier vertex", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nv 1 1 0\nv 1e38 0 0\nf 1 2 3\nf 2 4 3\nf 1 2 5\n")], &[], Runs("one vertex, at (1.00e38, 0.000, 0.000), sets the model's size")),
-    case("mtl Kd 1", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd 1\n")], &[], Refused("line 2: the colour Kd needs three numbers (r g b), it has 1")),
+    // Issue 42, M4: the format's grey (g and b default to r) is read, not refused; every
+    // statement tobj refuses is named by its line; UTF-16 and binary libraries are told apart.
+    case("mtl Kd 1, the format's grey", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd 1\n")], &[], Runs("")),
+    case("mtl Kd xyz", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd xyz 0.4 0.4 0.4\n")], &[], Runs("")),
+    case("mtl Kd spectral", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd spectral steel.rfl\n")], &[], Runs("line 2: the spectral colour Kd is not read")),
+    case("mtl Ns with no value", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd 1 1 1\nNs\n")], &[], Refused("line 3: 'Ns' is a statement tobj cannot read")),
+    case("mtl d x", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nd x\n")], &[], Refused("line 2: 'd x'")),
+    case("mtl illum abc", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\n\nillum abc\n")], &[], Refused("line 3: 'illum abc'")),
+    case("mtl in UTF-16", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Utf16("m.mtl", "newmtl a\nKd 0.5 0.5 0.5\n", true, true)], &[], Runs("")),
+    case("mtl binary", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Raw("m.mtl", b"\x00\x01\x02\x03newmtl")], &[], Refused("binary file, not text")),
+    // M5: a UTF-8 byte-order mark, UTF-16 and a line no statement is.
+    case("obj with a UTF-8 BOM", "point_shadows", &["--scene", "{dir}/t.obj"], &[Raw("t.obj", b"\xEF\xBB\xBFv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n")], &[], Runs("")),
+    case("obj in UTF-16LE with a BOM", "point_shadows", &["--scene", "{dir}/t.obj"], &[Utf16("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", true, true)], &[], Runs("")),
+    case("obj in UTF-16BE, no BOM", "point_shadows", &["--scene", "{dir}/t.obj"], &[Utf16("t.obj", "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", false, false)], &[], Runs("")),
+    case("obj with a 2 MiB v line", "point_shadows", &["--scene", "{dir}/t.obj"], &[LongLine("t.obj", 2 << 20)], &[], Refused("line 1: a 'v' statement 2048 KiB long")),
     case("mtl Kd 0.5 0.5", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd 0.5 0.5\n")], &[], Refused("the colour Kd needs three numbers")),
-    case("mtl Ka 1", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKa 1\n")], &[], Refused("the colour Ka needs three numbers")),
+    case("mtl Ka 1", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKa 1\n")], &[], Runs("")),
     case("mtl Ks 0.1 0.2", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKs 0.1 0.2\n")], &[], Refused("the colour Ks needs three numbers")),
     case("mtl empty Kd", "point_shadows", &["--scene", "{dir}/t.obj"], &[Text("t.obj", ONE_TRIANGLE_WITH), Text("m.mtl", "newmtl a\nKd\n")], &[], Refused("m.mtl is not a valid material library (.mtl): line 2")),
     // 2. A shadow distance at or inside the camera's near plane panicked "min > max".
@@ -204,7 +224,18 @@ const CASES: &[Case] = &[
     case("a raw model 2e30 across", "point_shadows", &["--scene", "{dir}/huge.obj", "--raw"], &[Text("huge.obj", "v -1e30 0 -1e30\nv 1e30 0 -1e30\nv 0 1e30 1e30\nf 1 2 3\n")], &[], Refused("past the 2e17 that float32")),
     refused("eye 1e6 from the stage", "point_shadows", &["--eye", "1e6,0,0", "--target", "1000000.1,0,0"], "scene radii from the scene"),
     refused("negative shadow size", "esm", &["--shadow-size", "-1"], "-1 must be at least 16 texels"),
-    refused("negative frames", "point_shadows", &["--frames", "-1"], "-1 is not in 1..=10000"),
+    refused("negative frames", "point_shadows", &["--frames", "-1"], "-1 must be at least 1"),
+    // Issue 42, M2: the counts share the ranged parser and its sentence (Rust's "invalid digit
+    // found in string" leaked for each).
+    refused("frames nan", "point_shadows", &["--frames", "nan"], "'nan' is not a whole number from 0"),
+    refused("frames 1e308", "point_shadows", &["--frames", "1e308"], "1e308 must be at most 10000"),
+    refused("frames 0x10", "point_shadows", &["--frames", "0x10"], "'0x10' is not a whole number from 0"),
+    refused("reference samples abc", "ssao", &["--reference", "--reference-samples", "abc"], "'abc' is not a whole number from 0"),
+    refused("reference samples 0", "ssao", &["--reference", "--reference-samples", "0"], "0 must be at least 1"),
+    refused("device 1,2", "point_shadows", &["--device", "1,2"], "'1,2' is not a whole number from 0"),
+    refused("device -1", "point_shadows", &["--device", "-1"], "-1 must not be negative"),
+    refused("compare shadow size inf", "compare", &["--shadow-size", "inf"], "'inf' is not a whole number from 0"),
+    refused("compare shadow size 8", "compare", &["--shadow-size", "8"], "8 must be at least 16"),
     refused("negative width", "point_shadows", &["--size", "-1x5"], "is not a size: write WIDTHxHEIGHT"),
     refused("negative kernel", "pcf", &["--filter", "grid", "--kernel", "-3"], "-3 must be at least 1"),
     refused("seed past u32", "ssao", &["--seed", "4294967296"], "4294967296 must be at most 4294967295"),
@@ -228,6 +259,13 @@ fn plant(dir: &Path, p: &Plant) -> Option<std::fs::File> {
             let text = format!("o {}\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n", "n".repeat(*chars));
             std::fs::write(dir.join(name), text).unwrap()
         }
+        Raw(name, bytes) => std::fs::write(dir.join(name), bytes).unwrap(),
+        Utf16(name, text, little, bom) => {
+            let units = std::iter::once(0xFEFFu16).filter(|_| *bom).chain(text.encode_utf16());
+            let bytes: Vec<u8> = units.flat_map(|u| if *little { u.to_le_bytes() } else { u.to_be_bytes() }).collect();
+            std::fs::write(dir.join(name), bytes).unwrap()
+        }
+        LongLine(name, length) => std::fs::write(dir.join(name), format!("v {}\n", "1".repeat(*length))).unwrap(),
         HeldLock => {
             std::fs::create_dir_all(dir.join("out")).unwrap();
             let file = std::fs::File::create(dir.join("out").join(shadowlab::report::LOCK_FILE)).unwrap();
@@ -336,4 +374,77 @@ fn reference_samples_set_the_ao_reference() {
     };
     assert_ne!(reference("4"), reference("256"), "4 and 256 rays traced the same reference");
     let _ = std::fs::remove_dir_all(&out);
+}
+
+/// A run that stops halfway (issue 42, outputs left as if finished) must not leave an earlier
+/// run's marker of a finished run (`report.json`, `bench.json`, `index.html`) beside its own
+/// first files: the marker goes before the run writes anything. Checked without a race: each
+/// earlier marker is planted as a folder, which cannot be removed as a file, so the run must
+/// stop before it writes `first` (planted too, and left as it was); a program that removed its
+/// marker late wrote `first` and failed only then.
+struct Halfway {
+    example: &'static str,
+    args: &'static [&'static str],
+    earlier: &'static [&'static str],
+    first: &'static str,
+}
+
+const HALFWAY: &[Halfway] = &[
+    // The sweep's plot and table were written before the earlier report.json was removed.
+    Halfway {
+        example: "bias",
+        args: &["--sweep", "--size", "64x64", "--shadow-size", "64"],
+        earlier: &["report.json"],
+        first: "bias_sweep.png",
+    },
+    // bench.json was written before the plots and the compare sub-run, the earlier one never removed.
+    Halfway {
+        example: "bench",
+        args: &["--quick", "--techniques", "esm"],
+        earlier: &["bench.json"],
+        first: "bench.csv",
+    },
+    // index.html stayed beside the new pictures.
+    Halfway { example: "lecture", args: &["--only", "P6"], earlier: &["index.html"], first: "p6-far.png" },
+    // The scenarios not yet run kept their earlier reports.
+    Halfway {
+        example: "compare",
+        args: &["--scenario", "all", "--size", "64x64"],
+        earlier: &["acne/report.json", "ao/report.json"],
+        first: "acne/grid.png",
+    },
+];
+
+#[test]
+fn a_run_stopped_halfway_leaves_no_earlier_marker_of_a_finished_run() {
+    let root = std::env::temp_dir().join(format!("shadowlab-halfway-{}", std::process::id()));
+    let mut failures = Vec::new();
+    for (i, h) in HALFWAY.iter().enumerate() {
+        let out = root.join(i.to_string());
+        for marker in h.earlier {
+            std::fs::create_dir_all(out.join(marker).join("kept")).unwrap();
+        }
+        std::fs::create_dir_all(out.join(h.first).parent().unwrap()).unwrap();
+        std::fs::write(out.join(h.first), "from an earlier run").unwrap();
+        let mut args: Vec<&str> = h.args.to_vec();
+        let dir = out.to_string_lossy().into_owned();
+        args.extend(["--out", &dir]);
+        let (code, log) = common::run_example(h.example, &args);
+        let first = std::fs::read(out.join(h.first)).unwrap_or_default();
+        if code == 0 || !log.contains("cannot replace") {
+            failures.push(format!(
+                "{} {:?}: expected the refusal 'cannot replace', got {code}: {}",
+                h.example,
+                h.args,
+                log.trim()
+            ));
+        } else if first != b"from an earlier run" {
+            failures.push(format!(
+                "{} {:?}: wrote {} before it found it could not replace the earlier marker",
+                h.example, h.args, h.first
+            ));
+        }
+    }
+    let _ = std::fs::remove_dir_all(&root);
+    assert!(failures.is_empty(), "{}", failures.join("\n"));
 }

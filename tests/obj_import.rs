@@ -326,3 +326,44 @@ fn lines_points_line_ends_encodings_flat_and_tiny_models_import_as_written() {
         assert!(extent > 1.0, "{size} across was scaled to {extent}");
     }
 }
+
+/// Issue 42, M4 and M5: what the formats allow is read. `Kd r` is a grey (the MTL format's g
+/// and b default to r; it was refused), `Kd xyz` is converted, a spectral colour keeps the
+/// default with a warning; an OBJ with a UTF-8 byte-order mark keeps its first vertex (it lost
+/// it: "a face refers to a vertex the file does not have"), and UTF-16 of either byte order,
+/// with or without its mark, reads as the same triangle ("no triangles to draw").
+#[test]
+fn the_formats_colours_and_encodings_are_read() {
+    let dir = std::env::temp_dir().join(format!("shadowlab-encodings-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    let albedo = |mtl: &str| {
+        std::fs::write(dir.join("m.mtl"), mtl).unwrap();
+        let obj = dir.join("grey.obj");
+        std::fs::write(&obj, "mtllib m.mtl\nusemtl a\nv 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n").unwrap();
+        let s = Scene::load(obj.to_str().unwrap(), LoadOptions { raw: true, ..Default::default() }).unwrap();
+        s.meshes[0].albedo
+    };
+    assert_eq!(albedo("newmtl a\nKd 0.25\n"), Vec3::splat(0.25));
+    assert_eq!(albedo("newmtl a\nKd 0.1 0.2 0.3\n"), Vec3::new(0.1, 0.2, 0.3));
+    let white = albedo("newmtl a\nKd xyz 0.9505 1.0 1.089\n");
+    assert!((white - Vec3::ONE).abs().max_element() < 2e-3, "{white}");
+    let triangle = "v 0 0 0\nv 1 0 0\nv 0 1 0\nf 1 2 3\n";
+    let utf16 = |little: bool, bom: bool| -> Vec<u8> {
+        let units = std::iter::once(0xFEFFu16).filter(|_| bom).chain(triangle.encode_utf16());
+        units.flat_map(|u| if little { u.to_le_bytes() } else { u.to_be_bytes() }).collect()
+    };
+    for (name, bytes) in [
+        ("bom", [b"\xEF\xBB\xBF".as_slice(), triangle.as_bytes()].concat()),
+        ("utf16le-bom", utf16(true, true)),
+        ("utf16be-bom", utf16(false, true)),
+        ("utf16le", utf16(true, false)),
+        ("utf16be", utf16(false, false)),
+    ] {
+        let path = dir.join(format!("{name}.obj"));
+        std::fs::write(&path, bytes).unwrap();
+        let s = Scene::load(path.to_str().unwrap(), LoadOptions { raw: true, ..Default::default() })
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+        assert_eq!(s.triangle_count(), 1, "{name}");
+        assert_eq!(s.bounds.max, Vec3::new(1.0, 1.0, 0.0), "{name}");
+    }
+}

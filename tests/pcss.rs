@@ -8,20 +8,20 @@ use glam::Vec3;
 use shadowlab::app::claims;
 use shadowlab::scene::{Light, LoadOptions, Scene};
 
-#[test]
-fn the_penumbra_widens_with_the_gap_and_stays_near_the_soft_references() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B3", claims::beyond::b3_contact_hardening);
-}
+claim_test!(
+    the_penumbra_widens_with_the_gap_and_stays_near_the_soft_references,
+    "B3",
+    claims::beyond::b3_contact_hardening
+);
 
-/// B3's other claim, on the default stage under a 2° sun: PCSS against the soft reference
-/// beats every fixed grid PCF kernel from 1x1 to 15x15 (the best fixed width tuned after the
-/// fact).
-#[test]
-fn pcss_beats_the_best_fixed_pcf_width_against_the_soft_reference() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "B3", claims::beyond::b3_pcss_beats_fixed_pcf);
-}
+claim_test!(
+    /// B3's other claim, on the default stage under a 2° sun: PCSS against the soft reference
+    /// beats every fixed grid PCF kernel from 1x1 to 15x15 (the best fixed width tuned after the
+    /// fact).
+    pcss_beats_the_best_fixed_pcf_width_against_the_soft_reference,
+    "B3",
+    claims::beyond::b3_pcss_beats_fixed_pcf
+);
 
 /// `--blocker-search hierarchical` (issue 29, item 5): the chain of planes only takes away
 /// taps that would have found no blocker, so every shadow factor is the linear search's to

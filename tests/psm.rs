@@ -19,14 +19,14 @@ const LISPSM_MIN_GAIN: f32 = 7.5;
 /// tighter camera range leaves it less warp to give.
 const LISPSM_MIN_GAIN_FITTED: f32 = 3.3;
 
-/// L3: on the large scene, with the light from the side of the view (its default light),
-/// both warps beat the uniform map's effective resolution (`claims::l3_*`, the page's L3;
-/// measured median px per texel 263 uniform, 9.1 PSM, 3.1 LiSPSM).
-#[test]
-fn warps_beat_the_uniform_map_in_the_good_view() {
-    let _lock = common::gl_lock();
-    common::claim_holds(&common::lab(), "L3", claims::large_scenes::l3_psm_puts_texels_near_the_camera);
-}
+claim_test!(
+    /// L3: on the large scene, with the light from the side of the view (its default light),
+    /// both warps beat the uniform map's effective resolution (`claims::l3_*`, the page's L3;
+    /// measured median px per texel 263 uniform, 9.1 PSM, 3.1 LiSPSM).
+    warps_beat_the_uniform_map_in_the_good_view,
+    "L3",
+    claims::large_scenes::l3_psm_puts_texels_near_the_camera
+);
 
 fn render_view(variant: Variant, eye: glam::Vec3, target: glam::Vec3, light: glam::Vec3, size: (u32, u32)) -> Renderer {
     let mut scene = common::default_scene();

@@ -67,7 +67,7 @@ const ROWS: &[Row] = &[
     row("ao_bake_move.png", "ao_bake", &["--move", "boxes"], Take::Files(&["ao_bake.png"]), 400),
     row("ssao_a10.png", "ssao", &[], Take::Files(&["banding.png", "noise.png", "blurred.png"]), 960),
     row("ui_panel.png", "point_shadows", &["--ui"], Take::Files(&["point_shadows.png"]), 640),
-    row("bench_shadow_size.png", "bench", &[], Take::Files(&["shadow_size.png"]), 1000),
+    row("bench_shadow_size.png", "bench", &[], Take::Files(&["shadow_size.png"]), 1600),
     row("bench_filter_size.png", "bench", &[], Take::Files(&["filter_size.png"]), 1000),
     row("viewer.png", "point_shadows", &["--size", "640x480"], Take::Window("point_shadows_window.png"), 640),
     row("compare_window.png", "compare", &["--size", "640x360"], Take::Window("compare_window.png"), 640),

@@ -128,7 +128,9 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     // The scene of every sweep but the scene sweep; a bad model fails before any GL.
     let base = load_scene(&common)?;
     let _lock = crate::report::OutLock::take(&out)?;
-    let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
+    // bench.json is written last, after the plots and the compare sub-run.
+    super::output::remove_stale(&out, "bench.json")?;
+    let gpu = Rc::new(Gpu::headless(common.backend, common.device.map(|d| d as usize))?);
     let quick = args.quick;
     let size = if quick { (160, 90) } else { common.size };
     let shadow_sizes: &[u32] = if quick { &[64, 128] } else { &[512, 1024, 2048, 4096] };
@@ -275,9 +277,9 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         "timed_passes": "frame = the technique's passes + main (the lean main pass: lit colour and depth only); analysis (the main pass again with every readback output) and shadow_floor run after the frame, untimed in it",
         "outputs": if args.peer { &["bench.csv", "bench.json", "peer.md"][..] } else { &["bench.csv", "bench.json", "shadow_size.png", "filter_size.png", "pareto.png"][..] },
     });
-    write_json(&out.join("bench.json"), &json)?;
     if args.peer {
         write_atomic(&out.join("peer.md"), peer_table(&rows, frames, size, quick).as_bytes())?;
+        write_json(&out.join("bench.json"), &json)?;
         for f in &failures {
             println!("bench: failed: {f}");
         }
@@ -310,6 +312,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     drop(gpu);
     super::compare::run(compare_args)?;
     std::fs::copy(compare_out.join("pareto.png"), out.join("pareto.png")).context("cannot copy pareto.png")?;
+    write_json(&out.join("bench.json"), &json)?;
     if software {
         println!(
             "bench: renderer is llvmpipe: GPU timer figures under-report, the CPU times (glFinish) are the measure"

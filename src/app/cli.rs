@@ -7,9 +7,16 @@ use std::process::ExitCode;
 use glam::Vec3;
 
 use crate::context::Backend;
-use crate::params::{parse_crease, parse_direction, parse_fov, parse_size, parse_vec3, positive, LENGTH};
+use crate::params::{parse_crease, parse_direction, parse_fov, parse_size, parse_vec3, positive, Ranged, LENGTH};
 use crate::scene::{CameraPath, Light, Scene};
 use crate::techniques::{idle_when, IdleFlag, LightKind, TechniqueBuild};
+
+/// `--frames`: one frame to ten thousand (a run's medians are over them).
+pub const FRAMES: Ranged<u32> = Ranged::whole(1, 10_000, 1, "");
+/// `--reference-samples`: rays per pixel of a soft or AO reference.
+pub const REFERENCE_SAMPLES: Ranged<u32> = Ranged::whole(1, 4096, 1, "rays per pixel");
+/// `--device`: an EGL device's index (a machine has a handful).
+pub const DEVICE: Ranged<u32> = Ranged::whole(0, 255, 1, "");
 
 #[derive(clap::Args, Clone, Debug)]
 pub struct CommonArgs {
@@ -23,7 +30,7 @@ pub struct CommonArgs {
     #[arg(long, default_value = "default")]
     pub scene: String,
     /// Frames to render; with more than one, each pass's time is the median over them
-    #[arg(long, default_value_t = 1, value_parser = clap::value_parser!(u32).range(1..=10000))]
+    #[arg(long, default_value_t = 1, value_parser = FRAMES, add = FRAMES)]
     pub frames: u32,
     /// Move the camera over the frames: orbit (0.5° a frame about the target) or dolly (0.5% closer a frame); a fixed observer camera then measures shimmer (F1, F2)
     #[arg(long, value_enum, default_value_t = CameraPath::None)]
@@ -32,8 +39,8 @@ pub struct CommonArgs {
     #[arg(long, value_enum, default_value_t = Backend::Egl)]
     pub backend: Backend,
     /// Force EGL device N (also SHADOWLAB_EGL_DEVICE=N); default: a hardware device if any, else software
-    #[arg(long)]
-    pub device: Option<usize>,
+    #[arg(long, value_parser = DEVICE, add = DEVICE)]
+    pub device: Option<u32>,
     /// Camera position X,Y,Z (default: the scene's)
     #[arg(long, value_parser = parse_vec3, allow_hyphen_values = true)]
     pub eye: Option<Vec3>,
@@ -62,7 +69,7 @@ pub struct CommonArgs {
     #[arg(long, value_parser = positive, allow_negative_numbers = true)]
     pub reference_soft: Option<f32>,
     /// Rays per pixel for a soft or AO reference (stratified, rounded up to a square)
-    #[arg(long, default_value_t = 64, value_parser = clap::value_parser!(u32).range(1..=4096))]
+    #[arg(long, default_value_t = 64, value_parser = REFERENCE_SAMPLES, add = REFERENCE_SAMPLES)]
     pub reference_samples: u32,
     /// Open the interactive viewer: the technique live in a window with its parameter panel (with --frames N it closes itself after N frames)
     #[arg(long)]

@@ -78,6 +78,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }
     let out = args.out.clone().unwrap_or_else(|| PathBuf::from("out").join("lecture"));
     let _lock = crate::report::OutLock::take(&out)?;
+    // index.html is written last: an earlier one beside this run's pictures would pass for it.
+    super::output::remove_stale(&out, "index.html")?;
     let start = Instant::now();
     let lab = Lab::new(args.backend)?;
     let bar =

@@ -184,9 +184,16 @@ pub fn write_json(path: &Path, value: &serde_json::Value) -> anyhow::Result<()> 
 
 /// Removes `report.json` left in `out` by an earlier run before anything else is written.
 pub fn remove_stale_report(out: &Path) -> anyhow::Result<()> {
-    match std::fs::remove_file(out.join("report.json")) {
+    remove_stale(out, "report.json")
+}
+
+/// Removes the file whose presence says a run into `out` finished (`report.json`, bench's
+/// `bench.json`, the lecture's `index.html`), left by an earlier run, before this run writes
+/// anything: killed halfway, this run then leaves no finished-looking folder behind.
+pub fn remove_stale(out: &Path, marker: &str) -> anyhow::Result<()> {
+    match std::fs::remove_file(out.join(marker)) {
         Err(e) if e.kind() != std::io::ErrorKind::NotFound => {
-            Err(e).with_context(|| format!("cannot replace {}", out.join("report.json").display()))
+            Err(e).with_context(|| format!("cannot replace {}", out.join(marker).display()))
         }
         _ => Ok(()),
     }

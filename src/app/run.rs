@@ -66,7 +66,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     if common.window {
         return super::viewer::run::<T>(common, matches, scene, light, out);
     }
-    let gpu = Gpu::headless(common.backend, common.device)?;
+    let gpu = Gpu::headless(common.backend, common.device.map(|d| d as usize))?;
     let params_for_build = params.clone();
     let mut renderer = Renderer::new(gpu, scene, common.size, move |gpu, scene| {
         Ok(Box::new(T::new(gpu, scene, light, params_for_build)?) as Box<dyn Technique>)
@@ -76,6 +76,8 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     }
     // Held from the first frame to the last file: what the run writes is all its own.
     let _lock = crate::report::OutLock::take(&out)?;
+    // Before anything is written (bias --sweep writes its plot before the frame's outputs).
+    super::output::remove_stale_report(&out)?;
     renderer.ao_samples = common.reference_samples;
     renderer.whole_frame = common.timing == super::cli::Timing::Frame;
     renderer.set_path(common.path, common.frames)?;

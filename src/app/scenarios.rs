@@ -514,6 +514,11 @@ pub struct RegionScore {
 /// Runs `names` (a scenario or "all") into `out/NAME/`.
 pub fn run_named(gpu: &Rc<Gpu>, name: &str, size: (u32, u32), frames: u32, out: &Path) -> anyhow::Result<()> {
     let list: Vec<&Scenario> = if name == "all" { SCENARIOS.iter().collect() } else { vec![scenario(name)?] };
+    // Each scenario's report.json is written last; those of an earlier run go first, so that
+    // a run stopped halfway leaves none beside this run's pictures.
+    for s in &list {
+        super::output::remove_stale_report(&out.join(s.name))?;
+    }
     for s in list {
         let result = s.run(gpu, size, frames, 2, crate::report::INSET_ZOOM)?;
         let dir = out.join(s.name);

@@ -81,6 +81,15 @@ pub fn reserve(bytes: u64, what: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
+/// glTexImage2D of level 0 on `target` (a 2D texture or one cube face), no data: the bound
+/// texture's storage.
+fn allocate_2d(gl: &Gl, target: u32, internal: u32, w: i32, h: i32) {
+    let (format, ty) = pixel_format(internal);
+    unsafe {
+        gl.tex_image_2d(target, 0, internal as i32, w, h, 0, format, ty, glow::PixelUnpackData::Slice(None));
+    }
+}
+
 /// (format, type) that pairs with an internal format for allocation and readback.
 fn pixel_format(internal: u32) -> (u32, u32) {
     match internal {
@@ -134,20 +143,7 @@ impl Texture {
     /// A 2D texture of `internal` format (depth or colour), nearest-filtered, clamped.
     pub fn new_2d(gl: &Gl, internal: u32, w: i32, h: i32) -> Texture {
         let t = Texture::create(gl, glow::TEXTURE_2D, internal, w, h, 1);
-        let (format, ty) = pixel_format(internal);
-        unsafe {
-            gl.tex_image_2d(
-                glow::TEXTURE_2D,
-                0,
-                internal as i32,
-                w,
-                h,
-                0,
-                format,
-                ty,
-                glow::PixelUnpackData::Slice(None),
-            )
-        };
+        allocate_2d(gl, glow::TEXTURE_2D, internal, w, h);
         t
     }
 
@@ -155,21 +151,8 @@ impl Texture {
     /// (slide P3): the six targets are consecutive enums in the order +X, -X, +Y, -Y, +Z, -Z.
     pub fn new_cube(gl: &Gl, internal: u32, size: i32) -> Texture {
         let t = Texture::create(gl, glow::TEXTURE_CUBE_MAP, internal, size, size, 6);
-        let (format, ty) = pixel_format(internal);
         for face in 0..6 {
-            unsafe {
-                gl.tex_image_2d(
-                    glow::TEXTURE_CUBE_MAP_POSITIVE_X + face,
-                    0,
-                    internal as i32,
-                    size,
-                    size,
-                    0,
-                    format,
-                    ty,
-                    glow::PixelUnpackData::Slice(None),
-                )
-            };
+            allocate_2d(gl, glow::TEXTURE_CUBE_MAP_POSITIVE_X + face, internal, size, size);
         }
         t
     }

@@ -286,6 +286,7 @@ mod tests {
         assert_eq!(shadow_distance(None, 5.9, 100.0), 100.0);
     }
     use super::*;
+    use crate::projection::psm::tests::{large_bounds, street_camera};
 
     #[test]
     fn splits_are_monotonic_and_span_near_to_far() {
@@ -358,15 +359,7 @@ mod tests {
     /// Every point of a split's sub-frustum lies inside its cascade's box, for both fits.
     #[test]
     fn every_sub_frustum_point_is_inside_its_cascade() {
-        let bounds = Aabb { min: Vec3::new(-60.0, 0.0, -620.0), max: Vec3::new(60.0, 40.0, 620.0) };
-        let camera = Camera {
-            eye: Vec3::new(-2.0, 1.7, 580.0),
-            target: Vec3::new(0.0, 3.0, 0.0),
-            up: Vec3::Y,
-            fov_y_deg: 60.0,
-            near: 0.1,
-            far: 1300.0,
-        };
+        let (bounds, camera) = (large_bounds(), street_camera());
         let axes = LightAxes::any(Vec3::new(-0.6, -0.7, -0.25));
         let s = split_distances(0.1, 400.0, 4, SplitScheme::Practical, 0.75);
         for fit in [CascadeFit::Tight, CascadeFit::Stable] {

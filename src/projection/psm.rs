@@ -238,14 +238,16 @@ pub fn map_coordinates(fit: &WarpFit, p: Vec3) -> Vec2 {
 }
 
 #[cfg(test)]
-mod tests {
+pub(crate) mod tests {
     use super::*;
 
-    fn large_bounds() -> Aabb {
+    /// The `large` scene's street: its bounds and its camera looking down it (shared with the
+    /// cascades' tests).
+    pub(crate) fn large_bounds() -> Aabb {
         Aabb { min: Vec3::new(-60.0, 0.0, -620.0), max: Vec3::new(60.0, 40.0, 620.0) }
     }
 
-    fn street_camera() -> Camera {
+    pub(crate) fn street_camera() -> Camera {
         Camera {
             eye: Vec3::new(-2.0, 1.7, 580.0),
             target: Vec3::new(0.0, 3.0, 0.0),

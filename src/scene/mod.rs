@@ -3,10 +3,12 @@
 //! One scene goes to the GPU as one interleaved vertex buffer (position, normal, albedo),
 //! drawn with one call by every pass.
 
+mod mtl;
 mod obj;
 pub mod polygons;
 mod shapes;
 pub mod stages;
+mod text;
 
 use glam::{Mat4, Vec3};
 

@@ -19,10 +19,12 @@ const DEFAULT_ALBEDO: Vec3 = Vec3::new(0.78, 0.76, 0.72);
 pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let p = Path::new(path);
     let bytes = read_obj(p).map_err(|why| SceneError::Io(path.into(), why))?;
-    let (bytes, read) = normalize(bytes);
-    if read.latin1 {
+    let (text, encoding) = super::text::decode(&bytes).map_err(|why| SceneError::Parse(path.into(), why))?;
+    if encoding == super::text::Encoding::Latin1 {
         eprintln!("warning: {path} is not UTF-8 text; it was read as Latin-1 (names may differ from the author's)");
     }
+    super::text::overlong(&text, &["v", "vn", "vt", "vp"]).map_err(|why| SceneError::Parse(path.into(), why))?;
+    let (bytes, read) = normalize(&text);
     let (faces, any_group) = prescan(&bytes);
     let mut reader = std::io::BufReader::new(&bytes[..]);
     let dir = p.parent().map(Path::to_path_buf).unwrap_or_default();
@@ -34,8 +36,8 @@ pub fn load(path: &str, options: LoadOptions) -> Result<Scene, SceneError> {
     let broken_mtl = std::cell::RefCell::new(None);
     let loaded = tobj::load_obj_buf(&mut reader, &load_options, |mtl| {
         let path = dir.join(mtl);
-        load_mtl(&path).unwrap_or_else(|e| {
-            if let MtlError::Broken(why) = e {
+        super::mtl::load(&path).unwrap_or_else(|e| {
+            if let super::mtl::MtlError::Broken(why) = e {
                 broken_mtl.borrow_mut().get_or_insert(SceneError::Material(path.display().to_string(), why));
             }
             Err(tobj::LoadError::OpenFileFailed)
@@ -258,24 +260,14 @@ pub struct ImportReport {
 struct Read {
     lines: usize,
     points: usize,
-    latin1: bool,
 }
 
-/// The file as tobj can read it (issue 28, items 13 and 14): line endings of any system (a
-/// file with CR alone read as one line and gave "no triangles"), text that is not UTF-8 read
-/// as Latin-1 (tobj stopped at "read error"), and `l` and `p` statements blanked (counted:
-/// they have no area, and tobj's ignore flags still drew polylines as polygons). Blank
-/// lines keep every line number of the file.
-fn normalize(bytes: Vec<u8>) -> (Vec<u8>, Read) {
+/// The file as tobj can read it (issue 28, items 13 and 14; issue 42, M5): decoded by
+/// [`super::text::decode`] (any line ending, a UTF-8 BOM dropped, UTF-16 and Latin-1 read),
+/// and `l` and `p` statements blanked (counted: they have no area, and tobj's ignore flags
+/// still drew polylines as polygons). Blank lines keep every line number of the file.
+fn normalize(text: &str) -> (Vec<u8>, Read) {
     let mut read = Read::default();
-    let text = match String::from_utf8(bytes) {
-        Ok(t) => t,
-        Err(e) => {
-            read.latin1 = true;
-            e.into_bytes().iter().map(|&b| b as char).collect()
-        }
-    };
-    let text = if text.contains('\r') { text.replace("\r\n", "\n").replace('\r', "\n") } else { text };
     let mut out = String::with_capacity(text.len());
     for line in text.split_inclusive('\n') {
         match line.split_whitespace().next() {
@@ -318,69 +310,6 @@ fn read_obj(p: &Path) -> Result<Vec<u8>, String> {
         return Err("it grew past the 1024 MiB an .obj may be here while it was read".into());
     }
     Ok(bytes)
-}
-
-/// The .mtl file's size limit: a material library is a few kilobytes, and `mtllib /dev/zero`
-/// must not read forever.
-const MTL_LIMIT: u64 = 16 << 20;
-
-/// Why a material library gave no materials: missing or unreadable (the colours are lost,
-/// with a warning), or broken (the import stops, naming the file and the line).
-enum MtlError {
-    Unread,
-    Broken(String),
-}
-
-fn load_mtl(path: &Path) -> Result<tobj::MTLLoadResult, MtlError> {
-    use std::io::Read;
-    let warn = |why: &str| {
-        eprintln!("warning: material library {} {why}; using the default colour", path.display());
-        Err(MtlError::Unread)
-    };
-    match std::fs::metadata(path) {
-        Ok(m) if !m.is_file() => return warn("is not a regular file"),
-        Ok(m) if m.len() > MTL_LIMIT => return warn("is larger than 16 MiB"),
-        Ok(_) => {}
-        Err(_) => return Err(MtlError::Unread),
-    }
-    let mut bytes = Vec::new();
-    let read = std::fs::File::open(path).and_then(|f| f.take(MTL_LIMIT + 1).read_to_end(&mut bytes));
-    if read.is_err() || bytes.len() as u64 > MTL_LIMIT {
-        return warn("cannot be read within 16 MiB");
-    }
-    check_mtl(&bytes).map_err(MtlError::Broken)?;
-    // tobj panics on some malformed lines (its lib.rs unwraps a colour of fewer than three
-    // numbers); check_mtl refuses the known ones, and any other panic stops here, quietly.
-    let hook = std::panic::take_hook();
-    std::panic::set_hook(Box::new(|_| {}));
-    let parsed = std::panic::catch_unwind(|| tobj::load_mtl_buf(&mut &bytes[..]));
-    std::panic::set_hook(hook);
-    match parsed {
-        Ok(Ok(m)) => Ok(Ok(m)),
-        Ok(Err(e)) => Err(MtlError::Broken(format!("is not a material library tobj can read ({e})"))),
-        Err(_) => Err(MtlError::Broken("is not a material library tobj can read (its parser gave up)".into())),
-    }
-}
-
-/// The material library's lines that tobj would misread: a colour (Ka, Kd, Ks, Ke, Tf) with
-/// fewer than three numbers. The sentence names the line.
-fn check_mtl(bytes: &[u8]) -> Result<(), String> {
-    let text = String::from_utf8_lossy(bytes);
-    for (i, line) in text.lines().enumerate() {
-        let mut words = line.split_whitespace();
-        let Some(key) = words.next() else { continue };
-        if matches!(key, "Ka" | "Kd" | "Ks" | "Ke" | "Tf") {
-            let numbers = words.take(3).filter(|w| w.parse::<f32>().is_ok()).count();
-            if numbers < 3 {
-                return Err(format!(
-                    "line {}: the colour {key} needs three numbers (r g b), it has {numbers}: '{}'",
-                    i + 1,
-                    line.trim()
-                ));
-            }
-        }
-    }
-    Ok(())
 }
 
 /// One face as the file wrote it: its smoothing group (0 = `s off`) and whether every corner

@@ -414,6 +414,20 @@ pub fn claim_holds(
     f
 }
 
+/// A test that the lecture's claim holds ([`claim_holds`] in a fresh lab, under the GL lock):
+/// `claim_test!(/// what it checks, name, "SLIDE", claims::module::claim);`.
+#[macro_export]
+macro_rules! claim_test {
+    ($(#[$attr:meta])* $name:ident, $id:literal, $claim:path) => {
+        $(#[$attr])*
+        #[test]
+        fn $name() {
+            let _lock = common::gl_lock();
+            common::claim_holds(&common::lab(), $id, $claim);
+        }
+    };
+}
+
 /// A lab on headless EGL for the lecture's claims.
 pub fn lab() -> shadowlab::app::claims::Lab {
     shadowlab::app::claims::Lab::new(Backend::Egl).expect("headless EGL is required for the GL tests")

@@ -43,11 +43,12 @@ use super::cli::{check_reference_soft, common_idle, exit_with, light_for, load_s
 use super::output::{remove_stale_report, write_json};
 use super::renderer::{Renderer, FACING};
 use super::CommonArgs;
+use crate::techniques::depth_map::SHADOW_SIZE;
 
 #[derive(clap::Args, Clone, Debug)]
 pub struct CompareArgs {
     /// Shadow-map size for every technique that has one (default: each technique's own)
-    #[arg(long, value_parser = clap::value_parser!(u32).range(16..=65536))]
+    #[arg(long, value_parser = SHADOW_SIZE, add = SHADOW_SIZE)]
     pub shadow_size: Option<u32>,
     /// Only these registry entries, comma-separated (e.g. point_shadows,directional_shadows:visible)
     #[arg(long)]
@@ -180,7 +181,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
             super::scenarios::scenario(&args.scenario)?;
         }
         let _lock = crate::report::OutLock::take(&out)?;
-        let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
+        let gpu = Rc::new(Gpu::headless(common.backend, common.device.map(|d| d as usize))?);
         let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) { 1 } else { common.frames };
         super::scenarios::run_named(&gpu, &args.scenario, common.size, frames, &out)?;
         return Ok(ExitCode::SUCCESS);
@@ -201,7 +202,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         return super::viewer::run_compare(common, frames, scene, entries, extra, out);
     }
     let _lock = crate::report::OutLock::take(&out)?;
-    let gpu = Rc::new(Gpu::headless(common.backend, common.device)?);
+    let gpu = Rc::new(Gpu::headless(common.backend, common.device.map(|d| d as usize))?);
     let model = common.reference_model().unwrap_or(LightModel::Hard);
     let soft_model = LightModel::Soft {
         radius: common.reference_soft.unwrap_or(args.soft_angle),
@@ -443,13 +444,6 @@ fn markdown(
         "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded; mismatch, false and missing shadow count the receivers whose shading depends on visibility (N·L > {}: not faces edge-on to the light or turned away from it). Times are medians of CPU time with glFinish around each pass.\n",
         scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model, FACING
     ) + &summary::markdown(rows);
-    let tuned_row = |r: &Row, t: Option<&Tuned>, cells: &dyn Fn(&Measured) -> String| {
-        t.and_then(|t| t.measured().map(|m| format!("| ↳ {} tuned: {} | | {}\n", r.name, t.changes(), cells(m))))
-            .unwrap_or_default()
-    };
-    let failed = |r: &Row, e: &str, columns: usize| {
-        format!("| {} | {} | failed: {} |{}\n", r.name, r.slides, e.replace('|', "/"), " |".repeat(columns - 3))
-    };
     for kind in light_kinds(rows) {
         if kind == LightKind::Ambient {
             md += "\n## Ambient occlusion\n\nAgainst ray-traced AO (cosine-weighted hemisphere rays, 64 per pixel) at each technique's radius.\n\n| technique | slides | buffers | memory | frame ms | AO MAE | correlation |\n|---|---|---|---|---|---|---|\n";
@@ -463,13 +457,7 @@ fn markdown(
                     m.ao.map(|a| a.correlation).unwrap_or(f64::NAN)
                 )
             };
-            for r in sorted(rows, kind) {
-                md += &match &r.result {
-                    Ok(m) => format!("| {} | {} | {}\n", r.name, r.slides, cells(m)),
-                    Err(e) => failed(r, e, 7),
-                };
-                md += &tuned_row(r, r.tuned.as_ref(), &cells);
-            }
+            md += &table_rows(&sorted(rows, kind), 7, &cells, |r| r.tuned.as_ref());
             md += &tuning_table(tuning, &sorted(rows, kind), |r| r.tuned.as_ref(), tune::Goal::Ao);
             continue;
         }
@@ -489,13 +477,7 @@ fn markdown(
                 m.metrics.mae
             )
         };
-        for r in sorted(rows, kind) {
-            md += &match &r.result {
-                Ok(m) => format!("| {} | {} | {}\n", r.name, r.slides, cells(m)),
-                Err(e) => failed(r, e, 12),
-            };
-            md += &tuned_row(r, r.tuned.as_ref(), &cells);
-        }
+        md += &table_rows(&sorted(rows, kind), 12, &cells, |r| r.tuned.as_ref());
         md += &tuning_table(tuning, &sorted(rows, kind), |r| r.tuned.as_ref(), tune::Goal::Hard);
     }
     for note in backwards_results(rows) {
@@ -512,17 +494,38 @@ fn markdown(
                 m.frame_ms, s.mae, s.mismatch_pct, s.false_shadow_pct, s.missing_shadow_pct
             )
         };
-        for (r, m, _) in &soft {
-            md += &format!("| {} | {} | {}\n", r.name, r.slides, cells(m));
-            md += &tuned_row(r, r.soft_tuned.as_ref(), &cells);
-        }
         let soft: Vec<&Row> = soft.iter().map(|(r, _, _)| *r).collect();
+        md += &table_rows(&soft, 7, &cells, |r| r.soft_tuned.as_ref());
         md += &tuning_table(tuning, &soft, |r| r.soft_tuned.as_ref(), tune::Goal::Soft);
     }
     md
 }
 
 /// What the three percentages of a shadow table are percentages of, and how they differ.
+/// A table's rows, `columns` wide: each entry's `cells` (a failed entry says why across its
+/// row), and under an entry that was tuned its tuned setting's.
+fn table_rows(
+    rows: &[&Row],
+    columns: usize,
+    cells: &dyn Fn(&Measured) -> String,
+    tuned: impl Fn(&Row) -> Option<&Tuned>,
+) -> String {
+    let mut md = String::new();
+    for r in rows {
+        md += &match &r.result {
+            Ok(m) => format!("| {} | {} | {}\n", r.name, r.slides, cells(m)),
+            Err(e) => {
+                format!("| {} | {} | failed: {} |{}\n", r.name, r.slides, e.replace('|', "/"), " |".repeat(columns - 3))
+            }
+        };
+        let tuned = tuned(r).and_then(|t| t.measured().map(|m| (t, m)));
+        md += &tuned
+            .map(|(t, m)| format!("| ↳ {} tuned: {} | | {}\n", r.name, t.changes(), cells(m)))
+            .unwrap_or_default();
+    }
+    md
+}
+
 fn percentages_defined(rows: &[&Row]) -> String {
     let n: Vec<usize> = rows.iter().filter_map(|r| r.result.as_ref().ok()).map(|m| m.metrics.receivers).collect();
     let (lo, hi) = (n.iter().min().copied().unwrap_or(0), n.iter().max().copied().unwrap_or(0));
