@@ -157,6 +157,48 @@ const CASES: &[Case] = &[
     refused("no-ground on a built-in stage", "esm", &["--no-ground"], "--no-ground changes nothing here"),
     refused("crease on a built-in stage", "vsm", &["--crease", "30"], "--crease changes nothing here"),
     refused("path with one frame", "directional_shadows", &["--path", "orbit"], "--path changes nothing here"),
+    // Issue 42, S6–S8: the idle-flag rule in every program (directional_shadows --fit scene
+    // --axes tight is not idle: the tight axes turn the scene's box, measured different axes).
+    refused("pcf plane bias, one tap", "pcf", &["--filter", "grid", "--kernel", "1", "--plane-bias", "false"], "--plane-bias changes nothing here: with --kernel 1"),
+    refused("evsm c-neg, two components", "evsm", &["--components", "2", "--c-neg", "3"], "--c-neg changes nothing here"),
+    refused("vsm snap, scene fit", "vsm", &["--fit", "scene", "--snap"], "--snap changes nothing here"),
+    refused("one cascade, blend band", "cascaded_shadows", &["--cascades", "1", "--blend-band", "0.2"], "--blend-band changes nothing here: with --cascades 1"),
+    refused("one cascade, lambda", "cascaded_shadows", &["--cascades", "1", "--lambda", "0.3"], "--lambda changes nothing here"),
+    refused("one cascade, split", "cascaded_shadows", &["--cascades", "1", "--split", "log"], "--split changes nothing here"),
+    refused("tight partition, fit", "cascaded_shadows", &["--partition", "tight", "--fit", "tight"], "--fit changes nothing here: --partition tight"),
+    refused("point fit with --far", "point_shadows", &["--fit", "vertices", "--far", "20"], "--fit changes nothing here"),
+    refused("soft reference and --reference", "point_shadows", &["--reference-soft", "0.1", "--reference"], "--reference changes nothing here: --reference-soft"),
+    refused("AO with a soft reference", "ssao", &["--reference-soft", "0.2"], "--reference-soft changes nothing here: an AO technique's reference"),
+    refused("bench --quick --size", "bench", &["--quick", "--size", "320x180"], "--size changes nothing here: --quick"),
+    refused("bench --reference", "bench", &["--quick", "--reference"], "--reference changes nothing here"),
+    refused("bench --light-dir", "bench", &["--quick", "--light-dir", "0,-1,0"], "--light-dir changes nothing here"),
+    refused("bench --ui", "bench", &["--quick", "--ui"], "--ui changes nothing here"),
+    refused("bench --peer --techniques", "bench", &["--peer", "--quick", "--techniques", "esm"], "--techniques changes nothing here: --peer"),
+    refused("bench --peer --eye", "bench", &["--peer", "--quick", "--eye", "1,2,3"], "--eye changes nothing here"),
+    refused("compare --reference", "compare", &["--reference"], "--reference changes nothing here: compare scores"),
+    refused("compare --ui", "compare", &["--ui"], "--ui changes nothing here"),
+    refused("compare --path", "compare", &["--path", "orbit", "--frames", "2"], "--path changes nothing here"),
+    refused("compare point light, light-dir", "compare", &["--light", "point", "--light-dir", "0,-1,0"], "--light-dir changes nothing here"),
+    refused("compare directional light, light-pos", "compare", &["--light", "directional", "--light-pos", "0,4,0"], "--light-pos changes nothing here"),
+    // M6: a cache folder Mesa cannot make: the run's own sentence comes first, not Mesa's.
+    case("a cache home that cannot be made", "point_shadows", &["--near", "50"], &[], &[("XDG_CACHE_HOME", "/dev/null/cache"), ("HOME", "/dev/null/home")], Refused("--near 50 puts every face's near plane past the whole scene")),
+    // S2/S10: values inside their ranges that take every shadow are said (a sparse trace of
+    // the truth after the frames), and a plain frame is not warned about.
+    case("point light's far short of the casters", "point_shadows", &["--far", "3"], &[], &[], Runs("warning: this frame has lost its shadows")),
+    case("esm blurred 32 texels", "esm", &["--blur", "32", "--shadow-size", "256"], &[], &[], Runs("warning: this frame has lost its shadows")),
+    case("vsm floor 1", "vsm", &["--min-variance", "1"], &[], &[], Runs("warning: this frame has lost its shadows")),
+    case("slope bias 100", "directional_shadows", &["--bias-slope", "100"], &[], &[], Runs("warning: this frame has lost its shadows")),
+    case("psm shadow distance 0.5", "psm", &["--shadow-distance", "0.5"], &[], &[], Runs("warning: this frame has lost its shadows")),
+    case("convolution attenuation 100", "convolution_shadows", &["--attenuation", "100"], &[], &[], Runs("warning: this frame has lost its shadows")),
+    case("a plain point light keeps its shadows", "point_shadows", &[], &[], &[], ReportWithout("/lost_shadows")),
+    case("plain esm keeps its shadows", "esm", &["--shadow-size", "256"], &[], &[], ReportWithout("/lost_shadows")),
+    case("plain vsm keeps its shadows", "vsm", &[], &[], &[], ReportWithout("/lost_shadows")),
+    case("plain psm keeps its shadows", "psm", &[], &[], &[], ReportWithout("/lost_shadows")),
+    case("plain convolution keeps its shadows", "convolution_shadows", &[], &[], &[], ReportWithout("/lost_shadows")),
+    case("plain directional keeps its shadows", "directional_shadows", &[], &[], &[], ReportWithout("/lost_shadows")),
+    // M7: a window with no display: one sentence, no path into the crate registry.
+    case("a window with no display", "point_shadows", &["--ui", "--window", "--frames", "1"], &[], &[("DISPLAY", ""), ("WAYLAND_DISPLAY", "")], Refused("--window needs a display, and none is set")),
+    refused("scenario --timing", "compare", &["--scenario", "acne", "--timing", "frame"], "--timing changes nothing here: --scenario acne"),
     case("compare --shadow-size with an AO entry", "compare", &["--techniques", "ssao:crytek,esm", "--shadow-size", "128", "--frames", "1"], &[], &[], Runs("AO MAE")),
     case("compare, every entry over the memory budget", "compare", &["--techniques", "esm,vsm", "--frames", "1"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("every entry failed, nothing to compare")),
     case("bench, every run over the memory budget", "bench", &["--quick"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("nothing was measured; the first:")),
@@ -289,8 +331,13 @@ fn every_hostile_case_gets_a_sentence_or_a_right_result() {
         let d = dir.to_string_lossy().into_owned();
         let mut args: Vec<String> = case.args.iter().map(|a| a.replace("{dir}", &d)).collect();
         let help = helps.entry(case.example).or_insert_with(|| common::run_example(case.example, &["--help"]).1);
+        // Not where the run fixes them itself (bench --quick's size, a scenario's map).
+        let fixed = |flag: &str| {
+            (flag == "--size" && case.example == "bench" && case.args.contains(&"--quick"))
+                || (flag == "--shadow-size" && case.args.contains(&"--scenario"))
+        };
         for (flag, small) in [("--size", "64x64"), ("--shadow-size", "64")] {
-            if !case.args.contains(&flag) && help.contains(&format!("{flag} ")) {
+            if !case.args.contains(&flag) && !fixed(flag) && help.contains(&format!("{flag} ")) {
                 args.extend([flag.to_string(), small.to_string()]);
             }
         }

@@ -107,13 +107,22 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     };
     let common = CommonArgs::from_arg_matches(&matches)?;
     let args = BenchArgs::from_arg_matches(&matches)?;
-    super::cli::refuse_idle(
-        &command(),
-        &matches,
-        &crate::techniques::idle_when(true, &["timing"], || {
-            "bench times each pass, and with --peer also each frame whole".to_string()
-        }),
-    )?;
+    // Issue 42, S6/S7: bench reads the scene, size, frames and GL flags, nothing else.
+    use crate::techniques::idle_when;
+    let mut idle =
+        idle_when(true, &["timing"], || "bench times each pass, and with --peer also each frame whole".to_string());
+    idle.extend(idle_when(
+        true,
+        &["light_pos", "light_dir", "reference", "reference_soft", "reference_samples", "path", "ui", "window"],
+        || "bench times each entry headless, under its own default light, with no reference traced".to_string(),
+    ));
+    idle.extend(idle_when(args.quick, &["size"], || "--quick renders at 160x90 to check every run works".to_string()));
+    idle.extend(idle_when(
+        args.peer,
+        &["techniques", "scene", "eye", "target", "fov", "camera_near", "camera_far", "raw", "no_ground", "crease"],
+        || "--peer runs the tutorials' own configurations on their own stages".to_string(),
+    ));
+    super::cli::refuse_idle(&command(), &matches, &idle)?;
     let frames = if matches.value_source("frames") == Some(ValueSource::DefaultValue) {
         match (args.quick, args.peer) {
             (true, _) => 2,

@@ -141,6 +141,9 @@ pub fn common_idle(common: &CommonArgs, scene: &Scene) -> Vec<IdleFlag> {
     idle.extend(idle_when(common.raw, &["no_ground"], || {
         "--raw already keeps the model alone in its own coordinates, with no ground".to_string()
     }));
+    idle.extend(idle_when(common.reference_soft.is_some(), &["reference"], || {
+        "--reference-soft traces the soft reference and implies --reference; leave --reference out".to_string()
+    }));
     idle.extend(idle_when(common.path != CameraPath::None && common.frames < 2, &["path"], || {
         "it moves the camera from frame to frame, and with one frame there is nothing to compare (shimmer needs two); add --frames 2 or more".to_string()
     }));
@@ -361,6 +364,7 @@ pub fn light_for(kind: LightKind, common: &CommonArgs) -> Option<Light> {
 /// A program's whole `main`: `run` with the process's arguments; any error is printed as one
 /// sentence and exits non-zero.
 pub fn exit_with(run: impl FnOnce(Vec<OsString>) -> anyhow::Result<ExitCode>) -> ExitCode {
+    mesa_cache_somewhere_writable();
     // The environment first: a budget that does not parse is refused before any work.
     match crate::gl::memory_variable().and_then(|_| run(std::env::args_os().collect())) {
         Ok(code) => code,
@@ -369,6 +373,24 @@ pub fn exit_with(run: impl FnOnce(Vec<OsString>) -> anyhow::Result<ExitCode>) ->
             ExitCode::FAILURE
         }
     }
+}
+
+/// Mesa keeps its shader cache under $XDG_CACHE_HOME (or $HOME/.cache) and, where it cannot
+/// make that folder, prints "Failed to create … for shader cache" before anything the program
+/// says (issue 42, M6: under a HOME that cannot be written, that line came before the run's
+/// own sentence). Then the cache goes to the temp folder instead, which is what Mesa's own
+/// MESA_SHADER_CACHE_DIR is for; one the user set is left alone.
+fn mesa_cache_somewhere_writable() {
+    if std::env::var_os("MESA_SHADER_CACHE_DIR").is_some() {
+        return;
+    }
+    let non_empty = |name: &str| std::env::var_os(name).filter(|v| !v.is_empty()).map(PathBuf::from);
+    let base = non_empty("XDG_CACHE_HOME").or_else(|| non_empty("HOME").map(|h| h.join(".cache")));
+    if base.is_some_and(|b| std::fs::create_dir_all(&b).is_ok()) {
+        return;
+    }
+    // Before any thread or GL context exists: nothing else reads the environment yet.
+    std::env::set_var("MESA_SHADER_CACHE_DIR", std::env::temp_dir().join("shadowlab-mesa-cache"));
 }
 
 /// `--flag -inf` (or -infinity, -nan) joined into `--flag=-inf`, so that the flag's own check

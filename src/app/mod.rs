@@ -17,6 +17,7 @@ pub mod claims;
 pub mod cli;
 pub mod compare;
 pub mod lecture;
+pub mod lost_shadows;
 pub mod output;
 pub mod renderer;
 pub mod run;

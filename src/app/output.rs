@@ -80,6 +80,10 @@ pub fn write_outputs<T: TechniqueBuild>(
     if !measurements.is_null() {
         report["measurements"] = measurements;
     }
+    if let Some(lost) = super::lost_shadows::check(renderer) {
+        eprintln!("warning: {}", lost.sentence());
+        report["lost_shadows"] = json!({ "sentence": lost.sentence(), "found": lost });
+    }
     if let Some(shimmer) = renderer.shimmer() {
         let max = shimmer.iter().copied().fold(0.0, f64::max);
         let mean = if shimmer.is_empty() { 0.0 } else { shimmer.iter().sum::<f64>() / shimmer.len() as f64 };

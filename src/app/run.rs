@@ -54,6 +54,9 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     idle.extend(idle_when(common.reference_soft.is_none() && !(ambient && common.reference), &["reference_samples"], || {
         "it sets the rays per pixel of a soft reference (--reference-soft) or of an AO technique's --reference, and this run traces neither".to_string()
     }));
+    idle.extend(idle_when(ambient, &["reference_soft"], || {
+        "an AO technique's reference is ray-traced ambient occlusion at its --radius, not an area light's shadow; use --reference".to_string()
+    }));
     idle.extend(idle_when(common.light_pos.is_some(), &["light_dir"], || {
         "--light-pos already places this run's one light (a point light); give one of them".to_string()
     }));

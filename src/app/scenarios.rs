@@ -28,7 +28,7 @@ use super::renderer::{ReferenceResult, Renderer};
 /// techniques.
 pub const STAGED_FLAGS: &str = "scene techniques light tune tune_budget shadow_size soft_angle no_soft \
     eye target fov camera_near camera_far light_pos light_dir reference reference_soft \
-    reference_samples path raw no_ground crease ui window";
+    reference_samples path raw no_ground crease ui window timing";
 
 /// Where a scenario looks closely.
 #[derive(Clone, Copy, Debug)]

@@ -73,6 +73,14 @@ pub struct Receivers {
 }
 
 impl Receivers {
+    /// Every `step`-th pixel of these, the others as if nothing was drawn there: a sparse
+    /// sample for a quick trace (the lost-shadow check).
+    pub fn every(&self, step: usize) -> Receivers {
+        let step = step.max(1);
+        let points = self.points.iter().enumerate().map(|(i, p)| if i % step == 0 { *p } else { None }).collect();
+        Receivers { width: self.width, height: self.height, points, distances: self.distances.clone(), near: self.near }
+    }
+
     /// Feeds everything a trace from these receivers depends on to `hasher`: the pixels'
     /// points, normals and camera distances, the grid and the near plane.
     pub fn fingerprint(&self, hasher: &mut impl std::hash::Hasher) {

@@ -253,6 +253,12 @@ impl TechniqueBuild for CascadedShadows {
         idle.extend(idle_when(p.filter != Vsm, &["min_variance", "bleed_reduction"], || {
             format!("it belongs to VSM's reconstruction and --filter is {filter}; add --filter vsm")
         }));
+        idle.extend(idle_when(p.cascades == 1, &["blend_band", "split", "lambda"], || {
+            "with --cascades 1 one map covers the whole range: there is no split to place and no transition to blend across; add --cascades 2 or more".to_string()
+        }));
+        idle.extend(idle_when(p.partition == Partition::Tight, &["fit"], || {
+            "--partition tight fits each cascade to its own depth samples, and --fit shapes the slices of --partition slice; add --partition slice".to_string()
+        }));
         idle.extend(idle_when(p.split_at.is_some(), &["split", "lambda", "split_range", "shadow_distance"], || {
             "--split-at fixes every cascade's depth range; leave one of them out".to_string()
         }));

@@ -159,9 +159,13 @@ impl TechniqueBuild for PointShadows {
     }
 
     fn idle_flags(p: &PointShadowParams, _light: &Light) -> Vec<super::IdleFlag> {
-        super::idle_when(p.near.is_some(), &["near_floor"], || {
+        let mut idle = super::idle_when(p.near.is_some(), &["near_floor"], || {
             "it bounds the fitted near plane and --near fixes near; give one of them".to_string()
-        })
+        });
+        idle.extend(super::idle_when(p.far.is_some(), &["fit"], || {
+            "it chooses what each face's far plane is fitted to (the scene's box or its vertices), and --far fixes far; give one of them".to_string()
+        }));
+        idle
     }
 }
 

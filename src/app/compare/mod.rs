@@ -170,6 +170,17 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     idle.extend(idle_when(!staged && !args.tune, &["tune_budget"], || {
         "it is --tune's time for the searches; add --tune".to_string()
     }));
+    // Issue 42, S8: compare always traces the truth, from one view, and paints no panel.
+    idle.extend(idle_when(!staged, &["reference", "path", "ui"], || {
+        "compare scores every entry against the ray-traced truth it always traces, from the one view, in its own grid"
+            .to_string()
+    }));
+    idle.extend(idle_when(!staged && args.light == Some(LightKind::Point), &["light_dir"], || {
+        "--light point compares the point-light entries alone; --light-dir is for directional ones".to_string()
+    }));
+    idle.extend(idle_when(!staged && args.light == Some(LightKind::Directional), &["light_pos"], || {
+        "--light directional compares the directional entries alone; --light-pos is for point ones".to_string()
+    }));
     idle.extend(idle_when(!staged && common.window, &["tune", "tune_budget"], || {
         "the viewer compares the techniques at their defaults; leave out --window to tune them".to_string()
     }));

@@ -35,10 +35,20 @@ use crate::context::{Backend, NativeContext};
 use crate::gl::{Framebuffer, Gpu, RenderState};
 use crate::scene::Camera;
 
-/// The event loop, or the sentence for a machine without a display.
+/// The event loop, or the sentence for a machine without a display (issue 42, M7: winit's
+/// own error named its source file in the crate registry).
 fn event_loop() -> anyhow::Result<EventLoop<()>> {
+    let set = |name: &str| std::env::var_os(name).is_some_and(|v| !v.is_empty());
+    if !set("DISPLAY") && !set("WAYLAND_DISPLAY") && !set("WAYLAND_SOCKET") {
+        anyhow::bail!("--window needs a display, and none is set (DISPLAY, WAYLAND_DISPLAY): run under xvfb-run -a, or leave out --window for the headless run");
+    }
     EventLoop::new().map_err(|e| {
-        anyhow::anyhow!("cannot open a window ({e}); is a display server running (DISPLAY set, e.g. under xvfb-run)?")
+        // winit's os errors read "os error at FILE:LINE: what"; the what is the sentence.
+        let e = e.to_string();
+        let what = e.rsplit_once(": ").map(|(_, what)| what.trim_end_matches([')', '.'])).unwrap_or(&e);
+        anyhow::anyhow!(
+            "cannot open a window: {what}; is the display server running (DISPLAY set, e.g. under xvfb-run -a)?"
+        )
     })
 }
 
