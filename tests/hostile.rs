@@ -32,6 +32,8 @@ enum Plant {
     Utf16(&'static str, &'static str, bool, bool),
     /// A `v` line of this many bytes.
     LongLine(&'static str, usize),
+    /// A flat grid of n × n quads (2n² triangles).
+    Grid(&'static str, usize),
 }
 
 enum Expect {
@@ -53,7 +55,7 @@ struct Case {
 }
 
 use Expect::{Refused, ReportWithout, Runs};
-use Plant::{Fifo, Folder, HeldLock, Link, LongLine, LongName, Raw, Revisiting, Sparse, Text, Utf16};
+use Plant::{Fifo, Folder, Grid, HeldLock, Link, LongLine, LongName, Raw, Revisiting, Sparse, Text, Utf16};
 
 /// The memory budget the rows of item 5 run under.
 const MIB_4096: (&str, &str) = ("SHADOWLAB_MAX_MEMORY_MIB", "4096");
@@ -196,6 +198,8 @@ const CASES: &[Case] = &[
     case("plain psm keeps its shadows", "psm", &[], &[], &[], ReportWithout("/lost_shadows")),
     case("plain convolution keeps its shadows", "convolution_shadows", &[], &[], &[], ReportWithout("/lost_shadows")),
     case("plain directional keeps its shadows", "directional_shadows", &[], &[], &[], ReportWithout("/lost_shadows")),
+    // H1: a bake says how long it takes, and one past an hour is refused before it starts.
+    case("a bake of hours", "ao_bake", &["--scene", "{dir}/grid.obj", "--samples", "4096"], &[Grid("grid.obj", 400)], &[], Refused("past the hour a bake may take")),
     // M7: a window with no display: one sentence, no path into the crate registry.
     case("a window with no display", "point_shadows", &["--ui", "--window", "--frames", "1"], &[], &[("DISPLAY", ""), ("WAYLAND_DISPLAY", "")], Refused("--window needs a display, and none is set")),
     refused("scenario --timing", "compare", &["--scenario", "acne", "--timing", "frame"], "--timing changes nothing here: --scenario acne"),
@@ -306,6 +310,21 @@ fn plant(dir: &Path, p: &Plant) -> Option<std::fs::File> {
             let units = std::iter::once(0xFEFFu16).filter(|_| *bom).chain(text.encode_utf16());
             let bytes: Vec<u8> = units.flat_map(|u| if *little { u.to_le_bytes() } else { u.to_be_bytes() }).collect();
             std::fs::write(dir.join(name), bytes).unwrap()
+        }
+        Grid(name, n) => {
+            let mut text = String::new();
+            for z in 0..=*n {
+                for x in 0..=*n {
+                    text += &format!("v {x} 0 {z}\n");
+                }
+            }
+            let at = |x: usize, z: usize| z * (n + 1) + x + 1;
+            for z in 0..*n {
+                for x in 0..*n {
+                    text += &format!("f {} {} {} {}\n", at(x, z), at(x, z + 1), at(x + 1, z + 1), at(x + 1, z));
+                }
+            }
+            std::fs::write(dir.join(name), text).unwrap()
         }
         LongLine(name, length) => std::fs::write(dir.join(name), format!("v {}\n", "1".repeat(*length))).unwrap(),
         HeldLock => {

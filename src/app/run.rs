@@ -77,6 +77,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     if let Some(model) = common.reference_model() {
         renderer.check_reference_model(model)?;
     }
+    say_how_long_the_maps_take(&renderer);
     // Held from the first frame to the last file: what the run writes is all its own.
     let _lock = crate::report::OutLock::take(&out)?;
     // Before anything is written (bias --sweep writes its plot before the frame's outputs).
@@ -91,4 +92,25 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let count = write_outputs::<T>(&renderer, &common, &matches, &out, measurements)?;
     println!("{name}: wrote {count} files to {}", out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// Seconds a run took per texel of the maps it holds, on one core: esm's whole run with a 4096²
+/// map (its debug pictures' variants included) took 16.6 s on 2 cores, 2026-12-22
+/// (`esm --shadow-size 4096 --size 64x64`; 2048²: 4.0 s, the same per texel).
+const SECONDS_PER_MAP_TEXEL_CORE: f64 = 16.6 * 2.0 / (4096.0 * 4096.0);
+
+/// Issue 42, H1: a run whose maps are large says about how long it will take before it starts
+/// (`esm --shadow-size 16384` ran for minutes without a word): the maps' texels at the pace
+/// measured here, when that is more than half a minute.
+fn say_how_long_the_maps_take(renderer: &super::renderer::Renderer) {
+    let maps = renderer.technique.shadow_maps();
+    let texels: u64 = maps.iter().map(|m| m.size[0] as u64 * m.size[1] as u64 * m.layers.max(1) as u64).sum();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    let seconds = texels as f64 * SECONDS_PER_MAP_TEXEL_CORE / cores;
+    if seconds > 30.0 {
+        eprintln!(
+            "note: this run's maps hold {:.0} M texels; on {cores} cores at the pace measured here that is about {seconds:.0} s (esm with a 4096² map: 16.6 s on 2 cores)",
+            texels as f64 / 1e6
+        );
+    }
 }

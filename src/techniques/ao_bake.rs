@@ -61,6 +61,36 @@ fn vec3<S: serde::Serializer>(v: &Vec3, s: S) -> Result<S::Ok, S::Error> {
     v.to_array().serialize(s)
 }
 
+/// Texel-samples (atlas texels × `--samples`) baked a second on one core: the default stage's
+/// 1,694,976 texels × 64 in 5.0 s on 2 cores, a fresh cache (`ao_bake --size 64x64`, 2026-12-22).
+const TEXEL_SAMPLES_PER_CORE_SECOND: f64 = 10.8e6;
+/// A bake estimated past this is refused: an hour of one example's run.
+const LONGEST_BAKE_S: f64 = 3600.0;
+
+/// Issue 42, H1: a bake says how long it will take before it starts (atlas texels × rays,
+/// at the measured rate on this machine's cores) when that is more than half a minute, and
+/// one past an hour is refused with the numbers (`--samples 4096` on a 200k-triangle model).
+/// Layers the cache already holds take no time, so this is the longest it can take.
+fn say_how_long_the_bake_takes(scene: &Scene, samples: u32) -> anyhow::Result<()> {
+    let texels: u64 = scene
+        .meshes
+        .iter()
+        .map(|m| (crate::reference::bake::Atlas::for_triangles(m.triangle_count()).size as u64).pow(2))
+        .sum();
+    let cores = std::thread::available_parallelism().map_or(1, |n| n.get()) as f64;
+    let seconds = (texels * samples as u64) as f64 / (TEXEL_SAMPLES_PER_CORE_SECOND * cores);
+    let what = format!(
+        "the bake is {texels} atlas texels × {samples} rays, about {seconds:.0} s on {cores} cores at the rate measured here (less for layers already cached)"
+    );
+    if seconds > LONGEST_BAKE_S {
+        anyhow::bail!("{what}, past the hour a bake may take: lower --samples, or bake a lighter model");
+    }
+    if seconds > 30.0 {
+        eprintln!("note: {what}");
+    }
+    Ok(())
+}
+
 pub struct AoBake {
     params: AoBakeParams,
     direction: Vec3,
@@ -91,6 +121,7 @@ impl TechniqueBuild for AoBake {
                 anyhow::bail!("--move-by moves {name} {by:.3e} away, more than 10 times the scene's size ({size:.3}): baked AO not following needs it moved within the stage");
             }
         }
+        say_how_long_the_bake_takes(scene, params.samples)?;
         let gl = &gpu.gl;
         let start = Instant::now();
         let (baked, rays) =
