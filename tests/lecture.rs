@@ -313,7 +313,7 @@ fn every_command_the_page_prints_runs() {
 /// without `--size 640x360`, as until 12-22, gives 16.36 where the page says 4.11).
 #[test]
 fn the_printed_commands_reproduce_the_pages_figures() {
-    use claims::{directional_light as d, filtering as f, large_scenes as l, vsm as v};
+    use claims::{beyond as b, directional_light as d, filtering as f, large_scenes as l, vsm as v};
     let _lock = common::gl_lock();
     let lab = common::lab();
     let out = std::env::temp_dir().join(format!("shadowlab-lecture-reruns-{}", std::process::id()));
@@ -382,6 +382,15 @@ fn the_printed_commands_reproduce_the_pages_figures() {
             ],
         ),
         (
+            "B1",
+            b::b1_evsm_bleeds_less,
+            vec![
+                ("excess light EVSM4, A = 0", Box::new(bleeding("reduction_0"))),
+                ("excess light EVSM4, A = 0.3", Box::new(bleeding("reduction_0.3"))),
+            ],
+        ),
+        ("B2", b::b2_msm_bleeds_less_than_vsm, vec![("excess light MSM", Box::new(bleeding("as_configured")))]),
+        (
             "F4",
             f::f4_filtering_depth_is_pointless,
             vec![("mismatch %, linear depth", Box::new(|r| r["reference"]["mismatch_pct"].as_f64().unwrap()))],
@@ -401,10 +410,12 @@ fn the_printed_commands_reproduce_the_pages_figures() {
             serde_json::from_str(&std::fs::read_to_string(dir.join("report.json")).unwrap()).unwrap();
         for (what, read) in figures {
             let (page, rerun) = (finding.value(what), read(&report));
-            eprintln!("{id}: {what}: page {page:.2}, `{}` {rerun:.2}", section.see);
+            // At the digits the page prints: excess light four decimals (0.0121), the rest two.
+            let digits = if what.starts_with("excess light") { 4 } else { 2 };
+            eprintln!("{id}: {what}: page {page:.digits$}, `{}` {rerun:.digits$}", section.see);
             assert_eq!(
-                format!("{page:.2}"),
-                format!("{rerun:.2}"),
+                format!("{page:.digits$}"),
+                format!("{rerun:.digits$}"),
                 "{id}: {what}: `{}` does not reproduce the page",
                 section.see
             );

@@ -20,8 +20,8 @@ use crate::techniques::pcss::{contact_hardening, Pcss, PcssParams};
 
 /// The section's points, in the lecture's order.
 pub static SECTIONS: &[Section] = &[
-    section!("B1", "Exponential variance shadow maps", "Warp depth with exp(c⁺z) and -exp(-c⁻z), store both warps' two moments, filter like VSM, take the smaller Chebyshev bound (BEYOND.md B1).", "cargo run --release --example evsm", "evsm", [b1_evsm_bleeds_less, b1_evsm_leaks_less_at_contacts, b1_evsm_memory], false),
-    section!("B2", "Moment shadow maps", "Four moments (z, z², z³, z⁴), filtered like VSM, reconstructed by the Hamburger 4MSM algorithm (BEYOND.md B2).", "cargo run --release --example msm", "msm", [b2_msm_bleeds_less_than_vsm, b2_msm_against_evsm2], false),
+    section!("B1", "Exponential variance shadow maps", "Warp depth with exp(c⁺z) and -exp(-c⁻z), store both warps' two moments, filter like VSM, take the smaller Chebyshev bound (BEYOND.md B1).", "cargo run --release --example evsm -- --eye=-1.6,1.2,0.2 --target=-4,0,-2.4 --fov 45 --size 640x360", "evsm", [b1_evsm_bleeds_less, b1_evsm_leaks_less_at_contacts, b1_evsm_memory], false),
+    section!("B2", "Moment shadow maps", "Four moments (z, z², z³, z⁴), filtered like VSM, reconstructed by the Hamburger 4MSM algorithm (BEYOND.md B2).", "cargo run --release --example msm -- --eye=-1.6,1.2,0.2 --target=-4,0,-2.4 --fov 45 --size 640x360", "msm", [b2_msm_bleeds_less_than_vsm, b2_msm_against_evsm2], false),
     section!("B3", "Percentage-closer soft shadows", "A blocker search, the penumbra's width by similar triangles, then PCF that wide: shadows that harden at contact (BEYOND.md B3).", "cargo run --release --example pcss -- --reference-soft 2", "pcss", [b3_contact_hardening, b3_pcss_beats_fixed_pcf], false),
     section!("B4", "Sample distribution shadow maps", "Split the cascades between the nearest and farthest depth the camera actually sees, reduced on the GPU, and fit each cascade to its samples (BEYOND.md B4).", "cargo run --release --example cascaded_shadows -- --split-range depth --partition tight", "cascaded_shadows", [b4_sdsm_beats_the_practical_split], false),
     section!("B5", "Ground-truth AO", "Per pixel, a few slices; in each the highest horizon both ways, clamped to the normal's hemisphere, and the cosine-weighted visible arc in closed form (BEYOND.md B5).", "cargo run --release --example gtao -- --reference", "gtao", [b5_gtao_beats_ssao], false),
@@ -364,12 +364,48 @@ pub fn evsm_example_measurements(
             hi = mid;
         }
     }
+    // B1's figures: the excess light under the stacked occluders without and with VSM's
+    // reduction (the section's command sees them from the bleeding scenario's camera).
+    let reduction = if params.bound.bleed_reduction > 0.0 {
+        params.bound.bleed_reduction
+    } else {
+        crate::techniques::vsm::DEFAULT_REDUCTION
+    };
+    let mut variants: Vec<(String, Box<dyn Technique>)> = Vec::new();
+    for a in [0.0, reduction] {
+        let mut p = params.clone();
+        p.bound.bleed_reduction = a;
+        variants.push((format!("reduction_{a}"), Box::new(Evsm::new(gpu, scene, light, p)?)));
+    }
+    let bleeding = super::stacked_bleeding_of(frame, light, variants)?;
     Ok(serde_json::json!({
+        "bleeding_in_stacked_occluder_region": bleeding,
+        "bleeding_note": "receivers whose ray to the light crosses the stacked occluders' box; excess_light = mean of max(0, v - v_ref) there",
         "float32_limit_c": C_FLOAT32_LIMIT,
         "largest_finite_c_pos_measured": lo,
         "non_finite_texels": overflow,
         "memory": { "moments_bytes": configured.moments_bytes(), "with_blur_scratch_and_mips": configured.map_bytes() },
     }))
+}
+
+/// The msm example's measurements: its technique's own, and B2's figure, the excess light under
+/// the stacked occluders as configured (the section's command sees them from the bleeding
+/// scenario's camera).
+pub fn msm_example_measurements(
+    r: &Renderer,
+    params: &crate::techniques::msm::MsmParams,
+) -> anyhow::Result<serde_json::Value> {
+    let frame = r.frame();
+    let mut measurements = r.technique.measurements(&frame, &r.main_pass)?;
+    if measurements.is_null() {
+        measurements = serde_json::json!({});
+    }
+    let light = r.technique.light();
+    let msm = crate::techniques::msm::Msm::new(frame.gpu, frame.scene, light, params.clone())?;
+    measurements["bleeding_in_stacked_occluder_region"] =
+        super::stacked_bleeding_of(&frame, light, vec![("as_configured".into(), Box::new(msm))])?;
+    measurements["bleeding_note"] = "receivers whose ray to the light crosses the stacked occluders' box; excess_light = mean of max(0, v - v_ref) there".into();
+    Ok(measurements)
 }
 
 /// The pcss example's measurements: its technique's step costs on the frame drawn, and B3's

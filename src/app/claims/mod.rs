@@ -310,6 +310,37 @@ pub fn stacked_bleeding(r: &Renderer) -> anyhow::Result<RegionError> {
     region_error_in(r, |_, _| region)
 }
 
+/// The error under the stacked occluders ([`RegionError`]) of each technique in `variants`
+/// (its key in the result, the technique), drawn into `frame`'s view under `light`, against
+/// the ray-traced truth: what the vsm, evsm and msm examples report for V8, V9, B1 and B2, so
+/// that each section's printed command gives its figures; a sentence where the scene has no
+/// stacked occluders.
+pub fn stacked_bleeding_of(
+    frame: &crate::techniques::Frame,
+    light: Light,
+    variants: Vec<(String, Box<dyn Technique>)>,
+) -> anyhow::Result<serde_json::Value> {
+    let Light::Directional { direction } = light else { return Ok("a point light: no stacked-occluder region".into()) };
+    let pass = crate::techniques::MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height)?;
+    let mut truth: Option<(Vec<f32>, Vec<bool>)> = None;
+    let mut rows = serde_json::Map::new();
+    for (key, mut technique) in variants {
+        pass.render(frame, technique.as_mut());
+        if truth.is_none() {
+            let receivers = pass.receivers(frame.view);
+            let Some(region) = stacked_region(frame.scene, &receivers, direction).filter(|r| r.iter().any(|&x| x))
+            else {
+                return Ok("this scene has no stacked_occluders".into());
+            };
+            truth =
+                Some((reference::visibility(&Tracer::new(frame.scene), &receivers, light, LightModel::Hard), region));
+        }
+        let (reference, region) = truth.as_ref().context("no truth")?;
+        rows.insert(key, serde_json::to_value(region_error(&pass.visibility(), reference, region))?);
+    }
+    Ok(serde_json::Value::Object(rows))
+}
+
 /// `technique`'s shadow passes alone, on `scene` seen by its camera at 320x180.
 fn shadow_passes_alone(lab: &Lab, scene: &Scene, technique: &mut impl Technique) -> anyhow::Result<()> {
     on_stage(lab, scene, (320, 180), |frame| {
@@ -374,6 +405,8 @@ pub fn example_measurements<T: TechniqueBuild>(
         beyond::evsm_example_measurements(&frame, light, p)
     } else if let Some(p) = params.downcast_ref::<PcssParams>() {
         beyond::pcss_example_measurements(r, p)
+    } else if let Some(p) = params.downcast_ref::<crate::techniques::msm::MsmParams>() {
+        beyond::msm_example_measurements(r, p)
     } else if let Some(p) = params.downcast_ref::<crate::techniques::bias::BiasMethodParams>() {
         bias::example_measurements(r, p, out)
     } else {
