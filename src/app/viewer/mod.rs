@@ -52,6 +52,19 @@ fn event_loop() -> anyhow::Result<EventLoop<()>> {
     })
 }
 
+/// A viewer's window and GL as `opened`, or, where they failed, None with the failure kept
+/// for the exit code and the event loop ended.
+fn opened_or_exit<L>(el: &ActiveEventLoop, opened: anyhow::Result<L>, failure: &mut Option<String>) -> Option<L> {
+    match opened {
+        Ok(live) => Some(live),
+        Err(e) => {
+            *failure = Some(super::cli::sentence(&e));
+            el.exit();
+            None
+        }
+    }
+}
+
 /// How a viewer run ends: its failure (a GL error, a window that would not open) or success.
 fn exit_code(failure: Option<String>) -> anyhow::Result<ExitCode> {
     match failure {

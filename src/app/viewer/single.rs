@@ -421,15 +421,10 @@ impl<T: TechniqueBuild> ApplicationHandler for App<T> {
         if self.live.is_some() {
             return;
         }
-        match self.open(el) {
-            Ok(live) => {
-                live.shell.window.request_redraw();
-                self.live = Some(live);
-            }
-            Err(e) => {
-                self.failure = Some(sentence(&e));
-                el.exit();
-            }
+        let opened = self.open(el);
+        if let Some(live) = super::opened_or_exit(el, opened, &mut self.failure) {
+            live.shell.window.request_redraw();
+            self.live = Some(live);
         }
     }
 

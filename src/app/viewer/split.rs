@@ -211,15 +211,9 @@ impl ApplicationHandler for SplitApp {
             let sides = [self.build(&shell.gpu, self.start[0]), self.build(&shell.gpu, self.start[1])];
             SplitLive { sides, shell }
         });
-        match opened {
-            Ok(live) => {
-                live.shell.window.request_redraw();
-                self.live = Some(live);
-            }
-            Err(e) => {
-                self.failure = Some(sentence(&e));
-                el.exit();
-            }
+        if let Some(live) = super::opened_or_exit(el, opened, &mut self.failure) {
+            live.shell.window.request_redraw();
+            self.live = Some(live);
         }
     }
 
