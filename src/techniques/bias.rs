@@ -40,7 +40,7 @@ use crate::report::Timings;
 use crate::scene::{Light, Scene};
 
 use super::depth_map::{BiasParams, SHADOW_SIZE};
-use super::directional_shadows::{FitParams, OrthoDepth};
+use super::directional_shadows::{FitParams, Ortho, OrthoDepth};
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
 };
@@ -164,11 +164,8 @@ pub const CONSTANT_UNITS: f32 = 16384.0;
 /// One depth step of the 24-bit map, in the map's [0, 1] depth.
 const DEPTH_STEP: f32 = 1.0 / 16_777_216.0;
 
-pub struct Bias {
-    params: BiasMethodParams,
-    shadow: OrthoDepth,
-    main_program: MainProgram,
-}
+/// The technique: its parameters on the family's plumbing ([`Ortho`]).
+pub type Bias = Ortho<BiasMethodParams>;
 
 impl TechniqueBuild for Bias {
     type Params = BiasMethodParams;
@@ -181,6 +178,7 @@ impl TechniqueBuild for Bias {
         shadow.map.texture.set_filter(glow::NEAREST, glow::NEAREST);
         let defines = [("METHOD", params.method.define().to_string())];
         Ok(Bias {
+            gl: gpu.gl.clone(),
             main_program: MainProgram::new(&gpu.gl, "common/scene.vert", "bias/main.frag", &defines)?,
             params,
             shadow,

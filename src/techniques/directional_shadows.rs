@@ -230,12 +230,19 @@ impl OrthoDepth {
 // The technique: the fit's map, compared once per pixel
 // ---------------------------------------------------------------------------------------------
 
-pub struct DirectionalShadows {
-    gl: Gl,
-    params: DirectionalShadowParams,
-    shadow: OrthoDepth,
-    main_program: MainProgram,
+/// A one-map directional technique: its parameters `P`, the light's fitted map and its main
+/// program. directional_shadows, pcf and bias are this with their own parameters (as the
+/// moment family's members are [`super::moments::Moments`] with theirs); each file implements
+/// what its slide says differs: how the map is sampled, the main pass, the debug pictures.
+pub struct Ortho<P> {
+    pub gl: Gl,
+    pub params: P,
+    pub shadow: OrthoDepth,
+    pub main_program: MainProgram,
 }
+
+/// The technique: its parameters on the family's plumbing ([`Ortho`]).
+pub type DirectionalShadows = Ortho<DirectionalShadowParams>;
 
 impl TechniqueBuild for DirectionalShadows {
     type Params = DirectionalShadowParams;

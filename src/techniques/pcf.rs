@@ -17,14 +17,14 @@
 
 use serde::Serialize;
 
-use crate::gl::{Gl, Gpu, Program};
+use crate::gl::{Gpu, Program};
 use crate::params::Ranged;
 use crate::projection::ortho::OrthoFit;
 use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 
 use super::depth_map::{BiasParams, SHADOW_SIZE};
-use super::directional_shadows::{FitParams, OrthoDepth};
+use super::directional_shadows::{FitParams, Ortho, OrthoDepth};
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild,
     TechniqueInfo,
@@ -95,12 +95,8 @@ pub struct PcfParams {
     pub bias: BiasParams,
 }
 
-pub struct Pcf {
-    gl: Gl,
-    params: PcfParams,
-    shadow: OrthoDepth,
-    main_program: MainProgram,
-}
+/// The technique: its parameters on the family's plumbing ([`Ortho`]).
+pub type Pcf = Ortho<PcfParams>;
 
 impl TechniqueBuild for Pcf {
     type Params = PcfParams;
