@@ -13,7 +13,6 @@
 //! the AO pass reads 2 · slices · steps positions per pixel, the same count as SSAO's
 //! `--samples` for slices × steps × 2 = N (the defaults, 2 × 4 × 2 = 16, match SSAO's 16).
 
-use glam::Vec3;
 use serde::Serialize;
 
 use crate::gl::{Gpu, Program};
@@ -23,7 +22,7 @@ use crate::scene::{Light, Scene};
 use crate::shader;
 
 use super::depth_map::require_directional;
-use super::ssao::{Blur, ScreenPasses};
+use super::ssao::{Blur, ScreenAo, ScreenPasses};
 use super::{Frame, LightKind, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo};
 
 /// What the technique is, in the lecture's words: its registry entry's name, slides and light.
@@ -60,12 +59,8 @@ impl GtaoParams {
     }
 }
 
-pub struct Gtao {
-    params: GtaoParams,
-    direction: Vec3,
-    screen: ScreenPasses,
-    gtao_program: Program,
-}
+/// The technique: its parameters on the AO family's plumbing ([`ScreenAo`]), SSAO's.
+pub type Gtao = ScreenAo<GtaoParams>;
 
 impl TechniqueBuild for Gtao {
     type Params = GtaoParams;
@@ -76,10 +71,11 @@ impl TechniqueBuild for Gtao {
         let gl = &gpu.gl;
         let defines = [("SLICES", params.slices.to_string()), ("STEPS", params.steps.to_string())];
         Ok(Gtao {
-            gtao_program: shader::program(gl, "common/fullscreen.vert", "gtao/gtao.frag", &defines)?,
+            program: shader::program(gl, "common/fullscreen.vert", "gtao/gtao.frag", &defines)?,
             screen: ScreenPasses::new(gl, params.blur)?,
             params,
             direction,
+            keeps: (),
         })
     }
 }
@@ -93,7 +89,7 @@ impl Gtao {
 
 impl Technique for Gtao {
     fn light(&self) -> Light {
-        Light::Directional { direction: self.direction }
+        self.ambient_light()
     }
 
     fn ao_radius(&self) -> Option<f32> {
@@ -105,7 +101,7 @@ impl Technique for Gtao {
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
         let radius = self.params.radius;
-        self.screen.render(frame, timings, "gtao", &self.gtao_program, |p| {
+        self.screen.render(frame, timings, "gtao", &self.program, |p| {
             p.set_mat4("uProjection", &frame.view.projection);
             p.set_f32("uRadius", radius);
         });
@@ -131,11 +127,9 @@ impl Technique for Gtao {
     }
 
     fn report(&self) -> serde_json::Value {
-        serde_json::json!({
-            "params": self.params,
-            "samples_per_pixel": self.params.samples_per_pixel(),
-            "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
-        })
+        let mut report = self.ambient_report();
+        report["samples_per_pixel"] = serde_json::json!(self.params.samples_per_pixel());
+        report
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {

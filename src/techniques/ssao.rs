@@ -283,14 +283,40 @@ impl ScreenPasses {
     }
 }
 
-pub struct Ssao {
-    params: SsaoParams,
-    direction: Vec3,
+/// A screen-space AO technique: its parameters `P`, the directional light of the composite,
+/// the passes every one shares ([`ScreenPasses`]: G-buffer, blur, composite), the program that
+/// computes its AO term, and what else it keeps `S`. Ssao and gtao are this with their own.
+pub struct ScreenAo<P, S = ()> {
+    pub params: P,
+    /// The direction the composite's direct light travels (the AO term shades the ambient).
+    pub direction: Vec3,
+    pub screen: ScreenPasses,
+    pub program: Program,
+    pub keeps: S,
+}
+
+impl<P: Serialize, S> ScreenAo<P, S> {
+    pub fn ambient_light(&self) -> Light {
+        Light::Directional { direction: self.direction }
+    }
+
+    /// report.json's `params` and `light`.
+    pub fn ambient_report(&self) -> serde_json::Value {
+        serde_json::json!({
+            "params": self.params,
+            "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
+        })
+    }
+}
+
+/// What SSAO keeps beyond the shared passes: A7's point set and A9's rotation tile.
+pub struct SsaoTextures {
     kernel: Texture,
     noise: Texture,
-    screen: ScreenPasses,
-    ssao_program: Program,
 }
+
+/// The technique: its parameters on the AO family's plumbing ([`ScreenAo`]).
+pub type Ssao = ScreenAo<SsaoParams, SsaoTextures>;
 
 impl TechniqueBuild for Ssao {
     type Params = SsaoParams;
@@ -340,12 +366,11 @@ impl TechniqueBuild for Ssao {
         }
         defines.push(("RANGE_CHECK", if params.range_check { "1" } else { "0" }.into()));
         Ok(Ssao {
-            ssao_program: shader::program(gl, "common/fullscreen.vert", "ssao/ssao.frag", &defines)?,
+            program: shader::program(gl, "common/fullscreen.vert", "ssao/ssao.frag", &defines)?,
             screen: ScreenPasses::new(gl, params.blur)?,
             params,
             direction,
-            kernel: kernel_tex,
-            noise,
+            keeps: SsaoTextures { kernel: kernel_tex, noise },
         })
     }
 }
@@ -377,7 +402,7 @@ impl Ssao {
 
     /// A7's point set as the shader reads it: one RGBA32F texel per point (xyz, 0).
     pub fn kernel_texture(&self) -> &Texture {
-        &self.kernel
+        &self.keeps.kernel
     }
 
     fn variant(&self, gpu: &Gpu, scene: &Scene, p: SsaoParams) -> anyhow::Result<Ssao> {
@@ -387,7 +412,7 @@ impl Ssao {
 
 impl Technique for Ssao {
     fn light(&self) -> Light {
-        Light::Directional { direction: self.direction }
+        self.ambient_light()
     }
 
     fn ao_radius(&self) -> Option<f32> {
@@ -398,8 +423,8 @@ impl Technique for Ssao {
     // G-buffer, SSAO pass, blur: everything from what reaches the screen (A4)
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        let (kernel, noise, params) = (&self.kernel, &self.noise, &self.params);
-        self.screen.render(frame, timings, "ssao", &self.ssao_program, |p| {
+        let (kernel, noise, params) = (&self.keeps.kernel, &self.keeps.noise, &self.params);
+        self.screen.render(frame, timings, "ssao", &self.program, |p| {
             p.set_texture("uKernel", kernel);
             p.set_texture("uNoise", noise);
             p.set_mat4("uProjection", &frame.view.projection);
@@ -436,10 +461,7 @@ impl Technique for Ssao {
     }
 
     fn report(&self) -> serde_json::Value {
-        serde_json::json!({
-            "params": self.params,
-            "light": { "kind": "ambient (direct light from the directional light, unshadowed)", "direction": self.direction.to_array() },
-        })
+        self.ambient_report()
     }
 
     fn shadow_floor(&self) -> Option<(i32, Vec<glam::Mat4>)> {
