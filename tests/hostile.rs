@@ -164,6 +164,7 @@ const CASES: &[Case] = &[
     refused("pcf plane bias, one tap", "pcf", &["--filter", "grid", "--kernel", "1", "--plane-bias", "false"], "--plane-bias changes nothing here: with --kernel 1"),
     refused("evsm c-neg, two components", "evsm", &["--components", "2", "--c-neg", "3"], "--c-neg changes nothing here"),
     refused("vsm snap, scene fit", "vsm", &["--fit", "scene", "--snap"], "--snap changes nothing here"),
+    refused("pcss shadow distance, scene fit", "pcss", &["--fit", "scene", "--shadow-distance", "5"], "--shadow-distance changes nothing here"),
     refused("one cascade, blend band", "cascaded_shadows", &["--cascades", "1", "--blend-band", "0.2"], "--blend-band changes nothing here: with --cascades 1"),
     refused("one cascade, lambda", "cascaded_shadows", &["--cascades", "1", "--lambda", "0.3"], "--lambda changes nothing here"),
     refused("one cascade, split", "cascaded_shadows", &["--cascades", "1", "--split", "log"], "--split changes nothing here"),

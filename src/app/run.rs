@@ -64,6 +64,7 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         "the viewer's panel times each pass; --timing is for a headless run's report".to_string()
     }));
     idle.extend(T::idle_flags(&params, &light));
+    idle.extend(fit_idle_flags(&command::<T>(), &matches));
     refuse_idle(&command::<T>(), &matches, &idle)?;
     check_reference_soft(&common, &light, &scene)?;
     if common.window {
@@ -92,6 +93,20 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     let count = write_outputs::<T>(&renderer, &common, &matches, &out, measurements)?;
     println!("{name}: wrote {count} files to {}", out.display());
     Ok(ExitCode::SUCCESS)
+}
+
+/// The directional fit's idle flags (`--snap`, `--shadow-distance` with `--fit scene`) for
+/// every technique whose parameters flatten [`FitParams`] (directional_shadows, pcf, bias,
+/// pcss, the moment family): one rule for all of them, read from the command line itself.
+fn fit_idle_flags(command: &clap::Command, matches: &clap::ArgMatches) -> Vec<crate::techniques::IdleFlag> {
+    use clap::FromArgMatches as _;
+    let has = |id: &str| command.get_arguments().any(|a| a.get_id() == id);
+    if !(has("snap") && has("axes")) {
+        return Vec::new();
+    }
+    crate::techniques::directional_shadows::FitParams::from_arg_matches(matches)
+        .map(|f| f.idle_flags())
+        .unwrap_or_default()
 }
 
 /// Seconds a run took per texel of the maps it holds, on one core: esm's whole run with a 4096²

@@ -209,7 +209,6 @@ impl TechniqueBuild for Bias {
         idle.extend(idle_when(!p.method.receiver_side(), &["epsilon"], || {
             format!("it is the receiver-side methods' slack and --method {method} pushes the caster back instead; add --method normal-offset, receiver-plane or adaptive")
         }));
-        idle.extend(p.fit.idle_flags());
         idle
     }
 }

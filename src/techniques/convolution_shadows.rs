@@ -141,10 +141,6 @@ impl TechniqueBuild for ConvolutionShadows {
     type Params = ConvolutionParams;
     const INFO: TechniqueInfo = INFO;
 
-    fn idle_flags(p: &ConvolutionParams, _light: &Light) -> Vec<super::IdleFlag> {
-        p.map.idle_flags()
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: ConvolutionParams) -> anyhow::Result<Self> {
         let size = params.map.shadow_size;
         if size > SHADOW_SIZE_MAX {

@@ -259,10 +259,6 @@ impl TechniqueBuild for DirectionalShadows {
             shadow,
         })
     }
-
-    fn idle_flags(p: &DirectionalShadowParams, _light: &Light) -> Vec<IdleFlag> {
-        p.fit.idle_flags()
-    }
 }
 
 impl DirectionalShadows {

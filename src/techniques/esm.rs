@@ -71,10 +71,6 @@ impl TechniqueBuild for Esm {
     type Params = EsmParams;
     const INFO: TechniqueInfo = INFO;
 
-    fn idle_flags(p: &EsmParams, _light: &Light) -> Vec<super::IdleFlag> {
-        p.map.idle_flags()
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: EsmParams) -> anyhow::Result<Self> {
         if !params.log_space {
             check_c_fits_float32(params.c, "--log-space, or ")?;

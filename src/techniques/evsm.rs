@@ -71,12 +71,10 @@ impl TechniqueBuild for Evsm {
     const INFO: TechniqueInfo = INFO;
 
     fn idle_flags(p: &EvsmParams, _light: &Light) -> Vec<super::IdleFlag> {
-        let mut idle = p.map.idle_flags();
-        idle.extend(super::idle_when(p.components == 2, &["c_neg"], || {
+        super::idle_when(p.components == 2, &["c_neg"], || {
             "it is the negative warp's exponent and --components 2 stores the positive warp alone; add --components 4"
                 .to_string()
-        }));
-        idle
+        })
     }
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: EvsmParams) -> anyhow::Result<Self> {

@@ -47,14 +47,6 @@ pub struct MomentParams {
     pub fit: FitParams,
 }
 
-impl MomentParams {
-    /// The map's flags that change nothing with these values: the fit's (`--fit scene` boxes
-    /// the whole scene whatever the camera sees).
-    pub fn idle_flags(&self) -> Vec<super::IdleFlag> {
-        self.fit.idle_flags()
-    }
-}
-
 /// What a member of the family stores: the float format of its targets, how many, and
 /// whether the prefilter blurs logarithms (ESM in log space).
 pub struct Storage {

@@ -127,10 +127,6 @@ impl TechniqueBuild for Msm {
     type Params = MsmParams;
     const INFO: TechniqueInfo = INFO;
 
-    fn idle_flags(p: &MsmParams, _light: &Light) -> Vec<super::IdleFlag> {
-        p.map.idle_flags()
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: MsmParams) -> anyhow::Result<Self> {
         let storage = if params.quantize { Storage::Optimized16 } else { Storage::Float32 };
         Msm::stored(gpu, scene, light, params, storage)

@@ -160,7 +160,6 @@ impl TechniqueBuild for Pcf {
         idle.extend(idle_when(p.filter == Filter::Grid && p.kernel == 1, &["plane_bias"], || {
             "with --kernel 1 the grid is its centre tap, where the receiver's plane is the receiver itself; add --kernel 3 or more".to_string()
         }));
-        idle.extend(p.fit.idle_flags());
         idle
     }
 }

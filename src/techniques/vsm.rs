@@ -95,10 +95,6 @@ impl TechniqueBuild for Vsm {
     type Params = VsmParams;
     const INFO: TechniqueInfo = INFO;
 
-    fn idle_flags(p: &VsmParams, _light: &Light) -> Vec<super::IdleFlag> {
-        p.map.idle_flags()
-    }
-
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: VsmParams) -> anyhow::Result<Self> {
         // V1: a two-component float target for (E[z], E[z²]).
         let bias = [("MOMENT_BIAS", if params.moment_bias { "1" } else { "0" }.to_string())];
