@@ -193,6 +193,8 @@ const CASES: &[Case] = &[
     case("slope bias 100", "directional_shadows", &["--bias-slope", "100"], &[], &[], Runs("warning: this frame has lost its shadows")),
     case("psm shadow distance 0.5", "psm", &["--shadow-distance", "0.5"], &[], &[], Runs("warning: this frame has lost its shadows")),
     case("convolution attenuation 100", "convolution_shadows", &["--attenuation", "100"], &[], &[], Runs("warning: this frame has lost its shadows")),
+    case("lost shadows read from --reference's truth", "point_shadows", &["--far", "3", "--reference"], &[], &[], Runs("warning: this frame has lost its shadows")),
+    case("a plain run with --reference keeps its shadows", "point_shadows", &["--reference"], &[], &[], ReportWithout("/lost_shadows")),
     case("a plain point light keeps its shadows", "point_shadows", &[], &[], &[], ReportWithout("/lost_shadows")),
     case("plain esm keeps its shadows", "esm", &["--shadow-size", "256"], &[], &[], ReportWithout("/lost_shadows")),
     case("plain vsm keeps its shadows", "vsm", &[], &[], &[], ReportWithout("/lost_shadows")),

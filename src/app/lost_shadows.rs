@@ -9,7 +9,7 @@ use serde::Serialize;
 use crate::reference::{self, LightModel, Tracer};
 use crate::techniques::LightKind;
 
-use super::renderer::{Renderer, FACING};
+use super::renderer::{ReferenceResult, Renderer, FACING};
 
 /// About this many receivers are traced.
 const SAMPLES: usize = 4096;
@@ -43,10 +43,16 @@ impl LostShadows {
 }
 
 /// The check on the frame `r` last drew; None when its shadows are there (or it has none to
-/// lose: an AO technique, a view the truth barely shadows).
-pub fn check(r: &Renderer) -> Option<LostShadows> {
+/// lose: an AO technique, a view the truth barely shadows). A hard reference the run already
+/// traced (`--reference`) is read instead of tracing again, over every receiver it scored.
+pub fn check(r: &Renderer, traced: Option<&ReferenceResult>) -> Option<LostShadows> {
     if r.technique.info().light == LightKind::Ambient {
         return None;
+    }
+    let frame = r.main_pass.visibility();
+    if let Some(t) = traced.filter(|t| t.model == LightModel::Hard) {
+        let sampled: Vec<usize> = (0..t.scored.len()).filter(|&i| t.scored[i]).collect();
+        return judge(&sampled, &t.reference, &frame);
     }
     let all = r.main_pass.receivers(&r.view);
     // An odd step, so that the sample does not fall in the same columns row after row.
@@ -54,9 +60,13 @@ pub fn check(r: &Renderer) -> Option<LostShadows> {
     let sparse = all.every(step);
     let light = r.technique.light();
     let truth = reference::visibility(&Tracer::new(&r.scene), &sparse, light, LightModel::Hard);
-    let frame = r.main_pass.visibility();
     let facing = |i: usize| sparse.points[i].is_some_and(|(p, n)| n.dot(light.to_light(p)) > FACING);
     let sampled: Vec<usize> = (0..truth.len()).filter(|&i| facing(i)).collect();
+    judge(&sampled, &truth, &frame)
+}
+
+/// Whether the frame lost the shadows the truth casts on the `sampled` receivers.
+fn judge(sampled: &[usize], truth: &[f32], frame: &[f32]) -> Option<LostShadows> {
     let shadowed: Vec<usize> = sampled.iter().copied().filter(|&i| truth[i] < 0.5).collect();
     let kept = shadowed.iter().filter(|&&i| frame[i] < 0.5).count();
     let enough = shadowed.len() >= MIN_SHADOWED && shadowed.len() as f64 >= MIN_SHADOWED_SHARE * sampled.len() as f64;

@@ -80,7 +80,7 @@ pub fn write_outputs<T: TechniqueBuild>(
     if !measurements.is_null() {
         report["measurements"] = measurements;
     }
-    if let Some(lost) = super::lost_shadows::check(renderer) {
+    if let Some(lost) = super::lost_shadows::check(renderer, reference.as_ref()) {
         eprintln!("warning: {}", lost.sentence());
         report["lost_shadows"] = json!({ "sentence": lost.sentence(), "found": lost });
     }

@@ -53,7 +53,6 @@ pub fn decode(bytes: &[u8]) -> Result<(String, Encoding), String> {
             Err(_) => (bytes.iter().map(|&b| b as char).collect(), Encoding::Latin1),
         }
     };
-    let text = text.strip_prefix('\u{FEFF}').map(str::to_string).unwrap_or(text);
     let text = if text.contains('\r') { text.replace("\r\n", "\n").replace('\r', "\n") } else { text };
     Ok((text, encoding))
 }
