@@ -34,14 +34,7 @@ fn plate_scene() -> Scene {
             })
             .finish(),
     ];
-    let camera = Camera {
-        eye: Vec3::new(1.5, 4.5, 5.5),
-        target: Vec3::new(0.3, 0.0, 0.0),
-        up: Vec3::Y,
-        fov_y_deg: 50.0,
-        near: 0.1,
-        far: 40.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(1.5, 4.5, 5.5), Vec3::new(0.3, 0.0, 0.0), 50.0, 40.0);
     Scene::new("plate", meshes, camera, Vec3::new(0.4, 4.0, 0.3), Vec3::new(0.3, -1.0, 0.2))
 }
 

@@ -146,14 +146,7 @@ fn slabs() -> shadowlab::scene::Scene {
     let ground = MeshBuilder::new("ground", Vec3::ONE)
         .quad(Vec3::new(-30.0, 0.0, 10.0), Vec3::X * 60.0, -Vec3::Z * 1030.0, 8)
         .finish();
-    let camera = Camera {
-        eye: Vec3::new(0.0, 1.7, 5.0),
-        target: Vec3::new(-2.0, 0.8, -60.0),
-        up: Vec3::Y,
-        fov_y_deg: 60.0,
-        near: 0.1,
-        far: 1100.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(0.0, 1.7, 5.0), Vec3::new(-2.0, 0.8, -60.0), 60.0, 1100.0);
     shadowlab::scene::Scene::new(
         "slabs",
         vec![ground, slabs.finish()],

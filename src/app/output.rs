@@ -92,6 +92,11 @@ pub fn write_outputs<T: TechniqueBuild>(
             "pixels_compared": compared, "fewest_pixels_compared": compared.iter().min(),
             "definition": "fraction of the fixed observer's receiver pixels, inside the shadow map in both frames, whose shadow value changed since the previous frame" });
     }
+    report["memory"] = json!({
+        "estimate_mib": crate::gl::reserved() as f64 / MIB,
+        "peak_resident_mib": crate::gl::peak_resident().map(|b| b as f64 / MIB),
+        "note": "estimate: what the run reserved against its memory budget before allocating (maps, targets, scratch, readbacks); peak: the process's VmHWM, the driver and the program included",
+    });
     write_json(&out.join("report.json"), &report)?;
     if !errors.is_empty() {
         anyhow::bail!("the driver reported {} GL error(s), the first: {}", errors.len(), errors[0].message);
@@ -119,6 +124,9 @@ pub fn with_panel<T: TechniqueBuild>(
     };
     super::ui::paint_over(&r.gpu.gl, &lit, &mut panel, &info)
 }
+
+/// Bytes in a MiB, for the memory figures.
+const MIB: f64 = (1u64 << 20) as f64;
 
 fn build_report(
     r: &Renderer,

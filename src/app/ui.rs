@@ -324,7 +324,7 @@ mod tests {
         let again = cmd.try_get_matches_from(panel.args()).unwrap();
         let p = DirectionalShadowParams::from_arg_matches(&again).unwrap();
         assert_eq!(p.shadow_size, 256);
-        assert!(p.fit.snap);
-        assert_eq!(serde_json::to_value(p.fit.fit).unwrap(), "scene");
+        assert!(p.map.fit.snap);
+        assert_eq!(serde_json::to_value(p.map.fit.fit).unwrap(), "scene");
     }
 }

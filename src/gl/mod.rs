@@ -20,7 +20,7 @@ pub use readback::{
     read_window_rgba8,
 };
 pub use state::{clear_rect, DepthTest, PolygonOffset, RenderState};
-pub use texture::{bytes_per_texel, memory_budget, memory_variable, reserve, Texture};
+pub use texture::{bytes_per_texel, memory_budget, memory_variable, peak_resident, reserve, reserved, Texture};
 pub use timer::TimerQuery;
 pub use vertex_array::{FullscreenTriangle, MeshBuffers};
 

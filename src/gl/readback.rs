@@ -69,6 +69,7 @@ pub fn read_rgba_f32(gl: &Gl, fb: &Framebuffer, index: u32) -> Vec<f32> {
 /// The depth attachment of `fb` as window-space depth in [0, 1], top row first.
 pub fn read_depth(gl: &Gl, fb: &Framebuffer) -> Vec<f32> {
     let (w, h) = (fb.width as usize, fb.height as usize);
+    super::texture::note_readback((w * h * 8) as u64);
     let mut data = vec![0f32; w * h];
     unsafe {
         gl.bind_framebuffer(glow::READ_FRAMEBUFFER, Some(fb.raw));
@@ -89,6 +90,7 @@ pub fn read_depth(gl: &Gl, fb: &Framebuffer) -> Vec<f32> {
 /// One image of a depth texture (`target` = GL_TEXTURE_2D or a cube face target) read with
 /// glGetTexImage, in GL's own row order (row 0 = t = 0): cube faces are shown that way.
 pub fn read_texture_depth(gl: &Gl, texture: &Texture, target: u32) -> Vec<f32> {
+    note_texture_readback(texture, 1);
     let mut data = vec![0f32; (texture.width * texture.height) as usize];
     unsafe {
         gl.bind_texture(texture.target, Some(texture.raw));
@@ -111,6 +113,7 @@ pub fn read_texture_red(gl: &Gl, texture: &Texture) -> Vec<f32> {
 /// Level 0 of a float colour texture as `format` (GL_RED, GL_RG, GL_RGBA with `channels`
 /// floats per texel), in GL's row order.
 pub fn read_texture_channels(gl: &Gl, texture: &Texture, format: u32, channels: usize) -> Vec<f32> {
+    note_texture_readback(texture, channels);
     let mut data = vec![0f32; (texture.width * texture.height) as usize * channels];
     unsafe {
         gl.bind_texture(texture.target, Some(texture.raw));
@@ -124,6 +127,13 @@ pub fn read_texture_channels(gl: &Gl, texture: &Texture, format: u32, channels: 
         );
     }
     data
+}
+
+/// Counts a readback of one image of `texture` as `channels` floats a texel, and the
+/// driver's copy of it in the texture's format, in the run's memory estimate.
+fn note_texture_readback(texture: &Texture, channels: usize) {
+    let texels = texture.width as u64 * texture.height as u64;
+    super::texture::note_readback(texels * (4 * channels as u64 + super::bytes_per_texel(texture.internal_format)));
 }
 
 fn bytes_mut(v: &mut [f32]) -> &mut [u8] {

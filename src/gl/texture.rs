@@ -19,6 +19,32 @@ pub struct Texture {
 /// Bytes held by live textures in this process (llvmpipe keeps them in system memory).
 static HELD: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
 
+/// The most a [`reserve`] that passed counted (what was held and what it asked for): the
+/// run's own estimate of its peak, which report.json prints beside the measured one (issue
+/// 42, B1).
+static RESERVED: std::sync::atomic::AtomicU64 = std::sync::atomic::AtomicU64::new(0);
+
+/// The largest total this run's reservations counted, in bytes.
+pub fn reserved() -> u64 {
+    RESERVED.load(std::sync::atomic::Ordering::Relaxed)
+}
+
+/// A readback of `bytes` (this program's copy and the driver's) about to be made beside what
+/// is held: counted in the run's estimate as it happens, since it may come when more is held
+/// than when its map reserved it (the point light's cube cross after the depth floor).
+pub(super) fn note_readback(bytes: u64) {
+    let held = HELD.load(std::sync::atomic::Ordering::Relaxed);
+    RESERVED.fetch_max(held + bytes, std::sync::atomic::Ordering::Relaxed);
+}
+
+/// This process's peak resident memory (VmHWM), in bytes; None where /proc does not say.
+pub fn peak_resident() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    let kib =
+        status.lines().find_map(|l| l.strip_prefix("VmHWM:")?.trim().strip_suffix("kB")?.trim().parse::<u64>().ok())?;
+    Some(kib << 10)
+}
+
 /// The memory a run may hold in maps, targets and their readbacks (issue 28, item 5: sizes
 /// inside the documented ranges took all memory and were killed): `SHADOWLAB_MAX_MEMORY_MIB`
 /// if set, else half the machine's memory, and no more than three quarters of a process or
@@ -78,6 +104,7 @@ pub fn reserve(bytes: u64, what: &str) -> anyhow::Result<()> {
             budget >> 20
         );
     }
+    RESERVED.fetch_max(held + bytes, std::sync::atomic::Ordering::Relaxed);
     Ok(())
 }
 

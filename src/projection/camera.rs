@@ -84,14 +84,7 @@ mod tests {
     use super::*;
 
     fn camera() -> Camera {
-        Camera {
-            eye: Vec3::new(0.0, 0.0, 3.0),
-            target: Vec3::ZERO,
-            up: Vec3::Y,
-            fov_y_deg: 90.0,
-            near: 0.1,
-            far: 100.0,
-        }
+        Camera::looking_at(Vec3::new(0.0, 0.0, 3.0), Vec3::ZERO, 90.0, 100.0)
     }
 
     #[test]

@@ -248,14 +248,7 @@ pub(crate) mod tests {
     }
 
     pub(crate) fn street_camera() -> Camera {
-        Camera {
-            eye: Vec3::new(-2.0, 1.7, 580.0),
-            target: Vec3::new(0.0, 3.0, 0.0),
-            up: Vec3::Y,
-            fov_y_deg: 60.0,
-            near: 0.1,
-            far: 1300.0,
-        }
+        Camera::looking_at(Vec3::new(-2.0, 1.7, 580.0), Vec3::new(0.0, 3.0, 0.0), 60.0, 1300.0)
     }
 
     /// The two views of L4: light from the side, and the camera looking towards the light.

@@ -96,6 +96,10 @@ pub struct Camera {
 }
 
 impl Camera {
+    /// A camera at `eye` looking at `target`, the world's Y up, its near plane 0.1 m away.
+    pub fn looking_at(eye: Vec3, target: Vec3, fov_y_deg: f32, far: f32) -> Camera {
+        Camera { eye, target, up: Vec3::Y, fov_y_deg, near: 0.1, far }
+    }
     pub fn view(&self) -> Mat4 {
         glam::camera::rh::view::look_at_mat4(self.eye, self.target, self.up)
     }

@@ -140,14 +140,7 @@ pub fn large_town() -> Scene {
     let ground = MeshBuilder::new("ground", GROUND)
         .quad(Vec3::new(-60.0, 0.0, HALF_LENGTH + 20.0), Vec3::X * 120.0, -Vec3::Z * (2.0 * HALF_LENGTH + 40.0), 24)
         .finish();
-    let camera = Camera {
-        eye: Vec3::new(-2.0, 1.7, HALF_LENGTH - 20.0),
-        target: Vec3::new(0.0, 3.0, 0.0),
-        up: Vec3::Y,
-        fov_y_deg: 60.0,
-        near: 0.1,
-        far: 1300.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(-2.0, 1.7, HALF_LENGTH - 20.0), Vec3::new(0.0, 3.0, 0.0), 60.0, 1300.0);
     let mut scene = Scene::new(
         "large",
         vec![ground, buildings.finish(), poles.finish(), trees.finish()],
@@ -298,14 +291,7 @@ pub fn sphere_over_plane() -> Scene {
             .finish(),
         MeshBuilder::new("sphere", CLAY).sphere(Vec3::new(0.0, 1.5, 0.0), 1.0, 48, 24).finish(),
     ];
-    let camera = Camera {
-        eye: Vec3::new(4.5, 3.2, 4.5),
-        target: Vec3::new(-0.3, 0.6, -0.3),
-        up: Vec3::Y,
-        fov_y_deg: 45.0,
-        near: 0.1,
-        far: 30.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(4.5, 3.2, 4.5), Vec3::new(-0.3, 0.6, -0.3), 45.0, 30.0);
     Scene::new("sphere", meshes, camera, Vec3::new(-3.0, 5.0, -1.0), Vec3::new(-0.5, -0.71, -0.5))
 }
 

@@ -40,7 +40,7 @@ use crate::report::Timings;
 use crate::scene::{Light, Scene};
 
 use super::depth_map::{BiasParams, SHADOW_SIZE};
-use super::directional_shadows::{FitParams, Ortho, OrthoDepth};
+use super::directional_shadows::{Ortho, OrthoDepth, OrthoMapParams};
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
 };
@@ -124,10 +124,7 @@ pub struct BiasMethodParams {
     pub method: Method,
     #[command(flatten)]
     #[serde(flatten)]
-    pub fit: FitParams,
-    #[command(flatten)]
-    #[serde(flatten)]
-    pub bias: BiasParams,
+    pub map: OrthoMapParams,
     /// normal-offset: the lookup point moved along the normal by this many texels (world size)
     #[arg(long, default_value_t = 1.0, value_parser = NORMAL_OFFSET, add = NORMAL_OFFSET, allow_negative_numbers = true)]
     pub normal_offset: f32,
@@ -147,8 +144,8 @@ impl BiasMethodParams {
     /// receiver-side ones, no factor for the constant one.
     pub fn polygon_offset(&self) -> BiasParams {
         match self.method {
-            Method::Constant => BiasParams { bias_slope: 0.0, ..self.bias },
-            Method::Slope => self.bias.clone(),
+            Method::Constant => BiasParams { bias_slope: 0.0, ..self.map.bias },
+            Method::Slope => self.map.bias.clone(),
             _ => BiasParams { bias_slope: 0.0, bias_constant: 0.0 },
         }
     }
@@ -172,7 +169,7 @@ impl TechniqueBuild for Bias {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: BiasMethodParams) -> anyhow::Result<Self> {
-        let shadow = OrthoDepth::new(gpu, scene, light, "bias", params.shadow_size, &params.fit)?;
+        let shadow = OrthoDepth::new(gpu, scene, light, "bias", params.shadow_size, &params.map.fit)?;
         // One nearest texel, fetched as a depth and compared in the shader.
         shadow.map.texture.set_compare(false);
         shadow.map.texture.set_filter(glow::NEAREST, glow::NEAREST);
@@ -190,7 +187,7 @@ impl TechniqueBuild for Bias {
         let mut p = BiasMethodParams::from_arg_matches(matches)?;
         let given = matches.value_source("bias_constant").is_some_and(|s| s != clap::parser::ValueSource::DefaultValue);
         if p.method == Method::Constant && !given {
-            p.bias.bias_constant = CONSTANT_UNITS;
+            p.map.bias.bias_constant = CONSTANT_UNITS;
         }
         Ok(p)
     }

@@ -72,7 +72,7 @@ pub struct DepthMap {
 impl DepthMap {
     pub fn new(gpu: &Gpu, size: u32) -> anyhow::Result<DepthMap> {
         let what = format!("a {size}² depth map and its readback");
-        let size = super::shadow_map_side(gpu, size, 4 + super::READBACK_BYTES, &what)?;
+        let size = super::shadow_map_side(gpu, size, 4 + super::readback_bytes(glow::DEPTH_COMPONENT24), &what)?;
         let gl = &gpu.gl;
         let texture = Texture::new_2d(gl, glow::DEPTH_COMPONENT24, size, size);
         let framebuffer = Framebuffer::builder(gl, size, size).depth(&texture).build()?;
@@ -85,7 +85,8 @@ impl DepthMap {
     /// holding every layer, for [`DepthMap::draw_layered`].
     pub fn new_array(gpu: &Gpu, size: u32, layers: u32, layered: bool) -> anyhow::Result<DepthMap> {
         let what = format!("{layers} {size}² depth layers and a readback");
-        let size = super::shadow_map_side(gpu, size, 4 * layers as u64 + super::READBACK_BYTES, &what)?;
+        let size =
+            super::shadow_map_side(gpu, size, 4 * layers as u64 + super::readback_bytes(ARRAY_DEPTH_FORMAT), &what)?;
         let gl = &gpu.gl;
         let texture = Texture::new_2d_array(gl, ARRAY_DEPTH_FORMAT, size, size, layers as i32);
         let framebuffers = (0..layers as i32)

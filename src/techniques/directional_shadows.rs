@@ -131,6 +131,18 @@ impl FitParams {
     }
 }
 
+/// One orthographic depth map's fit and polygon offset: the two groups every technique that
+/// compares depths in such a map takes (directional_shadows, pcf, bias, pcss).
+#[derive(clap::Args, Serialize, Clone, Debug)]
+pub struct OrthoMapParams {
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub fit: FitParams,
+    #[command(flatten)]
+    #[serde(flatten)]
+    pub bias: BiasParams,
+}
+
 #[derive(clap::Args, Serialize, Clone, Debug)]
 pub struct DirectionalShadowParams {
     /// Side of the square shadow map, in texels
@@ -138,10 +150,7 @@ pub struct DirectionalShadowParams {
     pub shadow_size: u32,
     #[command(flatten)]
     #[serde(flatten)]
-    pub fit: FitParams,
-    #[command(flatten)]
-    #[serde(flatten)]
-    pub bias: BiasParams,
+    pub map: OrthoMapParams,
 }
 
 /// A one-pixel line from `a` to `b` (pixels), clipped to the image.
@@ -249,7 +258,7 @@ impl TechniqueBuild for DirectionalShadows {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: DirectionalShadowParams) -> anyhow::Result<Self> {
-        let shadow = OrthoDepth::new(gpu, scene, light, "directional_shadows", params.shadow_size, &params.fit)?;
+        let shadow = OrthoDepth::new(gpu, scene, light, "directional_shadows", params.shadow_size, &params.map.fit)?;
         // Hardware compare, nearest so the texels show (F1).
         shadow.map.texture.set_compare(true);
         Ok(DirectionalShadows {
@@ -264,8 +273,9 @@ impl TechniqueBuild for DirectionalShadows {
 impl DirectionalShadows {
     /// The same light and map size with another fit, for side-by-side pictures.
     fn variant(&self, gpu: &Gpu, scene: &Scene, fit: Fit, axes: Axes) -> anyhow::Result<DirectionalShadows> {
-        let fit = FitParams { fit, axes, snap: false, ..self.params.fit.clone() };
-        let params = DirectionalShadowParams { fit, ..self.params.clone() };
+        let fit = FitParams { fit, axes, snap: false, ..self.params.map.fit.clone() };
+        let params =
+            DirectionalShadowParams { map: OrthoMapParams { fit, ..self.params.map.clone() }, ..self.params.clone() };
         DirectionalShadows::new(gpu, scene, self.shadow.light(), params)
     }
 }
@@ -279,7 +289,7 @@ impl Technique for DirectionalShadows {
     // The fit (CPU), then the shadow pass: the scene's depth through the orthographic box
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        self.shadow.render(frame, timings, &self.params.bias);
+        self.shadow.render(frame, timings, &self.params.map.bias);
     }
 
     // -----------------------------------------------------------------------------------------

@@ -268,6 +268,9 @@ impl DepthFloor {
 
     /// `images` targets of `width` x `height` and `format`.
     pub fn sized(gl: &Gl, width: i32, height: i32, format: u32, images: usize) -> anyhow::Result<DepthFloor> {
+        // Held beside the technique's own maps, so counted against the budget as they are.
+        let bytes = width as u64 * height as u64 * crate::gl::bytes_per_texel(format) * images.max(1) as u64;
+        crate::gl::reserve(bytes, &format!("the depth-only floor's {} image(s) of {width}x{height}", images.max(1)))?;
         let targets = (0..images.max(1))
             .map(|_| {
                 let depth = Texture::new_2d(gl, format, width, height);

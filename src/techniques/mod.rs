@@ -112,6 +112,14 @@ pub fn shadow_map_side(gpu: &Gpu, size: u32, bytes_per_texel: u64, what: &str) -
 /// Bytes of the f32 RGBA readback a debug picture takes of one texel.
 pub const READBACK_BYTES: u64 = 16;
 
+/// Bytes a readback of one texel of a `format` map holds at its peak: the f32 copy this
+/// program keeps (RGBA at most) and one more texel in the map's own format, which the driver
+/// holds while it copies out (measured, issue 42 B1: with the copy counted once, evsm's
+/// 4096² run peaked one map above its estimate).
+pub fn readback_bytes(format: u32) -> u64 {
+    READBACK_BYTES + crate::gl::bytes_per_texel(format)
+}
+
 /// Everything a pass needs to draw this frame.
 pub struct Frame<'a> {
     pub gpu: &'a Gpu,

@@ -23,8 +23,8 @@ use crate::projection::ortho::OrthoFit;
 use crate::report::{grid, Tile, Timings};
 use crate::scene::{Light, Scene};
 
-use super::depth_map::{BiasParams, SHADOW_SIZE};
-use super::directional_shadows::{FitParams, Ortho, OrthoDepth};
+use super::depth_map::SHADOW_SIZE;
+use super::directional_shadows::{Ortho, OrthoDepth, OrthoMapParams};
 use super::{
     idle_when, Frame, IdleFlag, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild,
     TechniqueInfo,
@@ -89,10 +89,7 @@ pub struct PcfParams {
     pub mipmaps: bool,
     #[command(flatten)]
     #[serde(flatten)]
-    pub fit: FitParams,
-    #[command(flatten)]
-    #[serde(flatten)]
-    pub bias: BiasParams,
+    pub map: OrthoMapParams,
 }
 
 /// The technique: its parameters on the family's plumbing ([`Ortho`]).
@@ -106,7 +103,7 @@ impl TechniqueBuild for Pcf {
         if params.mipmaps && params.filter != Filter::LinearDepth {
             anyhow::bail!("--mipmaps belongs to --filter linear-depth: a shadow sampler compares, so its mipmaps would average depths, not results");
         }
-        let shadow = OrthoDepth::new(gpu, scene, light, "pcf", params.shadow_size, &params.fit)?;
+        let shadow = OrthoDepth::new(gpu, scene, light, "pcf", params.shadow_size, &params.map.fit)?;
         let t = &shadow.map.texture;
         match params.filter {
             Filter::Nearest => t.set_compare(true),
@@ -173,7 +170,7 @@ impl Technique for Pcf {
     // Shadow pass (as directional_shadows), then, for linear-depth with mipmaps, the mip chain
     // -----------------------------------------------------------------------------------------
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
-        self.shadow.render(frame, timings, &self.params.bias);
+        self.shadow.render(frame, timings, &self.params.map.bias);
         if self.params.mipmaps {
             timings.time(frame.gpu, "prefilter", || self.shadow.map.texture.generate_mipmaps());
         }

@@ -44,8 +44,8 @@ use crate::scene::{Light, Scene};
 use chain::BlockerChain;
 pub use contact::{contact_hardening, contact_view, edge_width, ContactView, Penumbra, Width};
 
-use super::depth_map::{BiasParams, SHADOW_SIZE};
-use super::directional_shadows::{FitParams, OrthoDepth};
+use super::depth_map::SHADOW_SIZE;
+use super::directional_shadows::{OrthoDepth, OrthoMapParams};
 use super::point_shadows::{PointShadowParams, PointShadows};
 use super::{
     default_params, Frame, LightKind, MainPass, MainProgram, MapInfo, Outputs, Technique, TechniqueBuild, TechniqueInfo,
@@ -105,10 +105,7 @@ pub struct PcssParams {
     pub filter_samples: u32,
     #[command(flatten)]
     #[serde(flatten)]
-    pub fit: FitParams,
-    #[command(flatten)]
-    #[serde(flatten)]
-    pub bias: BiasParams,
+    pub map: OrthoMapParams,
 }
 
 /// The light's shadow map: a directional light's orthographic depth map, or a point light's
@@ -137,11 +134,11 @@ impl TechniqueBuild for Pcss {
     const INFO: TechniqueInfo = INFO;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: PcssParams) -> anyhow::Result<Self> {
-        params.fit.check()?;
+        params.map.fit.check()?;
         let gl = &gpu.gl;
         let (map, point) = match light {
             Light::Directional { .. } => {
-                let shadow = OrthoDepth::new(gpu, scene, light, "pcss", params.shadow_size, &params.fit)?;
+                let shadow = OrthoDepth::new(gpu, scene, light, "pcss", params.shadow_size, &params.map.fit)?;
                 // Raw depths, one texel each: the blocker search averages depths, not results.
                 shadow.map.texture.set_compare(false);
                 shadow.map.texture.set_filter(glow::NEAREST, glow::NEAREST);
@@ -159,8 +156,8 @@ impl TechniqueBuild for Pcss {
                 let cube_params = PointShadowParams {
                     shadow_size: params.shadow_size,
                     hardware_pcf: true,
-                    bias_slope: params.bias.bias_slope,
-                    bias_constant: params.bias.bias_constant,
+                    bias_slope: params.map.bias.bias_slope,
+                    bias_constant: params.map.bias.bias_constant,
                     ..default_params()
                 };
                 let cube = PointShadows::new(gpu, scene, light, cube_params)?;
@@ -236,7 +233,7 @@ impl Technique for Pcss {
     fn render_shadows(&mut self, frame: &Frame, timings: &mut Timings) {
         match &mut self.map {
             LightMap::Directional { shadow, chain } => {
-                shadow.render(frame, timings, &self.params.bias);
+                shadow.render(frame, timings, &self.params.map.bias);
                 if let Some(chain) = chain {
                     timings.time(frame.gpu, "chain", || chain.build(&shadow.map.texture));
                 }

@@ -111,11 +111,11 @@ impl TechniqueBuild for PointShadows {
         }
         let faces = fit_faces(scene, light, &params)?;
         let gl = &gpu.gl;
-        // Six faces, each read back for the cube cross: 6·(4 + 16) bytes a texel (an 8192²
+        // Six faces and the cube cross's readback, which reads one face at a time (an 8192²
         // cube is 1.5 GiB of depth alone).
         crate::gl::reserve(
-            (size as u64).pow(2) * 6 * (4 + super::READBACK_BYTES),
-            &format!("--shadow-size {size}: a cube map of six {size}² faces and their readbacks"),
+            (size as u64).pow(2) * (6 * 4 + super::readback_bytes(glow::DEPTH_COMPONENT24)),
+            &format!("--shadow-size {size}: a cube map of six {size}² faces and a face's readback"),
         )?;
 
         // The cube map, allocated face by face with glTexImage2D (P3), compared in hardware.

@@ -157,9 +157,12 @@ impl FilterableMap {
         mipmaps: bool,
         log_space: bool,
     ) -> anyhow::Result<FilterableMap> {
-        // The targets, a blur scratch of one, the depth buffer, a readback.
-        let per_texel = (count as u64 + 1) * crate::gl::bytes_per_texel(format) + 4 + super::READBACK_BYTES;
-        let what = format!("{count} filterable {size}² map(s), a blur scratch and a readback");
+        // Each target with its mip chain (a third more) if asked and its own blur scratch
+        // (every target has a Prefilter), the depth buffer, a readback.
+        let texel = crate::gl::bytes_per_texel(format);
+        let chain = if mipmaps { (4 * texel).div_ceil(3) } else { texel };
+        let per_texel = count as u64 * (chain + texel) + 4 + super::readback_bytes(format);
+        let what = format!("{count} filterable {size}² map(s), their blur scratch and a readback");
         let size = super::shadow_map_side(gpu, size, per_texel, &what)?;
         let gl = &gpu.gl;
         let targets: Vec<Texture> = (0..count).map(|_| Texture::new_2d(gl, format, size, size)).collect();
@@ -187,7 +190,7 @@ impl FilterableMap {
     ) -> anyhow::Result<FilterableMap> {
         let depth_layers = if layered { layers as u64 } else { 1 };
         let per_texel =
-            (layers as u64 + 1) * crate::gl::bytes_per_texel(format) + 4 * depth_layers + super::READBACK_BYTES;
+            (layers as u64 + 1) * crate::gl::bytes_per_texel(format) + 4 * depth_layers + super::readback_bytes(format);
         let what = format!("{layers} filterable {size}² layers, a blur scratch and a readback");
         let size = super::shadow_map_side(gpu, size, per_texel, &what)?;
         let gl = &gpu.gl;

@@ -141,14 +141,7 @@ pub fn default_scene() -> Scene {
 /// A scene of `meshes` for tests with a known answer, seen from (0, 5, 10) towards the
 /// origin, the point light 5 m up and the directional light straight down.
 pub fn scene_of(name: &str, meshes: Vec<Mesh>) -> Scene {
-    let camera = Camera {
-        eye: Vec3::new(0.0, 5.0, 10.0),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 45.0,
-        near: 0.1,
-        far: 50.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(0.0, 5.0, 10.0), Vec3::ZERO, 45.0, 50.0);
     Scene::new(name, meshes, camera, Vec3::Y * 5.0, -Vec3::Y)
 }
 
@@ -389,14 +382,7 @@ pub fn open_plane() -> Scene {
     let ground = MeshBuilder::new("ground", Vec3::splat(0.7))
         .quad(Vec3::new(-50.0, 0.0, 50.0), Vec3::X * 100.0, -Vec3::Z * 100.0, 8)
         .finish();
-    let camera = Camera {
-        eye: Vec3::new(0.0, 4.0, 6.0),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 50.0,
-        near: 0.1,
-        far: 100.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(0.0, 4.0, 6.0), Vec3::ZERO, 50.0, 100.0);
     Scene::new("open plane", vec![ground], camera, Vec3::Y * 5.0, Vec3::new(-0.3, -1.0, -0.2))
 }
 

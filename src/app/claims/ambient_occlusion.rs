@@ -44,14 +44,7 @@ pub fn a2_baking_misses_other_objects(lab: &Lab) -> anyhow::Result<Finding> {
         .quad(Vec3::new(-3.0, 0.0, 3.0), Vec3::X * 6.0, -Vec3::Z * 6.0, 24)
         .finish();
     let boxed = MeshBuilder::new("box", Vec3::ONE).block(0.0, 0.0, 0.0, Vec3::ONE).finish();
-    let camera = Camera {
-        eye: Vec3::new(0.0, 5.0, 10.0),
-        target: Vec3::ZERO,
-        up: Vec3::Y,
-        fov_y_deg: 45.0,
-        near: 0.1,
-        far: 50.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(0.0, 5.0, 10.0), Vec3::ZERO, 45.0, 50.0);
     let s = Scene::new("bake test", vec![ground, boxed], camera, Vec3::Y * 5.0, -Vec3::Y);
     let params = BakeParams { radius: 0.5, samples: 64 };
     let (alone, _) = bake_scene(&s, BakeMode::PerObject, params);
@@ -128,14 +121,7 @@ fn floor_and_wall() -> Scene {
     let wall = MeshBuilder::new("wall", Vec3::splat(0.6))
         .quad(Vec3::new(-20.0, 0.0, -2.0), Vec3::X * 40.0, Vec3::Y * 10.0, 4)
         .finish();
-    let camera = Camera {
-        eye: Vec3::new(0.5, 2.5, 3.0),
-        target: Vec3::new(0.0, 0.3, -2.0),
-        up: Vec3::Y,
-        fov_y_deg: 50.0,
-        near: 0.1,
-        far: 100.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(0.5, 2.5, 3.0), Vec3::new(0.0, 0.3, -2.0), 50.0, 100.0);
     Scene::new("floor and wall", vec![ground, wall], camera, Vec3::Y * 5.0, Vec3::new(-0.3, -1.0, -0.2))
 }
 

@@ -55,13 +55,17 @@ pub fn f1_texels_grow_with_the_scene(lab: &Lab) -> anyhow::Result<Finding> {
 /// orbits (8 frames, 320x180, 512² map): per frame, the shadow factor seen from a fixed
 /// observer changes nowhere with snapping and somewhere without.
 pub fn f2_snapping(lab: &Lab) -> anyhow::Result<Finding> {
-    use crate::techniques::directional_shadows::{Axes, DirectionalShadowParams, DirectionalShadows, Fit, FitParams};
+    use crate::techniques::directional_shadows::{
+        Axes, DirectionalShadowParams, DirectionalShadows, Fit, FitParams, OrthoMapParams,
+    };
     let shimmer = |snap| -> anyhow::Result<(Vec<f64>, usize)> {
         let d: DirectionalShadowParams = default_params();
         let p = DirectionalShadowParams {
-            fit: FitParams { fit: Fit::Visible, axes: Axes::Any, snap, ..d.fit.clone() },
+            map: OrthoMapParams {
+                fit: FitParams { fit: Fit::Visible, axes: Axes::Any, snap, ..d.map.fit.clone() },
+                ..d.map.clone()
+            },
             shadow_size: 512,
-            ..d
         };
         let light = DirectionalShadows::default_light(&stage("default")?);
         let mut r = Renderer::new(lab.gpu.clone(), stage("default")?, (320, 180), |gpu, scene| {

@@ -151,14 +151,7 @@ pub fn long_wall_scene() -> Scene {
             .cuboid(Vec3::new(0.15, 2.5, -500.0), Vec3::new(0.15, 2.5, 500.0))
             .finish(),
     ];
-    let camera = Camera {
-        eye: Vec3::new(-3.0, 2.0, 20.0),
-        target: Vec3::new(-6.0, 0.0, -150.0),
-        up: Vec3::Y,
-        fov_y_deg: 50.0,
-        near: 0.1,
-        far: 1200.0,
-    };
+    let camera = Camera::looking_at(Vec3::new(-3.0, 2.0, 20.0), Vec3::new(-6.0, 0.0, -150.0), 50.0, 1200.0);
     Scene::new("wall", meshes, camera, Vec3::Y * 10.0, Vec3::new(-1.0, -1.0, 0.0))
 }
 

@@ -262,10 +262,8 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
         save_png(&out.join("soft_grid.png"), img)?;
     }
     let soft_model = soft_grid.is_some().then_some(soft_model);
-    write_atomic(
-        &out.join("report.md"),
-        markdown(&rows, &scene, &common, model, soft_model, &gpu, args.tune).as_bytes(),
-    )?;
+    let outcome = Outcome { rows: &rows, scene: &scene, common: &common, model, soft: soft_model, gpu: &gpu };
+    write_atomic(&out.join("report.md"), markdown(&outcome, args.tune).as_bytes())?;
     let points = |kind: LightKind| -> Vec<Point> {
         rows.iter()
             .filter(|r| r.light == kind)
@@ -302,7 +300,7 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     )
     .context("cannot draw pareto.png")?;
     // Last, so that its presence means the run finished.
-    let mut report = json_report(&rows, &scene, &common, model, soft_model, &gpu, frames);
+    let mut report = json_report(&outcome, frames);
     report["tune"] = tuning.unwrap_or(serde_json::Value::Null);
     write_json(&out.join("report.json"), &report)?;
 
@@ -442,15 +440,18 @@ fn sorted(rows: &[Row], kind: LightKind) -> Vec<&Row> {
     v
 }
 
-fn markdown(
-    rows: &[Row],
-    scene: &Scene,
-    common: &CommonArgs,
+/// What both reports are written from: the rows, and the run they were measured in.
+struct Outcome<'a> {
+    rows: &'a [Row],
+    scene: &'a Scene,
+    common: &'a CommonArgs,
     model: LightModel,
     soft: Option<LightModel>,
-    gpu: &Gpu,
-    tuning: bool,
-) -> String {
+    gpu: &'a Gpu,
+}
+
+fn markdown(run: &Outcome, tuning: bool) -> String {
+    let Outcome { rows, scene, common, model, soft, gpu } = *run;
     let mut md = format!(
         "# shadowlab comparison\n\nScene `{}` ({} triangles), {}x{}, {} on {} ({}). Ground truth: {:?}, one ray per pixel from the very pixels each technique shaded; mismatch, false and missing shadow count the receivers whose shading depends on visibility (N·L > {}: not faces edge-on to the light or turned away from it). Times are medians of CPU time with glFinish around each pass.\n",
         scene.name, scene.triangle_count(), common.size.0, common.size.1, gpu.info.version, gpu.info.renderer, common.backend, model, FACING
@@ -562,15 +563,8 @@ fn backwards_results(rows: &[Row]) -> Vec<String> {
     notes
 }
 
-fn json_report(
-    rows: &[Row],
-    scene: &Scene,
-    common: &CommonArgs,
-    model: LightModel,
-    soft: Option<LightModel>,
-    gpu: &Gpu,
-    frames: u32,
-) -> serde_json::Value {
+fn json_report(run: &Outcome, frames: u32) -> serde_json::Value {
+    let Outcome { rows, scene, common, model, soft, gpu } = *run;
     let techniques: Vec<_> = rows
         .iter()
         .map(|r| match &r.result {

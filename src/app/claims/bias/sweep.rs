@@ -63,8 +63,8 @@ pub fn parameter(method: Method, quick: bool) -> (&'static str, Vec<f32>) {
 pub fn with_parameter(base: &BiasMethodParams, method: Method, value: f32) -> BiasMethodParams {
     let mut p = BiasMethodParams { method, ..base.clone() };
     match method {
-        Method::Constant => p.bias.bias_constant = value,
-        Method::Slope => p.bias.bias_slope = value,
+        Method::Constant => p.map.bias.bias_constant = value,
+        Method::Slope => p.map.bias.bias_slope = value,
         Method::NormalOffset => p.normal_offset = value,
         Method::ReceiverPlane | Method::Adaptive => p.epsilon = value,
     }
