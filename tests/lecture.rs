@@ -246,15 +246,28 @@ fn a_picture_printing_another_runs_figure_is_found() {
         "",
         picture("median 0.49"),
     );
-    assert_eq!(figures_not_in_numbers(&[stray]), ["d5.png: 0.49"]);
+    assert_eq!(figures_not_in_numbers(&[stray]), ["d5.png: 0.49 (in \"median 0.49\")"]);
     let fraction = Finding::judged(true, "x").number("acne", 0.4436).picture("b6.png", "", picture("acne 44.4%"));
-    assert_eq!(figures_not_in_numbers(&[fraction]), ["b6.png: 44.4"]);
+    assert_eq!(figures_not_in_numbers(&[fraction]), ["b6.png: 44.4 (in \"acne 44.4%\")"]);
     let same = Finding::judged(true, "x").number("px per texel", 0.4912).number("acne %", 44.36).picture(
         "d5.png",
         "",
         picture("median 0.49, acne 44.4%"),
     );
     assert!(figures_not_in_numbers(&[same]).is_empty());
+    // Whole numbers are figures too (a 1024² label beside a 512² run), and an exponent is part
+    // of its number; names ("EVSM4") and an animation's counter are not.
+    let side = Finding::judged(true, "x").number("map side", 512.0).picture("l1.png", "", picture("1024² map"));
+    assert_eq!(figures_not_in_numbers(&[side]), ["l1.png: 1024 (in \"1024² map\")"]);
+    let floor = Finding::judged(true, "x").number("floor", 1e-12).picture("v7.png", "", picture("floor 1e-11"));
+    assert_eq!(figures_not_in_numbers(&[floor]), ["v7.png: 1e-11 (in \"floor 1e-11\")"]);
+    let named =
+        Finding::judged(true, "x").number("floor", 1e-12).picture("b2.png", "", picture("EVSM4 frame 3/8, 1e-12"));
+    assert!(figures_not_in_numbers(&[named]).is_empty());
+    // A colour bar's ticks are its scale, not what the picture says: only the unit is a label.
+    shadowlab::report::take_texts();
+    shadowlab::report::density_legend_image(&[1.0; 64 * 8], 64, 8);
+    assert_eq!(shadowlab::report::take_texts(), ["screen px per texel (log scale)"]);
 }
 
 #[test]

@@ -61,7 +61,9 @@ fn check(size: u32) {
         match measure(technique, size, &out) {
             Ok((estimate, peak)) => {
                 let growth = peak - base;
-                eprintln!("{technique} {size}²: estimate {estimate:.0} MiB, peak {peak:.0} MiB, growth {growth:.0} MiB");
+                eprintln!(
+                    "{technique} {size}²: estimate {estimate:.0} MiB, peak {peak:.0} MiB, growth {growth:.0} MiB"
+                );
                 if estimate < growth || estimate > MOST_OVERSTATED * growth {
                     failures.push(format!(
                         "{technique} at {size}²: estimate {estimate:.1} MiB against a growth of {growth:.1} MiB \
@@ -70,7 +72,10 @@ fn check(size: u32) {
                 }
             }
             Err(log) => {
-                assert!(log.contains("memory budget") || log.contains("would take"), "{technique} at {size}²: {log}");
+                // Refused by the budget before anything is made, or by the driver (llvmpipe
+                // cannot attach a 6 GiB cube to one framebuffer): one sentence either way.
+                let said = log.contains("past this run's memory budget") || log.contains("could not allocate");
+                assert!(said && log.trim().lines().count() == 1, "{technique} at {size}²: {log}");
                 eprintln!("{technique} {size}²: refused: {}", log.trim());
             }
         }

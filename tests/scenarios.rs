@@ -76,3 +76,27 @@ fn compare_writes_every_scenario_on_both_backends() {
     assert_ne!(code, 0);
     assert!(log.contains("unknown scenario 'castle'"), "{log}");
 }
+
+/// A tile's label that prints a setting ("glPolygonOffset 2, 4", "pcf 5x5") prints the value
+/// that variant runs with: every figure of a label is a number of one of its flags' values
+/// (its entry's own, the scenario's extra flags, and the defaults), so a default that moves
+/// leaves no label behind (issue 41; the lecture page's check leaves these labels to this test).
+#[test]
+fn every_label_prints_the_settings_its_variant_runs_with() {
+    use shadowlab::app::lecture::figures;
+    let mut wrong = Vec::new();
+    for s in SCENARIOS {
+        for (label, name, extra) in s.techniques {
+            let entry = shadowlab::techniques::entry(name).unwrap_or_else(|| panic!("no entry {name}"));
+            let settings = entry.settings(extra).unwrap();
+            let values: Vec<String> = settings.iter().flat_map(|v| figures(v)).collect();
+            for figure in figures(label) {
+                if !values.contains(&figure) {
+                    let run = [*name].iter().chain(extra.iter()).copied().collect::<Vec<_>>().join(" ");
+                    wrong.push(format!("{}: \"{label}\" prints {figure}, which {run} does not set", s.name));
+                }
+            }
+        }
+    }
+    assert!(wrong.is_empty(), "{wrong:#?}");
+}

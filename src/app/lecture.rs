@@ -123,25 +123,39 @@ pub fn run(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     Ok(if errors == 0 && strays.is_empty() { ExitCode::SUCCESS } else { ExitCode::FAILURE })
 }
 
-/// The figures a section's pictures print that are not its findings' own: every decimal
-/// number in a picture's labels must be one of the section's numbers at the digits shown (in
-/// the same unit: a fraction printed as a percentage is a miss), or
-/// appear in its verdicts' sentences (from the same run), so a picture drawn at another size
-/// or from another experiment than its numbers is found. Returns "file: figure" per miss.
+/// The figures a section's pictures print that are not its findings' own: every number in a
+/// picture's labels, decimal or whole, must be one of the section's numbers at the digits
+/// shown (in the same unit: a fraction printed as a percentage is a miss), or appear in its
+/// verdicts' sentences (from the same run) or its caption, so a picture drawn at another size
+/// or from another experiment than its numbers is found. Digits that end a name ("V7",
+/// "EVSM4", "RG16F") are not figures, nor are a label's naming a variant it shows (its
+/// settings, [`Picture::variants`]). Returns "file: figure (in \"label\")" per miss.
 pub fn figures_not_in_numbers(findings: &[Finding]) -> Vec<String> {
-    let sentences: Vec<&str> = findings.iter().map(|f| f.judged_by.as_str()).collect();
+    let sentences: Vec<Vec<String>> = findings.iter().map(|f| figures(&f.judged_by)).collect();
     let values: Vec<f64> = findings.iter().flat_map(|f| f.numbers.iter().map(|n| n.1)).collect();
     let matches = |figure: &str| {
-        let digits = figure.split('.').nth(1).map_or(0, str::len);
-        values.iter().any(|v| format!("{v:.digits$}") == figure)
-            || sentences.iter().any(|s| decimals(s).contains(&figure.to_string()))
+        let printed = |v: &f64| match figure.split_once('e') {
+            // "3e-5": the value in scientific notation at the mantissa's digits.
+            Some((mantissa, _)) => {
+                let digits = mantissa.split('.').nth(1).map_or(0, str::len);
+                format!("{v:.digits$e}") == figure
+            }
+            None => {
+                let digits = figure.split('.').nth(1).map_or(0, str::len);
+                format!("{v:.digits$}") == figure
+            }
+        };
+        values.iter().any(printed) || sentences.iter().any(|s| s.iter().any(|f| f == figure))
     };
     let mut out = Vec::new();
     for f in findings {
         for p in &f.pictures {
-            for figure in p.texts.iter().flat_map(|t| decimals(t)) {
-                if !matches(&figure) && !p.caption.contains(&figure) {
-                    out.push(format!("{}: {figure}", p.file));
+            let caption = figures(&p.caption);
+            for text in p.texts.iter().filter(|t| !p.variants.iter().any(|v| t.starts_with(v.as_str()))) {
+                for figure in figures(text) {
+                    if !matches(&figure) && !caption.contains(&figure) {
+                        out.push(format!("{}: {figure} (in \"{text}\")", p.file));
+                    }
                 }
             }
         }
@@ -151,24 +165,41 @@ pub fn figures_not_in_numbers(findings: &[Finding]) -> Vec<String> {
     out
 }
 
-/// The decimal numbers of `text` ("0.49", "12.5"), as written.
-fn decimals(text: &str) -> Vec<String> {
+/// The numbers of `text` ("0.49", "12.5", "1024", "3e-5"), as written; digits that follow a
+/// letter or an underscore belong to a name, and an animation's counter ("frame 3/8") is not
+/// a figure of the run: both are left out.
+pub fn figures(text: &str) -> Vec<String> {
     let chars: Vec<char> = text.chars().collect();
+    let digits_from = |mut i: usize| {
+        while i < chars.len() && chars[i].is_ascii_digit() {
+            i += 1;
+        }
+        i
+    };
     let mut out = Vec::new();
     let mut i = 0;
     while i < chars.len() {
         let start = i;
-        while i < chars.len() && chars[i].is_ascii_digit() {
+        i = digits_from(i);
+        if i == start {
             i += 1;
+            continue;
         }
-        if i > start && i + 1 < chars.len() && chars[i] == '.' && chars[i + 1].is_ascii_digit() {
-            i += 1;
-            while i < chars.len() && chars[i].is_ascii_digit() {
-                i += 1;
-            }
+        if i + 1 < chars.len() && chars[i] == '.' && chars[i + 1].is_ascii_digit() {
+            i = digits_from(i + 1);
+        }
+        // An exponent ("1e-12") is part of its number.
+        let sign = usize::from(chars.get(i + 1).is_some_and(|c| *c == '-' || *c == '+'));
+        if chars.get(i) == Some(&'e') && chars.get(i + 1 + sign).is_some_and(char::is_ascii_digit) {
+            i = digits_from(i + 1 + sign);
+        }
+        let before: String = chars[..start].iter().collect();
+        let named = start > 0 && (chars[start - 1].is_alphabetic() || chars[start - 1] == '_');
+        if before.ends_with("frame ") && chars.get(i) == Some(&'/') {
+            i = digits_from(i + 1);
+        } else if !named {
             out.push(chars[start..i].iter().collect());
         }
-        i = i.max(start + 1);
     }
     out
 }

@@ -69,8 +69,14 @@ fn glyph(ch: char) -> [u8; 8] {
 
 /// Draws `text` at (x, y) with each font pixel `scale`×`scale`, white on a dark box.
 pub fn draw_label(img: &mut RgbaImage, x: u32, y: u32, text: &str, scale: u32) {
-    note_text(8 * scale);
     TEXTS.with(|t| t.borrow_mut().push(text.to_string()));
+    draw_tick(img, x, y, text, scale);
+}
+
+/// Draws a scale's mark (a colour bar's "1/16", "64") as [`draw_label`] does, without
+/// counting it among what the picture says: a tick is the axis, not a figure of the run.
+pub fn draw_tick(img: &mut RgbaImage, x: u32, y: u32, text: &str, scale: u32) {
+    note_text(8 * scale);
     let w = (text.chars().count() as u32 * 8 + 4) * scale;
     let h = 12 * scale;
     for py in y..(y + h).min(img.height()) {
@@ -210,7 +216,7 @@ pub fn density_legend_image(pixels_per_texel: &[f32], w: u32, h: u32) -> RgbaIma
         let width = (label.len() as u32 * 8 + 4) * scale;
         let at = bar_x + (t(v) * bar_w as f32) as u32;
         let x = at.saturating_sub(width / 2).clamp(margin, w.saturating_sub(width + margin).max(margin));
-        draw_label(&mut img, x, bar_y + bar_h, label, scale);
+        draw_tick(&mut img, x, bar_y + bar_h, label, scale);
     }
     draw_label(&mut img, bar_x, bar_y + bar_h + line, "screen px per texel (log scale)", scale);
     img

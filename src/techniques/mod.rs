@@ -266,6 +266,19 @@ impl Entry {
         (self.flags)().get_arguments().filter_map(|a| a.get_long().map(str::to_string)).collect()
     }
 
+    /// Every flag's value this entry runs with, its own flags and then `extra` (defaults
+    /// included), as `--flag value` text: what a label naming a variant's settings is held to.
+    pub fn settings(&self, extra: &[&str]) -> anyhow::Result<Vec<String>> {
+        let args = self.args.iter().chain(extra);
+        let matches = (self.flags)().try_get_matches_from(args).map_err(|e| anyhow::anyhow!("{e}"))?;
+        let mut out = Vec::new();
+        for id in matches.ids() {
+            let values = matches.get_raw(id.as_str()).into_iter().flatten();
+            out.push(format!("--{id} {}", values.map(|v| v.to_string_lossy()).collect::<Vec<_>>().join(" ")));
+        }
+        Ok(out)
+    }
+
     /// The `--flag value` pairs of `pairs` this technique takes: a run's `--shadow-size` goes
     /// to the entries with a map, not to the AO ones, which have no such flag.
     pub fn flags_it_takes(&self, pairs: &[String]) -> Vec<String> {

@@ -82,6 +82,10 @@ pub fn dequantize(stored: [f32; 4]) -> [f32; 4] {
 pub const ALPHA_FLOAT32: f32 = 3e-5;
 pub const ALPHA_QUANTIZED: f32 = 6e-5;
 
+/// How far a 16-bit storage's shadow factor may stray from RGBA32F's before
+/// quantization_error.png counts the pixel as off.
+pub const QUANTIZATION_OFF: f32 = 0.05;
+
 /// B2's reconstruction on the CPU, line for line glsl/msm/hamburger.glsl: the shadow intensity
 /// (0 = lit) at receiver depth `z` of the filtered moments `b` = (E[z], E[z²], E[z³], E[z⁴]).
 pub fn hamburger(moments: [f32; 4], z: f32, alpha: f32) -> f32 {
@@ -159,6 +163,24 @@ impl Msm {
             .collect()
     }
 
+    /// Each 16-bit storage (the optimized basis, plain moments) against RGBA32F on `frame`:
+    /// |shadow factor at 16 bits − at 32 bits| per pixel, what quantization_error.png paints.
+    pub fn quantization_errors(&self, frame: &Frame) -> anyhow::Result<Vec<(&'static str, Vec<f32>)>> {
+        let pass = super::main_pass::MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height)?;
+        let visibility = |storage: Storage| -> anyhow::Result<Vec<f32>> {
+            let params = MsmParams { quantize: storage != Storage::Float32, alpha: None, ..self.params.clone() };
+            pass.render(frame, &mut Msm::stored(frame.gpu, frame.scene, self.shadow.light(), params, storage)?);
+            Ok(pass.visibility())
+        };
+        let float32 = visibility(Storage::Float32)?;
+        let mut out = Vec::new();
+        for (storage, name) in [(Storage::Optimized16, "optimized basis"), (Storage::Plain16, "plain moments")] {
+            let d = visibility(storage)?.iter().zip(&float32).map(|(a, b)| (a - b).abs()).collect();
+            out.push((name, d));
+        }
+        Ok(out)
+    }
+
     pub fn moments_texture(&self) -> &Texture {
         &self.shadow.map.targets[0]
     }
@@ -199,29 +221,24 @@ impl MomentFilter for Msm {
             frame,
             &[],
             &[
-                (&stored(Storage::Float32), &|_| "RGBA32F, a = 3e-5".into()),
-                (&stored(Storage::Optimized16), &|_| "RGBA16, optimized basis, a = 6e-5".into()),
-                (&stored(Storage::Plain16), &|_| "RGBA16, plain moments, a = 6e-5".into()),
+                (&stored(Storage::Float32), &|_| format!("RGBA32F, a = {ALPHA_FLOAT32:e}")),
+                (&stored(Storage::Optimized16), &|_| format!("RGBA16, optimized basis, a = {ALPHA_QUANTIZED:e}")),
+                (&stored(Storage::Plain16), &|_| format!("RGBA16, plain moments, a = {ALPHA_QUANTIZED:e}")),
             ],
             true,
         )?;
         // At display size the three frames look alike: where they differ, each 16-bit storage's
         // shadow factor against the 32-bit one's, the difference amplified 20x.
-        let pass = super::main_pass::MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height)?;
         let (w, h) = (frame.view.width as u32, frame.view.height as u32);
-        let visibility = |storage| -> anyhow::Result<Vec<f32>> {
-            pass.render(frame, &mut stored(storage)()?);
-            Ok(pass.visibility())
-        };
-        let float32 = visibility(Storage::Float32)?;
         let mut tiles = Vec::new();
-        for (storage, name) in [(Storage::Optimized16, "optimized basis"), (Storage::Plain16, "plain moments")] {
-            let v = visibility(storage)?;
-            let d: Vec<f32> = v.iter().zip(&float32).map(|(a, b)| (a - b).abs()).collect();
-            let off = d.iter().filter(|x| **x > 0.05).count();
+        for (name, d) in self.quantization_errors(frame)? {
+            let off = d.iter().filter(|x| **x > QUANTIZATION_OFF).count();
             let image =
                 image::RgbaImage::from_fn(w, h, |x, y| crate::report::heat_color(20.0 * d[(y * w + x) as usize]));
-            let label = format!("RGBA16, {name}: |RGBA32F - it| x 20\n{off} of {} px off by more than 0.05", d.len());
+            let label = format!(
+                "RGBA16, {name}: |RGBA32F - it| x 20\n{off} of {} px off by more than {QUANTIZATION_OFF}",
+                d.len()
+            );
             tiles.push(Some(crate::report::Tile { image, label }));
         }
         let error = crate::report::grid(tiles, 2, image::Rgba([0, 0, 0, 255]));

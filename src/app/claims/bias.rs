@@ -272,8 +272,9 @@ pub fn b6_adaptive_least_peter_panning(lab: &Lab) -> anyhow::Result<Finding> {
     f.verdict = if holds { super::Verdict::Holds } else { super::Verdict::DoesNotHold };
     f.judged_by = format!("peter-panning at each method's setting acne-free at every elevation, default stage / bunny: {} (holds if no other method's is lower than the adaptive bias's by more than {:.0} point on either scene)", said.join("; "), 100.0 * TIE);
     let (image, shown) = crops(lab)?;
-    for (what, acne, detached) in shown {
+    for (what, setting, acne, detached) in shown {
         f = f
+            .number(&format!("15° view: {what}, the setting"), setting)
             .number(&format!("15° view: {what} acne %"), acne)
             .number(&format!("15° view: {what} detached %"), detached);
     }
@@ -320,7 +321,7 @@ fn compare_methods(lab: &Lab, better: Method, worse: Method, bands: &[Band], cla
 const OTHER_FALSE_SHADOW: image::Rgba<u8> = image::Rgba([240, 150, 30, 255]);
 
 /// A crop's setting, its acne % and its detached contacts %.
-type Shown = (String, f64, f64);
+type Shown = (String, f64, f64, f64);
 
 /// The pictures beside the plot: under a 15° light on the default stage (640x360, whole
 /// views), a small constant (acne), the acne-free constant, a large one (detached), the
@@ -373,7 +374,7 @@ fn crops(lab: &Lab) -> anyhow::Result<(RgbaImage, Vec<Shown>)> {
         let what = format!("{} {value}", crate::params::flag_value(&method));
         let label = format!("{what}: acne {:.2}%, detached {:.1}%", 100.0 * acne, 100.0 * pp);
         tiles.push(Some(Tile { image: lit, label }));
-        shown.push((what, 100.0 * acne, 100.0 * pp));
+        shown.push((what, value as f64, 100.0 * acne, 100.0 * pp));
     }
     Ok((grid(tiles, 2, image::Rgba([30, 30, 30, 255])), shown))
 }

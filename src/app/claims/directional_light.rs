@@ -66,10 +66,14 @@ pub fn d_light_camera(lab: &Lab) -> anyhow::Result<Finding> {
         .number("px per texel, scene box", scene.median as f64)
         .number("px per texel, visible fit", visible.median as f64)
         .number("px per texel, tight axes", tight.median as f64)
-        .picture("shadow_map.png", "the light's view: the directional shadow map", debug_image(&r, "shadow_map.png")?)
+        .picture(
+            "shadow_map.png",
+            &format!("the light's view: the directional shadow map (the view {}x{})", SIZE.0, SIZE.1),
+            debug_image(&r, "shadow_map.png")?,
+        )
         .picture(
             "fits.png",
-            "the fits seen from the light, over the depth map of the scene's box fit: the box (D4, white), the visible receivers and their casters with fixed axes (D6, cyan) and with the tight axes (D7, magenta), each with its median screen pixels per texel",
+            &format!("the fits seen from the light, over the depth map of the scene's box fit: the box (D4, white), the visible receivers and their casters with fixed axes (D6, cyan) and with the tight axes (D7, magenta), each with its median screen pixels per texel in the view {}x{}", SIZE.0, SIZE.1),
             debug_image(&r, "fits.png")?,
         ))
 }

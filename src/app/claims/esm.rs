@@ -66,7 +66,8 @@ pub fn e4_precision_limit(lab: &Lab) -> anyhow::Result<Finding> {
     let finite: Vec<usize> =
         [10.0, 40.0, 80.0].iter().map(|&c| esm_non_finite(&frame, c, false)).collect::<anyhow::Result<_>>()?;
     // C = 200 both ways: the counts precision.png prints, from the same call that draws it.
-    let esm = crate::techniques::esm::Esm::new(frame.gpu, frame.scene, r.technique.light(), default_params())?;
+    let defaults: EsmParams = default_params();
+    let esm = crate::techniques::esm::Esm::new(frame.gpu, frame.scene, r.technique.light(), defaults.clone())?;
     let (precision, [plain, log]) = esm.precision_image(&frame)?;
     Ok(Finding::judged(
         finite.iter().all(|n| *n == 0) && plain > 0 && log == 0,
@@ -75,7 +76,14 @@ pub fn e4_precision_limit(lab: &Lab) -> anyhow::Result<Finding> {
     .number("non-finite texels, C = 80", finite[2] as f64)
     .number("non-finite texels, C = 200", plain as f64)
     .number("non-finite texels, C = 200, log space", log as f64)
-    .picture("blur_compare.png", "filtering works: the blurred exponential map against the blurred depth compared (F4)", debug_image(&r, "blur_compare.png")?)
+    .picture(
+        "blur_compare.png",
+        &format!(
+            "filtering works: the blurred exponential map against the blurred depth compared (F4), both blurred at the esm example's radius {}, C = {}",
+            defaults.map.blur, defaults.c
+        ),
+        debug_image(&r, "blur_compare.png")?,
+    )
     .picture("precision.png", "the precision limit: C = 200 stored as exp(C z0) overflows float32; stored in log space it holds", precision))
 }
 

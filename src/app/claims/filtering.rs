@@ -204,7 +204,10 @@ pub fn f4_filtering_depth_is_pointless(lab: &Lab) -> anyhow::Result<Finding> {
     )
     .picture(
         "filters.png",
-        "the pcf example's own picture on the 256² map: one shadow edge zoomed, nearest (the staircase), the filtered depth with and without mipmaps, 2x2 hardware PCF and a grid",
+        &format!(
+            "the pcf example's own picture on the 256² map: one shadow edge zoomed, nearest (the staircase), the filtered depth with and without mipmaps, 2x2 hardware PCF and a {k}x{k} grid",
+            k = default_params::<PcfParams>().kernel
+        ),
         debug_image(&lab.entry("pcf:hardware", stage("default")?, None, (512, 288), &["--shadow-size", "256"])?, "filters.png")?,
     ))
 }

@@ -112,6 +112,10 @@ pub struct Picture {
     pub frame_ms: u16,
     /// The labels drawn into it (as [`crate::report::take_texts`] collected them).
     pub texts: Vec<String>,
+    /// The names of the variants it shows (a scenario's rows, "pcf 5x5 plane bias"): a label
+    /// that starts with one prints that variant's settings, which tests/scenarios.rs holds to
+    /// the flags it runs with, not a figure of the run.
+    pub variants: Vec<String>,
 }
 
 /// What one experiment found.
@@ -148,7 +152,8 @@ impl Finding {
     pub fn picture(mut self, file: &str, caption: &str, image: RgbaImage) -> Finding {
         let (text_px, texts) = (crate::report::take_smallest_text(), crate::report::take_texts());
         let (file, caption) = (file.to_string(), caption.to_string());
-        self.pictures.push(Picture { file, caption, image, text_px, frames: Vec::new(), frame_ms: 0, texts });
+        let variants = Vec::new();
+        self.pictures.push(Picture { file, caption, image, text_px, frames: Vec::new(), frame_ms: 0, texts, variants });
         self
     }
 
@@ -167,9 +172,11 @@ impl Finding {
             frames: Vec::new(),
             frame_ms: 0,
             texts: texts.clone(),
+            variants: Vec::new(),
         });
         let (file, caption) = (file.to_string(), caption.to_string());
-        self.pictures.push(Picture { file, caption, image, text_px, frames, frame_ms, texts });
+        let variants = Vec::new();
+        self.pictures.push(Picture { file, caption, image, text_px, frames, frame_ms, texts, variants });
         self
     }
 
@@ -181,6 +188,9 @@ impl Finding {
         let ao = scenarios::scenario(name)?.truth == scenarios::Truth::Ao;
         let mut f =
             self.picture(file, &format!("{caption} ({w}x{h}; compare --scenario {name} --size {w}x{h})"), image);
+        if let Some(p) = f.pictures.last_mut() {
+            p.variants = scenarios::scenario(name)?.techniques.iter().map(|t| t.0.to_string()).collect();
+        }
         for r in rows {
             f = f.number(&format!("{name}: region MAE, {}", r.label), r.region_mae);
             if !ao {

@@ -169,8 +169,12 @@ fn marked_crop(lit: &RgbaImage, mask: &[bool], [x, y, cw, ch]: [u32; 4]) -> Rgba
     for (i, _) in mask.iter().enumerate().filter(|(_, a)| **a) {
         lit.put_pixel(i as u32 % w, i as u32 / w, image::Rgba([230, 40, 40, 255]));
     }
-    let k = (640 / cw).min(360 / ch).max(1);
-    super::magnified(&image::imageops::crop_imm(&lit, x, y, cw, ch).to_image(), k)
+    super::magnified(&image::imageops::crop_imm(&lit, x, y, cw, ch).to_image(), crop_zoom(cw, ch))
+}
+
+/// How much [`marked_crop`] magnifies a `cw`×`ch` crop of the 640x360 view.
+fn crop_zoom(cw: u32, ch: u32) -> u32 {
+    (640 / cw).min(360 / ch).max(1)
 }
 
 /// V7: the dFdx/dFdy moment bias "removes almost all shadow acne", judged where acne is
@@ -202,20 +206,25 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
         }
         Ok((checked, n))
     };
-    let ((n, off), (_, on)) = (count(false, 1e-12)?, count(true, 1e-12)?);
+    const FLOOR: f32 = 1e-12;
+    const WINDOW: (u32, u32) = (160, 90);
+    let ((n, off), (_, on)) = (count(false, FLOOR)?, count(true, FLOOR)?);
     let (_, floor) = count(false, 1e-7)?;
     // The fourth cell: where the unbiased acne is densest, magnified 4x, so that its pattern
     // (stripes along the sphere's and torus's slopes) can be seen.
     if let Some((lit, mask)) = unbiased {
         let weight: Vec<f32> = mask.iter().map(|&a| if a { 1.0 } else { 0.0 }).collect();
-        let window = crate::report::heaviest_window(&weight, lit.width(), lit.height(), (160, 90));
-        let label = "without the bias, floor 1e-12: where the acne\nis densest, magnified 4x".to_string();
+        let window = crate::report::heaviest_window(&weight, lit.width(), lit.height(), WINDOW);
+        let label = format!(
+            "without the bias, floor {FLOOR:e}: where the acne\nis densest, magnified {}x",
+            crop_zoom(window[2], window[3])
+        );
         tiles.push(crate::report::Tile { image: marked_crop(&lit, &mask, window), label });
     }
     let removed = if off > 0 { 100.0 * (1.0 - on as f64 / off as f64) } else { 0.0 };
     Finding::judged(
         off > 0 && removed >= 90.0 && checked > 500 && worst < 0.05,
-        format!("under a grazing light, of {n} lit receivers away from every edge: {off} darkened (acne) without the bias, {on} with it, {removed:.0}% removed (the default variance floor 1e-7 alone leaves {floor}); the stored term matches ¼|∇z|² within {:.1}% on {checked} sloped texels (holds if there is acne and at least 90% of it is removed)", worst * 100.0),
+        format!("under a grazing light, the variance floor at {FLOOR:e}, of {n} lit receivers away from every edge: {off} darkened (acne) without the bias, {on} with it, {removed:.0}% removed (the default variance floor 1e-7 alone leaves {floor}); the stored term matches ¼|∇z|² within {:.1}% on {checked} sloped texels (holds if there is acne and at least 90% of it is removed)", worst * 100.0),
     )
     .number("lit receivers checked", n as f64)
     .number("acne pixels, bias off, floor 1e-12", off as f64)
@@ -224,7 +233,10 @@ pub fn v7_moment_bias(lab: &Lab) -> anyhow::Result<Finding> {
     .number("% removed by the bias", removed)
     .picture(
         "acne_marked.png",
-        "the acne scenario's region, unblurred VSM: the receivers counted as acne in red",
+        &format!(
+            "the acne scenario's region, unblurred VSM: the receivers counted as acne in red; the fourth tile magnified {}x",
+            crop_zoom(WINDOW.0, WINDOW.1)
+        ),
         crate::report::grid(tiles.into_iter().map(Some).collect(), 2, image::Rgba([20, 20, 24, 255])),
     )
     .scenario(lab, "acne.png", "a grazing light; the crops magnified (red: false shadow, blue: missing)", "acne")
@@ -280,7 +292,14 @@ pub fn v9_bleeding_reduction(lab: &Lab) -> anyhow::Result<Finding> {
     .number("MAE, A = 0", off.mae)
     .number("MAE, A = 0.3", on.mae)
     .picture("excess_light.png", "the bleeding made visible: the light VSM lets in under the stacked occluders, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), without and with the reduction A = 0.3, beside the window where it bleeds most, magnified 4x", image)
-    .picture("bleeding.png", "the vsm example's own picture of the stacked occluders: bleeding, and the reduction", debug_image(&r, "bleeding.png")?))
+    .picture(
+        "bleeding.png",
+        &format!(
+            "the vsm example's own picture of the stacked occluders: bleeding, and the reduction p' = linstep(A, 1, p) at A = {}",
+            crate::techniques::vsm::DEFAULT_REDUCTION
+        ),
+        debug_image(&r, "bleeding.png")?,
+    ))
 }
 
 // ---------------------------------------------------------------------------------------------
