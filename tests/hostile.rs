@@ -208,6 +208,8 @@ const CASES: &[Case] = &[
     refused("scenario --timing", "compare", &["--scenario", "acne", "--timing", "frame"], "--timing changes nothing here: --scenario acne"),
     case("compare --shadow-size with an AO entry", "compare", &["--techniques", "ssao:crytek,esm", "--shadow-size", "128", "--frames", "1"], &[], &[], Runs("AO MAE")),
     case("compare, every entry over the memory budget", "compare", &["--techniques", "esm,vsm", "--frames", "1"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("every entry failed, nothing to compare")),
+    // B1: a run whose experiments' variants would pass the budget is refused before its first frame.
+    case("esm's variants past the budget", "esm", &["--shadow-size", "2048"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "150")], Refused("a second esm of this map size, which the example's experiments build")),
     case("bench, every run over the memory budget", "bench", &["--quick"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "0")], Refused("nothing was measured; the first:")),
     refused("C -inf", "esm", &["--c", "-inf"], "'-inf' is not a finite number"),
     refused("C -nan", "esm", &["--c", "-NaN"], "'-NaN' is not a finite number"),
@@ -258,11 +260,12 @@ const CASES: &[Case] = &[
     case("compare's help gives its own default frames", "compare", &["--help"], &[], &[], Runs("[default: 5]")),
     // 5. Sizes inside the ranges past the memory budget: refused before allocating, with the
     // figure (the budget pinned so that the rows mean the same on any machine).
-    case("esm 16384 past the budget", "esm", &["--shadow-size", "16384"], &[], &[MIB_4096], Refused("would take 7168 MiB beside the 0 MiB already held, past this run's memory budget of 4096 MiB")),
-    case("directional 16384 past the budget", "directional_shadows", &["--shadow-size", "16384"], &[], &[MIB_4096], Refused("a 16384² depth map and its readback would take 5120 MiB")),
+    case("esm 16384 past the budget", "esm", &["--shadow-size", "16384"], &[], &[MIB_4096], Refused("would take 8192 MiB beside the 0 MiB already held, past this run's memory budget of 4096 MiB")),
+    case("directional 16384 past the budget", "directional_shadows", &["--shadow-size", "16384"], &[], &[MIB_4096], Refused("a 16384² depth map and its readback would take 6144 MiB")),
     case("convolution 8192 past the budget", "convolution_shadows", &["--shadow-size", "8192"], &[], &[MIB_4096], Refused("past this run's memory budget of 4096 MiB")),
-    case("cube 16384 past the budget", "point_shadows", &["--shadow-size", "16384"], &[], &[MIB_4096], Refused("a cube map of six 16384² faces and their readbacks would take 30720 MiB")),
-    case("cube 8192 past the budget", "point_shadows", &["--shadow-size", "8192"], &[], &[MIB_4096], Refused("a cube map of six 8192² faces and their readbacks would take 7680 MiB")),
+    case("cube 16384 past the budget", "point_shadows", &["--shadow-size", "16384"], &[], &[MIB_4096], Refused("a cube map of six 16384² faces and a face's readback would take 11264 MiB")),
+    // A cube's readback is one face at a time (B1): 8192² fits 4096 MiB by the budget, so 2048.
+    case("cube 8192 past the budget", "point_shadows", &["--shadow-size", "8192"], &[], &[("SHADOWLAB_MAX_MEMORY_MIB", "2048")], Refused("a cube map of six 8192² faces and a face's readback would take 2816 MiB")),
     case("view 8192x8192 past the budget", "vsm", &["--size", "8192x8192"], &[], &[MIB_4096], Refused("--size 8192x8192: the main pass's targets, readbacks and reference would take 8192 MiB")),
     // 13. Geometry read as written.
     case("flat scene lit along its normal", "directional_shadows", &["--scene", "{dir}/flat.obj", "--no-ground", "--light-dir", "0,0,-1"], &[Text("flat.obj", "v 0 0 0\nv 1 0 0\nv 1 1 0\nv 0 1 0\nf 1 2 3 4\n")], &[], Runs("")),

@@ -73,9 +73,14 @@ fn check(size: u32) {
             }
             Err(log) => {
                 // Refused by the budget before anything is made, or by the driver (llvmpipe
-                // cannot attach a 6 GiB cube to one framebuffer): one sentence either way.
-                let said = log.contains("past this run's memory budget") || log.contains("could not allocate");
-                assert!(said && log.trim().lines().count() == 1, "{technique} at {size}²: {log}");
+                // cannot attach a 6 GiB cube to one framebuffer), or by the technique's own limit
+                // (convolution's targets): one sentence either way.
+                let said = ["past this run's memory budget", "could not allocate", "is too large for"]
+                    .iter()
+                    .any(|s| log.contains(s));
+                if !(said && log.trim().lines().count() == 1) {
+                    failures.push(format!("{technique} at {size}²: not one sentence of refusal: {log}"));
+                }
                 eprintln!("{technique} {size}²: refused: {}", log.trim());
             }
         }
@@ -90,7 +95,7 @@ fn the_estimate_covers_the_peak_at_4096() {
 }
 
 /// The same at 16384², where most techniques are refused by the budget (half the machine's
-/// memory): about 20 minutes and up to 11 GB on 2 cores, so run by hand
+/// memory, the driver, or the technique): about 3 minutes and up to 7 GB on 2 cores, so run by hand
 /// (`cargo test --release --test memory -- --ignored --nocapture`); its last results are in
 /// docs/PERFORMANCE.md.
 #[test]

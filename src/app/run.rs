@@ -78,6 +78,9 @@ pub fn run<T: TechniqueBuild>(args: Vec<OsString>) -> anyhow::Result<ExitCode> {
     if let Some(model) = common.reference_model() {
         renderer.check_reference_model(model)?;
     }
+    if T::VARIANTS_AT_MAP_SIZE {
+        reserve_for_a_variant(name)?;
+    }
     say_how_long_the_maps_take(&renderer);
     // Held from the first frame to the last file: what the run writes is all its own.
     let _lock = crate::report::OutLock::take(&out)?;
@@ -107,6 +110,16 @@ fn fit_idle_flags(command: &clap::Command, matches: &clap::ArgMatches) -> Vec<cr
     crate::techniques::directional_shadows::FitParams::from_arg_matches(matches)
         .map(|f| f.idle_flags())
         .unwrap_or_default()
+}
+
+/// Issue 42, B1: the moment family's experiments and debug pictures build variants of its
+/// technique at the run's map size, one at a time beside its own maps (esm's blur comparison
+/// and E4's precision pair, the storage formats of V8 and B2). Counting one more of
+/// what the technique reserved now refuses a run past the budget before its first frame: esm
+/// at 16384² was refused by its first variant after 266 s of drawing.
+fn reserve_for_a_variant(name: &str) -> anyhow::Result<()> {
+    let what = format!("a second {name} of this map size, which the example's experiments build beside the first,");
+    crate::gl::reserve(crate::gl::reserved(), &what)
 }
 
 /// Seconds a run took per texel of the maps it holds, on one core: esm's whole run with a 4096²

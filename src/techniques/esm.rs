@@ -70,6 +70,7 @@ pub type Esm = Moments<EsmParams, Encoding>;
 impl TechniqueBuild for Esm {
     type Params = EsmParams;
     const INFO: TechniqueInfo = INFO;
+    const VARIANTS_AT_MAP_SIZE: bool = true;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: EsmParams) -> anyhow::Result<Self> {
         if !params.log_space {

@@ -69,6 +69,7 @@ pub type Evsm = Moments<EvsmParams>;
 impl TechniqueBuild for Evsm {
     type Params = EvsmParams;
     const INFO: TechniqueInfo = INFO;
+    const VARIANTS_AT_MAP_SIZE: bool = true;
 
     fn idle_flags(p: &EvsmParams, _light: &Light) -> Vec<super::IdleFlag> {
         super::idle_when(p.components == 2, &["c_neg"], || {

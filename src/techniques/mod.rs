@@ -197,6 +197,11 @@ pub trait Technique: Registered {
 pub trait TechniqueBuild: Technique + Sized + 'static {
     type Params: clap::Args + clap::FromArgMatches + serde::Serialize + Clone + 'static;
     const INFO: TechniqueInfo;
+    /// Whether the example's experiments and debug pictures build variants of this technique
+    /// at the run's map size beside its own maps (the moment family's storage formats and
+    /// encodings): a run then checks, before its first frame, that one more fits the memory
+    /// budget (issue 42, B1).
+    const VARIANTS_AT_MAP_SIZE: bool = false;
     /// The light this technique shadows by default in `scene`: the scene's own light of the
     /// technique's kind (AO techniques light their composite with the directional one).
     fn default_light(scene: &Scene) -> Light {

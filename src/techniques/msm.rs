@@ -130,6 +130,7 @@ pub type Msm = Moments<MsmParams>;
 impl TechniqueBuild for Msm {
     type Params = MsmParams;
     const INFO: TechniqueInfo = INFO;
+    const VARIANTS_AT_MAP_SIZE: bool = true;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: MsmParams) -> anyhow::Result<Self> {
         let storage = if params.quantize { Storage::Optimized16 } else { Storage::Float32 };

@@ -94,6 +94,7 @@ pub type Vsm = Moments<VsmParams>;
 impl TechniqueBuild for Vsm {
     type Params = VsmParams;
     const INFO: TechniqueInfo = INFO;
+    const VARIANTS_AT_MAP_SIZE: bool = true;
 
     fn new(gpu: &Gpu, scene: &Scene, light: Light, params: VsmParams) -> anyhow::Result<Self> {
         // V1: a two-component float target for (E[z], E[z²]).
