@@ -157,6 +157,31 @@ impl Evsm {
     pub fn with_exponent(&self, gpu: &Gpu, scene: &Scene, c_pos: f32) -> anyhow::Result<Evsm> {
         Evsm::overflowing(gpu, scene, self.shadow.light(), EvsmParams { c_pos, ..self.params.clone() })
     }
+
+    /// overflow.png, and the non-finite texels its labels print (at the limit, past it), so
+    /// that whoever quotes the numbers quotes this very experiment. The frames at and past the
+    /// limit look alike (the overflowed texels are where nothing casts, at the far side of the
+    /// box), so the maps themselves are shown under them, each overflowed texel red.
+    pub fn overflow_image(&self, frame: &Frame) -> anyhow::Result<(image::RgbaImage, [usize; 2])> {
+        let (g, s) = (frame.gpu, frame.scene);
+        let (mut tiles, mut maps, mut counts) = (Vec::new(), Vec::new(), [0; 2]);
+        let pass = MainPass::new(&g.gl, frame.view.width, frame.view.height)?;
+        for (slot, c) in [C_FLOAT32_LIMIT, OVERFLOWING_C].into_iter().enumerate() {
+            let mut v = self.with_exponent(g, s, c)?;
+            pass.render(frame, &mut v);
+            let lit = pass.half_size_lit();
+            let (w, h) = lit.dimensions();
+            let n = v.non_finite_texels();
+            counts[slot] = n;
+            tiles.push(Some(Tile { image: lit, label: format!("c+ = {c}: the frame") }));
+            maps.push(Some(Tile {
+                image: v.overflow_map(w, h),
+                label: format!("c+ = {c}: the map, {n} non-finite\ntexels red (grey: warped depth)"),
+            }));
+        }
+        tiles.extend(maps);
+        Ok((grid(tiles, 2, image::Rgba([20, 20, 24, 255])), counts))
+    }
 }
 
 impl MomentFilter for Evsm {
@@ -187,26 +212,6 @@ impl MomentFilter for Evsm {
     // Debug view: the exponent at and past the float32 limit
     // -----------------------------------------------------------------------------------------
     fn pictures(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
-        // The frames at and past the limit look alike (the overflowed texels are where nothing
-        // casts, at the far side of the box), so the maps themselves are shown under them,
-        // each overflowed texel red.
-        let (g, s) = (frame.gpu, frame.scene);
-        let mut tiles = Vec::new();
-        let mut maps = Vec::new();
-        let pass = MainPass::new(&g.gl, frame.view.width, frame.view.height)?;
-        for c in [C_FLOAT32_LIMIT, OVERFLOWING_C] {
-            let mut v = self.with_exponent(g, s, c)?;
-            pass.render(frame, &mut v);
-            let lit = pass.half_size_lit();
-            let (w, h) = lit.dimensions();
-            let n = v.non_finite_texels();
-            tiles.push(Some(Tile { image: lit, label: format!("c+ = {c}: the frame") }));
-            maps.push(Some(Tile {
-                image: v.overflow_map(w, h),
-                label: format!("c+ = {c}: the map, {n} non-finite\ntexels red (grey: warped depth)"),
-            }));
-        }
-        tiles.extend(maps);
-        Ok(vec![("overflow.png".into(), grid(tiles, 2, image::Rgba([20, 20, 24, 255])))])
+        Ok(vec![("overflow.png".into(), self.overflow_image(frame)?.0)])
     }
 }

@@ -164,22 +164,40 @@ impl Msm {
             .collect()
     }
 
-    /// Each 16-bit storage (the optimized basis, plain moments) against RGBA32F on `frame`:
-    /// |shadow factor at 16 bits − at 32 bits| per pixel, what quantization_error.png paints.
-    pub fn quantization_errors(&self, frame: &Frame) -> anyhow::Result<Vec<(&'static str, Vec<f32>)>> {
+    /// This MSM with its moments in `storage`, at that storage's default moment bias.
+    fn stored_as(&self, frame: &Frame, storage: Storage) -> anyhow::Result<Msm> {
+        let params = MsmParams { quantize: storage != Storage::Float32, alpha: None, ..self.params.clone() };
+        Msm::stored(frame.gpu, frame.scene, self.shadow.light(), params, storage)
+    }
+
+    /// quantization_error.png: where each 16-bit storage (the optimized basis, plain moments)
+    /// differs from RGBA32F on `frame` (|shadow factor at 16 bits − at 32 bits|, amplified
+    /// 20x), with the pixels off by more than [`QUANTIZATION_OFF`] and the pixels compared that
+    /// its labels print, so that whoever quotes them quotes this very experiment.
+    pub fn quantization_error_image(&self, frame: &Frame) -> anyhow::Result<(image::RgbaImage, [usize; 2], usize)> {
         let pass = super::main_pass::MainPass::new(&frame.gpu.gl, frame.view.width, frame.view.height)?;
         let visibility = |storage: Storage| -> anyhow::Result<Vec<f32>> {
-            let params = MsmParams { quantize: storage != Storage::Float32, alpha: None, ..self.params.clone() };
-            pass.render(frame, &mut Msm::stored(frame.gpu, frame.scene, self.shadow.light(), params, storage)?);
+            pass.render(frame, &mut self.stored_as(frame, storage)?);
             Ok(pass.visibility())
         };
         let float32 = visibility(Storage::Float32)?;
-        let mut out = Vec::new();
-        for (storage, name) in [(Storage::Optimized16, "optimized basis"), (Storage::Plain16, "plain moments")] {
-            let d = visibility(storage)?.iter().zip(&float32).map(|(a, b)| (a - b).abs()).collect();
-            out.push((name, d));
+        let (w, h) = (frame.view.width as u32, frame.view.height as u32);
+        let (mut tiles, mut off) = (Vec::new(), [0; 2]);
+        for (slot, (storage, name)) in
+            [(Storage::Optimized16, "optimized basis"), (Storage::Plain16, "plain moments")].into_iter().enumerate()
+        {
+            let d: Vec<f32> = visibility(storage)?.iter().zip(&float32).map(|(a, b)| (a - b).abs()).collect();
+            off[slot] = d.iter().filter(|x| **x > QUANTIZATION_OFF).count();
+            let image =
+                image::RgbaImage::from_fn(w, h, |x, y| crate::report::heat_color(20.0 * d[(y * w + x) as usize]));
+            let label = format!(
+                "RGBA16, {name}: |RGBA32F - it| x 20\n{} of {} px off by more than {QUANTIZATION_OFF}",
+                off[slot],
+                d.len()
+            );
+            tiles.push(Some(crate::report::Tile { image, label }));
         }
-        Ok(out)
+        Ok((crate::report::grid(tiles, 2, image::Rgba([0, 0, 0, 255])), off, float32.len()))
     }
 
     pub fn moments_texture(&self) -> &Texture {
@@ -214,10 +232,7 @@ impl MomentFilter for Msm {
     // Debug views: 128 bits (RGBA32F) beside 64 (the optimized RGBA16 basis), and where they differ
     // -----------------------------------------------------------------------------------------
     fn pictures(&self, frame: &Frame) -> anyhow::Result<Vec<(String, image::RgbaImage)>> {
-        let stored = |storage: Storage| {
-            let params = MsmParams { quantize: storage != Storage::Float32, alpha: None, ..self.params.clone() };
-            move || Msm::stored(frame.gpu, frame.scene, self.shadow.light(), params.clone(), storage)
-        };
+        let stored = |storage: Storage| move || self.stored_as(frame, storage);
         let quantization = side_by_side(
             frame,
             &[],
@@ -229,20 +244,8 @@ impl MomentFilter for Msm {
             true,
         )?;
         // At display size the three frames look alike: where they differ, each 16-bit storage's
-        // shadow factor against the 32-bit one's, the difference amplified 20x.
-        let (w, h) = (frame.view.width as u32, frame.view.height as u32);
-        let mut tiles = Vec::new();
-        for (name, d) in self.quantization_errors(frame)? {
-            let off = d.iter().filter(|x| **x > QUANTIZATION_OFF).count();
-            let image =
-                image::RgbaImage::from_fn(w, h, |x, y| crate::report::heat_color(20.0 * d[(y * w + x) as usize]));
-            let label = format!(
-                "RGBA16, {name}: |RGBA32F - it| x 20\n{off} of {} px off by more than {QUANTIZATION_OFF}",
-                d.len()
-            );
-            tiles.push(Some(crate::report::Tile { image, label }));
-        }
-        let error = crate::report::grid(tiles, 2, image::Rgba([0, 0, 0, 255]));
+        // shadow factor against the 32-bit one's.
+        let (error, _, _) = self.quantization_error_image(frame)?;
         Ok(vec![("quantization.png".into(), quantization), ("quantization_error.png".into(), error)])
     }
 

@@ -41,16 +41,7 @@ pub fn b1_evsm_bleeds_less(lab: &Lab) -> anyhow::Result<Finding> {
     )?;
     let [v0, e0, v3, e3] = [e[0], e[1], e[2], e[3]];
     let r = lab.entry("evsm", stage("default")?, None, (640, 360), &[])?;
-    // What overflow.png counts: the example's maps at the float32 limit and past it.
-    let frame = r.frame();
-    let configured = Evsm::new(frame.gpu, frame.scene, r.technique.light(), default_params())?;
-    let non_finite_at = |c: f32| -> anyhow::Result<f64> {
-        let mut v = configured.with_exponent(frame.gpu, frame.scene, c)?;
-        v.render_shadows(&frame, &mut Timings::default());
-        Ok(v.non_finite_texels() as f64)
-    };
-    let (at_limit, past) = (non_finite_at(C_FLOAT32_LIMIT)?, non_finite_at(OVERFLOWING_C)?);
-    Ok(Finding::judged(
+    let f = Finding::judged(
         v0.pixels > 1000 && e0.excess_light < v0.excess_light && e3.excess_light < v3.excess_light,
         format!("excess light under the stacked occluders ({} px at {}x{}): VSM {:.4}, EVSM4 {:.4} at A = 0; {:.4} and {:.4} at A = 0.3 (holds if EVSM4 is lower at both)", v0.pixels, SCENARIO_SIZE.0, SCENARIO_SIZE.1, v0.excess_light, e0.excess_light, v3.excess_light, e3.excess_light),
     )
@@ -58,12 +49,17 @@ pub fn b1_evsm_bleeds_less(lab: &Lab) -> anyhow::Result<Finding> {
     .number("excess light EVSM4, A = 0", e0.excess_light)
     .number("excess light VSM, A = 0.3", v3.excess_light)
     .number("excess light EVSM4, A = 0.3", e3.excess_light)
-    .number("c+ at the float32 limit", C_FLOAT32_LIMIT as f64)
-    .number("non-finite texels at the limit", at_limit)
-    .number("c+ past the limit", OVERFLOWING_C as f64)
-    .number("non-finite texels past the limit", past)
-    .picture("excess_light.png", "the light VSM and EVSM4 let in under the stacked occluders, without and with the reduction A = 0.3, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), beside the window where VSM bleeds most, magnified 4x", image)
-    .picture("overflow.png", "EVSM's exponent against float32: at the limit and past it", debug_image(&r, "overflow.png")?))
+    .picture("excess_light.png", "the light VSM and EVSM4 let in under the stacked occluders, without and with the reduction A = 0.3, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), beside the window where VSM bleeds most, magnified 4x", image);
+    // overflow.png and the non-finite texels it prints, from the one call that draws it (drawn
+    // after excess_light.png is added: a picture takes the labels drawn since the last one).
+    let frame = r.frame();
+    let configured = Evsm::new(frame.gpu, frame.scene, r.technique.light(), default_params())?;
+    let (overflow, [at_limit, past]) = configured.overflow_image(&frame)?;
+    Ok(f.number("c+ at the float32 limit", C_FLOAT32_LIMIT as f64)
+        .number("non-finite texels at the limit", at_limit as f64)
+        .number("c+ past the limit", OVERFLOWING_C as f64)
+        .number("non-finite texels past the limit", past as f64)
+        .picture("overflow.png", "EVSM's exponent against float32: at the limit and past it", overflow))
 }
 
 /// Mean excess light on receivers whose shadow ray meets its occluder within 15 cm (the
@@ -124,12 +120,7 @@ pub fn b2_msm_bleeds_less_than_vsm(lab: &Lab) -> anyhow::Result<Finding> {
     let (image, [vsm, evsm2, evsm4, msm]) = b2_bleeding(lab)?;
     let cut = 100.0 * (1.0 - msm.excess_light / vsm.excess_light);
     let r = lab.entry("msm", stage("default")?, None, (640, 360), &[])?;
-    // What quantization_error.png counts, from the same frame and storages.
-    let frame = r.frame();
-    let defaults = crate::techniques::msm::Msm::new(frame.gpu, frame.scene, r.technique.light(), default_params())?;
-    let errors = defaults.quantization_errors(&frame)?;
-    let off = |d: &[f32]| d.iter().filter(|x| **x > crate::techniques::msm::QUANTIZATION_OFF).count() as f64;
-    Ok(Finding::judged(
+    let f = Finding::judged(
         msm.excess_light < vsm.excess_light,
         format!("excess light under the stacked occluders ({} px at {}x{}): VSM {:.4}, MSM {:.4}, {cut:.0}% less (holds if lower; BEYOND says \"far less\": judge the size yourself)", vsm.pixels, SCENARIO_SIZE.0, SCENARIO_SIZE.1, vsm.excess_light, msm.excess_light),
     )
@@ -137,13 +128,18 @@ pub fn b2_msm_bleeds_less_than_vsm(lab: &Lab) -> anyhow::Result<Finding> {
     .number("excess light MSM", msm.excess_light)
     .number("excess light EVSM2", evsm2.excess_light)
     .number("excess light EVSM4", evsm4.excess_light)
-    .number("moment bias α, RGBA32F", crate::techniques::msm::ALPHA_FLOAT32 as f64)
+    .picture("excess_light.png", "the light each technique lets in under the stacked occluders, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), beside the window where VSM bleeds most, magnified 4x", image);
+    // quantization_error.png and the pixels it prints, from the one call that draws it (after
+    // excess_light.png is added: a picture takes the labels drawn since the last one).
+    let frame = r.frame();
+    let defaults = crate::techniques::msm::Msm::new(frame.gpu, frame.scene, r.technique.light(), default_params())?;
+    let (quantization, off, compared) = defaults.quantization_error_image(&frame)?;
+    Ok(f.number("moment bias α, RGBA32F", crate::techniques::msm::ALPHA_FLOAT32 as f64)
     .number("moment bias α, RGBA16", crate::techniques::msm::ALPHA_QUANTIZED as f64)
-    .number("pixels compared at 16 and 32 bits", errors[0].1.len() as f64)
-    .number("pixels off, optimized basis at 16 bits", off(&errors[0].1))
-    .number("pixels off, plain moments at 16 bits", off(&errors[1].1))
-    .picture("excess_light.png", "the light each technique lets in under the stacked occluders, amplified 50x (dark: none; heat from blue up to red at 0.02; the filtered shadow's edge, brighter than the hard truth, counts too), beside the window where VSM bleeds most, magnified 4x", image)
-    .picture("quantization_error.png", &format!("the msm example's own picture, 640x360: where MSM's shadow at 16 bits differs from its shadow at 32 bits, through the optimized basis and as plain moments (the difference amplified 20x: dark blue none, red {} and more)", crate::techniques::msm::QUANTIZATION_OFF), debug_image(&r, "quantization_error.png")?))
+    .number("pixels compared at 16 and 32 bits", compared as f64)
+    .number("pixels off, optimized basis at 16 bits", off[0] as f64)
+    .number("pixels off, plain moments at 16 bits", off[1] as f64)
+    .picture("quantization_error.png", &format!("the msm example's own picture, 640x360: where MSM's shadow at 16 bits differs from its shadow at 32 bits, through the optimized basis and as plain moments (the difference amplified 20x: dark blue none, red {} and more)", crate::techniques::msm::QUANTIZATION_OFF), quantization))
 }
 
 /// B2: MSM bleeds less than EVSM2 (at EVSM4's memory).

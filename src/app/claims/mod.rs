@@ -185,11 +185,12 @@ impl Finding {
     pub fn scenario(self, lab: &Lab, file: &str, caption: &str, name: &str) -> anyhow::Result<Finding> {
         let (image, rows) = lab.scenario_grid(name)?;
         let (w, h) = SCENARIO_SIZE;
-        let ao = scenarios::scenario(name)?.truth == scenarios::Truth::Ao;
+        let scenario = scenarios::scenario(name)?;
+        let ao = scenario.truth == scenarios::Truth::Ao;
         let mut f =
             self.picture(file, &format!("{caption} ({w}x{h}; compare --scenario {name} --size {w}x{h})"), image);
         if let Some(p) = f.pictures.last_mut() {
-            p.variants = scenarios::scenario(name)?.techniques.iter().map(|t| t.0.to_string()).collect();
+            p.variants = scenario.techniques.iter().map(|t| t.0.to_string()).collect();
         }
         for r in rows {
             f = f.number(&format!("{name}: region MAE, {}", r.label), r.region_mae);
